@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.25)
+project(phonglab LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(PHONGLAB_WERROR "Treat warnings as errors" OFF)
+option(PHONGLAB_TESTS "Build the tests" ON)
+
+find_package(Threads REQUIRED)
+find_package(Vulkan REQUIRED)
+find_package(glslang CONFIG REQUIRED)
+find_package(TinyGLTF CONFIG REQUIRED)
+find_package(glm CONFIG REQUIRED)
+
+function(phonglab_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Wno-missing-field-initializers
+    # GCC 12 reports false -Wrestrict positives inside std::string at -O3 (GCC bug 105329).
+    -Wno-restrict)
+  if(PHONGLAB_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+# --- shader compiler: the one GLSL -> SPIR-V path, used at build time and for hot reload -----------------------
+add_library(phonglab_shaderc STATIC engine/shader_compiler.cpp engine/shader_variants.cpp engine/shading.cpp)
+target_include_directories(phonglab_shaderc PUBLIC engine)
+target_link_libraries(phonglab_shaderc PUBLIC glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits glm::glm)
+phonglab_warnings(phonglab_shaderc)
+
+add_executable(phonglab-shaderc tools/phonglab_shaderc.cpp)
+target_link_libraries(phonglab-shaderc PRIVATE phonglab_shaderc)
+phonglab_warnings(phonglab-shaderc)
+
+file(GLOB PHONGLAB_SHADER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*)
+set(PHONGLAB_SPV_DIR ${CMAKE_BINARY_DIR}/spv)
+set(PHONGLAB_EMBEDDED_SPIRV ${CMAKE_BINARY_DIR}/generated/embedded_spirv.cpp)
+add_custom_command(
+  OUTPUT ${PHONGLAB_EMBEDDED_SPIRV}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${PHONGLAB_SPV_DIR} ${CMAKE_BINARY_DIR}/generated
+  COMMAND phonglab-shaderc ${CMAKE_SOURCE_DIR}/shaders ${PHONGLAB_SPV_DIR} ${PHONGLAB_EMBEDDED_SPIRV}
+  DEPENDS phonglab-shaderc ${PHONGLAB_SHADER_SOURCES}
+  COMMENT "Compiling shaders to SPIR-V with glslang")
+
+# --- the engine library ------------------------------------------------------------------------------------------
+add_library(phonglab_engine STATIC
+  engine/compare.cpp
+  engine/image.cpp
+  engine/reference.cpp
+  engine/renderer.cpp
+  engine/scene.cpp
+  engine/text.cpp
+  engine/vk_context.cpp
+  engine/vk_resources.cpp
+  ${PHONGLAB_EMBEDDED_SPIRV})
+target_include_directories(phonglab_engine PUBLIC engine)
+target_link_libraries(phonglab_engine PUBLIC phonglab_shaderc Vulkan::Vulkan TinyGLTF::TinyGLTF)
+target_compile_definitions(phonglab_engine PUBLIC PHONGLAB_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
+phonglab_warnings(phonglab_engine)
+
+add_executable(phonglab tools/phonglab.cpp)
+target_link_libraries(phonglab PRIVATE phonglab_engine)
+phonglab_warnings(phonglab)
+
+if(PHONGLAB_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

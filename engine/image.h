@@ -1,0 +1,41 @@
+#pragma once
+// Images in linear float RGB, row 0 at the top, and the files phonglab writes (spec section 4).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace pl {
+
+struct Image {
+    uint32_t width = 0, height = 0;
+    std::vector<float> rgb; // 3 floats per pixel, row-major, row 0 at the top
+
+    Image() = default;
+    Image(uint32_t w, uint32_t h) : width(w), height(h), rgb(size_t(w) * h * 3, 0.0f) {}
+    float* at(uint32_t x, uint32_t y) { return &rgb[(size_t(y) * width + x) * 3]; }
+    const float* at(uint32_t x, uint32_t y) const { return &rgb[(size_t(y) * width + x) * 3]; }
+};
+
+// Writers go through a temporary file and a rename, so a failed write leaves nothing half-written.
+void writePng(const std::string& path, const Image& image, bool srgb = false);
+void writePfm(const std::string& path, const Image& image);
+
+// 8-bit quantization of spec section 4: round(clamp(c, 0, 1) * 255), optionally sRGB-encoded first.
+uint8_t quantize(float linear, bool srgb);
+
+// PNG (8-bit, values scaled to [0, 1]) or PFM (linear float), chosen by the file's contents.
+Image readImage(const std::string& path);
+bool isPfm(const std::string& path);
+
+// Statistics over a set of pixels (all, or those where mask is non-zero).
+struct DiffStats {
+    size_t compared = 0;        // pixels compared
+    size_t over = 0;            // pixels with some channel differing by more than the limit
+    double maxAbs = 0.0;        // largest channel difference
+    double meanAbs = 0.0;       // mean channel difference
+    double psnr = 0.0;          // dB against a peak of 1 (infinity when equal)
+    double shareOver255 = 0.0;  // share of compared pixels with a channel off by more than 1/255
+};
+DiffStats diffImages(const Image& a, const Image& b, double limit, const std::vector<uint8_t>* mask = nullptr);
+
+} // namespace pl

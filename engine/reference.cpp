@@ -1,0 +1,367 @@
+#include "reference.h"
+
+#include <algorithm>
+#include <cmath>
+#include <atomic>
+#include <numeric>
+#include <thread>
+
+namespace pl {
+namespace {
+
+using glm::dvec3;
+
+// 0^0 = 1 and never pow of a negative base (spec section 1).
+double powz(double x, double n) {
+    if (n == 0.0) return 1.0;
+    if (x <= 0.0) return 0.0;
+    return std::pow(x, n);
+}
+
+// ---- BVH ---------------------------------------------------------------------------------------------------
+
+struct Box {
+    dvec3 lo{INFINITY}, hi{-INFINITY};
+    void grow(const dvec3& p) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    }
+    void grow(const Box& b) {
+        lo = glm::min(lo, b.lo);
+        hi = glm::max(hi, b.hi);
+    }
+};
+
+struct BvhNode {
+    Box box;
+    uint32_t first = 0, count = 0; // leaf: triangles order[first, first + count)
+    uint32_t left = 0, right = 0;  // inner: children
+};
+
+struct Bvh {
+    std::vector<BvhNode> nodes;
+    std::vector<uint32_t> order;
+};
+
+Bvh buildBvh(const Scene& scene, const std::vector<bool>& skip) {
+    Bvh bvh;
+    size_t n = scene.triangleCount();
+    std::vector<Box> boxes(n);
+    std::vector<dvec3> centers(n);
+    for (size_t t = 0; t < n; ++t) {
+        if (skip[t]) continue;
+        for (int k = 0; k < 3; ++k) boxes[t].grow(scene.positions[3 * t + size_t(k)]);
+        centers[t] = (boxes[t].lo + boxes[t].hi) * 0.5;
+        bvh.order.push_back(uint32_t(t));
+    }
+    struct Task {
+        uint32_t node, first, count;
+    };
+    bvh.nodes.push_back({});
+    std::vector<Task> stack{{0, 0, uint32_t(bvh.order.size())}};
+    while (!stack.empty()) {
+        Task task = stack.back();
+        stack.pop_back();
+        Box box, centerBox;
+        for (uint32_t i = task.first; i < task.first + task.count; ++i) {
+            box.grow(boxes[bvh.order[i]]);
+            centerBox.grow(centers[bvh.order[i]]);
+        }
+        bvh.nodes[task.node].box = box;
+        dvec3 extent = centerBox.hi - centerBox.lo;
+        int axis = extent.x > extent.y ? (extent.x > extent.z ? 0 : 2) : (extent.y > extent.z ? 1 : 2);
+        if (task.count <= 4 || !(extent[axis] > 0)) {
+            bvh.nodes[task.node].first = task.first;
+            bvh.nodes[task.node].count = task.count;
+            continue;
+        }
+        uint32_t mid = task.first + task.count / 2;
+        std::nth_element(bvh.order.begin() + task.first, bvh.order.begin() + mid,
+                         bvh.order.begin() + task.first + task.count,
+                         [&](uint32_t a, uint32_t b) { return centers[a][axis] < centers[b][axis]; });
+        uint32_t left = uint32_t(bvh.nodes.size());
+        bvh.nodes.push_back({});
+        bvh.nodes.push_back({});
+        bvh.nodes[task.node].left = left;
+        bvh.nodes[task.node].right = left + 1;
+        stack.push_back({left, task.first, mid - task.first});
+        stack.push_back({left + 1, mid, task.first + task.count - mid});
+    }
+    return bvh;
+}
+
+bool hitsBox(const Box& b, const dvec3& origin, const dvec3& invDir, double tMax) {
+    double t0 = 0.0, t1 = tMax;
+    for (int a = 0; a < 3; ++a) {
+        double n = (b.lo[a] - origin[a]) * invDir[a];
+        double f = (b.hi[a] - origin[a]) * invDir[a];
+        if (std::isnan(n) || std::isnan(f)) { // ray parallel to and on a slab plane
+            if (origin[a] < b.lo[a] || origin[a] > b.hi[a]) return false;
+            continue;
+        }
+        if (n > f) std::swap(n, f);
+        t0 = std::max(t0, n);
+        t1 = std::min(t1, f);
+        if (t0 > t1) return false;
+    }
+    return true;
+}
+
+struct Hit {
+    double t = INFINITY;
+    uint32_t triangle = UINT32_MAX;
+    double u = 0, v = 0; // barycentrics of vertices 1 and 2 along the ray (perspective-correct)
+};
+
+// ---- the frame's camera, as rays -----------------------------------------------------------------------------
+
+struct RayCamera {
+    const Camera& cam;
+    double aspect, tanHalf;
+    uint32_t width, height;
+
+    // Ray through the center of pixel (x, y); its direction has a forward component of exactly 1, so the ray
+    // parameter of a hit is its view depth, the quantity the near and far planes clip.
+    void ray(uint32_t x, uint32_t y, dvec3& origin, dvec3& dir) const {
+        double ndcX = (2.0 * (x + 0.5) / width) - 1.0;
+        double ndcY = 1.0 - (2.0 * (y + 0.5) / height);
+        dvec3 right = cam.rotation[0], up = cam.rotation[1], forward = -cam.rotation[2];
+        if (cam.orthographic) {
+            origin = cam.position + right * (ndcX * cam.xmag) + up * (ndcY * cam.ymag);
+            dir = forward;
+        } else {
+            origin = cam.position;
+            dir = forward + right * (ndcX * aspect * tanHalf) + up * (ndcY * tanHalf);
+        }
+    }
+
+    // Screen position (pixels) and view depth of a world point.
+    dvec3 project(const dvec3& p) const {
+        dvec3 v = glm::transpose(cam.rotation) * (p - cam.position);
+        double depth = -v.z;
+        double ndcX, ndcY;
+        if (cam.orthographic) {
+            ndcX = v.x / cam.xmag;
+            ndcY = v.y / cam.ymag;
+        } else {
+            ndcX = v.x / (depth * aspect * tanHalf);
+            ndcY = v.y / (depth * tanHalf);
+        }
+        return {(ndcX + 1.0) * 0.5 * width, (1.0 - ndcY) * 0.5 * height, depth};
+    }
+};
+
+} // namespace
+
+dvec3 shadeReference(const Scene& scene, const Material& m, const ShadePoint& p, Specular specular) {
+    dvec3 kd = m.diffuse * p.vertexColor;
+    dvec3 ka = m.ambient * p.vertexColor;
+    if (m.unlit) return kd;
+    dvec3 toEye = p.eye - p.position;
+    double eyeDistance = glm::length(toEye);
+    dvec3 V = eyeDistance > 0 ? toEye / eyeDistance : p.normal;
+    const dvec3& N = p.normal;
+    dvec3 color = m.emissive + scene.ambient * ka;
+    for (const Light& light : scene.lights) {
+        dvec3 L;
+        double attenuation = 1.0, window = 1.0, spot = 1.0;
+        if (light.type == LightType::Directional) {
+            L = -light.direction;
+        } else {
+            dvec3 toLight = light.position - p.position;
+            double d = glm::length(toLight);
+            L = toLight / std::max(d, 1e-6);
+            const dvec3& k = light.attenuation;
+            attenuation = 1.0 / std::max(k.x + k.y * d + k.z * d * d, 1e-4);
+            if (light.range > 0) window = std::clamp(1.0 - std::pow(d / light.range, 4.0), 0.0, 1.0);
+            if (light.type == LightType::Spot) {
+                double cosOuter = std::cos(light.outerCone), cosInner = std::cos(light.innerCone);
+                double s = (glm::dot(-L, light.direction) - cosOuter) / std::max(cosInner - cosOuter, 1e-4);
+                s = std::clamp(s, 0.0, 1.0);
+                spot = s * s;
+            }
+        }
+        double nDotL = glm::dot(N, L);
+        double spec = 0.0;
+        if (nDotL > 0.0) { // no specular where there is no diffuse
+            if (specular == Specular::Blinn) {
+                dvec3 H = L + V;
+                double h = glm::length(H);
+                spec = h < 1e-6 ? 0.0 : powz(std::max(glm::dot(N, H / h), 0.0), m.shininess);
+            } else {
+                dvec3 R = 2.0 * glm::dot(N, L) * N - L; // reflect(-L, N)
+                spec = powz(std::max(glm::dot(R, V), 0.0), m.shininess);
+            }
+        }
+        color += attenuation * window * spot * light.intensity * (kd * std::max(nDotL, 0.0) + m.specular * spec);
+    }
+    return color;
+}
+
+ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings, const ReferenceOptions& options) {
+    const uint32_t W = settings.width, H = settings.height;
+    const ShadingVariant& variant = settings.variant;
+    ReferenceFrame frame;
+    frame.color = Image(W, H);
+    frame.ids.assign(size_t(W) * H, kBackgroundId);
+
+    size_t triangles = scene.triangleCount();
+    std::vector<uint32_t> drawOf(triangles, 0);
+    for (uint32_t d = 0; d < scene.draws.size(); ++d)
+        for (uint32_t v = scene.draws[d].firstVertex; v < scene.draws[d].firstVertex + scene.draws[d].vertexCount; v += 3)
+            drawOf[v / 3] = d;
+    std::vector<bool> replaced(triangles, false); // triangles of meshes whose analytic sphere is drawn instead
+    if (options.analytic)
+        for (const AnalyticSphere& s : scene.spheres)
+            for (uint32_t v = 0; v < scene.draws[s.draw].vertexCount; v += 3)
+                replaced[(scene.draws[s.draw].firstVertex + v) / 3] = true;
+    Bvh bvh = buildBvh(scene, replaced);
+
+    RayCamera rc{scene.camera, double(W) / double(H), std::tan(scene.camera.yfov / 2), W, H};
+    const Camera& cam = scene.camera;
+
+    auto materialOf = [&](uint32_t t) -> const Material& { return scene.materials[scene.draws[drawOf[t]].material]; };
+
+    // Per-vertex lit colors for Gouraud shading, front and back, computed once.
+    std::vector<dvec3> litFront, litBack;
+    auto vertexNormal = [&](size_t v) {
+        return glm::length(scene.normals[v]) < 1e-6 ? scene.faceNormals[v / 3] : glm::normalize(scene.normals[v]);
+    };
+    if (variant.lighting == Lighting::Vertex) {
+        litFront.resize(scene.positions.size());
+        litBack.resize(scene.positions.size());
+        for (size_t v = 0; v < scene.positions.size(); ++v) {
+            const Material& m = materialOf(uint32_t(v / 3));
+            dvec3 n = vertexNormal(v);
+            litFront[v] = shadeReference(scene, m, {scene.positions[v], n, cam.position, scene.colors[v]}, variant.specular);
+            litBack[v] = m.doubleSided
+                             ? shadeReference(scene, m, {scene.positions[v], -n, cam.position, scene.colors[v]}, variant.specular)
+                             : litFront[v];
+        }
+    }
+
+    auto traceRow = [&](uint32_t y) {
+        std::vector<uint32_t> stack;
+        for (uint32_t x = 0; x < W; ++x) {
+            dvec3 origin, dir;
+            rc.ray(x, y, origin, dir);
+            dvec3 invDir = 1.0 / dir;
+            Hit hit;
+            hit.t = std::min(cam.zfar, 1e300);
+            stack.assign(1, 0);
+            while (!stack.empty() && !bvh.order.empty()) {
+                const BvhNode& node = bvh.nodes[stack.back()];
+                stack.pop_back();
+                if (!hitsBox(node.box, origin, invDir, hit.t)) continue;
+                if (node.count == 0) {
+                    stack.push_back(node.left);
+                    stack.push_back(node.right);
+                    continue;
+                }
+                for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+                    uint32_t t = bvh.order[i];
+                    const dvec3& p0 = scene.positions[3 * t];
+                    dvec3 e1 = scene.positions[3 * t + 1] - p0, e2 = scene.positions[3 * t + 2] - p0;
+                    dvec3 pv = glm::cross(dir, e2);
+                    double det = glm::dot(e1, pv);
+                    if (det == 0.0) continue;
+                    // Back faces of single-sided materials are culled, as the rasterizer does.
+                    bool back = glm::dot(scene.faceNormals[t], dir) > 0;
+                    if (back && !materialOf(t).doubleSided) continue;
+                    dvec3 tv = origin - p0;
+                    double u = glm::dot(tv, pv) / det;
+                    if (u < 0 || u > 1) continue;
+                    dvec3 qv = glm::cross(tv, e1);
+                    double v = glm::dot(dir, qv) / det;
+                    if (v < 0 || u + v > 1) continue;
+                    double th = glm::dot(e2, qv) / det;
+                    if (th < cam.znear || th >= hit.t) continue;
+                    hit = {th, t, u, v};
+                }
+            }
+            size_t pixel = size_t(y) * W + x;
+            // Analytic spheres: the true surface, nearest against the mesh hits.
+            const AnalyticSphere* sphereHit = nullptr;
+            double sphereT = hit.t;
+            if (options.analytic)
+                for (const AnalyticSphere& s : scene.spheres) {
+                    dvec3 oc = origin - s.center;
+                    double a = glm::dot(dir, dir), b = glm::dot(oc, dir), c = glm::dot(oc, oc) - s.radius * s.radius;
+                    double disc = b * b - a * c;
+                    if (disc < 0) continue;
+                    double root = std::sqrt(disc);
+                    for (double t : {(-b - root) / a, (-b + root) / a})
+                        if (t >= cam.znear && t < sphereT) {
+                            sphereT = t;
+                            sphereHit = &s;
+                            break;
+                        }
+                }
+            if (sphereHit) {
+                dvec3 P = origin + sphereT * dir;
+                const Material& m = scene.materials[scene.draws[sphereHit->draw].material];
+                dvec3 c = shadeReference(scene, m, {P, glm::normalize(P - sphereHit->center), cam.position}, variant.specular);
+                for (int k = 0; k < 3; ++k) frame.color.at(x, y)[k] = float(c[k]);
+                frame.ids[pixel] = kUncomparableId - 1 - uint32_t(sphereHit - scene.spheres.data());
+                continue;
+            }
+            if (hit.triangle == UINT32_MAX) {
+                for (int k = 0; k < 3; ++k) frame.color.at(x, y)[k] = float(settings.background[k]);
+                continue;
+            }
+            uint32_t t = hit.triangle;
+            const Material& m = materialOf(t);
+            bool back = glm::dot(scene.faceNormals[t], dir) > 0;
+            // Interpolation weights of the three vertices, by the variant's qualifier.
+            dvec3 w(1.0, 0.0, 0.0);
+            uint32_t id = t + 1;
+            switch (variant.interp) {
+            case Interp::Smooth: w = {1.0 - hit.u - hit.v, hit.u, hit.v}; break;
+            case Interp::Flat: w = {1.0, 0.0, 0.0}; break; // the provoking vertex
+            case Interp::NoPerspective: {
+                dvec3 s[3];
+                for (int k = 0; k < 3; ++k) s[k] = rc.project(scene.positions[3 * t + size_t(k)]);
+                if (std::min({s[0].z, s[1].z, s[2].z}) <= cam.znear && !cam.orthographic) {
+                    id = kUncomparableId;
+                    w = {1.0 - hit.u - hit.v, hit.u, hit.v};
+                    break;
+                }
+                double px = x + 0.5, py = y + 0.5;
+                double area = (s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[2].x - s[0].x) * (s[1].y - s[0].y);
+                double w1 = ((px - s[0].x) * (s[2].y - s[0].y) - (s[2].x - s[0].x) * (py - s[0].y)) / area;
+                double w2 = ((s[1].x - s[0].x) * (py - s[0].y) - (px - s[0].x) * (s[1].y - s[0].y)) / area;
+                w = {1.0 - w1 - w2, w1, w2};
+                break;
+            }
+            }
+            auto mix3 = [&](const std::vector<dvec3>& a) {
+                return w[0] * a[3 * t] + w[1] * a[3 * t + 1] + w[2] * a[3 * t + 2];
+            };
+            dvec3 c;
+            if (variant.lighting == Lighting::Vertex) {
+                c = back ? mix3(litBack) : mix3(litFront);
+            } else {
+                dvec3 P = mix3(scene.positions);
+                dvec3 n = mix3(scene.normals);
+                double len = glm::length(n);
+                dvec3 N = len < 1e-6 ? scene.faceNormals[t] : n / len;
+                if (back) N = -N; // only double-sided materials get here
+                c = shadeReference(scene, m, {P, N, cam.position, mix3(scene.colors)}, variant.specular);
+            }
+            for (int k = 0; k < 3; ++k) frame.color.at(x, y)[k] = float(c[k]);
+            frame.ids[pixel] = id;
+        }
+    };
+
+    unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+    std::vector<std::thread> pool;
+    std::atomic<uint32_t> nextRow{0};
+    for (unsigned i = 0; i < threads; ++i)
+        pool.emplace_back([&] {
+            for (uint32_t y; (y = nextRow++) < H;) traceRow(y);
+        });
+    for (auto& th : pool) th.join();
+    return frame;
+}
+
+} // namespace pl

@@ -1,0 +1,32 @@
+#pragma once
+// The CPU reference renderer: the oracle the GPU is checked against. Double precision, one ray through each
+// pixel center, nearest hit through a BVH, and the lighting formula of spec section 1 written out again here,
+// on purpose apart from the GLSL, so that a slip in one cannot hide in the other.
+#include "image.h"
+#include "scene.h"
+#include "shading.h"
+
+#include <vector>
+
+namespace pl {
+
+struct ReferenceOptions {
+    bool analytic = false; // intersect the true spheres of extras.phong.analytic instead of their meshes
+    unsigned threads = 0;  // 0: one per hardware thread
+};
+
+struct ReferenceFrame {
+    Image color;
+    std::vector<uint32_t> ids; // per pixel: triangle + 1, kBackgroundId, or kUncomparableId
+};
+
+ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings, const ReferenceOptions& options = {});
+
+// The formula of spec section 1 at one point, in double. Exposed for unit tests.
+struct ShadePoint {
+    glm::dvec3 position, normal, eye;
+    glm::dvec3 vertexColor{1.0};
+};
+glm::dvec3 shadeReference(const Scene& scene, const Material& material, const ShadePoint& point, Specular specular);
+
+} // namespace pl

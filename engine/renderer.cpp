@@ -1,0 +1,434 @@
+#include "renderer.h"
+#include "error.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace pl {
+namespace {
+
+struct Vertex {
+    float position[3];
+    float normal[3];
+    float color[3];
+    float faceNormal[3];
+};
+
+std::string defaultCachePath() {
+    std::filesystem::path base;
+    if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) base = xdg;
+    else if (const char* home = std::getenv("HOME"); home && *home) base = std::filesystem::path(home) / ".cache";
+    else return "";
+    return (base / "phonglab" / "pipelines.bin").string();
+}
+
+VkShaderModule createModule(Context& ctx, const uint32_t* words, size_t count) {
+    VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    info.codeSize = count * 4;
+    info.pCode = words;
+    VkShaderModule module;
+    PL_VK(vkCreateShaderModule(ctx.device, &info, nullptr, &module));
+    return module;
+}
+
+gpu::vec4 v4(const glm::dvec3& v, double w = 0.0) { return gpu::vec4(float(v.x), float(v.y), float(v.z), float(w)); }
+
+} // namespace
+
+glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double aspect) {
+    // View: the inverse of the camera's rigid frame, taken about the origin-relative camera position.
+    glm::dmat3 rt = glm::transpose(camera.rotation);
+    glm::dmat4 view(rt);
+    view[3] = glm::dvec4(-(rt * (camera.position - origin)), 1.0);
+    // Projection to Vulkan clip space with y up (the viewport flips it) and reverse-Z: depth 1 at the near plane,
+    // 0 at the far plane or at infinity, which spends float depth precision where perspective needs it.
+    glm::dmat4 proj(0.0);
+    double n = camera.znear, f = camera.zfar;
+    if (camera.orthographic) {
+        proj[0][0] = 1.0 / camera.xmag;
+        proj[1][1] = 1.0 / camera.ymag;
+        proj[2][2] = 1.0 / (f - n);
+        proj[3][2] = f / (f - n);
+        proj[3][3] = 1.0;
+    } else {
+        double t = std::tan(camera.yfov / 2);
+        proj[0][0] = 1.0 / (aspect * t);
+        proj[1][1] = 1.0 / t;
+        proj[2][3] = -1.0;
+        if (std::isinf(f)) {
+            proj[3][2] = n;
+        } else {
+            proj[2][2] = n / (f - n);
+            proj[3][2] = n * f / (f - n);
+        }
+    }
+    return proj * view;
+}
+
+void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const RendererOptions& options) {
+    r.ctx = &ctx;
+    r.origin = scene.camera.position;
+
+    // Buffers: de-indexed vertices relative to the origin, and the two uniform blocks.
+    std::vector<Vertex> vertices(scene.positions.size());
+    for (size_t i = 0; i < vertices.size(); ++i) {
+        glm::dvec3 p = scene.positions[i] - r.origin;
+        const glm::dvec3 &n = scene.normals[i], &c = scene.colors[i], &f = scene.faceNormals[i / 3];
+        vertices[i] = {{float(p.x), float(p.y), float(p.z)},
+                       {float(n.x), float(n.y), float(n.z)},
+                       {float(c.x), float(c.y), float(c.z)},
+                       {float(f.x), float(f.y), float(f.z)}};
+    }
+    r.vertices = createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * vertices.size(), sizeof(Vertex)),
+                                  VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    if (!vertices.empty()) std::memcpy(r.vertices.mapped, vertices.data(), sizeof(Vertex) * vertices.size());
+    r.frameUniforms = createHostBuffer(ctx, sizeof(gpu::FrameData), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+    r.lightUniforms = createHostBuffer(ctx, sizeof(gpu::LightData) * PL_MAX_LIGHTS, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+    std::memset(r.lightUniforms.mapped, 0, sizeof(gpu::LightData) * PL_MAX_LIGHTS);
+
+    for (const Draw& d : scene.draws) {
+        const Material& m = scene.materials[d.material];
+        gpu::MaterialPush push{};
+        push.emissive = v4(m.emissive);
+        push.ambient = v4(m.ambient);
+        push.diffuse = v4(m.diffuse);
+        push.specular = v4(m.specular, m.shininess);
+        push.flags = gpu::ivec4((m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0), 0, 0, 0);
+        r.draws.push_back({d.firstVertex, d.vertexCount, push,
+                           VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT)});
+    }
+
+    // Descriptors: binding 0 the frame block, binding 1 the light block, both read by both stages.
+    VkDescriptorSetLayoutBinding bindings[2] = {};
+    for (uint32_t i = 0; i < 2; ++i) {
+        bindings[i].binding = i;
+        bindings[i].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+        bindings[i].descriptorCount = 1;
+        bindings[i].stageFlags = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+    }
+    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    setInfo.bindingCount = 2;
+    setInfo.pBindings = bindings;
+    PL_VK(vkCreateDescriptorSetLayout(ctx.device, &setInfo, nullptr, &r.setLayout));
+
+    VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::MaterialPush)};
+    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layoutInfo.setLayoutCount = 1;
+    layoutInfo.pSetLayouts = &r.setLayout;
+    layoutInfo.pushConstantRangeCount = 1;
+    layoutInfo.pPushConstantRanges = &push;
+    PL_VK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &r.pipelineLayout));
+
+    VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2};
+    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    poolInfo.maxSets = 1;
+    poolInfo.poolSizeCount = 1;
+    poolInfo.pPoolSizes = &poolSize;
+    PL_VK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &r.descriptorPool));
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = r.descriptorPool;
+    alloc.descriptorSetCount = 1;
+    alloc.pSetLayouts = &r.setLayout;
+    PL_VK(vkAllocateDescriptorSets(ctx.device, &alloc, &r.descriptorSet));
+    VkDescriptorBufferInfo bufferInfos[2] = {{r.frameUniforms.buffer, 0, sizeof(gpu::FrameData)},
+                                             {r.lightUniforms.buffer, 0, sizeof(gpu::LightData) * PL_MAX_LIGHTS}};
+    VkWriteDescriptorSet writes[2] = {};
+    for (uint32_t i = 0; i < 2; ++i) {
+        writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+        writes[i].dstSet = r.descriptorSet;
+        writes[i].dstBinding = i;
+        writes[i].descriptorCount = 1;
+        writes[i].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+        writes[i].pBufferInfo = &bufferInfos[i];
+    }
+    vkUpdateDescriptorSets(ctx.device, 2, writes, 0, nullptr);
+
+    // Pipeline cache: drivers check the header and ignore data from another driver or version.
+    r.pipelineCachePath = options.pipelineCachePath.empty() ? defaultCachePath() : options.pipelineCachePath;
+    if (r.pipelineCachePath == "-") r.pipelineCachePath.clear();
+    std::string cacheData;
+    if (!r.pipelineCachePath.empty()) {
+        std::ifstream in(r.pipelineCachePath, std::ios::binary);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        cacheData = ss.str();
+    }
+    VkPipelineCacheCreateInfo cacheInfo{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
+    cacheInfo.initialDataSize = cacheData.size();
+    cacheInfo.pInitialData = cacheData.data();
+    if (vkCreatePipelineCache(ctx.device, &cacheInfo, nullptr, &r.pipelineCache) != VK_SUCCESS) {
+        cacheInfo.initialDataSize = 0;
+        PL_VK(vkCreatePipelineCache(ctx.device, &cacheInfo, nullptr, &r.pipelineCache));
+    }
+}
+
+VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std::vector<uint32_t>& fs) {
+    Context& ctx = *r.ctx;
+    VkShaderModule modules[2] = {createModule(ctx, vs.data(), vs.size()), createModule(ctx, fs.data(), fs.size())};
+    VkPipelineShaderStageCreateInfo stages[2] = {};
+    for (int i = 0; i < 2; ++i) {
+        stages[i].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+        stages[i].stage = i == 0 ? VK_SHADER_STAGE_VERTEX_BIT : VK_SHADER_STAGE_FRAGMENT_BIT;
+        stages[i].module = modules[i];
+        stages[i].pName = "main";
+    }
+    VkVertexInputBindingDescription binding{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
+    VkVertexInputAttributeDescription attributes[4] = {
+        {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
+        {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)},
+        {2, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, color)},
+        {3, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, faceNormal)},
+    };
+    VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    vertexInput.vertexBindingDescriptionCount = 1;
+    vertexInput.pVertexBindingDescriptions = &binding;
+    vertexInput.vertexAttributeDescriptionCount = 4;
+    vertexInput.pVertexAttributeDescriptions = attributes;
+    VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    viewport.viewportCount = 1;
+    viewport.scissorCount = 1;
+    VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    raster.polygonMode = VK_POLYGON_MODE_FILL;
+    raster.cullMode = VK_CULL_MODE_BACK_BIT; // dynamic: per draw, none for double-sided materials
+    // Counter-clockwise is glTF's front face; the negative-height viewport keeps that meaning in Vulkan.
+    raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    raster.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    depth.depthTestEnable = VK_TRUE;
+    depth.depthWriteEnable = VK_TRUE;
+    depth.depthCompareOp = VK_COMPARE_OP_GREATER; // reverse-Z
+    VkPipelineColorBlendAttachmentState blend[2] = {};
+    for (auto& b : blend) b.colorWriteMask = 0xF;
+    VkPipelineColorBlendStateCreateInfo blending{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    blending.attachmentCount = 2;
+    blending.pAttachments = blend;
+    VkDynamicState dynamicStates[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR, VK_DYNAMIC_STATE_CULL_MODE};
+    VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    dynamic.dynamicStateCount = 3;
+    dynamic.pDynamicStates = dynamicStates;
+    // Dynamic rendering: the pipeline names its attachment formats instead of a render pass.
+    VkFormat colorFormats[2] = {kColorFormat, kIdFormat};
+    VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
+    rendering.colorAttachmentCount = 2;
+    rendering.pColorAttachmentFormats = colorFormats;
+    rendering.depthAttachmentFormat = kDepthFormat;
+
+    VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
+    info.stageCount = 2;
+    info.pStages = stages;
+    info.pVertexInputState = &vertexInput;
+    info.pInputAssemblyState = &assembly;
+    info.pViewportState = &viewport;
+    info.pRasterizationState = &raster;
+    info.pMultisampleState = &multisample;
+    info.pDepthStencilState = &depth;
+    info.pColorBlendState = &blending;
+    info.pDynamicState = &dynamic;
+    info.layout = r.pipelineLayout;
+    VkPipeline pipeline;
+    VkResult result = vkCreateGraphicsPipelines(ctx.device, r.pipelineCache, 1, &info, nullptr, &pipeline);
+    vkDestroyShaderModule(ctx.device, modules[0], nullptr);
+    vkDestroyShaderModule(ctx.device, modules[1], nullptr);
+    vkCheck(result, "vkCreateGraphicsPipelines");
+    r.pipelineCacheDirty = true;
+    return pipeline;
+}
+
+VkPipeline pipelineFor(Renderer& r, Interp interp, Lighting lighting) {
+    auto key = std::make_pair(interp, lighting);
+    if (auto it = r.pipelines.find(key); it != r.pipelines.end()) return it->second;
+    auto embedded = [&](ShaderStage stage) {
+        const EmbeddedSpirv* m = findEmbeddedSpirv(shaderModuleName({stage, interp, lighting}));
+        if (!m) throw Error("no SPIR-V for " + shaderModuleName({stage, interp, lighting}));
+        return std::vector<uint32_t>(m->words, m->words + m->wordCount);
+    };
+    VkPipeline p = buildPipeline(r, embedded(ShaderStage::Vertex), embedded(ShaderStage::Fragment));
+    r.pipelines[key] = p;
+    return p;
+}
+
+void savePipelineCache(Renderer& r) {
+    if (r.pipelineCachePath.empty() || !r.pipelineCacheDirty) return;
+    size_t size = 0;
+    if (vkGetPipelineCacheData(r.ctx->device, r.pipelineCache, &size, nullptr) != VK_SUCCESS || size == 0) return;
+    std::string data(size, '\0');
+    if (vkGetPipelineCacheData(r.ctx->device, r.pipelineCache, &size, data.data()) != VK_SUCCESS) return;
+    std::error_code ec;
+    std::filesystem::path path(r.pipelineCachePath);
+    std::filesystem::create_directories(path.parent_path(), ec);
+    std::string tmp = r.pipelineCachePath + "." + std::to_string(::getpid()) + ".partial";
+    {
+        std::ofstream out(tmp, std::ios::binary);
+        out.write(data.data(), std::streamsize(size));
+        if (!out) {
+            std::filesystem::remove(tmp, ec);
+            return; // a cache that cannot be written only costs time on the next run
+        }
+    }
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) std::filesystem::remove(tmp, ec);
+    r.pipelineCacheDirty = false;
+}
+
+void destroyRenderer(Renderer& r) {
+    if (!r.ctx) return;
+    Context& ctx = *r.ctx;
+    vkDeviceWaitIdle(ctx.device);
+    savePipelineCache(r);
+    for (auto& [key, p] : r.pipelines) vkDestroyPipeline(ctx.device, p, nullptr);
+    r.pipelines.clear();
+    if (r.pipelineCache) vkDestroyPipelineCache(ctx.device, r.pipelineCache, nullptr);
+    if (r.descriptorPool) vkDestroyDescriptorPool(ctx.device, r.descriptorPool, nullptr);
+    if (r.pipelineLayout) vkDestroyPipelineLayout(ctx.device, r.pipelineLayout, nullptr);
+    if (r.setLayout) vkDestroyDescriptorSetLayout(ctx.device, r.setLayout, nullptr);
+    destroyBuffer(ctx, r.vertices);
+    destroyBuffer(ctx, r.frameUniforms);
+    destroyBuffer(ctx, r.lightUniforms);
+    r = Renderer{};
+}
+
+void updateUniforms(Renderer& r, const Scene& scene, const Camera& camera, const FrameSettings& settings) {
+    gpu::FrameData frame{};
+    frame.viewProj = gpu::mat4(viewProjection(camera, r.origin, double(settings.width) / double(settings.height)));
+    frame.camera = v4(camera.position - r.origin);
+    frame.ambient = v4(scene.ambient);
+    frame.options = gpu::ivec4(int(scene.lights.size()),
+                               settings.variant.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN, 0, 0);
+    std::memcpy(r.frameUniforms.mapped, &frame, sizeof frame);
+    auto* lights = static_cast<gpu::LightData*>(r.lightUniforms.mapped);
+    for (size_t i = 0; i < scene.lights.size() && i < PL_MAX_LIGHTS; ++i) {
+        const Light& l = scene.lights[i];
+        int type = l.type == LightType::Spot ? PL_LIGHT_SPOT : l.type == LightType::Directional ? PL_LIGHT_DIRECTIONAL
+                                                                                                 : PL_LIGHT_POINT;
+        lights[i].position = v4(l.position - r.origin, type);
+        lights[i].direction = v4(l.direction, l.range);
+        lights[i].intensity = v4(l.intensity, std::cos(l.outerCone));
+        lights[i].attenuation = v4(l.attenuation, std::cos(l.innerCone));
+    }
+}
+
+RenderTargets createTargets(Context& ctx, uint32_t width, uint32_t height) {
+    RenderTargets t;
+    VkImageUsageFlags colorUsage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+    t.color = createTexture(ctx, width, height, kColorFormat, colorUsage, VK_IMAGE_ASPECT_COLOR_BIT);
+    t.ids = createTexture(ctx, width, height, kIdFormat, colorUsage, VK_IMAGE_ASPECT_COLOR_BIT);
+    t.depth = createTexture(ctx, width, height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                            VK_IMAGE_ASPECT_DEPTH_BIT);
+    t.readback = createHostBuffer(ctx, VkDeviceSize(width) * height * (16 + 4), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    return t;
+}
+
+void destroyTargets(Context& ctx, RenderTargets& t) {
+    destroyTexture(ctx, t.color);
+    destroyTexture(ctx, t.ids);
+    destroyTexture(ctx, t.depth);
+    destroyBuffer(ctx, t.readback);
+}
+
+void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const FrameSettings& settings,
+                 VkPipeline pipeline) {
+    const VkPipelineStageFlags2 colorStage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+    const VkPipelineStageFlags2 depthStages =
+        VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+    // Previous contents are cleared, so UNDEFINED is the honest old layout; the wait covers an earlier frame's copy.
+    for (VkImage image : {t.color.image, t.ids.image})
+        imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                     VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0, colorStage,
+                     VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+    imageBarrier(cmd, t.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                 VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, depthStages, VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+                 depthStages, VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT);
+
+    VkRenderingAttachmentInfo colors[2] = {};
+    for (int i = 0; i < 2; ++i) {
+        colors[i].sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO;
+        colors[i].imageView = i == 0 ? t.color.view : t.ids.view;
+        colors[i].imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        colors[i].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+        colors[i].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    }
+    const glm::dvec3& bg = settings.background;
+    colors[0].clearValue.color = {{float(bg.x), float(bg.y), float(bg.z), 1.0f}};
+    colors[1].clearValue.color.uint32[0] = kBackgroundId;
+    VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    depth.imageView = t.depth.view;
+    depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    depth.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    depth.clearValue.depthStencil = {0.0f, 0}; // reverse-Z: 0 is the far plane
+    VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    rendering.renderArea = {{0, 0}, {t.color.width, t.color.height}};
+    rendering.layerCount = 1;
+    rendering.colorAttachmentCount = 2;
+    rendering.pColorAttachments = colors;
+    rendering.pDepthAttachment = &depth;
+    vkCmdBeginRendering(cmd, &rendering);
+
+    // A negative height puts +y up, as in the lab's OpenGL, and keeps counter-clockwise as the front face.
+    VkViewport viewport{0.0f, float(t.color.height), float(t.color.width), -float(t.color.height), 0.0f, 1.0f};
+    VkRect2D scissor{{0, 0}, {t.color.width, t.color.height}};
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelineLayout, 0, 1, &r.descriptorSet, 0, nullptr);
+    VkDeviceSize offset = 0;
+    vkCmdBindVertexBuffers(cmd, 0, 1, &r.vertices.buffer, &offset);
+    for (const Renderer::DrawCall& d : r.draws) {
+        vkCmdSetCullMode(cmd, d.cull);
+        vkCmdPushConstants(cmd, r.pipelineLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                           sizeof d.material, &d.material);
+        vkCmdDraw(cmd, d.vertexCount, 1, d.firstVertex, 0); // firstVertex keeps gl_VertexIndex / 3 global
+    }
+    vkCmdEndRendering(cmd);
+
+    for (VkImage image : {t.color.image, t.ids.image})
+        imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                     VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, colorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
+                     VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+}
+
+GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& settings) {
+    Context& ctx = *r.ctx;
+    const uint32_t W = settings.width, H = settings.height;
+    VkPipeline pipeline = pipelineFor(r, settings.variant.interp, settings.variant.lighting);
+    updateUniforms(r, scene, scene.camera, settings);
+    RenderTargets t = createTargets(ctx, W, H);
+    submitOnce(ctx, [&](VkCommandBuffer cmd) {
+        recordScene(r, cmd, t, settings, pipeline);
+        VkBufferImageCopy region{};
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.imageExtent = {W, H, 1};
+        vkCmdCopyImageToBuffer(cmd, t.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1, &region);
+        region.bufferOffset = VkDeviceSize(W) * H * 16;
+        vkCmdCopyImageToBuffer(cmd, t.ids.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1, &region);
+        // Make the transfer writes visible to the host before the fence lets us read the mapped buffer.
+        VkMemoryBarrier2 toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+        toHost.srcStageMask = VK_PIPELINE_STAGE_2_TRANSFER_BIT;
+        toHost.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+        toHost.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+        toHost.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+        VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+        dep.memoryBarrierCount = 1;
+        dep.pMemoryBarriers = &toHost;
+        vkCmdPipelineBarrier2(cmd, &dep);
+    });
+    GpuFrame frame;
+    frame.color = Image(W, H);
+    frame.ids.resize(size_t(W) * H);
+    const float* rgba = static_cast<const float*>(t.readback.mapped);
+    for (size_t i = 0; i < size_t(W) * H; ++i)
+        for (int k = 0; k < 3; ++k) frame.color.rgb[i * 3 + size_t(k)] = rgba[i * 4 + size_t(k)];
+    std::memcpy(frame.ids.data(), static_cast<const char*>(t.readback.mapped) + size_t(W) * H * 16, size_t(W) * H * 4);
+    destroyTargets(ctx, t);
+    return frame;
+}
+
+} // namespace pl

@@ -1,0 +1,83 @@
+#pragma once
+// The GPU renderer: the scene's buffers, one pipeline per shading variant, and the frame recorded with dynamic
+// rendering into float color + triangle-id + depth targets. The headless command and the viewer share it.
+#include "image.h"
+#include "scene.h"
+#include "shader_variants.h"
+#include "shading.h"
+#include "vk_resources.h"
+
+#include "../shaders/shared_types.h"
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace pl {
+
+struct RendererOptions {
+    std::string pipelineCachePath; // empty: $XDG_CACHE_HOME/phonglab or ~/.cache/phonglab; "-": no disk cache
+};
+
+// The targets one frame renders into. Color is linear RGBA32F so that the PFM output is unclamped.
+struct RenderTargets {
+    Texture color, ids, depth;
+    Buffer readback; // color then ids, host-visible, for the headless path
+};
+
+constexpr VkFormat kColorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
+constexpr VkFormat kIdFormat = VK_FORMAT_R32_UINT;
+constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+
+struct Renderer {
+    Context* ctx = nullptr;
+    VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+    VkPipelineLayout pipelineLayout = VK_NULL_HANDLE;
+    VkDescriptorPool descriptorPool = VK_NULL_HANDLE;
+    VkDescriptorSet descriptorSet = VK_NULL_HANDLE;
+    VkPipelineCache pipelineCache = VK_NULL_HANDLE;
+    std::string pipelineCachePath;
+    bool pipelineCacheDirty = false;
+    std::map<std::pair<Interp, Lighting>, VkPipeline> pipelines;
+
+    Buffer vertices, frameUniforms, lightUniforms;
+    struct DrawCall {
+        uint32_t firstVertex, vertexCount;
+        gpu::MaterialPush material;
+        VkCullModeFlags cull;
+    };
+    std::vector<DrawCall> draws;
+    // World offset subtracted in double on the host, so lighting runs on small camera-relative numbers.
+    glm::dvec3 origin{0.0};
+};
+
+void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const RendererOptions& options = {});
+void destroyRenderer(Renderer& r);
+
+// The pipeline of a variant, built on first use. With SPIR-V given, replaces it (hot reload).
+VkPipeline pipelineFor(Renderer& r, Interp interp, Lighting lighting);
+VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vertexSpirv, const std::vector<uint32_t>& fragmentSpirv);
+void savePipelineCache(Renderer& r);
+
+// Camera and lights into the uniform buffers; call again when they move.
+void updateUniforms(Renderer& r, const Scene& scene, const Camera& camera, const FrameSettings& settings);
+
+// Clip-space matrix of spec section 3's camera, reverse-Z, for an origin-relative world. Double precision.
+glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double aspect);
+
+RenderTargets createTargets(Context& ctx, uint32_t width, uint32_t height);
+void destroyTargets(Context& ctx, RenderTargets& targets);
+
+// Records the scene pass into targets (left in TRANSFER_SRC layout). Viewport may be a sub-rectangle (comparison).
+void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& targets, const FrameSettings& settings,
+                 VkPipeline pipeline);
+
+struct GpuFrame {
+    Image color;
+    std::vector<uint32_t> ids;
+};
+
+// The headless path: upload, draw, read back, wait.
+GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& settings);
+
+} // namespace pl

@@ -1,0 +1,553 @@
+// glTF 2.0 loading with the spec's profile (section 3). Everything is flattened to world space in double
+// precision here, once, so the GPU renderer and the CPU reference start from the very same numbers.
+#include "scene.h"
+#include "error.h"
+
+#include <tiny_gltf.h>
+
+#include <glm/gtc/matrix_inverse.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <set>
+
+namespace pl {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Collects "FILE: element: problem" for the one error we throw.
+struct Checker {
+    std::string file;
+    [[noreturn]] void fail(const std::string& element, const std::string& problem) const {
+        throw Error(file + ": " + element + ": " + problem);
+    }
+    void finite(double v, const std::string& element) const {
+        if (!std::isfinite(v)) fail(element, "is not a finite number");
+    }
+    void nonNegative(double v, const std::string& element) const {
+        finite(v, element);
+        if (v < 0.0) fail(element, "is negative (" + std::to_string(v) + ")");
+    }
+};
+
+std::string indexed(const char* what, size_t i) { return std::string(what) + "[" + std::to_string(i) + "]"; }
+
+const tinygltf::Value* member(const tinygltf::Value& object, const char* key) {
+    if (!object.IsObject() || !object.Has(key)) return nullptr;
+    return &object.Get(key);
+}
+
+const tinygltf::Value* phongExtras(const tinygltf::Value& extras) { return member(extras, "phong"); }
+
+double number(const Checker& c, const tinygltf::Value& v, const std::string& element) {
+    if (!v.IsNumber()) c.fail(element, "must be a number");
+    double d = v.GetNumberAsDouble();
+    c.finite(d, element);
+    return d;
+}
+
+glm::dvec3 vec3Value(const Checker& c, const tinygltf::Value& v, const std::string& element) {
+    if (!v.IsArray() || v.ArrayLen() != 3) c.fail(element, "must be an array of 3 numbers");
+    glm::dvec3 r;
+    for (int i = 0; i < 3; ++i) r[i] = number(c, v.Get(i), element + "[" + std::to_string(i) + "]");
+    return r;
+}
+
+glm::dvec3 nonNegativeVec3(const Checker& c, const tinygltf::Value& v, const std::string& element) {
+    glm::dvec3 r = vec3Value(c, v, element);
+    for (int i = 0; i < 3; ++i) c.nonNegative(r[i], element + "[" + std::to_string(i) + "]");
+    return r;
+}
+
+// ---- accessors -------------------------------------------------------------------------------------------
+
+size_t componentSize(int componentType) {
+    switch (componentType) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_INT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    case TINYGLTF_COMPONENT_TYPE_DOUBLE: return 8;
+    default: return 0;
+    }
+}
+
+double readComponent(const unsigned char* p, int componentType, bool normalized) {
+    switch (componentType) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+        int8_t v;
+        std::memcpy(&v, p, 1);
+        return normalized ? std::max(v / 127.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? *p / 255.0 : *p;
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+        int16_t v;
+        std::memcpy(&v, p, 2);
+        return normalized ? std::max(v / 32767.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        uint16_t v;
+        std::memcpy(&v, p, 2);
+        return normalized ? v / 65535.0 : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+        uint32_t v;
+        std::memcpy(&v, p, 4);
+        return v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_INT: {
+        int32_t v;
+        std::memcpy(&v, p, 4);
+        return v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+        float v;
+        std::memcpy(&v, p, 4);
+        return v;
+    }
+    default: {
+        double v;
+        std::memcpy(&v, p, 8);
+        return v;
+    }
+    }
+}
+
+// A bounds-checked view of `count` elements of `components` numbers each in one buffer view.
+struct ElementSpan {
+    const unsigned char* data = nullptr;
+    size_t stride = 0;
+};
+
+ElementSpan viewSpan(const Checker& c, const tinygltf::Model& m, int viewIndex, size_t offset, size_t count,
+                     size_t elementSize, const std::string& element) {
+    if (viewIndex < 0 || size_t(viewIndex) >= m.bufferViews.size())
+        c.fail(element, "bufferView " + std::to_string(viewIndex) + " does not exist");
+    const tinygltf::BufferView& view = m.bufferViews[size_t(viewIndex)];
+    if (view.buffer < 0 || size_t(view.buffer) >= m.buffers.size())
+        c.fail(indexed("bufferViews", size_t(viewIndex)), "buffer " + std::to_string(view.buffer) + " does not exist");
+    const tinygltf::Buffer& buffer = m.buffers[size_t(view.buffer)];
+    size_t stride = view.byteStride ? view.byteStride : elementSize;
+    if (view.byteOffset > buffer.data.size() || view.byteLength > buffer.data.size() - view.byteOffset)
+        c.fail(indexed("bufferViews", size_t(viewIndex)), "is out of bounds of its buffer");
+    if (count > 0 && (offset > view.byteLength || elementSize > view.byteLength - offset ||
+                      (count - 1) > (view.byteLength - offset - elementSize) / stride))
+        c.fail(element, "is out of bounds of bufferViews[" + std::to_string(viewIndex) + "]");
+    return {buffer.data.data() + view.byteOffset + offset, stride};
+}
+
+// Reads an accessor as doubles, `components` per element, sparse substitution included.
+std::vector<double> readAccessor(const Checker& c, const tinygltf::Model& m, int index, int wantComponents,
+                                 const std::string& use) {
+    std::string element = use + " (accessors[" + std::to_string(index) + "])";
+    if (index < 0 || size_t(index) >= m.accessors.size()) c.fail(use, "accessor does not exist");
+    const tinygltf::Accessor& a = m.accessors[size_t(index)];
+    int components = tinygltf::GetNumComponentsInType(uint32_t(a.type));
+    size_t csize = componentSize(a.componentType);
+    if (csize == 0 || components <= 0) c.fail(element, "has an unknown component or element type");
+    if (wantComponents > 0 && components < wantComponents)
+        c.fail(element, "has " + std::to_string(components) + " components, needs " + std::to_string(wantComponents));
+    size_t esize = csize * size_t(components);
+    std::vector<double> out(a.count * size_t(components), 0.0);
+    if (a.bufferView >= 0) {
+        ElementSpan s = viewSpan(c, m, a.bufferView, a.byteOffset, a.count, esize, element);
+        for (size_t i = 0; i < a.count; ++i)
+            for (int k = 0; k < components; ++k)
+                out[i * size_t(components) + size_t(k)] =
+                    readComponent(s.data + i * s.stride + size_t(k) * csize, a.componentType, a.normalized);
+    }
+    if (a.sparse.isSparse) {
+        size_t n = size_t(std::max(a.sparse.count, 0));
+        size_t isize = componentSize(a.sparse.indices.componentType);
+        if (isize == 0) c.fail(element, "sparse indices have an unknown component type");
+        ElementSpan is = viewSpan(c, m, a.sparse.indices.bufferView, size_t(a.sparse.indices.byteOffset), n, isize,
+                                  element + " sparse indices");
+        is.stride = isize;
+        ElementSpan vs = viewSpan(c, m, a.sparse.values.bufferView, size_t(a.sparse.values.byteOffset), n, esize,
+                                  element + " sparse values");
+        vs.stride = esize;
+        for (size_t i = 0; i < n; ++i) {
+            double target = readComponent(is.data + i * isize, a.sparse.indices.componentType, false);
+            if (target < 0 || target >= double(a.count)) c.fail(element, "sparse index out of range");
+            for (int k = 0; k < components; ++k)
+                out[size_t(target) * size_t(components) + size_t(k)] =
+                    readComponent(vs.data + i * esize + size_t(k) * csize, a.componentType, a.normalized);
+        }
+    }
+    for (double v : out)
+        if (!std::isfinite(v)) c.fail(element, "holds a NaN or infinite number");
+    if (wantComponents > 0 && components != wantComponents) { // keep the first wantComponents of each element
+        std::vector<double> trimmed;
+        trimmed.reserve(a.count * size_t(wantComponents));
+        for (size_t i = 0; i < a.count; ++i)
+            for (int k = 0; k < wantComponents; ++k) trimmed.push_back(out[i * size_t(components) + size_t(k)]);
+        return trimmed;
+    }
+    return out;
+}
+
+// ---- nodes -----------------------------------------------------------------------------------------------
+
+glm::dmat4 localMatrix(const Checker& c, const tinygltf::Node& node, size_t index) {
+    std::string element = indexed("nodes", index);
+    if (node.matrix.size() == 16) {
+        glm::dmat4 m;
+        for (int i = 0; i < 16; ++i) {
+            c.finite(node.matrix[size_t(i)], element + ".matrix");
+            m[i / 4][i % 4] = node.matrix[size_t(i)];
+        }
+        return m;
+    }
+    glm::dmat4 t(1.0), r(1.0), s(1.0);
+    if (node.translation.size() == 3) {
+        for (double v : node.translation) c.finite(v, element + ".translation");
+        t = glm::translate(glm::dmat4(1.0), glm::dvec3(node.translation[0], node.translation[1], node.translation[2]));
+    }
+    if (node.rotation.size() == 4) {
+        for (double v : node.rotation) c.finite(v, element + ".rotation");
+        glm::dquat q(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
+        if (glm::length(q) < 1e-12) c.fail(element + ".rotation", "is a zero quaternion");
+        r = glm::mat4_cast(glm::normalize(q));
+    }
+    if (node.scale.size() == 3) {
+        for (double v : node.scale) c.finite(v, element + ".scale");
+        s = glm::scale(glm::dmat4(1.0), glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
+    }
+    return t * r * s;
+}
+
+Material defaultMaterial() {
+    Material m;
+    m.name = "(default)";
+    m.diffuse = glm::dvec3(1.0); // glTF's default baseColorFactor
+    m.ambient = m.diffuse;
+    return m;
+}
+
+Material loadMaterial(const Checker& c, const tinygltf::Material& gm, size_t index) {
+    std::string element = indexed("materials", index);
+    Material m;
+    m.name = gm.name;
+    m.doubleSided = gm.doubleSided;
+    const auto& base = gm.pbrMetallicRoughness.baseColorFactor;
+    for (size_t i = 0; i < 3 && i < base.size(); ++i) {
+        c.nonNegative(base[i], element + ".pbrMetallicRoughness.baseColorFactor[" + std::to_string(i) + "]");
+        m.diffuse[int(i)] = base[i];
+    }
+    for (size_t i = 0; i < 3 && i < gm.emissiveFactor.size(); ++i) {
+        c.nonNegative(gm.emissiveFactor[i], element + ".emissiveFactor[" + std::to_string(i) + "]");
+        m.emissive[int(i)] = gm.emissiveFactor[i];
+    }
+    m.ambient = m.diffuse;
+    m.specular = glm::dvec3(0.5);
+    m.shininess = 30.0;
+    m.unlit = gm.extensions.count("KHR_materials_unlit") > 0;
+    if (const tinygltf::Value* phong = phongExtras(gm.extras)) {
+        std::string p = element + ".extras.phong";
+        if (const auto* v = member(*phong, "emissive")) m.emissive = nonNegativeVec3(c, *v, p + ".emissive");
+        if (const auto* v = member(*phong, "ambient")) m.ambient = nonNegativeVec3(c, *v, p + ".ambient");
+        if (const auto* v = member(*phong, "diffuse")) m.diffuse = nonNegativeVec3(c, *v, p + ".diffuse");
+        if (const auto* v = member(*phong, "specular")) m.specular = nonNegativeVec3(c, *v, p + ".specular");
+        if (const auto* v = member(*phong, "shininess")) {
+            m.shininess = number(c, *v, p + ".shininess");
+            c.nonNegative(m.shininess, p + ".shininess");
+        }
+    }
+    return m;
+}
+
+Light loadLight(const Checker& c, const tinygltf::Light& gl, size_t index, const glm::dmat4& world) {
+    std::string element = indexed("lights", index);
+    Light l;
+    l.name = gl.name;
+    glm::dvec3 color(1.0);
+    for (size_t i = 0; i < 3 && i < gl.color.size(); ++i) {
+        c.nonNegative(gl.color[i], element + ".color[" + std::to_string(i) + "]");
+        color[int(i)] = gl.color[i];
+    }
+    c.nonNegative(gl.intensity, element + ".intensity");
+    l.intensity = color * gl.intensity;
+    if (gl.type == "point") l.type = LightType::Point;
+    else if (gl.type == "spot") l.type = LightType::Spot;
+    else if (gl.type == "directional") l.type = LightType::Directional;
+    else c.fail(element + ".type", "'" + gl.type + "' is not point, spot or directional");
+    c.nonNegative(gl.range, element + ".range");
+    l.range = l.type == LightType::Directional ? 0.0 : gl.range;
+    if (l.type == LightType::Spot) {
+        l.innerCone = gl.spot.innerConeAngle;
+        l.outerCone = gl.spot.outerConeAngle;
+        c.nonNegative(l.innerCone, element + ".spot.innerConeAngle");
+        c.nonNegative(l.outerCone, element + ".spot.outerConeAngle");
+        if (l.outerCone > kPi / 2)
+            c.fail(element + ".spot.outerConeAngle", std::to_string(l.outerCone) + " is greater than pi/2");
+        if (l.innerCone > l.outerCone)
+            c.fail(element + ".spot.innerConeAngle", "is greater than outerConeAngle");
+    }
+    if (const tinygltf::Value* phong = phongExtras(gl.extras)) {
+        if (const auto* v = member(*phong, "attenuation")) {
+            l.attenuation = nonNegativeVec3(c, *v, element + ".extras.phong.attenuation");
+            if (l.attenuation == glm::dvec3(0.0))
+                c.fail(element + ".extras.phong.attenuation", "is all zero [0, 0, 0]");
+        }
+    }
+    l.position = glm::dvec3(world[3]);
+    glm::dvec3 dir = glm::dmat3(world) * glm::dvec3(0.0, 0.0, -1.0);
+    double len = glm::length(dir);
+    if (!std::isfinite(len) || len < 1e-12) c.fail(element, "its node gives a zero-length direction");
+    l.direction = dir / len;
+    return l;
+}
+
+Camera loadCamera(const Checker& c, const tinygltf::Camera& gc, size_t index, const glm::dmat4& world) {
+    std::string element = indexed("cameras", index);
+    Camera cam;
+    cam.position = glm::dvec3(world[3]);
+    // The camera's frame is its node's rotation; any scale is removed, as glTF says cameras ignore it.
+    glm::dmat3 m(world);
+    for (int i = 0; i < 3; ++i) {
+        double len = glm::length(m[i]);
+        if (!std::isfinite(len) || len < 1e-12) c.fail(element, "its node's transform is degenerate");
+        m[i] /= len;
+    }
+    cam.rotation = m;
+    if (gc.type == "perspective") {
+        const auto& p = gc.perspective;
+        c.finite(p.yfov, element + ".perspective.yfov");
+        c.finite(p.znear, element + ".perspective.znear");
+        c.finite(p.zfar, element + ".perspective.zfar");
+        if (p.yfov <= 0 || p.yfov >= kPi) c.fail(element + ".perspective.yfov", "must be in (0, pi)");
+        if (p.znear <= 0) c.fail(element + ".perspective.znear", "must be positive");
+        if (p.zfar != 0 && p.zfar <= p.znear) c.fail(element + ".perspective.zfar", "must be greater than znear");
+        cam.yfov = p.yfov;
+        cam.znear = p.znear;
+        cam.zfar = p.zfar > 0 ? p.zfar : INFINITY;
+    } else if (gc.type == "orthographic") {
+        const auto& o = gc.orthographic;
+        for (double v : {o.xmag, o.ymag, o.znear, o.zfar}) c.finite(v, element + ".orthographic");
+        if (o.xmag == 0 || o.ymag == 0) c.fail(element + ".orthographic", "xmag and ymag must not be zero");
+        if (o.znear < 0 || o.zfar <= o.znear) c.fail(element + ".orthographic", "needs 0 <= znear < zfar");
+        cam.orthographic = true;
+        cam.xmag = o.xmag;
+        cam.ymag = o.ymag;
+        cam.znear = o.znear;
+        cam.zfar = o.zfar;
+    } else {
+        c.fail(element + ".type", "'" + gc.type + "' is not perspective or orthographic");
+    }
+    return cam;
+}
+
+bool skipImages(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
+                void*) {
+    return true; // textures are outside the profile: never decoded
+}
+
+void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Primitive& prim,
+                  const std::string& element, const glm::dmat4& world, uint32_t material, Scene& scene) {
+    auto pos = prim.attributes.find("POSITION");
+    if (pos == prim.attributes.end()) c.fail(element + ".attributes", "has no POSITION");
+    std::vector<double> p = readAccessor(c, m, pos->second, 3, element + ".attributes.POSITION");
+    size_t vertexCount = p.size() / 3;
+    std::vector<double> n, col;
+    if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
+        n = readAccessor(c, m, it->second, 3, element + ".attributes.NORMAL");
+        if (n.size() / 3 != vertexCount) c.fail(element + ".attributes.NORMAL", "count differs from POSITION");
+    }
+    if (auto it = prim.attributes.find("COLOR_0"); it != prim.attributes.end()) {
+        col = readAccessor(c, m, it->second, 3, element + ".attributes.COLOR_0");
+        if (col.size() / 3 != vertexCount) c.fail(element + ".attributes.COLOR_0", "count differs from POSITION");
+        for (double v : col)
+            if (v < 0) c.fail(element + ".attributes.COLOR_0", "holds a negative value");
+    }
+    std::vector<uint32_t> indices;
+    if (prim.indices >= 0) {
+        std::vector<double> idx = readAccessor(c, m, prim.indices, 1, element + ".indices");
+        for (double v : idx) {
+            if (v < 0 || v >= double(vertexCount))
+                c.fail(element + ".indices", "index " + std::to_string(uint64_t(v)) + " is out of range");
+            indices.push_back(uint32_t(v));
+        }
+    } else {
+        for (uint32_t i = 0; i < vertexCount; ++i) indices.push_back(i);
+    }
+    size_t triangles = indices.size() / 3;
+    glm::dmat3 m3(world);
+    glm::dmat3 normalMatrix = glm::inverseTranspose(m3);
+    bool mirrored = glm::determinant(m3) < 0.0; // glTF: a mirroring transform flips the winding
+    Draw draw;
+    draw.material = material;
+    draw.firstVertex = uint32_t(scene.positions.size());
+    for (size_t t = 0; t < triangles; ++t) {
+        uint32_t corner[3] = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
+        if (mirrored) std::swap(corner[1], corner[2]); // keeps the provoking (first) vertex
+        glm::dvec3 wp[3];
+        for (int k = 0; k < 3; ++k) {
+            size_t v = corner[k];
+            wp[k] = glm::dvec3(world * glm::dvec4(p[3 * v], p[3 * v + 1], p[3 * v + 2], 1.0));
+        }
+        glm::dvec3 face = glm::cross(wp[1] - wp[0], wp[2] - wp[0]);
+        double faceLen = glm::length(face);
+        face = faceLen > 0 && std::isfinite(faceLen) ? face / faceLen : glm::dvec3(0.0, 0.0, 1.0);
+        scene.faceNormals.push_back(face);
+        for (int k = 0; k < 3; ++k) {
+            size_t v = corner[k];
+            scene.positions.push_back(wp[k]);
+            glm::dvec3 wn = face;
+            if (!n.empty()) {
+                wn = normalMatrix * glm::dvec3(n[3 * v], n[3 * v + 1], n[3 * v + 2]);
+                double len = glm::length(wn);
+                wn = len > 1e-12 ? wn / len : glm::dvec3(0.0); // a zero normal stays zero: see the fallback
+            }
+            scene.normals.push_back(wn);
+            scene.colors.push_back(col.empty() ? glm::dvec3(1.0) : glm::dvec3(col[3 * v], col[3 * v + 1], col[3 * v + 2]));
+        }
+    }
+    draw.vertexCount = uint32_t(scene.positions.size()) - draw.firstVertex;
+    for (glm::dvec3 q : std::vector<glm::dvec3>(scene.positions.begin() + draw.firstVertex, scene.positions.end()))
+        for (int k = 0; k < 3; ++k)
+            if (!std::isfinite(q[k])) c.fail(element, "transformed positions are not finite");
+    if (draw.vertexCount > 0) scene.draws.push_back(draw);
+}
+
+} // namespace
+
+Camera labCamera() {
+    Camera cam;
+    cam.position = glm::dvec3(0.0, 1.6, 2.5);
+    double pitch = -15.0 * kPi / 180.0;
+    cam.rotation = glm::dmat3(glm::rotate(glm::dmat4(1.0), pitch, glm::dvec3(1.0, 0.0, 0.0)));
+    cam.yfov = 60.0 * kPi / 180.0;
+    cam.znear = 0.01;
+    cam.zfar = 200.0;
+    return cam;
+}
+
+Scene loadScene(const std::string& path, const LoadOptions& options) {
+    Checker c{path};
+    tinygltf::Model model;
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(skipImages, nullptr);
+    std::string err, warn;
+    bool binary = path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
+    bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                     : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    if (!ok) {
+        std::string first = err.substr(0, err.find('\n'));
+        while (!first.empty() && (first.back() == '\r' || first.back() == ' ')) first.pop_back();
+        throw Error(path + ": " + (first.empty() ? "cannot be read as glTF" : first));
+    }
+
+    static const std::set<std::string> supported = {"KHR_lights_punctual", "KHR_materials_unlit"};
+    for (const std::string& ext : model.extensionsRequired)
+        if (!supported.count(ext)) c.fail("extensionsRequired", ext + " is not supported by phonglab");
+
+    Scene scene;
+    scene.path = path;
+    scene.camera = labCamera();
+    std::set<std::string> warned;
+    auto warnOnce = [&](const std::string& key, const std::string& text) {
+        if (warned.insert(key).second) scene.warnings.push_back(path + ": " + text);
+    };
+    if (!model.textures.empty()) warnOnce("textures", "textures are outside phonglab's profile; ignored");
+    if (!model.skins.empty()) warnOnce("skins", "skins are outside phonglab's profile; the bind pose is drawn");
+    if (!model.animations.empty()) warnOnce("animations", "animations are outside phonglab's profile; ignored");
+
+    scene.materials.reserve(model.materials.size() + 1);
+    for (size_t i = 0; i < model.materials.size(); ++i) scene.materials.push_back(loadMaterial(c, model.materials[i], i));
+    const uint32_t defaultMaterialIndex = uint32_t(scene.materials.size());
+    scene.materials.push_back(defaultMaterial());
+
+    if (model.scenes.empty()) c.fail("scenes", "the file has no scene");
+    size_t sceneIndex = model.defaultScene >= 0 ? size_t(model.defaultScene) : 0;
+    if (sceneIndex >= model.scenes.size()) c.fail("scene", "the default scene does not exist");
+    const tinygltf::Scene& gs = model.scenes[sceneIndex];
+    if (const tinygltf::Value* phong = phongExtras(gs.extras))
+        if (const auto* v = member(*phong, "ambient"))
+            scene.ambient = nonNegativeVec3(c, *v, indexed("scenes", sceneIndex) + ".extras.phong.ambient");
+
+    std::vector<bool> onPath(model.nodes.size(), false);
+    int camerasSeen = 0;
+    std::function<void(int, const glm::dmat4&)> visit = [&](int nodeIndex, const glm::dmat4& parent) {
+        if (nodeIndex < 0 || size_t(nodeIndex) >= model.nodes.size())
+            c.fail("nodes", "node " + std::to_string(nodeIndex) + " does not exist");
+        size_t ni = size_t(nodeIndex);
+        if (onPath[ni]) c.fail(indexed("nodes", ni), "is its own ancestor (a cycle)");
+        onPath[ni] = true;
+        const tinygltf::Node& node = model.nodes[ni];
+        glm::dmat4 world = parent * localMatrix(c, node, ni);
+        for (int k = 0; k < 16; ++k)
+            if (!std::isfinite(world[k / 4][k % 4])) c.fail(indexed("nodes", ni), "world transform is not finite");
+        if (node.mesh >= 0) {
+            if (size_t(node.mesh) >= model.meshes.size()) c.fail(indexed("nodes", ni) + ".mesh", "does not exist");
+            const tinygltf::Mesh& mesh = model.meshes[size_t(node.mesh)];
+            uint32_t firstDraw = uint32_t(scene.draws.size());
+            for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
+                const tinygltf::Primitive& prim = mesh.primitives[pi];
+                std::string element = indexed("meshes", size_t(node.mesh)) + indexed(".primitives", pi);
+                if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) {
+                    warnOnce("mode", element + ": primitive mode " + std::to_string(prim.mode) +
+                                         " is not triangles; such primitives are skipped");
+                    continue;
+                }
+                if (!prim.targets.empty()) warnOnce("morph", element + ": morph targets are ignored");
+                if (prim.material >= 0 && size_t(prim.material) >= model.materials.size())
+                    c.fail(element + ".material", "does not exist");
+                uint32_t material = prim.material >= 0 ? uint32_t(prim.material) : defaultMaterialIndex;
+                addPrimitive(c, model, prim, element, world, material, scene);
+            }
+            if (const tinygltf::Value* phong = phongExtras(node.extras))
+                if (const auto* analytic = member(*phong, "analytic"))
+                    if (const auto* sphere = member(*analytic, "sphere")) {
+                        std::string e = indexed("nodes", ni) + ".extras.phong.analytic.sphere";
+                        const auto* center = member(*sphere, "center");
+                        const auto* radius = member(*sphere, "radius");
+                        if (!center || !radius) c.fail(e, "needs center and radius");
+                        AnalyticSphere s;
+                        s.center = glm::dvec3(world * glm::dvec4(vec3Value(c, *center, e + ".center"), 1.0));
+                        double scale = std::cbrt(std::abs(glm::determinant(glm::dmat3(world))));
+                        s.radius = number(c, *radius, e + ".radius") * scale;
+                        if (s.radius <= 0) c.fail(e + ".radius", "must be positive");
+                        if (scene.draws.size() > firstDraw) {
+                            s.draw = firstDraw;
+                            scene.spheres.push_back(s);
+                        }
+                    }
+        }
+        if (node.camera >= 0) {
+            if (size_t(node.camera) >= model.cameras.size()) c.fail(indexed("nodes", ni) + ".camera", "does not exist");
+            int wanted = options.cameraIndex < 0 ? 0 : options.cameraIndex;
+            if (camerasSeen == wanted) {
+                scene.camera = loadCamera(c, model.cameras[size_t(node.camera)], size_t(node.camera), world);
+                scene.hasCamera = true;
+            }
+            ++camerasSeen;
+        }
+        if (auto it = node.extensions.find("KHR_lights_punctual"); it != node.extensions.end()) {
+            const tinygltf::Value* li = member(it->second, "light");
+            if (!li || !li->IsInt() || li->Get<int>() < 0 || size_t(li->Get<int>()) >= model.lights.size())
+                c.fail(indexed("nodes", ni) + ".extensions.KHR_lights_punctual.light", "does not name a light");
+            size_t lightIndex = size_t(li->Get<int>());
+            scene.lights.push_back(loadLight(c, model.lights[lightIndex], lightIndex, world));
+        }
+        for (int child : node.children) visit(child, world);
+        onPath[ni] = false;
+    };
+    // Validate every light of the file, used or not, so a bad value never hides behind a missing node.
+    for (size_t i = 0; i < model.lights.size(); ++i) loadLight(c, model.lights[i], i, glm::dmat4(1.0));
+    for (int root : gs.nodes) visit(root, glm::dmat4(1.0));
+    if (scene.lights.size() > 256)
+        c.fail("extensions.KHR_lights_punctual", std::to_string(scene.lights.size()) + " lights; at most 256 are supported");
+    if (options.cameraIndex >= 0 && options.cameraIndex >= camerasSeen)
+        throw Error(path + ": --camera " + std::to_string(options.cameraIndex) + ": the scene has " +
+                    std::to_string(camerasSeen) + " camera(s)");
+    return scene;
+}
+
+} // namespace pl

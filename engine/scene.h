@@ -1,0 +1,84 @@
+#pragma once
+// The scene as phonglab sees it after loading a glTF file: flattened to world space in double precision,
+// validated against the spec's profile, ready for both the GPU renderer and the CPU reference.
+#include <glm/glm.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace pl {
+
+enum class LightType { Point, Spot, Directional };
+
+struct Material {
+    std::string name;
+    glm::dvec3 emissive{0.0}, ambient{0.0}, diffuse{0.8}, specular{0.5};
+    double shininess = 30.0;
+    bool unlit = false;
+    bool doubleSided = false;
+};
+
+struct Light {
+    std::string name;
+    LightType type = LightType::Point;
+    glm::dvec3 position{0.0};
+    glm::dvec3 direction{0.0, 0.0, -1.0}; // unit; spot and directional
+    glm::dvec3 intensity{1.0};            // color * intensity
+    glm::dvec3 attenuation{0.0, 0.0, 1.0}; // kc, kl, kq
+    double range = 0.0;                   // 0: no range window
+    double innerCone = 0.0, outerCone = 0.7853981633974483;
+};
+
+struct Camera {
+    bool orthographic = false;
+    glm::dvec3 position{0.0};
+    glm::dmat3 rotation{1.0}; // columns: right, up, back (the camera looks down -Z)
+    double yfov = 1.0471975511965976;
+    double znear = 0.01;
+    double zfar = 200.0; // +inf for an infinite perspective
+    double xmag = 1.0, ymag = 1.0;
+};
+
+// One glTF primitive after flattening: its triangles are vertices [first, first + count) of the scene arrays.
+struct Draw {
+    uint32_t material = 0;
+    uint32_t firstVertex = 0;
+    uint32_t vertexCount = 0;
+};
+
+struct AnalyticSphere {
+    glm::dvec3 center{0.0};
+    double radius = 1.0;
+    uint32_t draw = 0; // the draw whose mesh approximates it
+};
+
+// Triangles are stored de-indexed: vertex 3t, 3t+1, 3t+2 form triangle t, and 3t is its provoking vertex.
+struct Scene {
+    std::string path;
+    std::vector<Material> materials;
+    std::vector<Light> lights;
+    std::vector<Draw> draws;
+    std::vector<AnalyticSphere> spheres;
+    Camera camera;
+    bool hasCamera = false;
+    glm::dvec3 ambient{0.25};
+    std::vector<glm::dvec3> positions; // world space
+    std::vector<glm::dvec3> normals;   // unit world normals, or zero where the file's normal was zero
+    std::vector<glm::dvec3> colors;    // COLOR_0 rgb, 1 where absent
+    std::vector<glm::dvec3> faceNormals; // one per triangle, unit, from the winding (front = counter-clockwise)
+    std::vector<std::string> warnings;
+
+    size_t triangleCount() const { return positions.size() / 3; }
+};
+
+struct LoadOptions {
+    int cameraIndex = -1; // -1: the first camera node of the default scene
+};
+
+// Throws pl::Error("FILE: element: problem") for anything the profile rejects.
+Scene loadScene(const std::string& path, const LoadOptions& options = {});
+
+// The lab's camera, used when the file has none.
+Camera labCamera();
+
+} // namespace pl

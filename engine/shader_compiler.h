@@ -1,0 +1,32 @@
+#pragma once
+// GLSL -> SPIR-V with the glslang library. The one compile path: the build-time tool and F5 hot reload use it.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace pl {
+
+enum class ShaderStage { Vertex, Fragment };
+
+struct ShaderSource {
+    std::string path;    // the file, read from disk; #include resolves relative to its folder
+    ShaderStage stage;
+    std::string defines; // "#define NAME VALUE" lines prepended to the source
+};
+
+struct CompiledShader {
+    std::vector<uint32_t> spirv;
+    std::string errors; // empty on success, else lines of "file:line: message"
+    bool ok() const { return errors.empty(); }
+};
+
+CompiledShader compileShader(const ShaderSource& source);
+
+// A block member as the compiler lays it out, for the layout test.
+struct ReflectedMember {
+    std::string name;
+    int offset;
+};
+std::vector<ReflectedMember> reflectUniforms(const ShaderSource& source);
+
+} // namespace pl

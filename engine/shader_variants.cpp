@@ -1,0 +1,28 @@
+#include "shader_variants.h"
+
+namespace pl {
+
+std::string shaderModuleName(const ShaderKey& key) {
+    return std::string(key.stage == ShaderStage::Vertex ? "scene.vert" : "scene.frag") + "." + name(key.interp) + "." +
+           name(key.lighting);
+}
+
+ShaderSource shaderSource(const std::string& shaderDir, const ShaderKey& key) {
+    ShaderSource s;
+    s.path = shaderDir + (key.stage == ShaderStage::Vertex ? "/scene.vert" : "/scene.frag");
+    s.stage = key.stage;
+    // The qualifier is a define, not a copy of the shader: interface.glsl applies it to every shaded varying.
+    s.defines = std::string("#define PL_INTERP ") + name(key.interp) + "\n#define PL_VERTEX_LIGHTING " +
+                (key.lighting == Lighting::Vertex ? "1" : "0") + "\n";
+    return s;
+}
+
+std::vector<ShaderKey> allShaderKeys() {
+    std::vector<ShaderKey> keys;
+    for (ShaderStage stage : {ShaderStage::Vertex, ShaderStage::Fragment})
+        for (Interp interp : {Interp::Smooth, Interp::Flat, Interp::NoPerspective})
+            for (Lighting lighting : {Lighting::Fragment, Lighting::Vertex}) keys.push_back({stage, interp, lighting});
+    return keys;
+}
+
+} // namespace pl

@@ -1,0 +1,30 @@
+#pragma once
+// Shader variants as data: which source file and which defines make each module. The build-time compiler,
+// the renderer's embedded SPIR-V lookup and F5 hot reload all go through this one table.
+#include "shader_compiler.h"
+#include "shading.h"
+
+#include <string>
+#include <vector>
+
+namespace pl {
+
+struct ShaderKey {
+    ShaderStage stage = ShaderStage::Vertex;
+    Interp interp = Interp::Smooth;
+    Lighting lighting = Lighting::Fragment;
+};
+
+std::string shaderModuleName(const ShaderKey& key); // e.g. "scene.frag.smooth.fragment"
+ShaderSource shaderSource(const std::string& shaderDir, const ShaderKey& key);
+std::vector<ShaderKey> allShaderKeys();
+
+// SPIR-V compiled at build time by phonglab-shaderc and linked into the engine.
+struct EmbeddedSpirv {
+    const char* name;
+    const uint32_t* words;
+    size_t wordCount;
+};
+const EmbeddedSpirv* findEmbeddedSpirv(const std::string& name);
+
+} // namespace pl

@@ -1,0 +1,31 @@
+#include "shading.h"
+
+namespace pl {
+
+const char* name(Interp v) {
+    switch (v) {
+    case Interp::Flat: return "flat";
+    case Interp::NoPerspective: return "noperspective";
+    default: return "smooth";
+    }
+}
+const char* name(Lighting v) { return v == Lighting::Vertex ? "vertex" : "fragment"; }
+const char* name(Specular v) { return v == Specular::Phong ? "phong" : "blinn"; }
+
+std::optional<Interp> parseInterp(const std::string& s) {
+    for (Interp v : {Interp::Smooth, Interp::Flat, Interp::NoPerspective})
+        if (s == name(v)) return v;
+    return std::nullopt;
+}
+std::optional<Lighting> parseLighting(const std::string& s) {
+    for (Lighting v : {Lighting::Fragment, Lighting::Vertex})
+        if (s == name(v)) return v;
+    return std::nullopt;
+}
+std::optional<Specular> parseSpecular(const std::string& s) {
+    for (Specular v : {Specular::Blinn, Specular::Phong})
+        if (s == name(v)) return v;
+    return std::nullopt;
+}
+
+} // namespace pl

@@ -1,0 +1,39 @@
+#pragma once
+// The shading variants of spec section 2 and the settings a frame is made with. Both renderers take these.
+#include <glm/glm.hpp>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace pl {
+
+enum class Interp { Smooth, Flat, NoPerspective };
+enum class Lighting { Fragment, Vertex };
+enum class Specular { Blinn, Phong };
+
+struct ShadingVariant {
+    Interp interp = Interp::Smooth;
+    Lighting lighting = Lighting::Fragment;
+    Specular specular = Specular::Blinn;
+};
+
+struct FrameSettings {
+    uint32_t width = 1280, height = 720;
+    ShadingVariant variant;
+    glm::dvec3 background{0.0};
+};
+
+const char* name(Interp v);
+const char* name(Lighting v);
+const char* name(Specular v);
+std::optional<Interp> parseInterp(const std::string& s);
+std::optional<Lighting> parseLighting(const std::string& s);
+std::optional<Specular> parseSpecular(const std::string& s);
+
+// Pixel ids both renderers write beside the color: triangle index + 1, 0 for background.
+constexpr uint32_t kBackgroundId = 0;
+// The reference marks pixels it cannot model the way the rasterizer does (noperspective on a triangle that
+// crosses the camera plane, where the GPU interpolates over the clipped polygon); comparisons skip them.
+constexpr uint32_t kUncomparableId = 0xFFFFFFFFu;
+
+} // namespace pl

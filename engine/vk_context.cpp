@@ -1,0 +1,267 @@
+#include "vk_context.h"
+#include "error.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+namespace pl {
+namespace {
+
+const char* resultName(VkResult r) {
+    switch (r) {
+    case VK_NOT_READY: return "VK_NOT_READY";
+    case VK_TIMEOUT: return "VK_TIMEOUT";
+    case VK_ERROR_OUT_OF_HOST_MEMORY: return "VK_ERROR_OUT_OF_HOST_MEMORY";
+    case VK_ERROR_OUT_OF_DEVICE_MEMORY: return "VK_ERROR_OUT_OF_DEVICE_MEMORY";
+    case VK_ERROR_INITIALIZATION_FAILED: return "VK_ERROR_INITIALIZATION_FAILED";
+    case VK_ERROR_DEVICE_LOST: return "VK_ERROR_DEVICE_LOST";
+    case VK_ERROR_LAYER_NOT_PRESENT: return "VK_ERROR_LAYER_NOT_PRESENT";
+    case VK_ERROR_EXTENSION_NOT_PRESENT: return "VK_ERROR_EXTENSION_NOT_PRESENT";
+    case VK_ERROR_FEATURE_NOT_PRESENT: return "VK_ERROR_FEATURE_NOT_PRESENT";
+    case VK_ERROR_INCOMPATIBLE_DRIVER: return "VK_ERROR_INCOMPATIBLE_DRIVER";
+    case VK_ERROR_FORMAT_NOT_SUPPORTED: return "VK_ERROR_FORMAT_NOT_SUPPORTED";
+    case VK_ERROR_OUT_OF_DATE_KHR: return "VK_ERROR_OUT_OF_DATE_KHR";
+    case VK_SUBOPTIMAL_KHR: return "VK_SUBOPTIMAL_KHR";
+    case VK_ERROR_SURFACE_LOST_KHR: return "VK_ERROR_SURFACE_LOST_KHR";
+    default: return "VkResult error";
+    }
+}
+
+VKAPI_ATTR VkBool32 VKAPI_CALL onValidationMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                   VkDebugUtilsMessageTypeFlagsEXT,
+                                                   const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
+    auto* ctx = static_cast<Context*>(user);
+    if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
+        ctx->validationMessages++;
+        std::fprintf(stderr, "phonglab: validation: %s\n", data->pMessage);
+    }
+    return VK_FALSE;
+}
+
+int typeRank(VkPhysicalDeviceType type) {
+    switch (type) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 0;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 1;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 3;
+    default: return 4;
+    }
+}
+
+bool hasLayer(const char* name) {
+    uint32_t count = 0;
+    vkEnumerateInstanceLayerProperties(&count, nullptr);
+    std::vector<VkLayerProperties> layers(count);
+    vkEnumerateInstanceLayerProperties(&count, layers.data());
+    for (const auto& l : layers)
+        if (std::strcmp(l.layerName, name) == 0) return true;
+    return false;
+}
+
+VkInstance createInstance(const std::vector<const char*>& extensions, bool validation,
+                          const VkDebugUtilsMessengerCreateInfoEXT* messengerInfo) {
+    VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+    app.pApplicationName = "phonglab";
+    app.apiVersion = VK_API_VERSION_1_3;
+    const char* layer = "VK_LAYER_KHRONOS_validation";
+    VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+    info.pApplicationInfo = &app;
+    info.enabledExtensionCount = uint32_t(extensions.size());
+    info.ppEnabledExtensionNames = extensions.data();
+    if (validation) {
+        info.enabledLayerCount = 1;
+        info.ppEnabledLayerNames = &layer;
+        info.pNext = messengerInfo; // also catches messages from instance creation itself
+    }
+    VkInstance instance = VK_NULL_HANDLE;
+    VkResult r = vkCreateInstance(&info, nullptr, &instance);
+    if (r == VK_ERROR_INCOMPATIBLE_DRIVER) throw Error("no Vulkan 1.3 driver found (install mesa-vulkan-drivers)");
+    vkCheck(r, "vkCreateInstance");
+    return instance;
+}
+
+std::vector<VkPhysicalDevice> physicalDevices(VkInstance instance) {
+    uint32_t count = 0;
+    vkEnumeratePhysicalDevices(instance, &count, nullptr);
+    std::vector<VkPhysicalDevice> devices(count);
+    vkEnumeratePhysicalDevices(instance, &count, devices.data());
+    return devices;
+}
+
+std::string driverOf(VkPhysicalDevice pd) {
+    VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+    VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
+    vkGetPhysicalDeviceProperties2(pd, &props);
+    return std::string(driver.driverName) + " " + driver.driverInfo;
+}
+
+} // namespace
+
+void vkCheck(VkResult result, const char* what) {
+    if (result != VK_SUCCESS) throw Error(std::string("Vulkan call failed: ") + what + ": " + resultName(result));
+}
+
+const char* deviceTypeName(VkPhysicalDeviceType type) {
+    switch (type) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return "CPU";
+    default: return "other";
+    }
+}
+
+std::vector<DeviceInfo> listDevices() {
+    VkInstance instance = createInstance({}, false, nullptr);
+    std::vector<DeviceInfo> out;
+    for (VkPhysicalDevice pd : physicalDevices(instance)) {
+        VkPhysicalDeviceProperties p;
+        vkGetPhysicalDeviceProperties(pd, &p);
+        out.push_back({p.deviceName, p.deviceType, p.apiVersion, driverOf(pd)});
+    }
+    vkDestroyInstance(instance, nullptr);
+    return out;
+}
+
+void createContext(Context& ctx, const ContextOptions& options) {
+    const char* envValidation = std::getenv("PHONGLAB_VALIDATION");
+    ctx.validation = options.validation || (envValidation && std::strcmp(envValidation, "0") != 0 && *envValidation);
+    if (ctx.validation && !hasLayer("VK_LAYER_KHRONOS_validation"))
+        throw Error("--validation: the Khronos validation layer is not installed (vulkan-validationlayers)");
+
+    VkDebugUtilsMessengerCreateInfoEXT messengerInfo{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+    messengerInfo.messageSeverity =
+        VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    messengerInfo.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                                VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                                VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    messengerInfo.pfnUserCallback = onValidationMessage;
+    messengerInfo.pUserData = &ctx;
+
+    std::vector<const char*> extensions = options.instanceExtensions;
+    if (ctx.validation) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    ctx.instance = createInstance(extensions, ctx.validation, &messengerInfo);
+    if (ctx.validation) {
+        auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(ctx.instance, "vkCreateDebugUtilsMessengerEXT"));
+        PL_VK(create(ctx.instance, &messengerInfo, nullptr, &ctx.messenger));
+    }
+
+    // Device choice: the filter if given, else a discrete GPU, then integrated, virtual, and the CPU last.
+    std::string filter = options.deviceFilter;
+    if (filter.empty())
+        if (const char* env = std::getenv("PHONGLAB_DEVICE")) filter = env;
+    std::vector<VkPhysicalDevice> devices = physicalDevices(ctx.instance);
+    int bestRank = 1 << 30;
+    std::string names;
+    for (VkPhysicalDevice pd : devices) {
+        VkPhysicalDeviceProperties p;
+        vkGetPhysicalDeviceProperties(pd, &p);
+        names += (names.empty() ? "" : ", ") + std::string(p.deviceName);
+        if (p.apiVersion < VK_API_VERSION_1_3) continue;
+        if (!filter.empty() && std::string(p.deviceName).find(filter) == std::string::npos) continue;
+        if (typeRank(p.deviceType) < bestRank) {
+            bestRank = typeRank(p.deviceType);
+            ctx.physicalDevice = pd;
+            ctx.properties = p;
+        }
+    }
+    if (!ctx.physicalDevice) {
+        destroyContext(ctx);
+        if (!filter.empty()) throw Error("no Vulkan 1.3 device matches '" + filter + "' (devices: " + names + ")");
+        throw Error("no Vulkan 1.3 device found (install mesa-vulkan-drivers for lavapipe)");
+    }
+    vkGetPhysicalDeviceMemoryProperties(ctx.physicalDevice, &ctx.memory);
+    ctx.driverName = driverOf(ctx.physicalDevice);
+
+    uint32_t familyCount = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(ctx.physicalDevice, &familyCount, nullptr);
+    std::vector<VkQueueFamilyProperties> families(familyCount);
+    vkGetPhysicalDeviceQueueFamilyProperties(ctx.physicalDevice, &familyCount, families.data());
+    ctx.queueFamily = UINT32_MAX;
+    for (uint32_t i = 0; i < familyCount; ++i)
+        if (families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) {
+            ctx.queueFamily = i;
+            break;
+        }
+    if (ctx.queueFamily == UINT32_MAX) throw Error(std::string(ctx.properties.deviceName) + ": no graphics queue");
+
+    float priority = 1.0f;
+    VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    queueInfo.queueFamilyIndex = ctx.queueFamily;
+    queueInfo.queueCount = 1;
+    queueInfo.pQueuePriorities = &priority;
+
+    // Vulkan 1.3 core features phonglab relies on: dynamic rendering (no render pass objects) and synchronization2.
+    VkPhysicalDeviceVulkan13Features features13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    features13.dynamicRendering = VK_TRUE;
+    features13.synchronization2 = VK_TRUE;
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &features13};
+    ctx.featuresUsed = {"Vulkan 1.3", "dynamicRendering", "synchronization2", "extendedDynamicState (cull mode)"};
+
+    std::vector<const char*> deviceExtensions;
+    if (options.presentation) deviceExtensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+    VkDeviceCreateInfo deviceInfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
+    deviceInfo.queueCreateInfoCount = 1;
+    deviceInfo.pQueueCreateInfos = &queueInfo;
+    deviceInfo.enabledExtensionCount = uint32_t(deviceExtensions.size());
+    deviceInfo.ppEnabledExtensionNames = deviceExtensions.data();
+    PL_VK(vkCreateDevice(ctx.physicalDevice, &deviceInfo, nullptr, &ctx.device));
+    vkGetDeviceQueue(ctx.device, ctx.queueFamily, 0, &ctx.queue);
+
+    VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    poolInfo.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    poolInfo.queueFamilyIndex = ctx.queueFamily;
+    PL_VK(vkCreateCommandPool(ctx.device, &poolInfo, nullptr, &ctx.commandPool));
+}
+
+void destroyContext(Context& ctx) {
+    if (ctx.device) {
+        vkDeviceWaitIdle(ctx.device);
+        if (ctx.commandPool) vkDestroyCommandPool(ctx.device, ctx.commandPool, nullptr);
+        vkDestroyDevice(ctx.device, nullptr);
+    }
+    if (ctx.messenger) {
+        auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(ctx.instance, "vkDestroyDebugUtilsMessengerEXT"));
+        destroy(ctx.instance, ctx.messenger, nullptr);
+    }
+    if (ctx.instance) vkDestroyInstance(ctx.instance, nullptr);
+    ctx.commandPool = VK_NULL_HANDLE;
+    ctx.device = VK_NULL_HANDLE;
+    ctx.messenger = VK_NULL_HANDLE;
+    ctx.instance = VK_NULL_HANDLE;
+}
+
+void checkValidation(const Context& ctx) {
+    if (ctx.validationMessages > 0)
+        throw Error("the validation layer reported " + std::to_string(ctx.validationMessages.load()) +
+                    " message(s); see above");
+}
+
+void submitOnce(Context& ctx, const std::function<void(VkCommandBuffer)>& record) {
+    VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    alloc.commandPool = ctx.commandPool;
+    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    alloc.commandBufferCount = 1;
+    VkCommandBuffer cmd;
+    PL_VK(vkAllocateCommandBuffers(ctx.device, &alloc, &cmd));
+    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    PL_VK(vkBeginCommandBuffer(cmd, &begin));
+    record(cmd);
+    PL_VK(vkEndCommandBuffer(cmd));
+    VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    VkFence fence;
+    PL_VK(vkCreateFence(ctx.device, &fenceInfo, nullptr, &fence));
+    VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+    submit.commandBufferCount = 1;
+    submit.pCommandBuffers = &cmd;
+    PL_VK(vkQueueSubmit(ctx.queue, 1, &submit, fence));
+    PL_VK(vkWaitForFences(ctx.device, 1, &fence, VK_TRUE, UINT64_MAX));
+    vkDestroyFence(ctx.device, fence, nullptr);
+    vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
+}
+
+} // namespace pl

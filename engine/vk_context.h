@@ -1,0 +1,58 @@
+#pragma once
+// The Vulkan instance, the chosen device and its queue: what every other Vulkan file takes as its first argument.
+#include <vulkan/vulkan.h>
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace pl {
+
+void vkCheck(VkResult result, const char* what);
+#define PL_VK(call) ::pl::vkCheck((call), #call)
+
+struct ContextOptions {
+    bool validation = false;          // Khronos validation layer; any warning or error it reports fails the run
+    std::string deviceFilter;         // substring of the device name; empty: PHONGLAB_DEVICE, then the default
+    std::vector<const char*> instanceExtensions; // e.g. the window system's, for the viewer
+    bool presentation = false;        // enable VK_KHR_swapchain on the device
+};
+
+struct DeviceInfo {
+    std::string name;
+    VkPhysicalDeviceType type;
+    uint32_t apiVersion;
+    std::string driver;
+};
+
+struct Context {
+    VkInstance instance = VK_NULL_HANDLE;
+    VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
+    VkPhysicalDevice physicalDevice = VK_NULL_HANDLE;
+    VkDevice device = VK_NULL_HANDLE;
+    VkQueue queue = VK_NULL_HANDLE;
+    uint32_t queueFamily = 0;
+    VkCommandPool commandPool = VK_NULL_HANDLE;
+    VkPhysicalDeviceProperties properties{};
+    VkPhysicalDeviceMemoryProperties memory{};
+    std::string driverName;
+    bool validation = false;
+    std::atomic<uint32_t> validationMessages{0}; // warnings and errors the layer reported
+    std::vector<std::string> featuresUsed;
+};
+
+// The context is created in place: the messenger's callback holds its address.
+void createContext(Context& ctx, const ContextOptions& options);
+void destroyContext(Context& ctx);
+
+// Fails with a pl::Error when the validation layer reported anything so far.
+void checkValidation(const Context& ctx);
+
+std::vector<DeviceInfo> listDevices();
+const char* deviceTypeName(VkPhysicalDeviceType type);
+
+// Records with `record`, submits, and waits: for uploads, readbacks and headless frames.
+void submitOnce(Context& ctx, const std::function<void(VkCommandBuffer)>& record);
+
+} // namespace pl

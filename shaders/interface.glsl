@@ -1,0 +1,25 @@
+// interface.glsl — resources and the varyings between the two stages, declared once for both.
+// PL_INTERP is the variant's qualifier (flat, smooth or noperspective), applied to every varying that
+// carries a shaded quantity; PL_VERTEX_LIGHTING picks Gouraud (1) or Phong (0) shading.
+#include "shared_types.h"
+
+layout(std140, set = 0, binding = 0) uniform FrameBlock { FrameData frame; };
+layout(std140, set = 0, binding = 1) uniform LightBlock { LightData lights[PL_MAX_LIGHTS]; };
+layout(push_constant) uniform MaterialBlock { MaterialPush material; };
+
+#ifdef PL_VERTEX_STAGE
+#define PL_VARYING out
+#else
+#define PL_VARYING in
+#endif
+
+#if PL_VERTEX_LIGHTING
+layout(location = 0) PL_INTERP PL_VARYING vec3 vLitFront; // lit color for the front face
+layout(location = 1) PL_INTERP PL_VARYING vec3 vLitBack;  // and for the back face (double-sided materials)
+#else
+layout(location = 0) PL_INTERP PL_VARYING vec3 vPosition; // world position relative to the scene origin
+layout(location = 1) PL_INTERP PL_VARYING vec3 vNormal;   // world normal, renormalized per fragment
+layout(location = 2) PL_INTERP PL_VARYING vec3 vColor;    // COLOR_0
+#endif
+layout(location = 3) flat PL_VARYING vec3 vFaceNormal; // geometric normal, the fallback for a vanishing normal
+layout(location = 4) flat PL_VARYING uint vTriangle;   // triangle index, written to the id attachment

@@ -1,0 +1,21 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#include "interface.glsl"
+#include "lighting.glsl"
+
+layout(location = 0) out vec4 outColor;
+layout(location = 1) out uint outId; // triangle + 1; 0 is the background
+
+void main() {
+#if PL_VERTEX_LIGHTING
+    vec3 color = gl_FrontFacing ? vLitFront : vLitBack;
+#else
+    // Interpolation shortens normals; where opposing vertex normals cancel, fall back to the face normal.
+    float len = length(vNormal);
+    vec3 N = len < 1e-6 ? vFaceNormal : vNormal / len;
+    if (!gl_FrontFacing) N = -N; // only double-sided materials reach here: single-sided back faces are culled
+    vec3 color = shadePoint(vPosition, N, vColor);
+#endif
+    outColor = vec4(color, 1.0);
+    outId = vTriangle + 1u;
+}

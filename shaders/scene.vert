@@ -1,0 +1,27 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#define PL_VERTEX_STAGE
+#include "interface.glsl"
+#include "lighting.glsl"
+
+// Positions arrive in world space relative to the scene origin (subtracted in double on the host), and normals
+// already transformed by the inverse transpose of each node's matrix: the scene is static, so that is done once.
+layout(location = 0) in vec3 inPosition;
+layout(location = 1) in vec3 inNormal;
+layout(location = 2) in vec3 inColor;
+layout(location = 3) in vec3 inFaceNormal;
+
+void main() {
+    gl_Position = frame.viewProj * vec4(inPosition, 1.0);
+    vFaceNormal = inFaceNormal;
+    vTriangle = uint(gl_VertexIndex) / 3u; // triangles are de-indexed: vertices 3t..3t+2
+#if PL_VERTEX_LIGHTING
+    vec3 N = length(inNormal) < 1e-6 ? inFaceNormal : normalize(inNormal);
+    vLitFront = shadePoint(inPosition, N, inColor);
+    vLitBack = (material.flags.x & PL_MATERIAL_DOUBLE_SIDED) != 0 ? shadePoint(inPosition, -N, inColor) : vLitFront;
+#else
+    vPosition = inPosition;
+    vNormal = inNormal;
+    vColor = inColor;
+#endif
+}

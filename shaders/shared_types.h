@@ -1,0 +1,54 @@
+// Structs shared by the C++ host and GLSL. Every member is a vec4/mat4 (or a packed group of four scalars) so
+// that std140 and the C++ layout agree without padding rules; tests/test_layout.cpp proves it by reflection.
+#ifndef PHONGLAB_SHARED_TYPES_H
+#define PHONGLAB_SHARED_TYPES_H
+
+#ifdef __cplusplus
+#include <glm/glm.hpp>
+#include <cstdint>
+namespace pl::gpu {
+using vec4 = glm::vec4;
+using ivec4 = glm::ivec4;
+using mat4 = glm::mat4;
+#endif
+
+#define PL_MAX_LIGHTS 256
+
+#define PL_LIGHT_POINT 0
+#define PL_LIGHT_SPOT 1
+#define PL_LIGHT_DIRECTIONAL 2
+
+#define PL_SPECULAR_BLINN 0
+#define PL_SPECULAR_PHONG 1
+
+// Material flags (MaterialPush.flags.x).
+#define PL_MATERIAL_UNLIT 1
+#define PL_MATERIAL_DOUBLE_SIDED 2
+
+struct LightData {
+    vec4 position;    // xyz: position relative to the scene origin; w: type (PL_LIGHT_*)
+    vec4 direction;   // xyz: unit direction S the light shines along; w: range (0 = no range window)
+    vec4 intensity;   // rgb: color * intensity; w: cos(outer cone)
+    vec4 attenuation; // x: kc, y: kl, z: kq; w: cos(inner cone)
+};
+
+struct FrameData {
+    mat4 viewProj;  // origin-relative world -> clip
+    vec4 camera;    // xyz: camera position relative to the scene origin
+    vec4 ambient;   // rgb: scene ambient intensity Ia
+    ivec4 options;  // x: light count, y: specular model (PL_SPECULAR_*)
+};
+
+// Per draw, in push constants (64 bytes, well under the 128 every device offers).
+struct MaterialPush {
+    vec4 emissive;  // rgb: Ke
+    vec4 ambient;   // rgb: Ka
+    vec4 diffuse;   // rgb: Kd
+    vec4 specular;  // rgb: Ks; w: shininess n
+    ivec4 flags;    // x: PL_MATERIAL_* bits
+};
+
+#ifdef __cplusplus
+} // namespace pl::gpu
+#endif
+#endif

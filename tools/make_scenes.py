@@ -1,0 +1,397 @@
+#!/usr/bin/env python3
+"""Generates phonglab's glTF scenes into scenes/. Deterministic: running it again reproduces the committed files.
+
+    python3 tools/make_scenes.py            # writes scenes/*.gltf
+    python3 tools/make_scenes.py --check    # exits 1 if a committed scene differs from what it would write
+"""
+import base64
+import json
+import math
+import struct
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+class Gltf:
+    """A tiny glTF writer: one embedded buffer, float32 attributes, uint32 indices."""
+
+    def __init__(self):
+        self.doc = {"asset": {"version": "2.0", "generator": "phonglab tools/make_scenes.py"},
+                    "scene": 0, "scenes": [{"nodes": []}], "nodes": [], "meshes": [], "materials": [],
+                    "accessors": [], "bufferViews": [], "buffers": []}
+        self.data = bytearray()
+        self.lights = []
+        self.used = set()
+
+    def _view(self, payload, target):
+        while len(self.data) % 4:
+            self.data.append(0)
+        self.doc["bufferViews"].append({"buffer": 0, "byteOffset": len(self.data), "byteLength": len(payload),
+                                        "target": target})
+        self.data += payload
+        return len(self.doc["bufferViews"]) - 1
+
+    def _accessor(self, values, kind):
+        if kind == "SCALAR":
+            payload = struct.pack("<%dI" % len(values), *values)
+            view = self._view(payload, 34963)
+            acc = {"bufferView": view, "componentType": 5125, "count": len(values), "type": "SCALAR"}
+        else:
+            flat = [c for v in values for c in v]
+            payload = struct.pack("<%df" % len(flat), *flat)
+            view = self._view(payload, 34962)
+            acc = {"bufferView": view, "componentType": 5126, "count": len(values), "type": kind}
+            if kind == "VEC3":
+                f32 = [struct.unpack("<f", struct.pack("<f", c))[0] for c in flat]
+                acc["min"] = [min(f32[i::3]) for i in range(3)]
+                acc["max"] = [max(f32[i::3]) for i in range(3)]
+        self.doc["accessors"].append(acc)
+        return len(self.doc["accessors"]) - 1
+
+    def mesh(self, positions, indices, material, normals=None, colors=None, name=None):
+        attributes = {"POSITION": self._accessor(positions, "VEC3")}
+        if normals is not None:
+            attributes["NORMAL"] = self._accessor(normals, "VEC3")
+        if colors is not None:
+            attributes["COLOR_0"] = self._accessor(colors, "VEC3")
+        prim = {"attributes": attributes, "indices": self._accessor(indices, "SCALAR"), "material": material}
+        self.doc["meshes"].append({"primitives": [prim], **({"name": name} if name else {})})
+        return len(self.doc["meshes"]) - 1
+
+    def material(self, name, kd=None, phong=None, unlit=False, double_sided=False):
+        m = {"name": name}
+        if kd is not None:
+            m["pbrMetallicRoughness"] = {"baseColorFactor": list(kd) + [1.0], "metallicFactor": 0.0}
+        if phong:
+            m["extras"] = {"phong": phong}
+        if unlit:
+            m["extensions"] = {"KHR_materials_unlit": {}}
+            self.used.add("KHR_materials_unlit")
+        if double_sided:
+            m["doubleSided"] = True
+        self.doc["materials"].append(m)
+        return len(self.doc["materials"]) - 1
+
+    def node(self, name, mesh=None, translation=None, rotation=None, scale=None, matrix=None, extras=None,
+             light=None, camera=None, parent=None):
+        n = {"name": name}
+        if mesh is not None:
+            n["mesh"] = mesh
+        for key, value in (("translation", translation), ("rotation", rotation), ("scale", scale),
+                           ("matrix", matrix)):
+            if value is not None:
+                n[key] = list(value)
+        if extras:
+            n["extras"] = extras
+        if light is not None:
+            n["extensions"] = {"KHR_lights_punctual": {"light": light}}
+        if camera is not None:
+            n["camera"] = camera
+        self.doc["nodes"].append(n)
+        index = len(self.doc["nodes"]) - 1
+        if parent is None:
+            self.doc["scenes"][0]["nodes"].append(index)
+        else:
+            self.doc["nodes"][parent].setdefault("children", []).append(index)
+        return index
+
+    def light(self, name, kind, color, intensity, attenuation=None, range_=None, outer=None, inner=None):
+        l = {"name": name, "type": kind, "color": list(color), "intensity": intensity}
+        if kind == "spot":
+            l["spot"] = {"innerConeAngle": inner or 0.0, "outerConeAngle": outer}
+        if range_ is not None:
+            l["range"] = range_
+        if attenuation is not None:
+            l["extras"] = {"phong": {"attenuation": list(attenuation)}}
+        self.lights.append(l)
+        self.used.add("KHR_lights_punctual")
+        return len(self.lights) - 1
+
+    def camera(self, yfov_deg=None, znear=0.01, zfar=200.0, ortho=None):
+        self.doc.setdefault("cameras", [])
+        if ortho:
+            self.doc["cameras"].append({"type": "orthographic", "orthographic": {
+                "xmag": ortho[0], "ymag": ortho[1], "znear": znear, "zfar": zfar}})
+        else:
+            cam = {"yfov": math.radians(yfov_deg), "znear": znear}
+            if zfar is not None:
+                cam["zfar"] = zfar
+            self.doc["cameras"].append({"type": "perspective", "perspective": cam})
+        return len(self.doc["cameras"]) - 1
+
+    def ambient(self, rgb):
+        self.doc["scenes"][0]["extras"] = {"phong": {"ambient": list(rgb)}}
+
+    def text(self):
+        doc = dict(self.doc)
+        if self.lights:
+            doc["extensions"] = {"KHR_lights_punctual": {"lights": self.lights}}
+        if self.used:
+            doc["extensionsUsed"] = sorted(self.used)
+        doc["buffers"] = [{"byteLength": len(self.data),
+                           "uri": "data:application/octet-stream;base64," + base64.b64encode(self.data).decode()}]
+        for key in ("materials", "accessors", "bufferViews", "meshes"):
+            if not doc[key]:
+                del doc[key]
+        return json.dumps(doc, indent=1) + "\n"
+
+
+# ---- shapes -----------------------------------------------------------------------------------------------------
+
+def uv_sphere(rings, segments, radius=1.0):
+    """Latitude-longitude sphere, counter-clockwise from outside, smooth normals."""
+    pos, nrm, idx = [], [], []
+    for r in range(rings + 1):
+        theta = math.pi * r / rings
+        for s in range(segments + 1):
+            phi = 2 * math.pi * s / segments
+            n = (math.sin(theta) * math.cos(phi), math.cos(theta), -math.sin(theta) * math.sin(phi))
+            nrm.append(n)
+            pos.append(tuple(radius * c for c in n))
+    row = segments + 1
+    for r in range(rings):
+        for s in range(segments):
+            a, b = r * row + s, (r + 1) * row + s
+            if r != 0:
+                idx += [a, b, a + 1]
+            if r != rings - 1:
+                idx += [a + 1, b, b + 1]
+    return pos, nrm, idx
+
+
+def box(half=0.5):
+    """A cube with one normal per face (24 vertices), counter-clockwise from outside."""
+    pos, nrm, idx = [], [], []
+    for axis in range(3):
+        for sign in (1, -1):
+            n = [0.0, 0.0, 0.0]
+            n[axis] = float(sign)
+            u = [0.0, 0.0, 0.0]
+            v = [0.0, 0.0, 0.0]
+            u[(axis + 1) % 3] = 1.0
+            v[(axis + 2) % 3] = 1.0
+            if sign < 0:
+                u, v = v, u
+            base = len(pos)
+            for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+                pos.append(tuple(half * (n[i] + a * u[i] + b * v[i]) for i in range(3)))
+                nrm.append(tuple(n))
+            idx += [base, base + 1, base + 2, base, base + 2, base + 3]
+    return pos, nrm, idx
+
+
+def grid(x0, x1, z0, z1, nx, nz, y=0.0, color=None):
+    """A tessellated floor facing +Y; color(x, z) gives an optional vertex color."""
+    pos, nrm, col, idx = [], [], [], []
+    for j in range(nz + 1):
+        for i in range(nx + 1):
+            x = x0 + (x1 - x0) * i / nx
+            z = z0 + (z1 - z0) * j / nz
+            pos.append((x, y, z))
+            nrm.append((0.0, 1.0, 0.0))
+            if color:
+                col.append(color(i / nx, j / nz))
+    row = nx + 1
+    for j in range(nz):
+        for i in range(nx):
+            a, b = j * row + i, (j + 1) * row + i
+            idx += [a, b, a + 1, a + 1, b, b + 1]
+    return pos, nrm, (col if color else None), idx
+
+
+def quat_axis_angle(axis, degrees):
+    length = math.sqrt(sum(c * c for c in axis))
+    s = math.sin(math.radians(degrees) / 2)
+    return [axis[0] / length * s, axis[1] / length * s, axis[2] / length * s, math.cos(math.radians(degrees) / 2)]
+
+
+def look_rotation(forward):
+    """Quaternion turning local -Z to `forward` with +Y kept as up as far as possible."""
+    length = math.sqrt(sum(c * c for c in forward))
+    f = [c / length for c in forward]
+    back = [-c for c in f]
+    up = [0.0, 1.0, 0.0] if abs(f[1]) < 0.999 else [0.0, 0.0, -1.0]
+    right = [up[1] * back[2] - up[2] * back[1], up[2] * back[0] - up[0] * back[2], up[0] * back[1] - up[1] * back[0]]
+    rl = math.sqrt(sum(c * c for c in right))
+    right = [c / rl for c in right]
+    up = [back[1] * right[2] - back[2] * right[1], back[2] * right[0] - back[0] * right[2],
+          back[0] * right[1] - back[1] * right[0]]
+    m = [right, up, back]  # columns
+    trace = m[0][0] + m[1][1] + m[2][2]
+    if trace > 0:
+        s = math.sqrt(trace + 1.0) * 2
+        return [(m[1][2] - m[2][1]) / s, (m[2][0] - m[0][2]) / s, (m[0][1] - m[1][0]) / s, 0.25 * s]
+    if m[0][0] > m[1][1] and m[0][0] > m[2][2]:
+        s = math.sqrt(1.0 + m[0][0] - m[1][1] - m[2][2]) * 2
+        return [0.25 * s, (m[1][0] + m[0][1]) / s, (m[2][0] + m[0][2]) / s, (m[1][2] - m[2][1]) / s]
+    if m[1][1] > m[2][2]:
+        s = math.sqrt(1.0 + m[1][1] - m[0][0] - m[2][2]) * 2
+        return [(m[1][0] + m[0][1]) / s, 0.25 * s, (m[2][1] + m[1][2]) / s, (m[2][0] - m[0][2]) / s]
+    s = math.sqrt(1.0 + m[2][2] - m[0][0] - m[1][1]) * 2
+    return [(m[2][0] + m[0][2]) / s, (m[2][1] + m[1][2]) / s, 0.25 * s, (m[0][1] - m[1][0]) / s]
+
+
+DOWN = quat_axis_angle((1, 0, 0), -90)  # a light's local -Z turned to world -Y
+
+
+def camera_node(g, name, eye, target, yfov=50.0, znear=0.05, zfar=100.0):
+    cam = g.camera(yfov, znear, zfar)
+    fwd = [target[i] - eye[i] for i in range(3)]
+    return g.node(name, camera=cam, translation=eye, rotation=look_rotation(fwd))
+
+
+# ---- scenes -----------------------------------------------------------------------------------------------------
+
+def lab08():
+    """The lab's scene: a sphere, two rotated boxes, a floor, one spot light with a 30 degree cut-off."""
+    g = Gltf()
+    gray = g.material("lab gray", kd=(0.5, 0.5, 0.5), phong={
+        "ambient": [0.5, 0.5, 0.5], "diffuse": [0.5, 0.5, 0.5], "specular": [0.5, 0.5, 0.5], "shininess": 30})
+    teal = g.material("lab teal", kd=(0.25, 0.75, 0.75), phong={
+        "ambient": [0.25, 0.75, 0.75], "diffuse": [0.25, 0.75, 0.75], "specular": [0.5, 0.5, 0.5], "shininess": 30})
+    p, n, i = uv_sphere(48, 96, 0.5)
+    sphere = g.mesh(p, i, gray, normals=n, name="sphere 48x96")
+    p, n, i = box()
+    cube_gray = g.mesh(p, i, gray, normals=n, name="box")
+    cube_teal = g.mesh(p, i, teal, normals=n, name="teal box")
+    p, n, _, i = grid(-5, 5, -5, 2, 40, 28)
+    floor = g.mesh(p, i, gray, normals=n, name="floor")
+    g.node("sphere", sphere, translation=(0, 1, 0),
+           extras={"phong": {"analytic": {"sphere": {"center": [0, 0, 0], "radius": 0.5}}}})
+    g.node("box right", cube_gray, translation=(2, 0.5, 0), rotation=quat_axis_angle((1, 0, 0), 60),
+           scale=(0.5, 0.5, 0.5))
+    g.node("box left", cube_teal, translation=(-2, 0.5, 0), rotation=quat_axis_angle((1, 1, 0), 60))
+    g.node("floor", floor)
+    spot = g.light("lab spot", "spot", (1, 1, 1), 1.0, outer=math.radians(30))
+    g.node("spot light", translation=(0, 1, 1), rotation=DOWN, light=spot)
+    g.ambient((0.25, 0.25, 0.25))
+    return g
+
+
+def multilight():
+    """Eight colored point and spot lights with distance attenuation over spheres and boxes."""
+    g = Gltf()
+    white = g.material("white", phong={"ambient": [0.3, 0.3, 0.3], "diffuse": [0.8, 0.8, 0.8],
+                                       "specular": [0.6, 0.6, 0.6], "shininess": 40})
+    warm = g.material("warm", phong={"ambient": [0.4, 0.3, 0.2], "diffuse": [0.9, 0.7, 0.5],
+                                     "specular": [0.4, 0.4, 0.4], "shininess": 20})
+    p, n, i = uv_sphere(24, 48, 0.45)
+    sphere = g.mesh(p, i, white, normals=n)
+    p, n, i = box()
+    cube = g.mesh(p, i, warm, normals=n)
+    p, n, _, i = grid(-6, 6, -6, 4, 48, 40)
+    floor = g.mesh(p, i, white, normals=n)
+    g.node("floor", floor)
+    for k, x in enumerate((-3, -1, 1, 3)):
+        g.node("sphere %d" % k, sphere, translation=(x, 0.45, -1.0 - (k % 2)))
+        g.node("box %d" % k, cube, translation=(x + 1, 0.35, 1.0 - (k % 2)),
+               rotation=quat_axis_angle((0, 1, 0), 20 * k), scale=(0.7, 0.7, 0.7))
+    colors = [(1, 0.2, 0.2), (0.2, 1, 0.2), (0.3, 0.4, 1), (1, 1, 0.3), (1, 0.4, 1), (0.3, 1, 1), (1, 0.6, 0.2),
+              (0.8, 0.8, 1)]
+    for k, c in enumerate(colors):
+        angle = 2 * math.pi * k / len(colors)
+        pos = (3.2 * math.cos(angle), 1.2 + 0.3 * (k % 3), -1 + 2.6 * math.sin(angle))
+        if k % 2 == 0:
+            l = g.light("point %d" % k, "point", c, 2.0, attenuation=(1.0, 0.3, 0.6), range_=6.0)
+            g.node("point light %d" % k, translation=pos, light=l)
+        else:
+            l = g.light("spot %d" % k, "spot", c, 3.0, attenuation=(0.5, 0.2, 0.3), outer=math.radians(35),
+                        inner=math.radians(20))
+            aim = [-pos[0] * 0.6, -pos[1], -1 - pos[2] * 0.6]
+            g.node("spot light %d" % k, translation=pos, rotation=look_rotation(aim), light=l)
+    camera_node(g, "camera", (0, 4.2, 6.5), (0, 0, -0.8), yfov=55)
+    g.ambient((0.08, 0.08, 0.1))
+    return g
+
+
+def materials():
+    """The lab's bonus: distinct RGB Ke, Ka, Kd, Ks per object under non-white light and ambient."""
+    g = Gltf()
+    specs = [
+        ("reddish, white highlight", [0, 0, 0], [0.3, 0.05, 0.05], [0.8, 0.15, 0.1], [1.0, 1.0, 1.0], 60),
+        ("green plastic", [0, 0, 0], [0.05, 0.3, 0.1], [0.1, 0.7, 0.2], [0.5, 0.6, 0.5], 25),
+        ("blue metal", [0, 0, 0], [0.05, 0.05, 0.25], [0.15, 0.2, 0.6], [0.6, 0.7, 1.0], 120),
+        ("glowing amber", [0.35, 0.2, 0.0], [0.2, 0.15, 0.0], [0.6, 0.4, 0.1], [0.3, 0.3, 0.2], 8),
+        ("matte violet", [0, 0, 0], [0.2, 0.1, 0.25], [0.5, 0.25, 0.6], [0.0, 0.0, 0.0], 1),
+    ]
+    p, n, i = uv_sphere(32, 64, 0.5)
+    for k, (name, ke, ka, kd, ks, shin) in enumerate(specs):
+        m = g.material(name, phong={"emissive": ke, "ambient": ka, "diffuse": kd, "specular": ks, "shininess": shin})
+        mesh = g.mesh(p, i, m, normals=n, name=name)
+        g.node(name, mesh, translation=(-2.4 + 1.2 * k, 0.5, 0))
+    floor_m = g.material("floor", phong={"ambient": [0.2, 0.2, 0.2], "diffuse": [0.45, 0.45, 0.4],
+                                         "specular": [0.1, 0.1, 0.1], "shininess": 10})
+    fp, fn, _, fi = grid(-4, 4, -3, 2, 16, 10)
+    g.node("floor", g.mesh(fp, fi, floor_m, normals=fn))
+    key = g.light("warm key", "point", (1.0, 0.9, 0.75), 6.0, attenuation=(0.2, 0.2, 0.4))
+    g.node("key light", translation=(-1.5, 2.5, 2.0), light=key)
+    fill = g.light("cool fill", "directional", (0.35, 0.45, 0.7), 0.6)
+    g.node("fill light", rotation=look_rotation((0.6, -0.5, -0.4)), light=fill)
+    camera_node(g, "camera", (0, 1.9, 4.8), (0, 0.4, 0), yfov=45)
+    g.ambient((0.3, 0.3, 0.45))
+    return g
+
+
+def triangle():
+    """The lab's first picture: a red-green-blue triangle, unlit, vertex colors smoothly interpolated."""
+    g = Gltf()
+    m = g.material("unlit vertex color", kd=(1, 1, 1), unlit=True)
+    mesh = g.mesh([(-0.8, -0.7, 0), (0.8, -0.7, 0), (0, 0.8, 0)], [0, 1, 2], m,
+                  colors=[(1, 0, 0), (0, 1, 0), (0, 0, 1)])
+    g.node("triangle", mesh)
+    camera_node(g, "camera", (0, 0, 2.2), (0, 0, 0), yfov=45)
+    return g
+
+
+def interpolation():
+    """Where flat, smooth and noperspective differ: a vertex-colored floor at a grazing angle (two big
+    triangles), the RGB triangle tilted away, and a coarse sphere."""
+    g = Gltf()
+    floor_m = g.material("vertex-colored floor", phong={"ambient": [0.6, 0.6, 0.6], "diffuse": [0.8, 0.8, 0.8],
+                                                        "specular": [0.3, 0.3, 0.3], "shininess": 20})
+    fp, fn, fc, fi = grid(-4, 4, -12, 2, 1, 1, color=lambda u, v: [(1, 0.1, 0.1), (0.1, 1, 0.1),
+                                                                  (0.1, 0.1, 1), (1, 1, 0.1)][int(u) + 2 * int(v)])
+    g.node("floor", g.mesh(fp, fi, floor_m, normals=fn, colors=fc))
+    unlit = g.material("unlit vertex color", kd=(1, 1, 1), unlit=True, double_sided=True)
+    tri = g.mesh([(-1, 0, 0), (1, 0, 0), (0, 1.8, 0)], [0, 1, 2], unlit, colors=[(1, 0, 0), (0, 1, 0), (0, 0, 1)])
+    g.node("rgb triangle", tri, translation=(-1.6, 0.05, -2.5), rotation=quat_axis_angle((0, 1, 0), 55))
+    ball_m = g.material("coarse sphere", phong={"ambient": [0.2, 0.2, 0.25], "diffuse": [0.6, 0.6, 0.7],
+                                                "specular": [0.9, 0.9, 0.9], "shininess": 40})
+    p, n, i = uv_sphere(6, 10, 0.8)
+    g.node("coarse sphere", g.mesh(p, i, ball_m, normals=n), translation=(1.5, 0.8, -2.0),
+           extras={"phong": {"analytic": {"sphere": {"center": [0, 0, 0], "radius": 0.8}}}})
+    l = g.light("key", "point", (1, 1, 1), 2.0, attenuation=(0.5, 0.1, 0.2))
+    g.node("key light", translation=(0.5, 2.5, 0.5), light=l)
+    camera_node(g, "camera", (0, 1.2, 2.5), (0, 0.4, -3), yfov=60, znear=0.05)
+    g.ambient((0.2, 0.2, 0.2))
+    return g
+
+
+SCENES = {"lab08": lab08, "multilight": multilight, "materials": materials, "triangle": triangle,
+          "interpolation": interpolation}
+
+
+def main():
+    check = "--check" in sys.argv[1:]
+    out = ROOT / "scenes"
+    out.mkdir(exist_ok=True)
+    stale = []
+    for name, make in SCENES.items():
+        path = out / (name + ".gltf")
+        text = make().text()
+        if check:
+            if not path.exists() or path.read_text() != text:
+                stale.append(str(path))
+        else:
+            path.write_text(text)
+            print(path.relative_to(ROOT))
+    if stale:
+        print("out of date (run tools/make_scenes.py):", " ".join(stale), file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,372 @@
+// phonglab: the command line (spec section 5). Each subcommand is a function of the parsed arguments.
+#include "compare.h"
+#include "error.h"
+#include "image.h"
+#include "reference.h"
+#include "renderer.h"
+#include "scene.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Usage : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+const char* kMainHelp = R"(usage: phonglab COMMAND [options]
+
+commands:
+  render SCENE --out F.png [--float F.pfm]    headless render on the chosen Vulkan device
+  compare SCENE --out F.png                   flat, smooth and noperspective side by side, with differences
+  reference SCENE --float F.pfm [--out F.png] the CPU reference renderer, double precision
+  diff A B [--max-diff N] [--max-pixels N]    fuzzy image comparison (PNG or PFM)
+  info                                        Vulkan devices, the one chosen, the features used
+
+Run 'phonglab COMMAND --help' for a command's options.
+)";
+
+const char* kFrameOptions = R"(  --size WxH                 output size (default 1280x720)
+  --interp smooth|flat|noperspective   interpolation qualifier of the varyings (default smooth)
+  --lighting fragment|vertex per-fragment (Phong) or per-vertex (Gouraud) lighting (default fragment)
+  --specular blinn|phong     reflection model (default blinn)
+  --camera INDEX             the INDEX-th camera node of the default scene (default 0, the first)
+  --background R,G,B         clear color in linear RGB (default 0,0,0)
+  --srgb                     encode the PNG with the sRGB transfer function (default: none, as the lab)
+)";
+
+const char* kDeviceOptions = R"(  --device NAME              substring of the Vulkan device name (or PHONGLAB_DEVICE)
+  --validation               Khronos validation layer on; any message it reports fails (or PHONGLAB_VALIDATION=1)
+)";
+
+struct Args {
+    std::vector<std::string> positional;
+    std::map<std::string, std::string> values;
+    std::map<std::string, bool> flags;
+
+    bool has(const std::string& k) const { return values.count(k) > 0; }
+    std::string get(const std::string& k, const std::string& fallback = "") const {
+        auto it = values.find(k);
+        return it == values.end() ? fallback : it->second;
+    }
+    bool flag(const std::string& k) const { return flags.count(k) > 0; }
+};
+
+// Options that take a value, per command; everything else starting with -- is a flag of that command.
+Args parse(int argc, char** argv, const std::vector<std::string>& valued, const std::vector<std::string>& flags) {
+    Args a;
+    for (int i = 0; i < argc; ++i) {
+        std::string s = argv[i];
+        if (s.rfind("--", 0) == 0) {
+            std::string key = s, value;
+            bool inlineValue = false;
+            if (auto eq = s.find('='); eq != std::string::npos) {
+                key = s.substr(0, eq);
+                value = s.substr(eq + 1);
+                inlineValue = true;
+            }
+            if (std::find(valued.begin(), valued.end(), key) != valued.end()) {
+                if (!inlineValue) {
+                    if (i + 1 >= argc) throw Usage(key + " needs a value");
+                    value = argv[++i];
+                }
+                a.values[key] = value;
+            } else if (std::find(flags.begin(), flags.end(), key) != flags.end() && !inlineValue) {
+                a.flags[key] = true;
+            } else {
+                throw Usage("unknown option " + key);
+            }
+        } else {
+            a.positional.push_back(s);
+        }
+    }
+    return a;
+}
+
+bool wantsHelp(int argc, char** argv) {
+    for (int i = 0; i < argc; ++i)
+        if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) return true;
+    return false;
+}
+
+void parseSize(const std::string& s, uint32_t& w, uint32_t& h) {
+    unsigned a = 0, b = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(s.c_str(), "%u%c%u%c", &a, &x, &b, &extra) != 3 || (x != 'x' && x != 'X') || a == 0 || b == 0 ||
+        a > 16384 || b > 16384)
+        throw Usage("--size: '" + s + "' is not WxH with 1..16384");
+    w = a;
+    h = b;
+}
+
+pl::FrameSettings frameSettings(const Args& a) {
+    pl::FrameSettings f;
+    if (a.has("--size")) parseSize(a.get("--size"), f.width, f.height);
+    if (a.has("--interp")) {
+        auto v = pl::parseInterp(a.get("--interp"));
+        if (!v) throw Usage("--interp: '" + a.get("--interp") + "' is not smooth, flat or noperspective");
+        f.variant.interp = *v;
+    }
+    if (a.has("--lighting")) {
+        auto v = pl::parseLighting(a.get("--lighting"));
+        if (!v) throw Usage("--lighting: '" + a.get("--lighting") + "' is not fragment or vertex");
+        f.variant.lighting = *v;
+    }
+    if (a.has("--specular")) {
+        auto v = pl::parseSpecular(a.get("--specular"));
+        if (!v) throw Usage("--specular: '" + a.get("--specular") + "' is not blinn or phong");
+        f.variant.specular = *v;
+    }
+    if (a.has("--background")) {
+        double r, g, b;
+        char extra;
+        if (std::sscanf(a.get("--background").c_str(), "%lf,%lf,%lf%c", &r, &g, &b, &extra) != 3)
+            throw Usage("--background: '" + a.get("--background") + "' is not R,G,B");
+        f.background = {r, g, b};
+    }
+    return f;
+}
+
+pl::Scene loadFor(const Args& a) {
+    if (a.positional.size() != 1) throw Usage("expects exactly one SCENE");
+    pl::LoadOptions o;
+    if (a.has("--camera")) {
+        char* end = nullptr;
+        long v = std::strtol(a.get("--camera").c_str(), &end, 10);
+        if (*end || v < 0) throw Usage("--camera: '" + a.get("--camera") + "' is not a camera index");
+        o.cameraIndex = int(v);
+    }
+    pl::Scene scene = pl::loadScene(a.positional[0], o);
+    for (const std::string& w : scene.warnings) std::fprintf(stderr, "phonglab: warning: %s\n", w.c_str());
+    return scene;
+}
+
+pl::ContextOptions contextOptions(const Args& a) {
+    pl::ContextOptions o;
+    o.validation = a.flag("--validation");
+    o.deviceFilter = a.get("--device");
+    return o;
+}
+
+// Writes every output or none: a failure removes what was already written in this call.
+void writeOutputs(const std::vector<std::pair<std::string, std::function<void()>>>& outputs) {
+    std::vector<std::string> written;
+    try {
+        for (const auto& [path, write] : outputs) {
+            write();
+            written.push_back(path);
+        }
+    } catch (...) {
+        std::error_code ec;
+        for (const std::string& p : written) std::filesystem::remove(p, ec);
+        throw;
+    }
+}
+
+const std::vector<std::string> kFrameValued = {"--size", "--interp", "--lighting", "--specular", "--camera",
+                                               "--background", "--out", "--float", "--device"};
+
+int cmdRender(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::printf("usage: phonglab render SCENE --out F.png [--float F.pfm] [options]\n\n"
+                    "Renders SCENE headless on a Vulkan device and writes the frame.\n\n"
+                    "  --out F.png                8-bit RGBA, round(clamp(c,0,1)*255)\n"
+                    "  --float F.pfm              the unclamped linear color, little-endian PFM\n%s%s",
+                    kFrameOptions, kDeviceOptions);
+        return 0;
+    }
+    Args a = parse(argc, argv, kFrameValued, {"--validation", "--srgb"});
+    if (!a.has("--out") && !a.has("--float")) throw Usage("needs --out F.png or --float F.pfm");
+    pl::FrameSettings settings = frameSettings(a);
+    pl::Scene scene = loadFor(a);
+
+    pl::Context ctx;
+    pl::createContext(ctx, contextOptions(a));
+    pl::Renderer renderer;
+    pl::GpuFrame frame;
+    try {
+        pl::createRenderer(renderer, ctx, scene);
+        frame = pl::renderFrame(renderer, scene, settings);
+        pl::destroyRenderer(renderer);
+    } catch (...) {
+        pl::destroyRenderer(renderer);
+        pl::destroyContext(ctx);
+        throw;
+    }
+    pl::destroyContext(ctx);
+    pl::checkValidation(ctx);
+
+    std::vector<std::pair<std::string, std::function<void()>>> outputs;
+    if (a.has("--out"))
+        outputs.push_back({a.get("--out"), [&] { pl::writePng(a.get("--out"), frame.color, a.flag("--srgb")); }});
+    if (a.has("--float")) outputs.push_back({a.get("--float"), [&] { pl::writePfm(a.get("--float"), frame.color); }});
+    writeOutputs(outputs);
+    std::printf("%s\n", a.has("--out") ? a.get("--out").c_str() : a.get("--float").c_str());
+    return 0;
+}
+
+int cmdReference(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::printf("usage: phonglab reference SCENE --float F.pfm [--out F.png] [options]\n\n"
+                    "Renders SCENE on the CPU in double precision: a ray through each pixel center, the nearest\n"
+                    "hit, and the lighting formula evaluated apart from the shaders. The oracle for tests.\n\n"
+                    "  --float F.pfm              the linear color, little-endian PFM\n"
+                    "  --out F.png                also an 8-bit PNG\n"
+                    "  --analytic                 intersect the true spheres named by extras.phong.analytic\n"
+                    "  --threads N                worker threads (default: one per core)\n%s",
+                    kFrameOptions);
+        return 0;
+    }
+    std::vector<std::string> valued = kFrameValued;
+    valued.push_back("--threads");
+    Args a = parse(argc, argv, valued, {"--analytic", "--srgb"});
+    if (!a.has("--out") && !a.has("--float")) throw Usage("needs --float F.pfm or --out F.png");
+    pl::FrameSettings settings = frameSettings(a);
+    pl::Scene scene = loadFor(a);
+    pl::ReferenceOptions ro;
+    ro.analytic = a.flag("--analytic");
+    if (a.has("--threads")) ro.threads = unsigned(std::max(1, std::atoi(a.get("--threads").c_str())));
+    pl::ReferenceFrame frame = pl::renderReference(scene, settings, ro);
+    std::vector<std::pair<std::string, std::function<void()>>> outputs;
+    if (a.has("--float")) outputs.push_back({a.get("--float"), [&] { pl::writePfm(a.get("--float"), frame.color); }});
+    if (a.has("--out"))
+        outputs.push_back({a.get("--out"), [&] { pl::writePng(a.get("--out"), frame.color, a.flag("--srgb")); }});
+    writeOutputs(outputs);
+    std::printf("%s\n", a.has("--float") ? a.get("--float").c_str() : a.get("--out").c_str());
+    return 0;
+}
+
+int cmdDiff(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::printf("usage: phonglab diff A B [--max-diff N] [--max-pixels N]\n\n"
+                    "Compares two images of the same size (PNG or PFM, mixed allowed). A pixel differs when any\n"
+                    "channel differs by more than --max-diff; the command fails (exit 1) when more than\n"
+                    "--max-pixels pixels differ.\n\n"
+                    "  --max-diff N    per-channel limit: 8-bit steps (0..255) when both are PNG, else linear\n"
+                    "                  float (default 0)\n"
+                    "  --max-pixels N  how many pixels may differ (default 0)\n");
+        return 0;
+    }
+    Args a = parse(argc, argv, {"--max-diff", "--max-pixels"}, {});
+    if (a.positional.size() != 2) throw Usage("expects two images A and B");
+    pl::Image x = pl::readImage(a.positional[0]), y = pl::readImage(a.positional[1]);
+    if (x.width != y.width || x.height != y.height)
+        throw pl::Error(a.positional[1] + ": size " + std::to_string(y.width) + "x" + std::to_string(y.height) +
+                        " differs from " + a.positional[0] + "'s " + std::to_string(x.width) + "x" +
+                        std::to_string(x.height));
+    bool eightBit = !pl::isPfm(a.positional[0]) && !pl::isPfm(a.positional[1]);
+    char* end = nullptr;
+    double maxDiff = std::strtod(a.get("--max-diff", "0").c_str(), &end);
+    if (*end || !(maxDiff >= 0)) throw Usage("--max-diff: '" + a.get("--max-diff") + "' is not a number >= 0");
+    long long maxPixels = std::strtoll(a.get("--max-pixels", "0").c_str(), &end, 10);
+    if (*end || maxPixels < 0) throw Usage("--max-pixels: '" + a.get("--max-pixels") + "' is not a count >= 0");
+    // In 8-bit mode the limit is in steps; half a step of slack absorbs the /255 rounding of the decode.
+    double limit = eightBit ? (maxDiff + 0.5) / 255.0 : maxDiff;
+    pl::DiffStats s = pl::diffImages(x, y, limit);
+    std::printf("%zu of %zu pixels differ by more than %g%s; max %g%s, mean %g, PSNR %.2f dB\n", s.over, s.compared,
+                maxDiff, eightBit ? " steps" : "", eightBit ? s.maxAbs * 255.0 : s.maxAbs, eightBit ? " steps" : "",
+                s.meanAbs, s.psnr);
+    if ((long long)s.over > maxPixels) {
+        std::fprintf(stderr, "phonglab: %s and %s differ: %zu pixels over the limit (at most %lld allowed)\n",
+                     a.positional[0].c_str(), a.positional[1].c_str(), s.over, maxPixels);
+        return 1;
+    }
+    return 0;
+}
+
+int cmdInfo(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::printf("usage: phonglab info [--device NAME] [--validation]\n\n"
+                    "Lists the Vulkan devices, the one phonglab chooses, and the features it uses.\n");
+        return 0;
+    }
+    Args a = parse(argc, argv, {"--device"}, {"--validation"});
+    if (!a.positional.empty()) throw Usage("takes no arguments");
+    std::printf("devices:\n");
+    for (const pl::DeviceInfo& d : pl::listDevices())
+        std::printf("  %s (%s, Vulkan %u.%u.%u, %s)\n", d.name.c_str(), pl::deviceTypeName(d.type),
+                    VK_API_VERSION_MAJOR(d.apiVersion), VK_API_VERSION_MINOR(d.apiVersion),
+                    VK_API_VERSION_PATCH(d.apiVersion), d.driver.c_str());
+    pl::Context ctx;
+    pl::createContext(ctx, contextOptions(a));
+    std::printf("chosen: %s (%s)\n", ctx.properties.deviceName, ctx.driverName.c_str());
+    std::printf("validation: %s\n", ctx.validation ? "on" : "off");
+    std::printf("features used:");
+    for (const std::string& f : ctx.featuresUsed) std::printf(" %s;", f.c_str());
+    std::printf("\nmax lights: %d, lighting uniform block: %zu bytes (device limit %u)\n", PL_MAX_LIGHTS,
+                sizeof(pl::gpu::LightData) * PL_MAX_LIGHTS, ctx.properties.limits.maxUniformBufferRange);
+    if (const char* threads = std::getenv("LP_NUM_THREADS")) std::printf("LP_NUM_THREADS: %s\n", threads);
+    pl::destroyContext(ctx);
+    pl::checkValidation(ctx);
+    return 0;
+}
+
+int cmdCompare(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::printf("usage: phonglab compare SCENE --out F.png [options]\n\n"
+                    "Renders SCENE with the flat, smooth and noperspective qualifiers side by side, each labelled,\n"
+                    "and below them |flat - smooth| and |noperspective - smooth| as heat maps with their scale.\n"
+                    "--size is the size of one panel (default 640x360).\n%s%s",
+                    kFrameOptions, kDeviceOptions);
+        return 0;
+    }
+    Args a = parse(argc, argv, kFrameValued, {"--validation", "--srgb"});
+    if (!a.has("--out")) throw Usage("needs --out F.png");
+    if (a.has("--interp")) throw Usage("--interp does not apply: compare shows all three");
+    pl::FrameSettings settings = frameSettings(a);
+    if (!a.has("--size")) settings.width = 640, settings.height = 360;
+    pl::Scene scene = loadFor(a);
+    pl::Context ctx;
+    pl::createContext(ctx, contextOptions(a));
+    pl::Image sheet;
+    pl::Renderer renderer;
+    try {
+        pl::createRenderer(renderer, ctx, scene);
+        sheet = pl::compareSheet(renderer, scene, settings);
+        pl::destroyRenderer(renderer);
+    } catch (...) {
+        pl::destroyRenderer(renderer);
+        pl::destroyContext(ctx);
+        throw;
+    }
+    pl::destroyContext(ctx);
+    pl::checkValidation(ctx);
+    pl::writePng(a.get("--out"), sheet, a.flag("--srgb"));
+    std::printf("%s\n", a.get("--out").c_str());
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+        std::printf("%s", kMainHelp);
+        return argc < 2 ? 2 : 0;
+    }
+    static const std::map<std::string, int (*)(int, char**)> commands = {
+        {"render", cmdRender}, {"reference", cmdReference}, {"diff", cmdDiff},
+        {"info", cmdInfo},     {"compare", cmdCompare},
+    };
+    std::string command = argv[1];
+    auto it = commands.find(command);
+    if (it == commands.end()) {
+        std::fprintf(stderr, "phonglab: unknown command '%s' (see phonglab --help)\n", command.c_str());
+        return 2;
+    }
+    try {
+        return it->second(argc - 2, argv + 2);
+    } catch (const Usage& e) {
+        std::fprintf(stderr, "phonglab: %s: %s (see phonglab %s --help)\n", command.c_str(), e.what(), command.c_str());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "phonglab: %s\n", e.what());
+        return 1;
+    }
+}
