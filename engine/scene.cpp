@@ -263,7 +263,8 @@ Material loadMaterial(const Checker& c, const tinygltf::Material& gm, size_t ind
     return m;
 }
 
-Light loadLight(const Checker& c, const tinygltf::Light& gl, size_t index, const glm::dmat4& world) {
+Light loadLight(const Checker& c, const tinygltf::Light& gl, size_t index, const glm::dmat4& world,
+                const std::string& nodeElement) {
     std::string element = indexed("lights", index);
     Light l;
     l.name = gl.name;
@@ -274,6 +275,8 @@ Light loadLight(const Checker& c, const tinygltf::Light& gl, size_t index, const
     }
     c.nonNegative(gl.intensity, element + ".intensity");
     l.intensity = color * gl.intensity;
+    for (int i = 0; i < 3; ++i)
+        if (!std::isfinite(l.intensity[i])) c.fail(element + ".intensity", "color * intensity is not finite");
     if (gl.type == "point") l.type = LightType::Point;
     else if (gl.type == "spot") l.type = LightType::Spot;
     else if (gl.type == "directional") l.type = LightType::Directional;
@@ -300,7 +303,8 @@ Light loadLight(const Checker& c, const tinygltf::Light& gl, size_t index, const
     l.position = glm::dvec3(world[3]);
     glm::dvec3 dir = glm::dmat3(world) * glm::dvec3(0.0, 0.0, -1.0);
     double len = glm::length(dir);
-    if (!std::isfinite(len) || len < 1e-12) c.fail(element, "its node gives a zero-length direction");
+    if (!std::isfinite(len) || len < 1e-12)
+        c.fail(nodeElement, "gives " + element + " a zero-length direction (its transform collapses -Z)");
     l.direction = dir / len;
     return l;
 }
@@ -534,13 +538,13 @@ Scene loadScene(const std::string& path, const LoadOptions& options) {
             if (!li || !li->IsInt() || li->Get<int>() < 0 || size_t(li->Get<int>()) >= model.lights.size())
                 c.fail(indexed("nodes", ni) + ".extensions.KHR_lights_punctual.light", "does not name a light");
             size_t lightIndex = size_t(li->Get<int>());
-            scene.lights.push_back(loadLight(c, model.lights[lightIndex], lightIndex, world));
+            scene.lights.push_back(loadLight(c, model.lights[lightIndex], lightIndex, world, indexed("nodes", ni)));
         }
         for (int child : node.children) visit(child, world);
         onPath[ni] = false;
     };
     // Validate every light of the file, used or not, so a bad value never hides behind a missing node.
-    for (size_t i = 0; i < model.lights.size(); ++i) loadLight(c, model.lights[i], i, glm::dmat4(1.0));
+    for (size_t i = 0; i < model.lights.size(); ++i) loadLight(c, model.lights[i], i, glm::dmat4(1.0), "");
     for (int root : gs.nodes) visit(root, glm::dmat4(1.0));
     if (scene.lights.size() > 256)
         c.fail("extensions.KHR_lights_punctual", std::to_string(scene.lights.size()) + " lights; at most 256 are supported");

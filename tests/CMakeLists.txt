@@ -1,3 +1,30 @@
 find_package(GTest REQUIRED)
-add_executable(phonglab_tests placeholder.cpp)
-target_link_libraries(phonglab_tests PRIVATE phonglab_engine GTest::gtest_main)
+
+# Unit tests: no Vulkan device needed.
+add_executable(phonglab_unit_tests test_layout.cpp test_scene.cpp test_reference.cpp test_image.cpp test_shader_compiler.cpp)
+target_link_libraries(phonglab_unit_tests PRIVATE phonglab_engine GTest::gtest_main)
+target_compile_definitions(phonglab_unit_tests PRIVATE PHONGLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+phonglab_warnings(phonglab_unit_tests)
+
+# GPU tests: render on the Vulkan device (lavapipe in CI) with the validation layer on, checked against the
+# CPU reference; and the command line as a user runs it.
+add_executable(phonglab_gpu_tests test_gpu.cpp test_cli.cpp)
+target_link_libraries(phonglab_gpu_tests PRIVATE phonglab_engine GTest::gtest_main)
+target_compile_definitions(phonglab_gpu_tests PRIVATE PHONGLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                      PHONGLAB_EXE="$<TARGET_FILE:phonglab>")
+add_dependencies(phonglab_gpu_tests phonglab)
+phonglab_warnings(phonglab_gpu_tests)
+
+include(GoogleTest)
+gtest_discover_tests(phonglab_unit_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(phonglab_gpu_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES ENVIRONMENT "PHONGLAB_VALIDATION=1;PHONGLAB_DEVICE=$ENV{PHONGLAB_DEVICE}")
+
+# Every SPIR-V module the build made passes spirv-val for the Vulkan 1.3 environment.
+find_program(SPIRV_VAL spirv-val REQUIRED)
+add_test(NAME spirv_val COMMAND sh -c
+  "n=0; for f in '${PHONGLAB_SPV_DIR}'/*.spv; do '${SPIRV_VAL}' --target-env vulkan1.3 \"$f\" || exit 1; n=$((n+1)); done; echo \"$n modules valid\"; [ $n -ge 12 ]")
+
+# The committed scenes are what the generator writes.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME scenes_reproducible COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/make_scenes.py --check)

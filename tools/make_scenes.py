@@ -323,7 +323,7 @@ def materials():
         g.node(name, mesh, translation=(-2.4 + 1.2 * k, 0.5, 0))
     floor_m = g.material("floor", phong={"ambient": [0.2, 0.2, 0.2], "diffuse": [0.45, 0.45, 0.4],
                                          "specular": [0.1, 0.1, 0.1], "shininess": 10})
-    fp, fn, _, fi = grid(-4, 4, -3, 2, 16, 10)
+    fp, fn, _, fi = grid(-5, 5, -4, 5, 20, 18)
     g.node("floor", g.mesh(fp, fi, floor_m, normals=fn))
     key = g.light("warm key", "point", (1.0, 0.9, 0.75), 6.0, attenuation=(0.2, 0.2, 0.4))
     g.node("key light", translation=(-1.5, 2.5, 2.0), light=key)

@@ -1,0 +1,56 @@
+#pragma once
+// GPU tests render on the Vulkan device with the Khronos validation layer on; any message it reports fails.
+#include "reference.h"
+#include "renderer.h"
+
+#include <gtest/gtest.h>
+
+namespace test {
+
+class Gpu : public ::testing::Test {
+  public:
+    void SetUp() override {
+        pl::ContextOptions o;
+        o.validation = true;
+        pl::createContext(ctx, o);
+    }
+    void TearDown() override {
+        pl::destroyContext(ctx);
+        EXPECT_EQ(ctx.validationMessages.load(), 0u) << "the validation layer reported messages (see stderr)";
+    }
+
+    pl::GpuFrame render(const pl::Scene& scene, const pl::FrameSettings& settings) {
+        pl::Renderer r;
+        pl::RendererOptions ro;
+        ro.pipelineCachePath = "-";
+        pl::createRenderer(r, ctx, scene, ro);
+        pl::GpuFrame f = pl::renderFrame(r, scene, settings);
+        pl::destroyRenderer(r);
+        return f;
+    }
+
+    pl::Context ctx;
+};
+
+// Pixels where both renderers saw the same triangle: the only ones where a comparison of shading is fair.
+// Silhouettes and triangle edges drop out here, by coverage, never by a looser tolerance.
+struct Agreement {
+    std::vector<uint8_t> mask;
+    size_t sameCoverage = 0, covered = 0, total = 0;
+};
+
+inline Agreement agreement(const pl::GpuFrame& gpu, const pl::ReferenceFrame& ref) {
+    Agreement a;
+    a.total = gpu.ids.size();
+    a.mask.assign(a.total, 0);
+    for (size_t i = 0; i < a.total; ++i) {
+        if (gpu.ids[i] == ref.ids[i]) ++a.sameCoverage;
+        if (gpu.ids[i] == ref.ids[i] && gpu.ids[i] != pl::kBackgroundId && ref.ids[i] != pl::kUncomparableId) {
+            a.mask[i] = 1;
+            ++a.covered;
+        }
+    }
+    return a;
+}
+
+} // namespace test

@@ -1,0 +1,119 @@
+// The phonglab command as a user runs it: exit codes, one-line errors, and nothing half-written.
+#include "bad_scenes.h"
+#include "helpers.h"
+#include "image.h"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+TEST(Cli, RenderWritesThePngAndPrintsItsPath) {
+    auto dir = test::tempDir("cli-render");
+    auto png = dir / "lab08.png", pfm = dir / "lab08.pfm";
+    auto r = test::runPhonglab("render " + q(test::sourcePath("scenes/lab08.gltf")) + " --size 160x120 --out " + q(png) +
+                                   " --float " + q(pfm) + " --validation",
+                               dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.out, png.string() + "\n");
+    EXPECT_EQ(r.err, "");
+    pl::Image img = pl::readImage(png.string());
+    EXPECT_EQ(img.width, 160u);
+    EXPECT_EQ(img.height, 120u);
+    float brightest = 0;
+    for (float v : img.rgb) brightest = std::max(brightest, v);
+    EXPECT_GT(brightest, 0.5f) << "a black frame";
+    pl::Image f = pl::readImage(pfm.string());
+    // The PNG is the quantized PFM.
+    for (size_t i = 0; i < img.rgb.size(); ++i) ASSERT_EQ(pl::quantize(f.rgb[i], false) / 255.0f, img.rgb[i]);
+}
+
+TEST(Cli, EveryRejectedSceneFailsWithOneLineAndWritesNothing) {
+    auto dir = test::tempDir("cli-reject");
+    for (const test::BadScene& bad : test::badScenes()) {
+        nlohmann::json d = test::validGltf();
+        bad.edit(d);
+        auto scene = dir / "bad.gltf", png = dir / "out.png", pfm = dir / "out.pfm";
+        test::writeFile(scene, d.dump());
+        auto r = test::runPhonglab("render " + q(scene) + " --size 32x32 --out " + q(png) + " --float " + q(pfm), dir);
+        EXPECT_EQ(r.status, 1) << bad.rule;
+        EXPECT_EQ(r.err.rfind("phonglab: " + scene.string() + ": ", 0), 0u) << bad.rule << ": " << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad.rule << ": " << r.err;
+        EXPECT_NE(r.err.find(bad.element), std::string::npos) << bad.rule << ": " << r.err;
+        EXPECT_FALSE(std::filesystem::exists(png)) << bad.rule;
+        EXPECT_FALSE(std::filesystem::exists(pfm)) << bad.rule;
+        EXPECT_EQ(r.out, "") << bad.rule;
+    }
+}
+
+TEST(Cli, BadUsageExitsTwo) {
+    auto dir = test::tempDir("cli-usage");
+    std::string scene = q(test::sourcePath("scenes/triangle.gltf"));
+    for (std::string args : std::vector<std::string>{"", "nonsense", "render", "render " + scene, "render " + scene + " --out x.png --size 0x5",
+                             "render " + scene + " --out x.png --interp wobbly", "render " + scene + " --frobnicate",
+                             "diff onlyone.png"}) {
+        auto r = test::runPhonglab(args, dir);
+        EXPECT_EQ(r.status, 2) << args << ": " << r.err;
+        if (!args.empty()) {
+            EXPECT_EQ(r.err.rfind("phonglab: ", 0), 0u) << args << ": " << r.err;
+        }
+    }
+}
+
+TEST(Cli, HelpOnEverySubcommand) {
+    auto dir = test::tempDir("cli-help");
+    for (const char* cmd : {"render", "compare", "reference", "diff", "info"}) {
+        auto r = test::runPhonglab(std::string(cmd) + " --help", dir);
+        EXPECT_EQ(r.status, 0) << cmd;
+        EXPECT_NE(r.out.find(std::string("usage: phonglab ") + cmd), std::string::npos) << cmd;
+    }
+    EXPECT_EQ(test::runPhonglab("--help", dir).status, 0);
+}
+
+TEST(Cli, DiffPassesEqualImagesAndFailsDifferentOnes) {
+    auto dir = test::tempDir("cli-diff");
+    pl::Image a(8, 8), b(8, 8);
+    b.at(3, 3)[0] = 0.5f;
+    b.at(4, 4)[1] = 2.0f / 255.0f;
+    pl::writePng((dir / "a.png").string(), a);
+    pl::writePng((dir / "b.png").string(), b);
+    pl::writePfm((dir / "a.pfm").string(), a);
+    pl::writePfm((dir / "b.pfm").string(), b);
+    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "a.png"), dir).status, 0);
+    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "b.png"), dir).status, 1);
+    // Two pixels differ; one by 2 steps, one by 128.
+    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "b.png") + " --max-pixels 2", dir).status, 0);
+    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "b.png") + " --max-diff 2 --max-pixels 1", dir).status, 0);
+    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "b.png") + " --max-diff 1 --max-pixels 1", dir).status, 1);
+    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.pfm") + " " + q(dir / "b.pfm") + " --max-diff 0.6", dir).status, 0);
+    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.pfm") + " " + q(dir / "b.pfm") + " --max-diff 0.4", dir).status, 1);
+    auto missing = test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "none.png"), dir);
+    EXPECT_EQ(missing.status, 1);
+    EXPECT_NE(missing.err.find("none.png"), std::string::npos);
+}
+
+TEST(Cli, ReferenceWritesAPfmThatMatchesRender) {
+    auto dir = test::tempDir("cli-reference");
+    std::string scene = q(test::sourcePath("scenes/triangle.gltf"));
+    auto ref = test::runPhonglab("reference " + scene + " --size 64x48 --float " + q(dir / "ref.pfm"), dir);
+    ASSERT_EQ(ref.status, 0) << ref.err;
+    auto gpu = test::runPhonglab("render " + scene + " --size 64x48 --float " + q(dir / "gpu.pfm"), dir);
+    ASSERT_EQ(gpu.status, 0) << gpu.err;
+    // The unlit triangle: equal everywhere but along its three edges.
+    auto d = test::runPhonglab("diff " + q(dir / "ref.pfm") + " " + q(dir / "gpu.pfm") + " --max-diff 0.002 --max-pixels 80", dir);
+    EXPECT_EQ(d.status, 0) << d.out << d.err;
+}
+
+TEST(Cli, InfoNamesTheChosenDevice) {
+    auto dir = test::tempDir("cli-info");
+    auto r = test::runPhonglab("info --validation", dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("chosen: "), std::string::npos);
+    EXPECT_NE(r.out.find("dynamicRendering"), std::string::npos);
+    auto none = test::runPhonglab("info --device no-such-device-anywhere", dir);
+    EXPECT_EQ(none.status, 1);
+    EXPECT_NE(none.err.find("no-such-device-anywhere"), std::string::npos);
+}
+
+} // namespace

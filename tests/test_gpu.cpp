@@ -1,0 +1,102 @@
+#include "error.h"
+#include "gpu_fixture.h"
+#include "helpers.h"
+
+#include <cmath>
+
+namespace {
+
+using namespace pl;
+
+constexpr double kTolerance = 2e-3; // max abs error in linear float on pixels both cover with the same triangle
+
+struct Checked {
+    DiffStats stats;
+    test::Agreement agreement;
+    double meanCovered = 0, maxCovered = 0;
+};
+
+Checked checkAgainstReference(test::Gpu& fixture, const Scene& scene, const FrameSettings& settings) {
+    GpuFrame gpu = fixture.render(scene, settings);
+    ReferenceFrame ref = renderReference(scene, settings);
+    Checked c;
+    c.agreement = test::agreement(gpu, ref);
+    c.stats = diffImages(gpu.color, ref.color, kTolerance, &c.agreement.mask);
+    for (size_t i = 0; i < c.agreement.mask.size(); ++i)
+        if (c.agreement.mask[i])
+            for (int k = 0; k < 3; ++k) {
+                double v = gpu.color.rgb[i * 3 + size_t(k)];
+                EXPECT_TRUE(std::isfinite(v));
+                c.meanCovered += v / (3.0 * double(c.agreement.covered));
+                c.maxCovered = std::max(c.maxCovered, v);
+            }
+    return c;
+}
+
+using GpuRender = test::Gpu;
+
+class EveryScene : public GpuRender, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(EveryScene, MatchesTheReferenceOnCoveredPixels) {
+    Scene scene = loadScene(test::sourcePath(std::string("scenes/") + GetParam() + ".gltf"));
+    FrameSettings settings;
+    settings.width = 200;
+    settings.height = 150;
+    Checked c = checkAgainstReference(*this, scene, settings);
+    // Both renderers see the same geometry: coverage agrees except along edges.
+    EXPECT_GT(double(c.agreement.sameCoverage) / double(c.agreement.total), 0.97);
+    EXPECT_GT(double(c.agreement.covered) / double(c.agreement.total), 0.15) << "too little of the frame is covered";
+    // Not a black frame: something is lit.
+    EXPECT_GT(c.maxCovered, 0.3);
+    EXPECT_GT(c.meanCovered, 0.02);
+    EXPECT_LE(c.stats.maxAbs, kTolerance) << c.stats.over << " of " << c.stats.compared << " pixels over";
+    std::printf("%s: %zu of %zu pixels compared, max abs error %.3g, mean %.3g\n", GetParam(), c.stats.compared,
+                c.agreement.total, c.stats.maxAbs, c.stats.meanAbs);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, EveryScene,
+                         ::testing::Values("lab08", "multilight", "materials", "triangle", "interpolation"));
+
+TEST_F(GpuRender, LabSpotLightsTheFloorUnderItAndNotOutsideTheCone) {
+    Scene scene = loadScene(test::sourcePath("scenes/lab08.gltf"));
+    // Look straight down at the floor point under the light, so the whole cone is in view.
+    scene.hasCamera = true;
+    scene.camera.position = glm::dvec3(0, 3, 1);
+    scene.camera.rotation = glm::dmat3(glm::dvec3(1, 0, 0), glm::dvec3(0, 0, -1), glm::dvec3(0, 1, 0));
+    FrameSettings settings;
+    settings.width = settings.height = 101;
+    GpuFrame f = render(scene, settings);
+    // Center pixel: directly under the light, d = 1, N.L = 1: Kd * 1 + ambient + specular.
+    double center = f.color.at(50, 50)[0];
+    EXPECT_GT(center, 0.5 * 1.0 + 0.25 * 0.5 - 1e-3);
+    // Far outside the 30 degree cone (tan 30 * 1 = 0.58 units), only ambient: 0.25 * 0.5.
+    EXPECT_NEAR(f.color.at(2, 2)[0], 0.125, 1e-4);
+}
+
+TEST_F(GpuRender, TriangleIdsAreGlobalAcrossDraws) {
+    Scene scene = loadScene(test::sourcePath("scenes/lab08.gltf"));
+    FrameSettings settings;
+    settings.width = 160;
+    settings.height = 120;
+    GpuFrame f = render(scene, settings);
+    uint32_t maxId = 0;
+    for (uint32_t id : f.ids) maxId = std::max(maxId, id);
+    EXPECT_GT(maxId, scene.draws[3].firstVertex / 3) << "the floor (last draw) must carry its global triangle ids";
+    EXPECT_LE(maxId, scene.triangleCount());
+}
+
+TEST_F(GpuRender, KhronosSampleModelsRenderWithoutValidationMessages) {
+    std::filesystem::path samples = test::sourcePath("../shared/gltf-samples");
+    if (!std::filesystem::exists(samples)) GTEST_SKIP() << samples << " is absent";
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(samples)) {
+        if (entry.path().extension() != ".gltf") continue;
+        Scene scene = loadScene(entry.path().string());
+        FrameSettings settings;
+        settings.width = 64;
+        settings.height = 48;
+        GpuFrame f = render(scene, settings);
+        for (float v : f.color.rgb) ASSERT_TRUE(std::isfinite(v)) << entry.path();
+    }
+}
+
+} // namespace

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Regenerates the images in docs/images/ with the phonglab command itself (run after building).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+exe=${PHONGLAB:-build/release/phonglab}
+out=docs/images
+mkdir -p "$out"
+"$exe" render scenes/lab08.gltf --size 640x360 --out "$out/lab08.png" --validation
+"$exe" render scenes/materials.gltf --size 640x360 --out "$out/materials.png" --validation
+"$exe" render scenes/multilight.gltf --size 640x360 --out "$out/multilight.png" --validation
+"$exe" render scenes/triangle.gltf --size 360x360 --out "$out/triangle.png" --validation
+for scene in interpolation lab08; do
+  "$exe" compare "scenes/$scene.gltf" --size 400x300 --out "$out/compare-$scene.png" --validation
+  "$exe" compare "scenes/$scene.gltf" --size 400x300 --lighting vertex --out "$out/compare-$scene-vertex.png" --validation
+done
+"$exe" render scenes/lab08.gltf --size 640x360 --lighting vertex --out "$out/lab08-gouraud.png" --validation
