@@ -321,7 +321,14 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
             case Interp::NoPerspective: {
                 dvec3 s[3];
                 for (int k = 0; k < 3; ++k) s[k] = rc.project(scene.positions[3 * t + size_t(k)]);
-                if (std::min({s[0].z, s[1].z, s[2].z}) <= cam.znear && !cam.orthographic) {
+                // Where the rasterizer must clip the triangle (at the camera plane or the frustum's sides), the
+                // GPU interpolates over the clipped polygon; lavapipe's clipper also yields NaN there for
+                // noperspective varyings (Mesa 22.3). Those pixels are not comparable: see docs/images.md.
+                bool clipped = false;
+                for (const dvec3& q : s)
+                    clipped = clipped || (q.z <= cam.znear && !cam.orthographic) || q.x < 0 || q.x > W || q.y < 0 ||
+                              q.y > H;
+                if (clipped) {
                     id = kUncomparableId;
                     w = {1.0 - hit.u - hit.v, hit.u, hit.v};
                     break;

@@ -351,16 +351,17 @@ def interpolation():
     g = Gltf()
     floor_m = g.material("vertex-colored floor", phong={"ambient": [0.6, 0.6, 0.6], "diffuse": [0.8, 0.8, 0.8],
                                                         "specular": [0.3, 0.3, 0.3], "shininess": 20})
-    fp, fn, fc, fi = grid(-4, 4, -12, 2, 1, 1, color=lambda u, v: [(1, 0.1, 0.1), (0.1, 1, 0.1),
+    # The floor stays inside the view at 4:3, so no clipping touches the qualifiers' interpolation.
+    fp, fn, fc, fi = grid(-1.6, 1.6, -14, 0.2, 1, 1, color=lambda u, v: [(1, 0.1, 0.1), (0.1, 1, 0.1),
                                                                   (0.1, 0.1, 1), (1, 1, 0.1)][int(u) + 2 * int(v)])
     g.node("floor", g.mesh(fp, fi, floor_m, normals=fn, colors=fc))
     unlit = g.material("unlit vertex color", kd=(1, 1, 1), unlit=True, double_sided=True)
     tri = g.mesh([(-1, 0, 0), (1, 0, 0), (0, 1.8, 0)], [0, 1, 2], unlit, colors=[(1, 0, 0), (0, 1, 0), (0, 0, 1)])
-    g.node("rgb triangle", tri, translation=(-1.6, 0.05, -2.5), rotation=quat_axis_angle((0, 1, 0), 55))
+    g.node("rgb triangle", tri, translation=(-0.9, 0.05, -3.0), rotation=quat_axis_angle((0, 1, 0), 55))
     ball_m = g.material("coarse sphere", phong={"ambient": [0.2, 0.2, 0.25], "diffuse": [0.6, 0.6, 0.7],
                                                 "specular": [0.9, 0.9, 0.9], "shininess": 40})
     p, n, i = uv_sphere(6, 10, 0.8)
-    g.node("coarse sphere", g.mesh(p, i, ball_m, normals=n), translation=(1.5, 0.8, -2.0),
+    g.node("coarse sphere", g.mesh(p, i, ball_m, normals=n), translation=(0.9, 0.8, -2.6),
            extras={"phong": {"analytic": {"sphere": {"center": [0, 0, 0], "radius": 0.8}}}})
     l = g.light("key", "point", (1, 1, 1), 2.0, attenuation=(0.5, 0.1, 0.2))
     g.node("key light", translation=(0.5, 2.5, 0.5), light=l)
