@@ -16,6 +16,9 @@ find_package(Vulkan REQUIRED)
 find_package(glslang CONFIG REQUIRED)
 find_package(TinyGLTF CONFIG REQUIRED)
 find_package(glm CONFIG REQUIRED)
+find_package(glfw3 CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 
 function(phonglab_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Wno-missing-field-initializers
@@ -56,14 +59,16 @@ add_library(phonglab_engine STATIC
   engine/text.cpp
   engine/vk_context.cpp
   engine/vk_resources.cpp
+  engine/vk_swapchain.cpp
   ${PHONGLAB_EMBEDDED_SPIRV})
 target_include_directories(phonglab_engine PUBLIC engine)
 target_link_libraries(phonglab_engine PUBLIC phonglab_shaderc Vulkan::Vulkan TinyGLTF::TinyGLTF)
-target_compile_definitions(phonglab_engine PUBLIC PHONGLAB_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
 phonglab_warnings(phonglab_engine)
 
-add_executable(phonglab tools/phonglab.cpp)
-target_link_libraries(phonglab PRIVATE phonglab_engine)
+add_executable(phonglab tools/phonglab.cpp tools/viewer.cpp)
+target_link_libraries(phonglab PRIVATE phonglab_engine glfw PkgConfig::IMGUI)
+target_include_directories(phonglab PRIVATE /usr/include/imgui/backends)
+target_compile_definitions(phonglab PRIVATE PHONGLAB_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
 phonglab_warnings(phonglab)
 
 if(PHONGLAB_TESTS)

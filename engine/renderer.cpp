@@ -69,6 +69,21 @@ glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double
     return proj * view;
 }
 
+void updateMaterials(Renderer& r, const Scene& scene) {
+    r.draws.clear();
+    for (const Draw& d : scene.draws) {
+        const Material& m = scene.materials[d.material];
+        gpu::MaterialPush push{};
+        push.emissive = v4(m.emissive);
+        push.ambient = v4(m.ambient);
+        push.diffuse = v4(m.diffuse);
+        push.specular = v4(m.specular, m.shininess);
+        push.flags = gpu::ivec4((m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0), 0, 0, 0);
+        r.draws.push_back({d.firstVertex, d.vertexCount, push,
+                           VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT)});
+    }
+}
+
 void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const RendererOptions& options) {
     r.ctx = &ctx;
     r.origin = scene.camera.position;
@@ -86,21 +101,7 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     r.vertices = createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * vertices.size(), sizeof(Vertex)),
                                   VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     if (!vertices.empty()) std::memcpy(r.vertices.mapped, vertices.data(), sizeof(Vertex) * vertices.size());
-    r.frameUniforms = createHostBuffer(ctx, sizeof(gpu::FrameData), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
-    r.lightUniforms = createHostBuffer(ctx, sizeof(gpu::LightData) * PL_MAX_LIGHTS, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
-    std::memset(r.lightUniforms.mapped, 0, sizeof(gpu::LightData) * PL_MAX_LIGHTS);
-
-    for (const Draw& d : scene.draws) {
-        const Material& m = scene.materials[d.material];
-        gpu::MaterialPush push{};
-        push.emissive = v4(m.emissive);
-        push.ambient = v4(m.ambient);
-        push.diffuse = v4(m.diffuse);
-        push.specular = v4(m.specular, m.shininess);
-        push.flags = gpu::ivec4((m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0), 0, 0, 0);
-        r.draws.push_back({d.firstVertex, d.vertexCount, push,
-                           VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT)});
-    }
+    updateMaterials(r, scene);
 
     // Descriptors: binding 0 the frame block, binding 1 the light block, both read by both stages.
     VkDescriptorSetLayoutBinding bindings[2] = {};
@@ -123,29 +124,36 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     layoutInfo.pPushConstantRanges = &push;
     PL_VK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &r.pipelineLayout));
 
-    VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2};
+    const uint32_t frames = std::max(1u, options.framesInFlight);
+    VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 * frames};
     VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    poolInfo.maxSets = 1;
+    poolInfo.maxSets = frames;
     poolInfo.poolSizeCount = 1;
     poolInfo.pPoolSizes = &poolSize;
     PL_VK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &r.descriptorPool));
-    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    alloc.descriptorPool = r.descriptorPool;
-    alloc.descriptorSetCount = 1;
-    alloc.pSetLayouts = &r.setLayout;
-    PL_VK(vkAllocateDescriptorSets(ctx.device, &alloc, &r.descriptorSet));
-    VkDescriptorBufferInfo bufferInfos[2] = {{r.frameUniforms.buffer, 0, sizeof(gpu::FrameData)},
-                                             {r.lightUniforms.buffer, 0, sizeof(gpu::LightData) * PL_MAX_LIGHTS}};
-    VkWriteDescriptorSet writes[2] = {};
-    for (uint32_t i = 0; i < 2; ++i) {
-        writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-        writes[i].dstSet = r.descriptorSet;
-        writes[i].dstBinding = i;
-        writes[i].descriptorCount = 1;
-        writes[i].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-        writes[i].pBufferInfo = &bufferInfos[i];
+    r.perFrame.resize(frames);
+    for (Renderer::FrameUniforms& f : r.perFrame) {
+        f.frame = createHostBuffer(ctx, sizeof(gpu::FrameData), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+        f.lights = createHostBuffer(ctx, sizeof(gpu::LightData) * PL_MAX_LIGHTS, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+        std::memset(f.lights.mapped, 0, sizeof(gpu::LightData) * PL_MAX_LIGHTS);
+        VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+        alloc.descriptorPool = r.descriptorPool;
+        alloc.descriptorSetCount = 1;
+        alloc.pSetLayouts = &r.setLayout;
+        PL_VK(vkAllocateDescriptorSets(ctx.device, &alloc, &f.set));
+        VkDescriptorBufferInfo bufferInfos[2] = {{f.frame.buffer, 0, sizeof(gpu::FrameData)},
+                                                 {f.lights.buffer, 0, sizeof(gpu::LightData) * PL_MAX_LIGHTS}};
+        VkWriteDescriptorSet writes[2] = {};
+        for (uint32_t i = 0; i < 2; ++i) {
+            writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+            writes[i].dstSet = f.set;
+            writes[i].dstBinding = i;
+            writes[i].descriptorCount = 1;
+            writes[i].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+            writes[i].pBufferInfo = &bufferInfos[i];
+        }
+        vkUpdateDescriptorSets(ctx.device, 2, writes, 0, nullptr);
     }
-    vkUpdateDescriptorSets(ctx.device, 2, writes, 0, nullptr);
 
     // Pipeline cache: drivers check the header and ignore data from another driver or version.
     r.pipelineCachePath = options.pipelineCachePath.empty() ? defaultCachePath() : options.pipelineCachePath;
@@ -246,6 +254,11 @@ VkPipeline pipelineFor(Renderer& r, Interp interp, Lighting lighting) {
     auto key = std::make_pair(interp, lighting);
     if (auto it = r.pipelines.find(key); it != r.pipelines.end()) return it->second;
     auto embedded = [&](ShaderStage stage) {
+        if (!r.shaderDir.empty()) {
+            CompiledShader c = compileShader(shaderSource(r.shaderDir, {stage, interp, lighting}));
+            if (!c.ok()) throw Error(c.errors);
+            return c.spirv;
+        }
         const EmbeddedSpirv* m = findEmbeddedSpirv(shaderModuleName({stage, interp, lighting}));
         if (!m) throw Error("no SPIR-V for " + shaderModuleName({stage, interp, lighting}));
         return std::vector<uint32_t>(m->words, m->words + m->wordCount);
@@ -290,20 +303,24 @@ void destroyRenderer(Renderer& r) {
     if (r.pipelineLayout) vkDestroyPipelineLayout(ctx.device, r.pipelineLayout, nullptr);
     if (r.setLayout) vkDestroyDescriptorSetLayout(ctx.device, r.setLayout, nullptr);
     destroyBuffer(ctx, r.vertices);
-    destroyBuffer(ctx, r.frameUniforms);
-    destroyBuffer(ctx, r.lightUniforms);
+    for (Renderer::FrameUniforms& f : r.perFrame) {
+        destroyBuffer(ctx, f.frame);
+        destroyBuffer(ctx, f.lights);
+    }
     r = Renderer{};
 }
 
-void updateUniforms(Renderer& r, const Scene& scene, const Camera& camera, const FrameSettings& settings) {
+void updateUniforms(Renderer& r, const Scene& scene, const Camera& camera, const FrameSettings& settings,
+                    uint32_t frameIndex) {
+    Renderer::FrameUniforms& target = r.perFrame.at(frameIndex);
     gpu::FrameData frame{};
     frame.viewProj = gpu::mat4(viewProjection(camera, r.origin, double(settings.width) / double(settings.height)));
     frame.camera = v4(camera.position - r.origin);
     frame.ambient = v4(scene.ambient);
     frame.options = gpu::ivec4(int(scene.lights.size()),
                                settings.variant.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN, 0, 0);
-    std::memcpy(r.frameUniforms.mapped, &frame, sizeof frame);
-    auto* lights = static_cast<gpu::LightData*>(r.lightUniforms.mapped);
+    std::memcpy(target.frame.mapped, &frame, sizeof frame);
+    auto* lights = static_cast<gpu::LightData*>(target.lights.mapped);
     for (size_t i = 0; i < scene.lights.size() && i < PL_MAX_LIGHTS; ++i) {
         const Light& l = scene.lights[i];
         int type = l.type == LightType::Spot ? PL_LIGHT_SPOT : l.type == LightType::Directional ? PL_LIGHT_DIRECTIONAL
@@ -334,7 +351,7 @@ void destroyTargets(Context& ctx, RenderTargets& t) {
 }
 
 void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const FrameSettings& settings,
-                 VkPipeline pipeline) {
+                 VkPipeline pipeline, uint32_t frameIndex) {
     const VkPipelineStageFlags2 colorStage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
     const VkPipelineStageFlags2 depthStages =
         VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
@@ -378,7 +395,8 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
     vkCmdSetViewport(cmd, 0, 1, &viewport);
     vkCmdSetScissor(cmd, 0, 1, &scissor);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelineLayout, 0, 1, &r.descriptorSet, 0, nullptr);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelineLayout, 0, 1, &r.perFrame.at(frameIndex).set,
+                            0, nullptr);
     VkDeviceSize offset = 0;
     vkCmdBindVertexBuffers(cmd, 0, 1, &r.vertices.buffer, &offset);
     for (const Renderer::DrawCall& d : r.draws) {

@@ -17,6 +17,7 @@ namespace pl {
 
 struct RendererOptions {
     std::string pipelineCachePath; // empty: $XDG_CACHE_HOME/phonglab or ~/.cache/phonglab; "-": no disk cache
+    uint32_t framesInFlight = 1;   // one set of uniform buffers per frame the viewer keeps in flight
 };
 
 // The targets one frame renders into. Color is linear RGBA32F so that the PFM output is unclamped.
@@ -34,13 +35,19 @@ struct Renderer {
     VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
     VkPipelineLayout pipelineLayout = VK_NULL_HANDLE;
     VkDescriptorPool descriptorPool = VK_NULL_HANDLE;
-    VkDescriptorSet descriptorSet = VK_NULL_HANDLE;
     VkPipelineCache pipelineCache = VK_NULL_HANDLE;
     std::string pipelineCachePath;
     bool pipelineCacheDirty = false;
     std::map<std::pair<Interp, Lighting>, VkPipeline> pipelines;
+    std::string shaderDir; // empty: pipelines come from the embedded SPIR-V; else compiled from here (after F5)
 
-    Buffer vertices, frameUniforms, lightUniforms;
+    Buffer vertices;
+    // Uniforms per frame in flight, so that the host never writes a buffer the GPU may still read.
+    struct FrameUniforms {
+        Buffer frame, lights;
+        VkDescriptorSet set = VK_NULL_HANDLE;
+    };
+    std::vector<FrameUniforms> perFrame;
     struct DrawCall {
         uint32_t firstVertex, vertexCount;
         gpu::MaterialPush material;
@@ -59,8 +66,12 @@ VkPipeline pipelineFor(Renderer& r, Interp interp, Lighting lighting);
 VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vertexSpirv, const std::vector<uint32_t>& fragmentSpirv);
 void savePipelineCache(Renderer& r);
 
+// Materials into the per-draw push constants, after an edit.
+void updateMaterials(Renderer& r, const Scene& scene);
+
 // Camera and lights into the uniform buffers; call again when they move.
-void updateUniforms(Renderer& r, const Scene& scene, const Camera& camera, const FrameSettings& settings);
+void updateUniforms(Renderer& r, const Scene& scene, const Camera& camera, const FrameSettings& settings,
+                    uint32_t frameIndex = 0);
 
 // Clip-space matrix of spec section 3's camera, reverse-Z, for an origin-relative world. Double precision.
 glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double aspect);
@@ -68,9 +79,9 @@ glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double
 RenderTargets createTargets(Context& ctx, uint32_t width, uint32_t height);
 void destroyTargets(Context& ctx, RenderTargets& targets);
 
-// Records the scene pass into targets (left in TRANSFER_SRC layout). Viewport may be a sub-rectangle (comparison).
+// Records the scene pass into targets, leaving color and ids in TRANSFER_SRC layout.
 void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& targets, const FrameSettings& settings,
-                 VkPipeline pipeline);
+                 VkPipeline pipeline, uint32_t frameIndex = 0);
 
 struct GpuFrame {
     Image color;

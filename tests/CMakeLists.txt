@@ -28,3 +28,14 @@ add_test(NAME spirv_val COMMAND sh -c
 # The committed scenes are what the generator writes.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME scenes_reproducible COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/make_scenes.py --check)
+
+# The viewer in a real window under Xvfb, driven by xdotool key events.
+find_program(XVFB Xvfb)
+find_program(XDOTOOL xdotool)
+if(XVFB AND XDOTOOL)
+  add_test(NAME viewer_window COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_viewer.py
+                                      $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(viewer_window PROPERTIES TIMEOUT 300)
+else()
+  message(WARNING "Xvfb or xdotool missing: the viewer's window tests are not registered (tools/setup.sh installs them)")
+endif()

@@ -5,6 +5,7 @@
 #include "reference.h"
 #include "renderer.h"
 #include "scene.h"
+#include "viewer.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -25,6 +26,7 @@ const char* kMainHelp = R"(usage: phonglab COMMAND [options]
 
 commands:
   render SCENE --out F.png [--float F.pfm]    headless render on the chosen Vulkan device
+  view [SCENE]                                the desktop viewer (default scenes/lab08.gltf)
   compare SCENE --out F.png                   flat, smooth and noperspective side by side, with differences
   reference SCENE --float F.pfm [--out F.png] the CPU reference renderer, double precision
   diff A B [--max-diff N] [--max-pixels N]    fuzzy image comparison (PNG or PFM)
@@ -343,6 +345,49 @@ int cmdCompare(int argc, char** argv) {
     return 0;
 }
 
+int cmdView(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::printf("usage: phonglab view [SCENE] [options]\n\n"
+                    "Opens SCENE (default scenes/lab08.gltf) in a window. Keys: F spot on/off, arrows aim the spot,\n"
+                    "=/- widen/narrow its cut-off, Tab next light, W A S D Q E move the light (right mouse button\n"
+                    "held: fly the camera, mouse look), 1 2 3 flat/smooth/noperspective, C the three side by side,\n"
+                    "G per-vertex/per-fragment lighting, B Blinn/Phong, F5 reload shaders, F12 screenshot,\n"
+                    "H overlay, Esc quit.\n\n"
+                    "  --size WxH                 window size (default 1280x720)\n"
+                    "  --no-vsync                 present without waiting for vertical blank\n"
+                    "  --frames N                 quit after N frames\n"
+                    "  --screenshot F.png         with --frames: write the last frame's image\n"
+                    "  --screenshot-dir DIR       where F12 writes phonglab-NNNN.png (default .)\n"
+                    "  --shaders DIR              GLSL that F5 recompiles (default: the source tree's shaders/)\n"
+                    "  --interp, --lighting, --specular, --camera as for render\n%s",
+                    kDeviceOptions);
+        return 0;
+    }
+    Args a = parse(argc, argv,
+                   {"--size", "--interp", "--lighting", "--specular", "--camera", "--device", "--frames",
+                    "--screenshot", "--screenshot-dir", "--shaders"},
+                   {"--validation", "--no-vsync"});
+    pl::ViewerOptions o;
+    pl::FrameSettings f = frameSettings(a);
+    o.variant = f.variant;
+    if (a.has("--size")) o.width = f.width, o.height = f.height;
+    if (a.positional.size() > 1) throw Usage("expects at most one SCENE");
+    o.scenePath = a.positional.empty() ? "scenes/lab08.gltf" : a.positional[0];
+    if (a.has("--camera")) o.load.cameraIndex = std::atoi(a.get("--camera").c_str());
+    o.vsync = !a.flag("--no-vsync");
+    if (a.has("--frames")) {
+        char* end = nullptr;
+        long n = std::strtol(a.get("--frames").c_str(), &end, 10);
+        if (*end || n <= 0) throw Usage("--frames: '" + a.get("--frames") + "' is not a positive count");
+        o.frames = int(n);
+    }
+    o.screenshot = a.get("--screenshot");
+    o.screenshotDir = a.get("--screenshot-dir", ".");
+    o.shaderDir = a.get("--shaders", PHONGLAB_SHADER_DIR);
+    o.context = contextOptions(a);
+    return pl::runViewer(o);
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -352,7 +397,7 @@ int main(int argc, char** argv) {
     }
     static const std::map<std::string, int (*)(int, char**)> commands = {
         {"render", cmdRender}, {"reference", cmdReference}, {"diff", cmdDiff},
-        {"info", cmdInfo},     {"compare", cmdCompare},
+        {"info", cmdInfo},     {"compare", cmdCompare},   {"view", cmdView},
     };
     std::string command = argv[1];
     auto it = commands.find(command);

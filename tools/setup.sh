@@ -14,6 +14,8 @@ packages=(
   libglfw3-dev libglm-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libimgui-dev libgtest-dev
   # labels on images
   fonts-dejavu-core
+  # window tests: a virtual X server and real key events
+  xvfb xdotool
 )
 
 missing=()

@@ -1,0 +1,204 @@
+#!/usr/bin/env python3
+"""Window tests for `phonglab view`: a real window under Xvfb, real key events from xdotool, screenshots (F12)
+checked as pictures, and the validation layer on throughout (any message fails).
+
+    tests/test_viewer.py PHONGLAB_EXE SOURCE_DIR
+"""
+import os
+import re
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+import zlib
+from pathlib import Path
+
+EXE, SOURCE = sys.argv[1], Path(sys.argv[2])
+FAILURES = []
+
+
+def check(condition, what):
+    print(("ok   " if condition else "FAIL ") + what, flush=True)
+    if not condition:
+        FAILURES.append(what)
+
+
+def read_png(path):
+    """Decodes the 8-bit RGBA PNGs phonglab writes; returns (width, height, rows of (r, g, b))."""
+    data = Path(path).read_bytes()
+    pos, idat, width, height = 8, b"", 0, 0
+    while pos < len(data):
+        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        chunk = data[pos + 8:pos + 8 + length]
+        if kind == b"IHDR":
+            width, height, depth, color = struct.unpack(">IIBB", chunk[:10])
+            assert depth == 8 and color == 6, "expects 8-bit RGBA"
+        elif kind == b"IDAT":
+            idat += chunk
+        pos += 12 + length
+    raw, stride, rows, prev = zlib.decompress(idat), width * 4, [], bytearray(width * 4)
+    for y in range(height):
+        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - 4] if i >= 4 else 0
+            b, c = prev[i], prev[i - 4] if i >= 4 else 0
+            if f == 1: line[i] = (line[i] + a) & 255
+            elif f == 2: line[i] = (line[i] + b) & 255
+            elif f == 3: line[i] = (line[i] + (a + b) // 2) & 255
+            elif f == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        rows.append([tuple(line[x * 4:x * 4 + 3]) for x in range(width)])
+        prev = line
+    return width, height, rows
+
+
+def bright(img, threshold=120):
+    """Pixels brighter than threshold in red: the lit spot on the lab's floor."""
+    _, _, rows = img
+    return [(x, y) for y, row in enumerate(rows) for x, p in enumerate(row) if p[0] > threshold]
+
+
+def mean(img, box):
+    _, _, rows = img
+    x0, y0, x1, y1 = box
+    values = [rows[y][x][0] for y in range(y0, y1) for x in range(x0, x1)]
+    return sum(values) / len(values)
+
+
+class Viewer:
+    def __init__(self, display, workdir, shaders):
+        env = dict(os.environ, DISPLAY=display)
+        self.env = env
+        self.proc = subprocess.Popen([EXE, "view", str(SOURCE / "scenes/lab08.gltf"), "--size", "320x240",
+                                      "--validation", "--screenshot-dir", str(workdir), "--shaders", str(shaders)],
+                                     stdout=subprocess.PIPE, stderr=open(workdir / "stderr.txt", "w"), text=True,
+                                     env=env)
+        self.stderr = workdir / "stderr.txt"
+        out = self.xdo("search", "--sync", "--onlyvisible", "--name", "phonglab - lab08.gltf")
+        self.window = out.split()[0]
+        self.xdo("windowfocus", "--sync", self.window)
+
+    def xdo(self, *args):
+        return subprocess.run(["xdotool", *args], env=self.env, capture_output=True, text=True, timeout=30).stdout
+
+    def keys(self, *names):
+        self.xdo("key", "--delay", "30", *names)
+
+    def hold(self, key, seconds):
+        self.xdo("keydown", key)
+        time.sleep(seconds)
+        self.xdo("keyup", key)
+
+    def shot(self):
+        self.keys("F12")
+        line = self.proc.stdout.readline().strip()
+        return read_png(line)
+
+
+def main():
+    work = Path(tempfile.mkdtemp(prefix="phonglab-viewer-"))
+    shaders = work / "shaders"
+    shutil.copytree(SOURCE / "shaders", shaders)
+    xvfb = subprocess.Popen(["Xvfb", "-displayfd", "1", "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    display = ":" + xvfb.stdout.readline().strip()
+    try:
+        v = Viewer(display, work, shaders)
+        spot = v.shot()
+        check(spot[0] == 320 and spot[1] == 240, "the window renders at its framebuffer size (320x240)")
+        lit = bright(spot)
+        check(len(lit) > 200, f"the lab's spot lights the floor ({len(lit)} bright pixels)")
+        headless = work / "headless.png"
+        subprocess.run([EXE, "render", str(SOURCE / "scenes/lab08.gltf"), "--size", "320x240", "--out",
+                        str(headless)], check=True, capture_output=True)
+        check(read_png(headless)[2] == spot[2], "the window's frame equals `phonglab render` at the same size")
+
+        outside = (10, 150, 60, 200)  # floor far outside the cone, lower left
+        v.keys("f")
+        point = v.shot()
+        check(mean(point, outside) > mean(spot, outside) + 5, "F: point light, the floor outside the cone brightens")
+        v.keys("f")
+        check(v.shot()[2] == spot[2], "F again: back to the spot; pixels outside the cone darken again")
+
+        cy0 = sum(y for _, y in lit) / len(lit)
+        v.hold("Up", 0.25)  # about 15 degrees at 60 degrees per second
+        moved = v.shot()
+        lit_moved = bright(moved, 90)
+        cy1 = sum(y for _, y in lit_moved) / max(1, len(lit_moved))
+        check(len(lit_moved) > 50 and cy1 < cy0 - 3, f"Up arrow tilts the spot away: centroid y {cy0:.1f} -> {cy1:.1f}")
+        v.hold("Down", 0.8)  # back to straight down (the pitch is clamped there)
+
+        base = len(bright(v.shot()))
+        v.keys(*["equal"] * 10)
+        wide = len(bright(v.shot()))
+        v.keys(*["minus"] * 20)
+        narrow = len(bright(v.shot()))
+        check(wide > base * 1.2 and narrow < base * 0.8, f"= / - widen and narrow the spot: {base} -> {wide} -> {narrow}")
+        v.keys(*["equal"] * 10)
+
+        smooth = v.shot()
+        v.keys("1")
+        flat = v.shot()
+        v.keys("3")
+        noperspective = v.shot()
+        v.keys("2")
+        check(flat[2] != smooth[2], "1: flat differs from smooth")
+        check(noperspective[2] != smooth[2], "3: noperspective differs from smooth")
+        check(v.shot()[2] == smooth[2], "2: back to smooth")
+        v.keys("c")
+        sheet = v.shot()
+        check(sheet[0] == 3 * (320 // 3) and sheet[1] == 240, f"C: three panels side by side ({sheet[0]}x{sheet[1]})")
+        third = sheet[0] // 3
+        panels = [[row[i * third:(i + 1) * third] for row in sheet[2]] for i in range(3)]
+        check(panels[0] != panels[1] and panels[1] != panels[2], "C: the three panels differ")
+        v.keys("c")
+
+        lighting = shaders / "lighting.glsl"
+        good = lighting.read_text()
+        lighting.write_text(good.replace("float powz(float x, float n) {", "float powz(float x, float n) { oops"))
+        v.keys("F5")
+        broken = v.shot()
+        time.sleep(0.2)
+        err = v.stderr.read_text()
+        check(re.search(re.escape(str(lighting)) + r":\d+: ", err) is not None,
+              "F5 with a broken shader reports file:line: message on stderr")
+        check(broken[2] == smooth[2], "F5 with a broken shader keeps rendering with the previous pipelines")
+        lighting.write_text(good.replace("return pow(x, n);", "return pow(x, n) * 0.5;"))
+        v.keys("F5")
+        dimmer = v.shot()
+        check("shaders reloaded" in v.stderr.read_text(), "F5 after fixing the file recovers")
+        check(dimmer[2] != smooth[2], "the reloaded shader is the one drawing")
+        lighting.write_text(good)
+        v.keys("F5")
+
+        for w, h in ((400, 300), (200, 150), (320, 240)):
+            v.xdo("windowsize", "--sync", v.window, str(w), str(h))
+            time.sleep(0.3)
+            img = v.shot()
+            check(img[0] == w and img[1] == h and len(bright(img)) > 0, f"resized to {w}x{h}: renders at {img[0]}x{img[1]}")
+        v.xdo("windowunmap", "--sync", v.window)
+        time.sleep(0.3)
+        v.xdo("windowmap", "--sync", v.window)
+        v.xdo("windowfocus", "--sync", v.window)
+        time.sleep(0.3)
+        check(len(bright(v.shot())) > 0, "hidden and shown again: keeps rendering")
+
+        v.keys("Escape")
+        code = v.proc.wait(timeout=30)
+        err = v.stderr.read_text()
+        check(code == 0, f"Esc quits with status 0 (got {code})")
+        check("validation:" not in err, "the validation layer reported nothing")
+        if "validation:" in err:
+            print(err[:2000])
+    finally:
+        xvfb.terminate()
+    print(f"viewer window tests: {len(FAILURES)} failed")
+    sys.exit(1 if FAILURES else 0)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,32 @@
+#!/usr/bin/env python3
+"""Frames per second of `phonglab view` (a benchmark, not a test): lab08 at 1280x720 in Xvfb on the default device,
+without vsync, for a fixed number of frames; prints the viewer's own summary (fps, CPU and GPU time per frame).
+
+    tools/bench_viewer.py [--exe build/release/phonglab] [--frames 300] [--size 1280x720] [--scene ...]
+"""
+import argparse
+import os
+import subprocess
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--exe", default=str(ROOT / "build/release/phonglab"))
+ap.add_argument("--frames", type=int, default=300)
+ap.add_argument("--size", default="1280x720")
+ap.add_argument("--scene", default=str(ROOT / "scenes/lab08.gltf"))
+args = ap.parse_args()
+xvfb = subprocess.Popen(["Xvfb", "-displayfd", "1", "-screen", "0", "1920x1080x24", "-nolisten", "tcp"],
+                        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+display = ":" + xvfb.stdout.readline().strip()
+try:
+    env = dict(os.environ, DISPLAY=display)
+    run = subprocess.run([args.exe, "view", args.scene, "--size", args.size, "--no-vsync", "--frames",
+                          str(args.frames)], env=env, capture_output=True, text=True)
+    info = subprocess.run([args.exe, "info"], capture_output=True, text=True).stdout
+    print(next((l for l in info.splitlines() if l.startswith("chosen:")), ""),
+          f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}; {os.cpu_count()} cores")
+    print(run.stderr.strip())
+finally:
+    xvfb.terminate()

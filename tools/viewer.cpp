@@ -1,0 +1,701 @@
+// phonglab view: the desktop viewer. The same renderer as `phonglab render` draws into the same offscreen targets,
+// which are then blitted to the swapchain image; Dear ImGui draws the overlay and the light markers on top.
+// Flow per frame: wait for the frame slot, acquire, update uniforms, record (scene, blit, overlay), submit, present.
+#include "viewer.h"
+
+#include "error.h"
+#include "image.h"
+#include "renderer.h"
+#include "vk_swapchain.h"
+
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_vulkan.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+namespace pl {
+namespace {
+
+constexpr uint32_t kFramesInFlight = 2;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegree = kPi / 180.0;
+
+struct FrameSlot {
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    VkFence fence = VK_NULL_HANDLE;
+    VkSemaphore imageAvailable = VK_NULL_HANDLE;
+    VkQueryPool timestamps = VK_NULL_HANDLE;
+    bool timestampsWritten = false;
+    std::array<RenderTargets, 3> targets; // one, or three panels in comparison mode
+    std::array<VkExtent2D, 3> extents{};
+};
+
+// Spot direction as angles, so that the arrows rotate it predictably (up/down: pitch, left/right: yaw).
+struct Aim {
+    double yaw = 0, pitch = -kPi / 2;
+    static Aim of(const glm::dvec3& d) { return {std::atan2(d.x, -d.z), std::asin(std::clamp(d.y, -1.0, 1.0))}; }
+    glm::dvec3 direction() const {
+        return {std::cos(pitch) * std::sin(yaw), std::sin(pitch), -std::cos(pitch) * std::cos(yaw)};
+    }
+};
+
+struct Viewer {
+    ViewerOptions options;
+    Scene scene;
+    Camera camera;
+    double cameraYaw = 0, cameraPitch = 0;
+    bool cameraTouched = false; // until the mouse moves it, the camera is exactly the scene's
+    std::vector<Aim> aims;
+    size_t selected = 0;
+    ShadingVariant variant;
+    bool compare = false, overlay = true;
+    std::string shaderError;
+    int screenshotCounter = 0;
+    bool screenshotRequested = false;
+    std::string screenshotPath;
+
+    GLFWwindow* window = nullptr;
+    Context ctx;
+    VkSurfaceKHR surface = VK_NULL_HANDLE;
+    Swapchain swapchain;
+    Renderer renderer;
+    std::array<FrameSlot, kFramesInFlight> slots;
+    VkRenderPass overlayPass = VK_NULL_HANDLE;
+    std::vector<VkFramebuffer> framebuffers;
+    VkDescriptorPool imguiPool = VK_NULL_HANDLE;
+    bool imguiReady = false;
+    bool framebufferResized = false;
+    double cpuMs = 0, gpuMs = 0, fps = 0;
+    double lastCursorX = 0, lastCursorY = 0;
+};
+
+// ---- input -------------------------------------------------------------------------------------------------
+
+void toggleSpot(Viewer& v) {
+    if (v.scene.lights.empty()) return;
+    Light& l = v.scene.lights[v.selected];
+    if (l.type == LightType::Directional) return;
+    l.type = l.type == LightType::Spot ? LightType::Point : LightType::Spot;
+    l.direction = v.aims[v.selected].direction();
+}
+
+void setInterp(Viewer& v, Interp interp) {
+    v.variant.interp = interp;
+    v.compare = false;
+}
+
+void onKey(GLFWwindow* window, int key, int, int action, int mods) {
+    auto* v = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
+    if (action != GLFW_PRESS && !(action == GLFW_REPEAT && (key == GLFW_KEY_EQUAL || key == GLFW_KEY_MINUS))) return;
+    if (v->imguiReady && ImGui::GetIO().WantCaptureKeyboard) return; // typing into the overlay
+    (void)mods;
+    switch (key) {
+    case GLFW_KEY_ESCAPE: glfwSetWindowShouldClose(window, GLFW_TRUE); break;
+    case GLFW_KEY_F: toggleSpot(*v); break;
+    case GLFW_KEY_TAB:
+        if (!v->scene.lights.empty()) v->selected = (v->selected + 1) % v->scene.lights.size();
+        break;
+    case GLFW_KEY_EQUAL:
+    case GLFW_KEY_MINUS:
+        if (!v->scene.lights.empty()) {
+            Light& l = v->scene.lights[v->selected];
+            double step = key == GLFW_KEY_EQUAL ? kDegree : -kDegree;
+            l.outerCone = std::clamp(l.outerCone + step, 0.5 * kDegree, 90 * kDegree);
+            l.innerCone = std::min(l.innerCone, l.outerCone);
+        }
+        break;
+    case GLFW_KEY_1: setInterp(*v, Interp::Flat); break;
+    case GLFW_KEY_2: setInterp(*v, Interp::Smooth); break;
+    case GLFW_KEY_3: setInterp(*v, Interp::NoPerspective); break;
+    case GLFW_KEY_C: v->compare = !v->compare; break;
+    case GLFW_KEY_G:
+        v->variant.lighting = v->variant.lighting == Lighting::Fragment ? Lighting::Vertex : Lighting::Fragment;
+        break;
+    case GLFW_KEY_B:
+        v->variant.specular = v->variant.specular == Specular::Blinn ? Specular::Phong : Specular::Blinn;
+        break;
+    case GLFW_KEY_H: v->overlay = !v->overlay; break;
+    case GLFW_KEY_F12: v->screenshotRequested = true; break;
+    case GLFW_KEY_F5: {
+        // Recompile every pipeline in use from the GLSL on disk; on any error keep the ones we have.
+        std::vector<std::pair<std::pair<Interp, Lighting>, VkPipeline>> rebuilt;
+        std::string errors;
+        for (const auto& [key2, old] : v->renderer.pipelines) {
+            CompiledShader vs = compileShader(shaderSource(v->options.shaderDir, {ShaderStage::Vertex, key2.first, key2.second}));
+            CompiledShader fs = compileShader(shaderSource(v->options.shaderDir, {ShaderStage::Fragment, key2.first, key2.second}));
+            errors += vs.errors + fs.errors;
+            if (errors.empty()) rebuilt.push_back({key2, buildPipeline(v->renderer, vs.spirv, fs.spirv)});
+        }
+        if (!errors.empty()) {
+            for (auto& [k, p] : rebuilt) vkDestroyPipeline(v->ctx.device, p, nullptr);
+            v->shaderError = errors;
+            std::fprintf(stderr, "phonglab: view: shader reload failed, keeping the previous pipelines:\n%s",
+                         errors.c_str());
+            break;
+        }
+        vkDeviceWaitIdle(v->ctx.device);
+        for (auto& [k, p] : rebuilt) {
+            vkDestroyPipeline(v->ctx.device, v->renderer.pipelines[k], nullptr);
+            v->renderer.pipelines[k] = p;
+        }
+        v->renderer.shaderDir = v->options.shaderDir; // variants built later come from disk too
+        v->shaderError.clear();
+        std::fprintf(stderr, "phonglab: view: shaders reloaded from %s\n", v->options.shaderDir.c_str());
+        break;
+    }
+    default: break;
+    }
+}
+
+void onResize(GLFWwindow* window, int, int) {
+    static_cast<Viewer*>(glfwGetWindowUserPointer(window))->framebufferResized = true;
+}
+
+// Continuous controls, scaled by the frame time so speed does not depend on the frame rate.
+void applyHeldKeys(Viewer& v, double dt) {
+    GLFWwindow* w = v.window;
+    if (v.imguiReady && ImGui::GetIO().WantCaptureKeyboard) return;
+    auto held = [&](int key) { return glfwGetKey(w, key) == GLFW_PRESS ? 1.0 : 0.0; };
+    bool flying = glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
+    double cx, cy;
+    glfwGetCursorPos(w, &cx, &cy);
+    if (flying && (cx != v.lastCursorX || cy != v.lastCursorY)) {
+        v.cameraYaw -= (cx - v.lastCursorX) * 0.003;
+        v.cameraPitch = std::clamp(v.cameraPitch - (cy - v.lastCursorY) * 0.003, -1.5, 1.5);
+        v.cameraTouched = true;
+    }
+    v.lastCursorX = cx;
+    v.lastCursorY = cy;
+    if (v.cameraTouched)
+        v.camera.rotation = glm::dmat3(glm::rotate(glm::dmat4(1.0), v.cameraYaw, glm::dvec3(0, 1, 0)) *
+                                       glm::rotate(glm::dmat4(1.0), v.cameraPitch, glm::dvec3(1, 0, 0)));
+    glm::dvec3 move(held(GLFW_KEY_D) - held(GLFW_KEY_A), held(GLFW_KEY_E) - held(GLFW_KEY_Q),
+                    held(GLFW_KEY_S) - held(GLFW_KEY_W));
+    const double speed = 1.5; // units per second
+    if (flying) {
+        v.camera.position += v.camera.rotation * move * (speed * dt);
+    } else if (!v.scene.lights.empty()) {
+        v.scene.lights[v.selected].position += move * (speed * dt);
+        const double turn = 60 * kDegree; // per second
+        Aim& aim = v.aims[v.selected];
+        aim.pitch = std::clamp(aim.pitch + (held(GLFW_KEY_UP) - held(GLFW_KEY_DOWN)) * turn * dt, -kPi / 2, kPi / 2);
+        aim.yaw += (held(GLFW_KEY_RIGHT) - held(GLFW_KEY_LEFT)) * turn * dt;
+        if (v.scene.lights[v.selected].type != LightType::Point) v.scene.lights[v.selected].direction = aim.direction();
+    }
+}
+
+// ---- Vulkan objects of the window ---------------------------------------------------------------------------
+
+void createOverlayPass(Viewer& v) {
+    // Dear ImGui 1.86's Vulkan backend needs a render pass: it draws over the blitted frame (load, not clear).
+    VkAttachmentDescription color{};
+    color.format = v.swapchain.format;
+    color.samples = VK_SAMPLE_COUNT_1_BIT;
+    color.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
+    color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+    color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    color.initialLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    color.finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+    VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+    VkSubpassDescription subpass{};
+    subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+    subpass.colorAttachmentCount = 1;
+    subpass.pColorAttachments = &ref;
+    VkSubpassDependency dep{};
+    dep.srcSubpass = VK_SUBPASS_EXTERNAL;
+    dep.dstSubpass = 0;
+    dep.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+    dep.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+    dep.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+    dep.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+    VkRenderPassCreateInfo info{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+    info.attachmentCount = 1;
+    info.pAttachments = &color;
+    info.subpassCount = 1;
+    info.pSubpasses = &subpass;
+    info.dependencyCount = 1;
+    info.pDependencies = &dep;
+    PL_VK(vkCreateRenderPass(v.ctx.device, &info, nullptr, &v.overlayPass));
+}
+
+void createFramebuffers(Viewer& v) {
+    for (VkImageView view : v.swapchain.views) {
+        VkFramebufferCreateInfo info{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+        info.renderPass = v.overlayPass;
+        info.attachmentCount = 1;
+        info.pAttachments = &view;
+        info.width = v.swapchain.extent.width;
+        info.height = v.swapchain.extent.height;
+        info.layers = 1;
+        VkFramebuffer fb;
+        PL_VK(vkCreateFramebuffer(v.ctx.device, &info, nullptr, &fb));
+        v.framebuffers.push_back(fb);
+    }
+}
+
+VkExtent2D framebufferExtent(GLFWwindow* w) {
+    int fw = 0, fh = 0;
+    glfwGetFramebufferSize(w, &fw, &fh); // pixels, which differ from window coordinates on HiDPI screens
+    return {uint32_t(std::max(fw, 0)), uint32_t(std::max(fh, 0))};
+}
+
+// Returns false while the window has no area (minimized): nothing to render into.
+bool recreateSwapchain(Viewer& v) {
+    VkExtent2D extent = framebufferExtent(v.window);
+    if (extent.width == 0 || extent.height == 0) return false;
+    vkDeviceWaitIdle(v.ctx.device);
+    for (VkFramebuffer fb : v.framebuffers) vkDestroyFramebuffer(v.ctx.device, fb, nullptr);
+    v.framebuffers.clear();
+    Swapchain old = v.swapchain;
+    v.swapchain = createSwapchain(v.ctx, v.surface, extent, v.options.vsync, old.swapchain);
+    destroySwapchain(v.ctx, old);
+    if (!v.overlayPass) createOverlayPass(v);
+    createFramebuffers(v);
+    if (v.imguiReady) ImGui_ImplVulkan_SetMinImageCount(uint32_t(v.swapchain.images.size()));
+    v.framebufferResized = false;
+    return true;
+}
+
+void initImgui(Viewer& v) {
+    VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 16}};
+    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    poolInfo.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
+    poolInfo.maxSets = 16;
+    poolInfo.poolSizeCount = 1;
+    poolInfo.pPoolSizes = sizes;
+    PL_VK(vkCreateDescriptorPool(v.ctx.device, &poolInfo, nullptr, &v.imguiPool));
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr; // no imgui.ini next to the user's files
+    ImGui::StyleColorsDark();
+    ImGui_ImplGlfw_InitForVulkan(v.window, true); // chains to the callbacks installed before it
+    ImGui_ImplVulkan_InitInfo info{};
+    info.Instance = v.ctx.instance;
+    info.PhysicalDevice = v.ctx.physicalDevice;
+    info.Device = v.ctx.device;
+    info.QueueFamily = v.ctx.queueFamily;
+    info.Queue = v.ctx.queue;
+    info.PipelineCache = v.renderer.pipelineCache;
+    info.DescriptorPool = v.imguiPool;
+    info.MinImageCount = uint32_t(v.swapchain.images.size());
+    info.ImageCount = uint32_t(v.swapchain.images.size());
+    info.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
+    ImGui_ImplVulkan_Init(&info, v.overlayPass);
+    submitOnce(v.ctx, [](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
+    ImGui_ImplVulkan_DestroyFontUploadObjects();
+    v.imguiReady = true;
+}
+
+// ---- overlay ---------------------------------------------------------------------------------------------------
+
+void drawMarkers(Viewer& v) {
+    // Each light as a small unlit marker at its position; a spot's marker shows its direction.
+    VkExtent2D e = v.swapchain.extent;
+    double aspect = double(e.width) / double(e.height);
+    glm::dmat4 vp = viewProjection(v.camera, v.renderer.origin, aspect);
+    auto toScreen = [&](glm::dvec3 p, ImVec2& out) {
+        glm::dvec4 c = vp * glm::dvec4(p - v.renderer.origin, 1.0);
+        if (c.w <= 1e-6) return false;
+        out = ImVec2(float((c.x / c.w * 0.5 + 0.5) * e.width), float((0.5 - c.y / c.w * 0.5) * e.height));
+        return true;
+    };
+    ImDrawList* draw = ImGui::GetBackgroundDrawList();
+    for (size_t i = 0; i < v.scene.lights.size(); ++i) {
+        const Light& l = v.scene.lights[i];
+        if (l.type == LightType::Directional) continue;
+        ImVec2 p, tip;
+        if (!toScreen(l.position, p)) continue;
+        glm::dvec3 c = glm::clamp(l.intensity / std::max({l.intensity.x, l.intensity.y, l.intensity.z, 1e-9}), 0.0, 1.0);
+        ImU32 color = IM_COL32(int(c.x * 255), int(c.y * 255), int(c.z * 255), 255);
+        draw->AddCircleFilled(p, 5.0f, color);
+        if (i == v.selected) draw->AddCircle(p, 9.0f, IM_COL32(255, 255, 255, 255), 0, 1.5f);
+        if (l.type == LightType::Spot && toScreen(l.position + l.direction * 0.35, tip))
+            draw->AddLine(p, tip, color, 2.0f);
+    }
+}
+
+void drawOverlay(Viewer& v) {
+    ImGui_ImplVulkan_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    drawMarkers(v);
+    if (v.overlay) {
+        ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+        ImGui::SetNextWindowBgAlpha(0.8f);
+        ImGui::Begin("phonglab", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+        ImGui::Text("%s", v.ctx.properties.deviceName);
+        ImGui::Text("CPU %.2f ms  GPU %.2f ms  %.1f fps", v.cpuMs, v.gpuMs, v.fps);
+        ImGui::Text("interp %s%s | lighting %s | specular %s", name(v.variant.interp), v.compare ? " (compare)" : "",
+                    name(v.variant.lighting), name(v.variant.specular));
+        if (!v.scene.lights.empty()) {
+            Light& l = v.scene.lights[v.selected];
+            ImGui::Separator();
+            ImGui::Text("light %zu of %zu: %s (%s)", v.selected + 1, v.scene.lights.size(), l.name.c_str(),
+                        l.type == LightType::Spot ? "spot" : l.type == LightType::Point ? "point" : "directional");
+            glm::vec3 pos(l.position);
+            if (ImGui::DragFloat3("position", &pos.x, 0.01f)) l.position = glm::dvec3(pos);
+            Aim& aim = v.aims[v.selected];
+            float angles[2] = {float(aim.yaw / kDegree), float(aim.pitch / kDegree)};
+            if (ImGui::DragFloat2("yaw, pitch", angles, 0.5f)) {
+                aim.yaw = angles[0] * kDegree;
+                aim.pitch = std::clamp(double(angles[1]), -90.0, 90.0) * kDegree;
+                if (l.type != LightType::Point) l.direction = aim.direction();
+            }
+            glm::dvec3 d = l.direction;
+            ImGui::Text("direction %.3f %.3f %.3f", d.x, d.y, d.z);
+            float cutoff = float(l.outerCone / kDegree);
+            if (ImGui::SliderFloat("cut-off (deg)", &cutoff, 0.5f, 90.0f)) {
+                l.outerCone = cutoff * kDegree;
+                l.innerCone = std::min(l.innerCone, l.outerCone);
+            }
+            glm::vec3 intensity(l.intensity);
+            if (ImGui::DragFloat3("intensity", &intensity.x, 0.01f, 0.0f, 1e4f))
+                l.intensity = glm::max(glm::dvec3(intensity), glm::dvec3(0.0));
+        }
+        if (!v.scene.draws.empty()) {
+            ImGui::Separator();
+            uint32_t mi = v.scene.draws[0].material;
+            Material& m = v.scene.materials[mi];
+            ImGui::Text("material of the first object: %s", m.name.c_str());
+            bool changed = false;
+            glm::vec3 ke(m.emissive), ka(m.ambient), kd(m.diffuse), ks(m.specular);
+            float n = float(m.shininess);
+            changed |= ImGui::ColorEdit3("Ke", &ke.x, ImGuiColorEditFlags_Float);
+            changed |= ImGui::ColorEdit3("Ka", &ka.x, ImGuiColorEditFlags_Float);
+            changed |= ImGui::ColorEdit3("Kd", &kd.x, ImGuiColorEditFlags_Float);
+            changed |= ImGui::ColorEdit3("Ks", &ks.x, ImGuiColorEditFlags_Float);
+            changed |= ImGui::DragFloat("shininess", &n, 0.5f, 0.0f, 10000.0f);
+            if (changed) {
+                m.emissive = glm::max(glm::dvec3(ke), 0.0);
+                m.ambient = glm::max(glm::dvec3(ka), 0.0);
+                m.diffuse = glm::max(glm::dvec3(kd), 0.0);
+                m.specular = glm::max(glm::dvec3(ks), 0.0);
+                m.shininess = std::max(0.0, double(n));
+                updateMaterials(v.renderer, v.scene);
+            }
+        }
+        if (!v.shaderError.empty()) {
+            ImGui::Separator();
+            ImGui::TextColored(ImVec4(1, 0.35f, 0.3f, 1), "shader error (previous pipelines kept):");
+            ImGui::TextWrapped("%s", v.shaderError.c_str());
+        }
+        ImGui::Separator();
+        ImGui::TextDisabled("F spot  arrows aim  =/- cut-off  Tab light  WASDQE move (RMB: fly)\n"
+                            "1 2 3 interp  C compare  G Gouraud  B Blinn/Phong  F5 reload  F12 shot  H help");
+        ImGui::End();
+    }
+    ImGui::Render();
+}
+
+// ---- one frame ---------------------------------------------------------------------------------------------
+
+void ensureTargets(Viewer& v, FrameSlot& slot, uint32_t panels, VkExtent2D panel) {
+    for (uint32_t i = 0; i < panels; ++i)
+        if (slot.extents[i].width != panel.width || slot.extents[i].height != panel.height) {
+            destroyTargets(v.ctx, slot.targets[i]);
+            slot.targets[i] = createTargets(v.ctx, panel.width, panel.height);
+            slot.extents[i] = panel;
+        }
+}
+
+void writeScreenshot(Viewer& v, FrameSlot& slot, uint32_t panels, VkExtent2D panel) {
+    Image image(panel.width * panels, panel.height);
+    for (uint32_t p = 0; p < panels; ++p) {
+        const float* rgba = static_cast<const float*>(slot.targets[p].readback.mapped);
+        for (uint32_t y = 0; y < panel.height; ++y)
+            for (uint32_t x = 0; x < panel.width; ++x)
+                for (int k = 0; k < 3; ++k)
+                    image.at(p * panel.width + x, y)[k] = rgba[(size_t(y) * panel.width + x) * 4 + size_t(k)];
+    }
+    std::string path = v.screenshotPath;
+    if (path.empty()) {
+        char name[64];
+        std::snprintf(name, sizeof name, "phonglab-%04d.png", v.screenshotCounter++);
+        path = (std::filesystem::path(v.options.screenshotDir) / name).string();
+    }
+    writePng(path, image);
+    std::printf("%s\n", path.c_str());
+    std::fflush(stdout);
+}
+
+bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
+    FrameSlot& slot = v.slots[slotIndex];
+    auto cpuStart = std::chrono::steady_clock::now();
+    PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.fence, VK_TRUE, UINT64_MAX));
+    if (slot.timestampsWritten) {
+        uint64_t ticks[2];
+        if (vkGetQueryPoolResults(v.ctx.device, slot.timestamps, 0, 2, sizeof ticks, ticks, sizeof(uint64_t),
+                                  VK_QUERY_RESULT_64_BIT) == VK_SUCCESS)
+            v.gpuMs = double(ticks[1] - ticks[0]) * v.ctx.properties.limits.timestampPeriod * 1e-6;
+    }
+
+    uint32_t imageIndex = 0;
+    VkResult acquired = vkAcquireNextImageKHR(v.ctx.device, v.swapchain.swapchain, UINT64_MAX, slot.imageAvailable,
+                                              VK_NULL_HANDLE, &imageIndex);
+    if (acquired == VK_ERROR_OUT_OF_DATE_KHR) return recreateSwapchain(v), false;
+    if (acquired != VK_SUBOPTIMAL_KHR) vkCheck(acquired, "vkAcquireNextImageKHR");
+    PL_VK(vkResetFences(v.ctx.device, 1, &slot.fence));
+
+    // What to draw: one panel, or the three interpolations side by side.
+    VkExtent2D full = v.swapchain.extent;
+    uint32_t panels = v.compare ? 3 : 1;
+    VkExtent2D panel{std::max(1u, full.width / panels), full.height};
+    ensureTargets(v, slot, panels, panel);
+    FrameSettings settings;
+    settings.width = panel.width;
+    settings.height = panel.height;
+    settings.variant = v.variant;
+    updateUniforms(v.renderer, v.scene, v.camera, settings, slotIndex);
+    std::array<VkPipeline, 3> pipelines{};
+    const Interp order[3] = {Interp::Flat, Interp::Smooth, Interp::NoPerspective};
+    for (uint32_t p = 0; p < panels; ++p) {
+        try {
+            pipelines[p] = pipelineFor(v.renderer, v.compare ? order[p] : v.variant.interp, v.variant.lighting);
+        } catch (const Error& e) { // a variant first built from a broken file after F5: keep what works
+            v.shaderError = e.what();
+            pipelines[p] = v.renderer.pipelines.begin()->second;
+        }
+    }
+    drawOverlay(v);
+    bool screenshot = v.screenshotRequested || (lastFrame && !v.options.screenshot.empty());
+    if (lastFrame && !v.options.screenshot.empty()) v.screenshotPath = v.options.screenshot;
+
+    VkCommandBuffer cmd = slot.cmd;
+    PL_VK(vkResetCommandBuffer(cmd, 0));
+    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    PL_VK(vkBeginCommandBuffer(cmd, &begin));
+    vkCmdResetQueryPool(cmd, slot.timestamps, 0, 2);
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.timestamps, 0);
+    for (uint32_t p = 0; p < panels; ++p) recordScene(v.renderer, cmd, slot.targets[p], settings, pipelines[p], slotIndex);
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, slot.timestamps, 1);
+
+    // Float targets to the swapchain image: a blit converts the format and does not filter at 1:1.
+    VkImage target = v.swapchain.images[imageIndex];
+    imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                 VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    VkClearColorValue black{};
+    VkImageSubresourceRange all{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    vkCmdClearColorImage(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &black, 1, &all); // the odd leftover column
+    VkMemoryBarrier2 clearToBlit{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    clearToBlit.srcStageMask = clearToBlit.dstStageMask = VK_PIPELINE_STAGE_2_TRANSFER_BIT;
+    clearToBlit.srcAccessMask = clearToBlit.dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.memoryBarrierCount = 1;
+    dep.pMemoryBarriers = &clearToBlit;
+    vkCmdPipelineBarrier2(cmd, &dep);
+    for (uint32_t p = 0; p < panels; ++p) {
+        VkImageBlit blit{};
+        blit.srcSubresource = blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        blit.srcOffsets[1] = {int32_t(panel.width), int32_t(panel.height), 1};
+        blit.dstOffsets[0] = {int32_t(p * panel.width), 0, 0};
+        blit.dstOffsets[1] = {int32_t((p + 1) * panel.width), int32_t(panel.height), 1};
+        vkCmdBlitImage(cmd, slot.targets[p].color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
+                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
+        if (screenshot) {
+            VkBufferImageCopy region{};
+            region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+            region.imageExtent = {panel.width, panel.height, 1};
+            vkCmdCopyImageToBuffer(cmd, slot.targets[p].color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                   slot.targets[p].readback.buffer, 1, &region);
+        }
+    }
+    if (screenshot) {
+        VkMemoryBarrier2 toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+        toHost.srcStageMask = VK_PIPELINE_STAGE_2_TRANSFER_BIT;
+        toHost.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+        toHost.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+        toHost.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+        VkDependencyInfo hostDep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+        hostDep.memoryBarrierCount = 1;
+        hostDep.pMemoryBarriers = &toHost;
+        vkCmdPipelineBarrier2(cmd, &hostDep);
+    }
+    imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                 VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT,
+                 VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                 VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+    VkRenderPassBeginInfo pass{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    pass.renderPass = v.overlayPass;
+    pass.framebuffer = v.framebuffers[imageIndex];
+    pass.renderArea = {{0, 0}, full};
+    vkCmdBeginRenderPass(cmd, &pass, VK_SUBPASS_CONTENTS_INLINE);
+    ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
+    vkCmdEndRenderPass(cmd);
+    PL_VK(vkEndCommandBuffer(cmd));
+
+    VkSemaphore finished = v.swapchain.renderFinished[imageIndex];
+    VkPipelineStageFlags waitStage = VK_PIPELINE_STAGE_TRANSFER_BIT; // the first write to the image is the clear
+    VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+    submit.waitSemaphoreCount = 1;
+    submit.pWaitSemaphores = &slot.imageAvailable;
+    submit.pWaitDstStageMask = &waitStage;
+    submit.commandBufferCount = 1;
+    submit.pCommandBuffers = &cmd;
+    submit.signalSemaphoreCount = 1;
+    submit.pSignalSemaphores = &finished;
+    PL_VK(vkQueueSubmit(v.ctx.queue, 1, &submit, slot.fence));
+    slot.timestampsWritten = true;
+    v.cpuMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpuStart).count();
+
+    VkPresentInfoKHR present{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
+    present.waitSemaphoreCount = 1;
+    present.pWaitSemaphores = &finished;
+    present.swapchainCount = 1;
+    present.pSwapchains = &v.swapchain.swapchain;
+    present.pImageIndices = &imageIndex;
+    VkResult presented = vkQueuePresentKHR(v.ctx.queue, &present);
+
+    if (screenshot) {
+        PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.fence, VK_TRUE, UINT64_MAX));
+        writeScreenshot(v, slot, panels, panel);
+        v.screenshotRequested = false;
+        v.screenshotPath.clear();
+    }
+    if (presented == VK_ERROR_OUT_OF_DATE_KHR || presented == VK_SUBOPTIMAL_KHR || v.framebufferResized)
+        recreateSwapchain(v);
+    else
+        vkCheck(presented, "vkQueuePresentKHR");
+    return true;
+}
+
+void destroyViewer(Viewer& v) {
+    if (v.ctx.device) vkDeviceWaitIdle(v.ctx.device);
+    if (v.imguiReady) {
+        ImGui_ImplVulkan_Shutdown();
+        ImGui_ImplGlfw_Shutdown();
+        ImGui::DestroyContext();
+    }
+    if (v.ctx.device) {
+        for (FrameSlot& s : v.slots) {
+            for (RenderTargets& t : s.targets) destroyTargets(v.ctx, t);
+            if (s.fence) vkDestroyFence(v.ctx.device, s.fence, nullptr);
+            if (s.imageAvailable) vkDestroySemaphore(v.ctx.device, s.imageAvailable, nullptr);
+            if (s.timestamps) vkDestroyQueryPool(v.ctx.device, s.timestamps, nullptr);
+        }
+        if (v.imguiPool) vkDestroyDescriptorPool(v.ctx.device, v.imguiPool, nullptr);
+        for (VkFramebuffer fb : v.framebuffers) vkDestroyFramebuffer(v.ctx.device, fb, nullptr);
+        if (v.overlayPass) vkDestroyRenderPass(v.ctx.device, v.overlayPass, nullptr);
+        destroyRenderer(v.renderer);
+        destroySwapchain(v.ctx, v.swapchain);
+    }
+    if (v.surface) vkDestroySurfaceKHR(v.ctx.instance, v.surface, nullptr);
+    destroyContext(v.ctx);
+    if (v.window) glfwDestroyWindow(v.window);
+    glfwTerminate();
+}
+
+} // namespace
+
+int runViewer(const ViewerOptions& options) {
+    Viewer v;
+    v.options = options;
+    v.scene = loadScene(options.scenePath, options.load);
+    for (const std::string& w : v.scene.warnings) std::fprintf(stderr, "phonglab: warning: %s\n", w.c_str());
+    v.camera = v.scene.camera;
+    glm::dvec3 forward = -v.camera.rotation[2];
+    v.cameraYaw = std::atan2(-forward.x, -forward.z);
+    v.cameraPitch = std::asin(std::clamp(forward.y, -1.0, 1.0));
+    for (const Light& l : v.scene.lights) v.aims.push_back(Aim::of(l.direction));
+    v.variant = options.variant;
+
+    if (!glfwInit()) throw Error("view: no display (GLFW could not initialize; is DISPLAY set?)");
+    if (!glfwVulkanSupported()) {
+        glfwTerminate();
+        throw Error("view: GLFW finds no Vulkan loader");
+    }
+    try {
+        glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
+        std::string title = "phonglab - " + std::filesystem::path(options.scenePath).filename().string();
+        v.window = glfwCreateWindow(int(options.width), int(options.height), title.c_str(), nullptr, nullptr);
+        if (!v.window) throw Error("view: the window could not be created");
+        glfwSetWindowUserPointer(v.window, &v);
+        glfwSetKeyCallback(v.window, onKey);
+        glfwSetFramebufferSizeCallback(v.window, onResize);
+
+        ContextOptions co = options.context;
+        uint32_t count = 0;
+        const char** extensions = glfwGetRequiredInstanceExtensions(&count);
+        co.instanceExtensions.assign(extensions, extensions + count);
+        co.presentation = true;
+        createContext(v.ctx, co);
+        PL_VK(glfwCreateWindowSurface(v.ctx.instance, v.window, nullptr, &v.surface));
+        RendererOptions ro;
+        ro.framesInFlight = kFramesInFlight;
+        createRenderer(v.renderer, v.ctx, v.scene, ro);
+        pipelineFor(v.renderer, v.variant.interp, v.variant.lighting);
+
+        for (FrameSlot& s : v.slots) {
+            VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+            alloc.commandPool = v.ctx.commandPool;
+            alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+            alloc.commandBufferCount = 1;
+            PL_VK(vkAllocateCommandBuffers(v.ctx.device, &alloc, &s.cmd));
+            VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+            fence.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+            PL_VK(vkCreateFence(v.ctx.device, &fence, nullptr, &s.fence));
+            VkSemaphoreCreateInfo sem{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+            PL_VK(vkCreateSemaphore(v.ctx.device, &sem, nullptr, &s.imageAvailable));
+            VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+            q.queryType = VK_QUERY_TYPE_TIMESTAMP;
+            q.queryCount = 2;
+            PL_VK(vkCreateQueryPool(v.ctx.device, &q, nullptr, &s.timestamps));
+        }
+        while (!recreateSwapchain(v)) glfwWaitEventsTimeout(0.05);
+        initImgui(v);
+
+        int frames = 0;
+        uint32_t slot = 0;
+        auto last = std::chrono::steady_clock::now(), start = last;
+        std::vector<double> cpuTimes, gpuTimes;
+        while (!glfwWindowShouldClose(v.window)) {
+            glfwPollEvents();
+            auto now = std::chrono::steady_clock::now();
+            double dt = std::min(0.1, std::chrono::duration<double>(now - last).count());
+            last = now;
+            v.fps = dt > 0 ? 0.9 * v.fps + 0.1 / dt : v.fps;
+            applyHeldKeys(v, dt);
+            VkExtent2D fb = framebufferExtent(v.window);
+            if (fb.width == 0 || fb.height == 0) { // minimized: wait, render nothing
+                glfwWaitEventsTimeout(0.05);
+                continue;
+            }
+            if (v.framebufferResized && !recreateSwapchain(v)) continue;
+            bool lastFrame = options.frames > 0 && frames + 1 >= options.frames;
+            if (!drawFrame(v, slot, lastFrame)) continue;
+            cpuTimes.push_back(v.cpuMs);
+            if (frames >= int(kFramesInFlight)) gpuTimes.push_back(v.gpuMs); // the slot's previous frame
+            slot = (slot + 1) % kFramesInFlight;
+            if (++frames >= options.frames && options.frames > 0) break;
+        }
+        if (options.frames > 0 && !cpuTimes.empty()) {
+            auto median = [](std::vector<double> x) {
+                if (x.empty()) return 0.0;
+                std::nth_element(x.begin(), x.begin() + long(x.size() / 2), x.end());
+                return x[x.size() / 2];
+            };
+            double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            std::fprintf(stderr, "phonglab: view: %d frames at %ux%u in %.2f s: %.1f fps; CPU %.2f ms, GPU %.2f ms (medians)\n",
+                         frames, v.swapchain.extent.width, v.swapchain.extent.height, seconds, frames / seconds,
+                         median(cpuTimes), median(gpuTimes));
+        }
+    } catch (...) {
+        destroyViewer(v);
+        throw;
+    }
+    destroyViewer(v);
+    checkValidation(v.ctx);
+    return 0;
+}
+
+} // namespace pl

@@ -1,0 +1,26 @@
+#pragma once
+// phonglab view: options and entry point.
+#include "scene.h"
+#include "shading.h"
+#include "vk_context.h"
+
+#include <string>
+
+namespace pl {
+
+struct ViewerOptions {
+    std::string scenePath;
+    LoadOptions load;
+    uint32_t width = 1280, height = 720; // window size in screen coordinates
+    bool vsync = true;
+    int frames = 0;                      // quit after this many frames; 0: run until closed
+    std::string screenshot;              // write the last frame here (with --frames)
+    std::string screenshotDir = ".";     // where F12 writes phonglab-NNNN.png
+    std::string shaderDir;               // where F5 reads the GLSL
+    ShadingVariant variant;
+    ContextOptions context;
+};
+
+int runViewer(const ViewerOptions& options);
+
+} // namespace pl
