@@ -52,6 +52,7 @@ add_custom_command(
 # --- the engine library ------------------------------------------------------------------------------------------
 add_library(phonglab_engine STATIC
   engine/compare.cpp
+  engine/effects.cpp
   engine/image.cpp
   engine/reference.cpp
   engine/renderer.cpp

@@ -174,15 +174,36 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     }
 }
 
-VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std::vector<uint32_t>& fs) {
+Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& effects, Interp interp) {
+    Renderer::PipelineKey key;
+    key.interp = interp;
+    key.lighting = settings.variant.lighting;
+    key.specialized = !settings.uber;
+    if (key.specialized) {
+        key.switches = effects.switches;
+        key.lightCount = effects.lightCount;
+    }
+    return key;
+}
+
+VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std::vector<uint32_t>& fs,
+                         const Renderer::PipelineKey& key) {
     Context& ctx = *r.ctx;
     VkShaderModule modules[2] = {createModule(ctx, vs.data(), vs.size()), createModule(ctx, fs.data(), fs.size())};
+    // Specialization constants 0..2 of shaders/interface.glsl; the uber pipeline keeps their defaults.
+    struct {
+        VkBool32 specialized;
+        int32_t lightCount, switches;
+    } constants{VK_TRUE, int32_t(key.lightCount), int32_t(key.switches)};
+    VkSpecializationMapEntry entries[3] = {{0, 0, sizeof(VkBool32)}, {1, 4, sizeof(int32_t)}, {2, 8, sizeof(int32_t)}};
+    VkSpecializationInfo specialization{3, entries, sizeof constants, &constants};
     VkPipelineShaderStageCreateInfo stages[2] = {};
     for (int i = 0; i < 2; ++i) {
         stages[i].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
         stages[i].stage = i == 0 ? VK_SHADER_STAGE_VERTEX_BIT : VK_SHADER_STAGE_FRAGMENT_BIT;
         stages[i].module = modules[i];
         stages[i].pName = "main";
+        stages[i].pSpecializationInfo = key.specialized ? &specialization : nullptr;
     }
     VkVertexInputBindingDescription binding{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
     VkVertexInputAttributeDescription attributes[4] = {
@@ -250,20 +271,20 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
     return pipeline;
 }
 
-VkPipeline pipelineFor(Renderer& r, Interp interp, Lighting lighting) {
-    auto key = std::make_pair(interp, lighting);
+VkPipeline pipelineFor(Renderer& r, const Renderer::PipelineKey& key) {
     if (auto it = r.pipelines.find(key); it != r.pipelines.end()) return it->second;
-    auto embedded = [&](ShaderStage stage) {
+    auto spirv = [&](ShaderStage stage) {
+        ShaderKey sk{stage, key.interp, key.lighting};
         if (!r.shaderDir.empty()) {
-            CompiledShader c = compileShader(shaderSource(r.shaderDir, {stage, interp, lighting}));
+            CompiledShader c = compileShader(shaderSource(r.shaderDir, sk));
             if (!c.ok()) throw Error(c.errors);
             return c.spirv;
         }
-        const EmbeddedSpirv* m = findEmbeddedSpirv(shaderModuleName({stage, interp, lighting}));
-        if (!m) throw Error("no SPIR-V for " + shaderModuleName({stage, interp, lighting}));
+        const EmbeddedSpirv* m = findEmbeddedSpirv(shaderModuleName(sk));
+        if (!m) throw Error("no SPIR-V for " + shaderModuleName(sk));
         return std::vector<uint32_t>(m->words, m->words + m->wordCount);
     };
-    VkPipeline p = buildPipeline(r, embedded(ShaderStage::Vertex), embedded(ShaderStage::Fragment));
+    VkPipeline p = buildPipeline(r, spirv(ShaderStage::Vertex), spirv(ShaderStage::Fragment), key);
     r.pipelines[key] = p;
     return p;
 }
@@ -318,7 +339,8 @@ void updateUniforms(Renderer& r, const Scene& scene, const Camera& camera, const
     frame.camera = v4(camera.position - r.origin);
     frame.ambient = v4(scene.ambient);
     frame.options = gpu::ivec4(int(scene.lights.size()),
-                               settings.variant.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN, 0, 0);
+                               settings.variant.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN,
+                               int(effectsOf(scene).switches), 0);
     std::memcpy(target.frame.mapped, &frame, sizeof frame);
     auto* lights = static_cast<gpu::LightData*>(target.lights.mapped);
     for (size_t i = 0; i < scene.lights.size() && i < PL_MAX_LIGHTS; ++i) {
@@ -416,7 +438,7 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
 GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& settings) {
     Context& ctx = *r.ctx;
     const uint32_t W = settings.width, H = settings.height;
-    VkPipeline pipeline = pipelineFor(r, settings.variant.interp, settings.variant.lighting);
+    VkPipeline pipeline = pipelineFor(r, pipelineKey(settings, effectsOf(scene), settings.variant.interp));
     updateUniforms(r, scene, scene.camera, settings);
     RenderTargets t = createTargets(ctx, W, H);
     submitOnce(ctx, [&](VkCommandBuffer cmd) {

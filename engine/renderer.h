@@ -1,6 +1,7 @@
 #pragma once
 // The GPU renderer: the scene's buffers, one pipeline per shading variant, and the frame recorded with dynamic
 // rendering into float color + triangle-id + depth targets. The headless command and the viewer share it.
+#include "effects.h"
 #include "image.h"
 #include "scene.h"
 #include "shader_variants.h"
@@ -38,7 +39,15 @@ struct Renderer {
     VkPipelineCache pipelineCache = VK_NULL_HANDLE;
     std::string pipelineCachePath;
     bool pipelineCacheDirty = false;
-    std::map<std::pair<Interp, Lighting>, VkPipeline> pipelines;
+    // A pipeline per shading variant and specialization; the uber pipeline has specialized = false.
+    struct PipelineKey {
+        Interp interp = Interp::Smooth;
+        Lighting lighting = Lighting::Fragment;
+        bool specialized = true;
+        uint32_t switches = 0, lightCount = 0;
+        auto operator<=>(const PipelineKey&) const = default;
+    };
+    std::map<PipelineKey, VkPipeline> pipelines;
     std::string shaderDir; // empty: pipelines come from the embedded SPIR-V; else compiled from here (after F5)
 
     Buffer vertices;
@@ -61,9 +70,12 @@ struct Renderer {
 void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const RendererOptions& options = {});
 void destroyRenderer(Renderer& r);
 
-// The pipeline of a variant, built on first use. With SPIR-V given, replaces it (hot reload).
-VkPipeline pipelineFor(Renderer& r, Interp interp, Lighting lighting);
-VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vertexSpirv, const std::vector<uint32_t>& fragmentSpirv);
+// Which pipeline a frame needs: its variant, and either the scene's effect set or the uber pipeline.
+Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& effects, Interp interp);
+// The pipeline for a key, built on first use.
+VkPipeline pipelineFor(Renderer& r, const Renderer::PipelineKey& key);
+VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vertexSpirv, const std::vector<uint32_t>& fragmentSpirv,
+                         const Renderer::PipelineKey& key);
 void savePipelineCache(Renderer& r);
 
 // Materials into the per-draw push constants, after an edit.

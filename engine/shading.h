@@ -20,6 +20,7 @@ struct ShadingVariant {
 struct FrameSettings {
     uint32_t width = 1280, height = 720;
     ShadingVariant variant;
+    bool uber = false; // the uber pipeline instead of one specialized for the scene's effects
     glm::dvec3 background{0.0};
 };
 

@@ -7,6 +7,13 @@ layout(std140, set = 0, binding = 0) uniform FrameBlock { FrameData frame; };
 layout(std140, set = 0, binding = 1) uniform LightBlock { LightData lights[PL_MAX_LIGHTS]; };
 layout(push_constant) uniform MaterialBlock { MaterialPush material; };
 
+// Specialization: a specialized pipeline sets these from the scene's effect set, and the driver compiles out
+// every switch that is off and unrolls the light loop. The uber pipeline keeps the defaults and reads the same
+// switches and the light count from the frame block at run time.
+layout(constant_id = 0) const bool PL_SPECIALIZED = false;
+layout(constant_id = 1) const int PL_SPEC_LIGHT_COUNT = 0;
+layout(constant_id = 2) const int PL_SPEC_EFFECTS = PL_EFFECT_ALL;
+
 #ifdef PL_VERTEX_STAGE
 #define PL_VARYING out
 #else

@@ -2,6 +2,9 @@
 // Every shader variant includes this file; the guards of section 1 are here and nowhere else.
 // Needs: FrameData frame, LightData lights[], MaterialPush material (see shared_types.h).
 
+// Is an effect of the formula in play? A constant in specialized pipelines, a uniform in the uber one.
+bool effect(int bit) { return ((PL_SPECIALIZED ? PL_SPEC_EFFECTS : frame.options.z) & bit) != 0; }
+
 // x^n with 0^0 = 1 and never pow() of a negative base or of 0^0, both undefined in GLSL.
 float powz(float x, float n) {
     if (n == 0.0) return 1.0;
@@ -12,22 +15,25 @@ float powz(float x, float n) {
 // The contribution of one light at point P with unit normal N, seen along unit V.
 vec3 shadeLight(LightData light, vec3 P, vec3 N, vec3 V, vec3 Kd, vec3 Ks, float shininess) {
     int type = int(light.position.w);
+    bool positional = effect(PL_EFFECT_POINT) || effect(PL_EFFECT_SPOT);
     vec3 L;
     float attenuation = 1.0, window = 1.0, spot = 1.0;
-    if (type == PL_LIGHT_DIRECTIONAL) {
+    if (effect(PL_EFFECT_DIRECTIONAL) && (type == PL_LIGHT_DIRECTIONAL || !positional)) {
         L = -light.direction.xyz;
     } else {
         vec3 toLight = light.position.xyz - P;
         float d = length(toLight);
         L = toLight / max(d, 1e-6); // a light on the surface gives L = 0: no diffuse, no specular
-        vec3 k = light.attenuation.xyz;
-        attenuation = 1.0 / max(k.x + k.y * d + k.z * d * d, 1e-4);
+        if (effect(PL_EFFECT_ATTENUATION)) { // off only when every light has [1, 0, 0]: f_att = 1 exactly
+            vec3 k = light.attenuation.xyz;
+            attenuation = 1.0 / max(k.x + k.y * d + k.z * d * d, 1e-4);
+        }
         float range = light.direction.w;
-        if (range > 0.0) {
+        if (effect(PL_EFFECT_RANGE) && range > 0.0) {
             float r = d / range;
             window = clamp(1.0 - (r * r) * (r * r), 0.0, 1.0);
         }
-        if (type == PL_LIGHT_SPOT) {
+        if (effect(PL_EFFECT_SPOT) && (type == PL_LIGHT_SPOT || !effect(PL_EFFECT_POINT))) {
             float cosOuter = light.intensity.w, cosInner = light.attenuation.w;
             // inner = 0 makes this the lab's ((cos - cos(cutoff)) / (1 - cos(cutoff)))^2
             float s = clamp((dot(-L, light.direction.xyz) - cosOuter) / max(cosInner - cosOuter, 1e-4), 0.0, 1.0);
@@ -36,7 +42,7 @@ vec3 shadeLight(LightData light, vec3 P, vec3 N, vec3 V, vec3 Kd, vec3 Ks, float
     }
     float nDotL = dot(N, L);
     float spec = 0.0;
-    if (nDotL > 0.0) { // no specular where there is no diffuse
+    if (effect(PL_EFFECT_SPECULAR) && nDotL > 0.0) { // no specular where there is no diffuse
         if (frame.options.y == PL_SPECULAR_BLINN) {
             vec3 H = L + V;
             float h = length(H);
@@ -56,8 +62,10 @@ vec3 shadePoint(vec3 P, vec3 N, vec3 vertexColor) {
     vec3 toEye = frame.camera.xyz - P;
     float eyeDistance = length(toEye);
     vec3 V = eyeDistance > 0.0 ? toEye / eyeDistance : N;
-    vec3 color = material.emissive.rgb + frame.ambient.rgb * Ka;
-    for (int i = 0; i < frame.options.x; ++i)
+    vec3 color = effect(PL_EFFECT_EMISSIVE) ? material.emissive.rgb : vec3(0.0);
+    if (effect(PL_EFFECT_AMBIENT)) color += frame.ambient.rgb * Ka;
+    int lightCount = PL_SPECIALIZED ? PL_SPEC_LIGHT_COUNT : frame.options.x;
+    for (int i = 0; i < lightCount; ++i)
         color += shadeLight(lights[i], P, N, V, Kd, material.specular.rgb, material.specular.w);
     return color;
 }

@@ -21,6 +21,17 @@ using mat4 = glm::mat4;
 #define PL_SPECULAR_BLINN 0
 #define PL_SPECULAR_PHONG 1
 
+// Effect switches (Effects::switches in C++, FrameData.options.z for the uber pipeline).
+#define PL_EFFECT_POINT 1
+#define PL_EFFECT_SPOT 2
+#define PL_EFFECT_DIRECTIONAL 4
+#define PL_EFFECT_RANGE 8
+#define PL_EFFECT_ATTENUATION 16
+#define PL_EFFECT_SPECULAR 32
+#define PL_EFFECT_EMISSIVE 64
+#define PL_EFFECT_AMBIENT 128
+#define PL_EFFECT_ALL 255
+
 // Material flags (MaterialPush.flags.x).
 #define PL_MATERIAL_UNLIT 1
 #define PL_MATERIAL_DOUBLE_SIDED 2
@@ -36,7 +47,7 @@ struct FrameData {
     mat4 viewProj;  // origin-relative world -> clip
     vec4 camera;    // xyz: camera position relative to the scene origin
     vec4 ambient;   // rgb: scene ambient intensity Ia
-    ivec4 options;  // x: light count, y: specular model (PL_SPECULAR_*)
+    ivec4 options;  // x: light count, y: specular model (PL_SPECULAR_*), z: effect switches (PL_EFFECT_*)
 };
 
 // Per draw, in push constants (64 bytes, well under the 128 every device offers).

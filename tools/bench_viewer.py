@@ -16,6 +16,7 @@ ap.add_argument("--exe", default=str(ROOT / "build/release/phonglab"))
 ap.add_argument("--frames", type=int, default=300)
 ap.add_argument("--size", default="1280x720")
 ap.add_argument("--scene", default=str(ROOT / "scenes/lab08.gltf"))
+ap.add_argument("--pipeline", default="specialized", choices=["specialized", "uber"])
 args = ap.parse_args()
 xvfb = subprocess.Popen(["Xvfb", "-displayfd", "1", "-screen", "0", "1920x1080x24", "-nolisten", "tcp"],
                         stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
@@ -23,10 +24,10 @@ display = ":" + xvfb.stdout.readline().strip()
 try:
     env = dict(os.environ, DISPLAY=display)
     run = subprocess.run([args.exe, "view", args.scene, "--size", args.size, "--no-vsync", "--frames",
-                          str(args.frames)], env=env, capture_output=True, text=True)
+                          str(args.frames), "--pipeline", args.pipeline], env=env, capture_output=True, text=True)
     info = subprocess.run([args.exe, "info"], capture_output=True, text=True).stdout
     print(next((l for l in info.splitlines() if l.startswith("chosen:")), ""),
           f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}; {os.cpu_count()} cores")
-    print(run.stderr.strip())
+    print(args.pipeline + ":", run.stderr.strip())
 finally:
     xvfb.terminate()

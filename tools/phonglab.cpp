@@ -1,5 +1,6 @@
 // phonglab: the command line (spec section 5). Each subcommand is a function of the parsed arguments.
 #include "compare.h"
+#include "effects.h"
 #include "error.h"
 #include "image.h"
 #include "reference.h"
@@ -40,6 +41,7 @@ const char* kFrameOptions = R"(  --size WxH                 output size (default
   --lighting fragment|vertex per-fragment (Phong) or per-vertex (Gouraud) lighting (default fragment)
   --specular blinn|phong     reflection model (default blinn)
   --camera INDEX             the INDEX-th camera node of the default scene (default 0, the first)
+  --pipeline specialized|uber  compile out what the scene does not use (default), or one pipeline for all
   --background R,G,B         clear color in linear RGB (default 0,0,0)
   --srgb                     encode the PNG with the sRGB transfer function (default: none, as the lab)
 )";
@@ -126,6 +128,11 @@ pl::FrameSettings frameSettings(const Args& a) {
         if (!v) throw Usage("--specular: '" + a.get("--specular") + "' is not blinn or phong");
         f.variant.specular = *v;
     }
+    if (a.has("--pipeline")) {
+        std::string p = a.get("--pipeline");
+        if (p != "specialized" && p != "uber") throw Usage("--pipeline: '" + p + "' is not specialized or uber");
+        f.uber = p == "uber";
+    }
     if (a.has("--background")) {
         double r, g, b;
         char extra;
@@ -172,8 +179,8 @@ void writeOutputs(const std::vector<std::pair<std::string, std::function<void()>
     }
 }
 
-const std::vector<std::string> kFrameValued = {"--size", "--interp", "--lighting", "--specular", "--camera",
-                                               "--background", "--out", "--float", "--device"};
+const std::vector<std::string> kFrameValued = {"--size",       "--interp", "--lighting", "--specular", "--camera",
+                                               "--background", "--out",    "--float",    "--device",   "--pipeline"};
 
 int cmdRender(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
@@ -285,12 +292,18 @@ int cmdDiff(int argc, char** argv) {
 
 int cmdInfo(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
-        std::printf("usage: phonglab info [--device NAME] [--validation]\n\n"
-                    "Lists the Vulkan devices, the one phonglab chooses, and the features it uses.\n");
+        std::printf("usage: phonglab info [SCENE] [--device NAME] [--validation]\n\n"
+                    "Lists the Vulkan devices, the one phonglab chooses, and the features it uses; with SCENE,\n"
+                    "also the scene's effect set: what its specialized pipelines evaluate.\n");
         return 0;
     }
     Args a = parse(argc, argv, {"--device"}, {"--validation"});
-    if (!a.positional.empty()) throw Usage("takes no arguments");
+    if (a.positional.size() > 1) throw Usage("takes at most one SCENE");
+    if (a.positional.size() == 1) {
+        pl::Scene scene = loadFor(a);
+        std::printf("scene %s: %zu triangles, %zu materials\neffects:\n%s", a.positional[0].c_str(),
+                    scene.triangleCount(), scene.materials.size() - 1, pl::describe(pl::effectsOf(scene)).c_str());
+    }
     std::printf("devices:\n");
     for (const pl::DeviceInfo& d : pl::listDevices())
         std::printf("  %s (%s, Vulkan %u.%u.%u, %s)\n", d.name.c_str(), pl::deviceTypeName(d.type),
@@ -365,11 +378,12 @@ int cmdView(int argc, char** argv) {
     }
     Args a = parse(argc, argv,
                    {"--size", "--interp", "--lighting", "--specular", "--camera", "--device", "--frames",
-                    "--screenshot", "--screenshot-dir", "--shaders"},
+                    "--screenshot", "--screenshot-dir", "--shaders", "--pipeline"},
                    {"--validation", "--no-vsync"});
     pl::ViewerOptions o;
     pl::FrameSettings f = frameSettings(a);
     o.variant = f.variant;
+    o.uber = f.uber;
     if (a.has("--size")) o.width = f.width, o.height = f.height;
     if (a.positional.size() > 1) throw Usage("expects at most one SCENE");
     o.scenePath = a.positional.empty() ? "scenes/lab08.gltf" : a.positional[0];

@@ -128,13 +128,13 @@ void onKey(GLFWwindow* window, int key, int, int action, int mods) {
     case GLFW_KEY_F12: v->screenshotRequested = true; break;
     case GLFW_KEY_F5: {
         // Recompile every pipeline in use from the GLSL on disk; on any error keep the ones we have.
-        std::vector<std::pair<std::pair<Interp, Lighting>, VkPipeline>> rebuilt;
+        std::vector<std::pair<Renderer::PipelineKey, VkPipeline>> rebuilt;
         std::string errors;
         for (const auto& [key2, old] : v->renderer.pipelines) {
-            CompiledShader vs = compileShader(shaderSource(v->options.shaderDir, {ShaderStage::Vertex, key2.first, key2.second}));
-            CompiledShader fs = compileShader(shaderSource(v->options.shaderDir, {ShaderStage::Fragment, key2.first, key2.second}));
+            CompiledShader vs = compileShader(shaderSource(v->options.shaderDir, {ShaderStage::Vertex, key2.interp, key2.lighting}));
+            CompiledShader fs = compileShader(shaderSource(v->options.shaderDir, {ShaderStage::Fragment, key2.interp, key2.lighting}));
             errors += vs.errors + fs.errors;
-            if (errors.empty()) rebuilt.push_back({key2, buildPipeline(v->renderer, vs.spirv, fs.spirv)});
+            if (errors.empty()) rebuilt.push_back({key2, buildPipeline(v->renderer, vs.spirv, fs.spirv, key2)});
         }
         if (!errors.empty()) {
             for (auto& [k, p] : rebuilt) vkDestroyPipeline(v->ctx.device, p, nullptr);
@@ -335,8 +335,9 @@ void drawOverlay(Viewer& v) {
         ImGui::Begin("phonglab", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
         ImGui::Text("%s", v.ctx.properties.deviceName);
         ImGui::Text("CPU %.2f ms  GPU %.2f ms  %.1f fps", v.cpuMs, v.gpuMs, v.fps);
-        ImGui::Text("interp %s%s | lighting %s | specular %s", name(v.variant.interp), v.compare ? " (compare)" : "",
-                    name(v.variant.lighting), name(v.variant.specular));
+        ImGui::Text("interp %s%s | lighting %s | specular %s | %s pipeline", name(v.variant.interp),
+                    v.compare ? " (compare)" : "", name(v.variant.lighting), name(v.variant.specular),
+                    v.options.uber ? "uber" : "specialized");
         if (!v.scene.lights.empty()) {
             Light& l = v.scene.lights[v.selected];
             ImGui::Separator();
@@ -455,12 +456,14 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     settings.width = panel.width;
     settings.height = panel.height;
     settings.variant = v.variant;
+    settings.uber = v.options.uber;
     updateUniforms(v.renderer, v.scene, v.camera, settings, slotIndex);
     std::array<VkPipeline, 3> pipelines{};
     const Interp order[3] = {Interp::Flat, Interp::Smooth, Interp::NoPerspective};
     for (uint32_t p = 0; p < panels; ++p) {
         try {
-            pipelines[p] = pipelineFor(v.renderer, v.compare ? order[p] : v.variant.interp, v.variant.lighting);
+            // The scene's effects now, so that F (spot on or off) gets its specialized pipeline this frame.
+            pipelines[p] = pipelineFor(v.renderer, pipelineKey(settings, effectsOf(v.scene), v.compare ? order[p] : v.variant.interp));
         } catch (const Error& e) { // a variant first built from a broken file after F5: keep what works
             v.shaderError = e.what();
             pipelines[p] = v.renderer.pipelines.begin()->second;
@@ -633,7 +636,10 @@ int runViewer(const ViewerOptions& options) {
         RendererOptions ro;
         ro.framesInFlight = kFramesInFlight;
         createRenderer(v.renderer, v.ctx, v.scene, ro);
-        pipelineFor(v.renderer, v.variant.interp, v.variant.lighting);
+        FrameSettings first;
+        first.variant = v.variant;
+        first.uber = options.uber;
+        pipelineFor(v.renderer, pipelineKey(first, effectsOf(v.scene), v.variant.interp));
 
         for (FrameSlot& s : v.slots) {
             VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};

@@ -1,0 +1,49 @@
+#include "effects.h"
+
+#include "../shaders/shared_types.h"
+
+namespace pl {
+
+Effects effectsOf(const Scene& scene) {
+    Effects e;
+    e.lightCount = uint32_t(scene.lights.size());
+    for (const Light& l : scene.lights) {
+        if (l.type == LightType::Point) e.switches |= PL_EFFECT_POINT;
+        if (l.type == LightType::Spot) e.switches |= PL_EFFECT_SPOT;
+        if (l.type == LightType::Directional) e.switches |= PL_EFFECT_DIRECTIONAL;
+        if (l.type != LightType::Directional && l.range > 0) e.switches |= PL_EFFECT_RANGE;
+        // Without this switch f_att is exactly 1, which only [1, 0, 0] gives.
+        if (l.type != LightType::Directional && l.attenuation != glm::dvec3(1, 0, 0)) e.switches |= PL_EFFECT_ATTENUATION;
+    }
+    for (const Draw& d : scene.draws) {
+        const Material& m = scene.materials[d.material];
+        e.unlit |= m.unlit;
+        e.doubleSided |= m.doubleSided;
+        if (m.unlit) continue;
+        if (m.specular != glm::dvec3(0)) e.switches |= PL_EFFECT_SPECULAR;
+        if (m.emissive != glm::dvec3(0)) e.switches |= PL_EFFECT_EMISSIVE;
+        if (m.ambient != glm::dvec3(0) && scene.ambient != glm::dvec3(0)) e.switches |= PL_EFFECT_AMBIENT;
+    }
+    e.vertexColors = scene.hasVertexColors;
+    return e;
+}
+
+std::string describe(const Effects& e) {
+    auto on = [&](uint32_t bit) { return (e.switches & bit) ? "yes" : "no"; };
+    std::string s;
+    s += "  lights: " + std::to_string(e.lightCount) + "\n";
+    s += std::string("  point lights: ") + on(PL_EFFECT_POINT) + "\n";
+    s += std::string("  spot lights (cones): ") + on(PL_EFFECT_SPOT) + "\n";
+    s += std::string("  directional lights: ") + on(PL_EFFECT_DIRECTIONAL) + "\n";
+    s += std::string("  finite range: ") + on(PL_EFFECT_RANGE) + "\n";
+    s += std::string("  distance attenuation other than [1,0,0]: ") + on(PL_EFFECT_ATTENUATION) + "\n";
+    s += std::string("  specular: ") + on(PL_EFFECT_SPECULAR) + "\n";
+    s += std::string("  emissive: ") + on(PL_EFFECT_EMISSIVE) + "\n";
+    s += std::string("  ambient: ") + on(PL_EFFECT_AMBIENT) + "\n";
+    s += std::string("  vertex colors: ") + (e.vertexColors ? "yes" : "no") + "\n";
+    s += std::string("  double-sided faces: ") + (e.doubleSided ? "yes" : "no") + "\n";
+    s += std::string("  unlit materials: ") + (e.unlit ? "yes" : "no") + "\n";
+    return s;
+}
+
+} // namespace pl

@@ -1,0 +1,103 @@
+// Specialized pipelines compile out what a scene does not use; they must draw exactly what the uber pipeline does.
+#include "effects.h"
+#include "gpu_fixture.h"
+#include "helpers.h"
+
+#include "../shaders/shared_types.h"
+
+#include <cstring>
+#include <tuple>
+
+namespace {
+
+using namespace pl;
+
+TEST(Effects, EachSceneHasTheEffectSetItCallsFor) {
+    struct Expected {
+        const char* scene;
+        uint32_t switches, lights;
+        bool vertexColors, doubleSided, unlit;
+    };
+    const Expected expected[] = {
+        {"lab08", PL_EFFECT_SPOT | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT, 1, false, false, false},
+        {"multilight",
+         PL_EFFECT_POINT | PL_EFFECT_SPOT | PL_EFFECT_RANGE | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT,
+         8, false, false, false},
+        {"materials",
+         PL_EFFECT_POINT | PL_EFFECT_DIRECTIONAL | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_EMISSIVE |
+             PL_EFFECT_AMBIENT,
+         2, false, false, false},
+        {"triangle", 0, 0, true, false, true},
+        {"interpolation", PL_EFFECT_POINT | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT, 1, true, true,
+         true},
+    };
+    for (const Expected& e : expected) {
+        Effects got = effectsOf(loadScene(test::sourcePath(std::string("scenes/") + e.scene + ".gltf")));
+        EXPECT_EQ(got.switches, e.switches) << e.scene << "\n" << describe(got);
+        EXPECT_EQ(got.lightCount, e.lights) << e.scene;
+        EXPECT_EQ(got.vertexColors, e.vertexColors) << e.scene;
+        EXPECT_EQ(got.doubleSided, e.doubleSided) << e.scene;
+        EXPECT_EQ(got.unlit, e.unlit) << e.scene;
+    }
+}
+
+TEST(Effects, AttenuationOneZeroZeroNeedsNoAttenuationAndDirectionalNeedsNone) {
+    Scene s;
+    Light l;
+    l.attenuation = glm::dvec3(1, 0, 0);
+    s.lights = {l};
+    EXPECT_EQ(effectsOf(s).switches & PL_EFFECT_ATTENUATION, 0u);
+    s.lights[0].type = LightType::Directional;
+    s.lights[0].attenuation = glm::dvec3(0, 0, 1);
+    EXPECT_EQ(effectsOf(s).switches, uint32_t(PL_EFFECT_DIRECTIONAL));
+}
+
+// Floats equal or one unit in the last place apart.
+uint32_t ulpDistance(float a, float b) {
+    int32_t ia, ib;
+    std::memcpy(&ia, &a, 4);
+    std::memcpy(&ib, &b, 4);
+    if ((ia < 0) != (ib < 0)) return a == b ? 0 : UINT32_MAX;
+    return uint32_t(std::abs(int64_t(ia) - int64_t(ib)));
+}
+
+using Case = std::tuple<const char*, Interp, Lighting, Specular>;
+class SpecializedEqualsUber : public test::Gpu, public ::testing::WithParamInterface<Case> {};
+
+TEST_P(SpecializedEqualsUber, BitForBit) {
+    auto [sceneName, interp, lighting, specular] = GetParam();
+    Scene scene = loadScene(test::sourcePath(std::string("scenes/") + sceneName + ".gltf"));
+    FrameSettings settings;
+    settings.width = 128;
+    settings.height = 96;
+    settings.variant = {interp, lighting, specular};
+    GpuFrame specialized = render(scene, settings);
+    settings.uber = true;
+    GpuFrame uber = render(scene, settings);
+    ASSERT_EQ(specialized.ids, uber.ids);
+    // Skipping a multiply by exactly 1 or an add of exactly 0 changes nothing, so the images are equal bit for
+    // bit; the one legitimate difference a driver may introduce is a different fusing of a*b+c (FMA contraction)
+    // in the two code shapes, worth at most 1 ULP.
+    size_t differing = 0;
+    uint32_t worst = 0;
+    for (size_t i = 0; i < uber.color.rgb.size(); ++i) {
+        uint32_t d = ulpDistance(specialized.color.rgb[i], uber.color.rgb[i]);
+        worst = std::max(worst, d);
+        differing += d != 0;
+    }
+    EXPECT_LE(worst, 1u) << differing << " channels differ";
+}
+
+std::string caseName(const ::testing::TestParamInfo<Case>& info) {
+    auto [s, i, l, sp] = info.param;
+    return std::string(s) + "_" + name(i) + "_" + name(l) + "_" + name(sp);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, SpecializedEqualsUber,
+                         ::testing::Combine(::testing::Values("lab08", "multilight", "materials", "triangle", "interpolation"),
+                                            ::testing::Values(Interp::Smooth, Interp::Flat, Interp::NoPerspective),
+                                            ::testing::Values(Lighting::Fragment, Lighting::Vertex),
+                                            ::testing::Values(Specular::Blinn, Specular::Phong)),
+                         caseName);
+
+} // namespace
