@@ -9,7 +9,8 @@ namespace pl {
 
 glm::vec3 heat(float t) {
     t = std::clamp(t, 0.0f, 1.0f);
-    return {std::clamp(3 * t, 0.0f, 1.0f), std::clamp(3 * t - 1, 0.0f, 1.0f), std::clamp(3 * t - 2, 0.0f, 1.0f)};
+    return {std::clamp(3 * t, 0.0f, 1.0f), std::clamp(3 * t - 1, 0.0f, 1.0f),
+            std::clamp(3 * t - 2, 0.0f, 1.0f)};
 }
 
 namespace {
@@ -17,7 +18,8 @@ namespace {
 void blit(Image& dst, const Image& src, uint32_t ox, uint32_t oy) {
     for (uint32_t y = 0; y < src.height; ++y)
         for (uint32_t x = 0; x < src.width; ++x)
-            for (int k = 0; k < 3; ++k) dst.at(ox + x, oy + y)[k] = src.at(x, y)[k];
+            for (int k = 0; k < 3; ++k)
+                dst.at(ox + x, oy + y)[k] = src.at(x, y)[k];
 }
 
 std::string format(const char* fmt, double v) {
@@ -31,7 +33,8 @@ void label(Image& img, int x, int y, const std::string& text, float size) {
     int w = int(text.size() * size * 0.55f) + 8, h = int(size * 1.3f);
     for (int py = y; py < y + h && py < int(img.height); ++py)
         for (int px = x; px < x + w && px < int(img.width); ++px)
-            for (int k = 0; k < 3; ++k) img.at(uint32_t(px), uint32_t(py))[k] *= 0.35f;
+            for (int k = 0; k < 3; ++k)
+                img.at(uint32_t(px), uint32_t(py))[k] *= 0.35f;
     drawText(img, x + 4, y + int(size * 0.12f), text, size, glm::vec3(1.0f));
 }
 
@@ -68,24 +71,29 @@ Image compareSheet(Renderer& renderer, const Scene& scene, const FrameSettings& 
         }
         for (size_t i = 0; i < values.size(); ++i) {
             glm::vec3 c = heat(maxDiff > 0 ? values[i] / maxDiff : 0.0f);
-            for (int k = 0; k < 3; ++k) diff.rgb[i * 3 + size_t(k)] = c[k];
+            for (int k = 0; k < 3; ++k)
+                diff.rgb[i * 3 + size_t(k)] = c[k];
         }
         // The scale bar: the heat ramp from 0 to the panel's maximum.
-        uint32_t barW = W / 3, barH = std::max(6u, H / 40), bx = W - barW - 10, by = H - barH - uint32_t(text * 1.6f);
+        uint32_t barW = W / 3, barH = std::max(6u, H / 40), bx = W - barW - 10,
+                 by = H - barH - uint32_t(text * 1.6f);
         for (uint32_t y = 0; y < barH; ++y)
             for (uint32_t x = 0; x < barW; ++x) {
                 glm::vec3 c = heat(float(x) / float(barW - 1));
-                for (int k = 0; k < 3; ++k) diff.at(bx + x, by + y)[k] = c[k];
+                for (int k = 0; k < 3; ++k)
+                    diff.at(bx + x, by + y)[k] = c[k];
             }
         label(diff, int(bx) - 4, int(by + barH) + 2, "0 .. " + format("%.4f", maxDiff), text * 0.8f);
         blit(sheet, diff, W * uint32_t(d), H);
-        label(sheet, int(W) * d + 6, int(H) + 6, d == 0 ? "|flat - smooth|" : "|noperspective - smooth|", text);
+        label(sheet, int(W) * d + 6, int(H) + 6, d == 0 ? "|flat - smooth|" : "|noperspective - smooth|",
+              text);
     }
     // Third bottom panel: what was rendered.
     std::string lines[] = {std::string("lighting: ") + name(settings.variant.lighting),
                            std::string("specular: ") + name(settings.variant.specular),
                            "heat: max channel |difference|, linear", "scale: per panel, 0 .. max"};
-    for (int i = 0; i < 4; ++i) drawText(sheet, int(W) * 2 + 12, int(H) + 12 + int(text * 1.4f) * i, lines[i], text, glm::vec3(0.9f));
+    for (int i = 0; i < 4; ++i)
+        drawText(sheet, int(W) * 2 + 12, int(H) + 12 + int(text * 1.4f) * i, lines[i], text, glm::vec3(0.9f));
     return sheet;
 }
 

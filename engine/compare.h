@@ -4,8 +4,9 @@
 
 namespace pl {
 
-// Top row: flat, smooth, noperspective, each labelled; bottom row: |flat - smooth| and |noperspective - smooth| as
-// heat maps with their scale, and a note of the settings. settings.width/height are one panel's size.
+// Top row: flat, smooth, noperspective, each labelled; bottom row: |flat - smooth| and |noperspective -
+// smooth| as heat maps with their scale, and a note of the settings. settings.width/height are one panel's
+// size.
 Image compareSheet(Renderer& renderer, const Scene& scene, const FrameSettings& settings);
 
 // Black -> red -> yellow -> white for t in [0, 1].

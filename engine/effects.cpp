@@ -13,7 +13,8 @@ Effects effectsOf(const Scene& scene) {
         if (l.type == LightType::Directional) e.switches |= PL_EFFECT_DIRECTIONAL;
         if (l.type != LightType::Directional && l.range > 0) e.switches |= PL_EFFECT_RANGE;
         // Without this switch f_att is exactly 1, which only [1, 0, 0] gives.
-        if (l.type != LightType::Directional && l.attenuation != glm::dvec3(1, 0, 0)) e.switches |= PL_EFFECT_ATTENUATION;
+        if (l.type != LightType::Directional && l.attenuation != glm::dvec3(1, 0, 0))
+            e.switches |= PL_EFFECT_ATTENUATION;
     }
     for (const Draw& d : scene.draws) {
         const Material& m = scene.materials[d.material];

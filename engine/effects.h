@@ -1,6 +1,6 @@
 #pragma once
-// The effect set of a scene: which parts of the lighting formula it can exercise. Specialized pipelines compile
-// out the rest; the uber pipeline reads the same switches from the uniform buffer at run time.
+// The effect set of a scene: which parts of the lighting formula it can exercise. Specialized pipelines
+// compile out the rest; the uber pipeline reads the same switches from the uniform buffer at run time.
 #include "scene.h"
 
 #include <compare>
@@ -11,7 +11,7 @@ namespace pl {
 
 // Bits of Effects::switches, shared with GLSL as PL_EFFECT_* in shaders/shared_types.h.
 struct Effects {
-    uint32_t switches = 0;   // PL_EFFECT_* that the shader must evaluate
+    uint32_t switches = 0; // PL_EFFECT_* that the shader must evaluate
     uint32_t lightCount = 0;
     // Reported, not specialized (they are per draw): vertex colors, double-sided faces, unlit materials.
     bool vertexColors = false, doubleSided = false, unlit = false;

@@ -20,7 +20,9 @@
 namespace pl {
 namespace {
 
-std::string temporaryPath(const std::string& path) { return path + ".partial"; }
+std::string temporaryPath(const std::string& path) {
+    return path + ".partial";
+}
 
 void commit(const std::string& tmp, const std::string& path) {
     std::error_code ec;
@@ -31,7 +33,9 @@ void commit(const std::string& tmp, const std::string& path) {
     }
 }
 
-double srgbEncode(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055; }
+double srgbEncode(double c) {
+    return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+}
 
 } // namespace
 
@@ -44,11 +48,13 @@ uint8_t quantize(float linear, bool srgb) {
 void writePng(const std::string& path, const Image& image, bool srgb) {
     std::vector<uint8_t> rgba(size_t(image.width) * image.height * 4);
     for (size_t i = 0; i < size_t(image.width) * image.height; ++i) {
-        for (int k = 0; k < 3; ++k) rgba[i * 4 + size_t(k)] = quantize(image.rgb[i * 3 + size_t(k)], srgb);
+        for (int k = 0; k < 3; ++k)
+            rgba[i * 4 + size_t(k)] = quantize(image.rgb[i * 3 + size_t(k)], srgb);
         rgba[i * 4 + 3] = 255;
     }
     std::string tmp = temporaryPath(path);
-    if (!stbi_write_png(tmp.c_str(), int(image.width), int(image.height), 4, rgba.data(), int(image.width) * 4)) {
+    if (!stbi_write_png(tmp.c_str(), int(image.width), int(image.height), 4, rgba.data(),
+                        int(image.width) * 4)) {
         std::error_code ec;
         std::filesystem::remove(tmp, ec);
         throw Error(path + ": cannot be written");
@@ -101,14 +107,16 @@ Image readImage(const std::string& path) {
         for (uint32_t y = 0; y < h; ++y)
             for (uint32_t x = 0; x < w; ++x)
                 for (int k = 0; k < 3; ++k)
-                    img.at(x, h - 1 - y)[k] = data[(size_t(y) * w + x) * size_t(channels) + size_t(channels == 3 ? k : 0)];
+                    img.at(x, h - 1 - y)[k] =
+                        data[(size_t(y) * w + x) * size_t(channels) + size_t(channels == 3 ? k : 0)];
         return img;
     }
     int w = 0, h = 0, n = 0;
     unsigned char* pixels = stbi_load(path.c_str(), &w, &h, &n, 3);
     if (!pixels) throw Error(path + ": not a PNG or PFM image (" + stbi_failure_reason() + ")");
     Image img{uint32_t(w), uint32_t(h)};
-    for (size_t i = 0; i < img.rgb.size(); ++i) img.rgb[i] = float(pixels[i] / 255.0);
+    for (size_t i = 0; i < img.rgb.size(); ++i)
+        img.rgb[i] = float(pixels[i] / 255.0);
     stbi_image_free(pixels);
     return img;
 }

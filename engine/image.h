@@ -29,13 +29,14 @@ bool isPfm(const std::string& path);
 
 // Statistics over a set of pixels (all, or those where mask is non-zero).
 struct DiffStats {
-    size_t compared = 0;        // pixels compared
-    size_t over = 0;            // pixels with some channel differing by more than the limit
-    double maxAbs = 0.0;        // largest channel difference
-    double meanAbs = 0.0;       // mean channel difference
-    double psnr = 0.0;          // dB against a peak of 1 (infinity when equal)
-    double shareOver255 = 0.0;  // share of compared pixels with a channel off by more than 1/255
+    size_t compared = 0;       // pixels compared
+    size_t over = 0;           // pixels with some channel differing by more than the limit
+    double maxAbs = 0.0;       // largest channel difference
+    double meanAbs = 0.0;      // mean channel difference
+    double psnr = 0.0;         // dB against a peak of 1 (infinity when equal)
+    double shareOver255 = 0.0; // share of compared pixels with a channel off by more than 1/255
 };
-DiffStats diffImages(const Image& a, const Image& b, double limit, const std::vector<uint8_t>* mask = nullptr);
+DiffStats diffImages(const Image& a, const Image& b, double limit,
+                     const std::vector<uint8_t>* mask = nullptr);
 
 } // namespace pl

@@ -18,7 +18,8 @@ double powz(double x, double n) {
     return std::pow(x, n);
 }
 
-// ---- BVH ---------------------------------------------------------------------------------------------------
+// ---- BVH
+// ---------------------------------------------------------------------------------------------------
 
 struct Box {
     dvec3 lo{INFINITY}, hi{-INFINITY};
@@ -50,7 +51,8 @@ Bvh buildBvh(const Scene& scene, const std::vector<bool>& skip) {
     std::vector<dvec3> centers(n);
     for (size_t t = 0; t < n; ++t) {
         if (skip[t]) continue;
-        for (int k = 0; k < 3; ++k) boxes[t].grow(scene.positions[3 * t + size_t(k)]);
+        for (int k = 0; k < 3; ++k)
+            boxes[t].grow(scene.positions[3 * t + size_t(k)]);
         centers[t] = (boxes[t].lo + boxes[t].hi) * 0.5;
         bvh.order.push_back(uint32_t(t));
     }
@@ -113,7 +115,8 @@ struct Hit {
     double u = 0, v = 0; // barycentrics of vertices 1 and 2 along the ray (perspective-correct)
 };
 
-// ---- the frame's camera, as rays -----------------------------------------------------------------------------
+// ---- the frame's camera, as rays
+// -----------------------------------------------------------------------------
 
 struct RayCamera {
     const Camera& cam;
@@ -193,12 +196,14 @@ dvec3 shadeReference(const Scene& scene, const Material& m, const ShadePoint& p,
                 spec = powz(std::max(glm::dot(R, V), 0.0), m.shininess);
             }
         }
-        color += attenuation * window * spot * light.intensity * (kd * std::max(nDotL, 0.0) + m.specular * spec);
+        color +=
+            attenuation * window * spot * light.intensity * (kd * std::max(nDotL, 0.0) + m.specular * spec);
     }
     return color;
 }
 
-ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings, const ReferenceOptions& options) {
+ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings,
+                               const ReferenceOptions& options) {
     const uint32_t W = settings.width, H = settings.height;
     const ShadingVariant& variant = settings.variant;
     ReferenceFrame frame;
@@ -208,9 +213,11 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
     size_t triangles = scene.triangleCount();
     std::vector<uint32_t> drawOf(triangles, 0);
     for (uint32_t d = 0; d < scene.draws.size(); ++d)
-        for (uint32_t v = scene.draws[d].firstVertex; v < scene.draws[d].firstVertex + scene.draws[d].vertexCount; v += 3)
+        for (uint32_t v = scene.draws[d].firstVertex;
+             v < scene.draws[d].firstVertex + scene.draws[d].vertexCount; v += 3)
             drawOf[v / 3] = d;
-    std::vector<bool> replaced(triangles, false); // triangles of meshes whose analytic sphere is drawn instead
+    std::vector<bool> replaced(triangles,
+                               false); // triangles of meshes whose analytic sphere is drawn instead
     if (options.analytic)
         for (const AnalyticSphere& s : scene.spheres)
             for (uint32_t v = 0; v < scene.draws[s.draw].vertexCount; v += 3)
@@ -220,12 +227,15 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
     RayCamera rc{scene.camera, double(W) / double(H), std::tan(scene.camera.yfov / 2), W, H};
     const Camera& cam = scene.camera;
 
-    auto materialOf = [&](uint32_t t) -> const Material& { return scene.materials[scene.draws[drawOf[t]].material]; };
+    auto materialOf = [&](uint32_t t) -> const Material& {
+        return scene.materials[scene.draws[drawOf[t]].material];
+    };
 
     // Per-vertex lit colors for Gouraud shading, front and back, computed once.
     std::vector<dvec3> litFront, litBack;
     auto vertexNormal = [&](size_t v) {
-        return glm::length(scene.normals[v]) < 1e-6 ? scene.faceNormals[v / 3] : glm::normalize(scene.normals[v]);
+        return glm::length(scene.normals[v]) < 1e-6 ? scene.faceNormals[v / 3]
+                                                    : glm::normalize(scene.normals[v]);
     };
     if (variant.lighting == Lighting::Vertex) {
         litFront.resize(scene.positions.size());
@@ -233,10 +243,13 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
         for (size_t v = 0; v < scene.positions.size(); ++v) {
             const Material& m = materialOf(uint32_t(v / 3));
             dvec3 n = vertexNormal(v);
-            litFront[v] = shadeReference(scene, m, {scene.positions[v], n, cam.position, scene.colors[v]}, variant.specular);
-            litBack[v] = m.doubleSided
-                             ? shadeReference(scene, m, {scene.positions[v], -n, cam.position, scene.colors[v]}, variant.specular)
-                             : litFront[v];
+            litFront[v] = shadeReference(scene, m, {scene.positions[v], n, cam.position, scene.colors[v]},
+                                         variant.specular);
+            litBack[v] =
+                m.doubleSided
+                    ? shadeReference(scene, m, {scene.positions[v], -n, cam.position, scene.colors[v]},
+                                     variant.specular)
+                    : litFront[v];
         }
     }
 
@@ -286,7 +299,8 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
             if (options.analytic)
                 for (const AnalyticSphere& s : scene.spheres) {
                     dvec3 oc = origin - s.center;
-                    double a = glm::dot(dir, dir), b = glm::dot(oc, dir), c = glm::dot(oc, oc) - s.radius * s.radius;
+                    double a = glm::dot(dir, dir), b = glm::dot(oc, dir),
+                           c = glm::dot(oc, oc) - s.radius * s.radius;
                     double disc = b * b - a * c;
                     if (disc < 0) continue;
                     double root = std::sqrt(disc);
@@ -300,13 +314,16 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
             if (sphereHit) {
                 dvec3 P = origin + sphereT * dir;
                 const Material& m = scene.materials[scene.draws[sphereHit->draw].material];
-                dvec3 c = shadeReference(scene, m, {P, glm::normalize(P - sphereHit->center), cam.position}, variant.specular);
-                for (int k = 0; k < 3; ++k) frame.color.at(x, y)[k] = float(c[k]);
+                dvec3 c = shadeReference(scene, m, {P, glm::normalize(P - sphereHit->center), cam.position},
+                                         variant.specular);
+                for (int k = 0; k < 3; ++k)
+                    frame.color.at(x, y)[k] = float(c[k]);
                 frame.ids[pixel] = kUncomparableId - 1 - uint32_t(sphereHit - scene.spheres.data());
                 continue;
             }
             if (hit.triangle == UINT32_MAX) {
-                for (int k = 0; k < 3; ++k) frame.color.at(x, y)[k] = float(settings.background[k]);
+                for (int k = 0; k < 3; ++k)
+                    frame.color.at(x, y)[k] = float(settings.background[k]);
                 continue;
             }
             uint32_t t = hit.triangle;
@@ -316,18 +333,23 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
             dvec3 w(1.0, 0.0, 0.0);
             uint32_t id = t + 1;
             switch (variant.interp) {
-            case Interp::Smooth: w = {1.0 - hit.u - hit.v, hit.u, hit.v}; break;
-            case Interp::Flat: w = {1.0, 0.0, 0.0}; break; // the provoking vertex
+            case Interp::Smooth:
+                w = {1.0 - hit.u - hit.v, hit.u, hit.v};
+                break;
+            case Interp::Flat:
+                w = {1.0, 0.0, 0.0};
+                break; // the provoking vertex
             case Interp::NoPerspective: {
                 dvec3 s[3];
-                for (int k = 0; k < 3; ++k) s[k] = rc.project(scene.positions[3 * t + size_t(k)]);
-                // Where the rasterizer must clip the triangle (at the camera plane or the frustum's sides), the
-                // GPU interpolates over the clipped polygon; lavapipe's clipper also yields NaN there for
+                for (int k = 0; k < 3; ++k)
+                    s[k] = rc.project(scene.positions[3 * t + size_t(k)]);
+                // Where the rasterizer must clip the triangle (at the camera plane or the frustum's sides),
+                // the GPU interpolates over the clipped polygon; lavapipe's clipper also yields NaN there for
                 // noperspective varyings (Mesa 22.3). Those pixels are not comparable: see docs/images.md.
                 bool clipped = false;
                 for (const dvec3& q : s)
-                    clipped = clipped || (q.z <= cam.znear && !cam.orthographic) || q.x < 0 || q.x > W || q.y < 0 ||
-                              q.y > H;
+                    clipped = clipped || (q.z <= cam.znear && !cam.orthographic) || q.x < 0 || q.x > W ||
+                              q.y < 0 || q.y > H;
                 if (clipped) {
                     id = kUncomparableId;
                     w = {1.0 - hit.u - hit.v, hit.u, hit.v};
@@ -355,7 +377,8 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
                 if (back) N = -N; // only double-sided materials get here
                 c = shadeReference(scene, m, {P, N, cam.position, mix3(scene.colors)}, variant.specular);
             }
-            for (int k = 0; k < 3; ++k) frame.color.at(x, y)[k] = float(c[k]);
+            for (int k = 0; k < 3; ++k)
+                frame.color.at(x, y)[k] = float(c[k]);
             frame.ids[pixel] = id;
         }
     };
@@ -365,9 +388,11 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
     std::atomic<uint32_t> nextRow{0};
     for (unsigned i = 0; i < threads; ++i)
         pool.emplace_back([&] {
-            for (uint32_t y; (y = nextRow++) < H;) traceRow(y);
+            for (uint32_t y; (y = nextRow++) < H;)
+                traceRow(y);
         });
-    for (auto& th : pool) th.join();
+    for (auto& th : pool)
+        th.join();
     return frame;
 }
 

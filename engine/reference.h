@@ -20,13 +20,15 @@ struct ReferenceFrame {
     std::vector<uint32_t> ids; // per pixel: triangle + 1, kBackgroundId, or kUncomparableId
 };
 
-ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings, const ReferenceOptions& options = {});
+ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings,
+                               const ReferenceOptions& options = {});
 
 // The formula of spec section 1 at one point, in double. Exposed for unit tests.
 struct ShadePoint {
     glm::dvec3 position, normal, eye;
     glm::dvec3 vertexColor{1.0};
 };
-glm::dvec3 shadeReference(const Scene& scene, const Material& material, const ShadePoint& point, Specular specular);
+glm::dvec3 shadeReference(const Scene& scene, const Material& material, const ShadePoint& point,
+                          Specular specular);
 
 } // namespace pl

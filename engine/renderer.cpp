@@ -20,9 +20,12 @@ struct Vertex {
 
 std::string defaultCachePath() {
     std::filesystem::path base;
-    if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) base = xdg;
-    else if (const char* home = std::getenv("HOME"); home && *home) base = std::filesystem::path(home) / ".cache";
-    else return "";
+    if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
+        base = xdg;
+    else if (const char* home = std::getenv("HOME"); home && *home)
+        base = std::filesystem::path(home) / ".cache";
+    else
+        return "";
     return (base / "phonglab" / "pipelines.bin").string();
 }
 
@@ -35,7 +38,9 @@ VkShaderModule createModule(Context& ctx, const uint32_t* words, size_t count) {
     return module;
 }
 
-gpu::vec4 v4(const glm::dvec3& v, double w = 0.0) { return gpu::vec4(float(v.x), float(v.y), float(v.z), float(w)); }
+gpu::vec4 v4(const glm::dvec3& v, double w = 0.0) {
+    return gpu::vec4(float(v.x), float(v.y), float(v.z), float(w));
+}
 
 } // namespace
 
@@ -44,8 +49,9 @@ glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double
     glm::dmat3 rt = glm::transpose(camera.rotation);
     glm::dmat4 view(rt);
     view[3] = glm::dvec4(-(rt * (camera.position - origin)), 1.0);
-    // Projection to Vulkan clip space with y up (the viewport flips it) and reverse-Z: depth 1 at the near plane,
-    // 0 at the far plane or at infinity, which spends float depth precision where perspective needs it.
+    // Projection to Vulkan clip space with y up (the viewport flips it) and reverse-Z: depth 1 at the near
+    // plane, 0 at the far plane or at infinity, which spends float depth precision where perspective needs
+    // it.
     glm::dmat4 proj(0.0);
     double n = camera.znear, f = camera.zfar;
     if (camera.orthographic) {
@@ -78,7 +84,8 @@ void updateMaterials(Renderer& r, const Scene& scene) {
         push.ambient = v4(m.ambient);
         push.diffuse = v4(m.diffuse);
         push.specular = v4(m.specular, m.shininess);
-        push.flags = gpu::ivec4((m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0), 0, 0, 0);
+        push.flags = gpu::ivec4(
+            (m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0), 0, 0, 0);
         r.draws.push_back({d.firstVertex, d.vertexCount, push,
                            VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT)});
     }
@@ -98,8 +105,9 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
                        {float(c.x), float(c.y), float(c.z)},
                        {float(f.x), float(f.y), float(f.z)}};
     }
-    r.vertices = createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * vertices.size(), sizeof(Vertex)),
-                                  VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    r.vertices =
+        createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * vertices.size(), sizeof(Vertex)),
+                         VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     if (!vertices.empty()) std::memcpy(r.vertices.mapped, vertices.data(), sizeof(Vertex) * vertices.size());
     updateMaterials(r, scene);
 
@@ -116,7 +124,8 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     setInfo.pBindings = bindings;
     PL_VK(vkCreateDescriptorSetLayout(ctx.device, &setInfo, nullptr, &r.setLayout));
 
-    VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::MaterialPush)};
+    VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                             sizeof(gpu::MaterialPush)};
     VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     layoutInfo.setLayoutCount = 1;
     layoutInfo.pSetLayouts = &r.setLayout;
@@ -134,15 +143,17 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     r.perFrame.resize(frames);
     for (Renderer::FrameUniforms& f : r.perFrame) {
         f.frame = createHostBuffer(ctx, sizeof(gpu::FrameData), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
-        f.lights = createHostBuffer(ctx, sizeof(gpu::LightData) * PL_MAX_LIGHTS, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+        f.lights =
+            createHostBuffer(ctx, sizeof(gpu::LightData) * PL_MAX_LIGHTS, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
         std::memset(f.lights.mapped, 0, sizeof(gpu::LightData) * PL_MAX_LIGHTS);
         VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
         alloc.descriptorPool = r.descriptorPool;
         alloc.descriptorSetCount = 1;
         alloc.pSetLayouts = &r.setLayout;
         PL_VK(vkAllocateDescriptorSets(ctx.device, &alloc, &f.set));
-        VkDescriptorBufferInfo bufferInfos[2] = {{f.frame.buffer, 0, sizeof(gpu::FrameData)},
-                                                 {f.lights.buffer, 0, sizeof(gpu::LightData) * PL_MAX_LIGHTS}};
+        VkDescriptorBufferInfo bufferInfos[2] = {
+            {f.frame.buffer, 0, sizeof(gpu::FrameData)},
+            {f.lights.buffer, 0, sizeof(gpu::LightData) * PL_MAX_LIGHTS}};
         VkWriteDescriptorSet writes[2] = {};
         for (uint32_t i = 0; i < 2; ++i) {
             writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
@@ -189,13 +200,15 @@ Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& 
 VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std::vector<uint32_t>& fs,
                          const Renderer::PipelineKey& key) {
     Context& ctx = *r.ctx;
-    VkShaderModule modules[2] = {createModule(ctx, vs.data(), vs.size()), createModule(ctx, fs.data(), fs.size())};
+    VkShaderModule modules[2] = {createModule(ctx, vs.data(), vs.size()),
+                                 createModule(ctx, fs.data(), fs.size())};
     // Specialization constants 0..2 of shaders/interface.glsl; the uber pipeline keeps their defaults.
     struct {
         VkBool32 specialized;
         int32_t lightCount, switches;
     } constants{VK_TRUE, int32_t(key.lightCount), int32_t(key.switches)};
-    VkSpecializationMapEntry entries[3] = {{0, 0, sizeof(VkBool32)}, {1, 4, sizeof(int32_t)}, {2, 8, sizeof(int32_t)}};
+    VkSpecializationMapEntry entries[3] = {
+        {0, 0, sizeof(VkBool32)}, {1, 4, sizeof(int32_t)}, {2, 8, sizeof(int32_t)}};
     VkSpecializationInfo specialization{3, entries, sizeof constants, &constants};
     VkPipelineShaderStageCreateInfo stages[2] = {};
     for (int i = 0; i < 2; ++i) {
@@ -212,12 +225,14 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
         {2, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, color)},
         {3, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, faceNormal)},
     };
-    VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    VkPipelineVertexInputStateCreateInfo vertexInput{
+        VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
     vertexInput.vertexBindingDescriptionCount = 1;
     vertexInput.pVertexBindingDescriptions = &binding;
     vertexInput.vertexAttributeDescriptionCount = 4;
     vertexInput.pVertexAttributeDescriptions = attributes;
-    VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    VkPipelineInputAssemblyStateCreateInfo assembly{
+        VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
     assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
     VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
     viewport.viewportCount = 1;
@@ -228,18 +243,21 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
     // Counter-clockwise is glTF's front face; the negative-height viewport keeps that meaning in Vulkan.
     raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
     raster.lineWidth = 1.0f;
-    VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    VkPipelineMultisampleStateCreateInfo multisample{
+        VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
     multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
     VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
     depth.depthTestEnable = VK_TRUE;
     depth.depthWriteEnable = VK_TRUE;
     depth.depthCompareOp = VK_COMPARE_OP_GREATER; // reverse-Z
     VkPipelineColorBlendAttachmentState blend[2] = {};
-    for (auto& b : blend) b.colorWriteMask = 0xF;
+    for (auto& b : blend)
+        b.colorWriteMask = 0xF;
     VkPipelineColorBlendStateCreateInfo blending{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
     blending.attachmentCount = 2;
     blending.pAttachments = blend;
-    VkDynamicState dynamicStates[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR, VK_DYNAMIC_STATE_CULL_MODE};
+    VkDynamicState dynamicStates[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
+                                      VK_DYNAMIC_STATE_CULL_MODE};
     VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
     dynamic.dynamicStateCount = 3;
     dynamic.pDynamicStates = dynamicStates;
@@ -292,7 +310,8 @@ VkPipeline pipelineFor(Renderer& r, const Renderer::PipelineKey& key) {
 void savePipelineCache(Renderer& r) {
     if (r.pipelineCachePath.empty() || !r.pipelineCacheDirty) return;
     size_t size = 0;
-    if (vkGetPipelineCacheData(r.ctx->device, r.pipelineCache, &size, nullptr) != VK_SUCCESS || size == 0) return;
+    if (vkGetPipelineCacheData(r.ctx->device, r.pipelineCache, &size, nullptr) != VK_SUCCESS || size == 0)
+        return;
     std::string data(size, '\0');
     if (vkGetPipelineCacheData(r.ctx->device, r.pipelineCache, &size, data.data()) != VK_SUCCESS) return;
     std::error_code ec;
@@ -317,7 +336,8 @@ void destroyRenderer(Renderer& r) {
     Context& ctx = *r.ctx;
     vkDeviceWaitIdle(ctx.device);
     savePipelineCache(r);
-    for (auto& [key, p] : r.pipelines) vkDestroyPipeline(ctx.device, p, nullptr);
+    for (auto& [key, p] : r.pipelines)
+        vkDestroyPipeline(ctx.device, p, nullptr);
     r.pipelines.clear();
     if (r.pipelineCache) vkDestroyPipelineCache(ctx.device, r.pipelineCache, nullptr);
     if (r.descriptorPool) vkDestroyDescriptorPool(ctx.device, r.descriptorPool, nullptr);
@@ -335,18 +355,21 @@ void updateUniforms(Renderer& r, const Scene& scene, const Camera& camera, const
                     uint32_t frameIndex) {
     Renderer::FrameUniforms& target = r.perFrame.at(frameIndex);
     gpu::FrameData frame{};
-    frame.viewProj = gpu::mat4(viewProjection(camera, r.origin, double(settings.width) / double(settings.height)));
+    frame.viewProj =
+        gpu::mat4(viewProjection(camera, r.origin, double(settings.width) / double(settings.height)));
     frame.camera = v4(camera.position - r.origin);
     frame.ambient = v4(scene.ambient);
-    frame.options = gpu::ivec4(int(scene.lights.size()),
-                               settings.variant.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN,
-                               int(effectsOf(scene).switches), 0);
+    frame.options =
+        gpu::ivec4(int(scene.lights.size()),
+                   settings.variant.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN,
+                   int(effectsOf(scene).switches), 0);
     std::memcpy(target.frame.mapped, &frame, sizeof frame);
     auto* lights = static_cast<gpu::LightData*>(target.lights.mapped);
     for (size_t i = 0; i < scene.lights.size() && i < PL_MAX_LIGHTS; ++i) {
         const Light& l = scene.lights[i];
-        int type = l.type == LightType::Spot ? PL_LIGHT_SPOT : l.type == LightType::Directional ? PL_LIGHT_DIRECTIONAL
-                                                                                                 : PL_LIGHT_POINT;
+        int type = l.type == LightType::Spot          ? PL_LIGHT_SPOT
+                   : l.type == LightType::Directional ? PL_LIGHT_DIRECTIONAL
+                                                      : PL_LIGHT_POINT;
         lights[i].position = v4(l.position - r.origin, type);
         lights[i].direction = v4(l.direction, l.range);
         lights[i].intensity = v4(l.intensity, std::cos(l.outerCone));
@@ -361,7 +384,8 @@ RenderTargets createTargets(Context& ctx, uint32_t width, uint32_t height) {
     t.ids = createTexture(ctx, width, height, kIdFormat, colorUsage, VK_IMAGE_ASPECT_COLOR_BIT);
     t.depth = createTexture(ctx, width, height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                             VK_IMAGE_ASPECT_DEPTH_BIT);
-    t.readback = createHostBuffer(ctx, VkDeviceSize(width) * height * (16 + 4), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    t.readback =
+        createHostBuffer(ctx, VkDeviceSize(width) * height * (16 + 4), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     return t;
 }
 
@@ -377,14 +401,17 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
     const VkPipelineStageFlags2 colorStage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
     const VkPipelineStageFlags2 depthStages =
         VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
-    // Previous contents are cleared, so UNDEFINED is the honest old layout; the wait covers an earlier frame's copy.
+    // Previous contents are cleared, so UNDEFINED is the honest old layout; the wait covers an earlier
+    // frame's copy.
     for (VkImage image : {t.color.image, t.ids.image})
         imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                     VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0, colorStage,
-                     VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+                     VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0,
+                     colorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
     imageBarrier(cmd, t.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                 VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, depthStages, VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
-                 depthStages, VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT);
+                 VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, depthStages,
+                 VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT, depthStages,
+                 VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
+                     VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT);
 
     VkRenderingAttachmentInfo colors[2] = {};
     for (int i = 0; i < 2; ++i) {
@@ -412,19 +439,20 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
     vkCmdBeginRendering(cmd, &rendering);
 
     // A negative height puts +y up, as in the lab's OpenGL, and keeps counter-clockwise as the front face.
-    VkViewport viewport{0.0f, float(t.color.height), float(t.color.width), -float(t.color.height), 0.0f, 1.0f};
+    VkViewport viewport{0.0f, float(t.color.height), float(t.color.width), -float(t.color.height), 0.0f,
+                        1.0f};
     VkRect2D scissor{{0, 0}, {t.color.width, t.color.height}};
     vkCmdSetViewport(cmd, 0, 1, &viewport);
     vkCmdSetScissor(cmd, 0, 1, &scissor);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelineLayout, 0, 1, &r.perFrame.at(frameIndex).set,
-                            0, nullptr);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelineLayout, 0, 1,
+                            &r.perFrame.at(frameIndex).set, 0, nullptr);
     VkDeviceSize offset = 0;
     vkCmdBindVertexBuffers(cmd, 0, 1, &r.vertices.buffer, &offset);
     for (const Renderer::DrawCall& d : r.draws) {
         vkCmdSetCullMode(cmd, d.cull);
-        vkCmdPushConstants(cmd, r.pipelineLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
-                           sizeof d.material, &d.material);
+        vkCmdPushConstants(cmd, r.pipelineLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
+                           0, sizeof d.material, &d.material);
         vkCmdDraw(cmd, d.vertexCount, 1, d.firstVertex, 0); // firstVertex keeps gl_VertexIndex / 3 global
     }
     vkCmdEndRendering(cmd);
@@ -446,9 +474,11 @@ GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& setti
         VkBufferImageCopy region{};
         region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
         region.imageExtent = {W, H, 1};
-        vkCmdCopyImageToBuffer(cmd, t.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1, &region);
+        vkCmdCopyImageToBuffer(cmd, t.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1,
+                               &region);
         region.bufferOffset = VkDeviceSize(W) * H * 16;
-        vkCmdCopyImageToBuffer(cmd, t.ids.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1, &region);
+        vkCmdCopyImageToBuffer(cmd, t.ids.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1,
+                               &region);
         // Make the transfer writes visible to the host before the fence lets us read the mapped buffer.
         VkMemoryBarrier2 toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
         toHost.srcStageMask = VK_PIPELINE_STAGE_2_TRANSFER_BIT;
@@ -465,8 +495,10 @@ GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& setti
     frame.ids.resize(size_t(W) * H);
     const float* rgba = static_cast<const float*>(t.readback.mapped);
     for (size_t i = 0; i < size_t(W) * H; ++i)
-        for (int k = 0; k < 3; ++k) frame.color.rgb[i * 3 + size_t(k)] = rgba[i * 4 + size_t(k)];
-    std::memcpy(frame.ids.data(), static_cast<const char*>(t.readback.mapped) + size_t(W) * H * 16, size_t(W) * H * 4);
+        for (int k = 0; k < 3; ++k)
+            frame.color.rgb[i * 3 + size_t(k)] = rgba[i * 4 + size_t(k)];
+    std::memcpy(frame.ids.data(), static_cast<const char*>(t.readback.mapped) + size_t(W) * H * 16,
+                size_t(W) * H * 4);
     destroyTargets(ctx, t);
     return frame;
 }

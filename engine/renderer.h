@@ -1,6 +1,7 @@
 #pragma once
-// The GPU renderer: the scene's buffers, one pipeline per shading variant, and the frame recorded with dynamic
-// rendering into float color + triangle-id + depth targets. The headless command and the viewer share it.
+// The GPU renderer: the scene's buffers, one pipeline per shading variant, and the frame recorded with
+// dynamic rendering into float color + triangle-id + depth targets. The headless command and the viewer share
+// it.
 #include "effects.h"
 #include "image.h"
 #include "scene.h"
@@ -48,7 +49,8 @@ struct Renderer {
         auto operator<=>(const PipelineKey&) const = default;
     };
     std::map<PipelineKey, VkPipeline> pipelines;
-    std::string shaderDir; // empty: pipelines come from the embedded SPIR-V; else compiled from here (after F5)
+    std::string
+        shaderDir; // empty: pipelines come from the embedded SPIR-V; else compiled from here (after F5)
 
     Buffer vertices;
     // Uniforms per frame in flight, so that the host never writes a buffer the GPU may still read.
@@ -74,8 +76,8 @@ void destroyRenderer(Renderer& r);
 Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& effects, Interp interp);
 // The pipeline for a key, built on first use.
 VkPipeline pipelineFor(Renderer& r, const Renderer::PipelineKey& key);
-VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vertexSpirv, const std::vector<uint32_t>& fragmentSpirv,
-                         const Renderer::PipelineKey& key);
+VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vertexSpirv,
+                         const std::vector<uint32_t>& fragmentSpirv, const Renderer::PipelineKey& key);
 void savePipelineCache(Renderer& r);
 
 // Materials into the per-draw push constants, after an edit.
@@ -92,8 +94,8 @@ RenderTargets createTargets(Context& ctx, uint32_t width, uint32_t height);
 void destroyTargets(Context& ctx, RenderTargets& targets);
 
 // Records the scene pass into targets, leaving color and ids in TRANSFER_SRC layout.
-void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& targets, const FrameSettings& settings,
-                 VkPipeline pipeline, uint32_t frameIndex = 0);
+void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& targets,
+                 const FrameSettings& settings, VkPipeline pipeline, uint32_t frameIndex = 0);
 
 struct GpuFrame {
     Image color;

@@ -34,14 +34,18 @@ struct Checker {
     }
 };
 
-std::string indexed(const char* what, size_t i) { return std::string(what) + "[" + std::to_string(i) + "]"; }
+std::string indexed(const char* what, size_t i) {
+    return std::string(what) + "[" + std::to_string(i) + "]";
+}
 
 const tinygltf::Value* member(const tinygltf::Value& object, const char* key) {
     if (!object.IsObject() || !object.Has(key)) return nullptr;
     return &object.Get(key);
 }
 
-const tinygltf::Value* phongExtras(const tinygltf::Value& extras) { return member(extras, "phong"); }
+const tinygltf::Value* phongExtras(const tinygltf::Value& extras) {
+    return member(extras, "phong");
+}
 
 double number(const Checker& c, const tinygltf::Value& v, const std::string& element) {
     if (!v.IsNumber()) c.fail(element, "must be a number");
@@ -53,13 +57,15 @@ double number(const Checker& c, const tinygltf::Value& v, const std::string& ele
 glm::dvec3 vec3Value(const Checker& c, const tinygltf::Value& v, const std::string& element) {
     if (!v.IsArray() || v.ArrayLen() != 3) c.fail(element, "must be an array of 3 numbers");
     glm::dvec3 r;
-    for (int i = 0; i < 3; ++i) r[i] = number(c, v.Get(i), element + "[" + std::to_string(i) + "]");
+    for (int i = 0; i < 3; ++i)
+        r[i] = number(c, v.Get(i), element + "[" + std::to_string(i) + "]");
     return r;
 }
 
 glm::dvec3 nonNegativeVec3(const Checker& c, const tinygltf::Value& v, const std::string& element) {
     glm::dvec3 r = vec3Value(c, v, element);
-    for (int i = 0; i < 3; ++i) c.nonNegative(r[i], element + "[" + std::to_string(i) + "]");
+    for (int i = 0; i < 3; ++i)
+        c.nonNegative(r[i], element + "[" + std::to_string(i) + "]");
     return r;
 }
 
@@ -68,14 +74,19 @@ glm::dvec3 nonNegativeVec3(const Checker& c, const tinygltf::Value& v, const std
 size_t componentSize(int componentType) {
     switch (componentType) {
     case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        return 1;
     case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+        return 2;
     case TINYGLTF_COMPONENT_TYPE_INT:
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    case TINYGLTF_COMPONENT_TYPE_DOUBLE: return 8;
-    default: return 0;
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+        return 4;
+    case TINYGLTF_COMPONENT_TYPE_DOUBLE:
+        return 8;
+    default:
+        return 0;
     }
 }
 
@@ -86,7 +97,8 @@ double readComponent(const unsigned char* p, int componentType, bool normalized)
         std::memcpy(&v, p, 1);
         return normalized ? std::max(v / 127.0, -1.0) : v;
     }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? *p / 255.0 : *p;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        return normalized ? *p / 255.0 : *p;
     case TINYGLTF_COMPONENT_TYPE_SHORT: {
         int16_t v;
         std::memcpy(&v, p, 2);
@@ -132,7 +144,8 @@ ElementSpan viewSpan(const Checker& c, const tinygltf::Model& m, int viewIndex, 
         c.fail(element, "bufferView " + std::to_string(viewIndex) + " does not exist");
     const tinygltf::BufferView& view = m.bufferViews[size_t(viewIndex)];
     if (view.buffer < 0 || size_t(view.buffer) >= m.buffers.size())
-        c.fail(indexed("bufferViews", size_t(viewIndex)), "buffer " + std::to_string(view.buffer) + " does not exist");
+        c.fail(indexed("bufferViews", size_t(viewIndex)),
+               "buffer " + std::to_string(view.buffer) + " does not exist");
     const tinygltf::Buffer& buffer = m.buffers[size_t(view.buffer)];
     size_t stride = view.byteStride ? view.byteStride : elementSize;
     if (view.byteOffset > buffer.data.size() || view.byteLength > buffer.data.size() - view.byteOffset)
@@ -153,7 +166,8 @@ std::vector<double> readAccessor(const Checker& c, const tinygltf::Model& m, int
     size_t csize = componentSize(a.componentType);
     if (csize == 0 || components <= 0) c.fail(element, "has an unknown component or element type");
     if (wantComponents > 0 && components < wantComponents)
-        c.fail(element, "has " + std::to_string(components) + " components, needs " + std::to_string(wantComponents));
+        c.fail(element,
+               "has " + std::to_string(components) + " components, needs " + std::to_string(wantComponents));
     size_t esize = csize * size_t(components);
     std::vector<double> out(a.count * size_t(components), 0.0);
     if (a.bufferView >= 0) {
@@ -167,11 +181,11 @@ std::vector<double> readAccessor(const Checker& c, const tinygltf::Model& m, int
         size_t n = size_t(std::max(a.sparse.count, 0));
         size_t isize = componentSize(a.sparse.indices.componentType);
         if (isize == 0) c.fail(element, "sparse indices have an unknown component type");
-        ElementSpan is = viewSpan(c, m, a.sparse.indices.bufferView, size_t(a.sparse.indices.byteOffset), n, isize,
-                                  element + " sparse indices");
+        ElementSpan is = viewSpan(c, m, a.sparse.indices.bufferView, size_t(a.sparse.indices.byteOffset), n,
+                                  isize, element + " sparse indices");
         is.stride = isize;
-        ElementSpan vs = viewSpan(c, m, a.sparse.values.bufferView, size_t(a.sparse.values.byteOffset), n, esize,
-                                  element + " sparse values");
+        ElementSpan vs = viewSpan(c, m, a.sparse.values.bufferView, size_t(a.sparse.values.byteOffset), n,
+                                  esize, element + " sparse values");
         vs.stride = esize;
         for (size_t i = 0; i < n; ++i) {
             double target = readComponent(is.data + i * isize, a.sparse.indices.componentType, false);
@@ -187,7 +201,8 @@ std::vector<double> readAccessor(const Checker& c, const tinygltf::Model& m, int
         std::vector<double> trimmed;
         trimmed.reserve(a.count * size_t(wantComponents));
         for (size_t i = 0; i < a.count; ++i)
-            for (int k = 0; k < wantComponents; ++k) trimmed.push_back(out[i * size_t(components) + size_t(k)]);
+            for (int k = 0; k < wantComponents; ++k)
+                trimmed.push_back(out[i * size_t(components) + size_t(k)]);
         return trimmed;
     }
     return out;
@@ -207,17 +222,21 @@ glm::dmat4 localMatrix(const Checker& c, const tinygltf::Node& node, size_t inde
     }
     glm::dmat4 t(1.0), r(1.0), s(1.0);
     if (node.translation.size() == 3) {
-        for (double v : node.translation) c.finite(v, element + ".translation");
-        t = glm::translate(glm::dmat4(1.0), glm::dvec3(node.translation[0], node.translation[1], node.translation[2]));
+        for (double v : node.translation)
+            c.finite(v, element + ".translation");
+        t = glm::translate(glm::dmat4(1.0),
+                           glm::dvec3(node.translation[0], node.translation[1], node.translation[2]));
     }
     if (node.rotation.size() == 4) {
-        for (double v : node.rotation) c.finite(v, element + ".rotation");
+        for (double v : node.rotation)
+            c.finite(v, element + ".rotation");
         glm::dquat q(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
         if (glm::length(q) < 1e-12) c.fail(element + ".rotation", "is a zero quaternion");
         r = glm::mat4_cast(glm::normalize(q));
     }
     if (node.scale.size() == 3) {
-        for (double v : node.scale) c.finite(v, element + ".scale");
+        for (double v : node.scale)
+            c.finite(v, element + ".scale");
         s = glm::scale(glm::dmat4(1.0), glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
     }
     return t * r * s;
@@ -277,10 +296,14 @@ Light loadLight(const Checker& c, const tinygltf::Light& gl, size_t index, const
     l.intensity = color * gl.intensity;
     for (int i = 0; i < 3; ++i)
         if (!std::isfinite(l.intensity[i])) c.fail(element + ".intensity", "color * intensity is not finite");
-    if (gl.type == "point") l.type = LightType::Point;
-    else if (gl.type == "spot") l.type = LightType::Spot;
-    else if (gl.type == "directional") l.type = LightType::Directional;
-    else c.fail(element + ".type", "'" + gl.type + "' is not point, spot or directional");
+    if (gl.type == "point")
+        l.type = LightType::Point;
+    else if (gl.type == "spot")
+        l.type = LightType::Spot;
+    else if (gl.type == "directional")
+        l.type = LightType::Directional;
+    else
+        c.fail(element + ".type", "'" + gl.type + "' is not point, spot or directional");
     c.nonNegative(gl.range, element + ".range");
     l.range = l.type == LightType::Directional ? 0.0 : gl.range;
     if (l.type == LightType::Spot) {
@@ -328,13 +351,15 @@ Camera loadCamera(const Checker& c, const tinygltf::Camera& gc, size_t index, co
         c.finite(p.zfar, element + ".perspective.zfar");
         if (p.yfov <= 0 || p.yfov >= kPi) c.fail(element + ".perspective.yfov", "must be in (0, pi)");
         if (p.znear <= 0) c.fail(element + ".perspective.znear", "must be positive");
-        if (p.zfar != 0 && p.zfar <= p.znear) c.fail(element + ".perspective.zfar", "must be greater than znear");
+        if (p.zfar != 0 && p.zfar <= p.znear)
+            c.fail(element + ".perspective.zfar", "must be greater than znear");
         cam.yfov = p.yfov;
         cam.znear = p.znear;
         cam.zfar = p.zfar > 0 ? p.zfar : INFINITY;
     } else if (gc.type == "orthographic") {
         const auto& o = gc.orthographic;
-        for (double v : {o.xmag, o.ymag, o.znear, o.zfar}) c.finite(v, element + ".orthographic");
+        for (double v : {o.xmag, o.ymag, o.znear, o.zfar})
+            c.finite(v, element + ".orthographic");
         if (o.xmag == 0 || o.ymag == 0) c.fail(element + ".orthographic", "xmag and ymag must not be zero");
         if (o.znear < 0 || o.zfar <= o.znear) c.fail(element + ".orthographic", "needs 0 <= znear < zfar");
         cam.orthographic = true;
@@ -362,11 +387,13 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
     std::vector<double> n, col;
     if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
         n = readAccessor(c, m, it->second, 3, element + ".attributes.NORMAL");
-        if (n.size() / 3 != vertexCount) c.fail(element + ".attributes.NORMAL", "count differs from POSITION");
+        if (n.size() / 3 != vertexCount)
+            c.fail(element + ".attributes.NORMAL", "count differs from POSITION");
     }
     if (auto it = prim.attributes.find("COLOR_0"); it != prim.attributes.end()) {
         col = readAccessor(c, m, it->second, 3, element + ".attributes.COLOR_0");
-        if (col.size() / 3 != vertexCount) c.fail(element + ".attributes.COLOR_0", "count differs from POSITION");
+        if (col.size() / 3 != vertexCount)
+            c.fail(element + ".attributes.COLOR_0", "count differs from POSITION");
         for (double v : col)
             if (v < 0) c.fail(element + ".attributes.COLOR_0", "holds a negative value");
     }
@@ -379,7 +406,8 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
             indices.push_back(uint32_t(v));
         }
     } else {
-        for (uint32_t i = 0; i < vertexCount; ++i) indices.push_back(i);
+        for (uint32_t i = 0; i < vertexCount; ++i)
+            indices.push_back(i);
     }
     size_t triangles = indices.size() / 3;
     glm::dmat3 m3(world);
@@ -410,12 +438,15 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
                 wn = len > 1e-12 ? wn / len : glm::dvec3(0.0); // a zero normal stays zero: see the fallback
             }
             scene.normals.push_back(wn);
-            scene.colors.push_back(col.empty() ? glm::dvec3(1.0) : glm::dvec3(col[3 * v], col[3 * v + 1], col[3 * v + 2]));
+            scene.colors.push_back(col.empty() ? glm::dvec3(1.0)
+                                               : glm::dvec3(col[3 * v], col[3 * v + 1], col[3 * v + 2]));
         }
     }
     draw.vertexCount = uint32_t(scene.positions.size()) - draw.firstVertex;
-    for (double v : col) scene.hasVertexColors |= v != 1.0;
-    for (glm::dvec3 q : std::vector<glm::dvec3>(scene.positions.begin() + draw.firstVertex, scene.positions.end()))
+    for (double v : col)
+        scene.hasVertexColors |= v != 1.0;
+    for (glm::dvec3 q :
+         std::vector<glm::dvec3>(scene.positions.begin() + draw.firstVertex, scene.positions.end()))
         for (int k = 0; k < 3; ++k)
             if (!std::isfinite(q[k])) c.fail(element, "transformed positions are not finite");
     if (draw.vertexCount > 0) scene.draws.push_back(draw);
@@ -445,7 +476,8 @@ Scene loadScene(const std::string& path, const LoadOptions& options) {
                      : loader.LoadASCIIFromFile(&model, &err, &warn, path);
     if (!ok) {
         std::string first = err.substr(0, err.find('\n'));
-        while (!first.empty() && (first.back() == '\r' || first.back() == ' ')) first.pop_back();
+        while (!first.empty() && (first.back() == '\r' || first.back() == ' '))
+            first.pop_back();
         throw Error(path + ": " + (first.empty() ? "cannot be read as glTF" : first));
     }
 
@@ -461,11 +493,14 @@ Scene loadScene(const std::string& path, const LoadOptions& options) {
         if (warned.insert(key).second) scene.warnings.push_back(path + ": " + text);
     };
     if (!model.textures.empty()) warnOnce("textures", "textures are outside phonglab's profile; ignored");
-    if (!model.skins.empty()) warnOnce("skins", "skins are outside phonglab's profile; the bind pose is drawn");
-    if (!model.animations.empty()) warnOnce("animations", "animations are outside phonglab's profile; ignored");
+    if (!model.skins.empty())
+        warnOnce("skins", "skins are outside phonglab's profile; the bind pose is drawn");
+    if (!model.animations.empty())
+        warnOnce("animations", "animations are outside phonglab's profile; ignored");
 
     scene.materials.reserve(model.materials.size() + 1);
-    for (size_t i = 0; i < model.materials.size(); ++i) scene.materials.push_back(loadMaterial(c, model.materials[i], i));
+    for (size_t i = 0; i < model.materials.size(); ++i)
+        scene.materials.push_back(loadMaterial(c, model.materials[i], i));
     const uint32_t defaultMaterialIndex = uint32_t(scene.materials.size());
     scene.materials.push_back(defaultMaterial());
 
@@ -488,9 +523,11 @@ Scene loadScene(const std::string& path, const LoadOptions& options) {
         const tinygltf::Node& node = model.nodes[ni];
         glm::dmat4 world = parent * localMatrix(c, node, ni);
         for (int k = 0; k < 16; ++k)
-            if (!std::isfinite(world[k / 4][k % 4])) c.fail(indexed("nodes", ni), "world transform is not finite");
+            if (!std::isfinite(world[k / 4][k % 4]))
+                c.fail(indexed("nodes", ni), "world transform is not finite");
         if (node.mesh >= 0) {
-            if (size_t(node.mesh) >= model.meshes.size()) c.fail(indexed("nodes", ni) + ".mesh", "does not exist");
+            if (size_t(node.mesh) >= model.meshes.size())
+                c.fail(indexed("nodes", ni) + ".mesh", "does not exist");
             const tinygltf::Mesh& mesh = model.meshes[size_t(node.mesh)];
             uint32_t firstDraw = uint32_t(scene.draws.size());
             for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
@@ -526,7 +563,8 @@ Scene loadScene(const std::string& path, const LoadOptions& options) {
                     }
         }
         if (node.camera >= 0) {
-            if (size_t(node.camera) >= model.cameras.size()) c.fail(indexed("nodes", ni) + ".camera", "does not exist");
+            if (size_t(node.camera) >= model.cameras.size())
+                c.fail(indexed("nodes", ni) + ".camera", "does not exist");
             int wanted = options.cameraIndex < 0 ? 0 : options.cameraIndex;
             if (camerasSeen == wanted) {
                 scene.camera = loadCamera(c, model.cameras[size_t(node.camera)], size_t(node.camera), world);
@@ -537,18 +575,24 @@ Scene loadScene(const std::string& path, const LoadOptions& options) {
         if (auto it = node.extensions.find("KHR_lights_punctual"); it != node.extensions.end()) {
             const tinygltf::Value* li = member(it->second, "light");
             if (!li || !li->IsInt() || li->Get<int>() < 0 || size_t(li->Get<int>()) >= model.lights.size())
-                c.fail(indexed("nodes", ni) + ".extensions.KHR_lights_punctual.light", "does not name a light");
+                c.fail(indexed("nodes", ni) + ".extensions.KHR_lights_punctual.light",
+                       "does not name a light");
             size_t lightIndex = size_t(li->Get<int>());
-            scene.lights.push_back(loadLight(c, model.lights[lightIndex], lightIndex, world, indexed("nodes", ni)));
+            scene.lights.push_back(
+                loadLight(c, model.lights[lightIndex], lightIndex, world, indexed("nodes", ni)));
         }
-        for (int child : node.children) visit(child, world);
+        for (int child : node.children)
+            visit(child, world);
         onPath[ni] = false;
     };
     // Validate every light of the file, used or not, so a bad value never hides behind a missing node.
-    for (size_t i = 0; i < model.lights.size(); ++i) loadLight(c, model.lights[i], i, glm::dmat4(1.0), "");
-    for (int root : gs.nodes) visit(root, glm::dmat4(1.0));
+    for (size_t i = 0; i < model.lights.size(); ++i)
+        loadLight(c, model.lights[i], i, glm::dmat4(1.0), "");
+    for (int root : gs.nodes)
+        visit(root, glm::dmat4(1.0));
     if (scene.lights.size() > 256)
-        c.fail("extensions.KHR_lights_punctual", std::to_string(scene.lights.size()) + " lights; at most 256 are supported");
+        c.fail("extensions.KHR_lights_punctual",
+               std::to_string(scene.lights.size()) + " lights; at most 256 are supported");
     if (options.cameraIndex >= 0 && options.cameraIndex >= camerasSeen)
         throw Error(path + ": --camera " + std::to_string(options.cameraIndex) + ": the scene has " +
                     std::to_string(camerasSeen) + " camera(s)");

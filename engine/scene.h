@@ -22,10 +22,10 @@ struct Light {
     std::string name;
     LightType type = LightType::Point;
     glm::dvec3 position{0.0};
-    glm::dvec3 direction{0.0, 0.0, -1.0}; // unit; spot and directional
-    glm::dvec3 intensity{1.0};            // color * intensity
+    glm::dvec3 direction{0.0, 0.0, -1.0};  // unit; spot and directional
+    glm::dvec3 intensity{1.0};             // color * intensity
     glm::dvec3 attenuation{0.0, 0.0, 1.0}; // kc, kl, kq
-    double range = 0.0;                   // 0: no range window
+    double range = 0.0;                    // 0: no range window
     double innerCone = 0.0, outerCone = 0.7853981633974483;
 };
 
@@ -65,7 +65,8 @@ struct Scene {
     std::vector<glm::dvec3> positions; // world space
     std::vector<glm::dvec3> normals;   // unit world normals, or zero where the file's normal was zero
     std::vector<glm::dvec3> colors;    // COLOR_0 rgb, 1 where absent
-    std::vector<glm::dvec3> faceNormals; // one per triangle, unit, from the winding (front = counter-clockwise)
+    std::vector<glm::dvec3>
+        faceNormals; // one per triangle, unit, from the winding (front = counter-clockwise)
     std::vector<std::string> warnings;
     bool hasVertexColors = false; // some COLOR_0 differs from white
 

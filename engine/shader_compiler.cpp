@@ -65,8 +65,10 @@ std::string tidyLog(const std::string& log) {
     static const std::regex plain(R"(^ERROR: (.*)$)");
     std::smatch m;
     while (std::getline(in, line)) {
-        if (std::regex_match(line, m, located)) out << m[1] << ":" << m[2] << ": " << m[3] << "\n";
-        else if (std::regex_match(line, m, plain) && line.find("compilation terminated") == std::string::npos &&
+        if (std::regex_match(line, m, located))
+            out << m[1] << ":" << m[2] << ": " << m[3] << "\n";
+        else if (std::regex_match(line, m, plain) &&
+                 line.find("compilation terminated") == std::string::npos &&
                  line.find("compilation errors") == std::string::npos)
             out << m[1] << "\n";
     }
@@ -74,7 +76,9 @@ std::string tidyLog(const std::string& log) {
     return s.empty() && !log.empty() ? log : s;
 }
 
-EShLanguage language(ShaderStage stage) { return stage == ShaderStage::Vertex ? EShLangVertex : EShLangFragment; }
+EShLanguage language(ShaderStage stage) {
+    return stage == ShaderStage::Vertex ? EShLangVertex : EShLangFragment;
+}
 
 struct Parsed {
     std::unique_ptr<glslang::TShader> shader;

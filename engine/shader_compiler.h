@@ -1,5 +1,6 @@
 #pragma once
-// GLSL -> SPIR-V with the glslang library. The one compile path: the build-time tool and F5 hot reload use it.
+// GLSL -> SPIR-V with the glslang library. The one compile path: the build-time tool and F5 hot reload use
+// it.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -9,7 +10,7 @@ namespace pl {
 enum class ShaderStage { Vertex, Fragment };
 
 struct ShaderSource {
-    std::string path;    // the file, read from disk; #include resolves relative to its folder
+    std::string path; // the file, read from disk; #include resolves relative to its folder
     ShaderStage stage;
     std::string defines; // "#define NAME VALUE" lines prepended to the source
 };

@@ -3,8 +3,8 @@
 namespace pl {
 
 std::string shaderModuleName(const ShaderKey& key) {
-    return std::string(key.stage == ShaderStage::Vertex ? "scene.vert" : "scene.frag") + "." + name(key.interp) + "." +
-           name(key.lighting);
+    return std::string(key.stage == ShaderStage::Vertex ? "scene.vert" : "scene.frag") + "." +
+           name(key.interp) + "." + name(key.lighting);
 }
 
 ShaderSource shaderSource(const std::string& shaderDir, const ShaderKey& key) {
@@ -21,7 +21,8 @@ std::vector<ShaderKey> allShaderKeys() {
     std::vector<ShaderKey> keys;
     for (ShaderStage stage : {ShaderStage::Vertex, ShaderStage::Fragment})
         for (Interp interp : {Interp::Smooth, Interp::Flat, Interp::NoPerspective})
-            for (Lighting lighting : {Lighting::Fragment, Lighting::Vertex}) keys.push_back({stage, interp, lighting});
+            for (Lighting lighting : {Lighting::Fragment, Lighting::Vertex})
+                keys.push_back({stage, interp, lighting});
     return keys;
 }
 

@@ -4,13 +4,20 @@ namespace pl {
 
 const char* name(Interp v) {
     switch (v) {
-    case Interp::Flat: return "flat";
-    case Interp::NoPerspective: return "noperspective";
-    default: return "smooth";
+    case Interp::Flat:
+        return "flat";
+    case Interp::NoPerspective:
+        return "noperspective";
+    default:
+        return "smooth";
     }
 }
-const char* name(Lighting v) { return v == Lighting::Vertex ? "vertex" : "fragment"; }
-const char* name(Specular v) { return v == Specular::Phong ? "phong" : "blinn"; }
+const char* name(Lighting v) {
+    return v == Lighting::Vertex ? "vertex" : "fragment";
+}
+const char* name(Specular v) {
+    return v == Specular::Phong ? "phong" : "blinn";
+}
 
 std::optional<Interp> parseInterp(const std::string& s) {
     for (Interp v : {Interp::Smooth, Interp::Flat, Interp::NoPerspective})

@@ -60,11 +60,13 @@ bool drawText(Image& image, int x, int y, const std::string& text, float pixels,
                     if (px < 0 || py < 0 || px >= int(image.width) || py >= int(image.height)) continue;
                     float a = glyph[size_t(gy) * size_t(w) + size_t(gx)] / 255.0f;
                     float* p = image.at(uint32_t(px), uint32_t(py));
-                    for (int k = 0; k < 3; ++k) p[k] = p[k] * (1 - a) + color[k] * a;
+                    for (int k = 0; k < 3; ++k)
+                        p[k] = p[k] * (1 - a) + color[k] * a;
                 }
         }
         pen += advance * scale;
-        if (i + 1 < text.size()) pen += scale * stbtt_GetCodepointKernAdvance(&f.info, cp, (unsigned char)text[i + 1]);
+        if (i + 1 < text.size())
+            pen += scale * stbtt_GetCodepointKernAdvance(&f.info, cp, (unsigned char)text[i + 1]);
     }
     return true;
 }

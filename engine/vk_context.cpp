@@ -10,27 +10,43 @@ namespace {
 
 const char* resultName(VkResult r) {
     switch (r) {
-    case VK_NOT_READY: return "VK_NOT_READY";
-    case VK_TIMEOUT: return "VK_TIMEOUT";
-    case VK_ERROR_OUT_OF_HOST_MEMORY: return "VK_ERROR_OUT_OF_HOST_MEMORY";
-    case VK_ERROR_OUT_OF_DEVICE_MEMORY: return "VK_ERROR_OUT_OF_DEVICE_MEMORY";
-    case VK_ERROR_INITIALIZATION_FAILED: return "VK_ERROR_INITIALIZATION_FAILED";
-    case VK_ERROR_DEVICE_LOST: return "VK_ERROR_DEVICE_LOST";
-    case VK_ERROR_LAYER_NOT_PRESENT: return "VK_ERROR_LAYER_NOT_PRESENT";
-    case VK_ERROR_EXTENSION_NOT_PRESENT: return "VK_ERROR_EXTENSION_NOT_PRESENT";
-    case VK_ERROR_FEATURE_NOT_PRESENT: return "VK_ERROR_FEATURE_NOT_PRESENT";
-    case VK_ERROR_INCOMPATIBLE_DRIVER: return "VK_ERROR_INCOMPATIBLE_DRIVER";
-    case VK_ERROR_FORMAT_NOT_SUPPORTED: return "VK_ERROR_FORMAT_NOT_SUPPORTED";
-    case VK_ERROR_OUT_OF_DATE_KHR: return "VK_ERROR_OUT_OF_DATE_KHR";
-    case VK_SUBOPTIMAL_KHR: return "VK_SUBOPTIMAL_KHR";
-    case VK_ERROR_SURFACE_LOST_KHR: return "VK_ERROR_SURFACE_LOST_KHR";
-    default: return "VkResult error";
+    case VK_NOT_READY:
+        return "VK_NOT_READY";
+    case VK_TIMEOUT:
+        return "VK_TIMEOUT";
+    case VK_ERROR_OUT_OF_HOST_MEMORY:
+        return "VK_ERROR_OUT_OF_HOST_MEMORY";
+    case VK_ERROR_OUT_OF_DEVICE_MEMORY:
+        return "VK_ERROR_OUT_OF_DEVICE_MEMORY";
+    case VK_ERROR_INITIALIZATION_FAILED:
+        return "VK_ERROR_INITIALIZATION_FAILED";
+    case VK_ERROR_DEVICE_LOST:
+        return "VK_ERROR_DEVICE_LOST";
+    case VK_ERROR_LAYER_NOT_PRESENT:
+        return "VK_ERROR_LAYER_NOT_PRESENT";
+    case VK_ERROR_EXTENSION_NOT_PRESENT:
+        return "VK_ERROR_EXTENSION_NOT_PRESENT";
+    case VK_ERROR_FEATURE_NOT_PRESENT:
+        return "VK_ERROR_FEATURE_NOT_PRESENT";
+    case VK_ERROR_INCOMPATIBLE_DRIVER:
+        return "VK_ERROR_INCOMPATIBLE_DRIVER";
+    case VK_ERROR_FORMAT_NOT_SUPPORTED:
+        return "VK_ERROR_FORMAT_NOT_SUPPORTED";
+    case VK_ERROR_OUT_OF_DATE_KHR:
+        return "VK_ERROR_OUT_OF_DATE_KHR";
+    case VK_SUBOPTIMAL_KHR:
+        return "VK_SUBOPTIMAL_KHR";
+    case VK_ERROR_SURFACE_LOST_KHR:
+        return "VK_ERROR_SURFACE_LOST_KHR";
+    default:
+        return "VkResult error";
     }
 }
 
 VKAPI_ATTR VkBool32 VKAPI_CALL onValidationMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                    VkDebugUtilsMessageTypeFlagsEXT,
-                                                   const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
+                                                   const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                   void* user) {
     auto* ctx = static_cast<Context*>(user);
     if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
         ctx->validationMessages++;
@@ -41,11 +57,16 @@ VKAPI_ATTR VkBool32 VKAPI_CALL onValidationMessage(VkDebugUtilsMessageSeverityFl
 
 int typeRank(VkPhysicalDeviceType type) {
     switch (type) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 0;
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 1;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 3;
-    default: return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+        return 0;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+        return 1;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+        return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+        return 3;
+    default:
+        return 4;
     }
 }
 
@@ -76,7 +97,8 @@ VkInstance createInstance(const std::vector<const char*>& extensions, bool valid
     }
     VkInstance instance = VK_NULL_HANDLE;
     VkResult r = vkCreateInstance(&info, nullptr, &instance);
-    if (r == VK_ERROR_INCOMPATIBLE_DRIVER) throw Error("no Vulkan 1.3 driver found (install mesa-vulkan-drivers)");
+    if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
+        throw Error("no Vulkan 1.3 driver found (install mesa-vulkan-drivers)");
     vkCheck(r, "vkCreateInstance");
     return instance;
 }
@@ -99,16 +121,22 @@ std::string driverOf(VkPhysicalDevice pd) {
 } // namespace
 
 void vkCheck(VkResult result, const char* what) {
-    if (result != VK_SUCCESS) throw Error(std::string("Vulkan call failed: ") + what + ": " + resultName(result));
+    if (result != VK_SUCCESS)
+        throw Error(std::string("Vulkan call failed: ") + what + ": " + resultName(result));
 }
 
 const char* deviceTypeName(VkPhysicalDeviceType type) {
     switch (type) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated GPU";
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual GPU";
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return "CPU";
-    default: return "other";
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+        return "discrete GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+        return "integrated GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+        return "virtual GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+        return "CPU";
+    default:
+        return "other";
     }
 }
 
@@ -126,7 +154,8 @@ std::vector<DeviceInfo> listDevices() {
 
 void createContext(Context& ctx, const ContextOptions& options) {
     const char* envValidation = std::getenv("PHONGLAB_VALIDATION");
-    ctx.validation = options.validation || (envValidation && std::strcmp(envValidation, "0") != 0 && *envValidation);
+    ctx.validation =
+        options.validation || (envValidation && std::strcmp(envValidation, "0") != 0 && *envValidation);
     if (ctx.validation && !hasLayer("VK_LAYER_KHRONOS_validation"))
         throw Error("--validation: the Khronos validation layer is not installed (vulkan-validationlayers)");
 
@@ -169,7 +198,8 @@ void createContext(Context& ctx, const ContextOptions& options) {
     }
     if (!ctx.physicalDevice) {
         destroyContext(ctx);
-        if (!filter.empty()) throw Error("no Vulkan 1.3 device matches '" + filter + "' (devices: " + names + ")");
+        if (!filter.empty())
+            throw Error("no Vulkan 1.3 device matches '" + filter + "' (devices: " + names + ")");
         throw Error("no Vulkan 1.3 device found (install mesa-vulkan-drivers for lavapipe)");
     }
     vkGetPhysicalDeviceMemoryProperties(ctx.physicalDevice, &ctx.memory);
@@ -185,7 +215,8 @@ void createContext(Context& ctx, const ContextOptions& options) {
             ctx.queueFamily = i;
             break;
         }
-    if (ctx.queueFamily == UINT32_MAX) throw Error(std::string(ctx.properties.deviceName) + ": no graphics queue");
+    if (ctx.queueFamily == UINT32_MAX)
+        throw Error(std::string(ctx.properties.deviceName) + ": no graphics queue");
 
     float priority = 1.0f;
     VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
@@ -193,12 +224,14 @@ void createContext(Context& ctx, const ContextOptions& options) {
     queueInfo.queueCount = 1;
     queueInfo.pQueuePriorities = &priority;
 
-    // Vulkan 1.3 core features phonglab relies on: dynamic rendering (no render pass objects) and synchronization2.
+    // Vulkan 1.3 core features phonglab relies on: dynamic rendering (no render pass objects) and
+    // synchronization2.
     VkPhysicalDeviceVulkan13Features features13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
     features13.dynamicRendering = VK_TRUE;
     features13.synchronization2 = VK_TRUE;
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &features13};
-    ctx.featuresUsed = {"Vulkan 1.3", "dynamicRendering", "synchronization2", "extendedDynamicState (cull mode)"};
+    ctx.featuresUsed = {"Vulkan 1.3", "dynamicRendering", "synchronization2",
+                        "extendedDynamicState (cull mode)"};
 
     std::vector<const char*> deviceExtensions;
     if (options.presentation) deviceExtensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);

@@ -1,5 +1,6 @@
 #pragma once
-// The Vulkan instance, the chosen device and its queue: what every other Vulkan file takes as its first argument.
+// The Vulkan instance, the chosen device and its queue: what every other Vulkan file takes as its first
+// argument.
 #include <vulkan/vulkan.h>
 
 #include <atomic>
@@ -13,10 +14,10 @@ void vkCheck(VkResult result, const char* what);
 #define PL_VK(call) ::pl::vkCheck((call), #call)
 
 struct ContextOptions {
-    bool validation = false;          // Khronos validation layer; any warning or error it reports fails the run
-    std::string deviceFilter;         // substring of the device name; empty: PHONGLAB_DEVICE, then the default
+    bool validation = false;  // Khronos validation layer; any warning or error it reports fails the run
+    std::string deviceFilter; // substring of the device name; empty: PHONGLAB_DEVICE, then the default
     std::vector<const char*> instanceExtensions; // e.g. the window system's, for the viewer
-    bool presentation = false;        // enable VK_KHR_swapchain on the device
+    bool presentation = false;                   // enable VK_KHR_swapchain on the device
 };
 
 struct DeviceInfo {

@@ -19,7 +19,8 @@ struct Texture {
     uint32_t width = 0, height = 0;
 };
 
-// Host-visible and coherent: simple and fast enough on lavapipe and integrated GPUs, where all memory is shared.
+// Host-visible and coherent: simple and fast enough on lavapipe and integrated GPUs, where all memory is
+// shared.
 Buffer createHostBuffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage);
 void destroyBuffer(Context& ctx, Buffer& buffer);
 
@@ -28,8 +29,8 @@ Texture createTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat fo
 void destroyTexture(Context& ctx, Texture& texture);
 
 // One image layout transition with synchronization2 stage and access masks.
-void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
-                  VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage,
-                  VkAccessFlags2 dstAccess);
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,
+                  VkImageLayout to, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
+                  VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess);
 
 } // namespace pl

@@ -5,7 +5,8 @@
 
 namespace pl {
 
-Swapchain createSwapchain(Context& ctx, VkSurfaceKHR surface, VkExtent2D framebuffer, bool vsync, VkSwapchainKHR old) {
+Swapchain createSwapchain(Context& ctx, VkSurfaceKHR surface, VkExtent2D framebuffer, bool vsync,
+                          VkSwapchainKHR old) {
     VkBool32 supported = VK_FALSE;
     PL_VK(vkGetPhysicalDeviceSurfaceSupportKHR(ctx.physicalDevice, ctx.queueFamily, surface, &supported));
     if (!supported) throw Error(std::string(ctx.properties.deviceName) + " cannot present to this window");
@@ -80,8 +81,10 @@ Swapchain createSwapchain(Context& ctx, VkSurfaceKHR surface, VkExtent2D framebu
 }
 
 void destroySwapchain(Context& ctx, Swapchain& s) {
-    for (VkImageView v : s.views) vkDestroyImageView(ctx.device, v, nullptr);
-    for (VkSemaphore sem : s.renderFinished) vkDestroySemaphore(ctx.device, sem, nullptr);
+    for (VkImageView v : s.views)
+        vkDestroyImageView(ctx.device, v, nullptr);
+    for (VkSemaphore sem : s.renderFinished)
+        vkDestroySemaphore(ctx.device, sem, nullptr);
     if (s.swapchain) vkDestroySwapchainKHR(ctx.device, s.swapchain, nullptr);
     s = Swapchain{};
 }

@@ -71,39 +71,69 @@ inline std::vector<BadScene> badScenes() {
     const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
     return {
         {"malformed accessor bounds", [](json& d) { d["accessors"][0]["count"] = 4; }, "accessors[0]"},
-        {"bufferView past its buffer", [](json& d) { d["bufferViews"][0]["byteLength"] = 48; }, "bufferViews[0]"},
-        {"NaN in geometry", [nan](json& d) { d["buffers"][0]["uri"] = bufferUri({-1, -1, 0, 1, nan, 0, 0, 1, 0}); },
+        {"bufferView past its buffer", [](json& d) { d["bufferViews"][0]["byteLength"] = 48; },
+         "bufferViews[0]"},
+        {"NaN in geometry",
+         [nan](json& d) {
+             d["buffers"][0]["uri"] = bufferUri({-1, -1, 0, 1, nan, 0, 0, 1, 0});
+         },
          "POSITION"},
-        {"infinity in geometry", [inf](json& d) { d["buffers"][0]["uri"] = bufferUri({-1, -1, 0, 1, inf, 0, 0, 1, 0}); },
+        {"infinity in geometry",
+         [inf](json& d) {
+             d["buffers"][0]["uri"] = bufferUri({-1, -1, 0, 1, inf, 0, 0, 1, 0});
+         },
          "POSITION"},
         {"transform overflowing to infinity",
-         [](json& d) { d["nodes"][0]["matrix"] = {1e300, 0, 0, 0, 0, 1e300, 0, 0, 0, 0, 1e300, 0, 0, 0, 0, 1e300};
-                       d["nodes"].push_back({{"mesh", 0}, {"scale", {1e300, 1e300, 1e300}}});
-                       d["nodes"][0]["children"] = {3}; },
+         [](json& d) {
+             d["nodes"][0]["matrix"] = {1e300, 0, 0, 0, 0, 1e300, 0, 0, 0, 0, 1e300, 0, 0, 0, 0, 1e300};
+             d["nodes"].push_back({{"mesh", 0}, {"scale", {1e300, 1e300, 1e300}}});
+             d["nodes"][0]["children"] = {3};
+         },
          "nodes[3]"},
         {"light intensity overflowing to infinity",
-         [](json& d) { auto& l = d["extensions"]["KHR_lights_punctual"]["lights"][0]; l["color"] = {10, 10, 10};
-                       l["intensity"] = 1e308; },
+         [](json& d) {
+             auto& l = d["extensions"]["KHR_lights_punctual"]["lights"][0];
+             l["color"] = {10, 10, 10};
+             l["intensity"] = 1e308;
+         },
          "lights[0].intensity"},
         {"negative material value",
-         [](json& d) { d["materials"][0]["extras"]["phong"]["diffuse"] = {0.5, -0.1, 0.5}; },
+         [](json& d) {
+             d["materials"][0]["extras"]["phong"]["diffuse"] = {0.5, -0.1, 0.5};
+         },
          "materials[0].extras.phong.diffuse[1]"},
         {"negative shininess", [](json& d) { d["materials"][0]["extras"]["phong"]["shininess"] = -1; },
          "materials[0].extras.phong.shininess"},
         {"negative base color",
-         [](json& d) { d["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {1, -1, 1, 1}; },
+         [](json& d) {
+             d["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {1, -1, 1, 1};
+         },
          "baseColorFactor[1]"},
         {"negative light intensity",
-         [](json& d) { d["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = -2; }, "lights[0].intensity"},
+         [](json& d) { d["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = -2; },
+         "lights[0].intensity"},
         {"negative light color",
-         [](json& d) { d["extensions"]["KHR_lights_punctual"]["lights"][0]["color"] = {1, -1, 1}; }, "lights[0].color[1]"},
+         [](json& d) {
+             d["extensions"]["KHR_lights_punctual"]["lights"][0]["color"] = {1, -1, 1};
+         },
+         "lights[0].color[1]"},
         {"negative attenuation",
-         [](json& d) { d["extensions"]["KHR_lights_punctual"]["lights"][0]["extras"] = {{"phong", {{"attenuation", {1, -1, 0}}}}}; },
+         [](json& d) {
+             d["extensions"]["KHR_lights_punctual"]["lights"][0]["extras"] = {
+                 {"phong", {{"attenuation", {1, -1, 0}}}}};
+         },
          "lights[0].extras.phong.attenuation[1]"},
         {"all-zero attenuation",
-         [](json& d) { d["extensions"]["KHR_lights_punctual"]["lights"][0]["extras"] = {{"phong", {{"attenuation", {0, 0, 0}}}}}; },
+         [](json& d) {
+             d["extensions"]["KHR_lights_punctual"]["lights"][0]["extras"] = {
+                 {"phong", {{"attenuation", {0, 0, 0}}}}};
+         },
          "lights[0].extras.phong.attenuation"},
-        {"zero-length direction", [](json& d) { d["nodes"][1]["scale"] = {0, 0, 0}; }, "nodes[1]"},
+        {"zero-length direction",
+         [](json& d) {
+             d["nodes"][1]["scale"] = {0, 0, 0};
+         },
+         "nodes[1]"},
         {"outer cone over pi/2",
          [](json& d) { d["extensions"]["KHR_lights_punctual"]["lights"][0]["spot"]["outerConeAngle"] = 1.6; },
          "lights[0].spot.outerConeAngle"},
@@ -111,18 +141,23 @@ inline std::vector<BadScene> badScenes() {
          [](json& d) { d["extensions"]["KHR_lights_punctual"]["lights"][0]["spot"]["innerConeAngle"] = 0.7; },
          "lights[0].spot.innerConeAngle"},
         {"unsupported extensionsRequired",
-         [](json& d) { d["extensionsRequired"] = {"KHR_draco_mesh_compression"};
-                       d["extensionsUsed"].push_back("KHR_draco_mesh_compression"); },
+         [](json& d) {
+             d["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+             d["extensionsUsed"].push_back("KHR_draco_mesh_compression");
+         },
          "KHR_draco_mesh_compression"},
         {"index out of range",
-         [](json& d) { d["buffers"][0]["uri"] = bufferUri({-1, -1, 0, 1, -1, 0, 0, 1, 0, 0, 0, 0});
-                       d["buffers"][0]["byteLength"] = 48;
-                       d["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 12}});
-                       d["accessors"].push_back({{"bufferView", 1}, {"componentType", 5125}, {"count", 3}, {"type", "SCALAR"}});
-                       d["meshes"][0]["primitives"][0]["indices"] = 1;
-                       // indices 0, 0 and 0x40000000 as uint32 (the bytes of the floats 0, 0 and 2.0)
-                       std::vector<float> f = {-1, -1, 0, 1, -1, 0, 0, 1, 0, 0, 0, 2.0f};
-                       d["buffers"][0]["uri"] = bufferUri(f); },
+         [](json& d) {
+             d["buffers"][0]["uri"] = bufferUri({-1, -1, 0, 1, -1, 0, 0, 1, 0, 0, 0, 0});
+             d["buffers"][0]["byteLength"] = 48;
+             d["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 12}});
+             d["accessors"].push_back(
+                 {{"bufferView", 1}, {"componentType", 5125}, {"count", 3}, {"type", "SCALAR"}});
+             d["meshes"][0]["primitives"][0]["indices"] = 1;
+             // indices 0, 0 and 0x40000000 as uint32 (the bytes of the floats 0, 0 and 2.0)
+             std::vector<float> f = {-1, -1, 0, 1, -1, 0, 0, 1, 0, 0, 0, 2.0f};
+             d["buffers"][0]["uri"] = bufferUri(f);
+         },
          "indices"},
         {"node that is its own ancestor", [](json& d) { d["nodes"][0]["children"] = {0}; }, "nodes[0]"},
     };

@@ -45,7 +45,8 @@ inline Agreement agreement(const pl::GpuFrame& gpu, const pl::ReferenceFrame& re
     a.mask.assign(a.total, 0);
     for (size_t i = 0; i < a.total; ++i) {
         if (gpu.ids[i] == ref.ids[i]) ++a.sameCoverage;
-        if (gpu.ids[i] == ref.ids[i] && gpu.ids[i] != pl::kBackgroundId && ref.ids[i] != pl::kUncomparableId) {
+        if (gpu.ids[i] == ref.ids[i] && gpu.ids[i] != pl::kBackgroundId &&
+            ref.ids[i] != pl::kUncomparableId) {
             a.mask[i] = 1;
             ++a.covered;
         }

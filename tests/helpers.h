@@ -9,7 +9,9 @@
 
 namespace test {
 
-inline std::string sourcePath(const std::string& relative) { return std::string(PHONGLAB_SOURCE_DIR) + "/" + relative; }
+inline std::string sourcePath(const std::string& relative) {
+    return std::string(PHONGLAB_SOURCE_DIR) + "/" + relative;
+}
 
 // A fresh folder per test under the system temp dir.
 inline std::filesystem::path tempDir(const std::string& name) {
@@ -38,7 +40,8 @@ struct RunResult {
 // Runs `phonglab ARGS` through the shell; stdout and stderr are captured to files beside it.
 inline RunResult runPhonglab(const std::string& args, const std::filesystem::path& dir) {
     auto outPath = dir / "stdout.txt", errPath = dir / "stderr.txt";
-    std::string cmd = std::string("'") + PHONGLAB_EXE + "' " + args + " >'" + outPath.string() + "' 2>'" + errPath.string() + "'";
+    std::string cmd = std::string("'") + PHONGLAB_EXE + "' " + args + " >'" + outPath.string() + "' 2>'" +
+                      errPath.string() + "'";
     int raw = std::system(cmd.c_str());
     RunResult r;
     r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;

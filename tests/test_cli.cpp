@@ -7,13 +7,15 @@
 
 namespace {
 
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+std::string q(const std::filesystem::path& p) {
+    return "'" + p.string() + "'";
+}
 
 TEST(Cli, RenderWritesThePngAndPrintsItsPath) {
     auto dir = test::tempDir("cli-render");
     auto png = dir / "lab08.png", pfm = dir / "lab08.pfm";
-    auto r = test::runPhonglab("render " + q(test::sourcePath("scenes/lab08.gltf")) + " --size 160x120 --out " + q(png) +
-                                   " --float " + q(pfm) + " --validation",
+    auto r = test::runPhonglab("render " + q(test::sourcePath("scenes/lab08.gltf")) +
+                                   " --size 160x120 --out " + q(png) + " --float " + q(pfm) + " --validation",
                                dir);
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_EQ(r.out, png.string() + "\n");
@@ -22,11 +24,13 @@ TEST(Cli, RenderWritesThePngAndPrintsItsPath) {
     EXPECT_EQ(img.width, 160u);
     EXPECT_EQ(img.height, 120u);
     float brightest = 0;
-    for (float v : img.rgb) brightest = std::max(brightest, v);
+    for (float v : img.rgb)
+        brightest = std::max(brightest, v);
     EXPECT_GT(brightest, 0.5f) << "a black frame";
     pl::Image f = pl::readImage(pfm.string());
     // The PNG is the quantized PFM.
-    for (size_t i = 0; i < img.rgb.size(); ++i) ASSERT_EQ(pl::quantize(f.rgb[i], false) / 255.0f, img.rgb[i]);
+    for (size_t i = 0; i < img.rgb.size(); ++i)
+        ASSERT_EQ(pl::quantize(f.rgb[i], false) / 255.0f, img.rgb[i]);
 }
 
 TEST(Cli, EveryRejectedSceneFailsWithOneLineAndWritesNothing) {
@@ -36,7 +40,8 @@ TEST(Cli, EveryRejectedSceneFailsWithOneLineAndWritesNothing) {
         bad.edit(d);
         auto scene = dir / "bad.gltf", png = dir / "out.png", pfm = dir / "out.pfm";
         test::writeFile(scene, d.dump());
-        auto r = test::runPhonglab("render " + q(scene) + " --size 32x32 --out " + q(png) + " --float " + q(pfm), dir);
+        auto r = test::runPhonglab(
+            "render " + q(scene) + " --size 32x32 --out " + q(png) + " --float " + q(pfm), dir);
         EXPECT_EQ(r.status, 1) << bad.rule;
         EXPECT_EQ(r.err.rfind("phonglab: " + scene.string() + ": ", 0), 0u) << bad.rule << ": " << r.err;
         EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad.rule << ": " << r.err;
@@ -50,9 +55,10 @@ TEST(Cli, EveryRejectedSceneFailsWithOneLineAndWritesNothing) {
 TEST(Cli, BadUsageExitsTwo) {
     auto dir = test::tempDir("cli-usage");
     std::string scene = q(test::sourcePath("scenes/triangle.gltf"));
-    for (std::string args : std::vector<std::string>{"", "nonsense", "render", "render " + scene, "render " + scene + " --out x.png --size 0x5",
-                             "render " + scene + " --out x.png --interp wobbly", "render " + scene + " --frobnicate",
-                             "diff onlyone.png"}) {
+    for (std::string args : std::vector<std::string>{
+             "", "nonsense", "render", "render " + scene, "render " + scene + " --out x.png --size 0x5",
+             "render " + scene + " --out x.png --interp wobbly", "render " + scene + " --frobnicate",
+             "diff onlyone.png"}) {
         auto r = test::runPhonglab(args, dir);
         EXPECT_EQ(r.status, 2) << args << ": " << r.err;
         if (!args.empty()) {
@@ -83,11 +89,23 @@ TEST(Cli, DiffPassesEqualImagesAndFailsDifferentOnes) {
     EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "a.png"), dir).status, 0);
     EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "b.png"), dir).status, 1);
     // Two pixels differ; one by 2 steps, one by 128.
-    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "b.png") + " --max-pixels 2", dir).status, 0);
-    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "b.png") + " --max-diff 2 --max-pixels 1", dir).status, 0);
-    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "b.png") + " --max-diff 1 --max-pixels 1", dir).status, 1);
-    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.pfm") + " " + q(dir / "b.pfm") + " --max-diff 0.6", dir).status, 0);
-    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.pfm") + " " + q(dir / "b.pfm") + " --max-diff 0.4", dir).status, 1);
+    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "b.png") + " --max-pixels 2", dir)
+                  .status,
+              0);
+    EXPECT_EQ(test::runPhonglab(
+                  "diff " + q(dir / "a.png") + " " + q(dir / "b.png") + " --max-diff 2 --max-pixels 1", dir)
+                  .status,
+              0);
+    EXPECT_EQ(test::runPhonglab(
+                  "diff " + q(dir / "a.png") + " " + q(dir / "b.png") + " --max-diff 1 --max-pixels 1", dir)
+                  .status,
+              1);
+    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.pfm") + " " + q(dir / "b.pfm") + " --max-diff 0.6", dir)
+                  .status,
+              0);
+    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.pfm") + " " + q(dir / "b.pfm") + " --max-diff 0.4", dir)
+                  .status,
+              1);
     auto missing = test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "none.png"), dir);
     EXPECT_EQ(missing.status, 1);
     EXPECT_NE(missing.err.find("none.png"), std::string::npos);
@@ -101,7 +119,8 @@ TEST(Cli, ReferenceWritesAPfmThatMatchesRender) {
     auto gpu = test::runPhonglab("render " + scene + " --size 64x48 --float " + q(dir / "gpu.pfm"), dir);
     ASSERT_EQ(gpu.status, 0) << gpu.err;
     // The unlit triangle: equal everywhere but along its three edges.
-    auto d = test::runPhonglab("diff " + q(dir / "ref.pfm") + " " + q(dir / "gpu.pfm") + " --max-diff 0.002 --max-pixels 80", dir);
+    auto d = test::runPhonglab(
+        "diff " + q(dir / "ref.pfm") + " " + q(dir / "gpu.pfm") + " --max-diff 0.002 --max-pixels 80", dir);
     EXPECT_EQ(d.status, 0) << d.out << d.err;
 }
 

@@ -8,7 +8,8 @@ namespace {
 
 using namespace pl;
 
-constexpr double kTolerance = 2e-3; // max abs error in linear float on pixels both cover with the same triangle
+constexpr double kTolerance =
+    2e-3; // max abs error in linear float on pixels both cover with the same triangle
 
 struct Checked {
     DiffStats stats;
@@ -45,13 +46,14 @@ TEST_P(EveryScene, MatchesTheReferenceOnCoveredPixels) {
     Checked c = checkAgainstReference(*this, scene, settings);
     // Both renderers see the same geometry: coverage agrees except along edges.
     EXPECT_GT(double(c.agreement.sameCoverage) / double(c.agreement.total), 0.97);
-    EXPECT_GT(double(c.agreement.covered) / double(c.agreement.total), 0.15) << "too little of the frame is covered";
+    EXPECT_GT(double(c.agreement.covered) / double(c.agreement.total), 0.15)
+        << "too little of the frame is covered";
     // Not a black frame: something is lit.
     EXPECT_GT(c.maxCovered, 0.3);
     EXPECT_GT(c.meanCovered, 0.02);
     EXPECT_LE(c.stats.maxAbs, kTolerance) << c.stats.over << " of " << c.stats.compared << " pixels over";
-    std::printf("%s: %zu of %zu pixels compared, max abs error %.3g, mean %.3g\n", GetParam(), c.stats.compared,
-                c.agreement.total, c.stats.maxAbs, c.stats.meanAbs);
+    std::printf("%s: %zu of %zu pixels compared, max abs error %.3g, mean %.3g\n", GetParam(),
+                c.stats.compared, c.agreement.total, c.stats.maxAbs, c.stats.meanAbs);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, EveryScene,
@@ -80,8 +82,10 @@ TEST_F(GpuRender, TriangleIdsAreGlobalAcrossDraws) {
     settings.height = 120;
     GpuFrame f = render(scene, settings);
     uint32_t maxId = 0;
-    for (uint32_t id : f.ids) maxId = std::max(maxId, id);
-    EXPECT_GT(maxId, scene.draws[3].firstVertex / 3) << "the floor (last draw) must carry its global triangle ids";
+    for (uint32_t id : f.ids)
+        maxId = std::max(maxId, id);
+    EXPECT_GT(maxId, scene.draws[3].firstVertex / 3)
+        << "the floor (last draw) must carry its global triangle ids";
     EXPECT_LE(maxId, scene.triangleCount());
 }
 
@@ -95,7 +99,8 @@ TEST_F(GpuRender, KhronosSampleModelsRenderWithoutValidationMessages) {
         settings.width = 64;
         settings.height = 48;
         GpuFrame f = render(scene, settings);
-        for (float v : f.color.rgb) ASSERT_TRUE(std::isfinite(v)) << entry.path();
+        for (float v : f.color.rgb)
+            ASSERT_TRUE(std::isfinite(v)) << entry.path();
     }
 }
 

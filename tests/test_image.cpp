@@ -23,7 +23,8 @@ TEST(Image, QuantizeIsRoundClampTimes255) {
 TEST(Image, PfmRoundTripKeepsUnclampedValuesAndRowOrder) {
     auto dir = test::tempDir("pfm");
     Image img(3, 2);
-    for (size_t i = 0; i < img.rgb.size(); ++i) img.rgb[i] = float(i) * 0.75f - 1.0f;
+    for (size_t i = 0; i < img.rgb.size(); ++i)
+        img.rgb[i] = float(i) * 0.75f - 1.0f;
     writePfm((dir / "a.pfm").string(), img);
     std::string bytes = test::readFile(dir / "a.pfm");
     EXPECT_EQ(bytes.substr(0, 12), "PF\n3 2\n-1.0\n");

@@ -15,7 +15,8 @@ using namespace pl;
 
 std::map<std::string, int> reflected(ShaderStage stage, Lighting lighting) {
     std::map<std::string, int> out;
-    for (const ReflectedMember& m : reflectUniforms(shaderSource(test::sourcePath("shaders"), {stage, Interp::Smooth, lighting})))
+    for (const ReflectedMember& m :
+         reflectUniforms(shaderSource(test::sourcePath("shaders"), {stage, Interp::Smooth, lighting})))
         out[m.name] = m.offset;
     return out;
 }

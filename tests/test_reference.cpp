@@ -34,7 +34,8 @@ TEST(ReferenceFormula, EmissivePlusAmbientWithoutLights) {
     Material m = plain();
     m.emissive = dvec3(0.1, 0.0, 0.05);
     m.ambient = dvec3(0.5, 1.0, 0.25);
-    dvec3 c = shadeReference(s, m, {dvec3(0), dvec3(0, 1, 0), dvec3(0, 1, 0), dvec3(1, 0.5, 1)}, Specular::Blinn);
+    dvec3 c =
+        shadeReference(s, m, {dvec3(0), dvec3(0, 1, 0), dvec3(0, 1, 0), dvec3(1, 0.5, 1)}, Specular::Blinn);
     // Ke + Ia * Ka * COLOR_0
     EXPECT_NEAR(c.r, 0.1 + 0.2 * 0.5 * 1.0, 1e-15);
     EXPECT_NEAR(c.g, 0.0 + 0.3 * 1.0 * 0.5, 1e-15);
@@ -83,7 +84,8 @@ TEST(ReferenceFormula, SpotWithInnerZeroIsTheLabsQuadraticFalloff) {
         double cutoff = std::cos(l.outerCone);
         double lab = cosAngle > cutoff ? std::pow((cosAngle - cutoff) / (1 - cutoff), 2) : 0.0;
         double expected = lab * L.y; // N = +Y, Kd = 1
-        EXPECT_NEAR(shadeReference(s, plain(), {P, dvec3(0, 1, 0), dvec3(0, 5, 0)}, Specular::Blinn).r, expected, 1e-14)
+        EXPECT_NEAR(shadeReference(s, plain(), {P, dvec3(0, 1, 0), dvec3(0, 5, 0)}, Specular::Blinn).r,
+                    expected, 1e-14)
             << "x = " << x;
     }
 }

@@ -77,12 +77,13 @@ TEST(Scene, NormalsUseTheInverseTransposeUnderNonUniformAndMirroringScale) {
     for (glm::dvec3 scale : {glm::dvec3(1, 0.1, 5), glm::dvec3(-1, 1, 1), glm::dvec3(2, -3, 0.5)}) {
         nlohmann::json d = test::validGltf();
         // A triangle in the plane x + y + z = 1 with its exact normal as the vertex normal.
-        d["buffers"][0]["uri"] = test::bufferUri({1, 0, 0, 0, 1, 0, 0, 0, 1, 0.57735027f, 0.57735027f, 0.57735027f,
-                                                  0.57735027f, 0.57735027f, 0.57735027f, 0.57735027f, 0.57735027f,
-                                                  0.57735027f});
+        d["buffers"][0]["uri"] =
+            test::bufferUri({1, 0, 0, 0, 1, 0, 0, 0, 1, 0.57735027f, 0.57735027f, 0.57735027f, 0.57735027f,
+                             0.57735027f, 0.57735027f, 0.57735027f, 0.57735027f, 0.57735027f});
         d["buffers"][0]["byteLength"] = 72;
         d["bufferViews"][0]["byteLength"] = 72;
-        d["accessors"].push_back({{"bufferView", 0}, {"byteOffset", 36}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}});
+        d["accessors"].push_back(
+            {{"bufferView", 0}, {"byteOffset", 36}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}});
         d["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = 1;
         d["nodes"][0]["scale"] = {scale.x, scale.y, scale.z};
         test::writeFile(dir / "scaled.gltf", d.dump());
@@ -93,7 +94,8 @@ TEST(Scene, NormalsUseTheInverseTransposeUnderNonUniformAndMirroringScale) {
         glm::dvec3 expected = glm::normalize(glm::dvec3(1 / scale.x, 1 / scale.y, 1 / scale.z));
         for (int v = 0; v < 3; ++v) {
             EXPECT_NEAR(glm::length(s.normals[size_t(v)]), 1.0, 1e-12);
-            EXPECT_NEAR(glm::dot(s.normals[size_t(v)], expected), 1.0, 1e-6) << scale.x << "," << scale.y << "," << scale.z;
+            EXPECT_NEAR(glm::dot(s.normals[size_t(v)], expected), 1.0, 1e-6)
+                << scale.x << "," << scale.y << "," << scale.z;
         }
         // Mirroring flips the winding, so the front face still faces along the normal.
         EXPECT_NEAR(glm::dot(face, expected), 1.0, 1e-6);
@@ -103,13 +105,15 @@ TEST(Scene, NormalsUseTheInverseTransposeUnderNonUniformAndMirroringScale) {
 
 TEST(Scene, MissingNormalsBecomeFlatFaceNormals) {
     Scene s = loadScene(test::sourcePath("scenes/triangle.gltf"));
-    for (int v = 0; v < 3; ++v) EXPECT_EQ(s.normals[size_t(v)], glm::dvec3(0, 0, 1));
+    for (int v = 0; v < 3; ++v)
+        EXPECT_EQ(s.normals[size_t(v)], glm::dvec3(0, 0, 1));
 }
 
 TEST(Scene, CameraNodeAndCameraIndex) {
     auto dir = test::tempDir("scene-camera");
     nlohmann::json d = test::validGltf();
-    d["cameras"].push_back({{"type", "orthographic"}, {"orthographic", {{"xmag", 2}, {"ymag", 1}, {"znear", 0.5}, {"zfar", 10}}}});
+    d["cameras"].push_back({{"type", "orthographic"},
+                            {"orthographic", {{"xmag", 2}, {"ymag", 1}, {"znear", 0.5}, {"zfar", 10}}}});
     d["nodes"].push_back({{"translation", {0, 0, 5}}, {"camera", 1}});
     d["scenes"][0]["nodes"].push_back(3);
     test::writeFile(dir / "cams.gltf", d.dump());
@@ -138,7 +142,8 @@ TEST(Scene, InfiniteFarPlaneWhenZfarIsAbsent) {
 TEST(Scene, LightDefaults) {
     auto dir = test::tempDir("scene-light");
     nlohmann::json d = test::validGltf();
-    d["extensions"]["KHR_lights_punctual"]["lights"][0] = {{"type", "spot"}, {"spot", nlohmann::json::object()}};
+    d["extensions"]["KHR_lights_punctual"]["lights"][0] = {{"type", "spot"},
+                                                           {"spot", nlohmann::json::object()}};
     test::writeFile(dir / "light.gltf", d.dump());
     Scene s = loadScene((dir / "light.gltf").string());
     ASSERT_EQ(s.lights.size(), 1u);
@@ -198,7 +203,8 @@ TEST(Scene, KhronosSampleModelsLoad) {
         ++loaded;
         if (entry.path().filename() == "SimpleSparseAccessor.gltf") {
             double maxY = -1e9;
-            for (const auto& p : s.positions) maxY = std::max(maxY, p.y);
+            for (const auto& p : s.positions)
+                maxY = std::max(maxY, p.y);
             EXPECT_EQ(maxY, 4.0) << "sparse substitution not applied";
         }
         if (entry.path().filename() == "AnimatedTriangle.gltf") {

@@ -28,9 +28,10 @@ TEST(ShaderCompiler, EmbeddedModulesMatchASourceCompile) {
 TEST(ShaderCompiler, ErrorsReadFileLineMessage) {
     auto dir = test::tempDir("shader-error");
     test::writeFile(dir / "helper.glsl", "float helper() {\n  return undefinedThing;\n}\n");
-    test::writeFile(dir / "broken.frag",
-                    "#version 450\n#extension GL_GOOGLE_include_directive : require\n#include \"helper.glsl\"\n"
-                    "layout(location = 0) out vec4 c;\nvoid main() { c = vec4(helper()); }\n");
+    test::writeFile(
+        dir / "broken.frag",
+        "#version 450\n#extension GL_GOOGLE_include_directive : require\n#include \"helper.glsl\"\n"
+        "layout(location = 0) out vec4 c;\nvoid main() { c = vec4(helper()); }\n");
     CompiledShader c = compileShader({(dir / "broken.frag").string(), ShaderStage::Fragment, ""});
     ASSERT_FALSE(c.ok());
     // The error names the included file and its line, in the file:line: message form editors jump to.

@@ -1,4 +1,5 @@
-// Specialized pipelines compile out what a scene does not use; they must draw exactly what the uber pipeline does.
+// Specialized pipelines compile out what a scene does not use; they must draw exactly what the uber pipeline
+// does.
 #include "effects.h"
 #include "gpu_fixture.h"
 #include "helpers.h"
@@ -19,17 +20,19 @@ TEST(Effects, EachSceneHasTheEffectSetItCallsFor) {
         bool vertexColors, doubleSided, unlit;
     };
     const Expected expected[] = {
-        {"lab08", PL_EFFECT_SPOT | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT, 1, false, false, false},
+        {"lab08", PL_EFFECT_SPOT | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT, 1, false,
+         false, false},
         {"multilight",
-         PL_EFFECT_POINT | PL_EFFECT_SPOT | PL_EFFECT_RANGE | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT,
+         PL_EFFECT_POINT | PL_EFFECT_SPOT | PL_EFFECT_RANGE | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR |
+             PL_EFFECT_AMBIENT,
          8, false, false, false},
         {"materials",
-         PL_EFFECT_POINT | PL_EFFECT_DIRECTIONAL | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_EMISSIVE |
-             PL_EFFECT_AMBIENT,
+         PL_EFFECT_POINT | PL_EFFECT_DIRECTIONAL | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR |
+             PL_EFFECT_EMISSIVE | PL_EFFECT_AMBIENT,
          2, false, false, false},
         {"triangle", 0, 0, true, false, true},
-        {"interpolation", PL_EFFECT_POINT | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT, 1, true, true,
-         true},
+        {"interpolation", PL_EFFECT_POINT | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT, 1,
+         true, true, true},
     };
     for (const Expected& e : expected) {
         Effects got = effectsOf(loadScene(test::sourcePath(std::string("scenes/") + e.scene + ".gltf")));
@@ -75,9 +78,9 @@ TEST_P(SpecializedEqualsUber, BitForBit) {
     settings.uber = true;
     GpuFrame uber = render(scene, settings);
     ASSERT_EQ(specialized.ids, uber.ids);
-    // Skipping a multiply by exactly 1 or an add of exactly 0 changes nothing, so the images are equal bit for
-    // bit; the one legitimate difference a driver may introduce is a different fusing of a*b+c (FMA contraction)
-    // in the two code shapes, worth at most 1 ULP.
+    // Skipping a multiply by exactly 1 or an add of exactly 0 changes nothing, so the images are equal bit
+    // for bit; the one legitimate difference a driver may introduce is a different fusing of a*b+c (FMA
+    // contraction) in the two code shapes, worth at most 1 ULP.
     size_t differing = 0;
     uint32_t worst = 0;
     for (size_t i = 0; i < uber.color.rgb.size(); ++i) {
@@ -93,11 +96,12 @@ std::string caseName(const ::testing::TestParamInfo<Case>& info) {
     return std::string(s) + "_" + name(i) + "_" + name(l) + "_" + name(sp);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, SpecializedEqualsUber,
-                         ::testing::Combine(::testing::Values("lab08", "multilight", "materials", "triangle", "interpolation"),
-                                            ::testing::Values(Interp::Smooth, Interp::Flat, Interp::NoPerspective),
-                                            ::testing::Values(Lighting::Fragment, Lighting::Vertex),
-                                            ::testing::Values(Specular::Blinn, Specular::Phong)),
-                         caseName);
+INSTANTIATE_TEST_SUITE_P(
+    Scenes, SpecializedEqualsUber,
+    ::testing::Combine(::testing::Values("lab08", "multilight", "materials", "triangle", "interpolation"),
+                       ::testing::Values(Interp::Smooth, Interp::Flat, Interp::NoPerspective),
+                       ::testing::Values(Lighting::Fragment, Lighting::Vertex),
+                       ::testing::Values(Specular::Blinn, Specular::Phong)),
+    caseName);
 
 } // namespace

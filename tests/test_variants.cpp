@@ -16,7 +16,8 @@ using glm::dvec3;
 
 constexpr double kTolerance = 2e-3;
 
-// ---- every variant matches the reference --------------------------------------------------------------------
+// ---- every variant matches the reference
+// --------------------------------------------------------------------
 
 using VariantCase = std::tuple<const char*, Interp, Lighting, Specular>;
 class EveryVariant : public test::Gpu, public ::testing::WithParamInterface<VariantCase> {};
@@ -41,14 +42,16 @@ std::string variantName(const ::testing::TestParamInfo<VariantCase>& info) {
     return std::string(s) + "_" + name(i) + "_" + name(l) + "_" + name(sp);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, EveryVariant,
-                         ::testing::Combine(::testing::Values("lab08", "multilight", "materials", "triangle", "interpolation"),
-                                            ::testing::Values(Interp::Smooth, Interp::Flat, Interp::NoPerspective),
-                                            ::testing::Values(Lighting::Fragment, Lighting::Vertex),
-                                            ::testing::Values(Specular::Blinn, Specular::Phong)),
-                         variantName);
+INSTANTIATE_TEST_SUITE_P(
+    Scenes, EveryVariant,
+    ::testing::Combine(::testing::Values("lab08", "multilight", "materials", "triangle", "interpolation"),
+                       ::testing::Values(Interp::Smooth, Interp::Flat, Interp::NoPerspective),
+                       ::testing::Values(Lighting::Fragment, Lighting::Vertex),
+                       ::testing::Values(Specular::Blinn, Specular::Phong)),
+    variantName);
 
-// ---- purpose-built scenes ------------------------------------------------------------------------------------
+// ---- purpose-built scenes
+// ------------------------------------------------------------------------------------
 
 Material unlitWhite() {
     Material m;
@@ -117,9 +120,11 @@ TEST_F(Variants, FlatIsConstantPerTriangleAndEqualsTheProvokingVertex) {
             for (uint32_t d = 0; d < scene.draws.size(); ++d)
                 if (v >= scene.draws[d].firstVertex) drawIndex = d;
             const Material& m = scene.materials[scene.draws[drawIndex].material];
-            dvec3 expected = shadeReference(scene, m, {scene.positions[v], scene.normals[v], scene.camera.position, scene.colors[v]},
-                                            Specular::Blinn);
-            for (int k = 0; k < 3; ++k) EXPECT_NEAR(c[size_t(k)], expected[k], 1e-4) << "triangle " << t;
+            dvec3 expected = shadeReference(
+                scene, m, {scene.positions[v], scene.normals[v], scene.camera.position, scene.colors[v]},
+                Specular::Blinn);
+            for (int k = 0; k < 3; ++k)
+                EXPECT_NEAR(c[size_t(k)], expected[k], 1e-4) << "triangle " << t;
         }
     }
 }
@@ -144,7 +149,8 @@ TEST_F(Variants, SmoothEqualsNoperspectiveUnderAnOrthographicCamera) {
         GpuFrame noperspective = render(scene, settings);
         std::vector<uint8_t> covered(smooth.ids.size());
         size_t n = 0;
-        for (size_t i = 0; i < covered.size(); ++i) n += covered[i] = smooth.ids[i] != kBackgroundId;
+        for (size_t i = 0; i < covered.size(); ++i)
+            n += covered[i] = smooth.ids[i] != kBackgroundId;
         ASSERT_GT(n, 3000u);
         DiffStats s = diffImages(smooth.color, noperspective.color, 1.0 / 255.0, &covered);
         EXPECT_LE(s.maxAbs, 1.0 / 255.0);
@@ -158,8 +164,9 @@ TEST_F(Variants, EdgeMidpointFollowsPerspectiveOrScreenSpace) {
     for (double r : {2.0, 10.0}) {
         Scene scene;
         scene.materials = {unlitWhite()};
-        // A long thin triangle receding from the camera (looking down -Z from the origin): its long edge runs from
-        // A at depth 1 to B at depth r, both projecting on the line y = -0.5 (screen rows fixed), x from -0.5 to +0.5.
+        // A long thin triangle receding from the camera (looking down -Z from the origin): its long edge runs
+        // from A at depth 1 to B at depth r, both projecting on the line y = -0.5 (screen rows fixed), x from
+        // -0.5 to +0.5.
         dvec3 A(-0.5 * 1.0, -0.5 * 1.0, -1.0), B(0.5 * r, -0.5 * r, -r);
         dvec3 C = A + dvec3(0, 0.6, 0); // the third vertex makes the triangle cover the rows above the edge
         // Color channel red goes 0 -> 1 along A -> B; green marks C.
@@ -220,7 +227,8 @@ TEST_F(Variants, GouraudLosesTheHighlightBetweenVerticesOfACoarseSphere) {
         }
     d.vertexCount = uint32_t(scene.positions.size());
     scene.draws = {d};
-    // A directional light from the camera's side, aimed so the mirror point falls inside a face, not on a vertex.
+    // A directional light from the camera's side, aimed so the mirror point falls inside a face, not on a
+    // vertex.
     Light l;
     l.type = LightType::Directional;
     l.direction = glm::normalize(dvec3(-0.2, -0.15, -1));
@@ -233,14 +241,21 @@ TEST_F(Variants, GouraudLosesTheHighlightBetweenVerticesOfACoarseSphere) {
     settings.variant.lighting = Lighting::Vertex;
     GpuFrame gouraud = render(scene, settings);
     float peakPhong = 0, peakGouraud = 0;
-    for (float v : phong.color.rgb) peakPhong = std::max(peakPhong, v);
-    for (float v : gouraud.color.rgb) peakGouraud = std::max(peakGouraud, v);
+    for (float v : phong.color.rgb)
+        peakPhong = std::max(peakPhong, v);
+    for (float v : gouraud.color.rgb)
+        peakGouraud = std::max(peakGouraud, v);
     // Per-fragment shading reaches the true peak of the highlight (0.3 N.L + 1 at the mirror point)...
     EXPECT_GT(peakPhong, 1.2f);
-    // ...per-vertex shading only what the nearest vertices saw, far below it: the highlight between them is lost.
+    // ...per-vertex shading only what the nearest vertices saw, far below it: the highlight between them is
+    // lost.
     double bestVertex = 0;
     for (size_t v = 0; v < scene.positions.size(); ++v)
-        bestVertex = std::max(bestVertex, shadeReference(scene, m, {scene.positions[v], scene.normals[v], scene.camera.position}, Specular::Blinn).r);
+        bestVertex =
+            std::max(bestVertex,
+                     shadeReference(scene, m, {scene.positions[v], scene.normals[v], scene.camera.position},
+                                    Specular::Blinn)
+                         .r);
     // Interpolated colors never exceed the brightest vertex, and here that is far below the true peak.
     EXPECT_LT(peakGouraud, bestVertex + 1e-4);
     EXPECT_GT(peakPhong - peakGouraud, 0.3f) << "phong " << peakPhong << ", gouraud " << peakGouraud;
@@ -270,12 +285,14 @@ TEST_F(Variants, GouraudEqualsPhongOnAPlaneUnderADirectionalLight) {
     GpuFrame gouraud = render(scene, settings);
     std::vector<uint8_t> covered(phong.ids.size());
     size_t n = 0;
-    for (size_t i = 0; i < covered.size(); ++i) n += covered[i] = phong.ids[i] != kBackgroundId;
+    for (size_t i = 0; i < covered.size(); ++i)
+        n += covered[i] = phong.ids[i] != kBackgroundId;
     ASSERT_GT(n, 2000u);
     DiffStats s = diffImages(phong.color, gouraud.color, 1e-5, &covered);
     EXPECT_LE(s.maxAbs, 1e-5);
     double mean = 0;
-    for (size_t i = 0; i < covered.size(); ++i) mean += covered[i] ? phong.color.rgb[i * 3] / double(n) : 0.0;
+    for (size_t i = 0; i < covered.size(); ++i)
+        mean += covered[i] ? phong.color.rgb[i * 3] / double(n) : 0.0;
     EXPECT_GT(mean, 0.3) << "the plane must be lit";
 }
 

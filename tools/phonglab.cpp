@@ -46,7 +46,8 @@ const char* kFrameOptions = R"(  --size WxH                 output size (default
   --srgb                     encode the PNG with the sRGB transfer function (default: none, as the lab)
 )";
 
-const char* kDeviceOptions = R"(  --device NAME              substring of the Vulkan device name (or PHONGLAB_DEVICE)
+const char* kDeviceOptions =
+    R"(  --device NAME              substring of the Vulkan device name (or PHONGLAB_DEVICE)
   --validation               Khronos validation layer on; any message it reports fails (or PHONGLAB_VALIDATION=1)
 )";
 
@@ -64,7 +65,8 @@ struct Args {
 };
 
 // Options that take a value, per command; everything else starting with -- is a flag of that command.
-Args parse(int argc, char** argv, const std::vector<std::string>& valued, const std::vector<std::string>& flags) {
+Args parse(int argc, char** argv, const std::vector<std::string>& valued,
+           const std::vector<std::string>& flags) {
     Args a;
     for (int i = 0; i < argc; ++i) {
         std::string s = argv[i];
@@ -103,8 +105,8 @@ bool wantsHelp(int argc, char** argv) {
 void parseSize(const std::string& s, uint32_t& w, uint32_t& h) {
     unsigned a = 0, b = 0;
     char x = 0, extra = 0;
-    if (std::sscanf(s.c_str(), "%u%c%u%c", &a, &x, &b, &extra) != 3 || (x != 'x' && x != 'X') || a == 0 || b == 0 ||
-        a > 16384 || b > 16384)
+    if (std::sscanf(s.c_str(), "%u%c%u%c", &a, &x, &b, &extra) != 3 || (x != 'x' && x != 'X') || a == 0 ||
+        b == 0 || a > 16384 || b > 16384)
         throw Usage("--size: '" + s + "' is not WxH with 1..16384");
     w = a;
     h = b;
@@ -130,7 +132,8 @@ pl::FrameSettings frameSettings(const Args& a) {
     }
     if (a.has("--pipeline")) {
         std::string p = a.get("--pipeline");
-        if (p != "specialized" && p != "uber") throw Usage("--pipeline: '" + p + "' is not specialized or uber");
+        if (p != "specialized" && p != "uber")
+            throw Usage("--pipeline: '" + p + "' is not specialized or uber");
         f.uber = p == "uber";
     }
     if (a.has("--background")) {
@@ -153,7 +156,8 @@ pl::Scene loadFor(const Args& a) {
         o.cameraIndex = int(v);
     }
     pl::Scene scene = pl::loadScene(a.positional[0], o);
-    for (const std::string& w : scene.warnings) std::fprintf(stderr, "phonglab: warning: %s\n", w.c_str());
+    for (const std::string& w : scene.warnings)
+        std::fprintf(stderr, "phonglab: warning: %s\n", w.c_str());
     return scene;
 }
 
@@ -174,13 +178,15 @@ void writeOutputs(const std::vector<std::pair<std::string, std::function<void()>
         }
     } catch (...) {
         std::error_code ec;
-        for (const std::string& p : written) std::filesystem::remove(p, ec);
+        for (const std::string& p : written)
+            std::filesystem::remove(p, ec);
         throw;
     }
 }
 
-const std::vector<std::string> kFrameValued = {"--size",       "--interp", "--lighting", "--specular", "--camera",
-                                               "--background", "--out",    "--float",    "--device",   "--pipeline"};
+const std::vector<std::string> kFrameValued = {"--size",   "--interp",     "--lighting", "--specular",
+                                               "--camera", "--background", "--out",      "--float",
+                                               "--device", "--pipeline"};
 
 int cmdRender(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
@@ -214,8 +220,10 @@ int cmdRender(int argc, char** argv) {
 
     std::vector<std::pair<std::string, std::function<void()>>> outputs;
     if (a.has("--out"))
-        outputs.push_back({a.get("--out"), [&] { pl::writePng(a.get("--out"), frame.color, a.flag("--srgb")); }});
-    if (a.has("--float")) outputs.push_back({a.get("--float"), [&] { pl::writePfm(a.get("--float"), frame.color); }});
+        outputs.push_back(
+            {a.get("--out"), [&] { pl::writePng(a.get("--out"), frame.color, a.flag("--srgb")); }});
+    if (a.has("--float"))
+        outputs.push_back({a.get("--float"), [&] { pl::writePfm(a.get("--float"), frame.color); }});
     writeOutputs(outputs);
     std::printf("%s\n", a.has("--out") ? a.get("--out").c_str() : a.get("--float").c_str());
     return 0;
@@ -223,14 +231,15 @@ int cmdRender(int argc, char** argv) {
 
 int cmdReference(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
-        std::printf("usage: phonglab reference SCENE --float F.pfm [--out F.png] [options]\n\n"
-                    "Renders SCENE on the CPU in double precision: a ray through each pixel center, the nearest\n"
-                    "hit, and the lighting formula evaluated apart from the shaders. The oracle for tests.\n\n"
-                    "  --float F.pfm              the linear color, little-endian PFM\n"
-                    "  --out F.png                also an 8-bit PNG\n"
-                    "  --analytic                 intersect the true spheres named by extras.phong.analytic\n"
-                    "  --threads N                worker threads (default: one per core)\n%s",
-                    kFrameOptions);
+        std::printf(
+            "usage: phonglab reference SCENE --float F.pfm [--out F.png] [options]\n\n"
+            "Renders SCENE on the CPU in double precision: a ray through each pixel center, the nearest\n"
+            "hit, and the lighting formula evaluated apart from the shaders. The oracle for tests.\n\n"
+            "  --float F.pfm              the linear color, little-endian PFM\n"
+            "  --out F.png                also an 8-bit PNG\n"
+            "  --analytic                 intersect the true spheres named by extras.phong.analytic\n"
+            "  --threads N                worker threads (default: one per core)\n%s",
+            kFrameOptions);
         return 0;
     }
     std::vector<std::string> valued = kFrameValued;
@@ -244,9 +253,11 @@ int cmdReference(int argc, char** argv) {
     if (a.has("--threads")) ro.threads = unsigned(std::max(1, std::atoi(a.get("--threads").c_str())));
     pl::ReferenceFrame frame = pl::renderReference(scene, settings, ro);
     std::vector<std::pair<std::string, std::function<void()>>> outputs;
-    if (a.has("--float")) outputs.push_back({a.get("--float"), [&] { pl::writePfm(a.get("--float"), frame.color); }});
+    if (a.has("--float"))
+        outputs.push_back({a.get("--float"), [&] { pl::writePfm(a.get("--float"), frame.color); }});
     if (a.has("--out"))
-        outputs.push_back({a.get("--out"), [&] { pl::writePng(a.get("--out"), frame.color, a.flag("--srgb")); }});
+        outputs.push_back(
+            {a.get("--out"), [&] { pl::writePng(a.get("--out"), frame.color, a.flag("--srgb")); }});
     writeOutputs(outputs);
     std::printf("%s\n", a.has("--float") ? a.get("--float").c_str() : a.get("--out").c_str());
     return 0;
@@ -254,34 +265,37 @@ int cmdReference(int argc, char** argv) {
 
 int cmdDiff(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
-        std::printf("usage: phonglab diff A B [--max-diff N] [--max-pixels N]\n\n"
-                    "Compares two images of the same size (PNG or PFM, mixed allowed). A pixel differs when any\n"
-                    "channel differs by more than --max-diff; the command fails (exit 1) when more than\n"
-                    "--max-pixels pixels differ.\n\n"
-                    "  --max-diff N    per-channel limit: 8-bit steps (0..255) when both are PNG, else linear\n"
-                    "                  float (default 0)\n"
-                    "  --max-pixels N  how many pixels may differ (default 0)\n");
+        std::printf(
+            "usage: phonglab diff A B [--max-diff N] [--max-pixels N]\n\n"
+            "Compares two images of the same size (PNG or PFM, mixed allowed). A pixel differs when any\n"
+            "channel differs by more than --max-diff; the command fails (exit 1) when more than\n"
+            "--max-pixels pixels differ.\n\n"
+            "  --max-diff N    per-channel limit: 8-bit steps (0..255) when both are PNG, else linear\n"
+            "                  float (default 0)\n"
+            "  --max-pixels N  how many pixels may differ (default 0)\n");
         return 0;
     }
     Args a = parse(argc, argv, {"--max-diff", "--max-pixels"}, {});
     if (a.positional.size() != 2) throw Usage("expects two images A and B");
     pl::Image x = pl::readImage(a.positional[0]), y = pl::readImage(a.positional[1]);
     if (x.width != y.width || x.height != y.height)
-        throw pl::Error(a.positional[1] + ": size " + std::to_string(y.width) + "x" + std::to_string(y.height) +
-                        " differs from " + a.positional[0] + "'s " + std::to_string(x.width) + "x" +
-                        std::to_string(x.height));
+        throw pl::Error(a.positional[1] + ": size " + std::to_string(y.width) + "x" +
+                        std::to_string(y.height) + " differs from " + a.positional[0] + "'s " +
+                        std::to_string(x.width) + "x" + std::to_string(x.height));
     bool eightBit = !pl::isPfm(a.positional[0]) && !pl::isPfm(a.positional[1]);
     char* end = nullptr;
     double maxDiff = std::strtod(a.get("--max-diff", "0").c_str(), &end);
-    if (*end || !(maxDiff >= 0)) throw Usage("--max-diff: '" + a.get("--max-diff") + "' is not a number >= 0");
+    if (*end || !(maxDiff >= 0))
+        throw Usage("--max-diff: '" + a.get("--max-diff") + "' is not a number >= 0");
     long long maxPixels = std::strtoll(a.get("--max-pixels", "0").c_str(), &end, 10);
-    if (*end || maxPixels < 0) throw Usage("--max-pixels: '" + a.get("--max-pixels") + "' is not a count >= 0");
+    if (*end || maxPixels < 0)
+        throw Usage("--max-pixels: '" + a.get("--max-pixels") + "' is not a count >= 0");
     // In 8-bit mode the limit is in steps; half a step of slack absorbs the /255 rounding of the decode.
     double limit = eightBit ? (maxDiff + 0.5) / 255.0 : maxDiff;
     pl::DiffStats s = pl::diffImages(x, y, limit);
-    std::printf("%zu of %zu pixels differ by more than %g%s; max %g%s, mean %g, PSNR %.2f dB\n", s.over, s.compared,
-                maxDiff, eightBit ? " steps" : "", eightBit ? s.maxAbs * 255.0 : s.maxAbs, eightBit ? " steps" : "",
-                s.meanAbs, s.psnr);
+    std::printf("%zu of %zu pixels differ by more than %g%s; max %g%s, mean %g, PSNR %.2f dB\n", s.over,
+                s.compared, maxDiff, eightBit ? " steps" : "", eightBit ? s.maxAbs * 255.0 : s.maxAbs,
+                eightBit ? " steps" : "", s.meanAbs, s.psnr);
     if ((long long)s.over > maxPixels) {
         std::fprintf(stderr, "phonglab: %s and %s differ: %zu pixels over the limit (at most %lld allowed)\n",
                      a.positional[0].c_str(), a.positional[1].c_str(), s.over, maxPixels);
@@ -292,9 +306,10 @@ int cmdDiff(int argc, char** argv) {
 
 int cmdInfo(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
-        std::printf("usage: phonglab info [SCENE] [--device NAME] [--validation]\n\n"
-                    "Lists the Vulkan devices, the one phonglab chooses, and the features it uses; with SCENE,\n"
-                    "also the scene's effect set: what its specialized pipelines evaluate.\n");
+        std::printf(
+            "usage: phonglab info [SCENE] [--device NAME] [--validation]\n\n"
+            "Lists the Vulkan devices, the one phonglab chooses, and the features it uses; with SCENE,\n"
+            "also the scene's effect set: what its specialized pipelines evaluate.\n");
         return 0;
     }
     Args a = parse(argc, argv, {"--device"}, {"--validation"});
@@ -302,7 +317,8 @@ int cmdInfo(int argc, char** argv) {
     if (a.positional.size() == 1) {
         pl::Scene scene = loadFor(a);
         std::printf("scene %s: %zu triangles, %zu materials\neffects:\n%s", a.positional[0].c_str(),
-                    scene.triangleCount(), scene.materials.size() - 1, pl::describe(pl::effectsOf(scene)).c_str());
+                    scene.triangleCount(), scene.materials.size() - 1,
+                    pl::describe(pl::effectsOf(scene)).c_str());
     }
     std::printf("devices:\n");
     for (const pl::DeviceInfo& d : pl::listDevices())
@@ -314,7 +330,8 @@ int cmdInfo(int argc, char** argv) {
     std::printf("chosen: %s (%s)\n", ctx.properties.deviceName, ctx.driverName.c_str());
     std::printf("validation: %s\n", ctx.validation ? "on" : "off");
     std::printf("features used:");
-    for (const std::string& f : ctx.featuresUsed) std::printf(" %s;", f.c_str());
+    for (const std::string& f : ctx.featuresUsed)
+        std::printf(" %s;", f.c_str());
     std::printf("\nmax lights: %d, lighting uniform block: %zu bytes (device limit %u)\n", PL_MAX_LIGHTS,
                 sizeof(pl::gpu::LightData) * PL_MAX_LIGHTS, ctx.properties.limits.maxUniformBufferRange);
     if (const char* threads = std::getenv("LP_NUM_THREADS")) std::printf("LP_NUM_THREADS: %s\n", threads);
@@ -325,11 +342,12 @@ int cmdInfo(int argc, char** argv) {
 
 int cmdCompare(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
-        std::printf("usage: phonglab compare SCENE --out F.png [options]\n\n"
-                    "Renders SCENE with the flat, smooth and noperspective qualifiers side by side, each labelled,\n"
-                    "and below them |flat - smooth| and |noperspective - smooth| as heat maps with their scale.\n"
-                    "--size is the size of one panel (default 640x360).\n%s%s",
-                    kFrameOptions, kDeviceOptions);
+        std::printf(
+            "usage: phonglab compare SCENE --out F.png [options]\n\n"
+            "Renders SCENE with the flat, smooth and noperspective qualifiers side by side, each labelled,\n"
+            "and below them |flat - smooth| and |noperspective - smooth| as heat maps with their scale.\n"
+            "--size is the size of one panel (default 640x360).\n%s%s",
+            kFrameOptions, kDeviceOptions);
         return 0;
     }
     Args a = parse(argc, argv, kFrameValued, {"--validation", "--srgb"});
@@ -360,20 +378,21 @@ int cmdCompare(int argc, char** argv) {
 
 int cmdView(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
-        std::printf("usage: phonglab view [SCENE] [options]\n\n"
-                    "Opens SCENE (default scenes/lab08.gltf) in a window. Keys: F spot on/off, arrows aim the spot,\n"
-                    "=/- widen/narrow its cut-off, Tab next light, W A S D Q E move the light (right mouse button\n"
-                    "held: fly the camera, mouse look), 1 2 3 flat/smooth/noperspective, C the three side by side,\n"
-                    "G per-vertex/per-fragment lighting, B Blinn/Phong, F5 reload shaders, F12 screenshot,\n"
-                    "H overlay, Esc quit.\n\n"
-                    "  --size WxH                 window size (default 1280x720)\n"
-                    "  --no-vsync                 present without waiting for vertical blank\n"
-                    "  --frames N                 quit after N frames\n"
-                    "  --screenshot F.png         with --frames: write the last frame's image\n"
-                    "  --screenshot-dir DIR       where F12 writes phonglab-NNNN.png (default .)\n"
-                    "  --shaders DIR              GLSL that F5 recompiles (default: the source tree's shaders/)\n"
-                    "  --interp, --lighting, --specular, --camera as for render\n%s",
-                    kDeviceOptions);
+        std::printf(
+            "usage: phonglab view [SCENE] [options]\n\n"
+            "Opens SCENE (default scenes/lab08.gltf) in a window. Keys: F spot on/off, arrows aim the spot,\n"
+            "=/- widen/narrow its cut-off, Tab next light, W A S D Q E move the light (right mouse button\n"
+            "held: fly the camera, mouse look), 1 2 3 flat/smooth/noperspective, C the three side by side,\n"
+            "G per-vertex/per-fragment lighting, B Blinn/Phong, F5 reload shaders, F12 screenshot,\n"
+            "H overlay, Esc quit.\n\n"
+            "  --size WxH                 window size (default 1280x720)\n"
+            "  --no-vsync                 present without waiting for vertical blank\n"
+            "  --frames N                 quit after N frames\n"
+            "  --screenshot F.png         with --frames: write the last frame's image\n"
+            "  --screenshot-dir DIR       where F12 writes phonglab-NNNN.png (default .)\n"
+            "  --shaders DIR              GLSL that F5 recompiles (default: the source tree's shaders/)\n"
+            "  --interp, --lighting, --specular, --camera as for render\n%s",
+            kDeviceOptions);
         return 0;
     }
     Args a = parse(argc, argv,
@@ -405,13 +424,14 @@ int cmdView(int argc, char** argv) {
 } // namespace
 
 int main(int argc, char** argv) {
-    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
+        !std::strcmp(argv[1], "help")) {
         std::printf("%s", kMainHelp);
         return argc < 2 ? 2 : 0;
     }
     static const std::map<std::string, int (*)(int, char**)> commands = {
         {"render", cmdRender}, {"reference", cmdReference}, {"diff", cmdDiff},
-        {"info", cmdInfo},     {"compare", cmdCompare},   {"view", cmdView},
+        {"info", cmdInfo},     {"compare", cmdCompare},     {"view", cmdView},
     };
     std::string command = argv[1];
     auto it = commands.find(command);
@@ -422,7 +442,8 @@ int main(int argc, char** argv) {
     try {
         return it->second(argc - 2, argv + 2);
     } catch (const Usage& e) {
-        std::fprintf(stderr, "phonglab: %s: %s (see phonglab %s --help)\n", command.c_str(), e.what(), command.c_str());
+        std::fprintf(stderr, "phonglab: %s: %s (see phonglab %s --help)\n", command.c_str(), e.what(),
+                     command.c_str());
         return 2;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "phonglab: %s\n", e.what());

@@ -26,10 +26,12 @@ int main(int argc, char** argv) {
             continue;
         }
         std::ofstream spv(spvDir + "/" + name + ".spv", std::ios::binary);
-        spv.write(reinterpret_cast<const char*>(compiled.spirv.data()), std::streamsize(compiled.spirv.size() * 4));
+        spv.write(reinterpret_cast<const char*>(compiled.spirv.data()),
+                  std::streamsize(compiled.spirv.size() * 4));
         std::string id = "k" + std::to_string(names.size());
         cpp << "const uint32_t " << id << "[] = {";
-        for (size_t i = 0; i < compiled.spirv.size(); ++i) cpp << (i % 12 ? "" : "\n") << compiled.spirv[i] << "u,";
+        for (size_t i = 0; i < compiled.spirv.size(); ++i)
+            cpp << (i % 12 ? "" : "\n") << compiled.spirv[i] << "u,";
         cpp << "};\n";
         names.push_back(name);
     }

@@ -1,6 +1,7 @@
-// phonglab view: the desktop viewer. The same renderer as `phonglab render` draws into the same offscreen targets,
-// which are then blitted to the swapchain image; Dear ImGui draws the overlay and the light markers on top.
-// Flow per frame: wait for the frame slot, acquire, update uniforms, record (scene, blit, overlay), submit, present.
+// phonglab view: the desktop viewer. The same renderer as `phonglab render` draws into the same offscreen
+// targets, which are then blitted to the swapchain image; Dear ImGui draws the overlay and the light markers
+// on top. Flow per frame: wait for the frame slot, acquire, update uniforms, record (scene, blit, overlay),
+// submit, present.
 #include "viewer.h"
 
 #include "error.h"
@@ -43,7 +44,9 @@ struct FrameSlot {
 // Spot direction as angles, so that the arrows rotate it predictably (up/down: pitch, left/right: yaw).
 struct Aim {
     double yaw = 0, pitch = -kPi / 2;
-    static Aim of(const glm::dvec3& d) { return {std::atan2(d.x, -d.z), std::asin(std::clamp(d.y, -1.0, 1.0))}; }
+    static Aim of(const glm::dvec3& d) {
+        return {std::atan2(d.x, -d.z), std::asin(std::clamp(d.y, -1.0, 1.0))};
+    }
     glm::dvec3 direction() const {
         return {std::cos(pitch) * std::sin(yaw), std::sin(pitch), -std::cos(pitch) * std::cos(yaw)};
     }
@@ -79,7 +82,8 @@ struct Viewer {
     double lastCursorX = 0, lastCursorY = 0;
 };
 
-// ---- input -------------------------------------------------------------------------------------------------
+// ---- input
+// -------------------------------------------------------------------------------------------------
 
 void toggleSpot(Viewer& v) {
     if (v.scene.lights.empty()) return;
@@ -96,12 +100,17 @@ void setInterp(Viewer& v, Interp interp) {
 
 void onKey(GLFWwindow* window, int key, int, int action, int mods) {
     auto* v = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
-    if (action != GLFW_PRESS && !(action == GLFW_REPEAT && (key == GLFW_KEY_EQUAL || key == GLFW_KEY_MINUS))) return;
+    if (action != GLFW_PRESS && !(action == GLFW_REPEAT && (key == GLFW_KEY_EQUAL || key == GLFW_KEY_MINUS)))
+        return;
     if (v->imguiReady && ImGui::GetIO().WantCaptureKeyboard) return; // typing into the overlay
     (void)mods;
     switch (key) {
-    case GLFW_KEY_ESCAPE: glfwSetWindowShouldClose(window, GLFW_TRUE); break;
-    case GLFW_KEY_F: toggleSpot(*v); break;
+    case GLFW_KEY_ESCAPE:
+        glfwSetWindowShouldClose(window, GLFW_TRUE);
+        break;
+    case GLFW_KEY_F:
+        toggleSpot(*v);
+        break;
     case GLFW_KEY_TAB:
         if (!v->scene.lights.empty()) v->selected = (v->selected + 1) % v->scene.lights.size();
         break;
@@ -114,30 +123,47 @@ void onKey(GLFWwindow* window, int key, int, int action, int mods) {
             l.innerCone = std::min(l.innerCone, l.outerCone);
         }
         break;
-    case GLFW_KEY_1: setInterp(*v, Interp::Flat); break;
-    case GLFW_KEY_2: setInterp(*v, Interp::Smooth); break;
-    case GLFW_KEY_3: setInterp(*v, Interp::NoPerspective); break;
-    case GLFW_KEY_C: v->compare = !v->compare; break;
+    case GLFW_KEY_1:
+        setInterp(*v, Interp::Flat);
+        break;
+    case GLFW_KEY_2:
+        setInterp(*v, Interp::Smooth);
+        break;
+    case GLFW_KEY_3:
+        setInterp(*v, Interp::NoPerspective);
+        break;
+    case GLFW_KEY_C:
+        v->compare = !v->compare;
+        break;
     case GLFW_KEY_G:
-        v->variant.lighting = v->variant.lighting == Lighting::Fragment ? Lighting::Vertex : Lighting::Fragment;
+        v->variant.lighting =
+            v->variant.lighting == Lighting::Fragment ? Lighting::Vertex : Lighting::Fragment;
         break;
     case GLFW_KEY_B:
         v->variant.specular = v->variant.specular == Specular::Blinn ? Specular::Phong : Specular::Blinn;
         break;
-    case GLFW_KEY_H: v->overlay = !v->overlay; break;
-    case GLFW_KEY_F12: v->screenshotRequested = true; break;
+    case GLFW_KEY_H:
+        v->overlay = !v->overlay;
+        break;
+    case GLFW_KEY_F12:
+        v->screenshotRequested = true;
+        break;
     case GLFW_KEY_F5: {
         // Recompile every pipeline in use from the GLSL on disk; on any error keep the ones we have.
         std::vector<std::pair<Renderer::PipelineKey, VkPipeline>> rebuilt;
         std::string errors;
         for (const auto& [key2, old] : v->renderer.pipelines) {
-            CompiledShader vs = compileShader(shaderSource(v->options.shaderDir, {ShaderStage::Vertex, key2.interp, key2.lighting}));
-            CompiledShader fs = compileShader(shaderSource(v->options.shaderDir, {ShaderStage::Fragment, key2.interp, key2.lighting}));
+            CompiledShader vs = compileShader(
+                shaderSource(v->options.shaderDir, {ShaderStage::Vertex, key2.interp, key2.lighting}));
+            CompiledShader fs = compileShader(
+                shaderSource(v->options.shaderDir, {ShaderStage::Fragment, key2.interp, key2.lighting}));
             errors += vs.errors + fs.errors;
-            if (errors.empty()) rebuilt.push_back({key2, buildPipeline(v->renderer, vs.spirv, fs.spirv, key2)});
+            if (errors.empty())
+                rebuilt.push_back({key2, buildPipeline(v->renderer, vs.spirv, fs.spirv, key2)});
         }
         if (!errors.empty()) {
-            for (auto& [k, p] : rebuilt) vkDestroyPipeline(v->ctx.device, p, nullptr);
+            for (auto& [k, p] : rebuilt)
+                vkDestroyPipeline(v->ctx.device, p, nullptr);
             v->shaderError = errors;
             std::fprintf(stderr, "phonglab: view: shader reload failed, keeping the previous pipelines:\n%s",
                          errors.c_str());
@@ -153,7 +179,8 @@ void onKey(GLFWwindow* window, int key, int, int action, int mods) {
         std::fprintf(stderr, "phonglab: view: shaders reloaded from %s\n", v->options.shaderDir.c_str());
         break;
     }
-    default: break;
+    default:
+        break;
     }
 }
 
@@ -188,16 +215,20 @@ void applyHeldKeys(Viewer& v, double dt) {
         v.scene.lights[v.selected].position += move * (speed * dt);
         const double turn = 60 * kDegree; // per second
         Aim& aim = v.aims[v.selected];
-        aim.pitch = std::clamp(aim.pitch + (held(GLFW_KEY_UP) - held(GLFW_KEY_DOWN)) * turn * dt, -kPi / 2, kPi / 2);
+        aim.pitch =
+            std::clamp(aim.pitch + (held(GLFW_KEY_UP) - held(GLFW_KEY_DOWN)) * turn * dt, -kPi / 2, kPi / 2);
         aim.yaw += (held(GLFW_KEY_RIGHT) - held(GLFW_KEY_LEFT)) * turn * dt;
-        if (v.scene.lights[v.selected].type != LightType::Point) v.scene.lights[v.selected].direction = aim.direction();
+        if (v.scene.lights[v.selected].type != LightType::Point)
+            v.scene.lights[v.selected].direction = aim.direction();
     }
 }
 
-// ---- Vulkan objects of the window ---------------------------------------------------------------------------
+// ---- Vulkan objects of the window
+// ---------------------------------------------------------------------------
 
 void createOverlayPass(Viewer& v) {
-    // Dear ImGui 1.86's Vulkan backend needs a render pass: it draws over the blitted frame (load, not clear).
+    // Dear ImGui 1.86's Vulkan backend needs a render pass: it draws over the blitted frame (load, not
+    // clear).
     VkAttachmentDescription color{};
     color.format = v.swapchain.format;
     color.samples = VK_SAMPLE_COUNT_1_BIT;
@@ -255,7 +286,8 @@ bool recreateSwapchain(Viewer& v) {
     VkExtent2D extent = framebufferExtent(v.window);
     if (extent.width == 0 || extent.height == 0) return false;
     vkDeviceWaitIdle(v.ctx.device);
-    for (VkFramebuffer fb : v.framebuffers) vkDestroyFramebuffer(v.ctx.device, fb, nullptr);
+    for (VkFramebuffer fb : v.framebuffers)
+        vkDestroyFramebuffer(v.ctx.device, fb, nullptr);
     v.framebuffers.clear();
     Swapchain old = v.swapchain;
     v.swapchain = createSwapchain(v.ctx, v.surface, extent, v.options.vsync, old.swapchain);
@@ -296,7 +328,8 @@ void initImgui(Viewer& v) {
     v.imguiReady = true;
 }
 
-// ---- overlay ---------------------------------------------------------------------------------------------------
+// ---- overlay
+// ---------------------------------------------------------------------------------------------------
 
 void drawMarkers(Viewer& v) {
     // Each light as a small unlit marker at its position; a spot's marker shows its direction.
@@ -315,7 +348,8 @@ void drawMarkers(Viewer& v) {
         if (l.type == LightType::Directional) continue;
         ImVec2 p, tip;
         if (!toScreen(l.position, p)) continue;
-        glm::dvec3 c = glm::clamp(l.intensity / std::max({l.intensity.x, l.intensity.y, l.intensity.z, 1e-9}), 0.0, 1.0);
+        glm::dvec3 c =
+            glm::clamp(l.intensity / std::max({l.intensity.x, l.intensity.y, l.intensity.z, 1e-9}), 0.0, 1.0);
         ImU32 color = IM_COL32(int(c.x * 255), int(c.y * 255), int(c.z * 255), 255);
         draw->AddCircleFilled(p, 5.0f, color);
         if (i == v.selected) draw->AddCircle(p, 9.0f, IM_COL32(255, 255, 255, 255), 0, 1.5f);
@@ -342,7 +376,9 @@ void drawOverlay(Viewer& v) {
             Light& l = v.scene.lights[v.selected];
             ImGui::Separator();
             ImGui::Text("light %zu of %zu: %s (%s)", v.selected + 1, v.scene.lights.size(), l.name.c_str(),
-                        l.type == LightType::Spot ? "spot" : l.type == LightType::Point ? "point" : "directional");
+                        l.type == LightType::Spot    ? "spot"
+                        : l.type == LightType::Point ? "point"
+                                                     : "directional");
             glm::vec3 pos(l.position);
             if (ImGui::DragFloat3("position", &pos.x, 0.01f)) l.position = glm::dvec3(pos);
             Aim& aim = v.aims[v.selected];
@@ -398,7 +434,8 @@ void drawOverlay(Viewer& v) {
     ImGui::Render();
 }
 
-// ---- one frame ---------------------------------------------------------------------------------------------
+// ---- one frame
+// ---------------------------------------------------------------------------------------------
 
 void ensureTargets(Viewer& v, FrameSlot& slot, uint32_t panels, VkExtent2D panel) {
     for (uint32_t i = 0; i < panels; ++i)
@@ -441,8 +478,8 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     }
 
     uint32_t imageIndex = 0;
-    VkResult acquired = vkAcquireNextImageKHR(v.ctx.device, v.swapchain.swapchain, UINT64_MAX, slot.imageAvailable,
-                                              VK_NULL_HANDLE, &imageIndex);
+    VkResult acquired = vkAcquireNextImageKHR(v.ctx.device, v.swapchain.swapchain, UINT64_MAX,
+                                              slot.imageAvailable, VK_NULL_HANDLE, &imageIndex);
     if (acquired == VK_ERROR_OUT_OF_DATE_KHR) return recreateSwapchain(v), false;
     if (acquired != VK_SUBOPTIMAL_KHR) vkCheck(acquired, "vkAcquireNextImageKHR");
     PL_VK(vkResetFences(v.ctx.device, 1, &slot.fence));
@@ -463,7 +500,8 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     for (uint32_t p = 0; p < panels; ++p) {
         try {
             // The scene's effects now, so that F (spot on or off) gets its specialized pipeline this frame.
-            pipelines[p] = pipelineFor(v.renderer, pipelineKey(settings, effectsOf(v.scene), v.compare ? order[p] : v.variant.interp));
+            pipelines[p] = pipelineFor(v.renderer, pipelineKey(settings, effectsOf(v.scene),
+                                                               v.compare ? order[p] : v.variant.interp));
         } catch (const Error& e) { // a variant first built from a broken file after F5: keep what works
             v.shaderError = e.what();
             pipelines[p] = v.renderer.pipelines.begin()->second;
@@ -480,16 +518,19 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     PL_VK(vkBeginCommandBuffer(cmd, &begin));
     vkCmdResetQueryPool(cmd, slot.timestamps, 0, 2);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.timestamps, 0);
-    for (uint32_t p = 0; p < panels; ++p) recordScene(v.renderer, cmd, slot.targets[p], settings, pipelines[p], slotIndex);
+    for (uint32_t p = 0; p < panels; ++p)
+        recordScene(v.renderer, cmd, slot.targets[p], settings, pipelines[p], slotIndex);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, slot.timestamps, 1);
 
     // Float targets to the swapchain image: a blit converts the format and does not filter at 1:1.
     VkImage target = v.swapchain.images[imageIndex];
-    imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                 VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                 VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0,
+                 VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
     VkClearColorValue black{};
     VkImageSubresourceRange all{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    vkCmdClearColorImage(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &black, 1, &all); // the odd leftover column
+    vkCmdClearColorImage(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &black, 1,
+                         &all); // the odd leftover column
     VkMemoryBarrier2 clearToBlit{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
     clearToBlit.srcStageMask = clearToBlit.dstStageMask = VK_PIPELINE_STAGE_2_TRANSFER_BIT;
     clearToBlit.srcAccessMask = clearToBlit.dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
@@ -538,7 +579,8 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     PL_VK(vkEndCommandBuffer(cmd));
 
     VkSemaphore finished = v.swapchain.renderFinished[imageIndex];
-    VkPipelineStageFlags waitStage = VK_PIPELINE_STAGE_TRANSFER_BIT; // the first write to the image is the clear
+    VkPipelineStageFlags waitStage =
+        VK_PIPELINE_STAGE_TRANSFER_BIT; // the first write to the image is the clear
     VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
     submit.waitSemaphoreCount = 1;
     submit.pWaitSemaphores = &slot.imageAvailable;
@@ -581,13 +623,15 @@ void destroyViewer(Viewer& v) {
     }
     if (v.ctx.device) {
         for (FrameSlot& s : v.slots) {
-            for (RenderTargets& t : s.targets) destroyTargets(v.ctx, t);
+            for (RenderTargets& t : s.targets)
+                destroyTargets(v.ctx, t);
             if (s.fence) vkDestroyFence(v.ctx.device, s.fence, nullptr);
             if (s.imageAvailable) vkDestroySemaphore(v.ctx.device, s.imageAvailable, nullptr);
             if (s.timestamps) vkDestroyQueryPool(v.ctx.device, s.timestamps, nullptr);
         }
         if (v.imguiPool) vkDestroyDescriptorPool(v.ctx.device, v.imguiPool, nullptr);
-        for (VkFramebuffer fb : v.framebuffers) vkDestroyFramebuffer(v.ctx.device, fb, nullptr);
+        for (VkFramebuffer fb : v.framebuffers)
+            vkDestroyFramebuffer(v.ctx.device, fb, nullptr);
         if (v.overlayPass) vkDestroyRenderPass(v.ctx.device, v.overlayPass, nullptr);
         destroyRenderer(v.renderer);
         destroySwapchain(v.ctx, v.swapchain);
@@ -604,12 +648,14 @@ int runViewer(const ViewerOptions& options) {
     Viewer v;
     v.options = options;
     v.scene = loadScene(options.scenePath, options.load);
-    for (const std::string& w : v.scene.warnings) std::fprintf(stderr, "phonglab: warning: %s\n", w.c_str());
+    for (const std::string& w : v.scene.warnings)
+        std::fprintf(stderr, "phonglab: warning: %s\n", w.c_str());
     v.camera = v.scene.camera;
     glm::dvec3 forward = -v.camera.rotation[2];
     v.cameraYaw = std::atan2(-forward.x, -forward.z);
     v.cameraPitch = std::asin(std::clamp(forward.y, -1.0, 1.0));
-    for (const Light& l : v.scene.lights) v.aims.push_back(Aim::of(l.direction));
+    for (const Light& l : v.scene.lights)
+        v.aims.push_back(Aim::of(l.direction));
     v.variant = options.variant;
 
     if (!glfwInit()) throw Error("view: no display (GLFW could not initialize; is DISPLAY set?)");
@@ -657,7 +703,8 @@ int runViewer(const ViewerOptions& options) {
             q.queryCount = 2;
             PL_VK(vkCreateQueryPool(v.ctx.device, &q, nullptr, &s.timestamps));
         }
-        while (!recreateSwapchain(v)) glfwWaitEventsTimeout(0.05);
+        while (!recreateSwapchain(v))
+            glfwWaitEventsTimeout(0.05);
         initImgui(v);
 
         int frames = 0;
@@ -691,9 +738,11 @@ int runViewer(const ViewerOptions& options) {
                 return x[x.size() / 2];
             };
             double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            std::fprintf(stderr, "phonglab: view: %d frames at %ux%u in %.2f s: %.1f fps; CPU %.2f ms, GPU %.2f ms (medians)\n",
-                         frames, v.swapchain.extent.width, v.swapchain.extent.height, seconds, frames / seconds,
-                         median(cpuTimes), median(gpuTimes));
+            std::fprintf(stderr,
+                         "phonglab: view: %d frames at %ux%u in %.2f s: %.1f fps; CPU %.2f ms, GPU %.2f ms "
+                         "(medians)\n",
+                         frames, v.swapchain.extent.width, v.swapchain.extent.height, seconds,
+                         frames / seconds, median(cpuTimes), median(gpuTimes));
         }
     } catch (...) {
         destroyViewer(v);

@@ -13,10 +13,10 @@ struct ViewerOptions {
     LoadOptions load;
     uint32_t width = 1280, height = 720; // window size in screen coordinates
     bool vsync = true;
-    int frames = 0;                      // quit after this many frames; 0: run until closed
-    std::string screenshot;              // write the last frame here (with --frames)
-    std::string screenshotDir = ".";     // where F12 writes phonglab-NNNN.png
-    std::string shaderDir;               // where F5 reads the GLSL
+    int frames = 0;                  // quit after this many frames; 0: run until closed
+    std::string screenshot;          // write the last frame here (with --frames)
+    std::string screenshotDir = "."; // where F12 writes phonglab-NNNN.png
+    std::string shaderDir;           // where F5 reads the GLSL
     ShadingVariant variant;
     bool uber = false; // the uber pipeline instead of specialized ones
     ContextOptions context;
