@@ -7,3 +7,7 @@ cmake --preset release >/dev/null
 cmake --build --preset release >/dev/null
 mkdir -p out
 build/release/phonglab render scenes/lab08.gltf --out out/lab08.png
+# With a display, open the same scene in the viewer (Esc quits).
+if [[ -n ${DISPLAY:-}${WAYLAND_DISPLAY:-} ]]; then
+  build/release/phonglab view scenes/lab08.gltf
+fi
