@@ -98,12 +98,10 @@ void setInterp(Viewer& v, Interp interp) {
     v.compare = false;
 }
 
-void onKey(GLFWwindow* window, int key, int, int action, int mods) {
+void onKey(GLFWwindow* window, int key, int, int action, int) {
     auto* v = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
-    if (action != GLFW_PRESS && !(action == GLFW_REPEAT && (key == GLFW_KEY_EQUAL || key == GLFW_KEY_MINUS)))
-        return;
+    if (action != GLFW_PRESS) return; // once per press; held keys are read each frame in applyHeldKeys
     if (v->imguiReady && ImGui::GetIO().WantCaptureKeyboard) return; // typing into the overlay
-    (void)mods;
     switch (key) {
     case GLFW_KEY_ESCAPE:
         glfwSetWindowShouldClose(window, GLFW_TRUE);
