@@ -529,13 +529,9 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     VkImageSubresourceRange all{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
     vkCmdClearColorImage(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &black, 1,
                          &all); // the odd leftover column
-    VkMemoryBarrier2 clearToBlit{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-    clearToBlit.srcStageMask = clearToBlit.dstStageMask = VK_PIPELINE_STAGE_2_TRANSFER_BIT;
-    clearToBlit.srcAccessMask = clearToBlit.dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    dep.memoryBarrierCount = 1;
-    dep.pMemoryBarriers = &clearToBlit;
-    vkCmdPipelineBarrier2(cmd, &dep);
+    memoryBarrier(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_2_TRANSFER_BIT,
+                  VK_ACCESS_2_TRANSFER_WRITE_BIT); // the clear before the blits over it
     for (uint32_t p = 0; p < panels; ++p) {
         VkImageBlit blit{};
         blit.srcSubresource = blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
@@ -553,15 +549,8 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
         }
     }
     if (screenshot) {
-        VkMemoryBarrier2 toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-        toHost.srcStageMask = VK_PIPELINE_STAGE_2_TRANSFER_BIT;
-        toHost.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-        toHost.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
-        toHost.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-        VkDependencyInfo hostDep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-        hostDep.memoryBarrierCount = 1;
-        hostDep.pMemoryBarriers = &toHost;
-        vkCmdPipelineBarrier2(cmd, &hostDep);
+        memoryBarrier(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
     }
     imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT,
