@@ -406,6 +406,8 @@ int cmdView(int argc, char** argv) {
     if (a.has("--size")) o.width = f.width, o.height = f.height;
     if (a.positional.size() > 1) throw Usage("expects at most one SCENE");
     o.scenePath = a.positional.empty() ? "scenes/lab08.gltf" : a.positional[0];
+    if (a.positional.empty() && !std::filesystem::exists(o.scenePath)) // started outside the source tree
+        o.scenePath = std::string(PHONGLAB_SHADER_DIR) + "/../scenes/lab08.gltf";
     if (a.has("--camera")) o.load.cameraIndex = std::atoi(a.get("--camera").c_str());
     o.vsync = !a.flag("--no-vsync");
     if (a.has("--frames")) {
