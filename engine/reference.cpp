@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <atomic>
-#include <numeric>
 #include <thread>
 
 namespace pl {

@@ -351,8 +351,8 @@ void destroyRenderer(Renderer& r) {
     r = Renderer{};
 }
 
-void updateUniforms(Renderer& r, const Scene& scene, const Camera& camera, const FrameSettings& settings,
-                    uint32_t frameIndex) {
+void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, const Camera& camera,
+                    const FrameSettings& settings, uint32_t frameIndex) {
     Renderer::FrameUniforms& target = r.perFrame.at(frameIndex);
     gpu::FrameData frame{};
     frame.viewProj =
@@ -362,7 +362,7 @@ void updateUniforms(Renderer& r, const Scene& scene, const Camera& camera, const
     frame.options =
         gpu::ivec4(int(scene.lights.size()),
                    settings.variant.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN,
-                   int(effectsOf(scene).switches), 0);
+                   int(effects.switches), 0);
     std::memcpy(target.frame.mapped, &frame, sizeof frame);
     auto* lights = static_cast<gpu::LightData*>(target.lights.mapped);
     for (size_t i = 0; i < scene.lights.size() && i < PL_MAX_LIGHTS; ++i) {
@@ -463,25 +463,32 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
                      VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
 }
 
+void recordReadback(VkCommandBuffer cmd, const RenderTargets& t, bool ids) {
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {t.color.width, t.color.height, 1};
+    vkCmdCopyImageToBuffer(cmd, t.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1,
+                           &region);
+    if (ids) {
+        region.bufferOffset = VkDeviceSize(t.color.width) * t.color.height * 16;
+        vkCmdCopyImageToBuffer(cmd, t.ids.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1,
+                               &region);
+    }
+    // Make the transfer writes visible to the host before the fence lets us read the mapped buffer.
+    memoryBarrier(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+}
+
 GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& settings) {
     Context& ctx = *r.ctx;
     const uint32_t W = settings.width, H = settings.height;
-    VkPipeline pipeline = pipelineFor(r, pipelineKey(settings, effectsOf(scene), settings.variant.interp));
-    updateUniforms(r, scene, scene.camera, settings);
+    Effects effects = effectsOf(scene);
+    VkPipeline pipeline = pipelineFor(r, pipelineKey(settings, effects, settings.variant.interp));
+    updateUniforms(r, scene, effects, scene.camera, settings);
     RenderTargets t = createTargets(ctx, W, H);
     submitOnce(ctx, [&](VkCommandBuffer cmd) {
         recordScene(r, cmd, t, settings, pipeline);
-        VkBufferImageCopy region{};
-        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-        region.imageExtent = {W, H, 1};
-        vkCmdCopyImageToBuffer(cmd, t.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1,
-                               &region);
-        region.bufferOffset = VkDeviceSize(W) * H * 16;
-        vkCmdCopyImageToBuffer(cmd, t.ids.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1,
-                               &region);
-        // Make the transfer writes visible to the host before the fence lets us read the mapped buffer.
-        memoryBarrier(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+        recordReadback(cmd, t, true);
     });
     GpuFrame frame;
     frame.color = Image(W, H);

@@ -84,8 +84,8 @@ void savePipelineCache(Renderer& r);
 void updateMaterials(Renderer& r, const Scene& scene);
 
 // Camera and lights into the uniform buffers; call again when they move.
-void updateUniforms(Renderer& r, const Scene& scene, const Camera& camera, const FrameSettings& settings,
-                    uint32_t frameIndex = 0);
+void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, const Camera& camera,
+                    const FrameSettings& settings, uint32_t frameIndex = 0);
 
 // Clip-space matrix of spec section 3's camera, reverse-Z, for an origin-relative world. Double precision.
 glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double aspect);
@@ -96,6 +96,10 @@ void destroyTargets(Context& ctx, RenderTargets& targets);
 // Records the scene pass into targets, leaving color and ids in TRANSFER_SRC layout.
 void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& targets,
                  const FrameSettings& settings, VkPipeline pipeline, uint32_t frameIndex = 0);
+
+// Copies color (and ids) of targets into their readback buffer, visible to the host once the submit's fence
+// is done.
+void recordReadback(VkCommandBuffer cmd, const RenderTargets& targets, bool ids);
 
 struct GpuFrame {
     Image color;

@@ -445,10 +445,10 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
     draw.vertexCount = uint32_t(scene.positions.size()) - draw.firstVertex;
     for (double v : col)
         scene.hasVertexColors |= v != 1.0;
-    for (glm::dvec3 q :
-         std::vector<glm::dvec3>(scene.positions.begin() + draw.firstVertex, scene.positions.end()))
+    for (size_t v = draw.firstVertex; v < scene.positions.size(); ++v)
         for (int k = 0; k < 3; ++k)
-            if (!std::isfinite(q[k])) c.fail(element, "transformed positions are not finite");
+            if (!std::isfinite(scene.positions[v][k]))
+                c.fail(element, "transformed positions are not finite");
     if (draw.vertexCount > 0) scene.draws.push_back(draw);
 }
 

@@ -34,7 +34,7 @@ std::optional<Specular> parseSpecular(const std::string& s);
 // Pixel ids both renderers write beside the color: triangle index + 1, 0 for background.
 constexpr uint32_t kBackgroundId = 0;
 // The reference marks pixels it cannot model the way the rasterizer does (noperspective on a triangle that
-// crosses the camera plane, where the GPU interpolates over the clipped polygon); comparisons skip them.
+// the rasterizer must clip, at the camera plane or the frustum's sides); comparisons skip them.
 constexpr uint32_t kUncomparableId = 0xFFFFFFFFu;
 
 } // namespace pl

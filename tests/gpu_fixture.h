@@ -39,6 +39,15 @@ struct Agreement {
     size_t sameCoverage = 0, covered = 0, total = 0;
 };
 
+// Pixels a frame covers (any triangle), and how many.
+inline std::vector<uint8_t> coveredMask(const pl::GpuFrame& frame, size_t& count) {
+    std::vector<uint8_t> mask(frame.ids.size());
+    count = 0;
+    for (size_t i = 0; i < mask.size(); ++i)
+        count += mask[i] = frame.ids[i] != pl::kBackgroundId;
+    return mask;
+}
+
 inline Agreement agreement(const pl::GpuFrame& gpu, const pl::ReferenceFrame& ref) {
     Agreement a;
     a.total = gpu.ids.size();

@@ -147,10 +147,8 @@ TEST_F(Variants, SmoothEqualsNoperspectiveUnderAnOrthographicCamera) {
         GpuFrame smooth = render(scene, settings);
         settings.variant.interp = Interp::NoPerspective;
         GpuFrame noperspective = render(scene, settings);
-        std::vector<uint8_t> covered(smooth.ids.size());
         size_t n = 0;
-        for (size_t i = 0; i < covered.size(); ++i)
-            n += covered[i] = smooth.ids[i] != kBackgroundId;
+        std::vector<uint8_t> covered = test::coveredMask(smooth, n);
         ASSERT_GT(n, 3000u);
         DiffStats s = diffImages(smooth.color, noperspective.color, 1.0 / 255.0, &covered);
         EXPECT_LE(s.maxAbs, 1.0 / 255.0);
@@ -283,10 +281,8 @@ TEST_F(Variants, GouraudEqualsPhongOnAPlaneUnderADirectionalLight) {
     GpuFrame phong = render(scene, settings);
     settings.variant.lighting = Lighting::Vertex;
     GpuFrame gouraud = render(scene, settings);
-    std::vector<uint8_t> covered(phong.ids.size());
     size_t n = 0;
-    for (size_t i = 0; i < covered.size(); ++i)
-        n += covered[i] = phong.ids[i] != kBackgroundId;
+    std::vector<uint8_t> covered = test::coveredMask(phong, n);
     ASSERT_GT(n, 2000u);
     DiffStats s = diffImages(phong.color, gouraud.color, 1e-5, &covered);
     EXPECT_LE(s.maxAbs, 1e-5);

@@ -168,6 +168,26 @@ pl::ContextOptions contextOptions(const Args& a) {
     return o;
 }
 
+// Runs `work` with a renderer for the scene on the chosen device, tears both down whatever happens, and fails
+// when the validation layer reported anything: the headless commands' one Vulkan lifecycle.
+template <class Work> auto withRenderer(const Args& a, const pl::Scene& scene, Work work) {
+    pl::Context ctx;
+    pl::createContext(ctx, contextOptions(a));
+    pl::Renderer renderer;
+    try {
+        pl::createRenderer(renderer, ctx, scene);
+        auto result = work(renderer);
+        pl::destroyRenderer(renderer);
+        pl::destroyContext(ctx);
+        pl::checkValidation(ctx);
+        return result;
+    } catch (...) {
+        pl::destroyRenderer(renderer);
+        pl::destroyContext(ctx);
+        throw;
+    }
+}
+
 // Writes every output or none: a failure removes what was already written in this call.
 void writeOutputs(const std::vector<std::pair<std::string, std::function<void()>>>& outputs) {
     std::vector<std::string> written;
@@ -202,21 +222,8 @@ int cmdRender(int argc, char** argv) {
     pl::FrameSettings settings = frameSettings(a);
     pl::Scene scene = loadFor(a);
 
-    pl::Context ctx;
-    pl::createContext(ctx, contextOptions(a));
-    pl::Renderer renderer;
-    pl::GpuFrame frame;
-    try {
-        pl::createRenderer(renderer, ctx, scene);
-        frame = pl::renderFrame(renderer, scene, settings);
-        pl::destroyRenderer(renderer);
-    } catch (...) {
-        pl::destroyRenderer(renderer);
-        pl::destroyContext(ctx);
-        throw;
-    }
-    pl::destroyContext(ctx);
-    pl::checkValidation(ctx);
+    pl::GpuFrame frame =
+        withRenderer(a, scene, [&](pl::Renderer& r) { return pl::renderFrame(r, scene, settings); });
 
     std::vector<std::pair<std::string, std::function<void()>>> outputs;
     if (a.has("--out"))
@@ -356,21 +363,8 @@ int cmdCompare(int argc, char** argv) {
     pl::FrameSettings settings = frameSettings(a);
     if (!a.has("--size")) settings.width = 640, settings.height = 360;
     pl::Scene scene = loadFor(a);
-    pl::Context ctx;
-    pl::createContext(ctx, contextOptions(a));
-    pl::Image sheet;
-    pl::Renderer renderer;
-    try {
-        pl::createRenderer(renderer, ctx, scene);
-        sheet = pl::compareSheet(renderer, scene, settings);
-        pl::destroyRenderer(renderer);
-    } catch (...) {
-        pl::destroyRenderer(renderer);
-        pl::destroyContext(ctx);
-        throw;
-    }
-    pl::destroyContext(ctx);
-    pl::checkValidation(ctx);
+    pl::Image sheet =
+        withRenderer(a, scene, [&](pl::Renderer& r) { return pl::compareSheet(r, scene, settings); });
     pl::writePng(a.get("--out"), sheet, a.flag("--srgb"));
     std::printf("%s\n", a.get("--out").c_str());
     return 0;

@@ -492,14 +492,15 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     settings.height = panel.height;
     settings.variant = v.variant;
     settings.uber = v.options.uber;
-    updateUniforms(v.renderer, v.scene, v.camera, settings, slotIndex);
+    // The scene's effects now, so that F (spot on or off) gets its specialized pipeline this very frame.
+    Effects effects = effectsOf(v.scene);
+    updateUniforms(v.renderer, v.scene, effects, v.camera, settings, slotIndex);
     std::array<VkPipeline, 3> pipelines{};
     const Interp order[3] = {Interp::Flat, Interp::Smooth, Interp::NoPerspective};
     for (uint32_t p = 0; p < panels; ++p) {
         try {
-            // The scene's effects now, so that F (spot on or off) gets its specialized pipeline this frame.
-            pipelines[p] = pipelineFor(v.renderer, pipelineKey(settings, effectsOf(v.scene),
-                                                               v.compare ? order[p] : v.variant.interp));
+            pipelines[p] = pipelineFor(
+                v.renderer, pipelineKey(settings, effects, v.compare ? order[p] : v.variant.interp));
         } catch (const Error& e) { // a variant first built from a broken file after F5: keep what works
             v.shaderError = e.what();
             pipelines[p] = v.renderer.pipelines.begin()->second;
@@ -540,17 +541,7 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
         blit.dstOffsets[1] = {int32_t((p + 1) * panel.width), int32_t(panel.height), 1};
         vkCmdBlitImage(cmd, slot.targets[p].color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
                        VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
-        if (screenshot) {
-            VkBufferImageCopy region{};
-            region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-            region.imageExtent = {panel.width, panel.height, 1};
-            vkCmdCopyImageToBuffer(cmd, slot.targets[p].color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                                   slot.targets[p].readback.buffer, 1, &region);
-        }
-    }
-    if (screenshot) {
-        memoryBarrier(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+        if (screenshot) recordReadback(cmd, slot.targets[p], false);
     }
     imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT,
