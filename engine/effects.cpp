@@ -2,6 +2,9 @@
 
 #include "../shaders/shared_types.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace pl {
 
 Effects effectsOf(const Scene& scene) {
@@ -27,6 +30,40 @@ Effects effectsOf(const Scene& scene) {
     }
     e.vertexColors = scene.hasVertexColors;
     return e;
+}
+
+std::vector<Bounds> drawBounds(const Scene& scene) {
+    std::vector<Bounds> out;
+    for (const Draw& d : scene.draws) {
+        glm::dvec3 lo(INFINITY), hi(-INFINITY);
+        for (uint32_t v = d.firstVertex; v < d.firstVertex + d.vertexCount; ++v) {
+            lo = glm::min(lo, scene.positions[v]);
+            hi = glm::max(hi, scene.positions[v]);
+        }
+        Bounds b;
+        b.center = (lo + hi) * 0.5;
+        for (uint32_t v = d.firstVertex; v < d.firstVertex + d.vertexCount; ++v)
+            b.radius = std::max(b.radius, glm::distance(b.center, scene.positions[v]));
+        out.push_back(b);
+    }
+    return out;
+}
+
+bool lightCanReach(const Light& l, const Bounds& b) {
+    if (l.type == LightType::Directional) return true;
+    glm::dvec3 toCenter = b.center - l.position;
+    double dist = glm::length(toCenter);
+    if (dist <= b.radius * 1.001 + 1e-6) return true; // the light is inside (or on) the bounds
+    // The range window clamp(1 - (d/range)^4, 0, 1) is exactly 0 from d >= range on; keep 0.1% for float d.
+    if (l.range > 0 && dist - b.radius >= l.range * 1.001 + 1e-6) return false;
+    if (l.type == LightType::Spot) {
+        // Outside the cone, the spot factor is exactly 0; the sphere spans an angle asin(r / dist) around its
+        // center.
+        double theta = std::acos(std::clamp(glm::dot(toCenter / dist, l.direction), -1.0, 1.0));
+        double spread = std::asin(std::min(1.0, b.radius / dist));
+        if (theta - spread > l.outerCone + 1e-3) return false;
+    }
+    return true;
 }
 
 std::string describe(const Effects& e) {

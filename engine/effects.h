@@ -6,6 +6,7 @@
 #include <compare>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace pl {
 
@@ -18,6 +19,16 @@ struct Effects {
 };
 
 Effects effectsOf(const Scene& scene);
+
+// Per-draw light lists: a light is left out for a draw only where its contribution is exactly zero everywhere
+// on the draw's bounding sphere (beyond a finite range, or outside a spot's cone), with a margin for float
+// rounding.
+struct Bounds {
+    glm::dvec3 center{0.0};
+    double radius = 0.0;
+};
+std::vector<Bounds> drawBounds(const Scene& scene);
+bool lightCanReach(const Light& light, const Bounds& bounds);
 std::string describe(const Effects& effects); // one line per effect, for `phonglab info SCENE`
 
 } // namespace pl

@@ -84,8 +84,9 @@ void updateMaterials(Renderer& r, const Scene& scene) {
         push.ambient = v4(m.ambient);
         push.diffuse = v4(m.diffuse);
         push.specular = v4(m.specular, m.shininess);
-        push.flags = gpu::ivec4(
-            (m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0), 0, 0, 0);
+        push.flags =
+            gpu::ivec4((m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0),
+                       int(r.draws.size() * r.lightListStride), 0, 0);
         r.draws.push_back({d.firstVertex, d.vertexCount, push,
                            VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT)});
     }
@@ -109,18 +110,23 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
         createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * vertices.size(), sizeof(Vertex)),
                          VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     if (!vertices.empty()) std::memcpy(r.vertices.mapped, vertices.data(), sizeof(Vertex) * vertices.size());
+    r.bounds = drawBounds(scene);
+    r.lightLists = options.lightLists;
+    r.lightListStride = uint32_t(scene.lights.size()) + 1;
     updateMaterials(r, scene);
 
-    // Descriptors: binding 0 the frame block, binding 1 the light block, both read by both stages.
-    VkDescriptorSetLayoutBinding bindings[2] = {};
-    for (uint32_t i = 0; i < 2; ++i) {
+    // Descriptors: binding 0 the frame block, binding 1 the light block, binding 2 the per-draw light lists.
+    const VkDescriptorType types[3] = {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+                                       VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
+    VkDescriptorSetLayoutBinding bindings[3] = {};
+    for (uint32_t i = 0; i < 3; ++i) {
         bindings[i].binding = i;
-        bindings[i].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+        bindings[i].descriptorType = types[i];
         bindings[i].descriptorCount = 1;
         bindings[i].stageFlags = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
     }
     VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    setInfo.bindingCount = 2;
+    setInfo.bindingCount = 3;
     setInfo.pBindings = bindings;
     PL_VK(vkCreateDescriptorSetLayout(ctx.device, &setInfo, nullptr, &r.setLayout));
 
@@ -134,36 +140,40 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     PL_VK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &r.pipelineLayout));
 
     const uint32_t frames = std::max(1u, options.framesInFlight);
-    VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 * frames};
+    VkDescriptorPoolSize poolSizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 * frames},
+                                         {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, frames}};
     VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     poolInfo.maxSets = frames;
-    poolInfo.poolSizeCount = 1;
-    poolInfo.pPoolSizes = &poolSize;
+    poolInfo.poolSizeCount = 2;
+    poolInfo.pPoolSizes = poolSizes;
     PL_VK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &r.descriptorPool));
+    const VkDeviceSize listBytes = VkDeviceSize(r.lightListStride) * std::max<size_t>(1, r.draws.size()) * 4;
     r.perFrame.resize(frames);
     for (Renderer::FrameUniforms& f : r.perFrame) {
         f.frame = createHostBuffer(ctx, sizeof(gpu::FrameData), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
         f.lights =
             createHostBuffer(ctx, sizeof(gpu::LightData) * PL_MAX_LIGHTS, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
         std::memset(f.lights.mapped, 0, sizeof(gpu::LightData) * PL_MAX_LIGHTS);
+        f.lightLists = createHostBuffer(ctx, listBytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+        std::memset(f.lightLists.mapped, 0, listBytes);
         VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
         alloc.descriptorPool = r.descriptorPool;
         alloc.descriptorSetCount = 1;
         alloc.pSetLayouts = &r.setLayout;
         PL_VK(vkAllocateDescriptorSets(ctx.device, &alloc, &f.set));
-        VkDescriptorBufferInfo bufferInfos[2] = {
-            {f.frame.buffer, 0, sizeof(gpu::FrameData)},
-            {f.lights.buffer, 0, sizeof(gpu::LightData) * PL_MAX_LIGHTS}};
-        VkWriteDescriptorSet writes[2] = {};
-        for (uint32_t i = 0; i < 2; ++i) {
+        VkDescriptorBufferInfo bufferInfos[3] = {{f.frame.buffer, 0, sizeof(gpu::FrameData)},
+                                                 {f.lights.buffer, 0, sizeof(gpu::LightData) * PL_MAX_LIGHTS},
+                                                 {f.lightLists.buffer, 0, listBytes}};
+        VkWriteDescriptorSet writes[3] = {};
+        for (uint32_t i = 0; i < 3; ++i) {
             writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
             writes[i].dstSet = f.set;
             writes[i].dstBinding = i;
             writes[i].descriptorCount = 1;
-            writes[i].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+            writes[i].descriptorType = types[i];
             writes[i].pBufferInfo = &bufferInfos[i];
         }
-        vkUpdateDescriptorSets(ctx.device, 2, writes, 0, nullptr);
+        vkUpdateDescriptorSets(ctx.device, 3, writes, 0, nullptr);
     }
 
     // Pipeline cache: drivers check the header and ignore data from another driver or version.
@@ -347,6 +357,7 @@ void destroyRenderer(Renderer& r) {
     for (Renderer::FrameUniforms& f : r.perFrame) {
         destroyBuffer(ctx, f.frame);
         destroyBuffer(ctx, f.lights);
+        destroyBuffer(ctx, f.lightLists);
     }
     r = Renderer{};
 }
@@ -374,6 +385,15 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
         lights[i].direction = v4(l.direction, l.range);
         lights[i].intensity = v4(l.intensity, std::cos(l.outerCone));
         lights[i].attenuation = v4(l.attenuation, std::cos(l.innerCone));
+    }
+    // Light lists, again each frame: lights move in the viewer.
+    auto* lists = static_cast<uint32_t*>(target.lightLists.mapped);
+    for (size_t d = 0; d < r.bounds.size(); ++d) {
+        uint32_t* list = lists + d * r.lightListStride;
+        uint32_t count = 0;
+        for (uint32_t i = 0; i < scene.lights.size() && i < PL_MAX_LIGHTS; ++i)
+            if (!r.lightLists || lightCanReach(scene.lights[i], r.bounds[d])) list[1 + count++] = i;
+        list[0] = count;
     }
 }
 

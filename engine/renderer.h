@@ -20,6 +20,7 @@ namespace pl {
 struct RendererOptions {
     std::string pipelineCachePath; // empty: $XDG_CACHE_HOME/phonglab or ~/.cache/phonglab; "-": no disk cache
     uint32_t framesInFlight = 1;   // one set of uniform buffers per frame the viewer keeps in flight
+    bool lightLists = true;        // per-draw light lists; off: every draw loops over every light
 };
 
 // The targets one frame renders into. Color is linear RGBA32F so that the PFM output is unclamped.
@@ -55,7 +56,7 @@ struct Renderer {
     Buffer vertices;
     // Uniforms per frame in flight, so that the host never writes a buffer the GPU may still read.
     struct FrameUniforms {
-        Buffer frame, lights;
+        Buffer frame, lights, lightLists;
         VkDescriptorSet set = VK_NULL_HANDLE;
     };
     std::vector<FrameUniforms> perFrame;
@@ -65,6 +66,9 @@ struct Renderer {
         VkCullModeFlags cull;
     };
     std::vector<DrawCall> draws;
+    std::vector<Bounds> bounds; // per draw, for its light list
+    bool lightLists = true;
+    uint32_t lightListStride = 1; // 1 + light count words per draw: [count, indices...]
     // World offset subtracted in double on the host, so lighting runs on small camera-relative numbers.
     glm::dvec3 origin{0.0};
 };

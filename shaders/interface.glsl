@@ -6,6 +6,8 @@
 layout(std140, set = 0, binding = 0) uniform FrameBlock { FrameData frame; };
 layout(std140, set = 0, binding = 1) uniform LightBlock { LightData lights[PL_MAX_LIGHTS]; };
 layout(push_constant) uniform MaterialBlock { MaterialPush material; };
+// Per draw: [count, light index...] of the lights that can reach it; the others contribute exactly zero.
+layout(std430, set = 0, binding = 2) readonly buffer LightListBlock { uint lightList[]; };
 
 // Specialization: a specialized pipeline sets these from the scene's effect set, and the driver compiles out
 // every switch that is off and unrolls the light loop. The uber pipeline keeps the defaults and reads the same

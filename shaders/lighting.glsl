@@ -64,8 +64,11 @@ vec3 shadePoint(vec3 P, vec3 N, vec3 vertexColor) {
     vec3 V = eyeDistance > 0.0 ? toEye / eyeDistance : N;
     vec3 color = effect(PL_EFFECT_EMISSIVE) ? material.emissive.rgb : vec3(0.0);
     if (effect(PL_EFFECT_AMBIENT)) color += frame.ambient.rgb * Ka;
+    // The draw's light list holds at most the scene's light count, which bounds (and in specialized pipelines
+    // unrolls) the loop; skipped lights are those whose every term is exactly zero for this object.
     int lightCount = PL_SPECIALIZED ? PL_SPEC_LIGHT_COUNT : frame.options.x;
-    for (int i = 0; i < lightCount; ++i)
-        color += shadeLight(lights[i], P, N, V, Kd, material.specular.rgb, material.specular.w);
+    int list = material.flags.y, listed = int(lightList[list]);
+    for (int i = 0; i < lightCount && i < listed; ++i)
+        color += shadeLight(lights[lightList[list + 1 + i]], P, N, V, Kd, material.specular.rgb, material.specular.w);
     return color;
 }

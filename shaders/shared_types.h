@@ -56,7 +56,7 @@ struct MaterialPush {
     vec4 ambient;   // rgb: Ka
     vec4 diffuse;   // rgb: Kd
     vec4 specular;  // rgb: Ks; w: shininess n
-    ivec4 flags;    // x: PL_MATERIAL_* bits
+    ivec4 flags;    // x: PL_MATERIAL_* bits, y: where this draw's light list starts in LightListBlock
 };
 
 #ifdef __cplusplus

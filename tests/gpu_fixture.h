@@ -19,10 +19,11 @@ class Gpu : public ::testing::Test {
         EXPECT_EQ(ctx.validationMessages.load(), 0u) << "the validation layer reported messages (see stderr)";
     }
 
-    pl::GpuFrame render(const pl::Scene& scene, const pl::FrameSettings& settings) {
+    pl::GpuFrame render(const pl::Scene& scene, const pl::FrameSettings& settings, bool lightLists = true) {
         pl::Renderer r;
         pl::RendererOptions ro;
         ro.pipelineCachePath = "-";
+        ro.lightLists = lightLists;
         pl::createRenderer(r, ctx, scene, ro);
         pl::GpuFrame f = pl::renderFrame(r, scene, settings);
         pl::destroyRenderer(r);

@@ -5,9 +5,14 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 #include <sys/wait.h>
 
 namespace test {
+
+// Every scene in scenes/, as tools/make_scenes.py writes them.
+inline const std::vector<const char*> kScenes = {"lab08",    "multilight",    "materials",
+                                                 "triangle", "interpolation", "lights256"};
 
 inline std::string sourcePath(const std::string& relative) {
     return std::string(PHONGLAB_SOURCE_DIR) + "/" + relative;

@@ -56,8 +56,7 @@ TEST_P(EveryScene, MatchesTheReferenceOnCoveredPixels) {
                 c.stats.compared, c.agreement.total, c.stats.maxAbs, c.stats.meanAbs);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, EveryScene,
-                         ::testing::Values("lab08", "multilight", "materials", "triangle", "interpolation"));
+INSTANTIATE_TEST_SUITE_P(Scenes, EveryScene, ::testing::ValuesIn(test::kScenes));
 
 TEST_F(GpuRender, LabSpotLightsTheFloorUnderItAndNotOutsideTheCone) {
     Scene scene = loadScene(test::sourcePath("scenes/lab08.gltf"));

@@ -57,7 +57,7 @@ TEST(Scene, Lab08IsTheLabScene) {
 }
 
 TEST(Scene, EveryCommittedSceneLoads) {
-    for (const char* name : {"lab08", "multilight", "materials", "triangle", "interpolation"}) {
+    for (const char* name : test::kScenes) {
         Scene s = loadScene(test::sourcePath(std::string("scenes/") + name + ".gltf"));
         EXPECT_GT(s.triangleCount(), 0u) << name;
         EXPECT_TRUE(s.warnings.empty()) << name << ": " << s.warnings[0];

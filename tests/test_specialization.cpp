@@ -55,6 +55,40 @@ TEST(Effects, AttenuationOneZeroZeroNeedsNoAttenuationAndDirectionalNeedsNone) {
     EXPECT_EQ(effectsOf(s).switches, uint32_t(PL_EFFECT_DIRECTIONAL));
 }
 
+TEST(LightLists, FarLightsAreLeftOutAndNearOnesKept) {
+    Scene s = loadScene(test::sourcePath("scenes/lights256.gltf"));
+    std::vector<Bounds> bounds = drawBounds(s);
+    size_t kept = 0, total = 0;
+    for (const Bounds& b : bounds)
+        for (const Light& l : s.lights) {
+            kept += lightCanReach(l, b);
+            ++total;
+        }
+    // Each 2x2 floor tile or ball sees the few lights of its neighbourhood, not all 256.
+    EXPECT_LT(kept, total / 8) << kept << " of " << total;
+    EXPECT_GT(kept, bounds.size()) << "every draw keeps some light";
+    Bounds unit{glm::dvec3(0), 1.0};
+    Light l;
+    l.range = 2.0;
+    l.position = glm::dvec3(0, 0, 3.0); // 2 from the sphere's surface: the window is 0 there, but only just
+    EXPECT_TRUE(lightCanReach(l, unit)) << "no margin for float rounding";
+    l.position = glm::dvec3(0, 0, 3.1);
+    EXPECT_FALSE(lightCanReach(l, unit));
+    l.position = glm::dvec3(0, 0, 0.5); // inside
+    EXPECT_TRUE(lightCanReach(l, unit));
+    Light spot;
+    spot.type = LightType::Spot;
+    spot.position = glm::dvec3(0, 0, 5);
+    spot.outerCone = 0.1;
+    spot.direction = glm::dvec3(0, 0, -1); // at the sphere
+    EXPECT_TRUE(lightCanReach(spot, unit));
+    spot.direction = glm::dvec3(0, 0, 1); // away from it
+    EXPECT_FALSE(lightCanReach(spot, unit));
+    Light sun;
+    sun.type = LightType::Directional;
+    EXPECT_TRUE(lightCanReach(sun, unit));
+}
+
 // Floats equal or one unit in the last place apart.
 uint32_t ulpDistance(float a, float b) {
     int32_t ia, ib;
@@ -89,6 +123,15 @@ TEST_P(SpecializedEqualsUber, BitForBit) {
         differing += d != 0;
     }
     EXPECT_LE(worst, 1u) << differing << " channels differ";
+    // Light lists leave out only lights that add exactly zero: the same image bit for bit without them.
+    settings.uber = false;
+    GpuFrame unlisted = render(scene, settings, false);
+    EXPECT_EQ(unlisted.ids, specialized.ids);
+    // Compared as bits: lavapipe's noperspective NaN (docs/interpolation.md) must be the same NaN in both.
+    ASSERT_EQ(unlisted.color.rgb.size(), specialized.color.rgb.size());
+    EXPECT_EQ(
+        std::memcmp(unlisted.color.rgb.data(), specialized.color.rgb.data(), unlisted.color.rgb.size() * 4),
+        0);
 }
 
 std::string caseName(const ::testing::TestParamInfo<Case>& info) {
@@ -96,12 +139,12 @@ std::string caseName(const ::testing::TestParamInfo<Case>& info) {
     return std::string(s) + "_" + name(i) + "_" + name(l) + "_" + name(sp);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Scenes, SpecializedEqualsUber,
-    ::testing::Combine(::testing::Values("lab08", "multilight", "materials", "triangle", "interpolation"),
-                       ::testing::Values(Interp::Smooth, Interp::Flat, Interp::NoPerspective),
-                       ::testing::Values(Lighting::Fragment, Lighting::Vertex),
-                       ::testing::Values(Specular::Blinn, Specular::Phong)),
-    caseName);
+INSTANTIATE_TEST_SUITE_P(Scenes, SpecializedEqualsUber,
+                         ::testing::Combine(::testing::ValuesIn(test::kScenes),
+                                            ::testing::Values(Interp::Smooth, Interp::Flat,
+                                                              Interp::NoPerspective),
+                                            ::testing::Values(Lighting::Fragment, Lighting::Vertex),
+                                            ::testing::Values(Specular::Blinn, Specular::Phong)),
+                         caseName);
 
 } // namespace

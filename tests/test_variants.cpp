@@ -42,13 +42,13 @@ std::string variantName(const ::testing::TestParamInfo<VariantCase>& info) {
     return std::string(s) + "_" + name(i) + "_" + name(l) + "_" + name(sp);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Scenes, EveryVariant,
-    ::testing::Combine(::testing::Values("lab08", "multilight", "materials", "triangle", "interpolation"),
-                       ::testing::Values(Interp::Smooth, Interp::Flat, Interp::NoPerspective),
-                       ::testing::Values(Lighting::Fragment, Lighting::Vertex),
-                       ::testing::Values(Specular::Blinn, Specular::Phong)),
-    variantName);
+INSTANTIATE_TEST_SUITE_P(Scenes, EveryVariant,
+                         ::testing::Combine(::testing::ValuesIn(test::kScenes),
+                                            ::testing::Values(Interp::Smooth, Interp::Flat,
+                                                              Interp::NoPerspective),
+                                            ::testing::Values(Lighting::Fragment, Lighting::Vertex),
+                                            ::testing::Values(Specular::Blinn, Specular::Phong)),
+                         variantName);
 
 // ---- purpose-built scenes
 // ------------------------------------------------------------------------------------

@@ -17,6 +17,7 @@ ap.add_argument("--frames", type=int, default=300)
 ap.add_argument("--size", default="1280x720")
 ap.add_argument("--scene", default=str(ROOT / "scenes/lab08.gltf"))
 ap.add_argument("--pipeline", default="specialized", choices=["specialized", "uber"])
+ap.add_argument("--no-light-lists", action="store_true")
 args = ap.parse_args()
 xvfb = subprocess.Popen(["Xvfb", "-displayfd", "1", "-screen", "0", "1920x1080x24", "-nolisten", "tcp"],
                         stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
@@ -24,10 +25,11 @@ display = ":" + xvfb.stdout.readline().strip()
 try:
     env = dict(os.environ, DISPLAY=display)
     run = subprocess.run([args.exe, "view", args.scene, "--size", args.size, "--no-vsync", "--frames",
-                          str(args.frames), "--pipeline", args.pipeline], env=env, capture_output=True, text=True)
+                          str(args.frames), "--pipeline", args.pipeline] + (["--no-light-lists"] if args.no_light_lists else []), env=env, capture_output=True, text=True)
     info = subprocess.run([args.exe, "info"], capture_output=True, text=True).stdout
     print(next((l for l in info.splitlines() if l.startswith("chosen:")), ""),
           f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}; {os.cpu_count()} cores")
-    print(args.pipeline + ":", run.stderr.strip())
+    label = args.pipeline + (", no light lists" if args.no_light_lists else "")
+    print(f"{Path(args.scene).stem} {label}:", run.stderr.strip())
 finally:
     xvfb.terminate()

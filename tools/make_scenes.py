@@ -370,8 +370,44 @@ def interpolation():
     return g
 
 
+def lights256():
+    """256 colored point and spot lights with finite ranges over a tiled floor: what per-draw light lists and
+    specialization are measured on. Each floor tile is its own draw, so each sees only the lights near it."""
+    g = Gltf()
+    floor_m = g.material("floor", phong={"ambient": [0.2, 0.2, 0.2], "diffuse": [0.7, 0.7, 0.7],
+                                         "specular": [0.4, 0.4, 0.4], "shininess": 30})
+    ball_m = g.material("ball", phong={"ambient": [0.2, 0.2, 0.2], "diffuse": [0.8, 0.8, 0.8],
+                                       "specular": [0.8, 0.8, 0.8], "shininess": 60})
+    tp, tn, _, ti = grid(0, 2, 0, 2, 4, 4)
+    tile = g.mesh(tp, ti, floor_m, normals=tn, name="floor tile")
+    for j in range(8):
+        for i in range(8):
+            g.node("tile %d %d" % (i, j), tile, translation=(-8 + 2 * i, 0, -8 + 2 * j))
+    p, n, i = uv_sphere(12, 24, 0.35)
+    ball = g.mesh(p, i, ball_m, normals=n)
+    for k in range(16):
+        g.node("ball %d" % k, ball, translation=(-6 + 4 * (k % 4), 0.35, -6 + 4 * (k // 4)))
+    for j in range(16):
+        for i in range(16):
+            k = j * 16 + i
+            hue = k * 0.61803398875 % 1.0
+            color = [max(0.0, min(1.0, abs(hue * 6 - 3) - 1)), max(0.0, min(1.0, 2 - abs(hue * 6 - 2))),
+                     max(0.0, min(1.0, 2 - abs(hue * 6 - 4)))]
+            pos = (-7.5 + i, 0.6 + 0.2 * (k % 3), -7.5 + j)
+            if k % 4 == 0:
+                l = g.light("spot %d" % k, "spot", color, 1.5, attenuation=(1.0, 0.5, 1.0), range_=1.6,
+                            outer=math.radians(40))
+                g.node("light %d" % k, translation=pos, rotation=DOWN, light=l)
+            else:
+                l = g.light("point %d" % k, "point", color, 0.8, attenuation=(1.0, 0.5, 1.0), range_=1.2)
+                g.node("light %d" % k, translation=pos, light=l)
+    camera_node(g, "camera", (0, 9, 11), (0, 0, 0), yfov=55)
+    g.ambient((0.05, 0.05, 0.05))
+    return g
+
+
 SCENES = {"lab08": lab08, "multilight": multilight, "materials": materials, "triangle": triangle,
-          "interpolation": interpolation}
+          "interpolation": interpolation, "lights256": lights256}
 
 
 def main():

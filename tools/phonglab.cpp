@@ -385,6 +385,7 @@ int cmdView(int argc, char** argv) {
             "  --screenshot F.png         with --frames: write the last frame's image\n"
             "  --screenshot-dir DIR       where F12 writes phonglab-NNNN.png (default .)\n"
             "  --shaders DIR              GLSL that F5 recompiles (default: the source tree's shaders/)\n"
+            "  --no-light-lists           every object loops over every light (for benchmarks)\n"
             "  --interp, --lighting, --specular, --camera as for render\n%s",
             kDeviceOptions);
         return 0;
@@ -392,11 +393,12 @@ int cmdView(int argc, char** argv) {
     Args a = parse(argc, argv,
                    {"--size", "--interp", "--lighting", "--specular", "--camera", "--device", "--frames",
                     "--screenshot", "--screenshot-dir", "--shaders", "--pipeline"},
-                   {"--validation", "--no-vsync"});
+                   {"--validation", "--no-vsync", "--no-light-lists"});
     pl::ViewerOptions o;
     pl::FrameSettings f = frameSettings(a);
     o.variant = f.variant;
     o.uber = f.uber;
+    o.lightLists = !a.flag("--no-light-lists");
     if (a.has("--size")) o.width = f.width, o.height = f.height;
     if (a.positional.size() > 1) throw Usage("expects at most one SCENE");
     o.scenePath = a.positional.empty() ? "scenes/lab08.gltf" : a.positional[0];

@@ -659,6 +659,7 @@ int runViewer(const ViewerOptions& options) {
         PL_VK(glfwCreateWindowSurface(v.ctx.instance, v.window, nullptr, &v.surface));
         RendererOptions ro;
         ro.framesInFlight = kFramesInFlight;
+        ro.lightLists = options.lightLists;
         createRenderer(v.renderer, v.ctx, v.scene, ro);
         FrameSettings first;
         first.variant = v.variant;

@@ -18,7 +18,8 @@ struct ViewerOptions {
     std::string screenshotDir = "."; // where F12 writes phonglab-NNNN.png
     std::string shaderDir;           // where F5 reads the GLSL
     ShadingVariant variant;
-    bool uber = false; // the uber pipeline instead of specialized ones
+    bool uber = false;      // the uber pipeline instead of specialized ones
+    bool lightLists = true; // per-draw light lists
     ContextOptions context;
 };
 
