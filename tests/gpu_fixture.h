@@ -51,9 +51,10 @@ inline std::vector<uint8_t> coveredMask(const pl::GpuFrame& frame, size_t& count
 
 inline Agreement agreement(const pl::GpuFrame& gpu, const pl::ReferenceFrame& ref) {
     Agreement a;
-    a.total = gpu.ids.size();
-    a.mask.assign(a.total, 0);
-    for (size_t i = 0; i < a.total; ++i) {
+    a.mask.assign(gpu.ids.size(), 0);
+    for (size_t i = 0; i < gpu.ids.size(); ++i) {
+        if (ref.ids[i] == pl::kUncomparableId) continue; // counts neither way
+        ++a.total;
         if (gpu.ids[i] == ref.ids[i]) ++a.sameCoverage;
         if (gpu.ids[i] == ref.ids[i] && gpu.ids[i] != pl::kBackgroundId &&
             ref.ids[i] != pl::kUncomparableId) {

@@ -1,6 +1,7 @@
 #pragma once
 // Shared by the tests: paths, temporary files, and running the phonglab command as a user would.
 #include <array>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,34 @@ namespace test {
 // Every scene in scenes/, as tools/make_scenes.py writes them.
 inline const std::vector<const char*> kScenes = {"lab08",    "multilight",    "materials",
                                                  "triangle", "interpolation", "lights256"};
+
+// Every scene in scenes/hard/, one numerical hazard each.
+inline const std::vector<const char*> kHardScenes = {"256_lights_summed",       "back_faces",
+                                                     "degenerate_geometry",     "grazing_view",
+                                                     "half_vector_zero",        "intensity_1e6",
+                                                     "intensity_1e_8",          "lab08_offset_1e5",
+                                                     "lab08_offset_1e6",        "light_1e4_above_surface",
+                                                     "light_behind_surface",    "light_on_surface",
+                                                     "mirrored_scale",          "near_1e_4_far_1e6",
+                                                     "nonuniform_scale",        "shininess",
+                                                     "spot_cutoff_0_5deg",      "spot_cutoff_90deg",
+                                                     "spot_inner_equals_outer", "spot_unnormalized_direction",
+                                                     "subpixel_triangles"};
+
+// Both, as paths under scenes/ without the extension ("lab08", "hard/shininess", ...).
+inline std::vector<std::string> allScenes() {
+    std::vector<std::string> out(kScenes.begin(), kScenes.end());
+    for (const char* h : kHardScenes)
+        out.push_back(std::string("hard/") + h);
+    return out;
+}
+
+// A scene path as a test name: letters, digits and underscores only.
+inline std::string testName(std::string s) {
+    for (char& c : s)
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    return s;
+}
 
 inline std::string sourcePath(const std::string& relative) {
     return std::string(PHONGLAB_SOURCE_DIR) + "/" + relative;

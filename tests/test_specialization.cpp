@@ -98,12 +98,12 @@ uint32_t ulpDistance(float a, float b) {
     return uint32_t(std::abs(int64_t(ia) - int64_t(ib)));
 }
 
-using Case = std::tuple<const char*, Interp, Lighting, Specular>;
+using Case = std::tuple<std::string, Interp, Lighting, Specular>;
 class SpecializedEqualsUber : public test::Gpu, public ::testing::WithParamInterface<Case> {};
 
 TEST_P(SpecializedEqualsUber, BitForBit) {
     auto [sceneName, interp, lighting, specular] = GetParam();
-    Scene scene = loadScene(test::sourcePath(std::string("scenes/") + sceneName + ".gltf"));
+    Scene scene = loadScene(test::sourcePath("scenes/" + sceneName + ".gltf"));
     FrameSettings settings;
     settings.width = 128;
     settings.height = 96;
@@ -136,11 +136,11 @@ TEST_P(SpecializedEqualsUber, BitForBit) {
 
 std::string caseName(const ::testing::TestParamInfo<Case>& info) {
     auto [s, i, l, sp] = info.param;
-    return std::string(s) + "_" + name(i) + "_" + name(l) + "_" + name(sp);
+    return test::testName(s) + "_" + name(i) + "_" + name(l) + "_" + name(sp);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, SpecializedEqualsUber,
-                         ::testing::Combine(::testing::ValuesIn(test::kScenes),
+                         ::testing::Combine(::testing::ValuesIn(test::allScenes()),
                                             ::testing::Values(Interp::Smooth, Interp::Flat,
                                                               Interp::NoPerspective),
                                             ::testing::Values(Lighting::Fragment, Lighting::Vertex),

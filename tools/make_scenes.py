@@ -244,9 +244,11 @@ def camera_node(g, name, eye, target, yfov=50.0, znear=0.05, zfar=100.0):
 
 # ---- scenes -----------------------------------------------------------------------------------------------------
 
-def lab08():
-    """The lab's scene: a sphere, two rotated boxes, a floor, one spot light with a 30 degree cut-off."""
+def lab08(offset=None):
+    """The lab's scene: a sphere, two rotated boxes, a floor, one spot light with a 30 degree cut-off. With an
+    offset, everything (and the lab's camera, then explicit) sits under one node translated that far."""
     g = Gltf()
+    root = g.node("world offset", translation=offset) if offset else None
     gray = g.material("lab gray", kd=(0.5, 0.5, 0.5), phong={
         "ambient": [0.5, 0.5, 0.5], "diffuse": [0.5, 0.5, 0.5], "specular": [0.5, 0.5, 0.5], "shininess": 30})
     teal = g.material("lab teal", kd=(0.25, 0.75, 0.75), phong={
@@ -259,13 +261,17 @@ def lab08():
     p, n, _, i = grid(-5, 5, -5, 2, 40, 28)
     floor = g.mesh(p, i, gray, normals=n, name="floor")
     g.node("sphere", sphere, translation=(0, 1, 0),
-           extras={"phong": {"analytic": {"sphere": {"center": [0, 0, 0], "radius": 0.5}}}})
+           extras={"phong": {"analytic": {"sphere": {"center": [0, 0, 0], "radius": 0.5}}}}, parent=root)
     g.node("box right", cube_gray, translation=(2, 0.5, 0), rotation=quat_axis_angle((1, 0, 0), 60),
-           scale=(0.5, 0.5, 0.5))
-    g.node("box left", cube_teal, translation=(-2, 0.5, 0), rotation=quat_axis_angle((1, 1, 0), 60))
-    g.node("floor", floor)
+           scale=(0.5, 0.5, 0.5), parent=root)
+    g.node("box left", cube_teal, translation=(-2, 0.5, 0), rotation=quat_axis_angle((1, 1, 0), 60), parent=root)
+    g.node("floor", floor, parent=root)
     spot = g.light("lab spot", "spot", (1, 1, 1), 1.0, outer=math.radians(30))
-    g.node("spot light", translation=(0, 1, 1), rotation=DOWN, light=spot)
+    g.node("spot light", translation=(0, 1, 1), rotation=DOWN, light=spot, parent=root)
+    if offset:
+        cam = g.camera(60.0, 0.01, 200.0)
+        g.node("lab camera", camera=cam, translation=(0, 1.6, 2.5), rotation=quat_axis_angle((1, 0, 0), -15),
+               parent=root)
     g.ambient((0.25, 0.25, 0.25))
     return g
 
@@ -406,6 +412,237 @@ def lights256():
     return g
 
 
+# ---- scenes/hard/: one numerical hazard each -----------------------------------------------------------------
+
+def _stage(g, name="surface", shininess=30, double_sided=False, size=2.0, cells=8, specular=0.5):
+    """A lit gray floor facing +Y, and a camera looking down at it from the front."""
+    m = g.material(name, phong={"ambient": [0.2, 0.2, 0.2], "diffuse": [0.6, 0.6, 0.6],
+                                "specular": [specular] * 3, "shininess": shininess}, double_sided=double_sided)
+    p, n, _, i = grid(-size, size, -size, size, cells, cells)
+    g.node(name, g.mesh(p, i, m, normals=n))
+    camera_node(g, "camera", (0, 2.2, 2.6), (0, 0, 0), yfov=50)
+    g.ambient((0.1, 0.1, 0.1))
+    return m
+
+
+def hard_light_on_surface():
+    """A point light exactly on the floor: d = 0 at the light, L = 0, N.L = 0; f_att capped by max(..., 1e-4)."""
+    g = Gltf()
+    _stage(g)
+    g.node("light", translation=(0, 0, 0), light=g.light("on surface", "point", (1, 1, 1), 1.0))
+    return g
+
+
+def hard_light_1e4_above_surface():
+    """A point light 1e-4 above the floor with inverse-square attenuation: 1e8 at the closest point."""
+    g = Gltf()
+    _stage(g)
+    g.node("light", translation=(0.013, 1e-4, 0.021), light=g.light("just above", "point", (1, 1, 1), 1.0))
+    return g
+
+
+def hard_light_behind_surface():
+    """The light below a single-sided floor seen from above: N.L < 0, so no diffuse and no specular may leak."""
+    g = Gltf()
+    _stage(g, shininess=0)  # with n = 0, pow would give 1 everywhere if lum did not guard it
+    g.node("light", translation=(0, -0.5, 0), light=g.light("below", "point", (1, 1, 1), 2.0))
+    return g
+
+
+def hard_half_vector_zero():
+    """The light exactly behind the surface point the camera looks at (L = -V): the half vector vanishes."""
+    g = Gltf()
+    _stage(g, double_sided=True)
+    eye, target = (0, 2.2, 2.6), (0, 0, 0)
+    g.node("light", translation=tuple(2 * t - e for t, e in zip(target, eye)),
+           light=g.light("behind", "point", (1, 1, 1), 3.0))
+    return g
+
+
+def hard_shininess():
+    """Shininess 0, 0.5 and 10000 side by side: 0^0, a wide lobe, and a needle of a highlight."""
+    g = Gltf()
+    p, n, i = uv_sphere(24, 48, 0.45)
+    for k, shin in enumerate((0, 0.5, 10000)):
+        m = g.material("n = %g" % shin, phong={"ambient": [0.1, 0.1, 0.1], "diffuse": [0.4, 0.2, 0.2],
+                                               "specular": [1, 1, 1], "shininess": shin})
+        g.node("sphere n=%g" % shin, g.mesh(p, i, m, normals=n), translation=(-1.1 + 1.1 * k, 0.5, 0))
+    g.node("light", translation=(0.5, 2, 2), light=g.light("key", "point", (1, 1, 1), 4.0))
+    camera_node(g, "camera", (0, 0.8, 3.2), (0, 0.5, 0), yfov=45)
+    g.ambient((0.1, 0.1, 0.1))
+    return g
+
+
+def _spot_scene(outer_deg, inner_deg=0.0, scale=None):
+    g = Gltf()
+    _stage(g, cells=16)
+    l = g.light("spot", "spot", (1, 1, 1), 2.0, outer=math.radians(outer_deg), inner=math.radians(inner_deg),
+                attenuation=(1, 0, 0))
+    g.node("spot", translation=(0, 1, 0), rotation=DOWN, scale=scale, light=l)
+    return g
+
+
+def hard_spot_cutoff_0_5deg():
+    """A spot of 0.5 degrees: 1 - cos(cutoff) is 3.8e-5, so the falloff is a steep function of the angle."""
+    return _spot_scene(0.5)
+
+
+def hard_spot_cutoff_90deg():
+    """A 90 degree spot: cos(cutoff) = 0, the cone is a half-space."""
+    return _spot_scene(90)
+
+
+def hard_spot_inner_equals_outer():
+    """inner = outer: the denominator cos(inner) - cos(outer) is 0 and max(..., 1e-4) makes a hard edge."""
+    return _spot_scene(25, 25)
+
+
+def hard_spot_unnormalized_direction():
+    """The spot's node scales by 3: the transformed -Z is 3 long and must be normalized."""
+    return _spot_scene(30, 10, scale=(3, 3, 3))
+
+
+def _scaled_sphere(scale):
+    g = Gltf()
+    m = g.material("sphere", phong={"ambient": [0.2, 0.2, 0.2], "diffuse": [0.6, 0.5, 0.4],
+                                    "specular": [0.6, 0.6, 0.6], "shininess": 40})
+    p, n, i = uv_sphere(32, 64, 0.5)
+    g.node("scaled sphere", g.mesh(p, i, m, normals=n), translation=(0, 0.5, 0), scale=scale,
+           rotation=quat_axis_angle((1, 1, 0), 30))
+    g.node("light", translation=(1, 2, 2), light=g.light("key", "point", (1, 1, 1), 6.0))
+    camera_node(g, "camera", (0, 1.5, 4.5), (0, 0.5, 0), yfov=50)
+    g.ambient((0.1, 0.1, 0.1))
+    return g
+
+
+def hard_nonuniform_scale():
+    """Scale (1, 0.1, 5): normals need the inverse transpose, not the matrix itself."""
+    return _scaled_sphere((1, 0.1, 5))
+
+
+def hard_mirrored_scale():
+    """Scale (-1, 1, 1): a mirroring transform flips the winding, which must be flipped back."""
+    return _scaled_sphere((-1, 1, 1))
+
+
+def hard_degenerate_geometry():
+    """Zero-area triangles, a zero-length vertex normal, and a triangle whose vertex normals cancel."""
+    g = Gltf()
+    m = g.material("surface", phong={"ambient": [0.2, 0.2, 0.2], "diffuse": [0.6, 0.6, 0.6],
+                                     "specular": [0.5, 0.5, 0.5], "shininess": 20}, double_sided=True)
+    pos = [(-1, 0, 0), (0, 0, 0), (1, 0, 0),          # colinear: zero area
+           (0.5, 0.5, 0), (0.5, 0.5, 0), (0.5, 0.5, 0),  # one point: zero area
+           (-1.5, -0.8, 0), (-0.2, -0.8, 0), (-0.85, 0.6, 0),  # a zero-length normal at one vertex
+           (0.2, -0.8, 0), (1.5, -0.8, 0), (0.85, 0.6, 0)]     # opposing normals at two vertices
+    nrm = [(0, 0, 1)] * 6 + [(0, 0, 1), (0, 0, 0), (0, 0, 1)] + [(1, 0, 0.001), (-1, 0, 0.001), (0, 0, 1)]
+    g.node("degenerate", g.mesh(pos, list(range(12)), m, normals=nrm))
+    g.node("light", translation=(0.3, 0.4, 1.5), light=g.light("key", "point", (1, 1, 1), 2.0))
+    camera_node(g, "camera", (0, 0, 2.5), (0, 0, 0), yfov=60)
+    g.ambient((0.1, 0.1, 0.1))
+    return g
+
+
+def hard_lab08_offset_1e5():
+    """The lab scene, camera and light translated 1e5 units: float spacing there is about 8e-3."""
+    return lab08((1e5, 1e5, -1e5))
+
+
+def hard_lab08_offset_1e6():
+    """The lab scene translated 1e6 units: float spacing there is 0.0625."""
+    return lab08((1e6, -1e6, 1e6))
+
+
+def hard_grazing_view():
+    """A floor seen from 2 cm above: view angles within a degree of the surface."""
+    g = Gltf()
+    _stage(g, size=20, cells=40)
+    g.doc["cameras"].clear()
+    g.doc["nodes"] = [n for n in g.doc["nodes"] if "camera" not in n]
+    g.doc["scenes"][0]["nodes"] = list(range(len(g.doc["nodes"])))
+    camera_node(g, "camera", (0, 0.02, 8), (0, 0.0, -10), yfov=40, znear=0.01, zfar=100)
+    g.node("light", translation=(0, 1.5, -3), light=g.light("key", "point", (1, 1, 1), 3.0))
+    return g
+
+
+def hard_back_faces():
+    """A double-sided plane seen from behind, lit from behind: N is negated on the back face."""
+    g = Gltf()
+    m = g.material("double-sided", phong={"ambient": [0.2, 0.2, 0.2], "diffuse": [0.2, 0.6, 0.3],
+                                          "specular": [0.8, 0.8, 0.8], "shininess": 25}, double_sided=True)
+    p, n, _, i = grid(-1.5, 1.5, -1.5, 1.5, 6, 6)
+    g.node("plane", g.mesh(p, i, m, normals=n), rotation=quat_axis_angle((1, 0, 0), 90))  # faces -Z
+    g.node("light", translation=(0.4, 0.6, 2), light=g.light("key", "point", (1, 1, 1), 3.0))
+    camera_node(g, "camera", (0.5, 0.3, 3), (0, 0, 0), yfov=50)
+    g.ambient((0.1, 0.1, 0.1))
+    return g
+
+
+def hard_256_lights_summed():
+    """256 lights around one point, each 1/256 as bright: a long sum of small terms."""
+    g = Gltf()
+    _stage(g)
+    for k in range(256):
+        a = 2 * math.pi * k * 0.61803398875
+        r = 0.3 + 0.7 * (k / 255)
+        l = g.light("light %d" % k, "point", (1, 0.9, 0.8), 4.0 / 256)
+        g.node("light %d" % k, translation=(r * math.cos(a), 0.8 + 0.2 * math.sin(3 * a), r * math.sin(a)), light=l)
+    return g
+
+
+def hard_intensity_1e_8():
+    """A light of intensity 1e-8: every lit term is near float's smallest normal numbers."""
+    g = Gltf()
+    _stage(g)
+    g.doc["scenes"][0].pop("extras")
+    g.ambient((0, 0, 0))
+    g.node("light", translation=(0, 1, 0), light=g.light("faint", "point", (1, 1, 1), 1e-8))
+    return g
+
+
+def hard_intensity_1e6():
+    """A light of intensity 1e6: outputs far above 1, unclamped in the PFM."""
+    g = Gltf()
+    _stage(g)
+    g.node("light", translation=(0, 1, 0), light=g.light("blinding", "point", (1, 1, 1), 1e6))
+    return g
+
+
+def hard_near_1e_4_far_1e6():
+    """near 1e-4, far 1e6: depth precision over ten decades (reverse-Z float depth)."""
+    g = Gltf()
+    m = g.material("surface", phong={"ambient": [0.3, 0.3, 0.3], "diffuse": [0.6, 0.6, 0.6],
+                                     "specular": [0.3, 0.3, 0.3], "shininess": 20})
+    p, n, i = uv_sphere(16, 32, 1.0)
+    sphere = g.mesh(p, i, m, normals=n)
+    for k, (dist, radius) in enumerate(((0.01, 0.002), (1.0, 0.2), (100.0, 20.0), (1e5, 2e4))):
+        g.node("sphere %d" % k, sphere, translation=(-0.5 * dist + 0.33 * dist * k, 0, -dist),
+               scale=(radius, radius, radius))
+    g.node("light", rotation=look_rotation((0.3, -0.5, -1)), light=g.light("sun", "directional", (1, 1, 1), 1.0))
+    cam = g.camera(60.0, 1e-4, 1e6)
+    g.node("camera", camera=cam)
+    g.ambient((0.1, 0.1, 0.1))
+    return g
+
+
+def hard_subpixel_triangles():
+    """A 64x128 sphere so far away that its triangles are smaller than a pixel, beside a near one."""
+    g = Gltf()
+    m = g.material("sphere", phong={"ambient": [0.2, 0.2, 0.2], "diffuse": [0.7, 0.6, 0.5],
+                                    "specular": [0.5, 0.5, 0.5], "shininess": 30})
+    p, n, i = uv_sphere(64, 128, 1.0)
+    s = g.mesh(p, i, m, normals=n)
+    g.node("far sphere", s, translation=(0.6, 0, -40), scale=(0.5, 0.5, 0.5))
+    g.node("near sphere", s, translation=(-0.5, 0, -4), scale=(0.5, 0.5, 0.5))
+    g.node("light", translation=(2, 3, 2), light=g.light("key", "point", (1, 1, 1), 30.0, attenuation=(1, 0, 0.01)))
+    cam = g.camera(30.0, 0.1, 100.0)
+    g.node("camera", camera=cam)
+    g.ambient((0.1, 0.1, 0.1))
+    return g
+
+
+HARD = {name[len("hard_"):]: fn for name, fn in sorted(globals().items()) if name.startswith("hard_")}
+
+
 SCENES = {"lab08": lab08, "multilight": multilight, "materials": materials, "triangle": triangle,
           "interpolation": interpolation, "lights256": lights256}
 
@@ -415,8 +652,10 @@ def main():
     out = ROOT / "scenes"
     out.mkdir(exist_ok=True)
     stale = []
-    for name, make in SCENES.items():
-        path = out / (name + ".gltf")
+    (out / "hard").mkdir(exist_ok=True)
+    jobs = [(out / (n + ".gltf"), f) for n, f in SCENES.items()] + [(out / "hard" / (n + ".gltf"), f)
+                                                                    for n, f in HARD.items()]
+    for path, make in jobs:
         text = make().text()
         if check:
             if not path.exists() or path.read_text() != text:

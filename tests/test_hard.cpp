@@ -1,0 +1,196 @@
+// scenes/hard/: each scene names one numerical hazard (see tools/make_scenes.py for what and why). For every one,
+// in every variant, on lavapipe with validation: no NaN or infinity, agreement with the reference, continuity
+// under a tiny change of the hazardous parameter, and independence from where in the world the scene sits.
+#include "gpu_fixture.h"
+#include "helpers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
+namespace {
+
+using namespace pl;
+using glm::dvec3;
+
+
+Scene loadHard(const std::string& name) { return loadScene(test::sourcePath("scenes/hard/" + name + ".gltf")); }
+
+// The usual 2e-3, relative where the color itself exceeds 1 (float carries 24 bits, whatever the magnitude).
+double allowed(double reference) { return 2e-3 * std::max(1.0, std::abs(reference)); }
+
+// Where a light sits within float spacing of a surface, the exact image depends on the last bits of the shaded
+// position (the lit term near the light goes as h / d^3 in the light's height h), and no float renderer can match
+// the double reference there. For those scenes the test asks for backward stability instead: the GPU may differ
+// from the exact image by as much as the exact image changes when the light moves by the float spacing of the
+// camera-relative coordinates (1e-6 here), on top of the usual tolerance.
+const std::vector<std::string> kIllConditioned = {"light_on_surface", "light_1e4_above_surface"};
+constexpr double kPositionSpacing = 1e-6;
+
+std::vector<double> conditioning(const std::string& name, const Scene& scene, const FrameSettings& settings,
+                                 const ReferenceFrame& ref) {
+    std::vector<double> spread(ref.color.rgb.size(), 0.0);
+    if (std::find(kIllConditioned.begin(), kIllConditioned.end(), name) == kIllConditioned.end()) return spread;
+    for (int axis = 0; axis < 3; ++axis)
+        for (double sign : {-1.0, 1.0}) {
+            Scene moved = scene;
+            for (Light& l : moved.lights) l.position[axis] += sign * kPositionSpacing;
+            ReferenceFrame r = renderReference(moved, settings);
+            for (size_t c = 0; c < spread.size(); ++c)
+                spread[c] = std::max(spread[c], std::abs(double(r.color.rgb[c]) - ref.color.rgb[c]));
+        }
+    return spread;
+}
+
+struct Mismatch {
+    size_t compared = 0, over = 0;
+    double worst = 0; // largest |gpu - ref| / allowed(ref)
+};
+
+Mismatch compare(const GpuFrame& gpu, const ReferenceFrame& ref, const std::vector<uint8_t>& mask,
+                 const std::vector<double>& spread) {
+    Mismatch m;
+    for (size_t i = 0; i < mask.size(); ++i) {
+        if (!mask[i]) continue;
+        ++m.compared;
+        double pixelWorst = 0;
+        for (int k = 0; k < 3; ++k) {
+            double r = ref.color.rgb[i * 3 + size_t(k)], g = gpu.color.rgb[i * 3 + size_t(k)];
+            double e = std::abs(g - r) / (allowed(r) + spread[i * 3 + size_t(k)]);
+            pixelWorst = std::max(pixelWorst, std::isfinite(e) ? e : INFINITY);
+        }
+        m.worst = std::max(m.worst, pixelWorst);
+        m.over += pixelWorst > 1.0;
+    }
+    return m;
+}
+
+FrameSettings small(ShadingVariant v) {
+    FrameSettings s;
+    s.width = 128;
+    s.height = 96;
+    s.variant = v;
+    return s;
+}
+
+using Case = std::tuple<const char*, Interp, Lighting, Specular>;
+class EveryHardScene : public test::Gpu, public ::testing::WithParamInterface<Case> {};
+
+TEST_P(EveryHardScene, FiniteAndMatchesTheReference) {
+    auto [name, interp, lighting, specular] = GetParam();
+    Scene scene = loadHard(name);
+    FrameSettings settings = small({interp, lighting, specular});
+    GpuFrame gpu = render(scene, settings);
+    ReferenceFrame ref = renderReference(scene, settings);
+    for (size_t i = 0; i < gpu.ids.size(); ++i) {
+        for (int k = 0; k < 3; ++k) ASSERT_TRUE(std::isfinite(ref.color.rgb[i * 3 + size_t(k)])) << "reference";
+        // lavapipe's clipper gives noperspective varyings NaN on clipped triangles (docs/interpolation.md): those
+        // pixels, and only those, the reference marks not comparable.
+        if (ref.ids[i] == kUncomparableId) continue;
+        for (int k = 0; k < 3; ++k)
+            ASSERT_TRUE(std::isfinite(gpu.color.rgb[i * 3 + size_t(k)]))
+                << "pixel " << i % settings.width << "," << i / settings.width;
+    }
+    test::Agreement a = test::agreement(gpu, ref);
+    Mismatch m = compare(gpu, ref, a.mask, conditioning(name, scene, settings, ref));
+    EXPECT_LE(m.worst, 1.0) << m.over << " of " << m.compared << " pixels over";
+    EXPECT_GT(double(a.sameCoverage) / double(a.total), 0.95) << "coverage differs";
+}
+
+std::string caseName(const ::testing::TestParamInfo<Case>& info) {
+    auto [s, i, l, sp] = info.param;
+    return std::string(s) + "_" + name(i) + "_" + name(l) + "_" + name(sp);
+}
+
+INSTANTIATE_TEST_SUITE_P(Hard, EveryHardScene,
+                         ::testing::Combine(::testing::ValuesIn(test::kHardScenes),
+                                            ::testing::Values(Interp::Smooth, Interp::Flat, Interp::NoPerspective),
+                                            ::testing::Values(Lighting::Fragment, Lighting::Vertex),
+                                            ::testing::Values(Specular::Blinn, Specular::Phong)),
+                         caseName);
+
+// ---- continuity: a tiny change of the hazard changes the GPU image as it changes the exact one ----------------
+
+struct Perturbation {
+    const char* scene;
+    const char* what;
+    void (*apply)(Scene&);
+};
+
+const Perturbation kPerturbations[] = {
+    {"light_on_surface", "light moved 1e-5 off the surface", [](Scene& s) { s.lights[0].position.y += 1e-5; }},
+    {"light_1e4_above_surface", "light moved by 1e-5", [](Scene& s) { s.lights[0].position.x += 1e-5; }},
+    {"half_vector_zero", "light moved by 1e-5", [](Scene& s) { s.lights[0].position += dvec3(1e-5); }},
+    {"spot_cutoff_0_5deg", "cut-off widened by 1e-4 degrees",
+     [](Scene& s) { s.lights[0].outerCone += 1e-4 * M_PI / 180; }},
+    {"spot_inner_equals_outer", "inner cone narrowed by 1e-4 degrees",
+     [](Scene& s) { s.lights[0].innerCone -= 1e-4 * M_PI / 180; }},
+    {"spot_cutoff_90deg", "cut-off narrowed by 1e-4 degrees", [](Scene& s) { s.lights[0].outerCone -= 1e-4 * M_PI / 180; }},
+    {"shininess", "shininess 0 -> 1e-5", [](Scene& s) { s.materials[0].shininess = 1e-5; }},
+};
+
+class Continuity : public test::Gpu, public ::testing::WithParamInterface<Perturbation> {};
+
+TEST_P(Continuity, NoGuardMakesThePictureJump) {
+    const Perturbation& p = GetParam();
+    for (Lighting lighting : {Lighting::Fragment, Lighting::Vertex}) {
+        FrameSettings settings = small({Interp::Smooth, lighting, Specular::Blinn});
+        Scene before = loadHard(p.scene), after = before;
+        p.apply(after);
+        GpuFrame g0 = render(before, settings), g1 = render(after, settings);
+        ReferenceFrame r0 = renderReference(before, settings), r1 = renderReference(after, settings);
+        std::vector<double> s0 = conditioning(p.scene, before, settings, r0), s1 = conditioning(p.scene, after, settings, r1);
+        double worst = 0;
+        for (size_t i = 0; i < g0.ids.size(); ++i) {
+            if (g0.ids[i] == kBackgroundId || g0.ids[i] != r0.ids[i] || g1.ids[i] != r1.ids[i] || g0.ids[i] != g1.ids[i])
+                continue;
+            for (int k = 0; k < 3; ++k) {
+                size_t c = i * 3 + size_t(k);
+                double gpuChange = double(g1.color.rgb[c]) - g0.color.rgb[c];
+                double exactChange = double(r1.color.rgb[c]) - r0.color.rgb[c];
+                // The GPU's change may differ from the exact change only by the two images' own tolerances.
+                double bound = allowed(r0.color.rgb[c]) + allowed(r1.color.rgb[c]) + s0[c] + s1[c];
+                worst = std::max(worst, std::abs(gpuChange - exactChange) / bound);
+            }
+        }
+        EXPECT_LE(worst, 1.0) << p.scene << ": " << p.what << " (" << name(lighting) << ")";
+    }
+}
+
+std::string perturbationName(const ::testing::TestParamInfo<Perturbation>& p) { return p.param.scene; }
+
+INSTANTIATE_TEST_SUITE_P(Hard, Continuity, ::testing::ValuesIn(kPerturbations), perturbationName);
+
+// ---- far from the origin: lighting is computed relative to the camera --------------------------------------------
+
+class FarFromTheOrigin : public test::Gpu, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(FarFromTheOrigin, EqualsTheLabAtTheOriginWithin2Of255) {
+    Scene origin = loadScene(test::sourcePath("scenes/lab08.gltf"));
+    Scene far = loadHard(GetParam());
+    for (Lighting lighting : {Lighting::Fragment, Lighting::Vertex}) {
+        FrameSettings settings = small({Interp::Smooth, lighting, Specular::Blinn});
+        settings.width = 160;
+        settings.height = 120;
+        GpuFrame a = render(origin, settings), b = render(far, settings);
+        size_t same = 0, covered = 0;
+        double worst = 0;
+        for (size_t i = 0; i < a.ids.size(); ++i) {
+            same += a.ids[i] == b.ids[i];
+            if (a.ids[i] == kBackgroundId || a.ids[i] != b.ids[i]) continue;
+            ++covered;
+            for (int k = 0; k < 3; ++k) {
+                double x = std::clamp(double(a.color.rgb[i * 3 + size_t(k)]), 0.0, 1.0);
+                double y = std::clamp(double(b.color.rgb[i * 3 + size_t(k)]), 0.0, 1.0);
+                worst = std::max(worst, std::abs(x - y));
+            }
+        }
+        EXPECT_GT(covered, 5000u);
+        EXPECT_GT(double(same) / double(a.ids.size()), 0.97) << "the geometry moved on screen";
+        EXPECT_LE(worst, 2.0 / 255.0) << GetParam() << " " << name(lighting);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Hard, FarFromTheOrigin, ::testing::Values("lab08_offset_1e5", "lab08_offset_1e6"));
+
+} // namespace
