@@ -10,6 +10,14 @@ endif()
 
 option(PHONGLAB_WERROR "Treat warnings as errors" OFF)
 option(PHONGLAB_TESTS "Build the tests" ON)
+option(PHONGLAB_FUZZ "Build the libFuzzer target for the scene loader (clang)" OFF)
+set(PHONGLAB_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
+if(PHONGLAB_SANITIZE)
+  # vptr checks need RTTI, which Debian's glslang is built without.
+  add_compile_options(-fsanitize=${PHONGLAB_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all
+                      -fno-sanitize=vptr)
+  add_link_options(-fsanitize=${PHONGLAB_SANITIZE})
+endif()
 
 find_package(Threads REQUIRED)
 find_package(Vulkan REQUIRED)
@@ -71,6 +79,15 @@ target_link_libraries(phonglab PRIVATE phonglab_engine glfw PkgConfig::IMGUI)
 target_include_directories(phonglab PRIVATE /usr/include/imgui/backends)
 target_compile_definitions(phonglab PRIVATE PHONGLAB_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
 phonglab_warnings(phonglab)
+
+if(PHONGLAB_FUZZ)
+  # The loader alone, instrumented: scene.cpp is compiled into the target with the fuzzer's coverage.
+  add_executable(phonglab_fuzz_scene tests/fuzz_scene_loader.cpp engine/scene.cpp)
+  target_include_directories(phonglab_fuzz_scene PRIVATE engine)
+  target_link_libraries(phonglab_fuzz_scene PRIVATE TinyGLTF::TinyGLTF glm::glm)
+  target_compile_options(phonglab_fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
+  target_link_options(phonglab_fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()
 
 if(PHONGLAB_TESTS)
   enable_testing()

@@ -465,22 +465,53 @@ Camera labCamera() {
     return cam;
 }
 
+namespace {
+
+// The profile, applied to a parsed model. `path` names the file in errors.
+Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadOptions& options);
+
+[[noreturn]] void parseFailure(const std::string& path, const std::string& err) {
+    std::string first = err.substr(0, err.find('\n'));
+    while (!first.empty() && (first.back() == '\r' || first.back() == ' '))
+        first.pop_back();
+    throw Error(path + ": " + (first.empty() ? "cannot be read as glTF" : first));
+}
+
+bool isBinaryName(const std::string& path) {
+    return path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
+}
+
+} // namespace
+
 Scene loadScene(const std::string& path, const LoadOptions& options) {
-    Checker c{path};
     tinygltf::Model model;
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(skipImages, nullptr);
     std::string err, warn;
-    bool binary = path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
-    bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                     : loader.LoadASCIIFromFile(&model, &err, &warn, path);
-    if (!ok) {
-        std::string first = err.substr(0, err.find('\n'));
-        while (!first.empty() && (first.back() == '\r' || first.back() == ' '))
-            first.pop_back();
-        throw Error(path + ": " + (first.empty() ? "cannot be read as glTF" : first));
-    }
+    bool ok = isBinaryName(path) ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                                 : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    if (!ok) parseFailure(path, err);
+    return flatten(path, model, options);
+}
 
+Scene loadSceneFromMemory(const std::string& name, const unsigned char* data, size_t size,
+                          const std::string& baseDir, const LoadOptions& options) {
+    tinygltf::Model model;
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(skipImages, nullptr);
+    std::string err, warn;
+    bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
+    bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, unsigned(size), baseDir)
+                     : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data),
+                                                  unsigned(size), baseDir);
+    if (!ok) parseFailure(name, err);
+    return flatten(name, model, options);
+}
+
+namespace {
+
+Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadOptions& options) {
+    Checker c{path};
     static const std::set<std::string> supported = {"KHR_lights_punctual", "KHR_materials_unlit"};
     for (const std::string& ext : model.extensionsRequired)
         if (!supported.count(ext)) c.fail("extensionsRequired", ext + " is not supported by phonglab");
@@ -599,4 +630,5 @@ Scene loadScene(const std::string& path, const LoadOptions& options) {
     return scene;
 }
 
+} // namespace
 } // namespace pl

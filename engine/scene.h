@@ -79,6 +79,10 @@ struct LoadOptions {
 
 // Throws pl::Error("FILE: element: problem") for anything the profile rejects.
 Scene loadScene(const std::string& path, const LoadOptions& options = {});
+// The same from bytes in memory (.gltf text or .glb); `name` stands for the file in errors, external buffers
+// are looked up under baseDir. For the fuzzer.
+Scene loadSceneFromMemory(const std::string& name, const unsigned char* data, size_t size,
+                          const std::string& baseDir, const LoadOptions& options = {});
 
 // The lab's camera, used when the file has none.
 Camera labCamera();

@@ -39,3 +39,4 @@ if(XVFB AND XDOTOOL)
 else()
   message(WARNING "Xvfb or xdotool missing: the viewer's window tests are not registered (tools/setup.sh installs them)")
 endif()
+

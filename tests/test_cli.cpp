@@ -58,7 +58,8 @@ TEST(Cli, BadUsageExitsTwo) {
     for (std::string args : std::vector<std::string>{
              "", "nonsense", "render", "render " + scene, "render " + scene + " --out x.png --size 0x5",
              "render " + scene + " --out x.png --interp wobbly", "render " + scene + " --frobnicate",
-             "diff onlyone.png"}) {
+             "diff onlyone.png", "render " + scene + " --out x.png --camera one",
+             "view " + scene + " --frames 0", "reference " + scene + " --float x.pfm --threads 2x"}) {
         auto r = test::runPhonglab(args, dir);
         EXPECT_EQ(r.status, 2) << args << ": " << r.err;
         if (!args.empty()) {
@@ -87,6 +88,12 @@ TEST(Cli, DiffPassesEqualImagesAndFailsDifferentOnes) {
     pl::writePfm((dir / "a.pfm").string(), a);
     pl::writePfm((dir / "b.pfm").string(), b);
     EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "a.png"), dir).status, 0);
+    EXPECT_EQ(
+        test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "b.png") + " --max-diff 1x", dir).status,
+        2);
+    EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "b.png") + " --max-pixels -1", dir)
+                  .status,
+              2);
     EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "b.png"), dir).status, 1);
     // Two pixels differ; one by 2 steps, one by 128.
     EXPECT_EQ(test::runPhonglab("diff " + q(dir / "a.png") + " " + q(dir / "b.png") + " --max-pixels 2", dir)

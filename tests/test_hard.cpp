@@ -1,6 +1,7 @@
-// scenes/hard/: each scene names one numerical hazard (see tools/make_scenes.py for what and why). For every one,
-// in every variant, on lavapipe with validation: no NaN or infinity, agreement with the reference, continuity
-// under a tiny change of the hazardous parameter, and independence from where in the world the scene sits.
+// scenes/hard/: each scene names one numerical hazard (see tools/make_scenes.py for what and why). For every
+// one, in every variant, on lavapipe with validation: no NaN or infinity, agreement with the reference,
+// continuity under a tiny change of the hazardous parameter, and independence from where in the world the
+// scene sits.
 #include "gpu_fixture.h"
 #include "helpers.h"
 
@@ -13,28 +14,33 @@ namespace {
 using namespace pl;
 using glm::dvec3;
 
-
-Scene loadHard(const std::string& name) { return loadScene(test::sourcePath("scenes/hard/" + name + ".gltf")); }
+Scene loadHard(const std::string& name) {
+    return loadScene(test::sourcePath("scenes/hard/" + name + ".gltf"));
+}
 
 // The usual 2e-3, relative where the color itself exceeds 1 (float carries 24 bits, whatever the magnitude).
-double allowed(double reference) { return 2e-3 * std::max(1.0, std::abs(reference)); }
+double allowed(double reference) {
+    return 2e-3 * std::max(1.0, std::abs(reference));
+}
 
-// Where a light sits within float spacing of a surface, the exact image depends on the last bits of the shaded
-// position (the lit term near the light goes as h / d^3 in the light's height h), and no float renderer can match
-// the double reference there. For those scenes the test asks for backward stability instead: the GPU may differ
-// from the exact image by as much as the exact image changes when the light moves by the float spacing of the
-// camera-relative coordinates (1e-6 here), on top of the usual tolerance.
+// Where a light sits within float spacing of a surface, the exact image depends on the last bits of the
+// shaded position (the lit term near the light goes as h / d^3 in the light's height h), and no float
+// renderer can match the double reference there. For those scenes the test asks for backward stability
+// instead: the GPU may differ from the exact image by as much as the exact image changes when the light moves
+// by the float spacing of the camera-relative coordinates (1e-6 here), on top of the usual tolerance.
 const std::vector<std::string> kIllConditioned = {"light_on_surface", "light_1e4_above_surface"};
 constexpr double kPositionSpacing = 1e-6;
 
 std::vector<double> conditioning(const std::string& name, const Scene& scene, const FrameSettings& settings,
                                  const ReferenceFrame& ref) {
     std::vector<double> spread(ref.color.rgb.size(), 0.0);
-    if (std::find(kIllConditioned.begin(), kIllConditioned.end(), name) == kIllConditioned.end()) return spread;
+    if (std::find(kIllConditioned.begin(), kIllConditioned.end(), name) == kIllConditioned.end())
+        return spread;
     for (int axis = 0; axis < 3; ++axis)
         for (double sign : {-1.0, 1.0}) {
             Scene moved = scene;
-            for (Light& l : moved.lights) l.position[axis] += sign * kPositionSpacing;
+            for (Light& l : moved.lights)
+                l.position[axis] += sign * kPositionSpacing;
             ReferenceFrame r = renderReference(moved, settings);
             for (size_t c = 0; c < spread.size(); ++c)
                 spread[c] = std::max(spread[c], std::abs(double(r.color.rgb[c]) - ref.color.rgb[c]));
@@ -83,9 +89,10 @@ TEST_P(EveryHardScene, FiniteAndMatchesTheReference) {
     GpuFrame gpu = render(scene, settings);
     ReferenceFrame ref = renderReference(scene, settings);
     for (size_t i = 0; i < gpu.ids.size(); ++i) {
-        for (int k = 0; k < 3; ++k) ASSERT_TRUE(std::isfinite(ref.color.rgb[i * 3 + size_t(k)])) << "reference";
-        // lavapipe's clipper gives noperspective varyings NaN on clipped triangles (docs/interpolation.md): those
-        // pixels, and only those, the reference marks not comparable.
+        for (int k = 0; k < 3; ++k)
+            ASSERT_TRUE(std::isfinite(ref.color.rgb[i * 3 + size_t(k)])) << "reference";
+        // lavapipe's clipper gives noperspective varyings NaN on clipped triangles (docs/interpolation.md):
+        // those pixels, and only those, the reference marks not comparable.
         if (ref.ids[i] == kUncomparableId) continue;
         for (int k = 0; k < 3; ++k)
             ASSERT_TRUE(std::isfinite(gpu.color.rgb[i * 3 + size_t(k)]))
@@ -104,12 +111,14 @@ std::string caseName(const ::testing::TestParamInfo<Case>& info) {
 
 INSTANTIATE_TEST_SUITE_P(Hard, EveryHardScene,
                          ::testing::Combine(::testing::ValuesIn(test::kHardScenes),
-                                            ::testing::Values(Interp::Smooth, Interp::Flat, Interp::NoPerspective),
+                                            ::testing::Values(Interp::Smooth, Interp::Flat,
+                                                              Interp::NoPerspective),
                                             ::testing::Values(Lighting::Fragment, Lighting::Vertex),
                                             ::testing::Values(Specular::Blinn, Specular::Phong)),
                          caseName);
 
-// ---- continuity: a tiny change of the hazard changes the GPU image as it changes the exact one ----------------
+// ---- continuity: a tiny change of the hazard changes the GPU image as it changes the exact one
+// ----------------
 
 struct Perturbation {
     const char* scene;
@@ -118,14 +127,16 @@ struct Perturbation {
 };
 
 const Perturbation kPerturbations[] = {
-    {"light_on_surface", "light moved 1e-5 off the surface", [](Scene& s) { s.lights[0].position.y += 1e-5; }},
+    {"light_on_surface", "light moved 1e-5 off the surface",
+     [](Scene& s) { s.lights[0].position.y += 1e-5; }},
     {"light_1e4_above_surface", "light moved by 1e-5", [](Scene& s) { s.lights[0].position.x += 1e-5; }},
     {"half_vector_zero", "light moved by 1e-5", [](Scene& s) { s.lights[0].position += dvec3(1e-5); }},
     {"spot_cutoff_0_5deg", "cut-off widened by 1e-4 degrees",
      [](Scene& s) { s.lights[0].outerCone += 1e-4 * M_PI / 180; }},
     {"spot_inner_equals_outer", "inner cone narrowed by 1e-4 degrees",
      [](Scene& s) { s.lights[0].innerCone -= 1e-4 * M_PI / 180; }},
-    {"spot_cutoff_90deg", "cut-off narrowed by 1e-4 degrees", [](Scene& s) { s.lights[0].outerCone -= 1e-4 * M_PI / 180; }},
+    {"spot_cutoff_90deg", "cut-off narrowed by 1e-4 degrees",
+     [](Scene& s) { s.lights[0].outerCone -= 1e-4 * M_PI / 180; }},
     {"shininess", "shininess 0 -> 1e-5", [](Scene& s) { s.materials[0].shininess = 1e-5; }},
 };
 
@@ -139,10 +150,12 @@ TEST_P(Continuity, NoGuardMakesThePictureJump) {
         p.apply(after);
         GpuFrame g0 = render(before, settings), g1 = render(after, settings);
         ReferenceFrame r0 = renderReference(before, settings), r1 = renderReference(after, settings);
-        std::vector<double> s0 = conditioning(p.scene, before, settings, r0), s1 = conditioning(p.scene, after, settings, r1);
+        std::vector<double> s0 = conditioning(p.scene, before, settings, r0),
+                            s1 = conditioning(p.scene, after, settings, r1);
         double worst = 0;
         for (size_t i = 0; i < g0.ids.size(); ++i) {
-            if (g0.ids[i] == kBackgroundId || g0.ids[i] != r0.ids[i] || g1.ids[i] != r1.ids[i] || g0.ids[i] != g1.ids[i])
+            if (g0.ids[i] == kBackgroundId || g0.ids[i] != r0.ids[i] || g1.ids[i] != r1.ids[i] ||
+                g0.ids[i] != g1.ids[i])
                 continue;
             for (int k = 0; k < 3; ++k) {
                 size_t c = i * 3 + size_t(k);
@@ -157,11 +170,14 @@ TEST_P(Continuity, NoGuardMakesThePictureJump) {
     }
 }
 
-std::string perturbationName(const ::testing::TestParamInfo<Perturbation>& p) { return p.param.scene; }
+std::string perturbationName(const ::testing::TestParamInfo<Perturbation>& p) {
+    return p.param.scene;
+}
 
 INSTANTIATE_TEST_SUITE_P(Hard, Continuity, ::testing::ValuesIn(kPerturbations), perturbationName);
 
-// ---- far from the origin: lighting is computed relative to the camera --------------------------------------------
+// ---- far from the origin: lighting is computed relative to the camera
+// --------------------------------------------
 
 class FarFromTheOrigin : public test::Gpu, public ::testing::WithParamInterface<const char*> {};
 

@@ -102,6 +102,28 @@ bool wantsHelp(int argc, char** argv) {
     return false;
 }
 
+// A whole-string number option; `end` must point into a string that outlives the check (a copy, not a.get()'s
+// temporary, which AddressSanitizer caught once).
+double realOption(const Args& a, const std::string& key, double fallback, double min) {
+    if (!a.has(key)) return fallback;
+    std::string text = a.get(key);
+    char* end = nullptr;
+    double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end || !(v >= min))
+        throw Usage(key + ": '" + text + "' is not a number >= " + std::to_string(min));
+    return v;
+}
+
+long long countOption(const Args& a, const std::string& key, long long fallback, long long min) {
+    if (!a.has(key)) return fallback;
+    std::string text = a.get(key);
+    char* end = nullptr;
+    long long v = std::strtoll(text.c_str(), &end, 10);
+    if (text.empty() || *end || v < min)
+        throw Usage(key + ": '" + text + "' is not a whole number >= " + std::to_string(min));
+    return v;
+}
+
 void parseSize(const std::string& s, uint32_t& w, uint32_t& h) {
     unsigned a = 0, b = 0;
     char x = 0, extra = 0;
@@ -149,12 +171,7 @@ pl::FrameSettings frameSettings(const Args& a) {
 pl::Scene loadFor(const Args& a) {
     if (a.positional.size() != 1) throw Usage("expects exactly one SCENE");
     pl::LoadOptions o;
-    if (a.has("--camera")) {
-        char* end = nullptr;
-        long v = std::strtol(a.get("--camera").c_str(), &end, 10);
-        if (*end || v < 0) throw Usage("--camera: '" + a.get("--camera") + "' is not a camera index");
-        o.cameraIndex = int(v);
-    }
+    o.cameraIndex = int(countOption(a, "--camera", -1, 0));
     pl::Scene scene = pl::loadScene(a.positional[0], o);
     for (const std::string& w : scene.warnings)
         std::fprintf(stderr, "phonglab: warning: %s\n", w.c_str());
@@ -257,7 +274,7 @@ int cmdReference(int argc, char** argv) {
     pl::Scene scene = loadFor(a);
     pl::ReferenceOptions ro;
     ro.analytic = a.flag("--analytic");
-    if (a.has("--threads")) ro.threads = unsigned(std::max(1, std::atoi(a.get("--threads").c_str())));
+    ro.threads = unsigned(countOption(a, "--threads", 0, 1));
     pl::ReferenceFrame frame = pl::renderReference(scene, settings, ro);
     std::vector<std::pair<std::string, std::function<void()>>> outputs;
     if (a.has("--float"))
@@ -290,13 +307,8 @@ int cmdDiff(int argc, char** argv) {
                         std::to_string(y.height) + " differs from " + a.positional[0] + "'s " +
                         std::to_string(x.width) + "x" + std::to_string(x.height));
     bool eightBit = !pl::isPfm(a.positional[0]) && !pl::isPfm(a.positional[1]);
-    char* end = nullptr;
-    double maxDiff = std::strtod(a.get("--max-diff", "0").c_str(), &end);
-    if (*end || !(maxDiff >= 0))
-        throw Usage("--max-diff: '" + a.get("--max-diff") + "' is not a number >= 0");
-    long long maxPixels = std::strtoll(a.get("--max-pixels", "0").c_str(), &end, 10);
-    if (*end || maxPixels < 0)
-        throw Usage("--max-pixels: '" + a.get("--max-pixels") + "' is not a count >= 0");
+    double maxDiff = realOption(a, "--max-diff", 0.0, 0.0);
+    long long maxPixels = countOption(a, "--max-pixels", 0, 0);
     // In 8-bit mode the limit is in steps; half a step of slack absorbs the /255 rounding of the decode.
     double limit = eightBit ? (maxDiff + 0.5) / 255.0 : maxDiff;
     pl::DiffStats s = pl::diffImages(x, y, limit);
@@ -404,14 +416,9 @@ int cmdView(int argc, char** argv) {
     o.scenePath = a.positional.empty() ? "scenes/lab08.gltf" : a.positional[0];
     if (a.positional.empty() && !std::filesystem::exists(o.scenePath)) // started outside the source tree
         o.scenePath = std::string(PHONGLAB_SHADER_DIR) + "/../scenes/lab08.gltf";
-    if (a.has("--camera")) o.load.cameraIndex = std::atoi(a.get("--camera").c_str());
+    o.load.cameraIndex = int(countOption(a, "--camera", -1, 0));
     o.vsync = !a.flag("--no-vsync");
-    if (a.has("--frames")) {
-        char* end = nullptr;
-        long n = std::strtol(a.get("--frames").c_str(), &end, 10);
-        if (*end || n <= 0) throw Usage("--frames: '" + a.get("--frames") + "' is not a positive count");
-        o.frames = int(n);
-    }
+    o.frames = int(countOption(a, "--frames", 0, 1));
     o.screenshot = a.get("--screenshot");
     o.screenshotDir = a.get("--screenshot-dir", ".");
     o.shaderDir = a.get("--shaders", PHONGLAB_SHADER_DIR);
