@@ -74,10 +74,11 @@ target_include_directories(phonglab_engine PUBLIC engine)
 target_link_libraries(phonglab_engine PUBLIC phonglab_shaderc Vulkan::Vulkan TinyGLTF::TinyGLTF)
 phonglab_warnings(phonglab_engine)
 
-add_executable(phonglab tools/phonglab.cpp tools/viewer.cpp)
+add_executable(phonglab tools/phonglab.cpp tools/viewer.cpp tools/bench.cpp)
 target_link_libraries(phonglab PRIVATE phonglab_engine glfw PkgConfig::IMGUI)
 target_include_directories(phonglab PRIVATE /usr/include/imgui/backends)
-target_compile_definitions(phonglab PRIVATE PHONGLAB_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
+target_compile_definitions(phonglab PRIVATE PHONGLAB_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders"
+                                           PHONGLAB_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 phonglab_warnings(phonglab)
 
 if(PHONGLAB_FUZZ)

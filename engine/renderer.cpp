@@ -200,6 +200,7 @@ Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& 
     key.interp = interp;
     key.lighting = settings.variant.lighting;
     key.specialized = !settings.uber;
+    key.samples = settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
     if (key.specialized) {
         key.switches = effects.switches;
         key.lightCount = effects.lightCount;
@@ -255,7 +256,7 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
     raster.lineWidth = 1.0f;
     VkPipelineMultisampleStateCreateInfo multisample{
         VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-    multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    multisample.rasterizationSamples = key.samples;
     VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
     depth.depthTestEnable = VK_TRUE;
     depth.depthWriteEnable = VK_TRUE;
@@ -397,13 +398,20 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
     }
 }
 
-RenderTargets createTargets(Context& ctx, uint32_t width, uint32_t height) {
+RenderTargets createTargets(Context& ctx, uint32_t width, uint32_t height, VkSampleCountFlagBits samples) {
     RenderTargets t;
+    t.samples = samples;
     VkImageUsageFlags colorUsage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
     t.color = createTexture(ctx, width, height, kColorFormat, colorUsage, VK_IMAGE_ASPECT_COLOR_BIT);
     t.ids = createTexture(ctx, width, height, kIdFormat, colorUsage, VK_IMAGE_ASPECT_COLOR_BIT);
+    if (samples != VK_SAMPLE_COUNT_1_BIT) {
+        t.colorMS = createTexture(ctx, width, height, kColorFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT,
+                                  VK_IMAGE_ASPECT_COLOR_BIT, samples);
+        t.idsMS = createTexture(ctx, width, height, kIdFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT,
+                                VK_IMAGE_ASPECT_COLOR_BIT, samples);
+    }
     t.depth = createTexture(ctx, width, height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                            VK_IMAGE_ASPECT_DEPTH_BIT);
+                            VK_IMAGE_ASPECT_DEPTH_BIT, samples);
     t.readback =
         createHostBuffer(ctx, VkDeviceSize(width) * height * (16 + 4), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     return t;
@@ -412,6 +420,8 @@ RenderTargets createTargets(Context& ctx, uint32_t width, uint32_t height) {
 void destroyTargets(Context& ctx, RenderTargets& t) {
     destroyTexture(ctx, t.color);
     destroyTexture(ctx, t.ids);
+    destroyTexture(ctx, t.colorMS);
+    destroyTexture(ctx, t.idsMS);
     destroyTexture(ctx, t.depth);
     destroyBuffer(ctx, t.readback);
 }
@@ -423,10 +433,12 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
         VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
     // Previous contents are cleared, so UNDEFINED is the honest old layout; the wait covers an earlier
     // frame's copy.
-    for (VkImage image : {t.color.image, t.ids.image})
-        imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                     VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0,
-                     colorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+    const bool msaa = t.samples != VK_SAMPLE_COUNT_1_BIT;
+    for (VkImage image : {t.color.image, t.ids.image, t.colorMS.image, t.idsMS.image})
+        if (image)
+            imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                         VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0,
+                         colorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
     imageBarrier(cmd, t.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                  VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, depthStages,
                  VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT, depthStages,
@@ -436,10 +448,16 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
     VkRenderingAttachmentInfo colors[2] = {};
     for (int i = 0; i < 2; ++i) {
         colors[i].sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO;
-        colors[i].imageView = i == 0 ? t.color.view : t.ids.view;
+        const Texture& single = i == 0 ? t.color : t.ids;
+        colors[i].imageView = msaa ? (i == 0 ? t.colorMS.view : t.idsMS.view) : single.view;
         colors[i].imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
         colors[i].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-        colors[i].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+        colors[i].storeOp = msaa ? VK_ATTACHMENT_STORE_OP_DONT_CARE : VK_ATTACHMENT_STORE_OP_STORE;
+        if (msaa) { // colors average over the samples; an id cannot, so it takes sample 0
+            colors[i].resolveMode = i == 0 ? VK_RESOLVE_MODE_AVERAGE_BIT : VK_RESOLVE_MODE_SAMPLE_ZERO_BIT;
+            colors[i].resolveImageView = single.view;
+            colors[i].resolveImageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        }
     }
     const glm::dvec3& bg = settings.background;
     colors[0].clearValue.color = {{float(bg.x), float(bg.y), float(bg.z), 1.0f}};
@@ -505,7 +523,8 @@ GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& setti
     Effects effects = effectsOf(scene);
     VkPipeline pipeline = pipelineFor(r, pipelineKey(settings, effects, settings.variant.interp));
     updateUniforms(r, scene, effects, scene.camera, settings);
-    RenderTargets t = createTargets(ctx, W, H);
+    RenderTargets t =
+        createTargets(ctx, W, H, settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT);
     submitOnce(ctx, [&](VkCommandBuffer cmd) {
         recordScene(r, cmd, t, settings, pipeline);
         recordReadback(cmd, t, true);

@@ -26,6 +26,9 @@ struct RendererOptions {
 // The targets one frame renders into. Color is linear RGBA32F so that the PFM output is unclamped.
 struct RenderTargets {
     Texture color, ids, depth;
+    // With MSAA: the multisampled attachments, resolved into color and ids (average, and sample 0 for ids).
+    Texture colorMS, idsMS;
+    VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
     Buffer readback; // color then ids, host-visible, for the headless path
 };
 
@@ -47,6 +50,7 @@ struct Renderer {
         Lighting lighting = Lighting::Fragment;
         bool specialized = true;
         uint32_t switches = 0, lightCount = 0;
+        VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
         auto operator<=>(const PipelineKey&) const = default;
     };
     std::map<PipelineKey, VkPipeline> pipelines;
@@ -94,7 +98,8 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
 // Clip-space matrix of spec section 3's camera, reverse-Z, for an origin-relative world. Double precision.
 glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double aspect);
 
-RenderTargets createTargets(Context& ctx, uint32_t width, uint32_t height);
+RenderTargets createTargets(Context& ctx, uint32_t width, uint32_t height,
+                            VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT);
 void destroyTargets(Context& ctx, RenderTargets& targets);
 
 // Records the scene pass into targets, leaving color and ids in TRANSFER_SRC layout.

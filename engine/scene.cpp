@@ -9,6 +9,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -453,6 +454,56 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
 }
 
 } // namespace
+
+Scene withTessellatedSpheres(const Scene& scene, uint32_t segments) {
+    Scene out = scene;
+    out.positions.clear();
+    out.normals.clear();
+    out.colors.clear();
+    out.faceNormals.clear();
+    out.draws.clear();
+    const uint32_t rings = std::max(2u, segments / 2);
+    for (uint32_t d = 0; d < scene.draws.size(); ++d) {
+        const Draw& in = scene.draws[d];
+        Draw draw = in;
+        draw.firstVertex = uint32_t(out.positions.size());
+        const AnalyticSphere* sphere = nullptr;
+        for (const AnalyticSphere& s : scene.spheres)
+            if (s.draw == d) sphere = &s;
+        auto emit = [&](const glm::dvec3& p, const glm::dvec3& n, const glm::dvec3& color) {
+            out.positions.push_back(p);
+            out.normals.push_back(n);
+            out.colors.push_back(color);
+        };
+        if (!sphere) {
+            for (uint32_t v = in.firstVertex; v < in.firstVertex + in.vertexCount; ++v)
+                emit(scene.positions[v], scene.normals[v], scene.colors[v]);
+            for (uint32_t t = in.firstVertex / 3; t < (in.firstVertex + in.vertexCount) / 3; ++t)
+                out.faceNormals.push_back(scene.faceNormals[t]);
+        } else {
+            auto unit = [&](uint32_t ring, uint32_t seg) {
+                double th = kPi * ring / rings, ph = 2 * kPi * seg / segments;
+                return glm::dvec3(std::sin(th) * std::cos(ph), std::cos(th), -std::sin(th) * std::sin(ph));
+            };
+            for (uint32_t ring = 0; ring < rings; ++ring)
+                for (uint32_t seg = 0; seg < segments; ++seg) {
+                    glm::dvec3 a = unit(ring, seg), b = unit(ring + 1, seg), c = unit(ring, seg + 1),
+                               e = unit(ring + 1, seg + 1);
+                    for (auto tri :
+                         {std::array<glm::dvec3, 3>{a, b, c}, std::array<glm::dvec3, 3>{c, b, e}}) {
+                        glm::dvec3 face = glm::cross(tri[1] - tri[0], tri[2] - tri[0]);
+                        if (glm::length(face) < 1e-15) continue; // the poles' degenerate halves
+                        for (const glm::dvec3& n : tri)
+                            emit(sphere->center + sphere->radius * n, n, glm::dvec3(1.0));
+                        out.faceNormals.push_back(glm::normalize(face));
+                    }
+                }
+        }
+        draw.vertexCount = uint32_t(out.positions.size()) - draw.firstVertex;
+        out.draws.push_back(draw);
+    }
+    return out;
+}
 
 Camera labCamera() {
     Camera cam;

@@ -84,6 +84,10 @@ Scene loadScene(const std::string& path, const LoadOptions& options = {});
 Scene loadSceneFromMemory(const std::string& name, const unsigned char* data, size_t size,
                           const std::string& baseDir, const LoadOptions& options = {});
 
+// The scene with every analytic sphere's mesh replaced by a UV sphere of `segments` around and segments / 2
+// rings (smooth normals), for measuring what tessellation costs and how much error it leaves.
+Scene withTessellatedSpheres(const Scene& scene, uint32_t segments);
+
 // The lab's camera, used when the file has none.
 Camera labCamera();
 

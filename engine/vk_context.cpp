@@ -230,6 +230,13 @@ void createContext(Context& ctx, const ContextOptions& options) {
     features13.dynamicRendering = VK_TRUE;
     features13.synchronization2 = VK_TRUE;
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &features13};
+    // Optional: pipeline statistics (fragment-shader invocations) for `phonglab bench`, where the device has
+    // them.
+    VkPhysicalDeviceFeatures available{};
+    vkGetPhysicalDeviceFeatures(ctx.physicalDevice, &available);
+    features.features.pipelineStatisticsQuery = available.pipelineStatisticsQuery;
+    ctx.pipelineStatistics = available.pipelineStatisticsQuery == VK_TRUE;
+    ctx.timestamps = families[ctx.queueFamily].timestampValidBits > 0;
     ctx.featuresUsed = {"Vulkan 1.3", "dynamicRendering", "synchronization2",
                         "extendedDynamicState (cull mode)"};
 

@@ -41,6 +41,8 @@ struct Context {
     bool validation = false;
     std::atomic<uint32_t> validationMessages{0}; // warnings and errors the layer reported
     std::vector<std::string> featuresUsed;
+    bool pipelineStatistics = false; // pipelineStatisticsQuery is enabled
+    bool timestamps = false;         // the queue writes timestamps
 };
 
 // The context is created in place: the messenger's callback holds its address.

@@ -40,3 +40,8 @@ else()
   message(WARNING "Xvfb or xdotool missing: the viewer's window tests are not registered (tools/setup.sh installs them)")
 endif()
 
+
+# phonglab bench --quick: its outputs checked for form and sanity (the timings are not asserted).
+add_test(NAME bench_quick COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_bench.py
+                                  $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR})
+set_tests_properties(bench_quick PROPERTIES TIMEOUT 300)

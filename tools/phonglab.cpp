@@ -1,4 +1,5 @@
 // phonglab: the command line (spec section 5). Each subcommand is a function of the parsed arguments.
+#include "bench.h"
 #include "compare.h"
 #include "effects.h"
 #include "error.h"
@@ -30,6 +31,7 @@ commands:
   view [SCENE]                                the desktop viewer (default scenes/lab08.gltf)
   compare SCENE --out F.png                   flat, smooth and noperspective side by side, with differences
   reference SCENE --float F.pfm [--out F.png] the CPU reference renderer, double precision
+  bench [SCENE...] --out DIR [--quick]       what accuracy costs in time: report.json, report.md, pareto.svg
   diff A B [--max-diff N] [--max-pixels N]    fuzzy image comparison (PNG or PFM)
   info                                        Vulkan devices, the one chosen, the features used
 
@@ -382,6 +384,45 @@ int cmdCompare(int argc, char** argv) {
     return 0;
 }
 
+int cmdBench(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::printf(
+            "usage: phonglab bench [SCENE...] --out DIR [--quick] [--size WxH] [--frames N] [--warmup N]\n\n"
+            "For each scene (default: lab08, multilight, interpolation; with --quick lab08 alone) and each "
+            "variant\n"
+            "along the accuracy axes (interpolation, vertex/fragment lighting, specialized/uber pipeline, "
+            "1x/4x\n"
+            "MSAA, sphere tessellation where the scene has analytic spheres) it times frames on the device "
+            "(GPU time\n"
+            "from timestamps, CPU time, fragment invocations) and measures the error against the reference, "
+            "then\n"
+            "time against light count and resolution. Writes DIR/report.json, DIR/report.md, "
+            "DIR/pareto.svg.\n\n"
+            "  --quick          one scene, fewer levels and frames: about a minute on two cores\n"
+            "  --size WxH       frame size (default 640x360; --quick 320x180)\n"
+            "  --frames N       timed frames per variant after the warm-up (default 30; --quick 10)\n"
+            "  --warmup N       frames before timing (default 5; --quick 2)\n%s",
+            kDeviceOptions);
+        return 0;
+    }
+    Args a = parse(argc, argv, {"--out", "--size", "--frames", "--warmup", "--device"},
+                   {"--quick", "--validation"});
+    if (!a.has("--out")) throw Usage("needs --out DIR");
+    pl::BenchOptions o;
+    o.quick = a.flag("--quick");
+    if (o.quick) o.width = 320, o.height = 180, o.frames = 10, o.warmup = 2;
+    if (a.has("--size")) parseSize(a.get("--size"), o.width, o.height);
+    o.frames = int(countOption(a, "--frames", o.frames, 1));
+    o.warmup = int(countOption(a, "--warmup", o.warmup, 0));
+    o.scenes = a.positional;
+    o.sceneDir = std::filesystem::exists("scenes/lab08.gltf")
+                     ? "scenes"
+                     : std::string(PHONGLAB_SHADER_DIR) + "/../scenes";
+    o.outDir = a.get("--out");
+    o.context = contextOptions(a);
+    return pl::runBench(o);
+}
+
 int cmdView(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
         std::printf(
@@ -435,8 +476,8 @@ int main(int argc, char** argv) {
         return argc < 2 ? 2 : 0;
     }
     static const std::map<std::string, int (*)(int, char**)> commands = {
-        {"render", cmdRender}, {"reference", cmdReference}, {"diff", cmdDiff},
-        {"info", cmdInfo},     {"compare", cmdCompare},     {"view", cmdView},
+        {"render", cmdRender},   {"reference", cmdReference}, {"diff", cmdDiff},   {"info", cmdInfo},
+        {"compare", cmdCompare}, {"view", cmdView},           {"bench", cmdBench},
     };
     std::string command = argv[1];
     auto it = commands.find(command);

@@ -1,0 +1,497 @@
+// phonglab bench: what accuracy costs in time (spec section 7). For each scene and each variant along the accuracy
+// axes it times frames on the device (timestamp queries, pipeline statistics) and measures the error against the
+// CPU reference, then writes report.json, report.md and pareto.svg.
+#include "bench.h"
+
+#include "error.h"
+#include "reference.h"
+#include "renderer.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <cstring>
+#include <sstream>
+#include <thread>
+
+namespace pl {
+namespace {
+
+using nlohmann::json;
+
+struct Case {
+    std::string scene, axis, variant;
+    FrameSettings settings;
+    uint32_t tessellation = 0; // segments of the analytic spheres' meshes; 0: as in the file
+    bool lightLists = true;
+    uint32_t lightCount = 0;   // scaling: use the scene's first N lights; 0: all
+    bool supersampledReference = false; // MSAA axis: against 4x4 rays per pixel
+};
+
+struct Measured {
+    std::vector<double> gpuMs, cpuMs;
+    uint64_t fragments = 0;
+    GpuFrame frame;
+};
+
+double percentile(std::vector<double> v, double p) {
+    if (v.empty()) return NAN;
+    std::sort(v.begin(), v.end());
+    double pos = p * double(v.size() - 1);
+    size_t i = size_t(pos);
+    double f = pos - double(i);
+    return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+// Renders `frames` frames after `warmup`, recording each anew as an application would, and waits for each so the
+// timestamps belong to one frame.
+Measured measure(Renderer& r, const Scene& scene, const FrameSettings& settings, int warmup, int frames) {
+    Context& ctx = *r.ctx;
+    Effects effects = effectsOf(scene);
+    VkPipeline pipeline = pipelineFor(r, pipelineKey(settings, effects, settings.variant.interp));
+    updateUniforms(r, scene, effects, scene.camera, settings);
+    RenderTargets t = createTargets(ctx, settings.width, settings.height,
+                                    settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT);
+    VkQueryPool timestamps = VK_NULL_HANDLE, statistics = VK_NULL_HANDLE;
+    VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    q.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    q.queryCount = 2;
+    PL_VK(vkCreateQueryPool(ctx.device, &q, nullptr, &timestamps));
+    if (ctx.pipelineStatistics) {
+        q.queryType = VK_QUERY_TYPE_PIPELINE_STATISTICS;
+        q.queryCount = 1;
+        q.pipelineStatistics = VK_QUERY_PIPELINE_STATISTIC_FRAGMENT_SHADER_INVOCATIONS_BIT;
+        PL_VK(vkCreateQueryPool(ctx.device, &q, nullptr, &statistics));
+    }
+    VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    alloc.commandPool = ctx.commandPool;
+    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    alloc.commandBufferCount = 1;
+    VkCommandBuffer cmd;
+    PL_VK(vkAllocateCommandBuffers(ctx.device, &alloc, &cmd));
+    VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    VkFence fence;
+    PL_VK(vkCreateFence(ctx.device, &fenceInfo, nullptr, &fence));
+
+    Measured m;
+    for (int i = 0; i < warmup + frames; ++i) {
+        bool last = i + 1 == warmup + frames;
+        auto cpuStart = std::chrono::steady_clock::now();
+        PL_VK(vkResetCommandBuffer(cmd, 0));
+        VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+        begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+        PL_VK(vkBeginCommandBuffer(cmd, &begin));
+        vkCmdResetQueryPool(cmd, timestamps, 0, 2);
+        if (statistics) vkCmdResetQueryPool(cmd, statistics, 0, 1);
+        vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, timestamps, 0);
+        if (statistics) vkCmdBeginQuery(cmd, statistics, 0, 0);
+        recordScene(r, cmd, t, settings, pipeline);
+        if (statistics) vkCmdEndQuery(cmd, statistics, 0);
+        vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, timestamps, 1);
+        if (last) recordReadback(cmd, t, true);
+        PL_VK(vkEndCommandBuffer(cmd));
+        VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+        submit.commandBufferCount = 1;
+        submit.pCommandBuffers = &cmd;
+        PL_VK(vkQueueSubmit(ctx.queue, 1, &submit, fence));
+        double cpu = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpuStart).count();
+        PL_VK(vkWaitForFences(ctx.device, 1, &fence, VK_TRUE, UINT64_MAX));
+        PL_VK(vkResetFences(ctx.device, 1, &fence));
+        if (i < warmup) continue;
+        uint64_t ticks[2] = {};
+        PL_VK(vkGetQueryPoolResults(ctx.device, timestamps, 0, 2, sizeof ticks, ticks, sizeof(uint64_t),
+                                    VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+        m.gpuMs.push_back(double(ticks[1] - ticks[0]) * ctx.properties.limits.timestampPeriod * 1e-6);
+        m.cpuMs.push_back(cpu);
+        if (statistics)
+            PL_VK(vkGetQueryPoolResults(ctx.device, statistics, 0, 1, sizeof m.fragments, &m.fragments,
+                                        sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+    }
+    const uint32_t W = settings.width, H = settings.height;
+    m.frame.color = Image(W, H);
+    m.frame.ids.resize(size_t(W) * H);
+    const float* rgba = static_cast<const float*>(t.readback.mapped);
+    for (size_t i = 0; i < size_t(W) * H; ++i)
+        for (int k = 0; k < 3; ++k) m.frame.color.rgb[i * 3 + size_t(k)] = rgba[i * 4 + size_t(k)];
+    std::memcpy(m.frame.ids.data(), static_cast<const char*>(t.readback.mapped) + size_t(W) * H * 16,
+                size_t(W) * H * 4);
+    vkDestroyFence(ctx.device, fence, nullptr);
+    vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
+    vkDestroyQueryPool(ctx.device, timestamps, nullptr);
+    if (statistics) vkDestroyQueryPool(ctx.device, statistics, nullptr);
+    destroyTargets(ctx, t);
+    return m;
+}
+
+// What every case is measured against: the formula evaluated exactly — per fragment, perspective-correct, in
+// double, on the true spheres where the scene names them — one ray per pixel, or 4x4 rays per pixel box-filtered
+// for the MSAA axis (what an antialiased image converges to). Only the specular model follows the case.
+Image truthFor(const Scene& original, const Case& c) {
+    ReferenceOptions ro;
+    ro.analytic = !original.spheres.empty();
+    FrameSettings ideal;
+    ideal.width = c.settings.width;
+    ideal.height = c.settings.height;
+    ideal.variant.specular = c.settings.variant.specular;
+    if (!c.supersampledReference) return renderReference(original, ideal, ro).color;
+    FrameSettings big = ideal;
+    big.width *= 4;
+    big.height *= 4;
+    Image fine = renderReference(original, big, ro).color;
+    Image out(ideal.width, ideal.height);
+    for (uint32_t y = 0; y < out.height; ++y)
+        for (uint32_t x = 0; x < out.width; ++x)
+            for (int k = 0; k < 3; ++k) {
+                double sum = 0;
+                for (uint32_t j = 0; j < 4; ++j)
+                    for (uint32_t i = 0; i < 4; ++i) sum += fine.at(x * 4 + i, y * 4 + j)[k];
+                out.at(x, y)[k] = float(sum / 16);
+            }
+    return out;
+}
+
+json errorOf(const GpuFrame& gpu, const Image& truth) {
+    // Covered pixels: those the GPU covers. Silhouettes are included on purpose: tessellation and MSAA change them.
+    // Non-finite GPU pixels (lavapipe's noperspective clipping defect, docs/interpolation.md) are counted apart.
+    std::vector<uint8_t> mask(gpu.ids.size());
+    size_t nonFinite = 0;
+    for (size_t i = 0; i < mask.size(); ++i) {
+        bool finite = std::isfinite(gpu.color.rgb[i * 3]) && std::isfinite(gpu.color.rgb[i * 3 + 1]) &&
+                      std::isfinite(gpu.color.rgb[i * 3 + 2]);
+        nonFinite += !finite;
+        mask[i] = gpu.ids[i] != kBackgroundId && finite;
+    }
+    DiffStats s = diffImages(gpu.color, truth, 1.0 / 255.0, &mask);
+    return {{"mean_abs", s.meanAbs},
+            {"max_abs", s.maxAbs},
+            {"psnr_db", std::isfinite(s.psnr) ? s.psnr : 999.0},
+            {"share_over_1_255", s.shareOver255},
+            {"pixels", s.compared},
+            {"nonfinite_pixels", nonFinite}};
+}
+
+std::vector<Case> casesFor(const std::string& path, const Scene& scene, const BenchOptions& o) {
+    std::vector<Case> cases;
+    std::string sceneName = std::filesystem::path(path).stem().string();
+    auto add = [&](const std::string& axis, const std::string& variant, auto tweak) {
+        Case c;
+        c.scene = sceneName;
+        c.axis = axis;
+        c.variant = variant;
+        c.settings.width = o.width;
+        c.settings.height = o.height;
+        tweak(c);
+        cases.push_back(c);
+    };
+    for (Interp i : {Interp::Flat, Interp::Smooth, Interp::NoPerspective})
+        add("interpolation", name(i), [&](Case& c) { c.settings.variant.interp = i; });
+    add("lighting", "vertex", [](Case& c) { c.settings.variant.lighting = Lighting::Vertex; });
+    add("lighting", "fragment", [](Case&) {});
+    add("pipeline", "specialized", [](Case&) {});
+    add("pipeline", "uber", [](Case& c) { c.settings.uber = true; });
+    add("msaa", "1x", [](Case& c) { c.supersampledReference = true; });
+    add("msaa", "4x", [](Case& c) {
+        c.settings.msaa = 4;
+        c.supersampledReference = true;
+    });
+    if (!scene.spheres.empty()) {
+        std::vector<uint32_t> levels = o.quick ? std::vector<uint32_t>{8, 32, 128}
+                                               : std::vector<uint32_t>{8, 16, 32, 64, 128, 256};
+        for (uint32_t n : levels)
+            add("tessellation", std::to_string(n) + " segments", [&](Case& c) { c.tessellation = n; });
+    }
+    return cases;
+}
+
+std::string escape(const std::string& s) {
+    std::string out;
+    for (char ch : s) out += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : ch == '&' ? "&amp;" : std::string(1, ch);
+    return out;
+}
+
+// Error against time, one point per case, the Pareto front (no other case both faster and more accurate) joined.
+std::string paretoSvg(const json& cases, const std::string& device) {
+    struct P {
+        double t, e;
+        std::string label;
+    };
+    std::vector<P> pts;
+    for (const json& c : cases) {
+        if (c.value("skipped", false)) continue;
+        double t = c["gpu_ms"]["median"], e = c["error"]["mean_abs"];
+        pts.push_back({t, std::max(e, 1e-9), c["scene"].get<std::string>() + " " + c["variant"].get<std::string>()});
+    }
+    const double W = 900, H = 560, L = 80, R = 20, T = 40, B = 60;
+    double t0 = 1e30, t1 = -1e30, e0 = 1e30, e1 = -1e30;
+    for (const P& p : pts) {
+        t0 = std::min(t0, p.t), t1 = std::max(t1, p.t);
+        e0 = std::min(e0, std::log10(p.e)), e1 = std::max(e1, std::log10(p.e));
+    }
+    if (pts.empty()) t0 = 0, t1 = 1, e0 = -3, e1 = 0;
+    if (t1 - t0 < 1e-9) t1 = t0 + 1;
+    e0 = std::floor(e0), e1 = std::ceil(e1);
+    if (e1 - e0 < 1) e1 = e0 + 1;
+    double tpad = (t1 - t0) * 0.05;
+    t0 = std::max(0.0, t0 - tpad), t1 += tpad;
+    auto X = [&](double t) { return L + (t - t0) / (t1 - t0) * (W - L - R); };
+    auto Y = [&](double e) { return T + (e1 - std::log10(e)) / (e1 - e0) * (H - T - B); };
+    std::ostringstream svg;
+    svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' font-family='sans-serif' "
+        << "font-size='11'>\n<rect width='100%' height='100%' fill='white'/>\n";
+    svg << "<text x='" << W / 2 << "' y='20' text-anchor='middle' font-size='14'>What accuracy costs: error against "
+        << "GPU time per frame (" << escape(device) << ")</text>\n";
+    svg << "<line x1='" << L << "' y1='" << H - B << "' x2='" << W - R << "' y2='" << H - B << "' stroke='black'/>\n";
+    svg << "<line x1='" << L << "' y1='" << T << "' x2='" << L << "' y2='" << H - B << "' stroke='black'/>\n";
+    for (int k = 0; k <= 5; ++k) {
+        double t = t0 + (t1 - t0) * k / 5;
+        svg << "<text x='" << X(t) << "' y='" << H - B + 16 << "' text-anchor='middle'>" << std::round(t * 100) / 100
+            << "</text>\n";
+    }
+    for (int e = int(e0); e <= int(e1); ++e)
+        svg << "<text x='" << L - 6 << "' y='" << Y(std::pow(10.0, e)) + 4 << "' text-anchor='end'>1e" << e
+            << "</text>\n<line x1='" << L << "' y1='" << Y(std::pow(10.0, e)) << "' x2='" << W - R << "' y2='"
+            << Y(std::pow(10.0, e)) << "' stroke='#ddd'/>\n";
+    svg << "<text x='" << (L + W - R) / 2 << "' y='" << H - 15 << "' text-anchor='middle'>GPU time per frame, ms "
+        << "(median)</text>\n";
+    svg << "<text transform='translate(18," << (T + H - B) / 2 << ") rotate(-90)' text-anchor='middle'>mean "
+        << "absolute error against the reference (log scale)</text>\n";
+    std::vector<P> front;
+    std::vector<P> sorted = pts;
+    std::sort(sorted.begin(), sorted.end(), [](const P& a, const P& b) { return a.t < b.t || (a.t == b.t && a.e < b.e); });
+    double best = 1e30;
+    for (const P& p : sorted)
+        if (p.e < best) {
+            front.push_back(p);
+            best = p.e;
+        }
+    svg << "<polyline fill='none' stroke='#c33' stroke-width='2' points='";
+    for (const P& p : front) svg << X(p.t) << "," << Y(p.e) << " ";
+    svg << "'/>\n";
+    for (const P& p : pts) {
+        bool onFront = std::any_of(front.begin(), front.end(), [&](const P& f) { return f.label == p.label; });
+        svg << "<circle cx='" << X(p.t) << "' cy='" << Y(p.e) << "' r='4' fill='" << (onFront ? "#c33" : "#36c")
+            << "'/>\n<text x='" << X(p.t) + 6 << "' y='" << Y(p.e) - 4 << "' fill='#333'>" << escape(p.label)
+            << "</text>\n";
+    }
+    svg << "<text x='" << W - R << "' y='" << T + 12 << "' text-anchor='end' fill='#c33'>red: the Pareto front</text>\n";
+    svg << "</svg>\n";
+    return svg.str();
+}
+
+// Least-squares line y = a + b x, and R^2.
+json fit(const std::vector<double>& x, const std::vector<double>& y) {
+    double n = double(x.size()), sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (size_t i = 0; i < x.size(); ++i) sx += x[i], sy += y[i], sxx += x[i] * x[i], sxy += x[i] * y[i];
+    double b = (n * sxy - sx * sy) / std::max(1e-30, n * sxx - sx * sx), a = (sy - b * sx) / n;
+    double ssr = 0, sst = 0;
+    for (size_t i = 0; i < x.size(); ++i) {
+        ssr += std::pow(y[i] - (a + b * x[i]), 2);
+        sst += std::pow(y[i] - sy / n, 2);
+    }
+    return {{"intercept_ms", a}, {"slope_ms", b}, {"r2", sst > 0 ? 1 - ssr / sst : 1.0}};
+}
+
+void writeFile(const std::filesystem::path& path, const std::string& text) {
+    std::filesystem::path tmp = path.string() + ".partial";
+    {
+        std::ofstream out(tmp);
+        out << text;
+        if (!out) throw Error(path.string() + ": cannot be written");
+    }
+    std::filesystem::rename(tmp, path);
+}
+
+} // namespace
+
+int runBench(const BenchOptions& o) {
+    std::vector<std::string> scenes = o.scenes;
+    if (scenes.empty()) scenes = o.quick ? std::vector<std::string>{o.sceneDir + "/interpolation.gltf"}
+                                         : std::vector<std::string>{o.sceneDir + "/lab08.gltf",
+                                                                    o.sceneDir + "/multilight.gltf",
+                                                                    o.sceneDir + "/interpolation.gltf"};
+    std::vector<Scene> loaded;
+    for (const std::string& s : scenes) loaded.push_back(loadScene(s)); // all errors before any work
+    std::filesystem::create_directories(o.outDir);
+
+    Context ctx;
+    createContext(ctx, o.context);
+    json report;
+    const char* threads = std::getenv("LP_NUM_THREADS");
+    report["device"] = {{"name", ctx.properties.deviceName},
+                        {"driver", ctx.driverName},
+                        {"type", deviceTypeName(ctx.properties.deviceType)},
+                        {"lp_num_threads", threads ? threads : "unset"},
+                        {"cpu_cores", std::thread::hardware_concurrency()},
+                        {"build_type", PHONGLAB_BUILD_TYPE}};
+    report["settings"] = {{"size", std::to_string(o.width) + "x" + std::to_string(o.height)},
+                          {"warmup_frames", o.warmup},
+                          {"frames", o.frames},
+                          {"quick", o.quick}};
+    report["skipped_axes"] = json::array(
+        {{{"axis", "precision"},
+          {"reason", "float16/float64 lighting variants are not built yet; every variant uses float32"}}});
+    json cases = json::array();
+    auto progress = [&](const std::string& line) {
+        std::fprintf(stderr, "phonglab bench: %s\n", line.c_str());
+        std::fflush(stderr);
+    };
+    try {
+        for (size_t si = 0; si < scenes.size(); ++si) {
+            std::vector<Case> list = casesFor(scenes[si], loaded[si], o);
+            std::map<std::pair<bool, Specular>, Image> truths; // one per kind, shared by the scene's cases
+            auto truth = [&](const Case& c) -> const Image& {
+                auto key = std::make_pair(c.supersampledReference, c.settings.variant.specular);
+                auto it = truths.find(key);
+                if (it == truths.end()) it = truths.emplace(key, truthFor(loaded[si], c)).first;
+                return it->second;
+            };
+            for (size_t ci = 0; ci < list.size(); ++ci) {
+                const Case& c = list[ci];
+                progress("[" + std::to_string(si + 1) + "/" + std::to_string(scenes.size()) + " " + c.scene + "] " +
+                         std::to_string(ci + 1) + "/" + std::to_string(list.size()) + " " + c.axis + ": " + c.variant);
+                Scene scene = c.tessellation ? withTessellatedSpheres(loaded[si], c.tessellation) : loaded[si];
+                Renderer r;
+                RendererOptions ro;
+                ro.lightLists = c.lightLists;
+                createRenderer(r, ctx, scene, ro);
+                Measured m = measure(r, scene, c.settings, o.warmup, o.frames);
+                destroyRenderer(r);
+                json row = {{"scene", c.scene},
+                            {"axis", c.axis},
+                            {"variant", c.variant},
+                            {"triangles", scene.triangleCount()},
+                            {"gpu_ms",
+                             {{"median", percentile(m.gpuMs, 0.5)},
+                              {"p10", percentile(m.gpuMs, 0.1)},
+                              {"p90", percentile(m.gpuMs, 0.9)}}},
+                            {"cpu_ms", {{"median", percentile(m.cpuMs, 0.5)}}},
+                            {"fragment_invocations", ctx.pipelineStatistics ? json(m.fragments) : json(nullptr)},
+                            {"error", errorOf(m.frame, truth(c))}};
+                cases.push_back(row);
+            }
+        }
+        // Scaling: time against the number of lights and against resolution, on the lab's draw.
+        json scaling;
+        {
+            Scene many = loadScene(o.sceneDir + "/lights256.gltf");
+            std::vector<double> xs, ys;
+            json points = json::array();
+            for (uint32_t n : {1u, 8u, 64u, 256u}) {
+                progress("scaling: " + std::to_string(n) + " lights");
+                Scene s = many;
+                s.lights.resize(n);
+                Renderer r;
+                RendererOptions ro;
+                ro.lightLists = false; // every light on every pixel: the cost per light itself
+                createRenderer(r, ctx, s, ro);
+                FrameSettings fs;
+                fs.width = o.width;
+                fs.height = o.height;
+                Measured m = measure(r, s, fs, 1, o.quick ? 3 : 10);
+                destroyRenderer(r);
+                double ms = percentile(m.gpuMs, 0.5);
+                xs.push_back(n);
+                ys.push_back(ms);
+                points.push_back({{"lights", n}, {"gpu_ms", ms}});
+            }
+            double mp = double(o.width) * o.height / 1e6;
+            json f = fit(xs, ys);
+            f["slope_ms_per_light_per_megapixel"] = f["slope_ms"].get<double>() / mp;
+            scaling["lights"] = {{"scene", "lights256 (first N lights, no light lists)"}, {"points", points}, {"fit", f}};
+        }
+        {
+            Scene lab = loadScene(o.sceneDir + "/lab08.gltf");
+            std::vector<std::pair<uint32_t, uint32_t>> sizes =
+                o.quick ? std::vector<std::pair<uint32_t, uint32_t>>{{320, 240}, {640, 480}, {1280, 720}}
+                        : std::vector<std::pair<uint32_t, uint32_t>>{
+                              {320, 240}, {640, 480}, {1280, 720}, {1920, 1080}, {3840, 2160}};
+            std::vector<double> xs, ys;
+            json points = json::array();
+            Renderer r;
+            createRenderer(r, ctx, lab);
+            for (auto [w, h] : sizes) {
+                progress("scaling: " + std::to_string(w) + "x" + std::to_string(h));
+                FrameSettings fs;
+                fs.width = w;
+                fs.height = h;
+                Measured m = measure(r, lab, fs, 1, o.quick ? 3 : 10);
+                double ms = percentile(m.gpuMs, 0.5), mp = double(w) * h / 1e6;
+                xs.push_back(mp);
+                ys.push_back(ms);
+                points.push_back({{"size", std::to_string(w) + "x" + std::to_string(h)}, {"megapixels", mp}, {"gpu_ms", ms}});
+            }
+            destroyRenderer(r);
+            json f = fit(xs, ys);
+            f["slope_ms_per_megapixel"] = f["slope_ms"];
+            scaling["resolution"] = {{"scene", "lab08"},
+                                     {"points", points},
+                                     {"fit", f}};
+        }
+        report["scaling"] = scaling;
+    } catch (...) {
+        destroyContext(ctx);
+        throw;
+    }
+    destroyContext(ctx);
+    checkValidation(ctx);
+    report["cases"] = cases;
+
+    // report.md: the table.
+    std::ostringstream md;
+    md << "# phonglab bench\n\n" << report["device"]["name"].get<std::string>() << " ("
+       << report["device"]["driver"].get<std::string>() << "), LP_NUM_THREADS="
+       << report["device"]["lp_num_threads"].get<std::string>() << ", " << std::thread::hardware_concurrency()
+       << " CPU cores, " << PHONGLAB_BUILD_TYPE << " build; " << o.width << "x" << o.height << ", median of "
+       << o.frames << " frames after " << o.warmup << " warm-up frames.\n\n";
+    md << "| scene | axis | variant | triangles | GPU ms (median) | p10..p90 | CPU ms | fragment invocations | mean abs "
+          "error | max abs error | PSNR dB | > 1/255 |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    char buf[512];
+    for (const json& c : cases) {
+        std::snprintf(buf, sizeof buf, "| %s | %s | %s | %zu | %.2f | %.2f..%.2f | %.3f | %s | %.2e | %.2e | %.1f | %.1f%% |\n",
+                      c["scene"].get<std::string>().c_str(), c["axis"].get<std::string>().c_str(),
+                      c["variant"].get<std::string>().c_str(), c["triangles"].get<size_t>(),
+                      c["gpu_ms"]["median"].get<double>(), c["gpu_ms"]["p10"].get<double>(),
+                      c["gpu_ms"]["p90"].get<double>(), c["cpu_ms"]["median"].get<double>(),
+                      c["fragment_invocations"].is_null() ? "n/a"
+                                                          : std::to_string(c["fragment_invocations"].get<uint64_t>()).c_str(),
+                      c["error"]["mean_abs"].get<double>(), c["error"]["max_abs"].get<double>(),
+                      c["error"]["psnr_db"].get<double>(), 100 * c["error"]["share_over_1_255"].get<double>());
+        md << buf;
+    }
+    md << "\nSkipped: float16/float64 lighting (not built yet; every variant uses float32).\n\n## Scaling\n\n";
+    const json& sl = report["scaling"]["lights"];
+    md << "Lights (" << sl["scene"].get<std::string>() << "): ";
+    for (const json& p : sl["points"]) {
+        std::snprintf(buf, sizeof buf, "%d: %.2f ms; ", p["lights"].get<int>(), p["gpu_ms"].get<double>());
+        md << buf;
+    }
+    std::snprintf(buf, sizeof buf, "slope %.4f ms per light (%.4f ms per light per megapixel), R^2 %.4f.\n\n",
+                  sl["fit"]["slope_ms"].get<double>(), sl["fit"]["slope_ms_per_light_per_megapixel"].get<double>(),
+                  sl["fit"]["r2"].get<double>());
+    md << buf;
+    const json& sr = report["scaling"]["resolution"];
+    md << "Resolution (" << sr["scene"].get<std::string>() << "): ";
+    for (const json& p : sr["points"]) {
+        std::snprintf(buf, sizeof buf, "%s: %.2f ms; ", p["size"].get<std::string>().c_str(), p["gpu_ms"].get<double>());
+        md << buf;
+    }
+    std::snprintf(buf, sizeof buf, "slope %.3f ms per megapixel, R^2 %.4f.\n", sr["fit"]["slope_ms"].get<double>(),
+                  sr["fit"]["r2"].get<double>());
+    md << buf;
+
+    std::filesystem::path out(o.outDir);
+    writeFile(out / "report.json", report.dump(1) + "\n");
+    writeFile(out / "report.md", md.str());
+    writeFile(out / "pareto.svg", paretoSvg(cases, report["device"]["name"].get<std::string>()));
+    std::printf("%s\n", (out / "report.md").string().c_str());
+    return 0;
+}
+
+} // namespace pl

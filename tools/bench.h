@@ -1,0 +1,22 @@
+#pragma once
+// phonglab bench: options and entry point (spec section 7, docs/bench.md).
+#include "vk_context.h"
+
+#include <string>
+#include <vector>
+
+namespace pl {
+
+struct BenchOptions {
+    std::vector<std::string> scenes; // empty: interpolation (--quick) or lab08, multilight, interpolation
+    std::string sceneDir;            // where the default scenes and lights256.gltf (for scaling) are
+    std::string outDir;
+    bool quick = false;
+    uint32_t width = 640, height = 360;
+    int warmup = 5, frames = 30;
+    ContextOptions context;
+};
+
+int runBench(const BenchOptions& options);
+
+} // namespace pl
