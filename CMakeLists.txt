@@ -81,6 +81,13 @@ target_compile_definitions(phonglab PRIVATE PHONGLAB_SHADER_DIR="${CMAKE_SOURCE_
                                            PHONGLAB_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 phonglab_warnings(phonglab)
 
+# The minimal hand-written Vulkan program that phonglab bench compares its frame time with.
+add_executable(phonglab-raw tools/raw_vulkan.cpp)
+target_link_libraries(phonglab-raw PRIVATE phonglab_shaderc Vulkan::Vulkan)
+target_compile_definitions(phonglab-raw PRIVATE PHONGLAB_RAW_SHADER_DIR="${CMAKE_SOURCE_DIR}/tools/raw")
+phonglab_warnings(phonglab-raw)
+add_dependencies(phonglab phonglab-raw)
+
 if(PHONGLAB_FUZZ)
   # The loader alone, instrumented: scene.cpp is compiled into the target with the fuzzer's coverage.
   add_executable(phonglab_fuzz_scene tests/fuzz_scene_loader.cpp engine/scene.cpp)

@@ -201,6 +201,7 @@ Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& 
     key.lighting = settings.variant.lighting;
     key.specialized = !settings.uber;
     key.samples = settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
+    key.display = settings.display;
     if (key.specialized) {
         key.switches = effects.switches;
         key.lightCount = effects.lightCount;
@@ -213,21 +214,27 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
     Context& ctx = *r.ctx;
     VkShaderModule modules[2] = {createModule(ctx, vs.data(), vs.size()),
                                  createModule(ctx, fs.data(), fs.size())};
-    // Specialization constants 0..2 of shaders/interface.glsl; the uber pipeline keeps their defaults.
+    // Specialization constants 0..3 of shaders/interface.glsl. The uber pipeline passes the defaults of 0..2
+    // (not specialized, every effect on: it reads the switches and the count at run time); 3 follows the
+    // targets.
     struct {
         VkBool32 specialized;
         int32_t lightCount, switches;
-    } constants{VK_TRUE, int32_t(key.lightCount), int32_t(key.switches)};
-    VkSpecializationMapEntry entries[3] = {
-        {0, 0, sizeof(VkBool32)}, {1, 4, sizeof(int32_t)}, {2, 8, sizeof(int32_t)}};
-    VkSpecializationInfo specialization{3, entries, sizeof constants, &constants};
+        VkBool32 writeIds;
+    } constants{key.specialized, int32_t(key.lightCount),
+                key.specialized ? int32_t(key.switches) : PL_EFFECT_ALL, !key.display};
+    VkSpecializationMapEntry entries[4] = {{0, 0, sizeof(VkBool32)},
+                                           {1, 4, sizeof(int32_t)},
+                                           {2, 8, sizeof(int32_t)},
+                                           {3, 12, sizeof(VkBool32)}};
+    VkSpecializationInfo specialization{4, entries, sizeof constants, &constants};
     VkPipelineShaderStageCreateInfo stages[2] = {};
     for (int i = 0; i < 2; ++i) {
         stages[i].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
         stages[i].stage = i == 0 ? VK_SHADER_STAGE_VERTEX_BIT : VK_SHADER_STAGE_FRAGMENT_BIT;
         stages[i].module = modules[i];
         stages[i].pName = "main";
-        stages[i].pSpecializationInfo = key.specialized ? &specialization : nullptr;
+        stages[i].pSpecializationInfo = &specialization;
     }
     VkVertexInputBindingDescription binding{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
     VkVertexInputAttributeDescription attributes[4] = {
@@ -265,7 +272,8 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
     for (auto& b : blend)
         b.colorWriteMask = 0xF;
     VkPipelineColorBlendStateCreateInfo blending{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-    blending.attachmentCount = 2;
+    const uint32_t attachments = key.display ? 1 : 2;
+    blending.attachmentCount = attachments;
     blending.pAttachments = blend;
     VkDynamicState dynamicStates[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
                                       VK_DYNAMIC_STATE_CULL_MODE};
@@ -273,9 +281,9 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
     dynamic.dynamicStateCount = 3;
     dynamic.pDynamicStates = dynamicStates;
     // Dynamic rendering: the pipeline names its attachment formats instead of a render pass.
-    VkFormat colorFormats[2] = {kColorFormat, kIdFormat};
+    VkFormat colorFormats[2] = {key.display ? kDisplayFormat : kColorFormat, kIdFormat};
     VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
-    rendering.colorAttachmentCount = 2;
+    rendering.colorAttachmentCount = attachments;
     rendering.pColorAttachmentFormats = colorFormats;
     rendering.depthAttachmentFormat = kDepthFormat;
 
@@ -398,22 +406,28 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
     }
 }
 
-RenderTargets createTargets(Context& ctx, uint32_t width, uint32_t height, VkSampleCountFlagBits samples) {
+RenderTargets createTargets(Context& ctx, const FrameSettings& settings) {
+    const uint32_t width = settings.width, height = settings.height;
     RenderTargets t;
-    t.samples = samples;
+    t.samples = settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
+    t.display = settings.display;
+    const VkFormat colorFormat = t.display ? kDisplayFormat : kColorFormat;
+    const bool msaa = t.samples != VK_SAMPLE_COUNT_1_BIT;
     VkImageUsageFlags colorUsage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-    t.color = createTexture(ctx, width, height, kColorFormat, colorUsage, VK_IMAGE_ASPECT_COLOR_BIT);
-    t.ids = createTexture(ctx, width, height, kIdFormat, colorUsage, VK_IMAGE_ASPECT_COLOR_BIT);
-    if (samples != VK_SAMPLE_COUNT_1_BIT) {
-        t.colorMS = createTexture(ctx, width, height, kColorFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT,
-                                  VK_IMAGE_ASPECT_COLOR_BIT, samples);
-        t.idsMS = createTexture(ctx, width, height, kIdFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT,
-                                VK_IMAGE_ASPECT_COLOR_BIT, samples);
+    t.color = createTexture(ctx, width, height, colorFormat, colorUsage, VK_IMAGE_ASPECT_COLOR_BIT);
+    if (!t.display)
+        t.ids = createTexture(ctx, width, height, kIdFormat, colorUsage, VK_IMAGE_ASPECT_COLOR_BIT);
+    if (msaa) {
+        t.colorMS = createTexture(ctx, width, height, colorFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT,
+                                  VK_IMAGE_ASPECT_COLOR_BIT, t.samples);
+        if (!t.display)
+            t.idsMS = createTexture(ctx, width, height, kIdFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT,
+                                    VK_IMAGE_ASPECT_COLOR_BIT, t.samples);
     }
     t.depth = createTexture(ctx, width, height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                            VK_IMAGE_ASPECT_DEPTH_BIT, samples);
-    t.readback =
-        createHostBuffer(ctx, VkDeviceSize(width) * height * (16 + 4), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+                            VK_IMAGE_ASPECT_DEPTH_BIT, t.samples);
+    t.readback = createHostBuffer(ctx, VkDeviceSize(width) * height * (t.display ? 4 : 16 + 4),
+                                  VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     return t;
 }
 
@@ -471,7 +485,7 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
     VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
     rendering.renderArea = {{0, 0}, {t.color.width, t.color.height}};
     rendering.layerCount = 1;
-    rendering.colorAttachmentCount = 2;
+    rendering.colorAttachmentCount = t.display ? 1 : 2;
     rendering.pColorAttachments = colors;
     rendering.pDepthAttachment = &depth;
     vkCmdBeginRendering(cmd, &rendering);
@@ -496,9 +510,11 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
     vkCmdEndRendering(cmd);
 
     for (VkImage image : {t.color.image, t.ids.image})
-        imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                     VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, colorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
-                     VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+        if (image)
+            imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                         VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, colorStage,
+                         VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_TRANSFER_BIT,
+                         VK_ACCESS_2_TRANSFER_READ_BIT);
 }
 
 void recordReadback(VkCommandBuffer cmd, const RenderTargets& t, bool ids) {
@@ -507,7 +523,7 @@ void recordReadback(VkCommandBuffer cmd, const RenderTargets& t, bool ids) {
     region.imageExtent = {t.color.width, t.color.height, 1};
     vkCmdCopyImageToBuffer(cmd, t.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1,
                            &region);
-    if (ids) {
+    if (ids && t.ids.image) {
         region.bufferOffset = VkDeviceSize(t.color.width) * t.color.height * 16;
         vkCmdCopyImageToBuffer(cmd, t.ids.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1,
                                &region);
@@ -523,8 +539,9 @@ GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& setti
     Effects effects = effectsOf(scene);
     VkPipeline pipeline = pipelineFor(r, pipelineKey(settings, effects, settings.variant.interp));
     updateUniforms(r, scene, effects, scene.camera, settings);
-    RenderTargets t =
-        createTargets(ctx, W, H, settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT);
+    if (settings.display)
+        throw Error("renderFrame reads back float color and ids: it needs analysis targets");
+    RenderTargets t = createTargets(ctx, settings);
     submitOnce(ctx, [&](VkCommandBuffer cmd) {
         recordScene(r, cmd, t, settings, pipeline);
         recordReadback(cmd, t, true);

@@ -23,15 +23,19 @@ struct RendererOptions {
     bool lightLists = true;        // per-draw light lists; off: every draw loops over every light
 };
 
-// The targets one frame renders into. Color is linear RGBA32F so that the PFM output is unclamped.
+// The targets one frame renders into. Analysis targets (headless output, tests, accuracy): linear RGBA32F
+// color, so that the PFM is unclamped, and a triangle-id attachment. Display targets (the viewer, frame
+// timing): RGBA8 color and no ids, the format a window shows, at a third of the bytes per pixel.
 struct RenderTargets {
     Texture color, ids, depth;
     // With MSAA: the multisampled attachments, resolved into color and ids (average, and sample 0 for ids).
     Texture colorMS, idsMS;
     VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
+    bool display = false;
     Buffer readback; // color then ids, host-visible, for the headless path
 };
 
+constexpr VkFormat kDisplayFormat = VK_FORMAT_R8G8B8A8_UNORM;
 constexpr VkFormat kColorFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
 constexpr VkFormat kIdFormat = VK_FORMAT_R32_UINT;
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
@@ -51,6 +55,7 @@ struct Renderer {
         bool specialized = true;
         uint32_t switches = 0, lightCount = 0;
         VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
+        bool display = false;
         auto operator<=>(const PipelineKey&) const = default;
     };
     std::map<PipelineKey, VkPipeline> pipelines;
@@ -98,8 +103,7 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
 // Clip-space matrix of spec section 3's camera, reverse-Z, for an origin-relative world. Double precision.
 glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double aspect);
 
-RenderTargets createTargets(Context& ctx, uint32_t width, uint32_t height,
-                            VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT);
+RenderTargets createTargets(Context& ctx, const FrameSettings& settings);
 void destroyTargets(Context& ctx, RenderTargets& targets);
 
 // Records the scene pass into targets, leaving color and ids in TRANSFER_SRC layout.

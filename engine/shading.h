@@ -20,8 +20,9 @@ struct ShadingVariant {
 struct FrameSettings {
     uint32_t width = 1280, height = 720;
     ShadingVariant variant;
-    bool uber = false; // the uber pipeline instead of one specialized for the scene's effects
-    uint32_t msaa = 1; // samples per pixel: 1 or 4
+    bool uber = false;    // the uber pipeline instead of one specialized for the scene's effects
+    uint32_t msaa = 1;    // samples per pixel: 1 or 4
+    bool display = false; // RGBA8 color without ids (the viewer, timing) instead of float color + ids
     glm::dvec3 background{0.0};
 };
 

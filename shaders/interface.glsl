@@ -15,6 +15,8 @@ layout(std430, set = 0, binding = 2) readonly buffer LightListBlock { uint light
 layout(constant_id = 0) const bool PL_SPECIALIZED = false;
 layout(constant_id = 1) const int PL_SPEC_LIGHT_COUNT = 0;
 layout(constant_id = 2) const int PL_SPEC_EFFECTS = PL_EFFECT_ALL;
+// Analysis targets (headless, tests) carry a triangle-id attachment; display targets (viewer, timing) do not.
+layout(constant_id = 3) const bool PL_WRITE_IDS = true;
 
 #ifdef PL_VERTEX_STAGE
 #define PL_VARYING out

@@ -17,5 +17,5 @@ void main() {
     vec3 color = shadePoint(vPosition, N, vColor);
 #endif
     outColor = vec4(color, 1.0);
-    outId = vTriangle + 1u;
+    if (PL_WRITE_IDS) outId = vTriangle + 1u;
 }

@@ -68,6 +68,8 @@ check(err("pipeline", "specialized") == err("pipeline", "uber"), "specialized an
 fit_lights = report["scaling"]["lights"]["fit"]
 fit_res = report["scaling"]["resolution"]["fit"]
 check(fit_lights["slope_ms"] > 0 and fit_res["slope_ms"] > 0, "time grows with lights and with resolution")
+limit = report["limit"]
+check(limit.get("raw_vulkan_gpu_ms") is not None and limit["ratio"] > 0, "the minimal Vulkan program ran beside it")
 svg = ET.parse(out / "pareto.svg").getroot()
 texts = " ".join(t.text or "" for t in svg.iter("{http://www.w3.org/2000/svg}text"))
 check("GPU time per frame" in texts and "error" in texts, "pareto.svg has labelled axes")

@@ -1,6 +1,6 @@
-// phonglab bench: what accuracy costs in time (spec section 7). For each scene and each variant along the accuracy
-// axes it times frames on the device (timestamp queries, pipeline statistics) and measures the error against the
-// CPU reference, then writes report.json, report.md and pareto.svg.
+// phonglab bench: what accuracy costs in time (spec section 7). For each scene and each variant along the
+// accuracy axes it times frames on the device (timestamp queries, pipeline statistics) and measures the error
+// against the CPU reference, then writes report.json, report.md and pareto.svg.
 #include "bench.h"
 
 #include "error.h"
@@ -31,7 +31,7 @@ struct Case {
     FrameSettings settings;
     uint32_t tessellation = 0; // segments of the analytic spheres' meshes; 0: as in the file
     bool lightLists = true;
-    uint32_t lightCount = 0;   // scaling: use the scene's first N lights; 0: all
+    uint32_t lightCount = 0;            // scaling: use the scene's first N lights; 0: all
     bool supersampledReference = false; // MSAA axis: against 4x4 rays per pixel
 };
 
@@ -50,15 +50,16 @@ double percentile(std::vector<double> v, double p) {
     return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
-// Renders `frames` frames after `warmup`, recording each anew as an application would, and waits for each so the
-// timestamps belong to one frame.
+// Renders `frames` frames after `warmup`, recording each anew as an application would, and waits for each so
+// the timestamps belong to one frame.
 Measured measure(Renderer& r, const Scene& scene, const FrameSettings& settings, int warmup, int frames) {
     Context& ctx = *r.ctx;
     Effects effects = effectsOf(scene);
-    VkPipeline pipeline = pipelineFor(r, pipelineKey(settings, effects, settings.variant.interp));
     updateUniforms(r, scene, effects, scene.camera, settings);
-    RenderTargets t = createTargets(ctx, settings.width, settings.height,
-                                    settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT);
+    FrameSettings display = settings;
+    display.display = true; // timed as a window shows it: RGBA8, no ids
+    VkPipeline displayPipeline = pipelineFor(r, pipelineKey(display, effects, settings.variant.interp));
+    RenderTargets t = createTargets(ctx, display);
     VkQueryPool timestamps = VK_NULL_HANDLE, statistics = VK_NULL_HANDLE;
     VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     q.queryType = VK_QUERY_TYPE_TIMESTAMP;
@@ -82,7 +83,6 @@ Measured measure(Renderer& r, const Scene& scene, const FrameSettings& settings,
 
     Measured m;
     for (int i = 0; i < warmup + frames; ++i) {
-        bool last = i + 1 == warmup + frames;
         auto cpuStart = std::chrono::steady_clock::now();
         PL_VK(vkResetCommandBuffer(cmd, 0));
         VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
@@ -92,16 +92,16 @@ Measured measure(Renderer& r, const Scene& scene, const FrameSettings& settings,
         if (statistics) vkCmdResetQueryPool(cmd, statistics, 0, 1);
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, timestamps, 0);
         if (statistics) vkCmdBeginQuery(cmd, statistics, 0, 0);
-        recordScene(r, cmd, t, settings, pipeline);
+        recordScene(r, cmd, t, display, displayPipeline);
         if (statistics) vkCmdEndQuery(cmd, statistics, 0);
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, timestamps, 1);
-        if (last) recordReadback(cmd, t, true);
         PL_VK(vkEndCommandBuffer(cmd));
         VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
         submit.commandBufferCount = 1;
         submit.pCommandBuffers = &cmd;
         PL_VK(vkQueueSubmit(ctx.queue, 1, &submit, fence));
-        double cpu = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpuStart).count();
+        double cpu =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpuStart).count();
         PL_VK(vkWaitForFences(ctx.device, 1, &fence, VK_TRUE, UINT64_MAX));
         PL_VK(vkResetFences(ctx.device, 1, &fence));
         if (i < warmup) continue;
@@ -114,25 +114,20 @@ Measured measure(Renderer& r, const Scene& scene, const FrameSettings& settings,
             PL_VK(vkGetQueryPoolResults(ctx.device, statistics, 0, 1, sizeof m.fragments, &m.fragments,
                                         sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
     }
-    const uint32_t W = settings.width, H = settings.height;
-    m.frame.color = Image(W, H);
-    m.frame.ids.resize(size_t(W) * H);
-    const float* rgba = static_cast<const float*>(t.readback.mapped);
-    for (size_t i = 0; i < size_t(W) * H; ++i)
-        for (int k = 0; k < 3; ++k) m.frame.color.rgb[i * 3 + size_t(k)] = rgba[i * 4 + size_t(k)];
-    std::memcpy(m.frame.ids.data(), static_cast<const char*>(t.readback.mapped) + size_t(W) * H * 16,
-                size_t(W) * H * 4);
     vkDestroyFence(ctx.device, fence, nullptr);
     vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
     vkDestroyQueryPool(ctx.device, timestamps, nullptr);
     if (statistics) vkDestroyQueryPool(ctx.device, statistics, nullptr);
     destroyTargets(ctx, t);
+    m.frame =
+        renderFrame(r, scene, settings); // the analysis frame (float color, ids) the error is measured on
     return m;
 }
 
 // What every case is measured against: the formula evaluated exactly — per fragment, perspective-correct, in
-// double, on the true spheres where the scene names them — one ray per pixel, or 4x4 rays per pixel box-filtered
-// for the MSAA axis (what an antialiased image converges to). Only the specular model follows the case.
+// double, on the true spheres where the scene names them — one ray per pixel, or 4x4 rays per pixel
+// box-filtered for the MSAA axis (what an antialiased image converges to). Only the specular model follows
+// the case.
 Image truthFor(const Scene& original, const Case& c) {
     ReferenceOptions ro;
     ro.analytic = !original.spheres.empty();
@@ -151,15 +146,17 @@ Image truthFor(const Scene& original, const Case& c) {
             for (int k = 0; k < 3; ++k) {
                 double sum = 0;
                 for (uint32_t j = 0; j < 4; ++j)
-                    for (uint32_t i = 0; i < 4; ++i) sum += fine.at(x * 4 + i, y * 4 + j)[k];
+                    for (uint32_t i = 0; i < 4; ++i)
+                        sum += fine.at(x * 4 + i, y * 4 + j)[k];
                 out.at(x, y)[k] = float(sum / 16);
             }
     return out;
 }
 
 json errorOf(const GpuFrame& gpu, const Image& truth) {
-    // Covered pixels: those the GPU covers. Silhouettes are included on purpose: tessellation and MSAA change them.
-    // Non-finite GPU pixels (lavapipe's noperspective clipping defect, docs/interpolation.md) are counted apart.
+    // Covered pixels: those the GPU covers. Silhouettes are included on purpose: tessellation and MSAA change
+    // them. Non-finite GPU pixels (lavapipe's noperspective clipping defect, docs/interpolation.md) are
+    // counted apart.
     std::vector<uint8_t> mask(gpu.ids.size());
     size_t nonFinite = 0;
     for (size_t i = 0; i < mask.size(); ++i) {
@@ -202,8 +199,8 @@ std::vector<Case> casesFor(const std::string& path, const Scene& scene, const Be
         c.supersampledReference = true;
     });
     if (!scene.spheres.empty()) {
-        std::vector<uint32_t> levels = o.quick ? std::vector<uint32_t>{8, 32, 128}
-                                               : std::vector<uint32_t>{8, 16, 32, 64, 128, 256};
+        std::vector<uint32_t> levels =
+            o.quick ? std::vector<uint32_t>{8, 32, 128} : std::vector<uint32_t>{8, 16, 32, 64, 128, 256};
         for (uint32_t n : levels)
             add("tessellation", std::to_string(n) + " segments", [&](Case& c) { c.tessellation = n; });
     }
@@ -212,23 +209,28 @@ std::vector<Case> casesFor(const std::string& path, const Scene& scene, const Be
 
 std::string escape(const std::string& s) {
     std::string out;
-    for (char ch : s) out += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : ch == '&' ? "&amp;" : std::string(1, ch);
+    for (char ch : s)
+        out += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : ch == '&' ? "&amp;" : std::string(1, ch);
     return out;
 }
 
-// Error against time, one point per case, the Pareto front (no other case both faster and more accurate) joined.
+// Error against time, one point per case, the Pareto front (no other case both faster and more accurate)
+// joined.
 std::string paretoSvg(const json& cases, const std::string& device) {
     struct P {
         double t, e;
         std::string label;
     };
     std::vector<P> pts;
+    bool oneScene = std::all_of(cases.begin(), cases.end(),
+                                [&](const json& c) { return c["scene"] == cases[0]["scene"]; });
     for (const json& c : cases) {
-        if (c.value("skipped", false)) continue;
         double t = c["gpu_ms"]["median"], e = c["error"]["mean_abs"];
-        pts.push_back({t, std::max(e, 1e-9), c["scene"].get<std::string>() + " " + c["variant"].get<std::string>()});
+        std::string label =
+            (oneScene ? "" : c["scene"].get<std::string>() + " ") + c["variant"].get<std::string>();
+        pts.push_back({t, std::max(e, 1e-9), label});
     }
-    const double W = 900, H = 560, L = 80, R = 20, T = 40, B = 60;
+    const double W = 960, H = 560, L = 80, R = 130, T = 40, B = 60;
     double t0 = 1e30, t1 = -1e30, e0 = 1e30, e1 = -1e30;
     for (const P& p : pts) {
         t0 = std::min(t0, p.t), t1 = std::max(t1, p.t);
@@ -243,28 +245,34 @@ std::string paretoSvg(const json& cases, const std::string& device) {
     auto X = [&](double t) { return L + (t - t0) / (t1 - t0) * (W - L - R); };
     auto Y = [&](double e) { return T + (e1 - std::log10(e)) / (e1 - e0) * (H - T - B); };
     std::ostringstream svg;
-    svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' font-family='sans-serif' "
+    svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H
+        << "' font-family='sans-serif' "
         << "font-size='11'>\n<rect width='100%' height='100%' fill='white'/>\n";
-    svg << "<text x='" << W / 2 << "' y='20' text-anchor='middle' font-size='14'>What accuracy costs: error against "
-        << "GPU time per frame (" << escape(device) << ")</text>\n";
-    svg << "<line x1='" << L << "' y1='" << H - B << "' x2='" << W - R << "' y2='" << H - B << "' stroke='black'/>\n";
+    svg << "<text x='" << W / 2
+        << "' y='20' text-anchor='middle' font-size='14'>What accuracy costs: error against "
+        << "GPU time per frame (" << escape(device)
+        << (oneScene ? ", " + cases[0]["scene"].get<std::string>() : "") << ")</text>\n";
+    svg << "<line x1='" << L << "' y1='" << H - B << "' x2='" << W - R << "' y2='" << H - B
+        << "' stroke='black'/>\n";
     svg << "<line x1='" << L << "' y1='" << T << "' x2='" << L << "' y2='" << H - B << "' stroke='black'/>\n";
     for (int k = 0; k <= 5; ++k) {
         double t = t0 + (t1 - t0) * k / 5;
-        svg << "<text x='" << X(t) << "' y='" << H - B + 16 << "' text-anchor='middle'>" << std::round(t * 100) / 100
-            << "</text>\n";
+        svg << "<text x='" << X(t) << "' y='" << H - B + 16 << "' text-anchor='middle'>"
+            << std::round(t * 100) / 100 << "</text>\n";
     }
     for (int e = int(e0); e <= int(e1); ++e)
         svg << "<text x='" << L - 6 << "' y='" << Y(std::pow(10.0, e)) + 4 << "' text-anchor='end'>1e" << e
             << "</text>\n<line x1='" << L << "' y1='" << Y(std::pow(10.0, e)) << "' x2='" << W - R << "' y2='"
             << Y(std::pow(10.0, e)) << "' stroke='#ddd'/>\n";
-    svg << "<text x='" << (L + W - R) / 2 << "' y='" << H - 15 << "' text-anchor='middle'>GPU time per frame, ms "
+    svg << "<text x='" << (L + W - R) / 2 << "' y='" << H - 15
+        << "' text-anchor='middle'>GPU time per frame, ms "
         << "(median)</text>\n";
     svg << "<text transform='translate(18," << (T + H - B) / 2 << ") rotate(-90)' text-anchor='middle'>mean "
         << "absolute error against the reference (log scale)</text>\n";
     std::vector<P> front;
     std::vector<P> sorted = pts;
-    std::sort(sorted.begin(), sorted.end(), [](const P& a, const P& b) { return a.t < b.t || (a.t == b.t && a.e < b.e); });
+    std::sort(sorted.begin(), sorted.end(),
+              [](const P& a, const P& b) { return a.t < b.t || (a.t == b.t && a.e < b.e); });
     double best = 1e30;
     for (const P& p : sorted)
         if (p.e < best) {
@@ -272,15 +280,18 @@ std::string paretoSvg(const json& cases, const std::string& device) {
             best = p.e;
         }
     svg << "<polyline fill='none' stroke='#c33' stroke-width='2' points='";
-    for (const P& p : front) svg << X(p.t) << "," << Y(p.e) << " ";
+    for (const P& p : front)
+        svg << X(p.t) << "," << Y(p.e) << " ";
     svg << "'/>\n";
     for (const P& p : pts) {
-        bool onFront = std::any_of(front.begin(), front.end(), [&](const P& f) { return f.label == p.label; });
-        svg << "<circle cx='" << X(p.t) << "' cy='" << Y(p.e) << "' r='4' fill='" << (onFront ? "#c33" : "#36c")
-            << "'/>\n<text x='" << X(p.t) + 6 << "' y='" << Y(p.e) - 4 << "' fill='#333'>" << escape(p.label)
-            << "</text>\n";
+        bool onFront =
+            std::any_of(front.begin(), front.end(), [&](const P& f) { return f.label == p.label; });
+        svg << "<circle cx='" << X(p.t) << "' cy='" << Y(p.e) << "' r='4' fill='"
+            << (onFront ? "#c33" : "#36c") << "'/>\n<text x='" << X(p.t) + 6 << "' y='" << Y(p.e) - 4
+            << "' fill='#333'>" << escape(p.label) << "</text>\n";
     }
-    svg << "<text x='" << W - R << "' y='" << T + 12 << "' text-anchor='end' fill='#c33'>red: the Pareto front</text>\n";
+    svg << "<text x='" << W - R << "' y='" << T + 12
+        << "' text-anchor='end' fill='#c33'>red: the Pareto front</text>\n";
     svg << "</svg>\n";
     return svg.str();
 }
@@ -288,7 +299,8 @@ std::string paretoSvg(const json& cases, const std::string& device) {
 // Least-squares line y = a + b x, and R^2.
 json fit(const std::vector<double>& x, const std::vector<double>& y) {
     double n = double(x.size()), sx = 0, sy = 0, sxx = 0, sxy = 0;
-    for (size_t i = 0; i < x.size(); ++i) sx += x[i], sy += y[i], sxx += x[i] * x[i], sxy += x[i] * y[i];
+    for (size_t i = 0; i < x.size(); ++i)
+        sx += x[i], sy += y[i], sxx += x[i] * x[i], sxy += x[i] * y[i];
     double b = (n * sxy - sx * sy) / std::max(1e-30, n * sxx - sx * sx), a = (sy - b * sx) / n;
     double ssr = 0, sst = 0;
     for (size_t i = 0; i < x.size(); ++i) {
@@ -312,12 +324,14 @@ void writeFile(const std::filesystem::path& path, const std::string& text) {
 
 int runBench(const BenchOptions& o) {
     std::vector<std::string> scenes = o.scenes;
-    if (scenes.empty()) scenes = o.quick ? std::vector<std::string>{o.sceneDir + "/interpolation.gltf"}
-                                         : std::vector<std::string>{o.sceneDir + "/lab08.gltf",
-                                                                    o.sceneDir + "/multilight.gltf",
-                                                                    o.sceneDir + "/interpolation.gltf"};
+    if (scenes.empty())
+        scenes = o.quick
+                     ? std::vector<std::string>{o.sceneDir + "/interpolation.gltf"}
+                     : std::vector<std::string>{o.sceneDir + "/lab08.gltf", o.sceneDir + "/multilight.gltf",
+                                                o.sceneDir + "/interpolation.gltf"};
     std::vector<Scene> loaded;
-    for (const std::string& s : scenes) loaded.push_back(loadScene(s)); // all errors before any work
+    for (const std::string& s : scenes)
+        loaded.push_back(loadScene(s)); // all errors before any work
     std::filesystem::create_directories(o.outDir);
 
     Context ctx;
@@ -354,26 +368,29 @@ int runBench(const BenchOptions& o) {
             };
             for (size_t ci = 0; ci < list.size(); ++ci) {
                 const Case& c = list[ci];
-                progress("[" + std::to_string(si + 1) + "/" + std::to_string(scenes.size()) + " " + c.scene + "] " +
-                         std::to_string(ci + 1) + "/" + std::to_string(list.size()) + " " + c.axis + ": " + c.variant);
-                Scene scene = c.tessellation ? withTessellatedSpheres(loaded[si], c.tessellation) : loaded[si];
+                progress("[" + std::to_string(si + 1) + "/" + std::to_string(scenes.size()) + " " + c.scene +
+                         "] " + std::to_string(ci + 1) + "/" + std::to_string(list.size()) + " " + c.axis +
+                         ": " + c.variant);
+                Scene scene =
+                    c.tessellation ? withTessellatedSpheres(loaded[si], c.tessellation) : loaded[si];
                 Renderer r;
                 RendererOptions ro;
                 ro.lightLists = c.lightLists;
                 createRenderer(r, ctx, scene, ro);
                 Measured m = measure(r, scene, c.settings, o.warmup, o.frames);
                 destroyRenderer(r);
-                json row = {{"scene", c.scene},
-                            {"axis", c.axis},
-                            {"variant", c.variant},
-                            {"triangles", scene.triangleCount()},
-                            {"gpu_ms",
-                             {{"median", percentile(m.gpuMs, 0.5)},
-                              {"p10", percentile(m.gpuMs, 0.1)},
-                              {"p90", percentile(m.gpuMs, 0.9)}}},
-                            {"cpu_ms", {{"median", percentile(m.cpuMs, 0.5)}}},
-                            {"fragment_invocations", ctx.pipelineStatistics ? json(m.fragments) : json(nullptr)},
-                            {"error", errorOf(m.frame, truth(c))}};
+                json row = {
+                    {"scene", c.scene},
+                    {"axis", c.axis},
+                    {"variant", c.variant},
+                    {"triangles", scene.triangleCount()},
+                    {"gpu_ms",
+                     {{"median", percentile(m.gpuMs, 0.5)},
+                      {"p10", percentile(m.gpuMs, 0.1)},
+                      {"p90", percentile(m.gpuMs, 0.9)}}},
+                    {"cpu_ms", {{"median", percentile(m.cpuMs, 0.5)}}},
+                    {"fragment_invocations", ctx.pipelineStatistics ? json(m.fragments) : json(nullptr)},
+                    {"error", errorOf(m.frame, truth(c))}};
                 cases.push_back(row);
             }
         }
@@ -404,7 +421,8 @@ int runBench(const BenchOptions& o) {
             double mp = double(o.width) * o.height / 1e6;
             json f = fit(xs, ys);
             f["slope_ms_per_light_per_megapixel"] = f["slope_ms"].get<double>() / mp;
-            scaling["lights"] = {{"scene", "lights256 (first N lights, no light lists)"}, {"points", points}, {"fit", f}};
+            scaling["lights"] = {
+                {"scene", "lights256 (first N lights, no light lists)"}, {"points", points}, {"fit", f}};
         }
         {
             Scene lab = loadScene(o.sceneDir + "/lab08.gltf");
@@ -425,16 +443,54 @@ int runBench(const BenchOptions& o) {
                 double ms = percentile(m.gpuMs, 0.5), mp = double(w) * h / 1e6;
                 xs.push_back(mp);
                 ys.push_back(ms);
-                points.push_back({{"size", std::to_string(w) + "x" + std::to_string(h)}, {"megapixels", mp}, {"gpu_ms", ms}});
+                points.push_back({{"size", std::to_string(w) + "x" + std::to_string(h)},
+                                  {"megapixels", mp},
+                                  {"gpu_ms", ms}});
             }
             destroyRenderer(r);
             json f = fit(xs, ys);
             f["slope_ms_per_megapixel"] = f["slope_ms"];
-            scaling["resolution"] = {{"scene", "lab08"},
-                                     {"points", points},
-                                     {"fit", f}};
+            scaling["resolution"] = {{"scene", "lab08"}, {"points", points}, {"fit", f}};
         }
         report["scaling"] = scaling;
+
+        // Close to the limit: the lab's sphere and floor under its spot light, against phonglab-raw, the
+        // minimal hand-written program that records the same draw once and submits it again and again.
+        {
+            uint32_t w = o.quick ? 640 : 1920, h = o.quick ? 360 : 1080;
+            progress("limit: lab08's sphere and floor at " + std::to_string(w) + "x" + std::to_string(h) +
+                     " against phonglab-raw");
+            Scene lab = loadScene(o.sceneDir + "/lab08.gltf");
+            Scene plain = lab; // the sphere (draw 0) and the floor (draw 3); the boxes go
+            plain.draws = {lab.draws[0], lab.draws[3]};
+            Renderer r;
+            createRenderer(r, ctx, plain);
+            FrameSettings fs;
+            fs.width = w;
+            fs.height = h;
+            Measured m = measure(r, plain, fs, 3, o.quick ? 10 : 30);
+            destroyRenderer(r);
+            double ours = percentile(m.gpuMs, 0.5);
+            std::string cmd = o.rawExe + " " + std::to_string(w) + " " + std::to_string(h) + " " +
+                              std::to_string(o.quick ? 10 : 30);
+            double raw = NAN;
+            if (FILE* pipe = popen(cmd.c_str(), "r")) {
+                char line[512] = {};
+                if (std::fgets(line, sizeof line, pipe)) std::sscanf(line, "gpu_ms_median=%lf", &raw);
+                pclose(pipe);
+            }
+            json limit = {{"size", std::to_string(w) + "x" + std::to_string(h)},
+                          {"phonglab_gpu_ms", ours},
+                          {"cpu_ms", percentile(m.cpuMs, 0.5)}};
+            if (std::isfinite(raw)) {
+                limit["raw_vulkan_gpu_ms"] = raw;
+                limit["ratio"] = ours / raw;
+            } else {
+                limit["raw_vulkan_gpu_ms"] = nullptr;
+                limit["note"] = "phonglab-raw could not be run: " + cmd;
+            }
+            report["limit"] = limit;
+        }
     } catch (...) {
         destroyContext(ctx);
         throw;
@@ -445,27 +501,33 @@ int runBench(const BenchOptions& o) {
 
     // report.md: the table.
     std::ostringstream md;
-    md << "# phonglab bench\n\n" << report["device"]["name"].get<std::string>() << " ("
-       << report["device"]["driver"].get<std::string>() << "), LP_NUM_THREADS="
-       << report["device"]["lp_num_threads"].get<std::string>() << ", " << std::thread::hardware_concurrency()
-       << " CPU cores, " << PHONGLAB_BUILD_TYPE << " build; " << o.width << "x" << o.height << ", median of "
-       << o.frames << " frames after " << o.warmup << " warm-up frames.\n\n";
-    md << "| scene | axis | variant | triangles | GPU ms (median) | p10..p90 | CPU ms | fragment invocations | mean abs "
+    md << "# phonglab bench\n\n"
+       << report["device"]["name"].get<std::string>() << " (" << report["device"]["driver"].get<std::string>()
+       << "), LP_NUM_THREADS=" << report["device"]["lp_num_threads"].get<std::string>() << ", "
+       << std::thread::hardware_concurrency() << " CPU cores, " << PHONGLAB_BUILD_TYPE << " build; "
+       << o.width << "x" << o.height << ", median of " << o.frames << " frames after " << o.warmup
+       << " warm-up frames.\n\n";
+    md << "| scene | axis | variant | triangles | GPU ms (median) | p10..p90 | CPU ms | fragment invocations "
+          "| mean abs "
           "error | max abs error | PSNR dB | > 1/255 |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     char buf[512];
     for (const json& c : cases) {
-        std::snprintf(buf, sizeof buf, "| %s | %s | %s | %zu | %.2f | %.2f..%.2f | %.3f | %s | %.2e | %.2e | %.1f | %.1f%% |\n",
-                      c["scene"].get<std::string>().c_str(), c["axis"].get<std::string>().c_str(),
-                      c["variant"].get<std::string>().c_str(), c["triangles"].get<size_t>(),
-                      c["gpu_ms"]["median"].get<double>(), c["gpu_ms"]["p10"].get<double>(),
-                      c["gpu_ms"]["p90"].get<double>(), c["cpu_ms"]["median"].get<double>(),
-                      c["fragment_invocations"].is_null() ? "n/a"
-                                                          : std::to_string(c["fragment_invocations"].get<uint64_t>()).c_str(),
-                      c["error"]["mean_abs"].get<double>(), c["error"]["max_abs"].get<double>(),
-                      c["error"]["psnr_db"].get<double>(), 100 * c["error"]["share_over_1_255"].get<double>());
+        std::snprintf(
+            buf, sizeof buf,
+            "| %s | %s | %s | %zu | %.2f | %.2f..%.2f | %.3f | %s | %.2e | %.2e | %.1f | %.1f%% |\n",
+            c["scene"].get<std::string>().c_str(), c["axis"].get<std::string>().c_str(),
+            c["variant"].get<std::string>().c_str(), c["triangles"].get<size_t>(),
+            c["gpu_ms"]["median"].get<double>(), c["gpu_ms"]["p10"].get<double>(),
+            c["gpu_ms"]["p90"].get<double>(), c["cpu_ms"]["median"].get<double>(),
+            c["fragment_invocations"].is_null()
+                ? "n/a"
+                : std::to_string(c["fragment_invocations"].get<uint64_t>()).c_str(),
+            c["error"]["mean_abs"].get<double>(), c["error"]["max_abs"].get<double>(),
+            c["error"]["psnr_db"].get<double>(), 100 * c["error"]["share_over_1_255"].get<double>());
         md << buf;
     }
-    md << "\nSkipped: float16/float64 lighting (not built yet; every variant uses float32).\n\n## Scaling\n\n";
+    md << "\nSkipped: float16/float64 lighting (not built yet; every variant uses float32).\n\n## "
+          "Scaling\n\n";
     const json& sl = report["scaling"]["lights"];
     md << "Lights (" << sl["scene"].get<std::string>() << "): ";
     for (const json& p : sl["points"]) {
@@ -473,19 +535,30 @@ int runBench(const BenchOptions& o) {
         md << buf;
     }
     std::snprintf(buf, sizeof buf, "slope %.4f ms per light (%.4f ms per light per megapixel), R^2 %.4f.\n\n",
-                  sl["fit"]["slope_ms"].get<double>(), sl["fit"]["slope_ms_per_light_per_megapixel"].get<double>(),
-                  sl["fit"]["r2"].get<double>());
+                  sl["fit"]["slope_ms"].get<double>(),
+                  sl["fit"]["slope_ms_per_light_per_megapixel"].get<double>(), sl["fit"]["r2"].get<double>());
     md << buf;
     const json& sr = report["scaling"]["resolution"];
     md << "Resolution (" << sr["scene"].get<std::string>() << "): ";
     for (const json& p : sr["points"]) {
-        std::snprintf(buf, sizeof buf, "%s: %.2f ms; ", p["size"].get<std::string>().c_str(), p["gpu_ms"].get<double>());
+        std::snprintf(buf, sizeof buf, "%s: %.2f ms; ", p["size"].get<std::string>().c_str(),
+                      p["gpu_ms"].get<double>());
         md << buf;
     }
-    std::snprintf(buf, sizeof buf, "slope %.3f ms per megapixel, R^2 %.4f.\n", sr["fit"]["slope_ms"].get<double>(),
-                  sr["fit"]["r2"].get<double>());
+    std::snprintf(buf, sizeof buf, "slope %.3f ms per megapixel, R^2 %.4f.\n",
+                  sr["fit"]["slope_ms"].get<double>(), sr["fit"]["r2"].get<double>());
     md << buf;
 
+    const json& lim = report["limit"];
+    if (lim.contains("ratio")) {
+        std::snprintf(buf, sizeof buf,
+                      "\n## Close to the limit\n\nlab08's sphere and floor, one spot light, %s: phonglab "
+                      "%.2f ms per frame, "
+                      "the minimal Vulkan program (tools/raw_vulkan.cpp) %.2f ms: %.2fx.\n",
+                      lim["size"].get<std::string>().c_str(), lim["phonglab_gpu_ms"].get<double>(),
+                      lim["raw_vulkan_gpu_ms"].get<double>(), lim["ratio"].get<double>());
+        md << buf;
+    }
     std::filesystem::path out(o.outDir);
     writeFile(out / "report.json", report.dump(1) + "\n");
     writeFile(out / "report.md", md.str());

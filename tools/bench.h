@@ -11,6 +11,7 @@ struct BenchOptions {
     std::vector<std::string> scenes; // empty: interpolation (--quick) or lab08, multilight, interpolation
     std::string sceneDir;            // where the default scenes and lights256.gltf (for scaling) are
     std::string outDir;
+    std::string rawExe; // phonglab-raw, the minimal Vulkan program to compare with
     bool quick = false;
     uint32_t width = 640, height = 360;
     int warmup = 5, frames = 30;

@@ -419,6 +419,7 @@ int cmdBench(int argc, char** argv) {
                      ? "scenes"
                      : std::string(PHONGLAB_SHADER_DIR) + "/../scenes";
     o.outDir = a.get("--out");
+    o.rawExe = (std::filesystem::canonical("/proc/self/exe").parent_path() / "phonglab-raw").string();
     o.context = contextOptions(a);
     return pl::runBench(o);
 }

@@ -439,7 +439,11 @@ void ensureTargets(Viewer& v, FrameSlot& slot, uint32_t panels, VkExtent2D panel
     for (uint32_t i = 0; i < panels; ++i)
         if (slot.extents[i].width != panel.width || slot.extents[i].height != panel.height) {
             destroyTargets(v.ctx, slot.targets[i]);
-            slot.targets[i] = createTargets(v.ctx, panel.width, panel.height);
+            FrameSettings display;
+            display.width = panel.width;
+            display.height = panel.height;
+            display.display = true; // RGBA8, no ids: what the window shows, at a third of the bandwidth
+            slot.targets[i] = createTargets(v.ctx, display);
             slot.extents[i] = panel;
         }
 }
@@ -447,11 +451,12 @@ void ensureTargets(Viewer& v, FrameSlot& slot, uint32_t panels, VkExtent2D panel
 void writeScreenshot(Viewer& v, FrameSlot& slot, uint32_t panels, VkExtent2D panel) {
     Image image(panel.width * panels, panel.height);
     for (uint32_t p = 0; p < panels; ++p) {
-        const float* rgba = static_cast<const float*>(slot.targets[p].readback.mapped);
+        const uint8_t* rgba = static_cast<const uint8_t*>(slot.targets[p].readback.mapped);
         for (uint32_t y = 0; y < panel.height; ++y)
             for (uint32_t x = 0; x < panel.width; ++x)
                 for (int k = 0; k < 3; ++k)
-                    image.at(p * panel.width + x, y)[k] = rgba[(size_t(y) * panel.width + x) * 4 + size_t(k)];
+                    image.at(p * panel.width + x, y)[k] =
+                        rgba[(size_t(y) * panel.width + x) * 4 + size_t(k)] / 255.0f;
     }
     std::string path = v.screenshotPath;
     if (path.empty()) {
@@ -492,6 +497,7 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     settings.height = panel.height;
     settings.variant = v.variant;
     settings.uber = v.options.uber;
+    settings.display = true;
     // The scene's effects now, so that F (spot on or off) gets its specialized pipeline this very frame.
     Effects effects = effectsOf(v.scene);
     updateUniforms(v.renderer, v.scene, effects, v.camera, settings, slotIndex);

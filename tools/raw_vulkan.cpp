@@ -1,0 +1,350 @@
+// phonglab-raw: the smallest honest Vulkan program for a lab08-like frame — a 48x96 sphere and a plane lit by
+// one spot light, into an RGBA8 color and a depth target — recorded once and submitted again and again. It is the
+// floor `phonglab bench` compares its own frame time with. No engine code but the shader compiler.
+//
+//   phonglab-raw [WIDTH HEIGHT FRAMES]   prints: gpu_ms_median=... wall_ms_median=...
+#include "shader_compiler.h"
+
+#include <vulkan/vulkan.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#define CHECK(call)                                                                                               \
+    do {                                                                                                         \
+        VkResult r_ = (call);                                                                                    \
+        if (r_ != VK_SUCCESS) {                                                                                  \
+            std::fprintf(stderr, "phonglab-raw: %s failed (%d)\n", #call, int(r_));                              \
+            std::exit(1);                                                                                        \
+        }                                                                                                        \
+    } while (0)
+
+namespace {
+
+struct Vertex {
+    float p[3], n[3];
+};
+
+VkPhysicalDeviceMemoryProperties memoryProperties;
+
+uint32_t memoryType(uint32_t bits, VkMemoryPropertyFlags flags) {
+    for (uint32_t i = 0; i < memoryProperties.memoryTypeCount; ++i)
+        if ((bits & (1u << i)) && (memoryProperties.memoryTypes[i].propertyFlags & flags) == flags) return i;
+    std::fprintf(stderr, "phonglab-raw: no memory type\n");
+    std::exit(1);
+}
+
+VkDeviceMemory bind(VkDevice device, VkMemoryRequirements req, VkMemoryPropertyFlags flags) {
+    VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, nullptr, req.size, memoryType(req.memoryTypeBits, flags)};
+    VkDeviceMemory memory;
+    CHECK(vkAllocateMemory(device, &info, nullptr, &memory));
+    return memory;
+}
+
+VkBuffer hostBuffer(VkDevice device, VkDeviceSize size, VkBufferUsageFlags usage, const void* data) {
+    VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    info.size = size;
+    info.usage = usage;
+    VkBuffer buffer;
+    CHECK(vkCreateBuffer(device, &info, nullptr, &buffer));
+    VkMemoryRequirements req;
+    vkGetBufferMemoryRequirements(device, buffer, &req);
+    VkDeviceMemory memory = bind(device, req, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    CHECK(vkBindBufferMemory(device, buffer, memory, 0));
+    void* mapped;
+    CHECK(vkMapMemory(device, memory, 0, size, 0, &mapped));
+    std::memcpy(mapped, data, size);
+    return buffer;
+}
+
+struct Target {
+    VkImage image;
+    VkImageView view;
+};
+
+Target image(VkDevice device, uint32_t w, uint32_t h, VkFormat format, VkImageUsageFlags usage, VkImageAspectFlags aspect) {
+    VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    info.imageType = VK_IMAGE_TYPE_2D;
+    info.format = format;
+    info.extent = {w, h, 1};
+    info.mipLevels = info.arrayLayers = 1;
+    info.samples = VK_SAMPLE_COUNT_1_BIT;
+    info.usage = usage;
+    Target t;
+    CHECK(vkCreateImage(device, &info, nullptr, &t.image));
+    VkMemoryRequirements req;
+    vkGetImageMemoryRequirements(device, t.image, &req);
+    CHECK(vkBindImageMemory(device, t.image, bind(device, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT), 0));
+    VkImageViewCreateInfo v{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    v.image = t.image;
+    v.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    v.format = format;
+    v.subresourceRange = {aspect, 0, 1, 0, 1};
+    CHECK(vkCreateImageView(device, &v, nullptr, &t.view));
+    return t;
+}
+
+VkShaderModule shader(VkDevice device, const char* file, pl::ShaderStage stage) {
+    pl::CompiledShader c = pl::compileShader({std::string(PHONGLAB_RAW_SHADER_DIR) + "/" + file, stage, ""});
+    if (!c.ok()) {
+        std::fprintf(stderr, "%s", c.errors.c_str());
+        std::exit(1);
+    }
+    VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    info.codeSize = c.spirv.size() * 4;
+    info.pCode = c.spirv.data();
+    VkShaderModule m;
+    CHECK(vkCreateShaderModule(device, &info, nullptr, &m));
+    return m;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    uint32_t W = argc > 2 ? uint32_t(std::atoi(argv[1])) : 1920, H = argc > 2 ? uint32_t(std::atoi(argv[2])) : 1080;
+    int frames = argc > 3 ? std::atoi(argv[3]) : 30;
+
+    // Instance and device: the first Vulkan 1.3 device, or the one PHONGLAB_DEVICE names.
+    VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+    app.apiVersion = VK_API_VERSION_1_3;
+    VkInstanceCreateInfo ii{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+    ii.pApplicationInfo = &app;
+    VkInstance instance;
+    CHECK(vkCreateInstance(&ii, nullptr, &instance));
+    uint32_t count = 0;
+    vkEnumeratePhysicalDevices(instance, &count, nullptr);
+    std::vector<VkPhysicalDevice> pds(count);
+    vkEnumeratePhysicalDevices(instance, &count, pds.data());
+    VkPhysicalDevice pd = VK_NULL_HANDLE;
+    const char* filter = std::getenv("PHONGLAB_DEVICE");
+    VkPhysicalDeviceProperties props{};
+    for (VkPhysicalDevice p : pds) {
+        vkGetPhysicalDeviceProperties(p, &props);
+        if (!filter || std::strstr(props.deviceName, filter)) {
+            pd = p;
+            break;
+        }
+    }
+    if (!pd) return std::fprintf(stderr, "phonglab-raw: no device\n"), 1;
+    vkGetPhysicalDeviceMemoryProperties(pd, &memoryProperties);
+    float priority = 1;
+    VkDeviceQueueCreateInfo qi{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO, nullptr, 0, 0, 1, &priority};
+    VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    f13.dynamicRendering = f13.synchronization2 = VK_TRUE;
+    VkDeviceCreateInfo di{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &f13};
+    di.queueCreateInfoCount = 1;
+    di.pQueueCreateInfos = &qi;
+    VkDevice device;
+    CHECK(vkCreateDevice(pd, &di, nullptr, &device));
+    VkQueue queue;
+    vkGetDeviceQueue(device, 0, 0, &queue);
+
+    // Geometry: the sphere of lab08 and a floor quad, indexed.
+    std::vector<Vertex> vertices;
+    std::vector<uint32_t> indices;
+    const int rings = 48, segments = 96;
+    for (int r = 0; r <= rings; ++r)
+        for (int s = 0; s <= segments; ++s) {
+            float th = float(M_PI) * r / rings, ph = 2 * float(M_PI) * s / segments;
+            float n[3] = {std::sin(th) * std::cos(ph), std::cos(th), -std::sin(th) * std::sin(ph)};
+            vertices.push_back({{0.5f * n[0], 1 + 0.5f * n[1], 0.5f * n[2]}, {n[0], n[1], n[2]}});
+        }
+    for (int r = 0; r < rings; ++r)
+        for (int s = 0; s < segments; ++s) {
+            uint32_t a = uint32_t(r * (segments + 1) + s), b = a + segments + 1;
+            indices.insert(indices.end(), {a, b, a + 1, a + 1, b, b + 1});
+        }
+    uint32_t base = uint32_t(vertices.size());
+    for (auto [x, z] : {std::pair{-5.f, -5.f}, {-5.f, 2.f}, {5.f, -5.f}, {5.f, 2.f}})
+        vertices.push_back({{x, 0, z}, {0, 1, 0}});
+    indices.insert(indices.end(), {base, base + 1, base + 2, base + 2, base + 1, base + 3});
+    VkBuffer vbo = hostBuffer(device, vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, vertices.data());
+    VkBuffer ibo = hostBuffer(device, indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, indices.data());
+
+    // The lab's camera (at the origin of its own frame) and spot light, in one uniform block.
+    struct {
+        float viewProj[16], camera[4], lightPos[4], lightDir[4], params[4];
+    } frame{};
+    {
+        double t = std::tan(M_PI / 6), a = double(W) / H, n = 0.01, f = 200, c = std::cos(-15 * M_PI / 180),
+               s = std::sin(-15 * M_PI / 180);
+        // view = rotate(x, 15 deg) * translate(-(0, 1.6, 2.5)); reverse-Z perspective; +y up (negative viewport)
+        double view[16] = {1, 0, 0, 0, 0, c, -s, 0, 0, s, c, 0, 0, -(1.6 * c + 2.5 * s), -(-1.6 * s + 2.5 * c), 1};
+        double proj[16] = {1 / (a * t), 0, 0, 0, 0, 1 / t, 0, 0, 0, 0, n / (f - n), -1, 0, 0, n * f / (f - n), 0};
+        for (int col = 0; col < 4; ++col)
+            for (int row = 0; row < 4; ++row) {
+                double sum = 0;
+                for (int k = 0; k < 4; ++k) sum += proj[k * 4 + row] * view[col * 4 + k];
+                frame.viewProj[col * 4 + row] = float(sum);
+            }
+        float cam[4] = {0, 1.6f, 2.5f, 0}, lp[4] = {0, 1, 1, 0}, ld[4] = {0, -1, 0, 0},
+              pr[4] = {float(std::cos(30 * M_PI / 180)), 30, 0.25f, 0};
+        std::memcpy(frame.camera, cam, 16);
+        std::memcpy(frame.lightPos, lp, 16);
+        std::memcpy(frame.lightDir, ld, 16);
+        std::memcpy(frame.params, pr, 16);
+    }
+    VkBuffer ubo = hostBuffer(device, sizeof frame, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, &frame);
+
+    // Descriptors and the pipeline.
+    VkDescriptorSetLayoutBinding binding{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
+                                         VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT};
+    VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO, nullptr, 0, 1, &binding};
+    VkDescriptorSetLayout setLayout;
+    CHECK(vkCreateDescriptorSetLayout(device, &sli, nullptr, &setLayout));
+    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, nullptr, 0, 1, &setLayout};
+    VkPipelineLayout layout;
+    CHECK(vkCreatePipelineLayout(device, &pli, nullptr, &layout));
+    VkDescriptorPoolSize ps{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1};
+    VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, nullptr, 0, 1, 1, &ps};
+    VkDescriptorPool pool;
+    CHECK(vkCreateDescriptorPool(device, &dpi, nullptr, &pool));
+    VkDescriptorSetAllocateInfo dsa{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO, nullptr, pool, 1, &setLayout};
+    VkDescriptorSet set;
+    CHECK(vkAllocateDescriptorSets(device, &dsa, &set));
+    VkDescriptorBufferInfo dbi{ubo, 0, sizeof frame};
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, nullptr, set, 0, 0, 1, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+                           nullptr, &dbi};
+    vkUpdateDescriptorSets(device, 1, &w, 0, nullptr);
+
+    VkPipelineShaderStageCreateInfo stages[2] = {
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT,
+         shader(device, "raw.vert", pl::ShaderStage::Vertex), "main", nullptr},
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT,
+         shader(device, "raw.frag", pl::ShaderStage::Fragment), "main", nullptr}};
+    VkVertexInputBindingDescription vb{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
+    VkVertexInputAttributeDescription va[2] = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
+                                               {1, 0, VK_FORMAT_R32G32B32_SFLOAT, 12}};
+    VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO, nullptr, 0, 1, &vb, 2, va};
+    VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkViewport viewport{0, float(H), float(W), -float(H), 0, 1};
+    VkRect2D scissor{{0, 0}, {W, H}};
+    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO, nullptr, 0, 1, &viewport, 1, &scissor};
+    VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    rs.cullMode = VK_CULL_MODE_BACK_BIT;
+    rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    rs.lineWidth = 1;
+    VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    ds.depthTestEnable = ds.depthWriteEnable = VK_TRUE;
+    ds.depthCompareOp = VK_COMPARE_OP_GREATER;
+    VkPipelineColorBlendAttachmentState blend{};
+    blend.colorWriteMask = 0xF;
+    VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    cb.attachmentCount = 1;
+    cb.pAttachments = &blend;
+    const VkFormat colorFormat = VK_FORMAT_R8G8B8A8_UNORM, depthFormat = VK_FORMAT_D32_SFLOAT;
+    VkPipelineRenderingCreateInfo pr{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO, nullptr, 0, 1, &colorFormat, depthFormat};
+    VkGraphicsPipelineCreateInfo gpi{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &pr};
+    gpi.stageCount = 2;
+    gpi.pStages = stages;
+    gpi.pVertexInputState = &vi;
+    gpi.pInputAssemblyState = &ia;
+    gpi.pViewportState = &vp;
+    gpi.pRasterizationState = &rs;
+    gpi.pMultisampleState = &ms;
+    gpi.pDepthStencilState = &ds;
+    gpi.pColorBlendState = &cb;
+    gpi.layout = layout;
+    VkPipeline pipeline;
+    CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gpi, nullptr, &pipeline));
+
+    Target color = image(device, W, H, colorFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
+    Target depth = image(device, W, H, depthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, VK_IMAGE_ASPECT_DEPTH_BIT);
+
+    // Record the frame once: layouts, clear, draw, with timestamps around it.
+    VkQueryPoolCreateInfo qpi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qpi.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    qpi.queryCount = 2;
+    VkQueryPool queries;
+    CHECK(vkCreateQueryPool(device, &qpi, nullptr, &queries));
+    VkCommandPoolCreateInfo cpi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO, nullptr, 0, 0};
+    VkCommandPool cmdPool;
+    CHECK(vkCreateCommandPool(device, &cpi, nullptr, &cmdPool));
+    VkCommandBufferAllocateInfo cai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO, nullptr, cmdPool,
+                                    VK_COMMAND_BUFFER_LEVEL_PRIMARY, 1};
+    VkCommandBuffer cmd;
+    CHECK(vkAllocateCommandBuffers(device, &cai, &cmd));
+    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    CHECK(vkBeginCommandBuffer(cmd, &bi));
+    vkCmdResetQueryPool(cmd, queries, 0, 2);
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, queries, 0);
+    VkImageMemoryBarrier2 barriers[2] = {};
+    for (int i = 0; i < 2; ++i) {
+        barriers[i].sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2;
+        barriers[i].srcStageMask = barriers[i].dstStageMask = VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT;
+        barriers[i].srcAccessMask = barriers[i].dstAccessMask = VK_ACCESS_2_MEMORY_WRITE_BIT;
+        barriers[i].oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+        barriers[i].srcQueueFamilyIndex = barriers[i].dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    }
+    barriers[0].newLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    barriers[0].image = color.image;
+    barriers[0].subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    barriers[1].newLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    barriers[1].image = depth.image;
+    barriers[1].subresourceRange = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 1, 0, 1};
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.imageMemoryBarrierCount = 2;
+    dep.pImageMemoryBarriers = barriers;
+    vkCmdPipelineBarrier2(cmd, &dep);
+    VkRenderingAttachmentInfo ca{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    ca.imageView = color.view;
+    ca.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    ca.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    ca.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    VkRenderingAttachmentInfo da{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    da.imageView = depth.view;
+    da.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    da.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    da.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    ri.renderArea = scissor;
+    ri.layerCount = 1;
+    ri.colorAttachmentCount = 1;
+    ri.pColorAttachments = &ca;
+    ri.pDepthAttachment = &da;
+    vkCmdBeginRendering(cmd, &ri);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, 0, 1, &set, 0, nullptr);
+    VkDeviceSize offset = 0;
+    vkCmdBindVertexBuffers(cmd, 0, 1, &vbo, &offset);
+    vkCmdBindIndexBuffer(cmd, ibo, 0, VK_INDEX_TYPE_UINT32);
+    vkCmdDrawIndexed(cmd, uint32_t(indices.size()), 1, 0, 0, 0);
+    vkCmdEndRendering(cmd);
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queries, 1);
+    CHECK(vkEndCommandBuffer(cmd));
+
+    // Submit it again and again.
+    VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    VkFence fence;
+    CHECK(vkCreateFence(device, &fi, nullptr, &fence));
+    std::vector<double> gpu, wall;
+    for (int i = 0; i < frames + 3; ++i) {
+        auto start = std::chrono::steady_clock::now();
+        VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+        si.commandBufferCount = 1;
+        si.pCommandBuffers = &cmd;
+        CHECK(vkQueueSubmit(queue, 1, &si, fence));
+        CHECK(vkWaitForFences(device, 1, &fence, VK_TRUE, UINT64_MAX));
+        CHECK(vkResetFences(device, 1, &fence));
+        double elapsed = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        uint64_t ticks[2];
+        CHECK(vkGetQueryPoolResults(device, queries, 0, 2, sizeof ticks, ticks, 8, VK_QUERY_RESULT_64_BIT));
+        if (i < 3) continue; // warm-up
+        gpu.push_back(double(ticks[1] - ticks[0]) * props.limits.timestampPeriod * 1e-6);
+        wall.push_back(elapsed);
+    }
+    std::sort(gpu.begin(), gpu.end());
+    std::sort(wall.begin(), wall.end());
+    std::printf("gpu_ms_median=%.3f wall_ms_median=%.3f size=%ux%u frames=%d device=%s\n", gpu[gpu.size() / 2],
+                wall[wall.size() / 2], W, H, frames, props.deviceName);
+    vkDeviceWaitIdle(device);
+    return 0; // the process exit releases the rest: this program measures, it is not an example of teardown
+}
