@@ -93,7 +93,8 @@ if(PHONGLAB_FUZZ)
   add_executable(phonglab_fuzz_scene tests/fuzz_scene_loader.cpp engine/scene.cpp)
   target_include_directories(phonglab_fuzz_scene PRIVATE engine)
   target_link_libraries(phonglab_fuzz_scene PRIVATE TinyGLTF::TinyGLTF glm::glm)
-  target_compile_options(phonglab_fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
+  target_compile_options(phonglab_fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer
+                                                     -fno-sanitize-recover=all)
   target_link_options(phonglab_fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()
 

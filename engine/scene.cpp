@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <set>
@@ -400,10 +401,20 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
     }
     std::vector<uint32_t> indices;
     if (prim.indices >= 0) {
+        if (size_t(prim.indices) < m.accessors.size()) {
+            int type = m.accessors[size_t(prim.indices)].componentType;
+            if (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+                c.fail(element + ".indices", "must be unsigned 8, 16 or 32-bit integers");
+        }
         std::vector<double> idx = readAccessor(c, m, prim.indices, 1, element + ".indices");
         for (double v : idx) {
-            if (v < 0 || v >= double(vertexCount))
-                c.fail(element + ".indices", "index " + std::to_string(uint64_t(v)) + " is out of range");
+            if (!(v >= 0 && v < double(vertexCount))) {
+                char text[64];
+                std::snprintf(text, sizeof text, "index %.0f is out of range", v);
+                c.fail(element + ".indices", text);
+            }
             indices.push_back(uint32_t(v));
         }
     } else {

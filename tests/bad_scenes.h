@@ -159,6 +159,16 @@ inline std::vector<BadScene> badScenes() {
              d["buffers"][0]["uri"] = bufferUri(f);
          },
          "indices"},
+        {"signed index type",
+         [](json& d) {
+             d["buffers"][0]["uri"] = bufferUri({-1, -1, 0, 1, -1, 0, 0, 1, 0, 0, 0, 0});
+             d["buffers"][0]["byteLength"] = 48;
+             d["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 12}});
+             d["accessors"].push_back(
+                 {{"bufferView", 1}, {"componentType", 5124}, {"count", 3}, {"type", "SCALAR"}});
+             d["meshes"][0]["primitives"][0]["indices"] = 1;
+         },
+         "indices"},
         {"node that is its own ancestor", [](json& d) { d["nodes"][0]["children"] = {0}; }, "nodes[0]"},
     };
 }

@@ -1,6 +1,6 @@
 // phonglab-raw: the smallest honest Vulkan program for a lab08-like frame — a 48x96 sphere and a plane lit by
-// one spot light, into an RGBA8 color and a depth target — recorded once and submitted again and again. It is the
-// floor `phonglab bench` compares its own frame time with. No engine code but the shader compiler.
+// one spot light, into an RGBA8 color and a depth target — recorded once and submitted again and again. It is
+// the floor `phonglab bench` compares its own frame time with. No engine code but the shader compiler.
 //
 //   phonglab-raw [WIDTH HEIGHT FRAMES]   prints: gpu_ms_median=... wall_ms_median=...
 #include "shader_compiler.h"
@@ -15,13 +15,13 @@
 #include <cstring>
 #include <vector>
 
-#define CHECK(call)                                                                                               \
-    do {                                                                                                         \
-        VkResult r_ = (call);                                                                                    \
-        if (r_ != VK_SUCCESS) {                                                                                  \
-            std::fprintf(stderr, "phonglab-raw: %s failed (%d)\n", #call, int(r_));                              \
-            std::exit(1);                                                                                        \
-        }                                                                                                        \
+#define CHECK(call)                                                                                          \
+    do {                                                                                                     \
+        VkResult r_ = (call);                                                                                \
+        if (r_ != VK_SUCCESS) {                                                                              \
+            std::fprintf(stderr, "phonglab-raw: %s failed (%d)\n", #call, int(r_));                          \
+            std::exit(1);                                                                                    \
+        }                                                                                                    \
     } while (0)
 
 namespace {
@@ -40,7 +40,8 @@ uint32_t memoryType(uint32_t bits, VkMemoryPropertyFlags flags) {
 }
 
 VkDeviceMemory bind(VkDevice device, VkMemoryRequirements req, VkMemoryPropertyFlags flags) {
-    VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, nullptr, req.size, memoryType(req.memoryTypeBits, flags)};
+    VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, nullptr, req.size,
+                              memoryType(req.memoryTypeBits, flags)};
     VkDeviceMemory memory;
     CHECK(vkAllocateMemory(device, &info, nullptr, &memory));
     return memory;
@@ -54,7 +55,8 @@ VkBuffer hostBuffer(VkDevice device, VkDeviceSize size, VkBufferUsageFlags usage
     CHECK(vkCreateBuffer(device, &info, nullptr, &buffer));
     VkMemoryRequirements req;
     vkGetBufferMemoryRequirements(device, buffer, &req);
-    VkDeviceMemory memory = bind(device, req, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    VkDeviceMemory memory =
+        bind(device, req, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
     CHECK(vkBindBufferMemory(device, buffer, memory, 0));
     void* mapped;
     CHECK(vkMapMemory(device, memory, 0, size, 0, &mapped));
@@ -67,7 +69,8 @@ struct Target {
     VkImageView view;
 };
 
-Target image(VkDevice device, uint32_t w, uint32_t h, VkFormat format, VkImageUsageFlags usage, VkImageAspectFlags aspect) {
+Target image(VkDevice device, uint32_t w, uint32_t h, VkFormat format, VkImageUsageFlags usage,
+             VkImageAspectFlags aspect) {
     VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
     info.imageType = VK_IMAGE_TYPE_2D;
     info.format = format;
@@ -106,7 +109,8 @@ VkShaderModule shader(VkDevice device, const char* file, pl::ShaderStage stage) 
 } // namespace
 
 int main(int argc, char** argv) {
-    uint32_t W = argc > 2 ? uint32_t(std::atoi(argv[1])) : 1920, H = argc > 2 ? uint32_t(std::atoi(argv[2])) : 1080;
+    uint32_t W = argc > 2 ? uint32_t(std::atoi(argv[1])) : 1920,
+             H = argc > 2 ? uint32_t(std::atoi(argv[2])) : 1080;
     int frames = argc > 3 ? std::atoi(argv[3]) : 30;
 
     // Instance and device: the first Vulkan 1.3 device, or the one PHONGLAB_DEVICE names.
@@ -163,7 +167,8 @@ int main(int argc, char** argv) {
     for (auto [x, z] : {std::pair{-5.f, -5.f}, {-5.f, 2.f}, {5.f, -5.f}, {5.f, 2.f}})
         vertices.push_back({{x, 0, z}, {0, 1, 0}});
     indices.insert(indices.end(), {base, base + 1, base + 2, base + 2, base + 1, base + 3});
-    VkBuffer vbo = hostBuffer(device, vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, vertices.data());
+    VkBuffer vbo = hostBuffer(device, vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                              vertices.data());
     VkBuffer ibo = hostBuffer(device, indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, indices.data());
 
     // The lab's camera (at the origin of its own frame) and spot light, in one uniform block.
@@ -173,13 +178,17 @@ int main(int argc, char** argv) {
     {
         double t = std::tan(M_PI / 6), a = double(W) / H, n = 0.01, f = 200, c = std::cos(-15 * M_PI / 180),
                s = std::sin(-15 * M_PI / 180);
-        // view = rotate(x, 15 deg) * translate(-(0, 1.6, 2.5)); reverse-Z perspective; +y up (negative viewport)
-        double view[16] = {1, 0, 0, 0, 0, c, -s, 0, 0, s, c, 0, 0, -(1.6 * c + 2.5 * s), -(-1.6 * s + 2.5 * c), 1};
-        double proj[16] = {1 / (a * t), 0, 0, 0, 0, 1 / t, 0, 0, 0, 0, n / (f - n), -1, 0, 0, n * f / (f - n), 0};
+        // view = rotate(x, 15 deg) * translate(-(0, 1.6, 2.5)); reverse-Z perspective; +y up (negative
+        // viewport)
+        double view[16] = {
+            1, 0, 0, 0, 0, c, -s, 0, 0, s, c, 0, 0, -(1.6 * c + 2.5 * s), -(-1.6 * s + 2.5 * c), 1};
+        double proj[16] = {1 / (a * t), 0,           0,  0, 0, 1 / t,           0, 0, 0,
+                           0,           n / (f - n), -1, 0, 0, n * f / (f - n), 0};
         for (int col = 0; col < 4; ++col)
             for (int row = 0; row < 4; ++row) {
                 double sum = 0;
-                for (int k = 0; k < 4; ++k) sum += proj[k * 4 + row] * view[col * 4 + k];
+                for (int k = 0; k < 4; ++k)
+                    sum += proj[k * 4 + row] * view[col * 4 + k];
                 frame.viewProj[col * 4 + row] = float(sum);
             }
         float cam[4] = {0, 1.6f, 2.5f, 0}, lp[4] = {0, 1, 1, 0}, ld[4] = {0, -1, 0, 0},
@@ -194,7 +203,8 @@ int main(int argc, char** argv) {
     // Descriptors and the pipeline.
     VkDescriptorSetLayoutBinding binding{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                                          VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT};
-    VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO, nullptr, 0, 1, &binding};
+    VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO, nullptr, 0, 1,
+                                        &binding};
     VkDescriptorSetLayout setLayout;
     CHECK(vkCreateDescriptorSetLayout(device, &sli, nullptr, &setLayout));
     VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, nullptr, 0, 1, &setLayout};
@@ -204,12 +214,13 @@ int main(int argc, char** argv) {
     VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, nullptr, 0, 1, 1, &ps};
     VkDescriptorPool pool;
     CHECK(vkCreateDescriptorPool(device, &dpi, nullptr, &pool));
-    VkDescriptorSetAllocateInfo dsa{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO, nullptr, pool, 1, &setLayout};
+    VkDescriptorSetAllocateInfo dsa{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO, nullptr, pool, 1,
+                                    &setLayout};
     VkDescriptorSet set;
     CHECK(vkAllocateDescriptorSets(device, &dsa, &set));
     VkDescriptorBufferInfo dbi{ubo, 0, sizeof frame};
-    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, nullptr, set, 0, 0, 1, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
-                           nullptr, &dbi};
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, nullptr, set, 0, 0, 1,
+                           VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,      nullptr, &dbi};
     vkUpdateDescriptorSets(device, 1, &w, 0, nullptr);
 
     VkPipelineShaderStageCreateInfo stages[2] = {
@@ -220,12 +231,14 @@ int main(int argc, char** argv) {
     VkVertexInputBindingDescription vb{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
     VkVertexInputAttributeDescription va[2] = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
                                                {1, 0, VK_FORMAT_R32G32B32_SFLOAT, 12}};
-    VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO, nullptr, 0, 1, &vb, 2, va};
+    VkPipelineVertexInputStateCreateInfo vi{
+        VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO, nullptr, 0, 1, &vb, 2, va};
     VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
     ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
     VkViewport viewport{0, float(H), float(W), -float(H), 0, 1};
     VkRect2D scissor{{0, 0}, {W, H}};
-    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO, nullptr, 0, 1, &viewport, 1, &scissor};
+    VkPipelineViewportStateCreateInfo vp{
+        VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO, nullptr, 0, 1, &viewport, 1, &scissor};
     VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
     rs.cullMode = VK_CULL_MODE_BACK_BIT;
     rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
@@ -241,7 +254,8 @@ int main(int argc, char** argv) {
     cb.attachmentCount = 1;
     cb.pAttachments = &blend;
     const VkFormat colorFormat = VK_FORMAT_R8G8B8A8_UNORM, depthFormat = VK_FORMAT_D32_SFLOAT;
-    VkPipelineRenderingCreateInfo pr{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO, nullptr, 0, 1, &colorFormat, depthFormat};
+    VkPipelineRenderingCreateInfo pr{
+        VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO, nullptr, 0, 1, &colorFormat, depthFormat};
     VkGraphicsPipelineCreateInfo gpi{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &pr};
     gpi.stageCount = 2;
     gpi.pStages = stages;
@@ -256,8 +270,10 @@ int main(int argc, char** argv) {
     VkPipeline pipeline;
     CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gpi, nullptr, &pipeline));
 
-    Target color = image(device, W, H, colorFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
-    Target depth = image(device, W, H, depthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, VK_IMAGE_ASPECT_DEPTH_BIT);
+    Target color =
+        image(device, W, H, colorFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
+    Target depth = image(device, W, H, depthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                         VK_IMAGE_ASPECT_DEPTH_BIT);
 
     // Record the frame once: layouts, clear, draw, with timestamps around it.
     VkQueryPoolCreateInfo qpi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
@@ -334,7 +350,8 @@ int main(int argc, char** argv) {
         CHECK(vkQueueSubmit(queue, 1, &si, fence));
         CHECK(vkWaitForFences(device, 1, &fence, VK_TRUE, UINT64_MAX));
         CHECK(vkResetFences(device, 1, &fence));
-        double elapsed = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        double elapsed =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
         uint64_t ticks[2];
         CHECK(vkGetQueryPoolResults(device, queries, 0, 2, sizeof ticks, ticks, 8, VK_QUERY_RESULT_64_BIT));
         if (i < 3) continue; // warm-up
@@ -343,8 +360,8 @@ int main(int argc, char** argv) {
     }
     std::sort(gpu.begin(), gpu.end());
     std::sort(wall.begin(), wall.end());
-    std::printf("gpu_ms_median=%.3f wall_ms_median=%.3f size=%ux%u frames=%d device=%s\n", gpu[gpu.size() / 2],
-                wall[wall.size() / 2], W, H, frames, props.deviceName);
+    std::printf("gpu_ms_median=%.3f wall_ms_median=%.3f size=%ux%u frames=%d device=%s\n",
+                gpu[gpu.size() / 2], wall[wall.size() / 2], W, H, frames, props.deviceName);
     vkDeviceWaitIdle(device);
     return 0; // the process exit releases the rest: this program measures, it is not an example of teardown
 }
