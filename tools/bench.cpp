@@ -219,7 +219,7 @@ std::string escape(const std::string& s) {
 std::string paretoSvg(const json& cases, const std::string& device) {
     struct P {
         double t, e;
-        std::string label;
+        std::string label, scene;
     };
     std::vector<P> pts;
     bool oneScene = std::all_of(cases.begin(), cases.end(),
@@ -228,9 +228,9 @@ std::string paretoSvg(const json& cases, const std::string& device) {
         double t = c["gpu_ms"]["median"], e = c["error"]["mean_abs"];
         std::string label =
             (oneScene ? "" : c["scene"].get<std::string>() + " ") + c["variant"].get<std::string>();
-        pts.push_back({t, std::max(e, 1e-9), label});
+        pts.push_back({t, std::max(e, 1e-9), label, c["scene"].get<std::string>()});
     }
-    const double W = 960, H = 560, L = 80, R = 130, T = 40, B = 60;
+    const double W = 1000, H = 600, L = 80, R = 200, T = 40, B = 60;
     double t0 = 1e30, t1 = -1e30, e0 = 1e30, e1 = -1e30;
     for (const P& p : pts) {
         t0 = std::min(t0, p.t), t1 = std::max(t1, p.t);
@@ -269,29 +269,42 @@ std::string paretoSvg(const json& cases, const std::string& device) {
         << "(median)</text>\n";
     svg << "<text transform='translate(18," << (T + H - B) / 2 << ") rotate(-90)' text-anchor='middle'>mean "
         << "absolute error against the reference (log scale)</text>\n";
-    std::vector<P> front;
-    std::vector<P> sorted = pts;
-    std::sort(sorted.begin(), sorted.end(),
-              [](const P& a, const P& b) { return a.t < b.t || (a.t == b.t && a.e < b.e); });
-    double best = 1e30;
-    for (const P& p : sorted)
-        if (p.e < best) {
-            front.push_back(p);
-            best = p.e;
+    // One front per scene: cases of different scenes are not alternatives to each other.
+    const char* palette[] = {"#c33", "#36c", "#393", "#c83", "#839"};
+    std::vector<std::string> sceneNames;
+    for (const P& p : pts)
+        if (std::find(sceneNames.begin(), sceneNames.end(), p.scene) == sceneNames.end())
+            sceneNames.push_back(p.scene);
+    for (size_t si = 0; si < sceneNames.size(); ++si) {
+        const char* color = palette[si % 5];
+        std::vector<P> sorted;
+        for (const P& p : pts)
+            if (p.scene == sceneNames[si]) sorted.push_back(p);
+        std::sort(sorted.begin(), sorted.end(),
+                  [](const P& a, const P& b) { return a.t < b.t || (a.t == b.t && a.e < b.e); });
+        std::vector<P> front;
+        double best = 1e30;
+        for (const P& p : sorted)
+            if (p.e < best) {
+                front.push_back(p);
+                best = p.e;
+            }
+        svg << "<polyline fill='none' stroke='" << color << "' stroke-width='2' points='";
+        for (const P& p : front)
+            svg << X(p.t) << "," << Y(p.e) << " ";
+        svg << "'/>\n";
+        for (const P& p : sorted) {
+            bool onFront =
+                std::any_of(front.begin(), front.end(), [&](const P& f) { return f.label == p.label; });
+            svg << "<circle cx='" << X(p.t) << "' cy='" << Y(p.e) << "' r='" << (onFront ? 5 : 3)
+                << "' fill='" << (onFront ? color : "white") << "' stroke='" << color << "'/>\n<text x='"
+                << X(p.t) + 6 << "' y='" << Y(p.e) - 4 << "' fill='#333'>" << escape(p.label) << "</text>\n";
         }
-    svg << "<polyline fill='none' stroke='#c33' stroke-width='2' points='";
-    for (const P& p : front)
-        svg << X(p.t) << "," << Y(p.e) << " ";
-    svg << "'/>\n";
-    for (const P& p : pts) {
-        bool onFront =
-            std::any_of(front.begin(), front.end(), [&](const P& f) { return f.label == p.label; });
-        svg << "<circle cx='" << X(p.t) << "' cy='" << Y(p.e) << "' r='4' fill='"
-            << (onFront ? "#c33" : "#36c") << "'/>\n<text x='" << X(p.t) + 6 << "' y='" << Y(p.e) - 4
-            << "' fill='#333'>" << escape(p.label) << "</text>\n";
+        svg << "<text x='" << W - R + 6 << "' y='" << T + 14 + 16 * double(si) << "' fill='" << color << "'>"
+            << escape(sceneNames[si]) << "</text>\n";
     }
-    svg << "<text x='" << W - R << "' y='" << T + 12
-        << "' text-anchor='end' fill='#c33'>red: the Pareto front</text>\n";
+    svg << "<text x='" << W - R + 6 << "' y='" << T + 14 + 16 * double(sceneNames.size())
+        << "' fill='#333'>filled, joined: the Pareto front</text>\n";
     svg << "</svg>\n";
     return svg.str();
 }
@@ -321,6 +334,18 @@ void writeFile(const std::filesystem::path& path, const std::string& text) {
 }
 
 } // namespace
+
+int replotBench(const std::string& dir) {
+    std::filesystem::path out(dir);
+    std::ifstream in(out / "report.json");
+    if (!in) throw Error((out / "report.json").string() + ": cannot be read");
+    json report = json::parse(in, nullptr, false);
+    if (report.is_discarded() || !report.contains("cases"))
+        throw Error((out / "report.json").string() + ": not a bench report");
+    writeFile(out / "pareto.svg", paretoSvg(report["cases"], report["device"]["name"].get<std::string>()));
+    std::printf("%s\n", (out / "pareto.svg").string().c_str());
+    return 0;
+}
 
 int runBench(const BenchOptions& o) {
     std::vector<std::string> scenes = o.scenes;

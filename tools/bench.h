@@ -19,5 +19,7 @@ struct BenchOptions {
 };
 
 int runBench(const BenchOptions& options);
+// Redraws DIR/pareto.svg from DIR/report.json, without measuring again.
+int replotBench(const std::string& dir);
 
 } // namespace pl

@@ -401,12 +401,14 @@ int cmdBench(int argc, char** argv) {
             "  --quick          one scene, fewer levels and frames: about a minute on two cores\n"
             "  --size WxH       frame size (default 640x360; --quick 320x180)\n"
             "  --frames N       timed frames per variant after the warm-up (default 30; --quick 10)\n"
-            "  --warmup N       frames before timing (default 5; --quick 2)\n%s",
+            "  --warmup N       frames before timing (default 5; --quick 2)\n"
+            "  --replot DIR     redraw DIR/pareto.svg from DIR/report.json without measuring\n%s",
             kDeviceOptions);
         return 0;
     }
-    Args a = parse(argc, argv, {"--out", "--size", "--frames", "--warmup", "--device"},
+    Args a = parse(argc, argv, {"--out", "--size", "--frames", "--warmup", "--device", "--replot"},
                    {"--quick", "--validation"});
+    if (a.has("--replot")) return pl::replotBench(a.get("--replot"));
     if (!a.has("--out")) throw Usage("needs --out DIR");
     pl::BenchOptions o;
     o.quick = a.flag("--quick");
