@@ -199,6 +199,7 @@ Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& 
     Renderer::PipelineKey key;
     key.interp = interp;
     key.lighting = settings.variant.lighting;
+    key.precision = settings.variant.precision;
     key.specialized = !settings.uber;
     key.samples = settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
     key.display = settings.display;
@@ -310,8 +311,12 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
 
 VkPipeline pipelineFor(Renderer& r, const Renderer::PipelineKey& key) {
     if (auto it = r.pipelines.find(key); it != r.pipelines.end()) return it->second;
+    if ((key.precision == Precision::Float16 && !r.ctx->shaderFloat16) ||
+        (key.precision == Precision::Float64 && !r.ctx->shaderFloat64))
+        throw Error(std::string(r.ctx->properties.deviceName) + " has no " + name(key.precision) +
+                    " shader arithmetic");
     auto spirv = [&](ShaderStage stage) {
-        ShaderKey sk{stage, key.interp, key.lighting};
+        ShaderKey sk{stage, key.interp, key.lighting, key.precision};
         if (!r.shaderDir.empty()) {
             CompiledShader c = compileShader(shaderSource(r.shaderDir, sk));
             if (!c.ok()) throw Error(c.errors);

@@ -52,6 +52,7 @@ struct Renderer {
     struct PipelineKey {
         Interp interp = Interp::Smooth;
         Lighting lighting = Lighting::Fragment;
+        Precision precision = Precision::Float32;
         bool specialized = true;
         uint32_t switches = 0, lightCount = 0;
         VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;

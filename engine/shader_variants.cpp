@@ -4,7 +4,7 @@ namespace pl {
 
 std::string shaderModuleName(const ShaderKey& key) {
     return std::string(key.stage == ShaderStage::Vertex ? "scene.vert" : "scene.frag") + "." +
-           name(key.interp) + "." + name(key.lighting);
+           name(key.interp) + "." + name(key.lighting) + "." + name(key.precision);
 }
 
 ShaderSource shaderSource(const std::string& shaderDir, const ShaderKey& key) {
@@ -13,7 +13,11 @@ ShaderSource shaderSource(const std::string& shaderDir, const ShaderKey& key) {
     s.stage = key.stage;
     // The qualifier is a define, not a copy of the shader: interface.glsl applies it to every shaded varying.
     s.defines = std::string("#define PL_INTERP ") + name(key.interp) + "\n#define PL_VERTEX_LIGHTING " +
-                (key.lighting == Lighting::Vertex ? "1" : "0") + "\n";
+                (key.lighting == Lighting::Vertex ? "1" : "0") + "\n#define PL_PRECISION " +
+                (key.precision == Precision::Float16   ? "16"
+                 : key.precision == Precision::Float64 ? "64"
+                                                       : "32") +
+                "\n";
     return s;
 }
 
@@ -22,7 +26,8 @@ std::vector<ShaderKey> allShaderKeys() {
     for (ShaderStage stage : {ShaderStage::Vertex, ShaderStage::Fragment})
         for (Interp interp : {Interp::Smooth, Interp::Flat, Interp::NoPerspective})
             for (Lighting lighting : {Lighting::Fragment, Lighting::Vertex})
-                keys.push_back({stage, interp, lighting});
+                for (Precision precision : {Precision::Float32, Precision::Float16, Precision::Float64})
+                    keys.push_back({stage, interp, lighting, precision});
     return keys;
 }
 

@@ -13,6 +13,7 @@ struct ShaderKey {
     ShaderStage stage = ShaderStage::Vertex;
     Interp interp = Interp::Smooth;
     Lighting lighting = Lighting::Fragment;
+    Precision precision = Precision::Float32;
 };
 
 std::string shaderModuleName(const ShaderKey& key); // e.g. "scene.frag.smooth.fragment"

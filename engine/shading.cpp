@@ -19,6 +19,16 @@ const char* name(Specular v) {
     return v == Specular::Phong ? "phong" : "blinn";
 }
 
+const char* name(Precision v) {
+    return v == Precision::Float16 ? "float16" : v == Precision::Float64 ? "float64" : "float32";
+}
+
+std::optional<Precision> parsePrecision(const std::string& s) {
+    for (Precision v : {Precision::Float32, Precision::Float16, Precision::Float64})
+        if (s == name(v)) return v;
+    return std::nullopt;
+}
+
 std::optional<Interp> parseInterp(const std::string& s) {
     for (Interp v : {Interp::Smooth, Interp::Flat, Interp::NoPerspective})
         if (s == name(v)) return v;

@@ -10,11 +10,13 @@ namespace pl {
 enum class Interp { Smooth, Flat, NoPerspective };
 enum class Lighting { Fragment, Vertex };
 enum class Specular { Blinn, Phong };
+enum class Precision { Float32, Float16, Float64 }; // the lighting arithmetic on the GPU
 
 struct ShadingVariant {
     Interp interp = Interp::Smooth;
     Lighting lighting = Lighting::Fragment;
     Specular specular = Specular::Blinn;
+    Precision precision = Precision::Float32;
 };
 
 struct FrameSettings {
@@ -29,9 +31,11 @@ struct FrameSettings {
 const char* name(Interp v);
 const char* name(Lighting v);
 const char* name(Specular v);
+const char* name(Precision v);
 std::optional<Interp> parseInterp(const std::string& s);
 std::optional<Lighting> parseLighting(const std::string& s);
 std::optional<Specular> parseSpecular(const std::string& s);
+std::optional<Precision> parsePrecision(const std::string& s);
 
 // Pixel ids both renderers write beside the color: triangle index + 1, 0 for background.
 constexpr uint32_t kBackgroundId = 0;

@@ -226,7 +226,9 @@ void createContext(Context& ctx, const ContextOptions& options) {
 
     // Vulkan 1.3 core features phonglab relies on: dynamic rendering (no render pass objects) and
     // synchronization2.
-    VkPhysicalDeviceVulkan13Features features13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    VkPhysicalDeviceVulkan12Features features12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+    VkPhysicalDeviceVulkan13Features features13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES,
+                                                &features12};
     features13.dynamicRendering = VK_TRUE;
     features13.synchronization2 = VK_TRUE;
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &features13};
@@ -236,6 +238,14 @@ void createContext(Context& ctx, const ContextOptions& options) {
     vkGetPhysicalDeviceFeatures(ctx.physicalDevice, &available);
     features.features.pipelineStatisticsQuery = available.pipelineStatisticsQuery;
     ctx.pipelineStatistics = available.pipelineStatisticsQuery == VK_TRUE;
+    // Optional: float16 and float64 arithmetic for the precision variants (--precision).
+    VkPhysicalDeviceVulkan12Features has12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+    VkPhysicalDeviceFeatures2 query{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &has12};
+    vkGetPhysicalDeviceFeatures2(ctx.physicalDevice, &query);
+    features.features.shaderFloat64 = available.shaderFloat64;
+    ctx.shaderFloat64 = available.shaderFloat64 == VK_TRUE;
+    features12.shaderFloat16 = has12.shaderFloat16;
+    ctx.shaderFloat16 = has12.shaderFloat16 == VK_TRUE;
     ctx.timestamps = families[ctx.queueFamily].timestampValidBits > 0;
     ctx.featuresUsed = {"Vulkan 1.3", "dynamicRendering", "synchronization2",
                         "extendedDynamicState (cull mode)"};

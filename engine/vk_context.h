@@ -41,8 +41,9 @@ struct Context {
     bool validation = false;
     std::atomic<uint32_t> validationMessages{0}; // warnings and errors the layer reported
     std::vector<std::string> featuresUsed;
-    bool pipelineStatistics = false; // pipelineStatisticsQuery is enabled
-    bool timestamps = false;         // the queue writes timestamps
+    bool pipelineStatistics = false;                   // pipelineStatisticsQuery is enabled
+    bool timestamps = false;                           // the queue writes timestamps
+    bool shaderFloat16 = false, shaderFloat64 = false; // enabled for the precision variants
 };
 
 // The context is created in place: the messenger's callback holds its address.

@@ -2,73 +2,98 @@
 // Every shader variant includes this file; the guards of section 1 are here and nowhere else.
 // Needs: FrameData frame, LightData lights[], MaterialPush material (see shared_types.h).
 
+// The arithmetic precision of the formula: PL_PRECISION 32 (the default), 16 or 64. Inputs arrive as float and
+// the result leaves as float; everything between is `real`. GLSL has no double pow(), so the float64 variant
+// raises to the shininess in float: the one operation it does not carry in double.
+#ifndef PL_PRECISION
+#define PL_PRECISION 32
+#endif
+#if PL_PRECISION == 64
+#define real double
+#define rvec3 dvec3
+#define rpow(x, n) real(pow(float(x), float(n)))
+#elif PL_PRECISION == 16
+#extension GL_EXT_shader_explicit_arithmetic_types_float16 : require
+#define real float16_t
+#define rvec3 f16vec3
+#define rpow(x, n) pow(x, n)
+#else
+#define real float
+#define rvec3 vec3
+#define rpow(x, n) pow(x, n)
+#endif
+
 // Is an effect of the formula in play? A constant in specialized pipelines, a uniform in the uber one.
 bool effect(int bit) { return ((PL_SPECIALIZED ? PL_SPEC_EFFECTS : frame.options.z) & bit) != 0; }
 
 // x^n with 0^0 = 1 and never pow() of a negative base or of 0^0, both undefined in GLSL.
-float powz(float x, float n) {
-    if (n == 0.0) return 1.0;
-    if (x <= 0.0) return 0.0;
-    return pow(x, n);
+real powz(real x, real n) {
+    if (n == real(0.0)) return real(1.0);
+    if (x <= real(0.0)) return real(0.0);
+    return rpow(x, n);
 }
 
 // The contribution of one light at point P with unit normal N, seen along unit V.
-vec3 shadeLight(LightData light, vec3 P, vec3 N, vec3 V, vec3 Kd, vec3 Ks, float shininess) {
+rvec3 shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks, real shininess) {
     int type = int(light.position.w);
     bool positional = effect(PL_EFFECT_POINT) || effect(PL_EFFECT_SPOT);
-    vec3 L;
-    float attenuation = 1.0, window = 1.0, spot = 1.0;
+    rvec3 S = rvec3(light.direction.xyz);
+    rvec3 L;
+    real attenuation = real(1.0), window = real(1.0), spot = real(1.0);
     if (effect(PL_EFFECT_DIRECTIONAL) && (type == PL_LIGHT_DIRECTIONAL || !positional)) {
-        L = -light.direction.xyz;
+        L = -S;
     } else {
-        vec3 toLight = light.position.xyz - P;
-        float d = length(toLight);
-        L = toLight / max(d, 1e-6); // a light on the surface gives L = 0: no diffuse, no specular
+        rvec3 toLight = rvec3(light.position.xyz) - P;
+        real d = length(toLight);
+        L = toLight / max(d, real(1e-6)); // a light on the surface gives L = 0: no diffuse, no specular
         if (effect(PL_EFFECT_ATTENUATION)) { // off only when every light has [1, 0, 0]: f_att = 1 exactly
-            vec3 k = light.attenuation.xyz;
-            attenuation = 1.0 / max(k.x + k.y * d + k.z * d * d, 1e-4);
+            rvec3 k = rvec3(light.attenuation.xyz);
+            attenuation = real(1.0) / max(k.x + k.y * d + k.z * d * d, real(1e-4));
         }
-        float range = light.direction.w;
-        if (effect(PL_EFFECT_RANGE) && range > 0.0) {
-            float r = d / range;
-            window = clamp(1.0 - (r * r) * (r * r), 0.0, 1.0);
+        real range = real(light.direction.w);
+        if (effect(PL_EFFECT_RANGE) && range > real(0.0)) {
+            real r = d / range;
+            window = clamp(real(1.0) - (r * r) * (r * r), real(0.0), real(1.0));
         }
         if (effect(PL_EFFECT_SPOT) && (type == PL_LIGHT_SPOT || !effect(PL_EFFECT_POINT))) {
-            float cosOuter = light.intensity.w, cosInner = light.attenuation.w;
+            real cosOuter = real(light.intensity.w), cosInner = real(light.attenuation.w);
             // inner = 0 makes this the lab's ((cos - cos(cutoff)) / (1 - cos(cutoff)))^2
-            float s = clamp((dot(-L, light.direction.xyz) - cosOuter) / max(cosInner - cosOuter, 1e-4), 0.0, 1.0);
+            real s = clamp((dot(-L, S) - cosOuter) / max(cosInner - cosOuter, real(1e-4)), real(0.0), real(1.0));
             spot = s * s;
         }
     }
-    float nDotL = dot(N, L);
-    float spec = 0.0;
-    if (effect(PL_EFFECT_SPECULAR) && nDotL > 0.0) { // no specular where there is no diffuse
+    real nDotL = dot(N, L);
+    real spec = real(0.0);
+    if (effect(PL_EFFECT_SPECULAR) && nDotL > real(0.0)) { // no specular where there is no diffuse
         if (frame.options.y == PL_SPECULAR_BLINN) {
-            vec3 H = L + V;
-            float h = length(H);
-            spec = h < 1e-6 ? 0.0 : powz(max(dot(N, H / h), 0.0), shininess);
+            rvec3 H = L + V;
+            real h = length(H);
+            spec = h < real(1e-6) ? real(0.0) : powz(max(dot(N, H / h), real(0.0)), shininess);
         } else {
-            spec = powz(max(dot(reflect(-L, N), V), 0.0), shininess);
+            spec = powz(max(dot(reflect(-L, N), V), real(0.0)), shininess);
         }
     }
-    return attenuation * window * spot * light.intensity.rgb * (Kd * max(nDotL, 0.0) + Ks * spec);
+    return attenuation * window * spot * rvec3(light.intensity.rgb) * (Kd * max(nDotL, real(0.0)) + Ks * spec);
 }
 
 // color = Ke + Ia*Ka + sum_i f_att * w * spot * I * (Kd max(N.L, 0) + Ks lum spec), with COLOR_0 scaling Kd and Ka.
-vec3 shadePoint(vec3 P, vec3 N, vec3 vertexColor) {
-    vec3 Kd = material.diffuse.rgb * vertexColor;
-    if ((material.flags.x & PL_MATERIAL_UNLIT) != 0) return Kd;
-    vec3 Ka = material.ambient.rgb * vertexColor;
-    vec3 toEye = frame.camera.xyz - P;
-    float eyeDistance = length(toEye);
-    vec3 V = eyeDistance > 0.0 ? toEye / eyeDistance : N;
-    vec3 color = effect(PL_EFFECT_EMISSIVE) ? material.emissive.rgb : vec3(0.0);
-    if (effect(PL_EFFECT_AMBIENT)) color += frame.ambient.rgb * Ka;
+vec3 shadePoint(vec3 position, vec3 normal, vec3 vertexColor) {
+    rvec3 P = rvec3(position), N = rvec3(normal);
+    rvec3 Kd = rvec3(material.diffuse.rgb * vertexColor);
+    if ((material.flags.x & PL_MATERIAL_UNLIT) != 0) return vec3(Kd);
+    rvec3 Ka = rvec3(material.ambient.rgb * vertexColor);
+    rvec3 toEye = rvec3(frame.camera.xyz) - P;
+    real eyeDistance = length(toEye);
+    rvec3 V = eyeDistance > real(0.0) ? toEye / eyeDistance : N;
+    rvec3 color = effect(PL_EFFECT_EMISSIVE) ? rvec3(material.emissive.rgb) : rvec3(0.0);
+    if (effect(PL_EFFECT_AMBIENT)) color += rvec3(frame.ambient.rgb) * Ka;
     // The draw's light list holds at most the scene's light count, which bounds (and in specialized pipelines
     // unrolls) the loop; skipped lights are those whose every term is exactly zero for this object.
     int lightCount = PL_SPECIALIZED ? PL_SPEC_LIGHT_COUNT : frame.options.x;
     int list = material.flags.y, listed = int(lightList[list]);
+    rvec3 Ks = rvec3(material.specular.rgb);
+    real shininess = real(material.specular.w);
     for (int i = 0; i < lightCount && i < listed; ++i)
-        color += shadeLight(lights[lightList[list + 1 + i]], P, N, V, Kd, material.specular.rgb, material.specular.w);
-    return color;
+        color += shadeLight(lights[lightList[list + 1 + i]], P, N, V, Kd, Ks, shininess);
+    return vec3(color);
 }

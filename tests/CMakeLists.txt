@@ -23,7 +23,7 @@ gtest_discover_tests(phonglab_gpu_tests DISCOVERY_TIMEOUT 60
 # Every SPIR-V module the build made passes spirv-val for the Vulkan 1.3 environment.
 find_program(SPIRV_VAL spirv-val REQUIRED)
 add_test(NAME spirv_val COMMAND sh -c
-  "n=0; for f in '${PHONGLAB_SPV_DIR}'/*.spv; do '${SPIRV_VAL}' --target-env vulkan1.3 \"$f\" || exit 1; n=$((n+1)); done; echo \"$n modules valid\"; [ $n -ge 12 ]")
+  "n=0; for f in '${PHONGLAB_SPV_DIR}'/*.spv; do '${SPIRV_VAL}' --target-env vulkan1.3 \"$f\" || exit 1; n=$((n+1)); done; echo \"$n modules valid\"; [ $n -ge 36 ]")
 
 # The committed scenes are what the generator writes.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)

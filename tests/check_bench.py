@@ -50,7 +50,9 @@ check(all(k in report["device"] for k in ("name", "driver", "lp_num_threads", "b
 cases = {(c["axis"], c["variant"]): c for c in report["cases"]}
 expected = [("interpolation", v) for v in ("flat", "smooth", "noperspective")] + \
            [("lighting", "vertex"), ("lighting", "fragment"), ("pipeline", "specialized"), ("pipeline", "uber"),
-            ("msaa", "1x"), ("msaa", "4x")] + [("tessellation", f"{n} segments") for n in (8, 32, 128)]
+            ("msaa", "1x"), ("msaa", "4x")] + \
+           [("precision", p) for p in ("float16", "float32", "float64")
+            if not any(s["variant"] == p for s in report["skipped"])] + [("tessellation", f"{n} segments") for n in (8, 32, 128)]
 missing = [e for e in expected if e not in cases]
 check(not missing, f"every variant is present {missing}")
 for c in report["cases"]:
@@ -65,6 +67,10 @@ check(err("tessellation", "8 segments") > err("tessellation", "32 segments") > e
       "tessellation error falls as segments grow")
 check(err("msaa", "4x") <= err("msaa", "1x"), "4x MSAA is closer to the antialiased truth than 1x")
 check(err("pipeline", "specialized") == err("pipeline", "uber"), "specialized and uber draw the same image")
+if ("precision", "float16") in cases:
+    check(err("precision", "float16") >= err("precision", "float32"), "float16 lighting is no closer than float32")
+if ("precision", "float64") in cases:
+    check(err("precision", "float64") <= err("precision", "float32") * 1.01, "float64 lighting is no further than float32")
 fit_lights = report["scaling"]["lights"]["fit"]
 fit_res = report["scaling"]["resolution"]["fit"]
 check(fit_lights["slope_ms"] > 0 and fit_res["slope_ms"] > 0, "time grows with lights and with resolution")

@@ -50,6 +50,47 @@ INSTANTIATE_TEST_SUITE_P(Scenes, EveryVariant,
                                             ::testing::Values(Specular::Blinn, Specular::Phong)),
                          variantName);
 
+// ---- precision: float16, float32 and float64 lighting arithmetic
+// ----------------------------------------------
+
+using Precisions = test::Gpu;
+
+TEST_F(Precisions, EachAgainstTheReferenceInTheOrderOfItsBits) {
+    test::Gpu& gpu = *this;
+    Scene scene = loadScene(test::sourcePath("scenes/materials.gltf"));
+    FrameSettings settings;
+    settings.width = 160;
+    settings.height = 120;
+    ReferenceFrame ref = renderReference(scene, settings);
+    double worst[3] = {};
+    const Precision precisions[3] = {Precision::Float16, Precision::Float32, Precision::Float64};
+    for (int p = 0; p < 3; ++p) {
+        if ((p == 0 && !gpu.ctx.shaderFloat16) || (p == 2 && !gpu.ctx.shaderFloat64)) {
+            std::printf("%s: not on this device\n", name(precisions[p]));
+            continue;
+        }
+        settings.variant.precision = precisions[p];
+        GpuFrame f = gpu.render(scene, settings);
+        test::Agreement a = test::agreement(f, ref);
+        worst[p] = diffImages(f.color, ref.color, kTolerance, &a.mask).maxAbs;
+        std::printf("%s: max abs error %.3g on %zu pixels\n", name(precisions[p]), worst[p], a.covered);
+    }
+    EXPECT_LE(worst[1], kTolerance);
+    if (gpu.ctx.shaderFloat64) {
+        EXPECT_LE(worst[2], worst[1]) << "float64 must be at least as close as float32";
+    }
+    if (gpu.ctx.shaderFloat16) {
+        EXPECT_GT(worst[0], worst[1]) << "float16 should show its 11 bits";
+        // x^n carries n times x's relative error: with float16's 2^-11 rounding on each side of N.H, the
+        // sharpest highlight (the scene's largest shininess) may be off by n * 2^-10 of its value (about 1
+        // here).
+        double sharpest = 0;
+        for (const Material& m : scene.materials)
+            sharpest = std::max(sharpest, m.shininess);
+        EXPECT_LT(worst[0], sharpest * std::ldexp(1.0, -10)) << "float16 beyond what its 11 bits explain";
+    }
+}
+
 // ---- purpose-built scenes
 // ------------------------------------------------------------------------------------
 

@@ -159,7 +159,7 @@ def main():
 
         lighting = shaders / "lighting.glsl"
         good = lighting.read_text()
-        lighting.write_text(good.replace("float powz(float x, float n) {", "float powz(float x, float n) { oops"))
+        lighting.write_text(good + "\nthis is not GLSL\n")
         v.keys("F5")
         broken = v.shot()
         time.sleep(0.2)
@@ -167,7 +167,8 @@ def main():
         check(re.search(re.escape(str(lighting)) + r":\d+: ", err) is not None,
               "F5 with a broken shader reports file:line: message on stderr")
         check(broken[2] == smooth[2], "F5 with a broken shader keeps rendering with the previous pipelines")
-        lighting.write_text(good.replace("return pow(x, n);", "return pow(x, n) * 0.5;"))
+        assert "    return vec3(color);" in good
+        lighting.write_text(good.replace("    return vec3(color);", "    return vec3(color) * 0.5;"))
         v.keys("F5")
         dimmer = v.shot()
         check("shaders reloaded" in v.stderr.read_text(), "F5 after fixing the file recovers")

@@ -193,6 +193,8 @@ std::vector<Case> casesFor(const std::string& path, const Scene& scene, const Be
     add("lighting", "fragment", [](Case&) {});
     add("pipeline", "specialized", [](Case&) {});
     add("pipeline", "uber", [](Case& c) { c.settings.uber = true; });
+    for (Precision p : {Precision::Float16, Precision::Float32, Precision::Float64})
+        add("precision", name(p), [&](Case& c) { c.settings.variant.precision = p; });
     add("msaa", "1x", [](Case& c) { c.supersampledReference = true; });
     add("msaa", "4x", [](Case& c) {
         c.settings.msaa = 4;
@@ -373,9 +375,7 @@ int runBench(const BenchOptions& o) {
                           {"warmup_frames", o.warmup},
                           {"frames", o.frames},
                           {"quick", o.quick}};
-    report["skipped_axes"] = json::array(
-        {{{"axis", "precision"},
-          {"reason", "float16/float64 lighting variants are not built yet; every variant uses float32"}}});
+    report["skipped"] = json::array();
     json cases = json::array();
     auto progress = [&](const std::string& line) {
         std::fprintf(stderr, "phonglab bench: %s\n", line.c_str());
@@ -393,6 +393,16 @@ int runBench(const BenchOptions& o) {
             };
             for (size_t ci = 0; ci < list.size(); ++ci) {
                 const Case& c = list[ci];
+                Precision p = c.settings.variant.precision;
+                if ((p == Precision::Float16 && !ctx.shaderFloat16) ||
+                    (p == Precision::Float64 && !ctx.shaderFloat64)) {
+                    report["skipped"].push_back(
+                        {{"scene", c.scene},
+                         {"axis", c.axis},
+                         {"variant", c.variant},
+                         {"reason", std::string("the device has no ") + name(p) + " shader arithmetic"}});
+                    continue;
+                }
                 progress("[" + std::to_string(si + 1) + "/" + std::to_string(scenes.size()) + " " + c.scene +
                          "] " + std::to_string(ci + 1) + "/" + std::to_string(list.size()) + " " + c.axis +
                          ": " + c.variant);

@@ -44,6 +44,7 @@ const char* kFrameOptions = R"(  --size WxH                 output size (default
   --specular blinn|phong     reflection model (default blinn)
   --camera INDEX             the INDEX-th camera node of the default scene (default 0, the first)
   --pipeline specialized|uber  compile out what the scene does not use (default), or one pipeline for all
+  --precision float32|float16|float64  the GPU's lighting arithmetic (default float32)
   --background R,G,B         clear color in linear RGB (default 0,0,0)
   --srgb                     encode the PNG with the sRGB transfer function (default: none, as the lab)
 )";
@@ -154,6 +155,11 @@ pl::FrameSettings frameSettings(const Args& a) {
         if (!v) throw Usage("--specular: '" + a.get("--specular") + "' is not blinn or phong");
         f.variant.specular = *v;
     }
+    if (a.has("--precision")) {
+        auto v = pl::parsePrecision(a.get("--precision"));
+        if (!v) throw Usage("--precision: '" + a.get("--precision") + "' is not float16, float32 or float64");
+        f.variant.precision = *v;
+    }
     if (a.has("--pipeline")) {
         std::string p = a.get("--pipeline");
         if (p != "specialized" && p != "uber")
@@ -225,7 +231,7 @@ void writeOutputs(const std::vector<std::pair<std::string, std::function<void()>
 
 const std::vector<std::string> kFrameValued = {"--size",   "--interp",     "--lighting", "--specular",
                                                "--camera", "--background", "--out",      "--float",
-                                               "--device", "--pipeline"};
+                                               "--device", "--pipeline",   "--precision"};
 
 int cmdRender(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {

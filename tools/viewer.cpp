@@ -151,10 +151,10 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
         std::vector<std::pair<Renderer::PipelineKey, VkPipeline>> rebuilt;
         std::string errors;
         for (const auto& [key2, old] : v->renderer.pipelines) {
-            CompiledShader vs = compileShader(
-                shaderSource(v->options.shaderDir, {ShaderStage::Vertex, key2.interp, key2.lighting}));
-            CompiledShader fs = compileShader(
-                shaderSource(v->options.shaderDir, {ShaderStage::Fragment, key2.interp, key2.lighting}));
+            CompiledShader vs = compileShader(shaderSource(
+                v->options.shaderDir, {ShaderStage::Vertex, key2.interp, key2.lighting, key2.precision}));
+            CompiledShader fs = compileShader(shaderSource(
+                v->options.shaderDir, {ShaderStage::Fragment, key2.interp, key2.lighting, key2.precision}));
             errors += vs.errors + fs.errors;
             if (errors.empty())
                 rebuilt.push_back({key2, buildPipeline(v->renderer, vs.spirv, fs.spirv, key2)});
