@@ -246,9 +246,19 @@ void createContext(Context& ctx, const ContextOptions& options) {
     ctx.shaderFloat64 = available.shaderFloat64 == VK_TRUE;
     features12.shaderFloat16 = has12.shaderFloat16;
     ctx.shaderFloat16 = has12.shaderFloat16 == VK_TRUE;
+    uint32_t extensionCount = 0;
+    vkEnumerateDeviceExtensionProperties(ctx.physicalDevice, nullptr, &extensionCount, nullptr);
+    std::vector<VkExtensionProperties> offered(extensionCount);
+    vkEnumerateDeviceExtensionProperties(ctx.physicalDevice, nullptr, &extensionCount, offered.data());
+    for (const auto& e : offered)
+        ctx.pipelineExecutableProperties |=
+            std::strcmp(e.extensionName, VK_KHR_PIPELINE_EXECUTABLE_PROPERTIES_EXTENSION_NAME) == 0;
     ctx.timestamps = families[ctx.queueFamily].timestampValidBits > 0;
     ctx.featuresUsed = {"Vulkan 1.3", "dynamicRendering", "synchronization2",
                         "extendedDynamicState (cull mode)"};
+    if (ctx.pipelineStatistics) ctx.featuresUsed.push_back("pipelineStatisticsQuery");
+    if (ctx.shaderFloat16) ctx.featuresUsed.push_back("shaderFloat16");
+    if (ctx.shaderFloat64) ctx.featuresUsed.push_back("shaderFloat64");
 
     std::vector<const char*> deviceExtensions;
     if (options.presentation) deviceExtensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);

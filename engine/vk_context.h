@@ -44,6 +44,7 @@ struct Context {
     bool pipelineStatistics = false;                   // pipelineStatisticsQuery is enabled
     bool timestamps = false;                           // the queue writes timestamps
     bool shaderFloat16 = false, shaderFloat64 = false; // enabled for the precision variants
+    bool pipelineExecutableProperties = false;         // VK_KHR_pipeline_executable_properties is offered
 };
 
 // The context is created in place: the messenger's callback holds its address.

@@ -370,7 +370,9 @@ int runBench(const BenchOptions& o) {
                         {"type", deviceTypeName(ctx.properties.deviceType)},
                         {"lp_num_threads", threads ? threads : "unset"},
                         {"cpu_cores", std::thread::hardware_concurrency()},
-                        {"build_type", PHONGLAB_BUILD_TYPE}};
+                        {"build_type", PHONGLAB_BUILD_TYPE},
+                        {"pipeline_executable_properties", ctx.pipelineExecutableProperties},
+                        {"features", ctx.featuresUsed}};
     report["settings"] = {{"size", std::to_string(o.width) + "x" + std::to_string(o.height)},
                           {"warmup_frames", o.warmup},
                           {"frames", o.frames},
