@@ -184,6 +184,7 @@ std::vector<Case> casesFor(const std::string& path, const Scene& scene, const Be
         c.variant = variant;
         c.settings.width = o.width;
         c.settings.height = o.height;
+        c.settings.uber = o.uber;
         tweak(c);
         cases.push_back(c);
     };
@@ -191,7 +192,7 @@ std::vector<Case> casesFor(const std::string& path, const Scene& scene, const Be
         add("interpolation", name(i), [&](Case& c) { c.settings.variant.interp = i; });
     add("lighting", "vertex", [](Case& c) { c.settings.variant.lighting = Lighting::Vertex; });
     add("lighting", "fragment", [](Case&) {});
-    add("pipeline", "specialized", [](Case&) {});
+    add("pipeline", "specialized", [](Case& c) { c.settings.uber = false; });
     add("pipeline", "uber", [](Case& c) { c.settings.uber = true; });
     for (Precision p : {Precision::Float16, Precision::Float32, Precision::Float64})
         add("precision", name(p), [&](Case& c) { c.settings.variant.precision = p; });
@@ -374,6 +375,7 @@ int runBench(const BenchOptions& o) {
                         {"pipeline_executable_properties", ctx.pipelineExecutableProperties},
                         {"features", ctx.featuresUsed}};
     report["settings"] = {{"size", std::to_string(o.width) + "x" + std::to_string(o.height)},
+                          {"pipeline", o.uber ? "uber" : "specialized"},
                           {"warmup_frames", o.warmup},
                           {"frames", o.frames},
                           {"quick", o.quick}};

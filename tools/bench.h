@@ -13,6 +13,7 @@ struct BenchOptions {
     std::string outDir;
     std::string rawExe; // phonglab-raw, the minimal Vulkan program to compare with
     bool quick = false;
+    bool uber = false; // the pipeline of every axis but the pipeline axis itself
     uint32_t width = 640, height = 360;
     int warmup = 5, frames = 30;
     ContextOptions context;

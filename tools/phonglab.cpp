@@ -408,12 +408,15 @@ int cmdBench(int argc, char** argv) {
             "  --size WxH       frame size (default 640x360; --quick 320x180)\n"
             "  --frames N       timed frames per variant after the warm-up (default 30; --quick 10)\n"
             "  --warmup N       frames before timing (default 5; --quick 2)\n"
-            "  --replot DIR     redraw DIR/pareto.svg from DIR/report.json without measuring\n%s",
+            "  --replot DIR     redraw DIR/pareto.svg from DIR/report.json without measuring\n"
+            "  --pipeline specialized|uber  the pipeline of every axis but the pipeline axis (default "
+            "specialized)\n%s",
             kDeviceOptions);
         return 0;
     }
-    Args a = parse(argc, argv, {"--out", "--size", "--frames", "--warmup", "--device", "--replot"},
-                   {"--quick", "--validation"});
+    Args a =
+        parse(argc, argv, {"--out", "--size", "--frames", "--warmup", "--device", "--replot", "--pipeline"},
+              {"--quick", "--validation"});
     if (a.has("--replot")) return pl::replotBench(a.get("--replot"));
     if (!a.has("--out")) throw Usage("needs --out DIR");
     pl::BenchOptions o;
@@ -422,6 +425,7 @@ int cmdBench(int argc, char** argv) {
     if (a.has("--size")) parseSize(a.get("--size"), o.width, o.height);
     o.frames = int(countOption(a, "--frames", o.frames, 1));
     o.warmup = int(countOption(a, "--warmup", o.warmup, 0));
+    o.uber = frameSettings(a).uber;
     o.scenes = a.positional;
     o.sceneDir = std::filesystem::exists("scenes/lab08.gltf")
                      ? "scenes"
