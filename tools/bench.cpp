@@ -29,9 +29,7 @@ using nlohmann::json;
 struct Case {
     std::string scene, axis, variant;
     FrameSettings settings;
-    uint32_t tessellation = 0; // segments of the analytic spheres' meshes; 0: as in the file
-    bool lightLists = true;
-    uint32_t lightCount = 0;            // scaling: use the scene's first N lights; 0: all
+    uint32_t tessellation = 0;          // segments of the analytic spheres' meshes; 0: as in the file
     bool supersampledReference = false; // MSAA axis: against 4x4 rays per pixel
 };
 
@@ -413,9 +411,7 @@ int runBench(const BenchOptions& o) {
                 Scene scene =
                     c.tessellation ? withTessellatedSpheres(loaded[si], c.tessellation) : loaded[si];
                 Renderer r;
-                RendererOptions ro;
-                ro.lightLists = c.lightLists;
-                createRenderer(r, ctx, scene, ro);
+                createRenderer(r, ctx, scene);
                 Measured m = measure(r, scene, c.settings, o.warmup, o.frames);
                 destroyRenderer(r);
                 json row = {
