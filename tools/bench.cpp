@@ -595,6 +595,7 @@ int runBench(const BenchOptions& o) {
         md << buf;
     }
     std::filesystem::path out(o.outDir);
+    std::filesystem::create_directories(out); // only now: a failed run leaves nothing behind
     writeFile(out / "report.json", report.dump(1) + "\n");
     writeFile(out / "report.md", md.str());
     writeFile(out / "pareto.svg", paretoSvg(cases, report["device"]["name"].get<std::string>()));
