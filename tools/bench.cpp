@@ -358,7 +358,6 @@ int runBench(const BenchOptions& o) {
     std::vector<Scene> loaded;
     for (const std::string& s : scenes)
         loaded.push_back(loadScene(s)); // all errors before any work
-    std::filesystem::create_directories(o.outDir);
 
     Context ctx;
     createContext(ctx, o.context);
