@@ -2,7 +2,8 @@
 // one spot light, into an RGBA8 color and a depth target — recorded once and submitted again and again. It is
 // the floor `phonglab bench` compares its own frame time with. No engine code but the shader compiler.
 //
-//   phonglab-raw [WIDTH HEIGHT FRAMES]   prints: gpu_ms_median=... wall_ms_median=...
+//   phonglab-raw [WIDTH HEIGHT FRAMES [OUT.ppm]]   prints: gpu_ms_median=... wall_ms_median=...
+// With OUT.ppm it also writes the frame, which tests compare with phonglab's to prove it is the same draw.
 #include "shader_compiler.h"
 
 #include <vulkan/vulkan.h>
@@ -47,7 +48,8 @@ VkDeviceMemory bind(VkDevice device, VkMemoryRequirements req, VkMemoryPropertyF
     return memory;
 }
 
-VkBuffer hostBuffer(VkDevice device, VkDeviceSize size, VkBufferUsageFlags usage, const void* data) {
+VkBuffer hostBuffer(VkDevice device, VkDeviceSize size, VkBufferUsageFlags usage, const void* data,
+                    void** mappedOut = nullptr) {
     VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
     info.size = size;
     info.usage = usage;
@@ -60,7 +62,8 @@ VkBuffer hostBuffer(VkDevice device, VkDeviceSize size, VkBufferUsageFlags usage
     CHECK(vkBindBufferMemory(device, buffer, memory, 0));
     void* mapped;
     CHECK(vkMapMemory(device, memory, 0, size, 0, &mapped));
-    std::memcpy(mapped, data, size);
+    if (data) std::memcpy(mapped, data, size);
+    if (mappedOut) *mappedOut = mapped;
     return buffer;
 }
 
@@ -112,6 +115,9 @@ int main(int argc, char** argv) {
     uint32_t W = argc > 2 ? uint32_t(std::atoi(argv[1])) : 1920,
              H = argc > 2 ? uint32_t(std::atoi(argv[2])) : 1080;
     int frames = argc > 3 ? std::atoi(argv[3]) : 30;
+    const char* ppmPath = argc > 4 ? argv[4] : nullptr;
+    if (W == 0 || H == 0 || frames < 1)
+        return std::fprintf(stderr, "usage: phonglab-raw [WIDTH HEIGHT FRAMES [OUT.ppm]]\n"), 2;
 
     // Instance and device: the first Vulkan 1.3 device, or the one PHONGLAB_DEVICE names.
     VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
@@ -148,33 +154,46 @@ int main(int argc, char** argv) {
     VkQueue queue;
     vkGetDeviceQueue(device, 0, 0, &queue);
 
-    // Geometry: the sphere of lab08 and a floor quad, indexed.
+    // Geometry: lab08's sphere (48 rings, 96 segments, no zero-area triangles at the poles) and its floor, a
+    // 40 x 28 grid, built as tools/make_scenes.py builds them, indexed.
     std::vector<Vertex> vertices;
     std::vector<uint32_t> indices;
     const int rings = 48, segments = 96;
     for (int r = 0; r <= rings; ++r)
         for (int s = 0; s <= segments; ++s) {
-            float th = float(M_PI) * r / rings, ph = 2 * float(M_PI) * s / segments;
-            float n[3] = {std::sin(th) * std::cos(ph), std::cos(th), -std::sin(th) * std::sin(ph)};
+            double th = M_PI * r / rings, ph = 2 * M_PI * s / segments;
+            float n[3] = {float(std::sin(th) * std::cos(ph)), float(std::cos(th)),
+                          float(-std::sin(th) * std::sin(ph))};
             vertices.push_back({{0.5f * n[0], 1 + 0.5f * n[1], 0.5f * n[2]}, {n[0], n[1], n[2]}});
         }
     for (int r = 0; r < rings; ++r)
         for (int s = 0; s < segments; ++s) {
             uint32_t a = uint32_t(r * (segments + 1) + s), b = a + segments + 1;
+            if (r != 0) indices.insert(indices.end(), {a, b, a + 1});
+            if (r != rings - 1) indices.insert(indices.end(), {a + 1, b, b + 1});
+        }
+    const uint32_t base = uint32_t(vertices.size()), nx = 40, nz = 28;
+    for (uint32_t j = 0; j <= nz; ++j)
+        for (uint32_t i = 0; i <= nx; ++i)
+            vertices.push_back({{-5 + 10 * float(i) / nx, 0, -5 + 7 * float(j) / nz}, {0, 1, 0}});
+    for (uint32_t j = 0; j < nz; ++j)
+        for (uint32_t i = 0; i < nx; ++i) {
+            uint32_t a = base + j * (nx + 1) + i, b = a + nx + 1;
             indices.insert(indices.end(), {a, b, a + 1, a + 1, b, b + 1});
         }
-    uint32_t base = uint32_t(vertices.size());
-    for (auto [x, z] : {std::pair{-5.f, -5.f}, {-5.f, 2.f}, {5.f, -5.f}, {5.f, 2.f}})
-        vertices.push_back({{x, 0, z}, {0, 1, 0}});
-    indices.insert(indices.end(), {base, base + 1, base + 2, base + 2, base + 1, base + 3});
     VkBuffer vbo = hostBuffer(device, vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
                               vertices.data());
     VkBuffer ibo = hostBuffer(device, indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, indices.data());
 
-    // The lab's camera (at the origin of its own frame) and spot light, in one uniform block.
+    // The lab's camera, spot light (white, 30 degree cut-off, inverse-square attenuation) and gray material,
+    // in one uniform block: lab08's values, written out by hand.
     struct {
-        float viewProj[16], camera[4], lightPos[4], lightDir[4], params[4];
-    } frame{};
+        float viewProj[16];
+        float camera[4] = {0, 1.6f, 2.5f, 0}, lightPos[4] = {0, 1, 1, float(std::cos(30 * M_PI / 180))},
+              lightDir[4] = {0, -1, 0, 0}, lightColor[4] = {1, 1, 1, 0}, attenuation[4] = {0, 0, 1, 0},
+              ambient[4] = {0.25f, 0.25f, 0.25f, 0}, emissive[4] = {0, 0, 0, 0},
+              ka[4] = {0.5f, 0.5f, 0.5f, 0}, kd[4] = {0.5f, 0.5f, 0.5f, 0}, ks[4] = {0.5f, 0.5f, 0.5f, 30};
+    } frame;
     {
         double t = std::tan(M_PI / 6), a = double(W) / H, n = 0.01, f = 200, c = std::cos(-15 * M_PI / 180),
                s = std::sin(-15 * M_PI / 180);
@@ -191,12 +210,6 @@ int main(int argc, char** argv) {
                     sum += proj[k * 4 + row] * view[col * 4 + k];
                 frame.viewProj[col * 4 + row] = float(sum);
             }
-        float cam[4] = {0, 1.6f, 2.5f, 0}, lp[4] = {0, 1, 1, 0}, ld[4] = {0, -1, 0, 0},
-              pr[4] = {float(std::cos(30 * M_PI / 180)), 30, 0.25f, 0};
-        std::memcpy(frame.camera, cam, 16);
-        std::memcpy(frame.lightPos, lp, 16);
-        std::memcpy(frame.lightDir, ld, 16);
-        std::memcpy(frame.params, pr, 16);
     }
     VkBuffer ubo = hostBuffer(device, sizeof frame, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, &frame);
 
@@ -270,8 +283,9 @@ int main(int argc, char** argv) {
     VkPipeline pipeline;
     CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gpi, nullptr, &pipeline));
 
-    Target color =
-        image(device, W, H, colorFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
+    Target color = image(device, W, H, colorFormat,
+                         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                         VK_IMAGE_ASPECT_COLOR_BIT);
     Target depth = image(device, W, H, depthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                          VK_IMAGE_ASPECT_DEPTH_BIT);
 
@@ -362,6 +376,55 @@ int main(int argc, char** argv) {
     std::sort(wall.begin(), wall.end());
     std::printf("gpu_ms_median=%.3f wall_ms_median=%.3f size=%ux%u frames=%d device=%s\n",
                 gpu[gpu.size() / 2], wall[wall.size() / 2], W, H, frames, props.deviceName);
+    if (ppmPath) {
+        // The last frame, copied out after the timing: color to a host buffer, then a binary PPM.
+        void* pixels = nullptr;
+        VkBuffer readback =
+            hostBuffer(device, VkDeviceSize(W) * H * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, nullptr, &pixels);
+        VkCommandBuffer copy;
+        CHECK(vkAllocateCommandBuffers(device, &cai, &copy));
+        CHECK(vkBeginCommandBuffer(copy, &bi));
+        VkImageMemoryBarrier2 toCopy = barriers[0];
+        toCopy.srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+        toCopy.srcAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+        toCopy.dstStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+        toCopy.dstAccessMask = VK_ACCESS_2_TRANSFER_READ_BIT;
+        toCopy.oldLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        toCopy.newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+        VkDependencyInfo copyDep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+        copyDep.imageMemoryBarrierCount = 1;
+        copyDep.pImageMemoryBarriers = &toCopy;
+        vkCmdPipelineBarrier2(copy, &copyDep);
+        VkBufferImageCopy region{};
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.imageExtent = {W, H, 1};
+        vkCmdCopyImageToBuffer(copy, color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback, 1, &region);
+        VkMemoryBarrier2 toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+        toHost.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+        toHost.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+        toHost.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+        toHost.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+        VkDependencyInfo hostDep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+        hostDep.memoryBarrierCount = 1;
+        hostDep.pMemoryBarriers = &toHost;
+        vkCmdPipelineBarrier2(copy, &hostDep);
+        CHECK(vkEndCommandBuffer(copy));
+        VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+        si.commandBufferCount = 1;
+        si.pCommandBuffers = &copy;
+        CHECK(vkQueueSubmit(queue, 1, &si, fence));
+        CHECK(vkWaitForFences(device, 1, &fence, VK_TRUE, UINT64_MAX));
+        std::FILE* f = std::fopen(ppmPath, "wb");
+        if (!f) return std::fprintf(stderr, "phonglab-raw: %s: cannot be written\n", ppmPath), 1;
+        std::fprintf(f, "P6\n%u %u\n255\n", W, H);
+        const auto* rgba = static_cast<const unsigned char*>(pixels);
+        for (size_t i = 0; i < size_t(W) * H; ++i)
+            std::fwrite(rgba + 4 * i, 1, 3, f);
+        if (std::fclose(f) != 0) {
+            std::remove(ppmPath); // nothing half-written stays behind
+            return std::fprintf(stderr, "phonglab-raw: %s: cannot be written\n", ppmPath), 1;
+        }
+    }
     vkDeviceWaitIdle(device);
     return 0; // the process exit releases the rest: this program measures, it is not an example of teardown
 }

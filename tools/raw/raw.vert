@@ -2,8 +2,7 @@
 // The minimal program's vertex shader: world position and normal to the fragment shader.
 layout(set = 0, binding = 0) uniform Frame {
     mat4 viewProj;
-    vec4 camera, lightPos, lightDir, params; // params: cos(cutoff), shininess, ambient
-};
+}; // the rest of the block is the fragment shader's
 layout(location = 0) in vec3 inPosition;
 layout(location = 1) in vec3 inNormal;
 layout(location = 0) out vec3 vPosition;
