@@ -8,6 +8,10 @@
 namespace pl {
 
 Effects effectsOf(const Scene& scene) {
+    return effectsOf(scene, drawBounds(scene));
+}
+
+Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds) {
     Effects e;
     e.lightCount = uint32_t(scene.lights.size());
     for (const Light& l : scene.lights) {
@@ -19,16 +23,26 @@ Effects effectsOf(const Scene& scene) {
         if (l.type != LightType::Directional && l.attenuation != glm::dvec3(1, 0, 0))
             e.switches |= PL_EFFECT_ATTENUATION;
     }
-    for (const Draw& d : scene.draws) {
-        const Material& m = scene.materials[d.material];
-        e.unlit |= m.unlit;
-        e.doubleSided |= m.doubleSided;
-        if (m.unlit) continue;
+    for (size_t i = 0; i < scene.draws.size(); ++i) {
+        const Material& m = scene.materials[scene.draws[i].material];
+        if (m.doubleSided) e.switches |= PL_EFFECT_DOUBLE_SIDED;
+        if (scene.lights.size() >= kLightListMinimum)
+            for (const Light& l : scene.lights)
+                if (!lightCanReach(l, bounds.at(i))) e.switches |= PL_EFFECT_LIGHT_LISTS;
+        if (m.unlit) {
+            e.switches |= PL_EFFECT_UNLIT;
+            continue;
+        }
         if (m.specular != glm::dvec3(0)) e.switches |= PL_EFFECT_SPECULAR;
         if (m.emissive != glm::dvec3(0)) e.switches |= PL_EFFECT_EMISSIVE;
         if (m.ambient != glm::dvec3(0) && scene.ambient != glm::dvec3(0)) e.switches |= PL_EFFECT_AMBIENT;
     }
-    e.vertexColors = scene.hasVertexColors;
+    // From the colors themselves, so that scenes built in memory are judged as loaded ones are.
+    for (const glm::dvec3& c : scene.colors)
+        if (c != glm::dvec3(1.0)) {
+            e.switches |= PL_EFFECT_VERTEX_COLOR;
+            break;
+        }
     return e;
 }
 
@@ -78,9 +92,10 @@ std::string describe(const Effects& e) {
     s += std::string("  specular: ") + on(PL_EFFECT_SPECULAR) + "\n";
     s += std::string("  emissive: ") + on(PL_EFFECT_EMISSIVE) + "\n";
     s += std::string("  ambient: ") + on(PL_EFFECT_AMBIENT) + "\n";
-    s += std::string("  vertex colors: ") + (e.vertexColors ? "yes" : "no") + "\n";
-    s += std::string("  double-sided faces: ") + (e.doubleSided ? "yes" : "no") + "\n";
-    s += std::string("  unlit materials: ") + (e.unlit ? "yes" : "no") + "\n";
+    s += std::string("  vertex colors: ") + on(PL_EFFECT_VERTEX_COLOR) + "\n";
+    s += std::string("  double-sided faces: ") + on(PL_EFFECT_DOUBLE_SIDED) + "\n";
+    s += std::string("  unlit materials: ") + on(PL_EFFECT_UNLIT) + "\n";
+    s += std::string("  light lists (a light out of some draw's reach): ") + on(PL_EFFECT_LIGHT_LISTS) + "\n";
     return s;
 }
 

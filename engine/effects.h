@@ -14,20 +14,26 @@ namespace pl {
 struct Effects {
     uint32_t switches = 0; // PL_EFFECT_* that the shader must evaluate
     uint32_t lightCount = 0;
-    // Reported, not specialized (they are per draw): vertex colors, double-sided faces, unlit materials.
-    bool vertexColors = false, doubleSided = false, unlit = false;
 };
 
-Effects effectsOf(const Scene& scene);
-
-// Per-draw light lists: a light is left out for a draw only where its contribution is exactly zero everywhere
-// on the draw's bounding sphere (beyond a finite range, or outside a spot's cone), with a margin for float
-// rounding.
+// A draw's bounding sphere.
 struct Bounds {
     glm::dvec3 center{0.0};
     double radius = 0.0;
 };
+
+// Light lists are worth reading from this many lights on. With fewer, evaluating a light that adds exactly
+// zero costs less than the indexed reads a list takes (docs/specialization.md has the measurements).
+constexpr size_t kLightListMinimum = 9;
+
+Effects effectsOf(const Scene& scene);
+// The same, with the draws' bounds already at hand (the renderer keeps them): lights move, geometry does not.
+Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds);
+
 std::vector<Bounds> drawBounds(const Scene& scene);
+// Per-draw light lists: a light is left out for a draw only where its contribution is exactly zero everywhere
+// on the draw's bounding sphere (beyond a finite range, or outside a spot's cone), with a margin for float
+// rounding.
 bool lightCanReach(const Light& light, const Bounds& bounds);
 std::string describe(const Effects& effects); // one line per effect, for `phonglab info SCENE`
 

@@ -206,6 +206,7 @@ Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& 
     if (key.specialized) {
         key.switches = effects.switches;
         key.lightCount = effects.lightCount;
+        key.specular = settings.variant.specular;
     }
     return key;
 }
@@ -215,20 +216,23 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
     Context& ctx = *r.ctx;
     VkShaderModule modules[2] = {createModule(ctx, vs.data(), vs.size()),
                                  createModule(ctx, fs.data(), fs.size())};
-    // Specialization constants 0..3 of shaders/interface.glsl. The uber pipeline passes the defaults of 0..2
-    // (not specialized, every effect on: it reads the switches and the count at run time); 3 follows the
-    // targets.
+    // Specialization constants 0..4 of shaders/interface.glsl. The uber pipeline passes the defaults of 0..2
+    // and 4 (not specialized, every effect on: it reads the switches, the count and the specular model at run
+    // time); 3 follows the targets.
     struct {
         VkBool32 specialized;
         int32_t lightCount, switches;
         VkBool32 writeIds;
+        int32_t specular;
     } constants{key.specialized, int32_t(key.lightCount),
-                key.specialized ? int32_t(key.switches) : PL_EFFECT_ALL, !key.display};
-    VkSpecializationMapEntry entries[4] = {{0, 0, sizeof(VkBool32)},
+                key.specialized ? int32_t(key.switches) : PL_EFFECT_ALL, !key.display,
+                key.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN};
+    VkSpecializationMapEntry entries[5] = {{0, 0, sizeof(VkBool32)},
                                            {1, 4, sizeof(int32_t)},
                                            {2, 8, sizeof(int32_t)},
-                                           {3, 12, sizeof(VkBool32)}};
-    VkSpecializationInfo specialization{4, entries, sizeof constants, &constants};
+                                           {3, 12, sizeof(VkBool32)},
+                                           {4, 16, sizeof(int32_t)}};
+    VkSpecializationInfo specialization{5, entries, sizeof constants, &constants};
     VkPipelineShaderStageCreateInfo stages[2] = {};
     for (int i = 0; i < 2; ++i) {
         stages[i].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
@@ -398,7 +402,10 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
         lights[i].position = v4(l.position - r.origin, type);
         lights[i].direction = v4(l.direction, l.range);
         lights[i].intensity = v4(l.intensity, std::cos(l.outerCone));
-        lights[i].attenuation = v4(l.attenuation, std::cos(l.innerCone));
+        // Per light, in double, once: the spot's falloff scale (a narrow cone's cosines differ in their last
+        // float digits) instead of a subtraction and a division per fragment.
+        double coneWidth = std::max(std::cos(l.innerCone) - std::cos(l.outerCone), 1e-4);
+        lights[i].attenuation = v4(l.attenuation, 1.0 / coneWidth);
     }
     // Light lists, again each frame: lights move in the viewer.
     auto* lists = static_cast<uint32_t*>(target.lightLists.mapped);
@@ -541,7 +548,7 @@ void recordReadback(VkCommandBuffer cmd, const RenderTargets& t, bool ids) {
 GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& settings) {
     Context& ctx = *r.ctx;
     const uint32_t W = settings.width, H = settings.height;
-    Effects effects = effectsOf(scene);
+    Effects effects = effectsOf(scene, r.bounds);
     VkPipeline pipeline = pipelineFor(r, pipelineKey(settings, effects, settings.variant.interp));
     updateUniforms(r, scene, effects, scene.camera, settings);
     if (settings.display)

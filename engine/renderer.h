@@ -55,6 +55,7 @@ struct Renderer {
         Precision precision = Precision::Float32;
         bool specialized = true;
         uint32_t switches = 0, lightCount = 0;
+        Specular specular = Specular::Blinn; // specialized pipelines only; the uber one reads the frame block
         VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
         bool display = false;
         auto operator<=>(const PipelineKey&) const = default;

@@ -455,8 +455,6 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
         }
     }
     draw.vertexCount = uint32_t(scene.positions.size()) - draw.firstVertex;
-    for (double v : col)
-        scene.hasVertexColors |= v != 1.0;
     for (size_t v = draw.firstVertex; v < scene.positions.size(); ++v)
         for (int k = 0; k < 3; ++k)
             if (!std::isfinite(scene.positions[v][k]))

@@ -68,7 +68,6 @@ struct Scene {
     std::vector<glm::dvec3>
         faceNormals; // one per triangle, unit, from the winding (front = counter-clockwise)
     std::vector<std::string> warnings;
-    bool hasVertexColors = false; // some COLOR_0 differs from white
 
     size_t triangleCount() const { return positions.size() / 3; }
 };

@@ -17,6 +17,8 @@ layout(constant_id = 1) const int PL_SPEC_LIGHT_COUNT = 0;
 layout(constant_id = 2) const int PL_SPEC_EFFECTS = PL_EFFECT_ALL;
 // Analysis targets (headless, tests) carry a triangle-id attachment; display targets (viewer, timing) do not.
 layout(constant_id = 3) const bool PL_WRITE_IDS = true;
+// The specular model (PL_SPECULAR_*) of a specialized pipeline; the uber pipeline reads frame.options.y.
+layout(constant_id = 4) const int PL_SPEC_SPECULAR = PL_SPECULAR_BLINN;
 
 #ifdef PL_VERTEX_STAGE
 #define PL_VARYING out

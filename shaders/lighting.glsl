@@ -26,12 +26,9 @@
 // Is an effect of the formula in play? A constant in specialized pipelines, a uniform in the uber one.
 bool effect(int bit) { return ((PL_SPECIALIZED ? PL_SPEC_EFFECTS : frame.options.z) & bit) != 0; }
 
-// x^n with 0^0 = 1 and never pow() of a negative base or of 0^0, both undefined in GLSL.
-real powz(real x, real n) {
-    if (n == real(0.0)) return real(1.0);
-    if (x <= real(0.0)) return real(0.0);
-    return rpow(x, n);
-}
+// x^n with 0^0 = 1, and no pow() result of a negative base or of 0^0 (both undefined in GLSL) ever used.
+// Selects rather than branches: a SIMD rasterizer such as lavapipe runs both sides of a branch anyway.
+real powz(real x, real n) { return n == real(0.0) ? real(1.0) : x <= real(0.0) ? real(0.0) : rpow(x, n); }
 
 // The contribution of one light at point P with unit normal N, seen along unit V.
 rvec3 shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks, real shininess) {
@@ -56,22 +53,25 @@ rvec3 shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks,
             window = clamp(real(1.0) - (r * r) * (r * r), real(0.0), real(1.0));
         }
         if (effect(PL_EFFECT_SPOT) && (type == PL_LIGHT_SPOT || !effect(PL_EFFECT_POINT))) {
-            real cosOuter = real(light.intensity.w), cosInner = real(light.attenuation.w);
-            // inner = 0 makes this the lab's ((cos - cos(cutoff)) / (1 - cos(cutoff)))^2
-            real s = clamp((dot(-L, S) - cosOuter) / max(cosInner - cosOuter, real(1e-4)), real(0.0), real(1.0));
+            // (cos - cos(outer)) / max(cos(inner) - cos(outer), 1e-4), the scale computed on the host; inner = 0
+            // makes this the lab's ((cos - cos(cutoff)) / (1 - cos(cutoff)))^2
+            real cosOuter = real(light.intensity.w), falloffScale = real(light.attenuation.w);
+            real s = clamp((dot(-L, S) - cosOuter) * falloffScale, real(0.0), real(1.0));
             spot = s * s;
         }
     }
     real nDotL = dot(N, L);
     real spec = real(0.0);
-    if (effect(PL_EFFECT_SPECULAR) && nDotL > real(0.0)) { // no specular where there is no diffuse
-        if (frame.options.y == PL_SPECULAR_BLINN) {
+    if (effect(PL_EFFECT_SPECULAR)) {
+        if ((PL_SPECIALIZED ? PL_SPEC_SPECULAR : frame.options.y) == PL_SPECULAR_BLINN) {
             rvec3 H = L + V;
             real h = length(H);
-            spec = h < real(1e-6) ? real(0.0) : powz(max(dot(N, H / h), real(0.0)), shininess);
+            real blinn = powz(max(dot(N, H / h), real(0.0)), shininess);
+            spec = h < real(1e-6) ? real(0.0) : blinn; // L = -V: no half vector
         } else {
             spec = powz(max(dot(reflect(-L, N), V), real(0.0)), shininess);
         }
+        spec = nDotL > real(0.0) ? spec : real(0.0); // no specular where there is no diffuse
     }
     return attenuation * window * spot * rvec3(light.intensity.rgb) * (Kd * max(nDotL, real(0.0)) + Ks * spec);
 }
@@ -79,21 +79,28 @@ rvec3 shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks,
 // color = Ke + Ia*Ka + sum_i f_att * w * spot * I * (Kd max(N.L, 0) + Ks lum spec), with COLOR_0 scaling Kd and Ka.
 vec3 shadePoint(vec3 position, vec3 normal, vec3 vertexColor) {
     rvec3 P = rvec3(position), N = rvec3(normal);
+    if (!effect(PL_EFFECT_VERTEX_COLOR)) vertexColor = vec3(1.0); // exactly what COLOR_0 holds then
     rvec3 Kd = rvec3(material.diffuse.rgb * vertexColor);
-    if ((material.flags.x & PL_MATERIAL_UNLIT) != 0) return vec3(Kd);
+    if (effect(PL_EFFECT_UNLIT) && (material.flags.x & PL_MATERIAL_UNLIT) != 0) return vec3(Kd);
     rvec3 Ka = rvec3(material.ambient.rgb * vertexColor);
     rvec3 toEye = rvec3(frame.camera.xyz) - P;
     real eyeDistance = length(toEye);
     rvec3 V = eyeDistance > real(0.0) ? toEye / eyeDistance : N;
     rvec3 color = effect(PL_EFFECT_EMISSIVE) ? rvec3(material.emissive.rgb) : rvec3(0.0);
     if (effect(PL_EFFECT_AMBIENT)) color += rvec3(frame.ambient.rgb) * Ka;
-    // The draw's light list holds at most the scene's light count, which bounds (and in specialized pipelines
-    // unrolls) the loop; skipped lights are those whose every term is exactly zero for this object.
+    // The scene's light count bounds (and in specialized pipelines unrolls) the loop. A draw's light list skips
+    // only lights whose every term is exactly zero for it. Without lists (few lights, or every light reaching
+    // every draw) the lights are read in order, at indices the compiler knows.
     int lightCount = PL_SPECIALIZED ? PL_SPEC_LIGHT_COUNT : frame.options.x;
-    int list = material.flags.y, listed = int(lightList[list]);
     rvec3 Ks = rvec3(material.specular.rgb);
     real shininess = real(material.specular.w);
-    for (int i = 0; i < lightCount && i < listed; ++i)
-        color += shadeLight(lights[lightList[list + 1 + i]], P, N, V, Kd, Ks, shininess);
+    if (effect(PL_EFFECT_LIGHT_LISTS)) {
+        int list = material.flags.y, listed = int(lightList[list]);
+        for (int i = 0; i < lightCount && i < listed; ++i)
+            color += shadeLight(lights[lightList[list + 1 + i]], P, N, V, Kd, Ks, shininess);
+    } else {
+        for (int i = 0; i < lightCount; ++i)
+            color += shadeLight(lights[i], P, N, V, Kd, Ks, shininess);
+    }
     return vec3(color);
 }

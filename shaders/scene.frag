@@ -13,7 +13,8 @@ void main() {
     // Interpolation shortens normals; where opposing vertex normals cancel, fall back to the face normal.
     float len = length(vNormal);
     vec3 N = len < 1e-6 ? vFaceNormal : vNormal / len;
-    if (!gl_FrontFacing) N = -N; // only double-sided materials reach here: single-sided back faces are culled
+    // Only double-sided materials reach here: single-sided back faces are culled.
+    if (effect(PL_EFFECT_DOUBLE_SIDED) && !gl_FrontFacing) N = -N;
     vec3 color = shadePoint(vPosition, N, vColor);
 #endif
     outColor = vec4(color, 1.0);

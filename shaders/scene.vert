@@ -18,7 +18,8 @@ void main() {
 #if PL_VERTEX_LIGHTING
     vec3 N = length(inNormal) < 1e-6 ? inFaceNormal : normalize(inNormal);
     vLitFront = shadePoint(inPosition, N, inColor);
-    vLitBack = (material.flags.x & PL_MATERIAL_DOUBLE_SIDED) != 0 ? shadePoint(inPosition, -N, inColor) : vLitFront;
+    bool twoSided = effect(PL_EFFECT_DOUBLE_SIDED) && (material.flags.x & PL_MATERIAL_DOUBLE_SIDED) != 0;
+    vLitBack = twoSided ? shadePoint(inPosition, -N, inColor) : vLitFront;
 #else
     vPosition = inPosition;
     vNormal = inNormal;

@@ -30,7 +30,11 @@ using mat4 = glm::mat4;
 #define PL_EFFECT_SPECULAR 32
 #define PL_EFFECT_EMISSIVE 64
 #define PL_EFFECT_AMBIENT 128
-#define PL_EFFECT_ALL 255
+#define PL_EFFECT_VERTEX_COLOR 256 // some COLOR_0 is not white; without it every vertex color is exactly 1
+#define PL_EFFECT_DOUBLE_SIDED 512 // some material is double-sided; without it every back face is culled
+#define PL_EFFECT_UNLIT 1024       // some material is unlit
+#define PL_EFFECT_LIGHT_LISTS 2048 // some light cannot reach some draw; without it every list is every light
+#define PL_EFFECT_ALL 4095
 
 // Material flags (MaterialPush.flags.x).
 #define PL_MATERIAL_UNLIT 1
@@ -40,7 +44,7 @@ struct LightData {
     vec4 position;    // xyz: position relative to the scene origin; w: type (PL_LIGHT_*)
     vec4 direction;   // xyz: unit direction S the light shines along; w: range (0 = no range window)
     vec4 intensity;   // rgb: color * intensity; w: cos(outer cone)
-    vec4 attenuation; // x: kc, y: kl, z: kq; w: cos(inner cone)
+    vec4 attenuation; // x: kc, y: kl, z: kq; w: 1 / max(cos(inner) - cos(outer), 1e-4), the spot's falloff scale
 };
 
 struct FrameData {

@@ -17,30 +17,33 @@ TEST(Effects, EachSceneHasTheEffectSetItCallsFor) {
     struct Expected {
         const char* scene;
         uint32_t switches, lights;
-        bool vertexColors, doubleSided, unlit;
     };
+    const uint32_t lab = PL_EFFECT_SPOT | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT;
     const Expected expected[] = {
-        {"lab08", PL_EFFECT_SPOT | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT, 1, false,
-         false, false},
+        // The sphere and the boxes stand outside the spot's cone, but one light is too few for lists.
+        {"lab08", lab, 1},
         {"multilight",
          PL_EFFECT_POINT | PL_EFFECT_SPOT | PL_EFFECT_RANGE | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR |
              PL_EFFECT_AMBIENT,
-         8, false, false, false},
+         8},
+        {"lights256",
+         PL_EFFECT_POINT | PL_EFFECT_SPOT | PL_EFFECT_RANGE | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR |
+             PL_EFFECT_AMBIENT | PL_EFFECT_LIGHT_LISTS,
+         256},
         {"materials",
          PL_EFFECT_POINT | PL_EFFECT_DIRECTIONAL | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR |
              PL_EFFECT_EMISSIVE | PL_EFFECT_AMBIENT,
-         2, false, false, false},
-        {"triangle", 0, 0, true, false, true},
-        {"interpolation", PL_EFFECT_POINT | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT, 1,
-         true, true, true},
+         2},
+        {"triangle", PL_EFFECT_VERTEX_COLOR | PL_EFFECT_UNLIT, 0},
+        {"interpolation",
+         PL_EFFECT_POINT | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT |
+             PL_EFFECT_VERTEX_COLOR | PL_EFFECT_DOUBLE_SIDED | PL_EFFECT_UNLIT,
+         1},
     };
     for (const Expected& e : expected) {
         Effects got = effectsOf(loadScene(test::sourcePath(std::string("scenes/") + e.scene + ".gltf")));
         EXPECT_EQ(got.switches, e.switches) << e.scene << "\n" << describe(got);
         EXPECT_EQ(got.lightCount, e.lights) << e.scene;
-        EXPECT_EQ(got.vertexColors, e.vertexColors) << e.scene;
-        EXPECT_EQ(got.doubleSided, e.doubleSided) << e.scene;
-        EXPECT_EQ(got.unlit, e.unlit) << e.scene;
     }
 }
 
