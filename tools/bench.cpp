@@ -52,7 +52,7 @@ double percentile(std::vector<double> v, double p) {
 // the timestamps belong to one frame.
 Measured measure(Renderer& r, const Scene& scene, const FrameSettings& settings, int warmup, int frames) {
     Context& ctx = *r.ctx;
-    Effects effects = effectsOf(scene);
+    Effects effects = effectsOf(scene, r.bounds);
     updateUniforms(r, scene, effects, scene.camera, settings);
     FrameSettings display = settings;
     display.display = true; // timed as a window shows it: RGBA8, no ids
@@ -502,23 +502,36 @@ int runBench(const BenchOptions& o) {
             FrameSettings fs;
             fs.width = w;
             fs.height = h;
-            Measured m = measure(r, plain, fs, 3, o.quick ? 10 : 30);
-            destroyRenderer(r);
-            double ours = percentile(m.gpuMs, 0.5);
-            std::string cmd = o.rawExe + " " + std::to_string(w) + " " + std::to_string(h) + " " +
-                              std::to_string(o.quick ? 10 : 30);
-            double raw = NAN;
-            if (FILE* pipe = popen(cmd.c_str(), "r")) {
-                char line[512] = {};
-                if (std::fgets(line, sizeof line, pipe)) std::sscanf(line, "gpu_ms_median=%lf", &raw);
-                pclose(pipe);
+            // Rounds of the two, one after the other, so that both see the same load on a shared machine; the
+            // ratio is the median of the rounds' ratios.
+            const int rounds = o.quick ? 1 : 5, frames = o.quick ? 10 : 30;
+            const std::string cmd =
+                o.rawExe + " " + std::to_string(w) + " " + std::to_string(h) + " " + std::to_string(frames);
+            std::vector<double> ours, cpu, raws, ratios;
+            for (int round = 0; round < rounds; ++round) {
+                Measured m = measure(r, plain, fs, 3, frames);
+                double raw = NAN;
+                if (FILE* pipe = popen(cmd.c_str(), "r")) {
+                    char line[512] = {};
+                    if (std::fgets(line, sizeof line, pipe)) std::sscanf(line, "gpu_ms_median=%lf", &raw);
+                    pclose(pipe);
+                }
+                ours.push_back(percentile(m.gpuMs, 0.5));
+                cpu.push_back(percentile(m.cpuMs, 0.5));
+                if (!std::isfinite(raw)) break;
+                raws.push_back(raw);
+                ratios.push_back(ours.back() / raw);
             }
+            destroyRenderer(r);
             json limit = {{"size", std::to_string(w) + "x" + std::to_string(h)},
-                          {"phonglab_gpu_ms", ours},
-                          {"cpu_ms", percentile(m.cpuMs, 0.5)}};
-            if (std::isfinite(raw)) {
-                limit["raw_vulkan_gpu_ms"] = raw;
-                limit["ratio"] = ours / raw;
+                          {"rounds", rounds},
+                          {"frames_per_round", frames},
+                          {"phonglab_gpu_ms", percentile(ours, 0.5)},
+                          {"cpu_ms", percentile(cpu, 0.5)}};
+            if (ratios.size() == size_t(rounds)) {
+                limit["raw_vulkan_gpu_ms"] = percentile(raws, 0.5);
+                limit["ratio"] = percentile(ratios, 0.5);
+                limit["ratio_per_round"] = ratios;
             } else {
                 limit["raw_vulkan_gpu_ms"] = nullptr;
                 limit["note"] = "phonglab-raw could not be run: " + cmd;
@@ -560,8 +573,10 @@ int runBench(const BenchOptions& o) {
             c["error"]["psnr_db"].get<double>(), 100 * c["error"]["share_over_1_255"].get<double>());
         md << buf;
     }
-    md << "\nSkipped: float16/float64 lighting (not built yet; every variant uses float32).\n\n## "
-          "Scaling\n\n";
+    for (const json& s : report["skipped"])
+        md << "\nSkipped: " << s["scene"].get<std::string>() << ", " << s["axis"].get<std::string>() << " "
+           << s["variant"].get<std::string>() << ": " << s["reason"].get<std::string>() << ".\n";
+    md << "\n## Scaling\n\n";
     const json& sl = report["scaling"]["lights"];
     md << "Lights (" << sl["scene"].get<std::string>() << "): ";
     for (const json& p : sl["points"]) {
@@ -587,10 +602,11 @@ int runBench(const BenchOptions& o) {
     if (lim.contains("ratio")) {
         std::snprintf(buf, sizeof buf,
                       "\n## Close to the limit\n\nlab08's sphere and floor, one spot light, %s: phonglab "
-                      "%.2f ms per frame, "
-                      "the minimal Vulkan program (tools/raw_vulkan.cpp) %.2f ms: %.2fx.\n",
+                      "%.2f ms per frame, the minimal Vulkan program (tools/raw_vulkan.cpp) %.2f ms: %.2fx "
+                      "(median of %d rounds of %d frames each, the two taking turns).\n",
                       lim["size"].get<std::string>().c_str(), lim["phonglab_gpu_ms"].get<double>(),
-                      lim["raw_vulkan_gpu_ms"].get<double>(), lim["ratio"].get<double>());
+                      lim["raw_vulkan_gpu_ms"].get<double>(), lim["ratio"].get<double>(),
+                      lim["rounds"].get<int>(), lim["frames_per_round"].get<int>());
         md << buf;
     }
     std::filesystem::path out(o.outDir);
