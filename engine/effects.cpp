@@ -22,6 +22,9 @@ Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds) {
         // Without this switch f_att is exactly 1, which only [1, 0, 0] gives.
         if (l.type != LightType::Directional && l.attenuation != glm::dvec3(1, 0, 0))
             e.switches |= PL_EFFECT_ATTENUATION;
+        // Without this switch kc + kl d + kq d^2 is 0 + 0 + kq d^2: exactly kq d^2, however a*b+c is fused.
+        if (l.type != LightType::Directional && (l.attenuation.x != 0 || l.attenuation.y != 0))
+            e.switches |= PL_EFFECT_ATTENUATION_KC_KL;
     }
     for (size_t i = 0; i < scene.draws.size(); ++i) {
         const Material& m = scene.materials[scene.draws[i].material];
@@ -89,6 +92,8 @@ std::string describe(const Effects& e) {
     s += std::string("  directional lights: ") + on(PL_EFFECT_DIRECTIONAL) + "\n";
     s += std::string("  finite range: ") + on(PL_EFFECT_RANGE) + "\n";
     s += std::string("  distance attenuation other than [1,0,0]: ") + on(PL_EFFECT_ATTENUATION) + "\n";
+    s += std::string("  constant or linear attenuation (kc or kl not 0): ") +
+         on(PL_EFFECT_ATTENUATION_KC_KL) + "\n";
     s += std::string("  specular: ") + on(PL_EFFECT_SPECULAR) + "\n";
     s += std::string("  emissive: ") + on(PL_EFFECT_EMISSIVE) + "\n";
     s += std::string("  ambient: ") + on(PL_EFFECT_AMBIENT) + "\n";

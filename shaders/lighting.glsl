@@ -42,10 +42,11 @@ rvec3 shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks,
     } else {
         rvec3 toLight = rvec3(light.position.xyz) - P;
         real d = length(toLight);
-        L = toLight / max(d, real(1e-6)); // a light on the surface gives L = 0: no diffuse, no specular
+        L = toLight * (real(1.0) / max(d, real(1e-6))); // a light on the surface: L = 0, no diffuse or specular
         if (effect(PL_EFFECT_ATTENUATION)) { // off only when every light has [1, 0, 0]: f_att = 1 exactly
             rvec3 k = rvec3(light.attenuation.xyz);
-            attenuation = real(1.0) / max(k.x + k.y * d + k.z * d * d, real(1e-4));
+            real kqd2 = k.z * d * d; // the inverse-square law, glTF's default, needs nothing more
+            attenuation = real(1.0) / max(effect(PL_EFFECT_ATTENUATION_KC_KL) ? k.x + k.y * d + kqd2 : kqd2, real(1e-4));
         }
         real range = real(light.direction.w);
         if (effect(PL_EFFECT_RANGE) && range > real(0.0)) {
@@ -66,7 +67,7 @@ rvec3 shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks,
         if ((PL_SPECIALIZED ? PL_SPEC_SPECULAR : frame.options.y) == PL_SPECULAR_BLINN) {
             rvec3 H = L + V;
             real h = length(H);
-            real blinn = powz(max(dot(N, H / h), real(0.0)), shininess);
+            real blinn = powz(max(dot(N, H) * (real(1.0) / h), real(0.0)), shininess);
             spec = h < real(1e-6) ? real(0.0) : blinn; // L = -V: no half vector
         } else {
             spec = powz(max(dot(reflect(-L, N), V), real(0.0)), shininess);
@@ -85,7 +86,7 @@ vec3 shadePoint(vec3 position, vec3 normal, vec3 vertexColor) {
     rvec3 Ka = rvec3(material.ambient.rgb * vertexColor);
     rvec3 toEye = rvec3(frame.camera.xyz) - P;
     real eyeDistance = length(toEye);
-    rvec3 V = eyeDistance > real(0.0) ? toEye / eyeDistance : N;
+    rvec3 V = eyeDistance > real(0.0) ? toEye * (real(1.0) / eyeDistance) : N;
     rvec3 color = effect(PL_EFFECT_EMISSIVE) ? rvec3(material.emissive.rgb) : rvec3(0.0);
     if (effect(PL_EFFECT_AMBIENT)) color += rvec3(frame.ambient.rgb) * Ka;
     // The scene's light count bounds (and in specialized pipelines unrolls) the loop. A draw's light list skips

@@ -12,7 +12,7 @@ void main() {
 #else
     // Interpolation shortens normals; where opposing vertex normals cancel, fall back to the face normal.
     float len = length(vNormal);
-    vec3 N = len < 1e-6 ? vFaceNormal : vNormal / len;
+    vec3 N = len < 1e-6 ? vFaceNormal : vNormal * (1.0 / len);
     // Only double-sided materials reach here: single-sided back faces are culled.
     if (effect(PL_EFFECT_DOUBLE_SIDED) && !gl_FrontFacing) N = -N;
     vec3 color = shadePoint(vPosition, N, vColor);

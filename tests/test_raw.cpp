@@ -17,8 +17,8 @@ TEST_F(RawProgram, DrawsWhatPhonglabDraws) {
     const uint32_t W = 320, H = 180;
     auto dir = test::tempDir("raw-same-draw");
     auto ppm = dir / "raw.ppm";
-    std::string cmd = std::string("'") + PHONGLAB_RAW_EXE + "' " + std::to_string(W) + " " + std::to_string(H) +
-                      " 1 '" + ppm.string() + "' >/dev/null";
+    std::string cmd = std::string("'") + PHONGLAB_RAW_EXE + "' " + std::to_string(W) + " " +
+                      std::to_string(H) + " 1 '" + ppm.string() + "' >/dev/null";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
     std::string data = test::readFile(ppm);
     unsigned w = 0, h = 0;
@@ -48,8 +48,8 @@ TEST_F(RawProgram, DrawsWhatPhonglabDraws) {
         off += worst > 2;
     }
     EXPECT_GT(brightest, 128u) << "the spot on the floor is missing";
-    // At most a few silhouette pixels may differ: the two build their vertices with different float roundings.
-    // (A 5% change of kq in either program moves 392 of these 57,600 pixels.)
+    // At most a few silhouette pixels may differ: the two build their vertices with different float
+    // roundings. (A 5% change of kq in either program moves 392 of these 57,600 pixels.)
     EXPECT_LE(off, size_t(W) * H / 1000) << off << " pixels differ by more than 2/255";
 }
 

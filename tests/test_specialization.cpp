@@ -23,21 +23,21 @@ TEST(Effects, EachSceneHasTheEffectSetItCallsFor) {
         // The sphere and the boxes stand outside the spot's cone, but one light is too few for lists.
         {"lab08", lab, 1},
         {"multilight",
-         PL_EFFECT_POINT | PL_EFFECT_SPOT | PL_EFFECT_RANGE | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR |
-             PL_EFFECT_AMBIENT,
+         PL_EFFECT_POINT | PL_EFFECT_SPOT | PL_EFFECT_RANGE | PL_EFFECT_ATTENUATION |
+             PL_EFFECT_ATTENUATION_KC_KL | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT,
          8},
         {"lights256",
-         PL_EFFECT_POINT | PL_EFFECT_SPOT | PL_EFFECT_RANGE | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR |
-             PL_EFFECT_AMBIENT | PL_EFFECT_LIGHT_LISTS,
+         PL_EFFECT_POINT | PL_EFFECT_SPOT | PL_EFFECT_RANGE | PL_EFFECT_ATTENUATION |
+             PL_EFFECT_ATTENUATION_KC_KL | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT | PL_EFFECT_LIGHT_LISTS,
          256},
         {"materials",
-         PL_EFFECT_POINT | PL_EFFECT_DIRECTIONAL | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR |
-             PL_EFFECT_EMISSIVE | PL_EFFECT_AMBIENT,
+         PL_EFFECT_POINT | PL_EFFECT_DIRECTIONAL | PL_EFFECT_ATTENUATION | PL_EFFECT_ATTENUATION_KC_KL |
+             PL_EFFECT_SPECULAR | PL_EFFECT_EMISSIVE | PL_EFFECT_AMBIENT,
          2},
         {"triangle", PL_EFFECT_VERTEX_COLOR | PL_EFFECT_UNLIT, 0},
         {"interpolation",
-         PL_EFFECT_POINT | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT |
-             PL_EFFECT_VERTEX_COLOR | PL_EFFECT_DOUBLE_SIDED | PL_EFFECT_UNLIT,
+         PL_EFFECT_POINT | PL_EFFECT_ATTENUATION | PL_EFFECT_ATTENUATION_KC_KL | PL_EFFECT_SPECULAR |
+             PL_EFFECT_AMBIENT | PL_EFFECT_VERTEX_COLOR | PL_EFFECT_DOUBLE_SIDED | PL_EFFECT_UNLIT,
          1},
     };
     for (const Expected& e : expected) {
@@ -53,6 +53,11 @@ TEST(Effects, AttenuationOneZeroZeroNeedsNoAttenuationAndDirectionalNeedsNone) {
     l.attenuation = glm::dvec3(1, 0, 0);
     s.lights = {l};
     EXPECT_EQ(effectsOf(s).switches & PL_EFFECT_ATTENUATION, 0u);
+    s.lights[0].attenuation = glm::dvec3(0, 0, 2); // inverse square: kq d^2 alone
+    EXPECT_EQ(effectsOf(s).switches & (PL_EFFECT_ATTENUATION | PL_EFFECT_ATTENUATION_KC_KL),
+              uint32_t(PL_EFFECT_ATTENUATION));
+    s.lights[0].attenuation = glm::dvec3(0, 0.5, 1);
+    EXPECT_NE(effectsOf(s).switches & PL_EFFECT_ATTENUATION_KC_KL, 0u);
     s.lights[0].type = LightType::Directional;
     s.lights[0].attenuation = glm::dvec3(0, 0, 1);
     EXPECT_EQ(effectsOf(s).switches, uint32_t(PL_EFFECT_DIRECTIONAL));
