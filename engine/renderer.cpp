@@ -195,6 +195,12 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     }
 }
 
+Effects effectsOf(const Renderer& r, const Scene& scene) {
+    Effects e = effectsOf(scene, r.bounds);
+    if (!r.lightLists) e.switches &= ~uint32_t(PL_EFFECT_LIGHT_LISTS);
+    return e;
+}
+
 Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& effects, Interp interp) {
     Renderer::PipelineKey key;
     key.interp = interp;
@@ -548,7 +554,7 @@ void recordReadback(VkCommandBuffer cmd, const RenderTargets& t, bool ids) {
 GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& settings) {
     Context& ctx = *r.ctx;
     const uint32_t W = settings.width, H = settings.height;
-    Effects effects = effectsOf(scene, r.bounds);
+    Effects effects = effectsOf(r, scene);
     VkPipeline pipeline = pipelineFor(r, pipelineKey(settings, effects, settings.variant.interp));
     updateUniforms(r, scene, effects, scene.camera, settings);
     if (settings.display)

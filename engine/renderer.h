@@ -87,6 +87,10 @@ struct Renderer {
 void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const RendererOptions& options = {});
 void destroyRenderer(Renderer& r);
 
+// The scene's effect set as this renderer draws it: with its draws' bounds, and without light lists where it
+// was made without them.
+Effects effectsOf(const Renderer& r, const Scene& scene);
+
 // Which pipeline a frame needs: its variant, and either the scene's effect set or the uber pipeline.
 Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& effects, Interp interp);
 // The pipeline for a key, built on first use.

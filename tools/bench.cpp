@@ -52,7 +52,7 @@ double percentile(std::vector<double> v, double p) {
 // the timestamps belong to one frame.
 Measured measure(Renderer& r, const Scene& scene, const FrameSettings& settings, int warmup, int frames) {
     Context& ctx = *r.ctx;
-    Effects effects = effectsOf(scene, r.bounds);
+    Effects effects = effectsOf(r, scene);
     updateUniforms(r, scene, effects, scene.camera, settings);
     FrameSettings display = settings;
     display.display = true; // timed as a window shows it: RGBA8, no ids

@@ -499,7 +499,7 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     settings.uber = v.options.uber;
     settings.display = true;
     // The scene's effects now, so that F (spot on or off) gets its specialized pipeline this very frame.
-    Effects effects = effectsOf(v.scene, v.renderer.bounds);
+    Effects effects = effectsOf(v.renderer, v.scene);
     updateUniforms(v.renderer, v.scene, effects, v.camera, settings, slotIndex);
     std::array<VkPipeline, 3> pipelines{};
     const Interp order[3] = {Interp::Flat, Interp::Smooth, Interp::NoPerspective};
@@ -670,7 +670,7 @@ int runViewer(const ViewerOptions& options) {
         FrameSettings first;
         first.variant = v.variant;
         first.uber = options.uber;
-        pipelineFor(v.renderer, pipelineKey(first, effectsOf(v.scene, v.renderer.bounds), v.variant.interp));
+        pipelineFor(v.renderer, pipelineKey(first, effectsOf(v.renderer, v.scene), v.variant.interp));
 
         for (FrameSlot& s : v.slots) {
             VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
