@@ -40,6 +40,16 @@ Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds) {
         if (m.emissive != glm::dvec3(0)) e.switches |= PL_EFFECT_EMISSIVE;
         if (m.ambient != glm::dvec3(0) && scene.ambient != glm::dvec3(0)) e.switches |= PL_EFFECT_AMBIENT;
     }
+    // An interpolated normal a = sum w_i n_i (w_i >= 0, sum 1) of unit normals whose pairwise dots are at
+    // least -1/4 has |a|^2 >= (1 + 2 (-1/4)) / 3 = 1/6: it cannot come near the 1e-6 where the shader falls
+    // back to the face normal. Zero normals, or normals that nearly oppose, need the fallback.
+    for (size_t t = 0; t + 2 < scene.normals.size() && !(e.switches & PL_EFFECT_NORMAL_FALLBACK); t += 3) {
+        const glm::dvec3* n = &scene.normals[t];
+        bool unit = glm::length(n[0]) > 0.5 && glm::length(n[1]) > 0.5 && glm::length(n[2]) > 0.5;
+        bool spread =
+            glm::dot(n[0], n[1]) < -0.25 || glm::dot(n[1], n[2]) < -0.25 || glm::dot(n[0], n[2]) < -0.25;
+        if (!unit || spread) e.switches |= PL_EFFECT_NORMAL_FALLBACK;
+    }
     // From the colors themselves, so that scenes built in memory are judged as loaded ones are.
     for (const glm::dvec3& c : scene.colors)
         if (c != glm::dvec3(1.0)) {
@@ -101,6 +111,8 @@ std::string describe(const Effects& e) {
     s += std::string("  double-sided faces: ") + on(PL_EFFECT_DOUBLE_SIDED) + "\n";
     s += std::string("  unlit materials: ") + on(PL_EFFECT_UNLIT) + "\n";
     s += std::string("  light lists (a light out of some draw's reach): ") + on(PL_EFFECT_LIGHT_LISTS) + "\n";
+    s += std::string("  normals that can vanish (face normal fallback): ") + on(PL_EFFECT_NORMAL_FALLBACK) +
+         "\n";
     return s;
 }
 

@@ -201,6 +201,13 @@ Effects effectsOf(const Renderer& r, const Scene& scene) {
     return e;
 }
 
+// The switches a frame runs with. With MSAA a fragment is shaded at the pixel center even where only some
+// samples are covered, so its normal is extrapolated beyond the triangle and can vanish whatever the
+// vertices.
+static uint32_t switchesFor(const Effects& effects, const FrameSettings& settings) {
+    return effects.switches | (settings.msaa > 1 ? uint32_t(PL_EFFECT_NORMAL_FALLBACK) : 0u);
+}
+
 Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& effects, Interp interp) {
     Renderer::PipelineKey key;
     key.interp = interp;
@@ -210,7 +217,7 @@ Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& 
     key.samples = settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
     key.display = settings.display;
     if (key.specialized) {
-        key.switches = effects.switches;
+        key.switches = switchesFor(effects, settings);
         key.lightCount = effects.lightCount;
         key.specular = settings.variant.specular;
     }
@@ -397,7 +404,7 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
     frame.options =
         gpu::ivec4(int(scene.lights.size()),
                    settings.variant.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN,
-                   int(effects.switches), 0);
+                   int(switchesFor(effects, settings)), 0);
     std::memcpy(target.frame.mapped, &frame, sizeof frame);
     auto* lights = static_cast<gpu::LightData*>(target.lights.mapped);
     for (size_t i = 0; i < scene.lights.size() && i < PL_MAX_LIGHTS; ++i) {

@@ -10,9 +10,10 @@ void main() {
 #if PL_VERTEX_LIGHTING
     vec3 color = gl_FrontFacing ? vLitFront : vLitBack;
 #else
-    // Interpolation shortens normals; where opposing vertex normals cancel, fall back to the face normal.
+    // Interpolation shortens normals; where opposing vertex normals cancel (only scenes whose effect set says
+    // they can, or any scene under MSAA), fall back to the face normal.
     float len = length(vNormal);
-    vec3 N = len < 1e-6 ? vFaceNormal : vNormal * (1.0 / len);
+    vec3 N = effect(PL_EFFECT_NORMAL_FALLBACK) && len < 1e-6 ? vFaceNormal : vNormal * (1.0 / len);
     // Only double-sided materials reach here: single-sided back faces are culled.
     if (effect(PL_EFFECT_DOUBLE_SIDED) && !gl_FrontFacing) N = -N;
     vec3 color = shadePoint(vPosition, N, vColor);

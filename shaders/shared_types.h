@@ -35,7 +35,8 @@ using mat4 = glm::mat4;
 #define PL_EFFECT_UNLIT 1024       // some material is unlit
 #define PL_EFFECT_LIGHT_LISTS 2048 // some light cannot reach some draw; without it every list is every light
 #define PL_EFFECT_ATTENUATION_KC_KL 4096 // some light has kc or kl other than 0; without it f_att = 1 / (kq d^2)
-#define PL_EFFECT_ALL 8191
+#define PL_EFFECT_NORMAL_FALLBACK 8192   // some interpolated normal can vanish: the face normal stands in
+#define PL_EFFECT_ALL 16383
 
 // Material flags (MaterialPush.flags.x).
 #define PL_MATERIAL_UNLIT 1

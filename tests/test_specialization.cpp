@@ -2,6 +2,7 @@
 // does.
 #include "effects.h"
 #include "gpu_fixture.h"
+#include "renderer.h"
 #include "helpers.h"
 
 #include "../shaders/shared_types.h"
@@ -61,6 +62,26 @@ TEST(Effects, AttenuationOneZeroZeroNeedsNoAttenuationAndDirectionalNeedsNone) {
     s.lights[0].type = LightType::Directional;
     s.lights[0].attenuation = glm::dvec3(0, 0, 1);
     EXPECT_EQ(effectsOf(s).switches, uint32_t(PL_EFFECT_DIRECTIONAL));
+}
+
+TEST(Effects, FaceNormalFallbackOnlyWhereAnInterpolatedNormalCanVanish) {
+    Scene s;
+    s.positions = {glm::dvec3(0), glm::dvec3(1, 0, 0), glm::dvec3(0, 1, 0)};
+    s.colors.assign(3, glm::dvec3(1));
+    auto fallback = [&](glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {
+        s.normals = {a, b, c};
+        return (effectsOf(s).switches & PL_EFFECT_NORMAL_FALLBACK) != 0;
+    };
+    const glm::dvec3 z(0, 0, 1);
+    EXPECT_FALSE(fallback(z, z, z));
+    EXPECT_FALSE(fallback(z, glm::normalize(glm::dvec3(1, 0, 1)), glm::dvec3(1, 0, 0))); // 90 degrees apart
+    EXPECT_TRUE(fallback(glm::dvec3(1, 0, 0), glm::dvec3(-1, 0, 0), z)); // the midpoint of an edge is 0
+    EXPECT_TRUE(fallback(glm::dvec3(0), z, z));                          // a zero normal
+    // With MSAA the normal is extrapolated to the pixel center: the fallback stays, whatever the vertices.
+    FrameSettings msaa;
+    msaa.msaa = 4;
+    s.normals = {z, z, z};
+    EXPECT_NE(pipelineKey(msaa, effectsOf(s), Interp::Smooth).switches & PL_EFFECT_NORMAL_FALLBACK, 0u);
 }
 
 TEST(LightLists, FarLightsAreLeftOutAndNearOnesKept) {
