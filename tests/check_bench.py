@@ -65,6 +65,11 @@ check(err("interpolation", "flat") >= err("interpolation", "smooth"), "flat >= s
 check(err("lighting", "vertex") >= err("lighting", "fragment"), "per-vertex >= per-fragment lighting error")
 check(err("tessellation", "8 segments") > err("tessellation", "32 segments") > err("tessellation", "128 segments"),
       "tessellation error falls as segments grow")
+px = lambda a, v: cases[(a, v)]["error"]["pixels"]
+# Coverage is the union of the GPU's and the exact image's: a coarse inscribed sphere falls short of the true
+# silhouette, and those pixels count against it rather than drop out of the comparison.
+check(px("tessellation", "8 segments") >= 0.99 * px("tessellation", "128 segments"),
+      "a coarse sphere's missing silhouette is compared, not left out")
 check(err("msaa", "4x") <= err("msaa", "1x"), "4x MSAA is closer to the antialiased truth than 1x")
 check(err("pipeline", "specialized") == err("pipeline", "uber"), "specialized and uber draw the same image")
 if ("precision", "float16") in cases:

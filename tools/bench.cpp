@@ -126,34 +126,51 @@ Measured measure(Renderer& r, const Scene& scene, const FrameSettings& settings,
 // double, on the true spheres where the scene names them — one ray per pixel, or 4x4 rays per pixel
 // box-filtered for the MSAA axis (what an antialiased image converges to). Only the specular model follows
 // the case.
-Image truthFor(const Scene& original, const Case& c) {
+struct Truth {
+    Image color;
+    std::vector<uint8_t> covered; // per pixel: some ray of the pixel hits the scene
+};
+
+Truth truthFor(const Scene& original, const Case& c) {
     ReferenceOptions ro;
     ro.analytic = !original.spheres.empty();
     FrameSettings ideal;
     ideal.width = c.settings.width;
     ideal.height = c.settings.height;
     ideal.variant.specular = c.settings.variant.specular;
-    if (!c.supersampledReference) return renderReference(original, ideal, ro).color;
+    if (!c.supersampledReference) {
+        ReferenceFrame f = renderReference(original, ideal, ro);
+        Truth t{std::move(f.color), std::vector<uint8_t>(f.ids.size())};
+        for (size_t i = 0; i < f.ids.size(); ++i)
+            t.covered[i] = f.ids[i] != kBackgroundId;
+        return t;
+    }
     FrameSettings big = ideal;
     big.width *= 4;
     big.height *= 4;
-    Image fine = renderReference(original, big, ro).color;
-    Image out(ideal.width, ideal.height);
-    for (uint32_t y = 0; y < out.height; ++y)
-        for (uint32_t x = 0; x < out.width; ++x)
+    ReferenceFrame fine = renderReference(original, big, ro);
+    Truth t{Image(ideal.width, ideal.height), std::vector<uint8_t>(size_t(ideal.width) * ideal.height)};
+    for (uint32_t y = 0; y < ideal.height; ++y)
+        for (uint32_t x = 0; x < ideal.width; ++x) {
+            for (uint32_t j = 0; j < 4; ++j)
+                for (uint32_t i = 0; i < 4; ++i)
+                    t.covered[size_t(y) * ideal.width + x] |=
+                        fine.ids[size_t(y * 4 + j) * big.width + x * 4 + i] != kBackgroundId;
             for (int k = 0; k < 3; ++k) {
                 double sum = 0;
                 for (uint32_t j = 0; j < 4; ++j)
                     for (uint32_t i = 0; i < 4; ++i)
-                        sum += fine.at(x * 4 + i, y * 4 + j)[k];
-                out.at(x, y)[k] = float(sum / 16);
+                        sum += fine.color.at(x * 4 + i, y * 4 + j)[k];
+                t.color.at(x, y)[k] = float(sum / 16);
             }
-    return out;
+        }
+    return t;
 }
 
-json errorOf(const GpuFrame& gpu, const Image& truth) {
-    // Covered pixels: those the GPU covers. Silhouettes are included on purpose: tessellation and MSAA change
-    // them. Non-finite GPU pixels (lavapipe's noperspective clipping defect, docs/interpolation.md) are
+json errorOf(const GpuFrame& gpu, const Truth& truth) {
+    // Covered pixels: those the GPU or the exact image covers, so that a silhouette counts where the mesh
+    // spills over the true surface and where it falls short of it (an inscribed tessellation only falls
+    // short). Non-finite GPU pixels (lavapipe's noperspective clipping defect, docs/interpolation.md) are
     // counted apart.
     std::vector<uint8_t> mask(gpu.ids.size());
     size_t nonFinite = 0;
@@ -161,9 +178,9 @@ json errorOf(const GpuFrame& gpu, const Image& truth) {
         bool finite = std::isfinite(gpu.color.rgb[i * 3]) && std::isfinite(gpu.color.rgb[i * 3 + 1]) &&
                       std::isfinite(gpu.color.rgb[i * 3 + 2]);
         nonFinite += !finite;
-        mask[i] = gpu.ids[i] != kBackgroundId && finite;
+        mask[i] = (gpu.ids[i] != kBackgroundId || truth.covered[i]) && finite;
     }
-    DiffStats s = diffImages(gpu.color, truth, 1.0 / 255.0, &mask);
+    DiffStats s = diffImages(gpu.color, truth.color, 1.0 / 255.0, &mask);
     return {{"mean_abs", s.meanAbs},
             {"max_abs", s.maxAbs},
             {"psnr_db", std::isfinite(s.psnr) ? s.psnr : 999.0},
@@ -431,8 +448,8 @@ int runBench(const BenchOptions& o) {
     try {
         for (size_t si = 0; si < scenes.size(); ++si) {
             std::vector<Case> list = casesFor(scenes[si], loaded[si], o);
-            std::map<std::pair<bool, Specular>, Image> truths; // one per kind, shared by the scene's cases
-            auto truth = [&](const Case& c) -> const Image& {
+            std::map<std::pair<bool, Specular>, Truth> truths; // one per kind, shared by the scene's cases
+            auto truth = [&](const Case& c) -> const Truth& {
                 auto key = std::make_pair(c.supersampledReference, c.settings.variant.specular);
                 auto it = truths.find(key);
                 if (it == truths.end()) it = truths.emplace(key, truthFor(loaded[si], c)).first;
