@@ -109,6 +109,18 @@ VkShaderModule shader(VkDevice device, const char* file, pl::ShaderStage stage) 
     return m;
 }
 
+// PHONGLAB_VALIDATION=1, as for phonglab: the Khronos validation layer on, and any warning or error it
+// reports fails the run, so that a floor the bench measures is a correct program.
+uint32_t validationMessages = 0;
+
+VKAPI_ATTR VkBool32 VKAPI_CALL onValidationMessage(VkDebugUtilsMessageSeverityFlagBitsEXT,
+                                                   VkDebugUtilsMessageTypeFlagsEXT,
+                                                   const VkDebugUtilsMessengerCallbackDataEXT* data, void*) {
+    ++validationMessages;
+    std::fprintf(stderr, "phonglab-raw: validation: %s\n", data->pMessage);
+    return VK_FALSE;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -124,8 +136,33 @@ int main(int argc, char** argv) {
     app.apiVersion = VK_API_VERSION_1_3;
     VkInstanceCreateInfo ii{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
     ii.pApplicationInfo = &app;
+    const char* validationEnv = std::getenv("PHONGLAB_VALIDATION");
+    bool validation = validationEnv && *validationEnv && std::strcmp(validationEnv, "0") != 0;
+    const char* layer = "VK_LAYER_KHRONOS_validation";
+    const char* debugUtils = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
+    VkDebugUtilsMessengerCreateInfoEXT messengerInfo{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+    messengerInfo.messageSeverity =
+        VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    messengerInfo.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                                VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                                VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    messengerInfo.pfnUserCallback = onValidationMessage;
+    if (validation) {
+        ii.enabledLayerCount = 1;
+        ii.ppEnabledLayerNames = &layer;
+        ii.enabledExtensionCount = 1;
+        ii.ppEnabledExtensionNames = &debugUtils;
+        ii.pNext = &messengerInfo; // messages of instance creation itself
+    }
     VkInstance instance;
     CHECK(vkCreateInstance(&ii, nullptr, &instance));
+    if (validation) {
+        auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT"));
+        VkDebugUtilsMessengerEXT messenger;
+        CHECK(create ? create(instance, &messengerInfo, nullptr, &messenger)
+                     : VK_ERROR_EXTENSION_NOT_PRESENT);
+    }
     uint32_t count = 0;
     vkEnumeratePhysicalDevices(instance, &count, nullptr);
     std::vector<VkPhysicalDevice> pds(count);
@@ -426,5 +463,9 @@ int main(int argc, char** argv) {
         }
     }
     vkDeviceWaitIdle(device);
+    if (validationMessages) {
+        if (ppmPath) std::remove(ppmPath);
+        return std::fprintf(stderr, "phonglab-raw: %u validation messages\n", validationMessages), 1;
+    }
     return 0; // the process exit releases the rest: this program measures, it is not an example of teardown
 }
