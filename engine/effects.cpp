@@ -7,11 +7,36 @@
 
 namespace pl {
 
-Effects effectsOf(const Scene& scene) {
-    return effectsOf(scene, drawBounds(scene));
+uint32_t geometryEffects(const Scene& scene) {
+    uint32_t switches = 0;
+    // An interpolated normal a = sum w_i n_i (w_i >= 0, sum 1) of unit normals whose pairwise dots are at
+    // least -1/4 has |a|^2 >= (1 + 2 (-1/4)) / 3 = 1/6: it cannot come near the 1e-6 where the shader falls
+    // back to the face normal. Zero or non-unit normals (a scene built in memory may hold them; the loader
+    // normalizes), or normals that nearly oppose, need the fallback.
+    auto unit = [](const glm::dvec3& n) { return std::abs(glm::length(n) - 1.0) < 1e-3; };
+    for (size_t t = 0; t + 2 < scene.normals.size(); t += 3) {
+        const glm::dvec3* n = &scene.normals[t];
+        bool spread =
+            glm::dot(n[0], n[1]) < -0.25 || glm::dot(n[1], n[2]) < -0.25 || glm::dot(n[0], n[2]) < -0.25;
+        if (!unit(n[0]) || !unit(n[1]) || !unit(n[2]) || spread) {
+            switches |= PL_EFFECT_NORMAL_FALLBACK;
+            break;
+        }
+    }
+    // From the colors themselves, so that scenes built in memory are judged as loaded ones are.
+    for (const glm::dvec3& c : scene.colors)
+        if (c != glm::dvec3(1.0)) {
+            switches |= PL_EFFECT_VERTEX_COLOR;
+            break;
+        }
+    return switches;
 }
 
-Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds) {
+Effects effectsOf(const Scene& scene) {
+    return effectsOf(scene, drawBounds(scene), geometryEffects(scene));
+}
+
+Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds, uint32_t geometry) {
     Effects e;
     e.lightCount = uint32_t(scene.lights.size());
     for (const Light& l : scene.lights) {
@@ -40,22 +65,7 @@ Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds) {
         if (m.emissive != glm::dvec3(0)) e.switches |= PL_EFFECT_EMISSIVE;
         if (m.ambient != glm::dvec3(0) && scene.ambient != glm::dvec3(0)) e.switches |= PL_EFFECT_AMBIENT;
     }
-    // An interpolated normal a = sum w_i n_i (w_i >= 0, sum 1) of unit normals whose pairwise dots are at
-    // least -1/4 has |a|^2 >= (1 + 2 (-1/4)) / 3 = 1/6: it cannot come near the 1e-6 where the shader falls
-    // back to the face normal. Zero normals, or normals that nearly oppose, need the fallback.
-    for (size_t t = 0; t + 2 < scene.normals.size() && !(e.switches & PL_EFFECT_NORMAL_FALLBACK); t += 3) {
-        const glm::dvec3* n = &scene.normals[t];
-        bool unit = glm::length(n[0]) > 0.5 && glm::length(n[1]) > 0.5 && glm::length(n[2]) > 0.5;
-        bool spread =
-            glm::dot(n[0], n[1]) < -0.25 || glm::dot(n[1], n[2]) < -0.25 || glm::dot(n[0], n[2]) < -0.25;
-        if (!unit || spread) e.switches |= PL_EFFECT_NORMAL_FALLBACK;
-    }
-    // From the colors themselves, so that scenes built in memory are judged as loaded ones are.
-    for (const glm::dvec3& c : scene.colors)
-        if (c != glm::dvec3(1.0)) {
-            e.switches |= PL_EFFECT_VERTEX_COLOR;
-            break;
-        }
+    e.switches |= geometry;
     return e;
 }
 

@@ -27,8 +27,11 @@ struct Bounds {
 constexpr size_t kLightListMinimum = 9;
 
 Effects effectsOf(const Scene& scene);
-// The same, with the draws' bounds already at hand (the renderer keeps them): lights move, geometry does not.
-Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds);
+// The bits that come from the meshes alone (vertex normals and colors): a walk over every vertex.
+uint32_t geometryEffects(const Scene& scene);
+// The same as effectsOf(scene), with the draws' bounds and the geometry bits already at hand (the renderer
+// keeps both): the viewer moves lights every frame, never vertices.
+Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds, uint32_t geometry);
 
 std::vector<Bounds> drawBounds(const Scene& scene);
 // Per-draw light lists: a light is left out for a draw only where its contribution is exactly zero everywhere

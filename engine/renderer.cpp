@@ -111,7 +111,9 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
                          VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     if (!vertices.empty()) std::memcpy(r.vertices.mapped, vertices.data(), sizeof(Vertex) * vertices.size());
     r.bounds = drawBounds(scene);
+    r.geometryEffects = geometryEffects(scene);
     r.lightLists = options.lightLists;
+    r.everyEffect = options.everyEffect;
     r.lightListStride = uint32_t(scene.lights.size()) + 1;
     updateMaterials(r, scene);
 
@@ -196,7 +198,8 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
 }
 
 Effects effectsOf(const Renderer& r, const Scene& scene) {
-    Effects e = effectsOf(scene, r.bounds);
+    Effects e = effectsOf(scene, r.bounds, r.geometryEffects);
+    if (r.everyEffect) e.switches |= PL_EFFECT_ALL & ~uint32_t(PL_EFFECT_VERTEX_COLOR);
     if (!r.lightLists) e.switches &= ~uint32_t(PL_EFFECT_LIGHT_LISTS);
     return e;
 }
@@ -230,8 +233,8 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
     VkShaderModule modules[2] = {createModule(ctx, vs.data(), vs.size()),
                                  createModule(ctx, fs.data(), fs.size())};
     // Specialization constants 0..4 of shaders/interface.glsl. The uber pipeline passes the defaults of 0..2
-    // and 4 (not specialized, every effect on: it reads the switches, the count and the specular model at run
-    // time); 3 follows the targets.
+    // and 4 (not specialized, so every effect compiled in; which of them run, the light count and the
+    // specular model it reads from the frame's uniforms); 3 follows the targets.
     struct {
         VkBool32 specialized;
         int32_t lightCount, switches;

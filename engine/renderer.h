@@ -21,6 +21,12 @@ struct RendererOptions {
     std::string pipelineCachePath; // empty: $XDG_CACHE_HOME/phonglab or ~/.cache/phonglab; "-": no disk cache
     uint32_t framesInFlight = 1;   // one set of uniform buffers per frame the viewer keeps in flight
     bool lightLists = true;        // per-draw light lists; off: every draw loops over every light
+    // Evaluate every effect whatever the scene uses: the test that proves a switched-off effect is exactly
+    // neutral draws with this and without. All but vertex colors: off only where every COLOR_0 is exactly
+    // white, the switch multiplies by exactly 1, while the on path multiplies by white interpolated across
+    // the triangle, which the rasterizer may round 1 ULP off 1 (lab08: 2 ULP in 3,489 of 36,864 channels).
+    // Off is the exact one there, and comparing with on would test the interpolator, not the switch.
+    bool everyEffect = false;
 };
 
 // The targets one frame renders into. Analysis targets (headless output, tests, accuracy): linear RGBA32F
@@ -77,8 +83,10 @@ struct Renderer {
         VkCullModeFlags cull;
     };
     std::vector<DrawCall> draws;
-    std::vector<Bounds> bounds; // per draw, for its light list
+    std::vector<Bounds> bounds;   // per draw, for its light list
+    uint32_t geometryEffects = 0; // PL_EFFECT_* of the meshes, taken once (effects.h)
     bool lightLists = true;
+    bool everyEffect = false;
     uint32_t lightListStride = 1; // 1 + light count words per draw: [count, indices...]
     // World offset subtracted in double on the host, so lighting runs on small camera-relative numbers.
     glm::dvec3 origin{0.0};
@@ -87,8 +95,8 @@ struct Renderer {
 void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const RendererOptions& options = {});
 void destroyRenderer(Renderer& r);
 
-// The scene's effect set as this renderer draws it: with its draws' bounds, and without light lists where it
-// was made without them.
+// The scene's effect set as this renderer draws it: with its draws' bounds, without light lists where it was
+// made without them, and every effect where it was made with everyEffect.
 Effects effectsOf(const Renderer& r, const Scene& scene);
 
 // Which pipeline a frame needs: its variant, and either the scene's effect set or the uber pipeline.

@@ -19,11 +19,13 @@ class Gpu : public ::testing::Test {
         EXPECT_EQ(ctx.validationMessages.load(), 0u) << "the validation layer reported messages (see stderr)";
     }
 
-    pl::GpuFrame render(const pl::Scene& scene, const pl::FrameSettings& settings, bool lightLists = true) {
+    pl::GpuFrame render(const pl::Scene& scene, const pl::FrameSettings& settings, bool lightLists = true,
+                        bool everyEffect = false) {
         pl::Renderer r;
         pl::RendererOptions ro;
         ro.pipelineCachePath = "-";
         ro.lightLists = lightLists;
+        ro.everyEffect = everyEffect;
         pl::createRenderer(r, ctx, scene, ro);
         pl::GpuFrame f = pl::renderFrame(r, scene, settings);
         pl::destroyRenderer(r);

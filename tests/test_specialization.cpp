@@ -77,6 +77,9 @@ TEST(Effects, FaceNormalFallbackOnlyWhereAnInterpolatedNormalCanVanish) {
     EXPECT_FALSE(fallback(z, glm::normalize(glm::dvec3(1, 0, 1)), glm::dvec3(1, 0, 0))); // 90 degrees apart
     EXPECT_TRUE(fallback(glm::dvec3(1, 0, 0), glm::dvec3(-1, 0, 0), z)); // the midpoint of an edge is 0
     EXPECT_TRUE(fallback(glm::dvec3(0), z, z));                          // a zero normal
+    // Short normals 120 degrees apart pass the dot test (-0.18) yet average to 0: only unit ones are safe.
+    const double c = std::cos(2.0943951023931953), s3 = std::sin(2.0943951023931953);
+    EXPECT_TRUE(fallback(0.6 * glm::dvec3(1, 0, 0), 0.6 * glm::dvec3(c, s3, 0), 0.6 * glm::dvec3(c, -s3, 0)));
     // With MSAA the normal is extrapolated to the pixel center: the fallback stays, whatever the vertices.
     FrameSettings msaa;
     msaa.msaa = 4;
@@ -152,6 +155,16 @@ TEST_P(SpecializedEqualsUber, BitForBit) {
         differing += d != 0;
     }
     EXPECT_LE(worst, 1u) << differing << " channels differ";
+    // A switch is off only where its term is exactly neutral: the same frame with every effect evaluated.
+    GpuFrame everything = render(scene, settings, true, true);
+    ASSERT_EQ(everything.ids, specialized.ids);
+    worst = 0, differing = 0;
+    for (size_t i = 0; i < everything.color.rgb.size(); ++i) {
+        uint32_t d = ulpDistance(specialized.color.rgb[i], everything.color.rgb[i]);
+        worst = std::max(worst, d);
+        differing += d != 0;
+    }
+    EXPECT_LE(worst, 1u) << differing << " channels differ with every effect on";
     // Light lists leave out only lights that add exactly zero: the same image bit for bit without them.
     settings.uber = false;
     GpuFrame unlisted = render(scene, settings, false);
