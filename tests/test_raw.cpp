@@ -35,22 +35,31 @@ TEST_F(RawProgram, DrawsWhatPhonglabDraws) {
     FrameSettings settings;
     settings.width = W;
     settings.height = H;
-    GpuFrame ours = render(plain, settings);
-
-    size_t off = 0, brightest = 0;
-    for (size_t i = 0; i < size_t(W) * H; ++i) {
-        int worst = 0;
-        for (int c = 0; c < 3; ++c) {
-            int mine = pl::quantize(ours.color.rgb[3 * i + c], false), theirs = raw[3 * i + c];
-            worst = std::max(worst, std::abs(mine - theirs));
-            brightest = std::max<size_t>(brightest, theirs);
+    // Pixels where phonglab's frame and the raw program's differ by more than 2/255 in some channel.
+    size_t brightest = 0;
+    auto differing = [&](const GpuFrame& ours) {
+        size_t off = 0;
+        for (size_t i = 0; i < size_t(W) * H; ++i) {
+            int worst = 0;
+            for (int c = 0; c < 3; ++c) {
+                int mine = pl::quantize(ours.color.rgb[3 * i + c], false), theirs = raw[3 * i + c];
+                worst = std::max(worst, std::abs(mine - theirs));
+                brightest = std::max<size_t>(brightest, theirs);
+            }
+            off += worst > 2;
         }
-        off += worst > 2;
-    }
+        return off;
+    };
+    size_t off = differing(render(plain, settings));
     EXPECT_GT(brightest, 128u) << "the spot on the floor is missing";
     // At most a few silhouette pixels may differ: the two build their vertices with different float
-    // roundings. (A 5% change of kq in either program moves 392 of these 57,600 pixels.)
-    EXPECT_LE(off, size_t(W) * H / 1000) << off << " pixels differ by more than 2/255";
+    // roundings (on lavapipe none does).
+    const size_t allowed = size_t(W) * H / 1000;
+    EXPECT_LE(off, allowed) << off << " pixels differ by more than 2/255";
+    // And the comparison sees a small change of the light: 5% more quadratic attenuation.
+    plain.lights[0].attenuation.z *= 1.05;
+    size_t changed = differing(render(plain, settings));
+    EXPECT_GT(changed, 4 * allowed) << "a 5% change of kq moves only " << changed << " pixels";
 }
 
 } // namespace

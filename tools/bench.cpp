@@ -568,8 +568,8 @@ int runBench(const BenchOptions& o) {
             // Rounds of the two, one after the other, so that both see the same load on a shared machine; the
             // ratio is the median of the rounds' ratios.
             const int rounds = o.quick ? 1 : 5, frames = o.quick ? 10 : 30;
-            const std::string cmd =
-                o.rawExe + " " + std::to_string(w) + " " + std::to_string(h) + " " + std::to_string(frames);
+            const std::string cmd = "'" + o.rawExe + "' " + std::to_string(w) + " " + std::to_string(h) +
+                                    " " + std::to_string(frames);
             std::vector<double> ours, cpu, raws, ratios;
             for (int round = 0; round < rounds; ++round) {
                 Measured m = measure(r, plain, fs, 3, frames);
@@ -577,7 +577,7 @@ int runBench(const BenchOptions& o) {
                 if (FILE* pipe = popen(cmd.c_str(), "r")) {
                     char line[512] = {};
                     if (std::fgets(line, sizeof line, pipe)) std::sscanf(line, "gpu_ms_median=%lf", &raw);
-                    pclose(pipe);
+                    if (pclose(pipe) != 0) raw = NAN; // e.g. a validation message: not a floor to trust
                 }
                 ours.push_back(percentile(m.gpuMs, 0.5));
                 cpu.push_back(percentile(m.cpuMs, 0.5));

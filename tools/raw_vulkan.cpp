@@ -167,20 +167,30 @@ int main(int argc, char** argv) {
     vkEnumeratePhysicalDevices(instance, &count, nullptr);
     std::vector<VkPhysicalDevice> pds(count);
     vkEnumeratePhysicalDevices(instance, &count, pds.data());
+    // The first device with Vulkan 1.3 (dynamic rendering and synchronization2 are core there) and a graphics
+    // queue that can write timestamps.
     VkPhysicalDevice pd = VK_NULL_HANDLE;
     const char* filter = std::getenv("PHONGLAB_DEVICE");
     VkPhysicalDeviceProperties props{};
+    uint32_t family = 0, timestampBits = 0;
     for (VkPhysicalDevice p : pds) {
         vkGetPhysicalDeviceProperties(p, &props);
-        if (!filter || std::strstr(props.deviceName, filter)) {
-            pd = p;
-            break;
-        }
+        if ((filter && !std::strstr(props.deviceName, filter)) || props.apiVersion < VK_API_VERSION_1_3)
+            continue;
+        uint32_t families = 0;
+        vkGetPhysicalDeviceQueueFamilyProperties(p, &families, nullptr);
+        std::vector<VkQueueFamilyProperties> qf(families);
+        vkGetPhysicalDeviceQueueFamilyProperties(p, &families, qf.data());
+        for (uint32_t i = 0; i < families && !pd; ++i)
+            if ((qf[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) && qf[i].timestampValidBits > 0)
+                pd = p, family = i, timestampBits = qf[i].timestampValidBits;
+        if (pd) break;
     }
-    if (!pd) return std::fprintf(stderr, "phonglab-raw: no device\n"), 1;
+    if (!pd)
+        return std::fprintf(stderr, "phonglab-raw: no Vulkan 1.3 device with a timed graphics queue\n"), 1;
     vkGetPhysicalDeviceMemoryProperties(pd, &memoryProperties);
     float priority = 1;
-    VkDeviceQueueCreateInfo qi{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO, nullptr, 0, 0, 1, &priority};
+    VkDeviceQueueCreateInfo qi{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO, nullptr, 0, family, 1, &priority};
     VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
     f13.dynamicRendering = f13.synchronization2 = VK_TRUE;
     VkDeviceCreateInfo di{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &f13};
@@ -189,7 +199,7 @@ int main(int argc, char** argv) {
     VkDevice device;
     CHECK(vkCreateDevice(pd, &di, nullptr, &device));
     VkQueue queue;
-    vkGetDeviceQueue(device, 0, 0, &queue);
+    vkGetDeviceQueue(device, family, 0, &queue);
 
     // Geometry: lab08's sphere (48 rings, 96 segments, no zero-area triangles at the poles) and its floor, a
     // 40 x 28 grid, built as tools/make_scenes.py builds them, indexed.
@@ -332,7 +342,7 @@ int main(int argc, char** argv) {
     qpi.queryCount = 2;
     VkQueryPool queries;
     CHECK(vkCreateQueryPool(device, &qpi, nullptr, &queries));
-    VkCommandPoolCreateInfo cpi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO, nullptr, 0, 0};
+    VkCommandPoolCreateInfo cpi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO, nullptr, 0, family};
     VkCommandPool cmdPool;
     CHECK(vkCreateCommandPool(device, &cpi, nullptr, &cmdPool));
     VkCommandBufferAllocateInfo cai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO, nullptr, cmdPool,
@@ -406,7 +416,8 @@ int main(int argc, char** argv) {
         uint64_t ticks[2];
         CHECK(vkGetQueryPoolResults(device, queries, 0, 2, sizeof ticks, ticks, 8, VK_QUERY_RESULT_64_BIT));
         if (i < 3) continue; // warm-up
-        gpu.push_back(double(ticks[1] - ticks[0]) * props.limits.timestampPeriod * 1e-6);
+        const uint64_t mask = timestampBits >= 64 ? ~0ull : (1ull << timestampBits) - 1;
+        gpu.push_back(double((ticks[1] - ticks[0]) & mask) * props.limits.timestampPeriod * 1e-6);
         wall.push_back(elapsed);
     }
     std::sort(gpu.begin(), gpu.end());
