@@ -234,9 +234,10 @@ std::string escape(const std::string& s) {
 
 // Error against time, one panel per scene (cases of different scenes are not alternatives to each other),
 // both axes logarithmic: times span three decades once float16 and 4x MSAA are in, errors eight. The Pareto
-// front (no other case of the scene both faster and more accurate) is filled and joined. Cases that land on
-// the same spot (smooth, fragment, specialized and float32 are one frame) share one label; a label that would
-// overlap another is left out, front labels first, and report.md has every number.
+// front (no other case of the scene both faster and more accurate) is filled and joined. Cases within a few
+// pixels of each other share one label (smooth, fragment, specialized and float32 are one frame; others land
+// close by chance); a label that would overlap another is left out, front labels first, and report.md has
+// every number.
 std::string paretoSvg(const json& cases, const std::string& device) {
     struct P {
         double t, e;
@@ -276,8 +277,9 @@ std::string paretoSvg(const json& cases, const std::string& device) {
     svg << "<text x='" << W / 2 << "' y='20' text-anchor='middle' font-size='14'>What accuracy costs: error "
         << "against GPU time per frame (" << escape(device) << ")</text>\n";
     svg << "<text x='" << W / 2
-        << "' y='38' text-anchor='middle' fill='#555'>one panel per scene; filled and "
-        << "joined: the Pareto front (no case both faster and more accurate)</text>\n";
+        << "' y='38' text-anchor='middle' fill='#555'>one panel per scene; filled and joined: the Pareto "
+           "front "
+        << "(no case both faster and more accurate); one label for nearby cases</text>\n";
     svg << "<text x='" << (L + W - R) / 2 << "' y='" << H - 12
         << "' text-anchor='middle'>GPU time per frame, ms (median, log scale)</text>\n";
     svg << "<text transform='translate(16," << (T + H - B) / 2 << ") rotate(-90)' text-anchor='middle'>mean "
@@ -338,10 +340,16 @@ std::string paretoSvg(const json& cases, const std::string& device) {
             auto near = std::find_if(labels.begin(), labels.end(), [&](const Label& l) {
                 return std::abs(l.x - X(p.t)) < 8 && std::abs(l.y - Y(p.e)) < 6;
             });
-            if (near == labels.end())
+            if (near == labels.end()) {
                 labels.push_back({X(p.t), Y(p.e), p.label, p.front});
-            else if (near->text.size() < 60)
-                near->text += " = " + p.label, near->front = near->front || p.front;
+            } else {
+                const bool full = near->text.size() >= 48;
+                if (!full)
+                    near->text += ", " + p.label;
+                else if (near->text.back() != '.')
+                    near->text += ", ...";
+                near->front = near->front || p.front;
+            }
         }
         std::stable_sort(labels.begin(), labels.end(),
                          [](const Label& a, const Label& b) { return a.front && !b.front; });
