@@ -9,7 +9,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -405,6 +409,58 @@ void writeFile(const std::filesystem::path& path, const std::string& text) {
     std::filesystem::rename(tmp, path);
 }
 
+// phonglab-raw --serve, a pipe each way: the bench asks for N frames, the program answers with one line. Kept
+// running, it takes turns with phonglab at no process start per turn.
+struct RawServer {
+    pid_t pid = -1;
+    std::FILE* to = nullptr;
+    std::FILE* from = nullptr;
+};
+
+bool startRaw(RawServer& s, const std::string& exe, uint32_t w, uint32_t h) {
+    int toChild[2], fromChild[2];
+    if (pipe(toChild) != 0) return false;
+    if (pipe(fromChild) != 0) {
+        close(toChild[0]), close(toChild[1]);
+        return false;
+    }
+    const std::string ws = std::to_string(w), hs = std::to_string(h);
+    s.pid = fork();
+    if (s.pid == 0) {
+        dup2(toChild[0], STDIN_FILENO);
+        dup2(fromChild[1], STDOUT_FILENO);
+        close(toChild[0]), close(toChild[1]), close(fromChild[0]), close(fromChild[1]);
+        execl(exe.c_str(), exe.c_str(), ws.c_str(), hs.c_str(), "--serve", static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    close(toChild[0]), close(fromChild[1]);
+    if (s.pid < 0) {
+        close(toChild[1]), close(fromChild[0]);
+        return false;
+    }
+    s.to = fdopen(toChild[1], "w");
+    s.from = fdopen(fromChild[0], "r");
+    return s.to && s.from;
+}
+
+double rawFrames(RawServer& s, int frames) {
+    double ms = NAN;
+    char line[512] = {};
+    if (std::fprintf(s.to, "%d\n", frames) > 0 && std::fflush(s.to) == 0 &&
+        std::fgets(line, sizeof line, s.from))
+        std::sscanf(line, "gpu_ms_median=%lf", &ms);
+    return ms;
+}
+
+// Ends the program; true when it exited cleanly (no validation message, no failed call).
+bool stopRaw(RawServer& s) {
+    if (s.to) std::fclose(s.to); // EOF: the program leaves its loop
+    if (s.from) std::fclose(s.from);
+    int status = 0;
+    if (s.pid > 0 && waitpid(s.pid, &status, 0) != s.pid) return false;
+    return s.pid > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
 } // namespace
 
 int replotBench(const std::string& dir) {
@@ -573,39 +629,36 @@ int runBench(const BenchOptions& o) {
             FrameSettings fs;
             fs.width = w;
             fs.height = h;
-            // Rounds of the two, one after the other, so that both see the same load on a shared machine; the
-            // ratio is the median of the rounds' ratios.
-            const int rounds = o.quick ? 1 : 5, frames = o.quick ? 10 : 30;
-            const std::string cmd = "'" + o.rawExe + "' " + std::to_string(w) + " " + std::to_string(h) +
-                                    " " + std::to_string(frames);
+            // Turns of the two, one after the other, so that both see the same load on a shared machine; the
+            // ratio is the median of the turns' ratios.
+            const int rounds = o.quick ? 3 : 15, frames = 10;
+            std::signal(SIGPIPE, SIG_IGN); // a raw program that died answers NaN, not a killed bench
+            RawServer raw;
+            bool rawRan = startRaw(raw, o.rawExe, w, h);
             std::vector<double> ours, cpu, raws, ratios;
-            for (int round = 0; round < rounds; ++round) {
+            for (int round = 0; round < rounds && rawRan; ++round) {
                 Measured m = measure(r, plain, fs, 3, frames);
-                double raw = NAN;
-                if (FILE* pipe = popen(cmd.c_str(), "r")) {
-                    char line[512] = {};
-                    if (std::fgets(line, sizeof line, pipe)) std::sscanf(line, "gpu_ms_median=%lf", &raw);
-                    if (pclose(pipe) != 0) raw = NAN; // e.g. a validation message: not a floor to trust
-                }
+                double ms = rawFrames(raw, frames);
                 ours.push_back(percentile(m.gpuMs, 0.5));
                 cpu.push_back(percentile(m.cpuMs, 0.5));
-                if (!std::isfinite(raw)) break;
-                raws.push_back(raw);
-                ratios.push_back(ours.back() / raw);
+                if (!std::isfinite(ms)) break;
+                raws.push_back(ms);
+                ratios.push_back(ours.back() / ms);
             }
+            rawRan = stopRaw(raw) && rawRan;
             destroyRenderer(r);
             json limit = {{"size", std::to_string(w) + "x" + std::to_string(h)},
                           {"rounds", rounds},
                           {"frames_per_round", frames},
                           {"phonglab_gpu_ms", percentile(ours, 0.5)},
                           {"cpu_ms", percentile(cpu, 0.5)}};
-            if (ratios.size() == size_t(rounds)) {
+            if (rawRan && ratios.size() == size_t(rounds)) {
                 limit["raw_vulkan_gpu_ms"] = percentile(raws, 0.5);
                 limit["ratio"] = percentile(ratios, 0.5);
                 limit["ratio_per_round"] = ratios;
             } else {
                 limit["raw_vulkan_gpu_ms"] = nullptr;
-                limit["note"] = "phonglab-raw could not be run: " + cmd;
+                limit["note"] = "phonglab-raw failed or could not be run: " + o.rawExe;
             }
             report["limit"] = limit;
         }

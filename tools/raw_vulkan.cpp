@@ -3,6 +3,7 @@
 // the floor `phonglab bench` compares its own frame time with. No engine code but the shader compiler.
 //
 //   phonglab-raw [WIDTH HEIGHT FRAMES [OUT.ppm]]   prints: gpu_ms_median=... wall_ms_median=...
+//   phonglab-raw WIDTH HEIGHT --serve              reads frame counts from stdin, prints a line for each
 // With OUT.ppm it also writes the frame, which tests compare with phonglab's to prove it is the same draw.
 #include "shader_compiler.h"
 
@@ -126,10 +127,11 @@ VKAPI_ATTR VkBool32 VKAPI_CALL onValidationMessage(VkDebugUtilsMessageSeverityFl
 int main(int argc, char** argv) {
     uint32_t W = argc > 2 ? uint32_t(std::atoi(argv[1])) : 1920,
              H = argc > 2 ? uint32_t(std::atoi(argv[2])) : 1080;
-    int frames = argc > 3 ? std::atoi(argv[3]) : 30;
-    const char* ppmPath = argc > 4 ? argv[4] : nullptr;
+    const bool serve = argc == 4 && std::strcmp(argv[3], "--serve") == 0;
+    int frames = serve ? 1 : argc > 3 ? std::atoi(argv[3]) : 30;
+    const char* ppmPath = !serve && argc > 4 ? argv[4] : nullptr;
     if (W == 0 || H == 0 || frames < 1)
-        return std::fprintf(stderr, "usage: phonglab-raw [WIDTH HEIGHT FRAMES [OUT.ppm]]\n"), 2;
+        return std::fprintf(stderr, "usage: phonglab-raw [WIDTH HEIGHT (FRAMES [OUT.ppm] | --serve)]\n"), 2;
 
     // Instance and device: the first Vulkan 1.3 device, or the one PHONGLAB_DEVICE names.
     VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
@@ -398,32 +400,45 @@ int main(int argc, char** argv) {
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queries, 1);
     CHECK(vkEndCommandBuffer(cmd));
 
-    // Submit it again and again.
+    // Submit it again and again: FRAMES times after 3 warm-up frames, or with --serve as many times as each
+    // line of stdin asks, answering each with one line (the bench takes turns with it so, without a process
+    // start per turn).
     VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     VkFence fence;
     CHECK(vkCreateFence(device, &fi, nullptr, &fence));
-    std::vector<double> gpu, wall;
-    for (int i = 0; i < frames + 3; ++i) {
-        auto start = std::chrono::steady_clock::now();
-        VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-        si.commandBufferCount = 1;
-        si.pCommandBuffers = &cmd;
-        CHECK(vkQueueSubmit(queue, 1, &si, fence));
-        CHECK(vkWaitForFences(device, 1, &fence, VK_TRUE, UINT64_MAX));
-        CHECK(vkResetFences(device, 1, &fence));
-        double elapsed =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-        uint64_t ticks[2];
-        CHECK(vkGetQueryPoolResults(device, queries, 0, 2, sizeof ticks, ticks, 8, VK_QUERY_RESULT_64_BIT));
-        if (i < 3) continue; // warm-up
-        const uint64_t mask = timestampBits >= 64 ? ~0ull : (1ull << timestampBits) - 1;
-        gpu.push_back(double((ticks[1] - ticks[0]) & mask) * props.limits.timestampPeriod * 1e-6);
-        wall.push_back(elapsed);
+    auto timeFrames = [&](int n) {
+        std::vector<double> gpu, wall;
+        for (int i = 0; i < n + 3; ++i) {
+            auto start = std::chrono::steady_clock::now();
+            VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+            si.commandBufferCount = 1;
+            si.pCommandBuffers = &cmd;
+            CHECK(vkQueueSubmit(queue, 1, &si, fence));
+            CHECK(vkWaitForFences(device, 1, &fence, VK_TRUE, UINT64_MAX));
+            CHECK(vkResetFences(device, 1, &fence));
+            double elapsed =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+            uint64_t ticks[2];
+            CHECK(
+                vkGetQueryPoolResults(device, queries, 0, 2, sizeof ticks, ticks, 8, VK_QUERY_RESULT_64_BIT));
+            if (i < 3) continue; // warm-up
+            const uint64_t mask = timestampBits >= 64 ? ~0ull : (1ull << timestampBits) - 1;
+            gpu.push_back(double((ticks[1] - ticks[0]) & mask) * props.limits.timestampPeriod * 1e-6);
+            wall.push_back(elapsed);
+        }
+        std::sort(gpu.begin(), gpu.end());
+        std::sort(wall.begin(), wall.end());
+        std::printf("gpu_ms_median=%.3f wall_ms_median=%.3f size=%ux%u frames=%d device=%s\n",
+                    gpu[gpu.size() / 2], wall[wall.size() / 2], W, H, n, props.deviceName);
+        std::fflush(stdout);
+    };
+    if (serve) {
+        int n = 0;
+        while (std::scanf("%d", &n) == 1 && n > 0)
+            timeFrames(n);
+    } else {
+        timeFrames(frames);
     }
-    std::sort(gpu.begin(), gpu.end());
-    std::sort(wall.begin(), wall.end());
-    std::printf("gpu_ms_median=%.3f wall_ms_median=%.3f size=%ux%u frames=%d device=%s\n",
-                gpu[gpu.size() / 2], wall[wall.size() / 2], W, H, frames, props.deviceName);
     if (ppmPath) {
         // The last frame, copied out after the timing: color to a host buffer, then a binary PPM.
         void* pixels = nullptr;
