@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <unordered_map>
 
 namespace pl {
 namespace {
@@ -110,10 +112,31 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
         createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * vertices.size(), sizeof(Vertex)),
                          VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     if (!vertices.empty()) std::memcpy(r.vertices.mapped, vertices.data(), sizeof(Vertex) * vertices.size());
+    // One index per corner, in the same order, so each draw's firstVertex and vertexCount address its
+    // indices.
+    std::vector<Vertex> shared;
+    std::vector<uint32_t> indices(vertices.size());
+    std::unordered_map<std::string, uint32_t> seen;
+    for (size_t i = 0; i < vertices.size(); ++i) {
+        Vertex v = vertices[i];
+        std::memcpy(v.faceNormal, v.normal, sizeof v.normal); // unread where this buffer is drawn
+        auto [it, added] = seen.try_emplace(std::string(reinterpret_cast<const char*>(&v), sizeof v),
+                                            uint32_t(shared.size()));
+        if (added) shared.push_back(v);
+        indices[i] = it->second;
+    }
+    r.sharedVertices =
+        createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * shared.size(), sizeof(Vertex)),
+                         VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    if (!shared.empty()) std::memcpy(r.sharedVertices.mapped, shared.data(), sizeof(Vertex) * shared.size());
+    r.indices = createHostBuffer(ctx, std::max<VkDeviceSize>(4 * indices.size(), 4),
+                                 VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    if (!indices.empty()) std::memcpy(r.indices.mapped, indices.data(), 4 * indices.size());
     r.bounds = drawBounds(scene);
     r.geometryEffects = geometryEffects(scene);
     r.lightLists = options.lightLists;
     r.everyEffect = options.everyEffect;
+    r.indexedDisplay = options.indexedDisplay;
     r.lightListStride = uint32_t(scene.lights.size()) + 1;
     updateMaterials(r, scene);
 
@@ -388,6 +411,8 @@ void destroyRenderer(Renderer& r) {
     if (r.pipelineLayout) vkDestroyPipelineLayout(ctx.device, r.pipelineLayout, nullptr);
     if (r.setLayout) vkDestroyDescriptorSetLayout(ctx.device, r.setLayout, nullptr);
     destroyBuffer(ctx, r.vertices);
+    destroyBuffer(ctx, r.sharedVertices);
+    destroyBuffer(ctx, r.indices);
     for (Renderer::FrameUniforms& f : r.perFrame) {
         destroyBuffer(ctx, f.frame);
         destroyBuffer(ctx, f.lights);
@@ -409,6 +434,7 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
                    settings.variant.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN,
                    int(switchesFor(effects, settings)), 0);
     std::memcpy(target.frame.mapped, &frame, sizeof frame);
+    target.switches = switchesFor(effects, settings);
     auto* lights = static_cast<gpu::LightData*>(target.lights.mapped);
     for (size_t i = 0; i < scene.lights.size() && i < PL_MAX_LIGHTS; ++i) {
         const Light& l = scene.lights[i];
@@ -527,13 +553,20 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelineLayout, 0, 1,
                             &r.perFrame.at(frameIndex).set, 0, nullptr);
+    // Display frames draw the shared vertices (see Renderer::vertices), unless the face normal may be needed.
+    const bool indexed =
+        r.indexedDisplay && t.display && !(r.perFrame.at(frameIndex).switches & PL_EFFECT_NORMAL_FALLBACK);
     VkDeviceSize offset = 0;
-    vkCmdBindVertexBuffers(cmd, 0, 1, &r.vertices.buffer, &offset);
+    vkCmdBindVertexBuffers(cmd, 0, 1, indexed ? &r.sharedVertices.buffer : &r.vertices.buffer, &offset);
+    if (indexed) vkCmdBindIndexBuffer(cmd, r.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
     for (const Renderer::DrawCall& d : r.draws) {
         vkCmdSetCullMode(cmd, d.cull);
         vkCmdPushConstants(cmd, r.pipelineLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
                            0, sizeof d.material, &d.material);
-        vkCmdDraw(cmd, d.vertexCount, 1, d.firstVertex, 0); // firstVertex keeps gl_VertexIndex / 3 global
+        if (indexed)
+            vkCmdDrawIndexed(cmd, d.vertexCount, 1, d.firstVertex, 0, 0);
+        else
+            vkCmdDraw(cmd, d.vertexCount, 1, d.firstVertex, 0); // firstVertex keeps gl_VertexIndex / 3 global
     }
     vkCmdEndRendering(cmd);
 

@@ -27,6 +27,9 @@ struct RendererOptions {
     // the triangle, which the rasterizer may round 1 ULP off 1 (lab08: 2 ULP in 3,489 of 36,864 channels).
     // Off is the exact one there, and comparing with on would test the interpolator, not the switch.
     bool everyEffect = false;
+    // Display frames draw the indexed, shared vertices (Renderer::vertices); off: the de-indexed ones, for
+    // the test that proves both give the same pixels.
+    bool indexedDisplay = true;
 };
 
 // The targets one frame renders into. Analysis targets (headless output, tests, accuracy): linear RGBA32F
@@ -70,11 +73,17 @@ struct Renderer {
     std::string
         shaderDir; // empty: pipelines come from the embedded SPIR-V; else compiled from here (after F5)
 
-    Buffer vertices;
+    // The scene's triangles twice. De-indexed, three vertices each: analysis frames draw these, since their
+    // triangle ids come from gl_VertexIndex / 3 and the face normal (the fallback for a vanishing normal) is
+    // per triangle. Indexed, with a vertex shared wherever position, normal and color are equal, as an
+    // application's meshes are: display frames draw these where no normal can vanish, and the vertex stage
+    // runs once per vertex instead of once per corner. Both give the same pixels.
+    Buffer vertices, sharedVertices, indices;
     // Uniforms per frame in flight, so that the host never writes a buffer the GPU may still read.
     struct FrameUniforms {
         Buffer frame, lights, lightLists;
         VkDescriptorSet set = VK_NULL_HANDLE;
+        uint32_t switches = 0; // the PL_EFFECT_* updateUniforms wrote for this frame
     };
     std::vector<FrameUniforms> perFrame;
     struct DrawCall {
@@ -87,6 +96,7 @@ struct Renderer {
     uint32_t geometryEffects = 0; // PL_EFFECT_* of the meshes, taken once (effects.h)
     bool lightLists = true;
     bool everyEffect = false;
+    bool indexedDisplay = true;
     uint32_t lightListStride = 1; // 1 + light count words per draw: [count, indices...]
     // World offset subtracted in double on the host, so lighting runs on small camera-relative numbers.
     glm::dvec3 origin{0.0};

@@ -176,6 +176,65 @@ TEST_P(SpecializedEqualsUber, BitForBit) {
         0);
 }
 
+// Display frames (RGBA8, the viewer and the bench's timing) draw indexed vertices shared between triangles;
+// analysis frames draw them de-indexed. The same vertices in, the same pixels out.
+using DisplayCase = std::tuple<std::string, Interp, Lighting>;
+class SharedVertices : public test::Gpu, public ::testing::WithParamInterface<DisplayCase> {
+  protected:
+    std::vector<uint8_t> displayFrame(const Scene& scene, const FrameSettings& settings, bool indexed) {
+        Renderer r;
+        RendererOptions ro;
+        ro.pipelineCachePath = "-";
+        ro.indexedDisplay = indexed;
+        createRenderer(r, ctx, scene, ro);
+        FrameSettings display = settings;
+        display.display = true;
+        Effects effects = effectsOf(r, scene);
+        updateUniforms(r, scene, effects, scene.camera, display);
+        VkPipeline pipeline = pipelineFor(r, pipelineKey(display, effects, display.variant.interp));
+        RenderTargets t = createTargets(ctx, display);
+        submitOnce(ctx, [&](VkCommandBuffer cmd) {
+            recordScene(r, cmd, t, display, pipeline);
+            recordReadback(cmd, t, false);
+        });
+        const auto* bytes = static_cast<const uint8_t*>(t.readback.mapped);
+        std::vector<uint8_t> out(bytes, bytes + size_t(settings.width) * settings.height * 4);
+        destroyTargets(ctx, t);
+        destroyRenderer(r);
+        return out;
+    }
+};
+
+TEST_P(SharedVertices, DrawTheSamePixelsAsDeIndexedOnes) {
+    auto [sceneName, interp, lighting] = GetParam();
+    Scene scene = loadScene(test::sourcePath("scenes/" + sceneName + ".gltf"));
+    FrameSettings settings;
+    settings.width = 128;
+    settings.height = 96;
+    settings.variant.interp = interp;
+    settings.variant.lighting = lighting;
+    settings.background = glm::dvec3(0.0, 0.5, 1.0); // so that even a scene lit black shows its coverage
+    std::vector<uint8_t> indexed = displayFrame(scene, settings, true);
+    std::vector<uint8_t> deIndexed = displayFrame(scene, settings, false);
+    size_t covered = 0;
+    for (size_t i = 0; i < deIndexed.size(); i += 4)
+        covered += deIndexed[i] != 0 || deIndexed[i + 1] != 128 || deIndexed[i + 2] != 255;
+    EXPECT_GT(covered, 0u) << "a frame of background proves nothing";
+    EXPECT_TRUE(indexed == deIndexed);
+}
+
+std::string displayCaseName(const ::testing::TestParamInfo<DisplayCase>& info) {
+    auto [s, i, l] = info.param;
+    return test::testName(s) + "_" + name(i) + "_" + name(l);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, SharedVertices,
+                         ::testing::Combine(::testing::ValuesIn(test::allScenes()),
+                                            ::testing::Values(Interp::Smooth, Interp::Flat,
+                                                              Interp::NoPerspective),
+                                            ::testing::Values(Lighting::Fragment, Lighting::Vertex)),
+                         displayCaseName);
+
 std::string caseName(const ::testing::TestParamInfo<Case>& info) {
     auto [s, i, l, sp] = info.param;
     return test::testName(s) + "_" + name(i) + "_" + name(l) + "_" + name(sp);
