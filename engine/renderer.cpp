@@ -1,13 +1,14 @@
 #include "renderer.h"
 #include "error.h"
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <string>
 #include <unordered_map>
 
 namespace pl {
@@ -94,6 +95,48 @@ void updateMaterials(Renderer& r, const Scene& scene) {
     }
 }
 
+// The indexed copy of the triangles (Renderer::sharedVertices), built from the de-indexed buffer the first
+// time a display frame draws: headless renders never need it. One index per corner, in the same order, so
+// that each draw's firstVertex and vertexCount address its indices.
+static void buildSharedVertices(Renderer& r) {
+    uint32_t corners = 0;
+    for (const Renderer::DrawCall& d : r.draws)
+        corners = std::max(corners, d.firstVertex + d.vertexCount);
+    const auto* in = static_cast<const Vertex*>(r.vertices.mapped);
+    using Key = std::array<uint32_t, 9>; // the bits of position, normal and color
+    struct KeyHash {
+        size_t operator()(const Key& k) const {
+            uint64_t h = 1469598103934665603ull; // FNV-1a over the words
+            for (uint32_t w : k)
+                h = (h ^ w) * 1099511628211ull;
+            return size_t(h ^ (h >> 29));
+        }
+    };
+    static_assert(sizeof(Key) == offsetof(Vertex, faceNormal));
+    std::unordered_map<Key, uint32_t, KeyHash> seen;
+    seen.reserve(corners);
+    std::vector<Vertex> shared;
+    std::vector<uint32_t> indices(corners);
+    for (uint32_t i = 0; i < corners; ++i) {
+        Key key;
+        std::memcpy(key.data(), &in[i], sizeof key);
+        auto [it, added] = seen.try_emplace(key, uint32_t(shared.size()));
+        if (added) {
+            shared.push_back(in[i]);
+            std::memcpy(shared.back().faceNormal, in[i].normal, sizeof in[i].normal); // unread where drawn
+        }
+        indices[i] = it->second;
+    }
+    Context& ctx = *r.ctx;
+    r.sharedVertices =
+        createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * shared.size(), sizeof(Vertex)),
+                         VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    if (!shared.empty()) std::memcpy(r.sharedVertices.mapped, shared.data(), sizeof(Vertex) * shared.size());
+    r.indices = createHostBuffer(ctx, std::max<VkDeviceSize>(4 * VkDeviceSize(corners), 4),
+                                 VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    if (corners) std::memcpy(r.indices.mapped, indices.data(), 4 * size_t(corners));
+}
+
 void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const RendererOptions& options) {
     r.ctx = &ctx;
     r.origin = scene.camera.position;
@@ -112,26 +155,6 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
         createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * vertices.size(), sizeof(Vertex)),
                          VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     if (!vertices.empty()) std::memcpy(r.vertices.mapped, vertices.data(), sizeof(Vertex) * vertices.size());
-    // One index per corner, in the same order, so each draw's firstVertex and vertexCount address its
-    // indices.
-    std::vector<Vertex> shared;
-    std::vector<uint32_t> indices(vertices.size());
-    std::unordered_map<std::string, uint32_t> seen;
-    for (size_t i = 0; i < vertices.size(); ++i) {
-        Vertex v = vertices[i];
-        std::memcpy(v.faceNormal, v.normal, sizeof v.normal); // unread where this buffer is drawn
-        auto [it, added] = seen.try_emplace(std::string(reinterpret_cast<const char*>(&v), sizeof v),
-                                            uint32_t(shared.size()));
-        if (added) shared.push_back(v);
-        indices[i] = it->second;
-    }
-    r.sharedVertices =
-        createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * shared.size(), sizeof(Vertex)),
-                         VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    if (!shared.empty()) std::memcpy(r.sharedVertices.mapped, shared.data(), sizeof(Vertex) * shared.size());
-    r.indices = createHostBuffer(ctx, std::max<VkDeviceSize>(4 * indices.size(), 4),
-                                 VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-    if (!indices.empty()) std::memcpy(r.indices.mapped, indices.data(), 4 * indices.size());
     r.bounds = drawBounds(scene);
     r.geometryEffects = geometryEffects(scene);
     r.lightLists = options.lightLists;
@@ -556,6 +579,7 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
     // Display frames draw the shared vertices (see Renderer::vertices), unless the face normal may be needed.
     const bool indexed =
         r.indexedDisplay && t.display && !(r.perFrame.at(frameIndex).switches & PL_EFFECT_NORMAL_FALLBACK);
+    if (indexed && !r.indices.buffer) buildSharedVertices(r);
     VkDeviceSize offset = 0;
     vkCmdBindVertexBuffers(cmd, 0, 1, indexed ? &r.sharedVertices.buffer : &r.vertices.buffer, &offset);
     if (indexed) vkCmdBindIndexBuffer(cmd, r.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
