@@ -257,6 +257,15 @@ static uint32_t switchesFor(const Effects& effects, const FrameSettings& setting
     return effects.switches | (settings.msaa > 1 ? uint32_t(PL_EFFECT_NORMAL_FALLBACK) : 0u);
 }
 
+bool drawsSharedVertices(const Renderer& r, const FrameSettings& settings) {
+    // The face normal is per triangle: where a frame may fall back to it (the same condition as in
+    // switchesFor, from the renderer's own state), only the de-indexed copy has it. Shaders reloaded from
+    // source (F5) may read anything, the face normal and gl_VertexIndex included.
+    const bool faceNormals =
+        (r.geometryEffects & PL_EFFECT_NORMAL_FALLBACK) || r.everyEffect || settings.msaa > 1;
+    return r.indexedDisplay && !faceNormals && r.shaderDir.empty();
+}
+
 Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& effects, Interp interp) {
     Renderer::PipelineKey key;
     key.interp = interp;
@@ -457,7 +466,6 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
                    settings.variant.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN,
                    int(switchesFor(effects, settings)), 0);
     std::memcpy(target.frame.mapped, &frame, sizeof frame);
-    target.switches = switchesFor(effects, settings);
     auto* lights = static_cast<gpu::LightData*>(target.lights.mapped);
     for (size_t i = 0; i < scene.lights.size() && i < PL_MAX_LIGHTS; ++i) {
         const Light& l = scene.lights[i];
@@ -576,9 +584,7 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelineLayout, 0, 1,
                             &r.perFrame.at(frameIndex).set, 0, nullptr);
-    // Display frames draw the shared vertices (see Renderer::vertices), unless the face normal may be needed.
-    const bool indexed =
-        r.indexedDisplay && t.display && !(r.perFrame.at(frameIndex).switches & PL_EFFECT_NORMAL_FALLBACK);
+    const bool indexed = t.display && drawsSharedVertices(r, settings);
     if (indexed && !r.indices.buffer) buildSharedVertices(r);
     VkDeviceSize offset = 0;
     vkCmdBindVertexBuffers(cmd, 0, 1, indexed ? &r.sharedVertices.buffer : &r.vertices.buffer, &offset);

@@ -76,14 +76,13 @@ struct Renderer {
     // The scene's triangles twice. De-indexed, three vertices each: analysis frames draw these, since their
     // triangle ids come from gl_VertexIndex / 3 and the face normal (the fallback for a vanishing normal) is
     // per triangle. Indexed, with a vertex shared wherever position, normal and color are equal, as an
-    // application's meshes are: display frames draw these where no normal can vanish, and the vertex stage
-    // runs once per vertex instead of once per corner. Both give the same pixels.
+    // application's meshes are: display frames draw these where no normal can vanish (drawsSharedVertices),
+    // and the vertex stage runs once per vertex instead of once per corner. Both give the same pixels.
     Buffer vertices, sharedVertices, indices;
     // Uniforms per frame in flight, so that the host never writes a buffer the GPU may still read.
     struct FrameUniforms {
         Buffer frame, lights, lightLists;
         VkDescriptorSet set = VK_NULL_HANDLE;
-        uint32_t switches = 0; // the PL_EFFECT_* updateUniforms wrote for this frame
     };
     std::vector<FrameUniforms> perFrame;
     struct DrawCall {
@@ -108,6 +107,9 @@ void destroyRenderer(Renderer& r);
 // The scene's effect set as this renderer draws it: with its draws' bounds, without light lists where it was
 // made without them, and every effect where it was made with everyEffect.
 Effects effectsOf(const Renderer& r, const Scene& scene);
+
+// Whether display frames of these settings draw the indexed, shared vertices (Renderer::vertices).
+bool drawsSharedVertices(const Renderer& r, const FrameSettings& settings);
 
 // Which pipeline a frame needs: its variant, and either the scene's effect set or the uber pipeline.
 Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& effects, Interp interp);

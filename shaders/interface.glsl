@@ -34,5 +34,7 @@ layout(location = 0) PL_INTERP PL_VARYING vec3 vPosition; // world position rela
 layout(location = 1) PL_INTERP PL_VARYING vec3 vNormal;   // world normal, renormalized per fragment
 layout(location = 2) PL_INTERP PL_VARYING vec3 vColor;    // COLOR_0
 #endif
+// Per triangle, so valid only where the renderer draws de-indexed triangles: analysis frames, and display frames
+// whose normals can vanish (drawsSharedVertices in engine/renderer.cpp; shaders reloaded with F5 always are).
 layout(location = 3) flat PL_VARYING vec3 vFaceNormal; // geometric normal, the fallback for a vanishing normal
 layout(location = 4) flat PL_VARYING uint vTriangle;   // triangle index, written to the id attachment

@@ -181,7 +181,12 @@ TEST_P(SpecializedEqualsUber, BitForBit) {
 using DisplayCase = std::tuple<std::string, Interp, Lighting>;
 class SharedVertices : public test::Gpu, public ::testing::WithParamInterface<DisplayCase> {
   protected:
-    std::vector<uint8_t> displayFrame(const Scene& scene, const FrameSettings& settings, bool indexed) {
+    struct Drawn {
+        std::vector<uint8_t> rgba;
+        bool shared = false;                           // the frame drew the indexed copy
+        VkDeviceSize sharedBytes = 0, cornerBytes = 0; // the sizes of the two vertex buffers
+    };
+    Drawn displayFrame(const Scene& scene, const FrameSettings& settings, bool indexed) {
         Renderer r;
         RendererOptions ro;
         ro.pipelineCachePath = "-";
@@ -198,7 +203,9 @@ class SharedVertices : public test::Gpu, public ::testing::WithParamInterface<Di
             recordReadback(cmd, t, false);
         });
         const auto* bytes = static_cast<const uint8_t*>(t.readback.mapped);
-        std::vector<uint8_t> out(bytes, bytes + size_t(settings.width) * settings.height * 4);
+        Drawn out{std::vector<uint8_t>(bytes, bytes + size_t(settings.width) * settings.height * 4),
+                  drawsSharedVertices(r, display) && r.indices.buffer != VK_NULL_HANDLE,
+                  r.sharedVertices.size, r.vertices.size};
         destroyTargets(ctx, t);
         destroyRenderer(r);
         return out;
@@ -214,13 +221,20 @@ TEST_P(SharedVertices, DrawTheSamePixelsAsDeIndexedOnes) {
     settings.variant.interp = interp;
     settings.variant.lighting = lighting;
     settings.background = glm::dvec3(0.0, 0.5, 1.0); // so that even a scene lit black shows its coverage
-    std::vector<uint8_t> indexed = displayFrame(scene, settings, true);
-    std::vector<uint8_t> deIndexed = displayFrame(scene, settings, false);
+    Drawn indexed = displayFrame(scene, settings, true);
+    Drawn deIndexed = displayFrame(scene, settings, false);
+    // Only scenes whose normals can vanish keep the de-indexed triangles, for their face normals.
+    const bool faceNormals = (geometryEffects(scene) & PL_EFFECT_NORMAL_FALLBACK) != 0;
+    EXPECT_EQ(indexed.shared, !faceNormals);
+    EXPECT_FALSE(deIndexed.shared);
+    if (indexed.shared && scene.triangleCount() > 1) { // a lone triangle has nothing to share
+        EXPECT_LT(indexed.sharedBytes, indexed.cornerBytes) << "no vertex is shared";
+    }
     size_t covered = 0;
-    for (size_t i = 0; i < deIndexed.size(); i += 4)
-        covered += deIndexed[i] != 0 || deIndexed[i + 1] != 128 || deIndexed[i + 2] != 255;
+    for (size_t i = 0; i < deIndexed.rgba.size(); i += 4)
+        covered += deIndexed.rgba[i] != 0 || deIndexed.rgba[i + 1] != 128 || deIndexed.rgba[i + 2] != 255;
     EXPECT_GT(covered, 0u) << "a frame of background proves nothing";
-    EXPECT_TRUE(indexed == deIndexed);
+    EXPECT_TRUE(indexed.rgba == deIndexed.rgba);
 }
 
 std::string displayCaseName(const ::testing::TestParamInfo<DisplayCase>& info) {

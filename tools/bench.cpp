@@ -9,10 +9,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <csignal>
 #include <chrono>
 #include <cmath>
@@ -418,28 +420,26 @@ struct RawServer {
 };
 
 bool startRaw(RawServer& s, const std::string& exe, uint32_t w, uint32_t h) {
-    int toChild[2], fromChild[2];
-    if (pipe(toChild) != 0) return false;
-    if (pipe(fromChild) != 0) {
+    int toChild[2], fromChild[2]; // close-on-exec: the program inherits only its stdin and stdout
+    if (pipe2(toChild, O_CLOEXEC) != 0) return false;
+    if (pipe2(fromChild, O_CLOEXEC) != 0) {
         close(toChild[0]), close(toChild[1]);
         return false;
     }
     const std::string ws = std::to_string(w), hs = std::to_string(h);
     s.pid = fork();
     if (s.pid == 0) {
-        dup2(toChild[0], STDIN_FILENO);
+        std::signal(SIGPIPE, SIG_DFL);
+        dup2(toChild[0], STDIN_FILENO); // dup2 clears close-on-exec on the copies
         dup2(fromChild[1], STDOUT_FILENO);
-        close(toChild[0]), close(toChild[1]), close(fromChild[0]), close(fromChild[1]);
         execl(exe.c_str(), exe.c_str(), ws.c_str(), hs.c_str(), "--serve", static_cast<char*>(nullptr));
         _exit(127);
     }
     close(toChild[0]), close(fromChild[1]);
-    if (s.pid < 0) {
-        close(toChild[1]), close(fromChild[0]);
-        return false;
-    }
-    s.to = fdopen(toChild[1], "w");
-    s.from = fdopen(fromChild[0], "r");
+    s.to = s.pid > 0 ? fdopen(toChild[1], "w") : nullptr;
+    s.from = s.pid > 0 ? fdopen(fromChild[0], "r") : nullptr;
+    if (!s.to) close(toChild[1]); // with both ends closed the program reads EOF and leaves
+    if (!s.from) close(fromChild[0]);
     return s.to && s.from;
 }
 
@@ -456,9 +456,13 @@ double rawFrames(RawServer& s, int frames) {
 bool stopRaw(RawServer& s) {
     if (s.to) std::fclose(s.to); // EOF: the program leaves its loop
     if (s.from) std::fclose(s.from);
+    if (s.pid <= 0) return false;
     int status = 0;
-    if (s.pid > 0 && waitpid(s.pid, &status, 0) != s.pid) return false;
-    return s.pid > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    pid_t done;
+    do
+        done = waitpid(s.pid, &status, 0);
+    while (done < 0 && errno == EINTR);
+    return done == s.pid && WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
 } // namespace
@@ -632,7 +636,8 @@ int runBench(const BenchOptions& o) {
             // Turns of the two, one after the other, so that both see the same load on a shared machine; the
             // ratio is the median of the turns' ratios.
             const int rounds = o.quick ? 3 : 15, frames = 10;
-            std::signal(SIGPIPE, SIG_IGN); // a raw program that died answers NaN, not a killed bench
+            // A raw program that died answers NaN rather than killing the bench with SIGPIPE.
+            auto previousSigpipe = std::signal(SIGPIPE, SIG_IGN);
             RawServer raw;
             bool rawRan = startRaw(raw, o.rawExe, w, h);
             std::vector<double> ours, cpu, raws, ratios;
@@ -646,6 +651,7 @@ int runBench(const BenchOptions& o) {
                 ratios.push_back(ours.back() / ms);
             }
             rawRan = stopRaw(raw) && rawRan;
+            std::signal(SIGPIPE, previousSigpipe);
             destroyRenderer(r);
             json limit = {{"size", std::to_string(w) + "x" + std::to_string(h)},
                           {"rounds", rounds},
