@@ -36,7 +36,7 @@ Effects effectsOf(const Scene& scene) {
     return effectsOf(scene, drawBounds(scene), geometryEffects(scene));
 }
 
-Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds, uint32_t geometry) {
+Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds, uint32_t forced) {
     Effects e;
     e.lightCount = uint32_t(scene.lights.size());
     for (const Light& l : scene.lights) {
@@ -65,7 +65,7 @@ Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds, uint32_
         if (m.emissive != glm::dvec3(0)) e.switches |= PL_EFFECT_EMISSIVE;
         if (m.ambient != glm::dvec3(0) && scene.ambient != glm::dvec3(0)) e.switches |= PL_EFFECT_AMBIENT;
     }
-    e.switches |= geometry;
+    e.switches |= forced;
     return e;
 }
 

@@ -30,8 +30,8 @@ Effects effectsOf(const Scene& scene);
 // The bits that come from the meshes alone (vertex normals and colors): a walk over every vertex.
 uint32_t geometryEffects(const Scene& scene);
 // The same as effectsOf(scene), with the draws' bounds and the geometry bits already at hand (the renderer
-// keeps both): the viewer moves lights every frame, never vertices.
-Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds, uint32_t geometry);
+// keeps both: the viewer moves lights every frame, never vertices); `forced` may add bits of its own.
+Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds, uint32_t forced);
 
 std::vector<Bounds> drawBounds(const Scene& scene);
 // Per-draw light lists: a light is left out for a draw only where its contribution is exactly zero everywhere

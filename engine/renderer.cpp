@@ -243,9 +243,14 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     }
 }
 
+// The switches a renderer turns on whatever the lights and materials: its meshes' (taken once) and, when made
+// with everyEffect, every effect but vertex colors (RendererOptions says why).
+static uint32_t forcedSwitches(const Renderer& r) {
+    return r.geometryEffects | (r.everyEffect ? PL_EFFECT_ALL & ~uint32_t(PL_EFFECT_VERTEX_COLOR) : 0u);
+}
+
 Effects effectsOf(const Renderer& r, const Scene& scene) {
-    Effects e = effectsOf(scene, r.bounds, r.geometryEffects);
-    if (r.everyEffect) e.switches |= PL_EFFECT_ALL & ~uint32_t(PL_EFFECT_VERTEX_COLOR);
+    Effects e = effectsOf(scene, r.bounds, forcedSwitches(r));
     if (!r.lightLists) e.switches &= ~uint32_t(PL_EFFECT_LIGHT_LISTS);
     return e;
 }
@@ -258,11 +263,13 @@ static uint32_t switchesFor(const Effects& effects, const FrameSettings& setting
 }
 
 bool drawsSharedVertices(const Renderer& r, const FrameSettings& settings) {
-    // The face normal is per triangle: where a frame may fall back to it (the same condition as in
-    // switchesFor, from the renderer's own state), only the de-indexed copy has it. Shaders reloaded from
-    // source (F5) may read anything, the face normal and gl_VertexIndex included.
-    const bool faceNormals =
-        (r.geometryEffects & PL_EFFECT_NORMAL_FALLBACK) || r.everyEffect || settings.msaa > 1;
+    // The face normal is per triangle: where a frame may fall back to it, only the de-indexed copy has it.
+    // Lights and materials never turn the fallback on, so the renderer's forced switches decide, as they do
+    // for the frame's shader. Shaders reloaded from source (F5) may read anything, the face normal and
+    // gl_VertexIndex included.
+    Effects meshes;
+    meshes.switches = forcedSwitches(r);
+    const bool faceNormals = (switchesFor(meshes, settings) & PL_EFFECT_NORMAL_FALLBACK) != 0;
     return r.indexedDisplay && !faceNormals && r.shaderDir.empty();
 }
 

@@ -158,17 +158,18 @@ Truth truthFor(const Scene& original, const Case& c) {
     Truth t{Image(ideal.width, ideal.height), std::vector<uint8_t>(size_t(ideal.width) * ideal.height)};
     for (uint32_t y = 0; y < ideal.height; ++y)
         for (uint32_t x = 0; x < ideal.width; ++x) {
+            double sum[3] = {};
+            bool covered = false;
             for (uint32_t j = 0; j < 4; ++j)
-                for (uint32_t i = 0; i < 4; ++i)
-                    t.covered[size_t(y) * ideal.width + x] |=
-                        fine.ids[size_t(y * 4 + j) * big.width + x * 4 + i] != kBackgroundId;
-            for (int k = 0; k < 3; ++k) {
-                double sum = 0;
-                for (uint32_t j = 0; j < 4; ++j)
-                    for (uint32_t i = 0; i < 4; ++i)
-                        sum += fine.color.at(x * 4 + i, y * 4 + j)[k];
-                t.color.at(x, y)[k] = float(sum / 16);
-            }
+                for (uint32_t i = 0; i < 4; ++i) {
+                    const float* ray = fine.color.at(x * 4 + i, y * 4 + j);
+                    for (int k = 0; k < 3; ++k)
+                        sum[k] += ray[k];
+                    covered |= fine.ids[size_t(y * 4 + j) * big.width + x * 4 + i] != kBackgroundId;
+                }
+            for (int k = 0; k < 3; ++k)
+                t.color.at(x, y)[k] = float(sum[k] / 16);
+            t.covered[size_t(y) * ideal.width + x] = covered;
         }
     return t;
 }
