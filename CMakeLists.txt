@@ -22,7 +22,6 @@ endif()
 find_package(Threads REQUIRED)
 find_package(Vulkan REQUIRED)
 find_package(glslang CONFIG REQUIRED)
-find_package(TinyGLTF CONFIG REQUIRED)
 find_package(glm CONFIG REQUIRED)
 find_package(glfw3 CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -64,14 +63,21 @@ add_library(phonglab_engine STATIC
   engine/image.cpp
   engine/reference.cpp
   engine/renderer.cpp
+  engine/gltf_source.cpp
+  engine/output_files.cpp
   engine/scene.cpp
   engine/text.cpp
+  engine/tinygltf_impl.cpp
+  engine/untrusted_file.cpp
   engine/vk_context.cpp
   engine/vk_resources.cpp
   engine/vk_swapchain.cpp
   ${PHONGLAB_EMBEDDED_SPIRV})
 target_include_directories(phonglab_engine PUBLIC engine)
-target_link_libraries(phonglab_engine PUBLIC phonglab_shaderc Vulkan::Vulkan TinyGLTF::TinyGLTF)
+target_link_libraries(phonglab_engine PUBLIC phonglab_shaderc Vulkan::Vulkan glm::glm)
+# Every file that includes tiny_gltf.h must see the same configuration (engine/tinygltf_impl.cpp says why).
+set(PHONGLAB_TINYGLTF_DEFINITIONS TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE TINYGLTF_NO_EXTERNAL_IMAGE)
+target_compile_definitions(phonglab_engine PUBLIC ${PHONGLAB_TINYGLTF_DEFINITIONS})
 phonglab_warnings(phonglab_engine)
 
 add_executable(phonglab tools/phonglab.cpp tools/viewer.cpp tools/bench.cpp)
@@ -89,13 +95,21 @@ phonglab_warnings(phonglab-raw)
 add_dependencies(phonglab phonglab-raw)
 
 if(PHONGLAB_FUZZ)
-  # The loader alone, instrumented: scene.cpp is compiled into the target with the fuzzer's coverage.
-  add_executable(phonglab_fuzz_scene tests/fuzz_scene_loader.cpp engine/scene.cpp)
-  target_include_directories(phonglab_fuzz_scene PRIVATE engine)
-  target_link_libraries(phonglab_fuzz_scene PRIVATE TinyGLTF::TinyGLTF glm::glm)
-  target_compile_options(phonglab_fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer
-                                                     -fno-sanitize-recover=all)
-  target_link_options(phonglab_fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
+  # The parsers alone, instrumented: phonglab's loaders and tinygltf's own implementation (engine/tinygltf_impl.cpp)
+  # are compiled into each target with the fuzzer's coverage, so the fuzzer sees inside the JSON and glTF parser.
+  set(PHONGLAB_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  function(phonglab_fuzz_target name)
+    add_executable(${name} ${ARGN})
+    target_include_directories(${name} PRIVATE engine)
+    target_link_libraries(${name} PRIVATE glm::glm)
+    target_compile_definitions(${name} PRIVATE ${PHONGLAB_TINYGLTF_DEFINITIONS})
+    target_compile_options(${name} PRIVATE ${PHONGLAB_FUZZ_FLAGS})
+    target_link_options(${name} PRIVATE ${PHONGLAB_FUZZ_FLAGS})
+  endfunction()
+  phonglab_fuzz_target(phonglab_fuzz_scene tests/fuzz/scene_loader.cpp engine/scene.cpp engine/gltf_source.cpp
+                       engine/tinygltf_impl.cpp engine/untrusted_file.cpp)
+  phonglab_fuzz_target(phonglab_fuzz_image tests/fuzz/image_reader.cpp engine/image.cpp engine/untrusted_file.cpp
+                       engine/output_files.cpp)
 endif()
 
 if(PHONGLAB_TESTS)

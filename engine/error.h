@@ -1,4 +1,5 @@
 #pragma once
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -7,4 +8,9 @@ namespace pl {
 struct Error : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
+
+// A problem that does not stop the command, as one line on stderr.
+inline void warn(const std::string& text) {
+    std::fprintf(stderr, "phonglab: warning: %s\n", text.c_str());
+}
 } // namespace pl

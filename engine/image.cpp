@@ -1,5 +1,7 @@
 #include "image.h"
 #include "error.h"
+#include "output_files.h"
+#include "untrusted_file.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,21 +22,81 @@
 namespace pl {
 namespace {
 
-std::string temporaryPath(const std::string& path) {
-    return path + ".partial";
-}
-
-void commit(const std::string& tmp, const std::string& path) {
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-        std::filesystem::remove(tmp, ec);
-        throw Error(path + ": cannot be written");
-    }
-}
-
 double srgbEncode(double c) {
     return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+}
+
+void appendBytes(void* context, void* data, int size) {
+    auto* out = static_cast<std::vector<unsigned char>*>(context);
+    out->insert(out->end(), static_cast<unsigned char*>(data), static_cast<unsigned char*>(data) + size);
+}
+
+// The largest image `diff` reads: 2^28 pixels (16384 x 16384), 3 GiB as floats.
+constexpr uint64_t kMaxReadPixels = uint64_t(1) << 28;
+
+Image readPfm(const std::string& path, const std::vector<unsigned char>& bytes) {
+    // Header: "PF" or "Pf", width, height, scale, each followed by whitespace; then the rows.
+    std::string header(reinterpret_cast<const char*>(bytes.data()), std::min<size_t>(bytes.size(), 128));
+    char magic[3] = {};
+    unsigned long w = 0, h = 0;
+    double scale = 0;
+    int used = 0;
+    if (std::sscanf(header.c_str(), "%2s %lu %lu %lf%n", magic, &w, &h, &scale, &used) != 4 || used <= 0 ||
+        size_t(used) >= header.size() || !std::isspace(static_cast<unsigned char>(header[size_t(used)])))
+        throw Error(path + ": malformed PFM header");
+    if (w == 0 || h == 0 || w > 65536 || h > 65536)
+        throw Error(path + ": PFM size " + std::to_string(w) + "x" + std::to_string(h) +
+                    " is not in 1..65536");
+    if (uint64_t(w) * h > kMaxReadPixels)
+        throw Error(path + ": PFM size " + std::to_string(w) + "x" + std::to_string(h) + " is over " +
+                    std::to_string(kMaxReadPixels) + " pixels");
+    if (!(scale < 0)) throw Error(path + ": big-endian PFM is not supported");
+    const int channels = magic[1] == 'F' ? 3 : 1;
+    const size_t dataStart = size_t(used) + 1;
+    const uint64_t need = uint64_t(w) * h * uint64_t(channels) * 4;
+    if (bytes.size() - dataStart < need)
+        throw Error(path + ": PFM data is truncated (" + std::to_string(w) + "x" + std::to_string(h) +
+                    " needs " + std::to_string(need) + " bytes, the file has " +
+                    std::to_string(bytes.size() - dataStart) + ")");
+    const unsigned char* data = bytes.data() + dataStart;
+    Image img{uint32_t(w), uint32_t(h)};
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x)
+            for (int k = 0; k < 3; ++k) {
+                size_t i = (size_t(y) * w + x) * size_t(channels) + size_t(channels == 3 ? k : 0);
+                std::memcpy(&img.at(x, uint32_t(h) - 1 - y)[k], data + i * 4, 4);
+            }
+    return img;
+}
+
+Image readPng(const std::string& path, const std::vector<unsigned char>& bytes) {
+    // The size from the IHDR chunk that must come first, checked before stb_image allocates for it.
+    static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (bytes.size() < 24 || std::memcmp(bytes.data(), signature, 8) != 0 ||
+        std::memcmp(&bytes[12], "IHDR", 4) != 0)
+        throw Error(path + ": not a PNG or PFM image");
+    auto be32 = [&](size_t at) {
+        return uint64_t(bytes[at]) << 24 | uint64_t(bytes[at + 1]) << 16 | uint64_t(bytes[at + 2]) << 8 |
+               bytes[at + 3];
+    };
+    const uint64_t w = be32(16), h = be32(20);
+    if (w == 0 || h == 0 || w * h > kMaxReadPixels)
+        throw Error(path + ": PNG size " + std::to_string(w) + "x" + std::to_string(h) + " is not in 1.." +
+                    std::to_string(kMaxReadPixels) + " pixels");
+    if (bytes.size() > size_t(std::numeric_limits<int>::max()))
+        throw Error(path + ": PNG file is over 2 GiB");
+    int width = 0, height = 0, n = 0;
+    unsigned char* pixels = stbi_load_from_memory(bytes.data(), int(bytes.size()), &width, &height, &n, 3);
+    if (!pixels) {
+        const char* reason = stbi_failure_reason();
+        throw Error(path + ": not a readable PNG (" + (reason && *reason ? reason : "truncated or corrupt") +
+                    ")");
+    }
+    Image img{uint32_t(width), uint32_t(height)};
+    for (size_t i = 0; i < img.rgb.size(); ++i)
+        img.rgb[i] = float(pixels[i] / 255.0);
+    stbi_image_free(pixels);
+    return img;
 }
 
 } // namespace
@@ -45,40 +107,40 @@ uint8_t quantize(float linear, bool srgb) {
     return uint8_t(std::lround(c * 255.0));
 }
 
-void writePng(const std::string& path, const Image& image, bool srgb) {
+std::vector<unsigned char> encodePng(const Image& image, bool srgb) {
     std::vector<uint8_t> rgba(size_t(image.width) * image.height * 4);
     for (size_t i = 0; i < size_t(image.width) * image.height; ++i) {
         for (int k = 0; k < 3; ++k)
             rgba[i * 4 + size_t(k)] = quantize(image.rgb[i * 3 + size_t(k)], srgb);
         rgba[i * 4 + 3] = 255;
     }
-    std::string tmp = temporaryPath(path);
-    if (!stbi_write_png(tmp.c_str(), int(image.width), int(image.height), 4, rgba.data(),
-                        int(image.width) * 4)) {
-        std::error_code ec;
-        std::filesystem::remove(tmp, ec);
-        throw Error(path + ": cannot be written");
+    std::vector<unsigned char> png;
+    if (!stbi_write_png_to_func(appendBytes, &png, int(image.width), int(image.height), 4, rgba.data(),
+                                int(image.width) * 4))
+        throw Error("the PNG encoder failed");
+    return png;
+}
+
+std::vector<unsigned char> encodePfm(const Image& image) {
+    std::string header =
+        "PF\n" + std::to_string(image.width) + " " + std::to_string(image.height) + "\n-1.0\n";
+    std::vector<unsigned char> out(header.begin(), header.end());
+    const size_t rowBytes = size_t(image.width) * 3 * 4;
+    out.reserve(out.size() + rowBytes * image.height);
+    // PFM stores the bottom row first; a negative scale means little-endian floats.
+    for (uint32_t row = image.height; row-- > 0;) {
+        const auto* p = reinterpret_cast<const unsigned char*>(image.at(0, row));
+        out.insert(out.end(), p, p + rowBytes);
     }
-    commit(tmp, path);
+    return out;
+}
+
+void writePng(const std::string& path, const Image& image, bool srgb) {
+    writeFilesAtomically({{path, encodePng(image, srgb)}});
 }
 
 void writePfm(const std::string& path, const Image& image) {
-    std::string tmp = temporaryPath(path);
-    {
-        std::ofstream out(tmp, std::ios::binary);
-        if (!out) throw Error(path + ": cannot be written");
-        out << "PF\n" << image.width << " " << image.height << "\n-1.0\n";
-        // PFM stores the bottom row first; a negative scale means little-endian floats.
-        for (uint32_t row = image.height; row-- > 0;)
-            out.write(reinterpret_cast<const char*>(image.at(0, row)), std::streamsize(image.width) * 3 * 4);
-        if (!out) {
-            out.close();
-            std::error_code ec;
-            std::filesystem::remove(tmp, ec);
-            throw Error(path + ": cannot be written");
-        }
-    }
-    commit(tmp, path);
+    writeFilesAtomically({{path, encodePfm(image)}});
 }
 
 bool isPfm(const std::string& path) {
@@ -88,37 +150,14 @@ bool isPfm(const std::string& path) {
     return in && magic[0] == 'P' && (magic[1] == 'F' || magic[1] == 'f');
 }
 
+Image decodeImage(const std::string& name, const std::vector<unsigned char>& bytes) {
+    if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == 'F' || bytes[1] == 'f'))
+        return readPfm(name, bytes);
+    return readPng(name, bytes);
+}
+
 Image readImage(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(path + ": cannot be opened");
-    if (isPfm(path)) {
-        std::string magic;
-        uint32_t w = 0, h = 0;
-        double scale = 0;
-        in >> magic >> w >> h >> scale;
-        in.get();
-        if (!in || w == 0 || h == 0 || w > 65536 || h > 65536) throw Error(path + ": malformed PFM header");
-        if (scale >= 0) throw Error(path + ": big-endian PFM is not supported");
-        int channels = magic == "PF" ? 3 : 1;
-        std::vector<float> data(size_t(w) * h * size_t(channels));
-        in.read(reinterpret_cast<char*>(data.data()), std::streamsize(data.size() * 4));
-        if (!in) throw Error(path + ": PFM data is truncated");
-        Image img(w, h);
-        for (uint32_t y = 0; y < h; ++y)
-            for (uint32_t x = 0; x < w; ++x)
-                for (int k = 0; k < 3; ++k)
-                    img.at(x, h - 1 - y)[k] =
-                        data[(size_t(y) * w + x) * size_t(channels) + size_t(channels == 3 ? k : 0)];
-        return img;
-    }
-    int w = 0, h = 0, n = 0;
-    unsigned char* pixels = stbi_load(path.c_str(), &w, &h, &n, 3);
-    if (!pixels) throw Error(path + ": not a PNG or PFM image (" + stbi_failure_reason() + ")");
-    Image img{uint32_t(w), uint32_t(h)};
-    for (size_t i = 0; i < img.rgb.size(); ++i)
-        img.rgb[i] = float(pixels[i] / 255.0);
-    stbi_image_free(pixels);
-    return img;
+    return decodeImage(path, readUntrustedFile(path, kMaxInputFileBytes * 4));
 }
 
 DiffStats diffImages(const Image& a, const Image& b, double limit, const std::vector<uint8_t>* mask) {

@@ -16,15 +16,22 @@ struct Image {
     const float* at(uint32_t x, uint32_t y) const { return &rgb[(size_t(y) * width + x) * 3]; }
 };
 
-// Writers go through a temporary file and a rename, so a failed write leaves nothing half-written.
+// The bytes of the two file formats phonglab writes.
+std::vector<unsigned char> encodePng(const Image& image, bool srgb = false);
+std::vector<unsigned char> encodePfm(const Image& image);
+
+// One file written through writeFilesAtomically (output_files.h): complete or not there at all.
 void writePng(const std::string& path, const Image& image, bool srgb = false);
 void writePfm(const std::string& path, const Image& image);
 
 // 8-bit quantization of spec section 4: round(clamp(c, 0, 1) * 255), optionally sRGB-encoded first.
 uint8_t quantize(float linear, bool srgb);
 
-// PNG (8-bit, values scaled to [0, 1]) or PFM (linear float), chosen by the file's contents.
+// PNG (8-bit, values scaled to [0, 1]) or PFM (linear float), chosen by the file's contents. Sizes are
+// checked against the bytes present before anything is allocated (docs/security.md).
 Image readImage(const std::string& path);
+// The same from the file's bytes; `name` stands for the file in errors.
+Image decodeImage(const std::string& name, const std::vector<unsigned char>& bytes);
 bool isPfm(const std::string& path);
 
 // Statistics over a set of pixels (all, or those where mask is non-zero).

@@ -1,4 +1,5 @@
 #include "renderer.h"
+#include "untrusted_file.h"
 #include "error.h"
 
 #include <array>
@@ -30,6 +31,38 @@ std::string defaultCachePath() {
     else
         return "";
     return (base / "phonglab" / "pipelines.bin").string();
+}
+
+// The cache file is only a hint: anything wrong with it (not a regular file, over the cap, another driver's
+// header) costs a rebuild of the pipelines, never the command.
+std::vector<unsigned char> readPipelineCache(const Context& ctx, const std::string& path) {
+    constexpr uint64_t kMaxCacheBytes = uint64_t(64) << 20;
+    if (path.empty()) return {};
+    std::error_code ec;
+    if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec))) return {}; // the first run
+    std::vector<unsigned char> data;
+    try {
+        data = readUntrustedFile(path, kMaxCacheBytes);
+    } catch (const Error& e) {
+        warn(std::string(e.what()) + "; the pipeline cache is ignored");
+        return {};
+    }
+    // VkPipelineCacheHeaderVersionOne: header size, version, vendor, device, the driver's cache UUID.
+    VkPipelineCacheHeaderVersionOne header{};
+    bool valid = data.size() >= sizeof header;
+    if (valid) {
+        std::memcpy(&header, data.data(), sizeof header);
+        valid = header.headerSize >= sizeof header && header.headerSize <= data.size() &&
+                header.headerVersion == VK_PIPELINE_CACHE_HEADER_VERSION_ONE;
+    }
+    if (!valid) {
+        warn(path + ": not a Vulkan pipeline cache; it is ignored and will be rewritten");
+        return {};
+    }
+    if (header.vendorID != ctx.properties.vendorID || header.deviceID != ctx.properties.deviceID ||
+        std::memcmp(header.pipelineCacheUUID, ctx.properties.pipelineCacheUUID, VK_UUID_SIZE) != 0)
+        return {}; // another driver's cache: rewritten for this one, as every driver does
+    return data;
 }
 
 VkShaderModule createModule(Context& ctx, const uint32_t* words, size_t count) {
@@ -227,13 +260,7 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     // Pipeline cache: drivers check the header and ignore data from another driver or version.
     r.pipelineCachePath = options.pipelineCachePath.empty() ? defaultCachePath() : options.pipelineCachePath;
     if (r.pipelineCachePath == "-") r.pipelineCachePath.clear();
-    std::string cacheData;
-    if (!r.pipelineCachePath.empty()) {
-        std::ifstream in(r.pipelineCachePath, std::ios::binary);
-        std::stringstream ss;
-        ss << in.rdbuf();
-        cacheData = ss.str();
-    }
+    std::vector<unsigned char> cacheData = readPipelineCache(ctx, r.pipelineCachePath);
     VkPipelineCacheCreateInfo cacheInfo{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
     cacheInfo.initialDataSize = cacheData.size();
     cacheInfo.pInitialData = cacheData.data();
@@ -498,12 +525,71 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
     }
 }
 
-RenderTargets createTargets(Context& ctx, const FrameSettings& settings) {
+namespace {
+
+std::string gib(VkDeviceSize bytes) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f GiB", double(bytes) / double(1ull << 30));
+    return text;
+}
+
+// Refuses, in one line and before anything is made, a frame the device cannot hold: larger than its image
+// limit, an attachment larger than its largest allocation, or all of them past its device-local memory.
+void checkTargetsFit(Context& ctx, const FrameSettings& settings, const RenderTargets& t,
+                     VkFormat colorFormat) {
     const uint32_t width = settings.width, height = settings.height;
-    RenderTargets t;
-    t.samples = settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
-    t.display = settings.display;
-    const VkFormat colorFormat = t.display ? kDisplayFormat : kColorFormat;
+    const std::string size = "--size " + std::to_string(width) + "x" + std::to_string(height);
+    const std::string device = ctx.properties.deviceName;
+    const uint32_t maxSide = ctx.properties.limits.maxImageDimension2D;
+    if (width > maxSide || height > maxSide)
+        throw Error(size + ": " + device + " draws images of at most " + std::to_string(maxSide) +
+                    " pixels a side");
+    struct Attachment {
+        const char* name;
+        VkFormat format;
+        VkSampleCountFlagBits samples;
+        VkImageUsageFlags usage;
+    };
+    const VkImageUsageFlags color = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+    std::vector<Attachment> attachments = {
+        {"color", colorFormat, VK_SAMPLE_COUNT_1_BIT, color},
+        {"depth", kDepthFormat, t.samples, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT}};
+    if (!t.display) attachments.push_back({"triangle-id", kIdFormat, VK_SAMPLE_COUNT_1_BIT, color});
+    if (t.samples != VK_SAMPLE_COUNT_1_BIT) {
+        attachments.push_back(
+            {"multisampled color", colorFormat, t.samples, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT});
+        if (!t.display)
+            attachments.push_back(
+                {"multisampled id", kIdFormat, t.samples, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT});
+    }
+    VkDeviceSize total = VkDeviceSize(width) * height * (t.display ? 4 : 16 + 4); // the readback buffer
+    for (const Attachment& a : attachments) {
+        VkImageFormatProperties limits{};
+        if (vkGetPhysicalDeviceImageFormatProperties(ctx.physicalDevice, a.format, VK_IMAGE_TYPE_2D,
+                                                     VK_IMAGE_TILING_OPTIMAL, a.usage, 0,
+                                                     &limits) != VK_SUCCESS)
+            throw Error(device + " has no " + a.name + " target of the format phonglab draws");
+        VkDeviceSize bytes = textureBytes(ctx, width, height, a.format, a.usage, a.samples);
+        if (width > limits.maxExtent.width || height > limits.maxExtent.height ||
+            bytes > limits.maxResourceSize)
+            throw Error(size + ": the " + a.name + " target needs " + std::to_string(bytes) + " bytes; " +
+                        device + " allows one image at most " + std::to_string(limits.maxResourceSize));
+        if (ctx.maxAllocationSize && bytes > ctx.maxAllocationSize)
+            throw Error(size + ": the " + a.name + " target needs " + std::to_string(bytes) + " bytes; " +
+                        device + " allocates at most " + std::to_string(ctx.maxAllocationSize) + " at once");
+        total += bytes;
+    }
+    VkDeviceSize heap = 0;
+    for (uint32_t i = 0; i < ctx.memory.memoryHeapCount; ++i)
+        if (ctx.memory.memoryHeaps[i].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+            heap = std::max(heap, ctx.memory.memoryHeaps[i].size);
+    if (heap && total > heap)
+        throw Error(size + ": the frame's targets need " + gib(total) + ", more than the " + gib(heap) +
+                    " of memory of " + device);
+}
+
+void makeTargets(Context& ctx, const FrameSettings& settings, VkFormat colorFormat, RenderTargets& t) {
+    const uint32_t width = settings.width, height = settings.height;
     const bool msaa = t.samples != VK_SAMPLE_COUNT_1_BIT;
     VkImageUsageFlags colorUsage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
     t.color = createTexture(ctx, width, height, colorFormat, colorUsage, VK_IMAGE_ASPECT_COLOR_BIT);
@@ -520,6 +606,22 @@ RenderTargets createTargets(Context& ctx, const FrameSettings& settings) {
                             VK_IMAGE_ASPECT_DEPTH_BIT, t.samples);
     t.readback = createHostBuffer(ctx, VkDeviceSize(width) * height * (t.display ? 4 : 16 + 4),
                                   VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+}
+
+} // namespace
+
+RenderTargets createTargets(Context& ctx, const FrameSettings& settings) {
+    RenderTargets t;
+    t.samples = settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
+    t.display = settings.display;
+    const VkFormat colorFormat = t.display ? kDisplayFormat : kColorFormat;
+    checkTargetsFit(ctx, settings, t, colorFormat);
+    try {
+        makeTargets(ctx, settings, colorFormat, t);
+    } catch (...) {
+        destroyTargets(ctx, t);
+        throw;
+    }
     return t;
 }
 
@@ -640,10 +742,15 @@ GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& setti
     if (settings.display)
         throw Error("renderFrame reads back float color and ids: it needs analysis targets");
     RenderTargets t = createTargets(ctx, settings);
-    submitOnce(ctx, [&](VkCommandBuffer cmd) {
-        recordScene(r, cmd, t, settings, pipeline);
-        recordReadback(cmd, t, true);
-    });
+    try {
+        submitOnce(ctx, [&](VkCommandBuffer cmd) {
+            recordScene(r, cmd, t, settings, pipeline);
+            recordReadback(cmd, t, true);
+        });
+    } catch (...) {
+        destroyTargets(ctx, t);
+        throw;
+    }
     GpuFrame frame;
     frame.color = Image(W, H);
     frame.ids.resize(size_t(W) * H);

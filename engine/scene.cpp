@@ -2,8 +2,8 @@
 // precision here, once, so the GPU renderer and the CPU reference start from the very same numbers.
 #include "scene.h"
 #include "error.h"
-
-#include <tiny_gltf.h>
+#include "gltf_source.h"
+#include "untrusted_file.h"
 
 #include <glm/gtc/matrix_inverse.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -13,7 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <functional>
+#include <filesystem>
 #include <set>
 
 namespace pl {
@@ -134,7 +134,7 @@ double readComponent(const unsigned char* p, int componentType, bool normalized)
     }
 }
 
-// A bounds-checked view of `count` elements of `components` numbers each in one buffer view.
+// A bounds-checked view of `count` elements of `elementSize` bytes in one buffer view.
 struct ElementSpan {
     const unsigned char* data = nullptr;
     size_t stride = 0;
@@ -144,21 +144,37 @@ ElementSpan viewSpan(const Checker& c, const tinygltf::Model& m, int viewIndex, 
                      size_t elementSize, const std::string& element) {
     if (viewIndex < 0 || size_t(viewIndex) >= m.bufferViews.size())
         c.fail(element, "bufferView " + std::to_string(viewIndex) + " does not exist");
+    const std::string viewElement = indexed("bufferViews", size_t(viewIndex));
     const tinygltf::BufferView& view = m.bufferViews[size_t(viewIndex)];
     if (view.buffer < 0 || size_t(view.buffer) >= m.buffers.size())
-        c.fail(indexed("bufferViews", size_t(viewIndex)),
-               "buffer " + std::to_string(view.buffer) + " does not exist");
+        c.fail(viewElement, "buffer " + std::to_string(view.buffer) + " does not exist");
     const tinygltf::Buffer& buffer = m.buffers[size_t(view.buffer)];
+    if (view.byteStride != 0 && (view.byteStride < 4 || view.byteStride > 252 || view.byteStride % 4 != 0))
+        c.fail(viewElement + ".byteStride",
+               std::to_string(view.byteStride) + " is not a multiple of 4 in [4, 252]");
     size_t stride = view.byteStride ? view.byteStride : elementSize;
     if (view.byteOffset > buffer.data.size() || view.byteLength > buffer.data.size() - view.byteOffset)
-        c.fail(indexed("bufferViews", size_t(viewIndex)), "is out of bounds of its buffer");
-    if (count > 0 && (offset > view.byteLength || elementSize > view.byteLength - offset ||
-                      (count - 1) > (view.byteLength - offset - elementSize) / stride))
-        c.fail(element, "is out of bounds of bufferViews[" + std::to_string(viewIndex) + "]");
+        c.fail(viewElement, "is out of bounds of its buffer");
+    // The last element ends at offset + (count - 1) * stride + elementSize, computed without wrapping.
+    uint64_t last = 0, end = 0;
+    if (count > 0 && (!mulFits(count - 1, stride, last) || !addFits(last, elementSize, end) ||
+                      !addFits(end, offset, end) || end > view.byteLength))
+        c.fail(element, std::to_string(count) + " elements of " + std::to_string(elementSize) +
+                            " bytes are out of bounds of " + viewElement);
     return {buffer.data.data() + view.byteOffset + offset, stride};
 }
 
-// Reads an accessor as doubles, `components` per element, sparse substitution included.
+// Bytes in all the file's buffers: an accessor with no bufferView (zeros, perhaps with sparse values) may not
+// hold more elements than that, so that a few bytes of JSON cannot ask for gigabytes of zeros.
+size_t bufferBytes(const tinygltf::Model& m) {
+    size_t total = 0;
+    for (const tinygltf::Buffer& b : m.buffers)
+        total += b.data.size();
+    return total;
+}
+
+// Reads an accessor as doubles, `components` per element, sparse substitution included. Every size is checked
+// against the bytes present before anything is allocated.
 std::vector<double> readAccessor(const Checker& c, const tinygltf::Model& m, int index, int wantComponents,
                                  const std::string& use) {
     std::string element = use + " (accessors[" + std::to_string(index) + "])";
@@ -170,32 +186,46 @@ std::vector<double> readAccessor(const Checker& c, const tinygltf::Model& m, int
     if (wantComponents > 0 && components < wantComponents)
         c.fail(element,
                "has " + std::to_string(components) + " components, needs " + std::to_string(wantComponents));
-    size_t esize = csize * size_t(components);
-    std::vector<double> out(a.count * size_t(components), 0.0);
-    if (a.bufferView >= 0) {
-        ElementSpan s = viewSpan(c, m, a.bufferView, a.byteOffset, a.count, esize, element);
+    const size_t esize = csize * size_t(components);
+    uint64_t numbers = 0;
+    if (!mulFits(a.count, uint64_t(components), numbers) || numbers > (uint64_t(1) << 40))
+        c.fail(element, "count " + std::to_string(a.count) + " overflows");
+    ElementSpan base;
+    if (a.bufferView >= 0)
+        base = viewSpan(c, m, a.bufferView, a.byteOffset, a.count, esize, element);
+    else if (a.count > bufferBytes(m))
+        c.fail(element, "count " + std::to_string(a.count) + " without a bufferView exceeds the " +
+                            std::to_string(bufferBytes(m)) + " bytes of the file's buffers");
+    ElementSpan indexSpan, valueSpan;
+    size_t sparseCount = 0, isize = 0;
+    if (a.sparse.isSparse) {
+        if (a.sparse.count < 1 || size_t(a.sparse.count) > a.count)
+            c.fail(element + " sparse.count", std::to_string(a.sparse.count) + " is not in [1, count]");
+        sparseCount = size_t(a.sparse.count);
+        isize = componentSize(a.sparse.indices.componentType);
+        if (isize == 0 || a.sparse.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+            a.sparse.indices.componentType == TINYGLTF_COMPONENT_TYPE_DOUBLE)
+            c.fail(element, "sparse indices have an unknown component type");
+        if (a.sparse.indices.byteOffset < 0 || a.sparse.values.byteOffset < 0)
+            c.fail(element, "sparse byteOffset is negative");
+        indexSpan = viewSpan(c, m, a.sparse.indices.bufferView, size_t(a.sparse.indices.byteOffset),
+                             sparseCount, isize, element + " sparse indices");
+        valueSpan = viewSpan(c, m, a.sparse.values.bufferView, size_t(a.sparse.values.byteOffset),
+                             sparseCount, esize, element + " sparse values");
+    }
+
+    std::vector<double> out(size_t(numbers), 0.0);
+    if (base.data)
         for (size_t i = 0; i < a.count; ++i)
             for (int k = 0; k < components; ++k)
-                out[i * size_t(components) + size_t(k)] =
-                    readComponent(s.data + i * s.stride + size_t(k) * csize, a.componentType, a.normalized);
-    }
-    if (a.sparse.isSparse) {
-        size_t n = size_t(std::max(a.sparse.count, 0));
-        size_t isize = componentSize(a.sparse.indices.componentType);
-        if (isize == 0) c.fail(element, "sparse indices have an unknown component type");
-        ElementSpan is = viewSpan(c, m, a.sparse.indices.bufferView, size_t(a.sparse.indices.byteOffset), n,
-                                  isize, element + " sparse indices");
-        is.stride = isize;
-        ElementSpan vs = viewSpan(c, m, a.sparse.values.bufferView, size_t(a.sparse.values.byteOffset), n,
-                                  esize, element + " sparse values");
-        vs.stride = esize;
-        for (size_t i = 0; i < n; ++i) {
-            double target = readComponent(is.data + i * isize, a.sparse.indices.componentType, false);
-            if (target < 0 || target >= double(a.count)) c.fail(element, "sparse index out of range");
-            for (int k = 0; k < components; ++k)
-                out[size_t(target) * size_t(components) + size_t(k)] =
-                    readComponent(vs.data + i * esize + size_t(k) * csize, a.componentType, a.normalized);
-        }
+                out[i * size_t(components) + size_t(k)] = readComponent(
+                    base.data + i * base.stride + size_t(k) * csize, a.componentType, a.normalized);
+    for (size_t i = 0; i < sparseCount; ++i) {
+        double target = readComponent(indexSpan.data + i * isize, a.sparse.indices.componentType, false);
+        if (!(target >= 0 && target < double(a.count))) c.fail(element, "sparse index out of range");
+        for (int k = 0; k < components; ++k)
+            out[size_t(target) * size_t(components) + size_t(k)] =
+                readComponent(valueSpan.data + i * esize + size_t(k) * csize, a.componentType, a.normalized);
     }
     for (double v : out)
         if (!std::isfinite(v)) c.fail(element, "holds a NaN or infinite number");
@@ -375,11 +405,6 @@ Camera loadCamera(const Checker& c, const tinygltf::Camera& gc, size_t index, co
     return cam;
 }
 
-bool skipImages(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
-                void*) {
-    return true; // textures are outside the profile: never decoded
-}
-
 void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Primitive& prim,
                   const std::string& element, const glm::dmat4& world, uint32_t material, Scene& scene) {
     auto pos = prim.attributes.find("POSITION");
@@ -399,6 +424,13 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
         for (double v : col)
             if (v < 0) c.fail(element + ".attributes.COLOR_0", "holds a negative value");
     }
+    // The budget is checked from the accessors' counts, before any triangle is made.
+    const size_t corners = prim.indices >= 0 && size_t(prim.indices) < m.accessors.size()
+                               ? m.accessors[size_t(prim.indices)].count
+                               : vertexCount;
+    if (corners / 3 > kMaxSceneTriangles - scene.triangleCount())
+        c.fail(element, "brings the scene past " + std::to_string(kMaxSceneTriangles) +
+                            " triangles, phonglab's limit");
     std::vector<uint32_t> indices;
     if (prim.indices >= 0) {
         if (size_t(prim.indices) < m.accessors.size()) {
@@ -530,41 +562,33 @@ namespace {
 // The profile, applied to a parsed model. `path` names the file in errors.
 Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadOptions& options);
 
-[[noreturn]] void parseFailure(const std::string& path, const std::string& err) {
-    std::string first = err.substr(0, err.find('\n'));
-    while (!first.empty() && (first.back() == '\r' || first.back() == ' '))
-        first.pop_back();
-    throw Error(path + ": " + (first.empty() ? "cannot be read as glTF" : first));
-}
-
-bool isBinaryName(const std::string& path) {
-    return path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
+std::string extensionOf(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& ch : ext)
+        ch = char(std::tolower(static_cast<unsigned char>(ch)));
+    return ext;
 }
 
 } // namespace
 
 Scene loadScene(const std::string& path, const LoadOptions& options) {
-    tinygltf::Model model;
-    tinygltf::TinyGLTF loader;
-    loader.SetImageLoader(skipImages, nullptr);
-    std::string err, warn;
-    bool ok = isBinaryName(path) ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                                 : loader.LoadASCIIFromFile(&model, &err, &warn, path);
-    if (!ok) parseFailure(path, err);
-    return flatten(path, model, options);
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a folder, not a scene file");
+    const std::string ext = extensionOf(path);
+    if (ext != ".gltf" && ext != ".glb")
+        throw Error(path + ": '" + ext + "' files are not read; phonglab reads .gltf, .glb and .obj scenes");
+    std::vector<unsigned char> bytes = readUntrustedFile(path);
+    std::string sceneDir = confinementRoot(std::filesystem::path(path).parent_path().string());
+    return loadSceneFromMemory(path, bytes.data(), bytes.size(), sceneDir, options);
 }
 
 Scene loadSceneFromMemory(const std::string& name, const unsigned char* data, size_t size,
                           const std::string& baseDir, const LoadOptions& options) {
-    tinygltf::Model model;
-    tinygltf::TinyGLTF loader;
-    loader.SetImageLoader(skipImages, nullptr);
-    std::string err, warn;
-    bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
-    bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, unsigned(size), baseDir)
-                     : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data),
-                                                  unsigned(size), baseDir);
-    if (!ok) parseFailure(name, err);
+    GltfInput in;
+    in.name = name;
+    in.sceneDir = confinementRoot(baseDir);
+    in.root = options.assetRoot.empty() ? in.sceneDir : confinementRoot(options.assetRoot);
+    tinygltf::Model model = parseGltf(in, data, size);
     return flatten(name, model, options);
 }
 
@@ -603,19 +627,47 @@ Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadO
         if (const auto* v = member(*phong, "ambient"))
             scene.ambient = nonNegativeVec3(c, *v, indexed("scenes", sceneIndex) + ".extras.phong.ambient");
 
-    std::vector<bool> onPath(model.nodes.size(), false);
+    // glTF requires a tree: every node has at most one parent and a scene's roots have none. Checked first,
+    // so that the walk below visits each node once: no file can make it exponential or recursive.
+    std::vector<int> parent(model.nodes.size(), -1);
+    for (size_t ni = 0; ni < model.nodes.size(); ++ni)
+        for (int child : model.nodes[ni].children) {
+            if (child < 0 || size_t(child) >= model.nodes.size())
+                c.fail(indexed("nodes", ni) + ".children",
+                       "node " + std::to_string(child) + " does not exist");
+            if (parent[size_t(child)] == int(ni))
+                c.fail(indexed("nodes", size_t(child)),
+                       "is listed twice among the children of " + indexed("nodes", ni));
+            if (parent[size_t(child)] >= 0)
+                c.fail(indexed("nodes", size_t(child)), "is the child of more than one parent (" +
+                                                            indexed("nodes", size_t(parent[size_t(child)])) +
+                                                            " and " + indexed("nodes", ni) +
+                                                            "); glTF requires a tree");
+            parent[size_t(child)] = int(ni);
+        }
+    std::vector<bool> isRoot(model.nodes.size(), false);
+    for (int root : gs.nodes) {
+        if (root < 0 || size_t(root) >= model.nodes.size())
+            c.fail(indexed("scenes", sceneIndex) + ".nodes",
+                   "node " + std::to_string(root) + " does not exist");
+        if (isRoot[size_t(root)])
+            c.fail(indexed("nodes", size_t(root)), "is listed twice as a root of the scene");
+        isRoot[size_t(root)] = true;
+        if (parent[size_t(root)] >= 0) {
+            // Walking up from a node with one parent each either ends at a parentless node or loops.
+            size_t up = size_t(root);
+            for (size_t steps = 0; steps <= model.nodes.size() && parent[up] >= 0; ++steps) {
+                up = size_t(parent[up]);
+                if (up == size_t(root)) c.fail(indexed("nodes", up), "is its own ancestor (a cycle)");
+            }
+            c.fail(indexed("nodes", size_t(root)), "is a root of the scene but the child of " +
+                                                       indexed("nodes", size_t(parent[size_t(root)])));
+        }
+    }
+
     int camerasSeen = 0;
-    std::function<void(int, const glm::dmat4&)> visit = [&](int nodeIndex, const glm::dmat4& parent) {
-        if (nodeIndex < 0 || size_t(nodeIndex) >= model.nodes.size())
-            c.fail("nodes", "node " + std::to_string(nodeIndex) + " does not exist");
-        size_t ni = size_t(nodeIndex);
-        if (onPath[ni]) c.fail(indexed("nodes", ni), "is its own ancestor (a cycle)");
-        onPath[ni] = true;
+    auto visit = [&](size_t ni, const glm::dmat4& world) {
         const tinygltf::Node& node = model.nodes[ni];
-        glm::dmat4 world = parent * localMatrix(c, node, ni);
-        for (int k = 0; k < 16; ++k)
-            if (!std::isfinite(world[k / 4][k % 4]))
-                c.fail(indexed("nodes", ni), "world transform is not finite");
         if (node.mesh >= 0) {
             if (size_t(node.mesh) >= model.meshes.size())
                 c.fail(indexed("nodes", ni) + ".mesh", "does not exist");
@@ -672,15 +724,31 @@ Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadO
             scene.lights.push_back(
                 loadLight(c, model.lights[lightIndex], lightIndex, world, indexed("nodes", ni)));
         }
-        for (int child : node.children)
-            visit(child, world);
-        onPath[ni] = false;
     };
     // Validate every light of the file, used or not, so a bad value never hides behind a missing node.
     for (size_t i = 0; i < model.lights.size(); ++i)
         loadLight(c, model.lights[i], i, glm::dmat4(1.0), "");
-    for (int root : gs.nodes)
-        visit(root, glm::dmat4(1.0));
+    // Depth first, in the file's order, with an explicit stack: a legal hierarchy may be as deep as it has
+    // nodes.
+    struct Pending {
+        size_t node;
+        glm::dmat4 parentWorld;
+    };
+    std::vector<Pending> stack;
+    for (auto root = gs.nodes.rbegin(); root != gs.nodes.rend(); ++root)
+        stack.push_back({size_t(*root), glm::dmat4(1.0)});
+    while (!stack.empty()) {
+        Pending p = stack.back();
+        stack.pop_back();
+        glm::dmat4 world = p.parentWorld * localMatrix(c, model.nodes[p.node], p.node);
+        for (int k = 0; k < 16; ++k)
+            if (!std::isfinite(world[k / 4][k % 4]))
+                c.fail(indexed("nodes", p.node), "world transform is not finite");
+        visit(p.node, world);
+        const std::vector<int>& children = model.nodes[p.node].children;
+        for (auto child = children.rbegin(); child != children.rend(); ++child)
+            stack.push_back({size_t(*child), world});
+    }
     if (scene.lights.size() > 256)
         c.fail("extensions.KHR_lights_punctual",
                std::to_string(scene.lights.size()) + " lights; at most 256 are supported");

@@ -73,13 +73,17 @@ struct Scene {
 };
 
 struct LoadOptions {
-    int cameraIndex = -1; // -1: the first camera node of the default scene
+    int cameraIndex = -1;  // -1: the first camera node of the default scene
+    std::string assetRoot; // the folder external files must lie in; empty: the scene's own folder
 };
+
+// The most triangles a scene may hold after instancing (docs/security.md).
+constexpr size_t kMaxSceneTriangles = size_t(1) << 23;
 
 // Throws pl::Error("FILE: element: problem") for anything the profile rejects.
 Scene loadScene(const std::string& path, const LoadOptions& options = {});
-// The same from bytes in memory (.gltf text or .glb); `name` stands for the file in errors, external buffers
-// are looked up under baseDir. For the fuzzer.
+// The same from bytes in memory (.gltf text or .glb); `name` stands for the file in errors, external files
+// are resolved relative to baseDir and inside it (or inside options.assetRoot). For tests and the fuzzer.
 Scene loadSceneFromMemory(const std::string& name, const unsigned char* data, size_t size,
                           const std::string& baseDir, const LoadOptions& options = {});
 

@@ -204,6 +204,11 @@ void createContext(Context& ctx, const ContextOptions& options) {
     }
     vkGetPhysicalDeviceMemoryProperties(ctx.physicalDevice, &ctx.memory);
     ctx.driverName = driverOf(ctx.physicalDevice);
+    VkPhysicalDeviceMaintenance3Properties maintenance3{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
+    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &maintenance3};
+    vkGetPhysicalDeviceProperties2(ctx.physicalDevice, &props2);
+    ctx.maxAllocationSize = maintenance3.maxMemoryAllocationSize;
 
     uint32_t familyCount = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(ctx.physicalDevice, &familyCount, nullptr);

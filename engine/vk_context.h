@@ -37,6 +37,7 @@ struct Context {
     VkCommandPool commandPool = VK_NULL_HANDLE;
     VkPhysicalDeviceProperties properties{};
     VkPhysicalDeviceMemoryProperties memory{};
+    VkDeviceSize maxAllocationSize = 0; // the largest single allocation the driver makes (maintenance3)
     std::string driverName;
     bool validation = false;
     std::atomic<uint32_t> validationMessages{0}; // warnings and errors the layer reported

@@ -24,16 +24,22 @@ VkDeviceMemory allocate(Context& ctx, VkMemoryRequirements req, VkMemoryProperty
 Buffer createHostBuffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage) {
     Buffer b;
     b.size = size;
-    VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-    info.size = size;
-    info.usage = usage;
-    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    PL_VK(vkCreateBuffer(ctx.device, &info, nullptr, &b.buffer));
-    VkMemoryRequirements req;
-    vkGetBufferMemoryRequirements(ctx.device, b.buffer, &req);
-    b.memory = allocate(ctx, req, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
-    PL_VK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));
-    PL_VK(vkMapMemory(ctx.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
+    try {
+        VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+        info.size = size;
+        info.usage = usage;
+        info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+        PL_VK(vkCreateBuffer(ctx.device, &info, nullptr, &b.buffer));
+        VkMemoryRequirements req;
+        vkGetBufferMemoryRequirements(ctx.device, b.buffer, &req);
+        b.memory =
+            allocate(ctx, req, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+        PL_VK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));
+        PL_VK(vkMapMemory(ctx.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
+    } catch (...) {
+        destroyBuffer(ctx, b); // nothing half-made outlives a failed call
+        throw;
+    }
     return b;
 }
 
@@ -43,12 +49,10 @@ void destroyBuffer(Context& ctx, Buffer& b) {
     b = {};
 }
 
-Texture createTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
-                      VkImageAspectFlags aspect, VkSampleCountFlagBits samples) {
-    Texture t;
-    t.format = format;
-    t.width = width;
-    t.height = height;
+namespace {
+
+VkImageCreateInfo textureInfo(uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
+                              VkSampleCountFlagBits samples) {
     VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
     info.imageType = VK_IMAGE_TYPE_2D;
     info.format = format;
@@ -59,17 +63,44 @@ Texture createTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat fo
     info.tiling = VK_IMAGE_TILING_OPTIMAL;
     info.usage = usage;
     info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    PL_VK(vkCreateImage(ctx.device, &info, nullptr, &t.image));
-    VkMemoryRequirements req;
-    vkGetImageMemoryRequirements(ctx.device, t.image, &req);
-    t.memory = allocate(ctx, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    PL_VK(vkBindImageMemory(ctx.device, t.image, t.memory, 0));
-    VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-    view.image = t.image;
-    view.viewType = VK_IMAGE_VIEW_TYPE_2D;
-    view.format = format;
-    view.subresourceRange = {aspect, 0, 1, 0, 1};
-    PL_VK(vkCreateImageView(ctx.device, &view, nullptr, &t.view));
+    return info;
+}
+
+} // namespace
+
+VkDeviceSize textureBytes(Context& ctx, uint32_t width, uint32_t height, VkFormat format,
+                          VkImageUsageFlags usage, VkSampleCountFlagBits samples) {
+    VkImageCreateInfo info = textureInfo(width, height, format, usage, samples);
+    VkDeviceImageMemoryRequirements query{VK_STRUCTURE_TYPE_DEVICE_IMAGE_MEMORY_REQUIREMENTS};
+    query.pCreateInfo = &info;
+    VkMemoryRequirements2 req{VK_STRUCTURE_TYPE_MEMORY_REQUIREMENTS_2};
+    vkGetDeviceImageMemoryRequirements(ctx.device, &query, &req);
+    return req.memoryRequirements.size;
+}
+
+Texture createTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
+                      VkImageAspectFlags aspect, VkSampleCountFlagBits samples) {
+    Texture t;
+    t.format = format;
+    t.width = width;
+    t.height = height;
+    try {
+        VkImageCreateInfo info = textureInfo(width, height, format, usage, samples);
+        PL_VK(vkCreateImage(ctx.device, &info, nullptr, &t.image));
+        VkMemoryRequirements req;
+        vkGetImageMemoryRequirements(ctx.device, t.image, &req);
+        t.memory = allocate(ctx, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+        PL_VK(vkBindImageMemory(ctx.device, t.image, t.memory, 0));
+        VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+        view.image = t.image;
+        view.viewType = VK_IMAGE_VIEW_TYPE_2D;
+        view.format = format;
+        view.subresourceRange = {aspect, 0, 1, 0, 1};
+        PL_VK(vkCreateImageView(ctx.device, &view, nullptr, &t.view));
+    } catch (...) {
+        destroyTexture(ctx, t);
+        throw;
+    }
     return t;
 }
 

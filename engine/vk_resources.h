@@ -20,13 +20,16 @@ struct Texture {
 };
 
 // Host-visible and coherent: simple and fast enough on lavapipe and integrated GPUs, where all memory is
-// shared.
+// shared. Creation either succeeds whole or releases what it made before it throws.
 Buffer createHostBuffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage);
 void destroyBuffer(Context& ctx, Buffer& buffer);
 
 Texture createTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
                       VkImageAspectFlags aspect, VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT);
 void destroyTexture(Context& ctx, Texture& texture);
+// The device memory such a texture would take, asked before creating it.
+VkDeviceSize textureBytes(Context& ctx, uint32_t width, uint32_t height, VkFormat format,
+                          VkImageUsageFlags usage, VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT);
 
 // One image layout transition with synchronization2 stage and access masks.
 void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,

@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
 
 # Unit tests: no Vulkan device needed.
 add_executable(phonglab_unit_tests test_layout.cpp test_scene.cpp test_reference.cpp test_image.cpp test_shader_compiler.cpp)
@@ -27,8 +28,17 @@ find_program(SPIRV_VAL spirv-val REQUIRED)
 add_test(NAME spirv_val COMMAND sh -c
   "n=0; for f in '${PHONGLAB_SPV_DIR}'/*.spv; do '${SPIRV_VAL}' --target-env vulkan1.3 \"$f\" || exit 1; n=$((n+1)); done; echo \"$n modules valid\"; [ $n -ge 36 ]")
 
+# Hostile input as a user meets it (tests/test_hostile.py, docs/security.md); the sanitizer build runs the
+# load-only part, without the Vulkan driver, which is not instrumented.
+if(PHONGLAB_SANITIZE)
+  set(PHONGLAB_HOSTILE_MODE --no-gpu)
+endif()
+add_test(NAME hostile_inputs COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile.py
+                                     $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR} ${PHONGLAB_HOSTILE_MODE})
+set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 600)
+add_test(NAME hostile_files_reproducible COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/hostile/make_hostile.py --check)
+
 # The committed scenes are what the generator writes.
-find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME scenes_reproducible COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/make_scenes.py --check)
 
 # The viewer in a real window under Xvfb, driven by xdotool key events.

@@ -4,6 +4,7 @@
 #include "effects.h"
 #include "error.h"
 #include "image.h"
+#include "output_files.h"
 #include "reference.h"
 #include "renderer.h"
 #include "scene.h"
@@ -43,6 +44,7 @@ const char* kFrameOptions = R"(  --size WxH                 output size (default
   --lighting fragment|vertex per-fragment (Phong) or per-vertex (Gouraud) lighting (default fragment)
   --specular blinn|phong     reflection model (default blinn)
   --camera INDEX             the INDEX-th camera node of the default scene (default 0, the first)
+  --asset-root DIR           files the scene names may lie anywhere in DIR (default: the scene's folder)
   --pipeline specialized|uber  compile out what the scene does not use (default), or one pipeline for all
   --precision float32|float16|float64  the GPU's lighting arithmetic (default float32)
   --background R,G,B         clear color in linear RGB (default 0,0,0)
@@ -176,10 +178,16 @@ pl::FrameSettings frameSettings(const Args& a) {
     return f;
 }
 
-pl::Scene loadFor(const Args& a) {
-    if (a.positional.size() != 1) throw Usage("expects exactly one SCENE");
+pl::LoadOptions loadOptions(const Args& a) {
     pl::LoadOptions o;
     o.cameraIndex = int(countOption(a, "--camera", -1, 0));
+    o.assetRoot = a.get("--asset-root");
+    return o;
+}
+
+pl::Scene loadFor(const Args& a) {
+    if (a.positional.size() != 1) throw Usage("expects exactly one SCENE");
+    pl::LoadOptions o = loadOptions(a);
     pl::Scene scene = pl::loadScene(a.positional[0], o);
     for (const std::string& w : scene.warnings)
         std::fprintf(stderr, "phonglab: warning: %s\n", w.c_str());
@@ -213,25 +221,17 @@ template <class Work> auto withRenderer(const Args& a, const pl::Scene& scene, W
     }
 }
 
-// Writes every output or none: a failure removes what was already written in this call.
-void writeOutputs(const std::vector<std::pair<std::string, std::function<void()>>>& outputs) {
-    std::vector<std::string> written;
-    try {
-        for (const auto& [path, write] : outputs) {
-            write();
-            written.push_back(path);
-        }
-    } catch (...) {
-        std::error_code ec;
-        for (const std::string& p : written)
-            std::filesystem::remove(p, ec);
-        throw;
-    }
+// The frame commands' image outputs, all written or none (output_files.h).
+void writeFrameOutputs(const Args& a, const pl::Image& color) {
+    std::vector<pl::OutputFile> outputs;
+    if (a.has("--out")) outputs.push_back({a.get("--out"), pl::encodePng(color, a.flag("--srgb"))});
+    if (a.has("--float")) outputs.push_back({a.get("--float"), pl::encodePfm(color)});
+    pl::writeFilesAtomically(outputs);
 }
 
-const std::vector<std::string> kFrameValued = {"--size",   "--interp",     "--lighting", "--specular",
-                                               "--camera", "--background", "--out",      "--float",
-                                               "--device", "--pipeline",   "--precision"};
+const std::vector<std::string> kFrameValued = {"--size",   "--interp",     "--lighting",   "--specular",
+                                               "--camera", "--asset-root", "--background", "--out",
+                                               "--float",  "--device",     "--pipeline",   "--precision"};
 
 int cmdRender(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
@@ -250,13 +250,7 @@ int cmdRender(int argc, char** argv) {
     pl::GpuFrame frame =
         withRenderer(a, scene, [&](pl::Renderer& r) { return pl::renderFrame(r, scene, settings); });
 
-    std::vector<std::pair<std::string, std::function<void()>>> outputs;
-    if (a.has("--out"))
-        outputs.push_back(
-            {a.get("--out"), [&] { pl::writePng(a.get("--out"), frame.color, a.flag("--srgb")); }});
-    if (a.has("--float"))
-        outputs.push_back({a.get("--float"), [&] { pl::writePfm(a.get("--float"), frame.color); }});
-    writeOutputs(outputs);
+    writeFrameOutputs(a, frame.color);
     std::printf("%s\n", a.has("--out") ? a.get("--out").c_str() : a.get("--float").c_str());
     return 0;
 }
@@ -284,13 +278,7 @@ int cmdReference(int argc, char** argv) {
     ro.analytic = a.flag("--analytic");
     ro.threads = unsigned(countOption(a, "--threads", 0, 1));
     pl::ReferenceFrame frame = pl::renderReference(scene, settings, ro);
-    std::vector<std::pair<std::string, std::function<void()>>> outputs;
-    if (a.has("--float"))
-        outputs.push_back({a.get("--float"), [&] { pl::writePfm(a.get("--float"), frame.color); }});
-    if (a.has("--out"))
-        outputs.push_back(
-            {a.get("--out"), [&] { pl::writePng(a.get("--out"), frame.color, a.flag("--srgb")); }});
-    writeOutputs(outputs);
+    writeFrameOutputs(a, frame.color);
     std::printf("%s\n", a.has("--float") ? a.get("--float").c_str() : a.get("--out").c_str());
     return 0;
 }
@@ -460,8 +448,8 @@ int cmdView(int argc, char** argv) {
         return 0;
     }
     Args a = parse(argc, argv,
-                   {"--size", "--interp", "--lighting", "--specular", "--camera", "--device", "--frames",
-                    "--screenshot", "--screenshot-dir", "--shaders", "--pipeline"},
+                   {"--size", "--interp", "--lighting", "--specular", "--camera", "--asset-root", "--device",
+                    "--frames", "--screenshot", "--screenshot-dir", "--shaders", "--pipeline"},
                    {"--validation", "--no-vsync", "--no-light-lists"});
     pl::ViewerOptions o;
     pl::FrameSettings f = frameSettings(a);
@@ -473,7 +461,7 @@ int cmdView(int argc, char** argv) {
     o.scenePath = a.positional.empty() ? "scenes/lab08.gltf" : a.positional[0];
     if (a.positional.empty() && !std::filesystem::exists(o.scenePath)) // started outside the source tree
         o.scenePath = std::string(PHONGLAB_SHADER_DIR) + "/../scenes/lab08.gltf";
-    o.load.cameraIndex = int(countOption(a, "--camera", -1, 0));
+    o.load = loadOptions(a);
     o.vsync = !a.flag("--no-vsync");
     o.frames = int(countOption(a, "--frames", 0, 1));
     o.screenshot = a.get("--screenshot");
@@ -507,8 +495,15 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "phonglab: %s: %s (see phonglab %s --help)\n", command.c_str(), e.what(),
                      command.c_str());
         return 2;
-    } catch (const std::exception& e) {
+    } catch (const pl::Error& e) {
         std::fprintf(stderr, "phonglab: %s\n", e.what());
+        return 1;
+    } catch (const std::bad_alloc&) {
+        // Every size a file declares is checked before it is allocated; this is the machine's own limit.
+        std::fprintf(stderr, "phonglab: %s: out of memory\n", command.c_str());
+        return 1;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "phonglab: %s: internal error (%s)\n", command.c_str(), e.what());
         return 1;
     }
 }

@@ -1,0 +1,40 @@
+#pragma once
+// Reading files that someone else wrote: scenes, the files they name, images given to `diff`, the pipeline
+// cache. Every size is checked against the bytes really there before anything is allocated, and a file a
+// scene names must lie inside the folder it is allowed to read from (docs/security.md).
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace pl {
+
+// The largest file phonglab reads whole: a scene, a buffer or image it names, an image given to `diff`.
+constexpr uint64_t kMaxInputFileBytes = uint64_t(1) << 30;
+
+// The bytes of a regular file of at most maxBytes. Throws pl::Error("PATH: problem") for a folder, a device,
+// a FIFO, a file over the limit or one that cannot be read; never blocks on a FIFO.
+std::vector<unsigned char> readUntrustedFile(const std::string& path, uint64_t maxBytes = kMaxInputFileBytes);
+
+// The folder that files named by a scene must lie in: `root` made absolute and with its links resolved.
+// Throws pl::Error when it does not exist.
+std::string confinementRoot(const std::string& root);
+
+// Resolves `reference` (already percent-decoded), as written in a scene that lies in `sceneDir`, to a path
+// inside `root`. Returns the resolved path, or sets `problem` to why it is refused: an absolute path, a URI
+// scheme such as `file:`, a `..` that leaves the root, a link that points out of it, a missing file.
+std::string resolveInside(const std::string& root, const std::string& sceneDir, const std::string& reference,
+                          std::string& problem);
+
+// Percent-decoding of a URI reference; false for a malformed escape or an encoded NUL.
+bool percentDecode(const std::string& in, std::string& out);
+
+// a * b and a + b, or false where they do not fit in 64 bits.
+inline bool mulFits(uint64_t a, uint64_t b, uint64_t& out) {
+    return !__builtin_mul_overflow(a, b, &out);
+}
+inline bool addFits(uint64_t a, uint64_t b, uint64_t& out) {
+    return !__builtin_add_overflow(a, b, &out);
+}
+
+} // namespace pl

@@ -1,0 +1,18 @@
+// libFuzzer target for the PNG and PFM readers of `phonglab diff`: any bytes in, an image or a pl::Error out.
+// Built by the `fuzz` preset (clang); run with tools/fuzz.sh image.
+#include "error.h"
+#include "image.h"
+
+#include <cstddef>
+#include <cstdint>
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    try {
+        pl::Image image = pl::decodeImage("fuzz", std::vector<unsigned char>(data, data + size));
+        volatile float sink = 0;
+        for (float v : image.rgb)
+            sink = sink + v;
+    } catch (const pl::Error&) {
+    }
+    return 0;
+}

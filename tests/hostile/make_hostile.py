@@ -1,0 +1,200 @@
+#!/usr/bin/env python3
+"""Writes the hostile scene files of tests/hostile/ and expected.txt, the one-line error each must give.
+
+Each file breaks one promise of docs/security.md, a few lines of JSON each (the deep ones are generated).
+`--check` fails when the committed files differ from what this script writes, as tools/make_scenes.py does.
+Run from anywhere: python3 tests/hostile/make_hostile.py [--check]
+"""
+import base64
+import json
+import struct
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+TRIANGLE = struct.pack("<9f", -1, -1, 0, 1, -1, 0, 0, 1, 0)  # 36 bytes
+DATA = "data:application/octet-stream;base64," + base64.b64encode(TRIANGLE).decode()
+
+
+def triangle(**changes):
+    """A valid one-triangle scene (no camera, no light), with top-level members replaced."""
+    doc = {
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
+        "bufferViews": [{"buffer": 0, "byteLength": 36}],
+        "buffers": [{"byteLength": 36, "uri": DATA}],
+    }
+    doc.update(changes)
+    return doc
+
+
+def sparse(count, sparse_count=1):
+    """POSITION as zeros plus sparse values; index and value views over the one buffer."""
+    buffer = struct.pack("<I", 0) + TRIANGLE[:12]  # one uint32 index, one VEC3 value
+    return triangle(
+        accessors=[{"componentType": 5126, "count": count, "type": "VEC3",
+                    "sparse": {"count": sparse_count,
+                               "indices": {"bufferView": 0, "componentType": 5125},
+                               "values": {"bufferView": 1}}}],
+        bufferViews=[{"buffer": 0, "byteLength": 4}, {"buffer": 0, "byteOffset": 4, "byteLength": 12}],
+        buffers=[{"byteLength": 16,
+                  "uri": "data:application/octet-stream;base64," + base64.b64encode(buffer).decode()}])
+
+
+ACC = "meshes[0].primitives[0].attributes.POSITION (accessors[0])"
+
+# (file, document or text, expected error after "phonglab: ")
+CASES = []
+
+
+def case(name, doc, error):
+    CASES.append((name, doc, error.replace("{f}", name)))
+
+
+# 1. Sizes that wrap or exceed the bytes present.
+case("sparse_count_wraps.gltf", sparse(6148914691236517206),
+     "{f}: " + ACC + ": count 6148914691236517206 overflows")
+case("sparse_count_over_count.gltf", sparse(3, sparse_count=4),
+     "{f}: " + ACC + " sparse.count: 4 is not in [1, count]")
+case("sparse_values_past_view.gltf", sparse(3, sparse_count=2),
+     "{f}: " + ACC + " sparse indices: 2 elements of 4 bytes are out of bounds of bufferViews[0]")
+case("accessor_offset_wraps.gltf",
+     triangle(accessors=[{"bufferView": 0, "byteOffset": 18446744073709551604, "componentType": 5126,
+                          "count": 3, "type": "VEC3"}]),
+     "{f}: " + ACC + ": 3 elements of 12 bytes are out of bounds of bufferViews[0]")
+case("view_offset_wraps.gltf",
+     triangle(bufferViews=[{"buffer": 0, "byteOffset": 18446744073709551608, "byteLength": 36}]),
+     "{f}: bufferViews[0]: is out of bounds of its buffer")
+case("view_stride_huge.gltf",
+     triangle(bufferViews=[{"buffer": 0, "byteLength": 36, "byteStride": 4611686018427387904}]),
+     "{f}: Invalid `byteStride' value. `byteStride' must be the multiple of 4 : 4611686018427387904")
+case("view_stride_over_252.gltf", triangle(bufferViews=[{"buffer": 0, "byteLength": 36, "byteStride": 256}]),
+     "{f}: Invalid `byteStride' value. `byteStride' must be the multiple of 4 : 256")
+case("count_2_28.gltf",
+     triangle(accessors=[{"bufferView": 0, "componentType": 5126, "count": 1 << 28, "type": "VEC3"}]),
+     "{f}: " + ACC + ": 268435456 elements of 12 bytes are out of bounds of bufferViews[0]")
+case("count_2_31_no_view.gltf",
+     triangle(accessors=[{"componentType": 5126, "count": 1 << 31, "type": "VEC3"}]),
+     "{f}: " + ACC + ": count 2147483648 without a bufferView exceeds the 36 bytes of the file's buffers")
+case("indices_count_wraps.gltf",
+     triangle(meshes=[{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+              accessors=[{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
+                         {"bufferView": 0, "componentType": 5125, "count": 18446744073709551615,
+                          "type": "SCALAR"}]),
+     "{f}: meshes[0].primitives[0]: brings the scene past 8388608 triangles, phonglab's limit")
+case("glb_length_past_end.glb",
+     b"glTF" + struct.pack("<III", 2, 1 << 30, 1 << 29) + b"JSON" + b"{}  ",
+     "{f}: GLB header: declares 1073741824 bytes, the file has 24")
+case("glb_chunk_past_end.glb",
+     b"glTF" + struct.pack("<III", 2, 24, 4000) + b"JSON" + b"{}  ",
+     "{f}: GLB chunk 0: declares 4000 bytes, past the end of the file")
+
+# 2. Files outside the scene's folder (escape/ is the scene's folder; secret.bin lies beside it).
+for name, uri, why in [
+        ("escape/dotdot.gltf", "../secret.bin", "leaves the scene's folder"),
+        ("escape/percent_dotdot.gltf", "..%2Fsecret.bin", "leaves the scene's folder"),
+        ("escape/deep_dotdot.gltf", "sub/../../secret.bin", "leaves the scene's folder"),
+        ("escape/file_scheme.gltf", "file:///etc/hostname", "is a URI with a scheme ('file:'), not a relative path"),
+        ("escape/absolute.gltf", "/etc/hostname", "is an absolute path"),
+        ("escape/percent_absolute.gltf", "%2Fetc%2Fhostname", "is an absolute path"),
+        ("escape/only_in_cwd.gltf", "only_in_cwd.bin", "does not exist in the scene's folder"),
+        ("escape/folder.gltf", ".", "is a folder, not a file"),
+        ("escape/bad_escape.gltf", "a%zz.bin", "has a malformed percent escape"),
+]:
+    case(name, triangle(buffers=[{"byteLength": 36, "uri": uri}]),
+         "{f}: buffers[0].uri: '" + uri + "' " + why)
+case("escape/image_dotdot.gltf", triangle(images=[{"uri": "../secret.png"}]),
+     "{f}: images[0].uri: '../secret.png' leaves the scene's folder")
+
+# 3. Nesting that would overflow a stack.
+deep_extras = "[" * 100000 + "]" * 100000
+case("json_deep_extras.gltf",
+     json.dumps(triangle(), indent=1)[:-2] + ',\n "extras": ' + deep_extras + "\n}\n",
+     "{f}: JSON: nests arrays and objects deeper than 64 levels")
+
+# 4. Not a tree.
+doubled = [{"children": [i + 1, i + 1]} for i in range(63)] + [{"mesh": 0}]
+case("children_doubled.gltf", triangle(nodes=doubled),
+     "{f}: nodes[1]: is listed twice among the children of nodes[0]")
+case("diamond.gltf",
+     triangle(nodes=[{"children": [1, 2]}, {"children": [3]}, {"children": [3]}, {"mesh": 0}]),
+     "{f}: nodes[3]: is the child of more than one parent (nodes[1] and nodes[2]); glTF requires a tree")
+case("cycle.gltf", triangle(nodes=[{"children": [1]}, {"children": [0], "mesh": 0}]),
+     "{f}: nodes[0]: is its own ancestor (a cycle)")
+case("root_with_parent.gltf",
+     triangle(scenes=[{"nodes": [0, 1]}], nodes=[{"children": [1]}, {"mesh": 0}]),
+     "{f}: nodes[1]: is a root of the scene but the child of nodes[0]")
+case("child_missing.gltf", triangle(nodes=[{"children": [7], "mesh": 0}]),
+     "{f}: nodes[0].children: node 7 does not exist")
+
+# 5. Not a scene at all.
+case("not_json.gltf", "# a comment\n", "{f}: JSON: is not valid JSON (syntax error at byte 1)")
+case("top_level_array.gltf", "[]\n", "{f}: JSON: the top level is not an object")
+
+
+def deep_chain(depth):
+    """A legal hierarchy `depth` nodes deep; every 100th node moves its child by 100/depth along x, so the
+    triangle at the end sits at x = 1, in front of a camera at (1, 0, 4)."""
+    nodes = [{"children": [i + 1]} for i in range(depth - 1)]
+    for i in range(0, depth - 1, 100):
+        nodes[i]["translation"] = [100.0 / depth, 0, 0]
+    nodes.append({"mesh": 0})
+    nodes.append({"camera": 0, "translation": [1, 0, 4]})
+    doc = triangle(nodes=nodes, scenes=[{"nodes": [0, depth]}],
+                   cameras=[{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1, "zfar": 100}}])
+    return doc
+
+
+LEGAL = [("deep_chain_10000.gltf", deep_chain(10000))]
+
+
+def render(doc):
+    if isinstance(doc, bytes):
+        return doc
+    if isinstance(doc, str):
+        return doc.encode()
+    return (json.dumps(doc, separators=(",", ":")) + "\n").encode()
+
+
+def expected_text():
+    lines = ["# hostile file<TAB>the one line phonglab must print after 'phonglab: ' (tests/test_hostile.py)"]
+    for name, _, error in CASES:
+        lines.append(name + "\t" + error)
+    return "\n".join(lines) + "\n"
+
+
+def outputs():
+    files = {name: render(doc) for name, doc, _ in CASES}
+    files.update({name: render(doc) for name, doc in LEGAL})
+    files["secret.bin"] = TRIANGLE
+    files["only_in_cwd.bin"] = TRIANGLE
+    files["escape/sub/.keep"] = b""
+    files["expected.txt"] = expected_text().encode()
+    return files
+
+
+def main():
+    check = "--check" in sys.argv[1:]
+    stale = []
+    for name, data in outputs().items():
+        path = HERE / name
+        if check:
+            if not path.exists() or path.read_bytes() != data:
+                stale.append(name)
+        else:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_bytes(data)
+    if stale:
+        print("tests/hostile is stale; run python3 tests/hostile/make_hostile.py: " + ", ".join(stale))
+        return 1
+    print(("checked " if check else "wrote ") + str(len(outputs())) + " files")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

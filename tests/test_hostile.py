@@ -1,0 +1,267 @@
+#!/usr/bin/env python3
+"""Hostile input, as a user runs it: every file in tests/hostile/expected.txt must fail with exactly its one
+line, exit status 1, no output file, in bounded memory; a legal 10,000-deep hierarchy must render right; files
+outside the scene's folder are never read; concurrent writers never lose an output; a bad pipeline cache costs
+a warning, never the command. docs/security.md lists the promises this checks.
+
+usage: test_hostile.py PHONGLAB SOURCE_DIR [--no-gpu]
+  --no-gpu: the sanitizer build: the load-only checks, through `phonglab reference` (no Vulkan driver)
+"""
+import os
+import resource
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+EXE = os.path.abspath(sys.argv[1])
+SRC = Path(sys.argv[2]).resolve()
+GPU = "--no-gpu" not in sys.argv[3:]
+HOSTILE = SRC / "tests" / "hostile"
+MAX_RSS_MIB = 200
+SANITIZED = not GPU  # AddressSanitizer's shadow memory makes RSS meaningless there
+results = {"passed": 0, "failed": 0}
+
+
+def run(args, cwd, env=None, timeout=60):
+    """Runs phonglab; returns (status, stdout, stderr, peak RSS in MiB, seconds)."""
+    start = time.monotonic()
+    proc = subprocess.Popen([EXE] + args, cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            stdin=subprocess.DEVNULL)
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, err = proc.communicate()
+        return None, out.decode(), err.decode() + "\n(timed out)", 0, timeout
+    # wait4 already happened inside communicate(); the children's peak is read per process below
+    seconds = time.monotonic() - start
+    return proc.returncode, out.decode(), err.decode(), 0, seconds
+
+
+def run_measured(args, cwd, env=None, timeout=60):
+    """Like run, with the child's own peak RSS (wait4's rusage)."""
+    start = time.monotonic()
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        os.chdir(cwd)
+        os.dup2(w, 2)
+        devnull = os.open(os.devnull, os.O_RDWR)
+        os.dup2(devnull, 0)
+        os.dup2(devnull, 1)
+        os.execve(EXE, [EXE] + args, env or os.environ)
+    os.close(w)
+    err = b""
+    deadline = start + timeout
+    with os.fdopen(r, "rb") as f:
+        err = f.read()
+    while True:
+        done, status, usage = os.wait4(pid, os.WNOHANG)
+        if done:
+            break
+        if time.monotonic() > deadline:
+            os.kill(pid, 9)
+            os.wait4(pid, 0)
+            return None, err.decode() + "(timed out)", 0, timeout
+        time.sleep(0.01)
+    return os.waitstatus_to_exitcode(status), err.decode(), usage.ru_maxrss / 1024.0, time.monotonic() - start
+
+
+def check(name, ok, detail=""):
+    if ok:
+        results["passed"] += 1
+        print("PASS " + name)
+    else:
+        results["failed"] += 1
+        print("FAIL " + name + ("\n     " + detail.replace("\n", "\n     ") if detail else ""))
+
+
+def frame_command(scene, out_dir):
+    if GPU:
+        return ["render", scene, "--size", "64x48", "--out", str(out_dir / "o.png"), "--float", str(out_dir / "o.pfm")]
+    return ["reference", scene, "--size", "16x12", "--float", str(out_dir / "o.pfm")]
+
+
+def expect_error(name, args, cwd, want, out_dir, env=None):
+    """Exit 1, exactly one line `phonglab: want`, nothing left in out_dir, bounded memory."""
+    status, err, rss, seconds = run_measured(args, cwd, env)
+    left = sorted(p.name for p in out_dir.iterdir()) if out_dir.exists() else []
+    problems = []
+    if status != 1:
+        problems.append("exit status %s, not 1" % status)
+    if err != "phonglab: " + want + "\n":
+        problems.append("stderr %r\n want %r" % (err, "phonglab: " + want + "\n"))
+    if left:
+        problems.append("left behind: " + ", ".join(left))
+    if not SANITIZED and rss > MAX_RSS_MIB:
+        problems.append("peak RSS %.0f MiB over %d MiB" % (rss, MAX_RSS_MIB))
+    check("%s (%.2f s, %.0f MiB)" % (name, seconds, rss), not problems, "\n".join(problems))
+
+
+def hostile_files(tmp):
+    out_dir = tmp / "out"
+    for line in (HOSTILE / "expected.txt").read_text().splitlines():
+        if line.startswith("#") or not line.strip():
+            continue
+        name, want = line.split("\t", 1)
+        out_dir.mkdir(exist_ok=True)
+        expect_error(name, frame_command(name, out_dir), HOSTILE, want, out_dir)
+        shutil.rmtree(out_dir)
+
+
+def deep_hierarchy(tmp):
+    name = "deep_chain_10000.gltf"
+    ref = tmp / "deep_ref.pfm"
+    status, _, err, _, seconds = run(["reference", name, "--size", "80x60", "--float", str(ref)], HOSTILE)
+    check("a legal 10,000-deep hierarchy loads (%.2f s)" % seconds, status == 0, err)
+    if not GPU or status != 0:
+        return
+    gpu = tmp / "deep_gpu.pfm"
+    status, _, err, _, _ = run(["render", name, "--size", "80x60", "--float", str(gpu), "--validation"], HOSTILE)
+    check("it renders with validation on", status == 0, err)
+    status, out, err, _, _ = run(["diff", str(gpu), str(ref), "--max-diff", "0.002", "--max-pixels", "8"], tmp)
+    check("and the GPU frame matches the reference", status == 0, out + err)
+
+
+def escapes_made_here(tmp):
+    """The cases whose files depend on where the test runs: absolute paths, links, the current folder."""
+    outside = tmp / "outside"
+    scenes = tmp / "scenes"
+    outside.mkdir()
+    scenes.mkdir()
+    secret = outside / "secret.bin"
+    secret.write_bytes((HOSTILE / "secret.bin").read_bytes())
+    template = (HOSTILE / "escape" / "absolute.gltf").read_text()
+    out_dir = tmp / "out"
+
+    def scene(name, uri):
+        (scenes / name).write_text(template.replace('"/etc/hostname"', '"' + uri + '"'))
+        return name
+
+    cases = [
+        (scene("abs.gltf", str(secret)), "buffers[0].uri: '%s' is an absolute path" % secret, []),
+        (scene("link.gltf", "link.bin"), "buffers[0].uri: 'link.bin' is a link that leaves the scene's folder", []),
+        (scene("cwd.gltf", "secret.bin"), "buffers[0].uri: 'secret.bin' does not exist in the scene's folder", []),
+    ]
+    (scenes / "link.bin").symlink_to(secret)
+    for name, want, extra in cases:
+        out_dir.mkdir(exist_ok=True)
+        # run from outside/, where a secret.bin lies: tinygltf's old fallback to the current folder found it
+        expect_error(name, frame_command(str(scenes / name), out_dir) + extra, outside, str(scenes / name) + ": " + want,
+                     out_dir)
+        shutil.rmtree(out_dir)
+
+    # --asset-root widens the root: a scene in scenes/ may then read ../outside/secret.bin, and no further.
+    scene("shared.gltf", "../outside/secret.bin")
+    status, _, err, _, _ = run(["reference", str(scenes / "shared.gltf"), "--size", "16x12", "--float",
+                                str(tmp / "shared.pfm"), "--asset-root", str(tmp)], tmp)
+    check("--asset-root lets a scene read a shared folder beside it", status == 0, err)
+    out_dir.mkdir(exist_ok=True)
+    expect_error("without --asset-root it may not", frame_command(str(scenes / "shared.gltf"), out_dir), tmp,
+                 str(scenes / "shared.gltf") + ": buffers[0].uri: '../outside/secret.bin' leaves the scene's folder",
+                 out_dir)
+    expect_error("a folder as SCENE", frame_command(str(scenes), out_dir), tmp,
+                 str(scenes) + ": is a folder, not a scene file", out_dir)
+    (tmp / "part.stl").write_text("solid x\nendsolid x\n")
+    expect_error("another format", frame_command(str(tmp / "part.stl"), out_dir), tmp,
+                 str(tmp / "part.stl") + ": '.stl' files are not read; phonglab reads .gltf, .glb and .obj scenes",
+                 out_dir)
+    shutil.rmtree(out_dir)
+
+
+def hostile_images(tmp):
+    good = tmp / "good.pfm"
+    good.write_bytes(b"PF\n1 1\n-1.0\n" + b"\0" * 12)
+    out_dir = tmp / "none"
+    out_dir.mkdir()
+    for name, data, want in [
+        ("claims_16000.pfm", b"PF\n16000 16000\n-1.0\n",
+         "PFM data is truncated (16000x16000 needs 3072000000 bytes, the file has 0)"),
+        ("claims_20000.pfm", b"PF\n20000 20000\n-1.0\n", "PFM size 20000x20000 is over 268435456 pixels"),
+        ("claims_65536.pfm", b"PF\n65536 65536\n-1.0\n", "PFM size 65536x65536 is over 268435456 pixels"),
+        ("no_header.pfm", b"PF\n", "malformed PFM header"),
+        ("huge.png", bytes.fromhex("89504e470d0a1a0a0000000d49484452") + (20000).to_bytes(4, "big") * 2 +
+         bytes.fromhex("0802000000"), "PNG size 20000x20000 is not in 1..268435456 pixels"),
+        ("truncated.png", bytes.fromhex("89504e470d0a1a0a0000000d49484452") + (64).to_bytes(4, "big") * 2 +
+         bytes.fromhex("0802000000"), "not a readable PNG (truncated or corrupt)"),
+    ]:
+        (tmp / name).write_bytes(data)
+        expect_error("diff " + name, ["diff", str(tmp / name), str(good)], tmp, str(tmp / name) + ": " + want, out_dir)
+    fifo = tmp / "fifo.pfm"
+    os.mkfifo(fifo)
+    expect_error("diff of a FIFO does not hang", ["diff", str(fifo), str(good)], tmp,
+                 str(fifo) + ": is not a regular file", out_dir)
+
+
+def concurrent_writers(tmp):
+    """Eight renders into one --out and --float, with four that fail on their --float at the same time."""
+    shared = tmp / "shared"
+    shared.mkdir()
+    lab = str(SRC / "scenes" / "lab08.gltf")
+    procs = []
+    for i in range(12):
+        pfm = str(shared / "out.pfm") if i < 8 else str(tmp / "missing-folder" / "out.pfm")
+        args = ["render", lab, "--size", "64x48", "--out", str(shared / "out.png"), "--float", pfm]
+        procs.append(subprocess.Popen([EXE] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE))
+    statuses = [p.wait(timeout=120) for p in procs]
+    errors = b"".join(p.stderr.read() for p in procs).decode()
+    check("eight concurrent writers all succeed", statuses[:8] == [0] * 8, errors)
+    check("the four that cannot write fail", statuses[8:] == [1] * 4, errors)
+    left = sorted(p.name for p in shared.iterdir())
+    check("and the outputs are there, whole, with no temporaries", left == ["out.pfm", "out.png"], str(left))
+    status, out, err, _, _ = run(["diff", str(shared / "out.pfm"), str(shared / "out.png"), "--max-diff", "0.003"], tmp)
+    check("both outputs hold the same complete frame", status == 0, out + err)
+
+
+def pipeline_cache(tmp):
+    cache_home = tmp / "cache"
+    cache = cache_home / "phonglab" / "pipelines.bin"
+    env = dict(os.environ, XDG_CACHE_HOME=str(cache_home))
+    lab = str(SRC / "scenes" / "lab08.gltf")
+    for name, make, warning in [
+        ("a FIFO", lambda: os.mkfifo(cache), "is not a regular file; the pipeline cache is ignored"),
+        ("/dev/zero", lambda: cache.symlink_to("/dev/zero"), "is not a regular file; the pipeline cache is ignored"),
+        ("garbage", lambda: cache.write_bytes(b"not a cache" * 10),
+         "not a Vulkan pipeline cache; it is ignored and will be rewritten"),
+        ("a 100 MiB file", lambda: os.truncate(open(cache, "wb").name, 100 << 20),
+         "is 100 MiB, over the limit of 64 MiB; the pipeline cache is ignored"),
+    ]:
+        shutil.rmtree(cache_home, ignore_errors=True)
+        cache.parent.mkdir(parents=True)
+        make()
+        status, _, err, _, seconds = run(["render", lab, "--size", "32x24", "--out", str(tmp / "c.png")], tmp, env,
+                                         timeout=60)
+        want = "phonglab: warning: %s: %s\n" % (cache, warning)
+        check("pipeline cache that is %s: a warning, then the frame (%.1f s)" % (name, seconds),
+              status == 0 and err == want, "status %s, stderr %r, want %r" % (status, err, want))
+
+
+def device_limits(tmp):
+    out_dir = tmp / "big"
+    out_dir.mkdir()
+    lab = str(SRC / "scenes" / "lab08.gltf")
+    status, err, _, _ = run_measured(["render", lab, "--size", "16384x16384", "--out", str(out_dir / "x.png"),
+                                      "--validation"], tmp)
+    lines = err.splitlines()
+    check("--size 16384x16384: one line naming the size, nothing leaked, nothing written",
+          status == 1 and len(lines) == 1 and lines[0].startswith("phonglab: --size 16384x16384: ") and
+          not list(out_dir.iterdir()), "status %s, stderr %r" % (status, err))
+
+
+def main():
+    with tempfile.TemporaryDirectory(prefix="phonglab-hostile-") as t:
+        tmp = Path(t)
+        for part in [hostile_files, deep_hierarchy, escapes_made_here, hostile_images] + \
+                ([concurrent_writers, pipeline_cache, device_limits] if GPU else []):
+            sub = tmp / part.__name__
+            sub.mkdir()
+            part(sub)
+    print("%d passed, %d failed" % (results["passed"], results["failed"]))
+    return 1 if results["failed"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
