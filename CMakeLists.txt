@@ -60,14 +60,18 @@ add_custom_command(
 add_library(phonglab_engine STATIC
   engine/compare.cpp
   engine/effects.cpp
+  engine/exposure.cpp
   engine/image.cpp
   engine/reference.cpp
   engine/renderer.cpp
   engine/gltf_source.cpp
+  engine/obj_scene.cpp
   engine/output_files.cpp
   engine/scene.cpp
+  engine/scene_defaults.cpp
   engine/text.cpp
   engine/tinygltf_impl.cpp
+  engine/tinyobjloader_impl.cpp
   engine/untrusted_file.cpp
   engine/vk_context.cpp
   engine/vk_resources.cpp
@@ -106,8 +110,10 @@ if(PHONGLAB_FUZZ)
     target_compile_options(${name} PRIVATE ${PHONGLAB_FUZZ_FLAGS})
     target_link_options(${name} PRIVATE ${PHONGLAB_FUZZ_FLAGS})
   endfunction()
-  phonglab_fuzz_target(phonglab_fuzz_scene tests/fuzz/scene_loader.cpp engine/scene.cpp engine/gltf_source.cpp
-                       engine/tinygltf_impl.cpp engine/untrusted_file.cpp)
+  set(PHONGLAB_LOADER_SOURCES engine/scene.cpp engine/scene_defaults.cpp engine/gltf_source.cpp engine/obj_scene.cpp
+                              engine/tinygltf_impl.cpp engine/tinyobjloader_impl.cpp engine/untrusted_file.cpp)
+  phonglab_fuzz_target(phonglab_fuzz_scene tests/fuzz/scene_loader.cpp ${PHONGLAB_LOADER_SOURCES})
+  phonglab_fuzz_target(phonglab_fuzz_obj tests/fuzz/obj_loader.cpp ${PHONGLAB_LOADER_SOURCES})
   phonglab_fuzz_target(phonglab_fuzz_image tests/fuzz/image_reader.cpp engine/image.cpp engine/untrusted_file.cpp
                        engine/output_files.cpp)
 endif()

@@ -1,4 +1,5 @@
 #include "compare.h"
+#include "exposure.h"
 #include "text.h"
 
 #include <algorithm>
@@ -44,11 +45,18 @@ Image compareSheet(Renderer& renderer, const Scene& scene, const FrameSettings& 
     const uint32_t W = settings.width, H = settings.height;
     const Interp order[3] = {Interp::Flat, Interp::Smooth, Interp::NoPerspective};
     Image panels[3];
+    std::vector<uint32_t> ids[3];
     for (int i = 0; i < 3; ++i) {
         FrameSettings s = settings;
         s.variant.interp = order[i];
-        panels[i] = renderFrame(renderer, scene, s).color;
+        GpuFrame frame = renderFrame(renderer, scene, s);
+        panels[i] = std::move(frame.color);
+        ids[i] = std::move(frame.ids);
     }
+    // One exposure for the three, taken from the smooth panel, so that they stay comparable.
+    const double scale = exposureScale({settings.autoExposure, settings.exposureEv}, panels[1], ids[1]);
+    for (int i = 0; i < 3; ++i)
+        exposeImage(panels[i], ids[i], scale);
     Image sheet(W * 3, H * 2);
     float text = std::max(12.0f, H / 16.0f);
     for (int i = 0; i < 3; ++i) {

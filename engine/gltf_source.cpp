@@ -57,6 +57,9 @@ void resolveExternalFiles(const GltfInput& in, const char* text, size_t size, Al
         doc = json::parse(text, text + size, keep);
     } catch (const json::parse_error& e) {
         fail(in, "JSON", "is not valid JSON (syntax error at byte " + std::to_string(e.byte) + ")");
+    } catch (
+        const json::exception&) { // out_of_range: a number past a double's range (the fuzzer's first find)
+        fail(in, "JSON", "holds a number outside the range of a double");
     }
     if (!doc.is_object()) fail(in, "JSON", "the top level is not an object");
     for (const char* kind : {"buffers", "images"}) {

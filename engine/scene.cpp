@@ -3,6 +3,8 @@
 #include "scene.h"
 #include "error.h"
 #include "gltf_source.h"
+#include "obj_scene.h"
+#include "scene_defaults.h"
 #include "untrusted_file.h"
 
 #include <glm/gtc/matrix_inverse.hpp>
@@ -274,6 +276,8 @@ glm::dmat4 localMatrix(const Checker& c, const tinygltf::Node& node, size_t inde
     return t * r * s;
 }
 
+} // namespace
+
 Material defaultMaterial() {
     Material m;
     m.name = "(default)";
@@ -282,7 +286,10 @@ Material defaultMaterial() {
     return m;
 }
 
-Material loadMaterial(const Checker& c, const tinygltf::Material& gm, size_t index) {
+namespace {
+
+Material loadMaterial(const Checker& c, const tinygltf::Material& gm, size_t index,
+                      std::vector<std::pair<std::string, std::string>>& warnings) {
     std::string element = indexed("materials", index);
     Material m;
     m.name = gm.name;
@@ -296,10 +303,29 @@ Material loadMaterial(const Checker& c, const tinygltf::Material& gm, size_t ind
         c.nonNegative(gm.emissiveFactor[i], element + ".emissiveFactor[" + std::to_string(i) + "]");
         m.emissive[int(i)] = gm.emissiveFactor[i];
     }
+    if (auto it = gm.extensions.find("KHR_materials_emissive_strength"); it != gm.extensions.end())
+        if (const tinygltf::Value* strength = member(it->second, "emissiveStrength")) {
+            double k = number(c, *strength,
+                              element + ".extensions.KHR_materials_emissive_strength.emissiveStrength");
+            c.nonNegative(k, element + ".extensions.KHR_materials_emissive_strength.emissiveStrength");
+            m.emissive *= k;
+        }
+    // Textures are not drawn yet: an emissive factor only scales its texture, and alone would paint the
+    // whole surface with it (DamagedHelmet's factor 1 turns it white), so it goes with the texture.
+    if (gm.emissiveTexture.index >= 0 && m.emissive != glm::dvec3(0.0)) {
+        m.emissive = glm::dvec3(0.0);
+        warnings.push_back({"emissive", element +
+                                            ": emissiveFactor only scales its emissiveTexture, which is not "
+                                            "drawn; no emission (and so for any other such material)"});
+    }
     m.ambient = m.diffuse;
     m.specular = glm::dvec3(0.5);
     m.shininess = 30.0;
     m.unlit = gm.extensions.count("KHR_materials_unlit") > 0;
+    for (const auto& [ext, value] : gm.extensions)
+        if (ext != "KHR_materials_unlit" && ext != "KHR_materials_emissive_strength")
+            warnings.push_back(
+                {ext, element + ": " + ext + " is not part of phonglab's material model; ignored"});
     if (const tinygltf::Value* phong = phongExtras(gm.extras)) {
         std::string p = element + ".extras.phong";
         if (const auto* v = member(*phong, "emissive")) m.emissive = nonNegativeVec3(c, *v, p + ".emissive");
@@ -571,15 +597,36 @@ std::string extensionOf(const std::string& path) {
 
 } // namespace
 
+namespace {
+
+// What the file did not say: the framing camera and, for a lit scene without lights, the default rig.
+void completeScene(Scene& scene, const LoadOptions& options) {
+    if (!scene.hasCamera) scene.camera = framingCamera(scene);
+    if (scene.lights.empty() && options.defaultLights && drawsLitMaterials(scene)) {
+        scene.lights = defaultLights(scene, scene.camera);
+        scene.defaultLights = true;
+        scene.warnings.push_back(scene.path + ": the file has no lights; phonglab's default key and fill "
+                                              "lights are used (--no-default-lights turns them off)");
+    }
+}
+
+} // namespace
+
 Scene loadScene(const std::string& path, const LoadOptions& options) {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a folder, not a scene file");
     const std::string ext = extensionOf(path);
-    if (ext != ".gltf" && ext != ".glb")
+    if (ext != ".gltf" && ext != ".glb" && ext != ".obj")
         throw Error(path + ": '" + ext + "' files are not read; phonglab reads .gltf, .glb and .obj scenes");
     std::vector<unsigned char> bytes = readUntrustedFile(path);
     std::string sceneDir = confinementRoot(std::filesystem::path(path).parent_path().string());
-    return loadSceneFromMemory(path, bytes.data(), bytes.size(), sceneDir, options);
+    if (ext != ".obj") return loadSceneFromMemory(path, bytes.data(), bytes.size(), sceneDir, options);
+    if (options.cameraIndex > 0)
+        throw Error(path + ": --camera " + std::to_string(options.cameraIndex) + ": an OBJ has no cameras");
+    Scene scene = loadObj(path, bytes, sceneDir,
+                          options.assetRoot.empty() ? sceneDir : confinementRoot(options.assetRoot));
+    completeScene(scene, options);
+    return scene;
 }
 
 Scene loadSceneFromMemory(const std::string& name, const unsigned char* data, size_t size,
@@ -589,20 +636,25 @@ Scene loadSceneFromMemory(const std::string& name, const unsigned char* data, si
     in.sceneDir = confinementRoot(baseDir);
     in.root = options.assetRoot.empty() ? in.sceneDir : confinementRoot(options.assetRoot);
     tinygltf::Model model = parseGltf(in, data, size);
-    return flatten(name, model, options);
+    Scene scene = flatten(name, model, options);
+    completeScene(scene, options);
+    return scene;
 }
 
 namespace {
 
 Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadOptions& options) {
     Checker c{path};
-    static const std::set<std::string> supported = {"KHR_lights_punctual", "KHR_materials_unlit"};
+    // KHR_texture_transform only moves textures, which are not drawn yet: a file that requires it still
+    // draws.
+    static const std::set<std::string> supported = {"KHR_lights_punctual", "KHR_materials_unlit",
+                                                    "KHR_materials_emissive_strength",
+                                                    "KHR_texture_transform"};
     for (const std::string& ext : model.extensionsRequired)
         if (!supported.count(ext)) c.fail("extensionsRequired", ext + " is not supported by phonglab");
 
     Scene scene;
     scene.path = path;
-    scene.camera = labCamera();
     std::set<std::string> warned;
     auto warnOnce = [&](const std::string& key, const std::string& text) {
         if (warned.insert(key).second) scene.warnings.push_back(path + ": " + text);
@@ -614,8 +666,11 @@ Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadO
         warnOnce("animations", "animations are outside phonglab's profile; ignored");
 
     scene.materials.reserve(model.materials.size() + 1);
+    std::vector<std::pair<std::string, std::string>> materialWarnings; // (what is ignored, the line)
     for (size_t i = 0; i < model.materials.size(); ++i)
-        scene.materials.push_back(loadMaterial(c, model.materials[i], i));
+        scene.materials.push_back(loadMaterial(c, model.materials[i], i, materialWarnings));
+    for (const auto& [key, text] : materialWarnings)
+        warnOnce(key, text);
     const uint32_t defaultMaterialIndex = uint32_t(scene.materials.size());
     scene.materials.push_back(defaultMaterial());
 

@@ -60,7 +60,8 @@ struct Scene {
     std::vector<Draw> draws;
     std::vector<AnalyticSphere> spheres;
     Camera camera;
-    bool hasCamera = false;
+    bool hasCamera = false;     // the file's own camera; otherwise the framing camera (scene_defaults.h)
+    bool defaultLights = false; // the file has no lights and phonglab's default rig was added
     glm::dvec3 ambient{0.25};
     std::vector<glm::dvec3> positions; // world space
     std::vector<glm::dvec3> normals;   // unit world normals, or zero where the file's normal was zero
@@ -73,8 +74,9 @@ struct Scene {
 };
 
 struct LoadOptions {
-    int cameraIndex = -1;  // -1: the first camera node of the default scene
-    std::string assetRoot; // the folder external files must lie in; empty: the scene's own folder
+    int cameraIndex = -1;      // -1: the first camera node of the default scene
+    std::string assetRoot;     // the folder external files must lie in; empty: the scene's own folder
+    bool defaultLights = true; // add the default key and fill lights to a lit scene whose file has none
 };
 
 // The most triangles a scene may hold after instancing (docs/security.md).
@@ -91,7 +93,10 @@ Scene loadSceneFromMemory(const std::string& name, const unsigned char* data, si
 // rings (smooth normals), for measuring what tessellation costs and how much error it leaves.
 Scene withTessellatedSpheres(const Scene& scene, uint32_t segments);
 
-// The lab's camera, used when the file has none.
+// The lab's camera: scenes/lab08.gltf carries it, and a scene without triangles gets it.
 Camera labCamera();
+
+// glTF's default material as the profile reads it (docs/scenes.md): white Kd and Ka.
+Material defaultMaterial();
 
 } // namespace pl

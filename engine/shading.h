@@ -26,6 +26,9 @@ struct FrameSettings {
     uint32_t msaa = 1;    // samples per pixel: 1 or 4
     bool display = false; // RGBA8 color without ids (the viewer, timing) instead of float color + ids
     glm::dvec3 background{0.0};
+    // --exposure (exposure.h): applied by the commands that write or show the frame, never by renderFrame.
+    bool autoExposure = false;
+    double exposureEv = 0.0;
 };
 
 const char* name(Interp v);

@@ -38,6 +38,13 @@ add_test(NAME hostile_inputs COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURC
 set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 600)
 add_test(NAME hostile_files_reproducible COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/hostile/make_hostile.py --check)
 
+# Models nobody here wrote, from ../shared (skipped when it is absent): framed, shaded, no validation message.
+if(NOT PHONGLAB_SANITIZE)
+  add_test(NAME real_models COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_real_models.py
+                                    $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(real_models PROPERTIES TIMEOUT 600)
+endif()
+
 # The committed scenes are what the generator writes.
 add_test(NAME scenes_reproducible COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/make_scenes.py --check)
 

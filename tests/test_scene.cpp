@@ -32,8 +32,8 @@ TEST(Scene, Lab08IsTheLabScene) {
     EXPECT_EQ(l.innerCone, 0.0);
     EXPECT_EQ(l.attenuation, glm::dvec3(0, 0, 1)); // glTF's inverse square by default
     EXPECT_EQ(s.ambient, glm::dvec3(0.25));
-    EXPECT_FALSE(s.hasCamera); // so the lab's camera is used
-    EXPECT_EQ(s.camera.position, glm::dvec3(0, 1.6, 2.5));
+    EXPECT_TRUE(s.hasCamera); // the lab's camera, written into the file
+    EXPECT_NEAR(glm::distance(s.camera.position, glm::dvec3(0, 1.6, 2.5)), 0, 1e-12);
     EXPECT_NEAR(s.camera.yfov, kPi / 3, 1e-12);
     // The camera looks down -Z pitched 15 degrees down.
     glm::dvec3 forward = -s.camera.rotation[2];
@@ -208,7 +208,12 @@ TEST(Scene, KhronosSampleModelsLoad) {
             EXPECT_EQ(maxY, 4.0) << "sparse substitution not applied";
         }
         if (entry.path().filename() == "AnimatedTriangle.gltf") {
-            EXPECT_EQ(s.warnings.size(), 1u);
+            // The animation is ignored, and the file has no lights: each said once.
+            ASSERT_EQ(s.warnings.size(), 2u);
+            EXPECT_NE(s.warnings[0].find("animations"), std::string::npos);
+            EXPECT_NE(s.warnings[1].find("default key and fill"), std::string::npos);
+            EXPECT_TRUE(s.defaultLights);
+            EXPECT_EQ(s.lights.size(), 2u);
         }
     }
     EXPECT_GE(loaded, 10);

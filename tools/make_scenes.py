@@ -245,8 +245,8 @@ def camera_node(g, name, eye, target, yfov=50.0, znear=0.05, zfar=100.0):
 # ---- scenes -----------------------------------------------------------------------------------------------------
 
 def lab08(offset=None):
-    """The lab's scene: a sphere, two rotated boxes, a floor, one spot light with a 30 degree cut-off. With an
-    offset, everything (and the lab's camera, then explicit) sits under one node translated that far."""
+    """The lab's scene: a sphere, two rotated boxes, a floor, one spot light with a 30 degree cut-off, the lab's
+    camera. With an offset, everything sits under one node translated that far."""
     g = Gltf()
     root = g.node("world offset", translation=offset) if offset else None
     gray = g.material("lab gray", kd=(0.5, 0.5, 0.5), phong={
@@ -268,10 +268,10 @@ def lab08(offset=None):
     g.node("floor", floor, parent=root)
     spot = g.light("lab spot", "spot", (1, 1, 1), 1.0, outer=math.radians(30))
     g.node("spot light", translation=(0, 1, 1), rotation=DOWN, light=spot, parent=root)
-    if offset:
-        cam = g.camera(60.0, 0.01, 200.0)
-        g.node("lab camera", camera=cam, translation=(0, 1.6, 2.5), rotation=quat_axis_angle((1, 0, 0), -15),
-               parent=root)
+    # The lab's camera, explicit: a file without a camera gets the framing camera instead.
+    cam = g.camera(60.0, 0.01, 200.0)
+    g.node("lab camera", camera=cam, translation=(0, 1.6, 2.5), rotation=quat_axis_angle((1, 0, 0), -15),
+           parent=root)
     g.ambient((0.25, 0.25, 0.25))
     return g
 

@@ -3,6 +3,7 @@
 #include "compare.h"
 #include "effects.h"
 #include "error.h"
+#include "exposure.h"
 #include "image.h"
 #include "output_files.h"
 #include "reference.h"
@@ -45,9 +46,11 @@ const char* kFrameOptions = R"(  --size WxH                 output size (default
   --specular blinn|phong     reflection model (default blinn)
   --camera INDEX             the INDEX-th camera node of the default scene (default 0, the first)
   --asset-root DIR           files the scene names may lie anywhere in DIR (default: the scene's folder)
+  --no-default-lights        a file without lights stays unlit but for the ambient term (default: key + fill)
   --pipeline specialized|uber  compile out what the scene does not use (default), or one pipeline for all
   --precision float32|float16|float64  the GPU's lighting arithmetic (default float32)
   --background R,G,B         clear color in linear RGB (default 0,0,0)
+  --exposure EV|auto         scale the color by 2^EV, or by a scale from the frame itself (default 0: none)
   --srgb                     encode the PNG with the sRGB transfer function (default: none, as the lab)
 )";
 
@@ -168,6 +171,14 @@ pl::FrameSettings frameSettings(const Args& a) {
             throw Usage("--pipeline: '" + p + "' is not specialized or uber");
         f.uber = p == "uber";
     }
+    if (a.has("--exposure")) {
+        auto e = pl::parseExposure(a.get("--exposure"));
+        if (!e)
+            throw Usage("--exposure: '" + a.get("--exposure") +
+                        "' is not auto or a number of stops in [-64, 64]");
+        f.autoExposure = e->automatic;
+        f.exposureEv = e->ev;
+    }
     if (a.has("--background")) {
         double r, g, b;
         char extra;
@@ -182,6 +193,7 @@ pl::LoadOptions loadOptions(const Args& a) {
     pl::LoadOptions o;
     o.cameraIndex = int(countOption(a, "--camera", -1, 0));
     o.assetRoot = a.get("--asset-root");
+    o.defaultLights = !a.flag("--no-default-lights");
     return o;
 }
 
@@ -221,17 +233,19 @@ template <class Work> auto withRenderer(const Args& a, const pl::Scene& scene, W
     }
 }
 
-// The frame commands' image outputs, all written or none (output_files.h).
-void writeFrameOutputs(const Args& a, const pl::Image& color) {
+// The frame commands' image outputs, exposed (exposure.h) and all written or none (output_files.h).
+void writeFrameOutputs(const Args& a, const pl::FrameSettings& settings, pl::Image color,
+                       const std::vector<uint32_t>& ids) {
+    pl::exposeImage(color, ids, pl::exposureScale({settings.autoExposure, settings.exposureEv}, color, ids));
     std::vector<pl::OutputFile> outputs;
     if (a.has("--out")) outputs.push_back({a.get("--out"), pl::encodePng(color, a.flag("--srgb"))});
     if (a.has("--float")) outputs.push_back({a.get("--float"), pl::encodePfm(color)});
     pl::writeFilesAtomically(outputs);
 }
 
-const std::vector<std::string> kFrameValued = {"--size",   "--interp",     "--lighting",   "--specular",
-                                               "--camera", "--asset-root", "--background", "--out",
-                                               "--float",  "--device",     "--pipeline",   "--precision"};
+const std::vector<std::string> kFrameValued = {
+    "--size", "--interp", "--lighting", "--specular", "--camera",    "--asset-root", "--background",
+    "--out",  "--float",  "--device",   "--pipeline", "--precision", "--exposure"};
 
 int cmdRender(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
@@ -242,7 +256,7 @@ int cmdRender(int argc, char** argv) {
                     kFrameOptions, kDeviceOptions);
         return 0;
     }
-    Args a = parse(argc, argv, kFrameValued, {"--validation", "--srgb"});
+    Args a = parse(argc, argv, kFrameValued, {"--validation", "--srgb", "--no-default-lights"});
     if (!a.has("--out") && !a.has("--float")) throw Usage("needs --out F.png or --float F.pfm");
     pl::FrameSettings settings = frameSettings(a);
     pl::Scene scene = loadFor(a);
@@ -250,7 +264,7 @@ int cmdRender(int argc, char** argv) {
     pl::GpuFrame frame =
         withRenderer(a, scene, [&](pl::Renderer& r) { return pl::renderFrame(r, scene, settings); });
 
-    writeFrameOutputs(a, frame.color);
+    writeFrameOutputs(a, settings, std::move(frame.color), frame.ids);
     std::printf("%s\n", a.has("--out") ? a.get("--out").c_str() : a.get("--float").c_str());
     return 0;
 }
@@ -270,7 +284,7 @@ int cmdReference(int argc, char** argv) {
     }
     std::vector<std::string> valued = kFrameValued;
     valued.push_back("--threads");
-    Args a = parse(argc, argv, valued, {"--analytic", "--srgb"});
+    Args a = parse(argc, argv, valued, {"--analytic", "--srgb", "--no-default-lights"});
     if (!a.has("--out") && !a.has("--float")) throw Usage("needs --float F.pfm or --out F.png");
     pl::FrameSettings settings = frameSettings(a);
     pl::Scene scene = loadFor(a);
@@ -278,7 +292,7 @@ int cmdReference(int argc, char** argv) {
     ro.analytic = a.flag("--analytic");
     ro.threads = unsigned(countOption(a, "--threads", 0, 1));
     pl::ReferenceFrame frame = pl::renderReference(scene, settings, ro);
-    writeFrameOutputs(a, frame.color);
+    writeFrameOutputs(a, settings, std::move(frame.color), frame.ids);
     std::printf("%s\n", a.has("--float") ? a.get("--float").c_str() : a.get("--out").c_str());
     return 0;
 }
@@ -365,7 +379,7 @@ int cmdCompare(int argc, char** argv) {
             kFrameOptions, kDeviceOptions);
         return 0;
     }
-    Args a = parse(argc, argv, kFrameValued, {"--validation", "--srgb"});
+    Args a = parse(argc, argv, kFrameValued, {"--validation", "--srgb", "--no-default-lights"});
     if (!a.has("--out")) throw Usage("needs --out F.png");
     if (a.has("--interp")) throw Usage("--interp does not apply: compare shows all three");
     pl::FrameSettings settings = frameSettings(a);
@@ -450,7 +464,7 @@ int cmdView(int argc, char** argv) {
     Args a = parse(argc, argv,
                    {"--size", "--interp", "--lighting", "--specular", "--camera", "--asset-root", "--device",
                     "--frames", "--screenshot", "--screenshot-dir", "--shaders", "--pipeline"},
-                   {"--validation", "--no-vsync", "--no-light-lists"});
+                   {"--validation", "--no-vsync", "--no-light-lists", "--no-default-lights"});
     pl::ViewerOptions o;
     pl::FrameSettings f = frameSettings(a);
     o.variant = f.variant;

@@ -11,7 +11,7 @@ packages=(
   # shaders: glslang as a library, plus the command-line tools the tests use
   glslang-dev glslang-tools spirv-tools
   # libraries
-  libglfw3-dev libglm-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libimgui-dev libgtest-dev
+  libglfw3-dev libglm-dev libtinygltf-dev libtinyobjloader-dev nlohmann-json3-dev libstb-dev libimgui-dev libgtest-dev
   # labels on images
   fonts-dejavu-core
   # window tests: a virtual X server and real key events

@@ -2,6 +2,7 @@
 // leak or a sanitizer report. tinygltf's implementation is compiled into the target, instrumented. Built by
 // the `fuzz` preset (clang); run with tools/fuzz.sh scene.
 #include "error.h"
+#include "touch_scene.h"
 #include "scene.h"
 
 #include <cstddef>
@@ -25,12 +26,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     static const std::string baseDir = sceneFolder();
     try {
         pl::Scene scene = pl::loadSceneFromMemory("fuzz.gltf", data, size, baseDir);
-        // Touch what the renderers read, so that bad data cannot hide behind an unused field.
-        volatile double sink = 0;
-        for (const auto& p : scene.positions)
-            sink = sink + p.x + p.y + p.z;
-        for (const auto& d : scene.draws)
-            sink = sink + double(scene.materials.at(d.material).shininess);
+        touchScene(scene);
     } catch (const pl::Error&) {
     }
     return 0;

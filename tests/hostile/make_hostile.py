@@ -135,6 +135,27 @@ case("child_missing.gltf", triangle(nodes=[{"children": [7], "mesh": 0}]),
 # 5. Not a scene at all.
 case("not_json.gltf", "# a comment\n", "{f}: JSON: is not valid JSON (syntax error at byte 1)")
 case("top_level_array.gltf", "[]\n", "{f}: JSON: the top level is not an object")
+# Found by tools/fuzz.sh scene: nlohmann's parser throws out_of_range (not parse_error) for this.
+case("json_number_overflow.gltf", '{"asset": {"version": "2.0"}, "scenes": [{"extras": 1e3088}]}\n',
+     "{f}: JSON: holds a number outside the range of a double")
+
+
+# 6. OBJ: indices out of range, numbers that are not finite, a .mtl outside the folder.
+TRI_OBJ = "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
+case("obj_index_out_of_range.obj", TRI_OBJ + "f 1 2 4\n",
+     "{f}: group '' face 1: vertex index 4 is out of range 1..3")
+case("obj_negative_index.obj", TRI_OBJ + "f -1 -2 -7\n",
+     "{f}: group '' face 1: vertex index -3 is out of range 1..3")
+case("obj_normal_out_of_range.obj", TRI_OBJ + "vn 0 0 1\nf 1//1 2//1 3//2\n",
+     "{f}: group '' face 1: normal index 2 is out of range 1..1")
+case("obj_infinite.obj", "v 1e999 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "{f}: v 1: is not finite")
+case("escape/obj_mtl_dotdot.obj", "mtllib ../secret.mtl\n" + TRI_OBJ + "f 1 2 3\n",
+     "{f}: mtllib '../secret.mtl' leaves the scene's folder")
+case("escape/obj_mtl_absolute.obj", "mtllib /etc/hostname\n" + TRI_OBJ + "f 1 2 3\n",
+     "{f}: mtllib '/etc/hostname' is an absolute path")
+case("obj_negative_kd.obj", "mtllib negative_kd.mtl\nusemtl m\n" + TRI_OBJ + "f 1 2 3\n",
+     "{f}: material 'm' Kd: component 1 is negative or not finite")
+EXTRA_FILES = {"negative_kd.mtl": b"newmtl m\nKd 0.5 -1 0.5\n", "secret.mtl": b"newmtl m\nKd 1 0 0\n"}
 
 
 def deep_chain(depth):
@@ -171,6 +192,7 @@ def expected_text():
 def outputs():
     files = {name: render(doc) for name, doc, _ in CASES}
     files.update({name: render(doc) for name, doc in LEGAL})
+    files.update(EXTRA_FILES)
     files["secret.bin"] = TRIANGLE
     files["only_in_cwd.bin"] = TRIANGLE
     files["escape/sub/.keep"] = b""
