@@ -72,7 +72,7 @@ Image readPfm(const std::string& path, const std::vector<unsigned char>& bytes) 
 Image readPng(const std::string& path, const std::vector<unsigned char>& bytes) {
     // The size from the IHDR chunk that must come first, checked before stb_image allocates for it.
     static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    if (bytes.size() < 24 || std::memcmp(bytes.data(), signature, 8) != 0 ||
+    if (bytes.size() < 26 || std::memcmp(bytes.data(), signature, 8) != 0 ||
         std::memcmp(&bytes[12], "IHDR", 4) != 0)
         throw Error(path + ": not a PNG or PFM image");
     auto be32 = [&](size_t at) {
@@ -83,6 +83,16 @@ Image readPng(const std::string& path, const std::vector<unsigned char>& bytes) 
     if (w == 0 || h == 0 || w * h > kMaxReadPixels)
         throw Error(path + ": PNG size " + std::to_string(w) + "x" + std::to_string(h) + " is not in 1.." +
                     std::to_string(kMaxReadPixels) + " pixels");
+    // Deflate packs at most 1032 bytes into one, so the pixels a file can really hold are bounded by its
+    // size; stb_image would otherwise allocate for the header's claim first (the image fuzzer's find).
+    static const int channelsOf[7] = {1, 0, 3, 1, 2, 0, 4}; // by PNG color type
+    const unsigned bitDepth = bytes[24], colorType = bytes[25];
+    const uint64_t channels = colorType < 7 && channelsOf[colorType] ? uint64_t(channelsOf[colorType]) : 4;
+    const uint64_t rawBytes = h * (1 + (w * channels * std::max(bitDepth, 1u) + 7) / 8);
+    if (rawBytes > 1032 * uint64_t(bytes.size()) + 65536)
+        throw Error(path + ": PNG size " + std::to_string(w) + "x" + std::to_string(h) + " needs " +
+                    std::to_string(rawBytes) + " bytes of pixels, more than its " +
+                    std::to_string(bytes.size()) + " bytes can hold compressed");
     if (bytes.size() > size_t(std::numeric_limits<int>::max()))
         throw Error(path + ": PNG file is over 2 GiB");
     int width = 0, height = 0, n = 0;
