@@ -345,9 +345,17 @@ int cmdInfo(int argc, char** argv) {
     if (a.positional.size() > 1) throw Usage("takes at most one SCENE");
     if (a.positional.size() == 1) {
         pl::Scene scene = loadFor(a);
-        std::printf("scene %s: %zu triangles, %zu materials\neffects:\n%s", a.positional[0].c_str(),
-                    scene.triangleCount(), scene.materials.size() - 1,
-                    pl::describe(pl::effectsOf(scene)).c_str());
+        std::printf("scene %s: %zu triangles, %zu materials\n", a.positional[0].c_str(),
+                    scene.triangleCount(), scene.materials.size() - 1);
+        std::printf("camera: %s\n",
+                    scene.hasCamera ? "the file's" : "the framing camera (the file has none)");
+        std::printf("lights:%s\n", scene.defaultLights ? " phonglab's default rig (the file has none)" : "");
+        for (const pl::Light& l : scene.lights)
+            std::printf("  %s: %s\n", l.name.c_str(),
+                        l.type == pl::LightType::Point  ? "point"
+                        : l.type == pl::LightType::Spot ? "spot"
+                                                        : "directional");
+        std::printf("effects:\n%s", pl::describe(pl::effectsOf(scene)).c_str());
     }
     std::printf("devices:\n");
     for (const pl::DeviceInfo& d : pl::listDevices())
