@@ -72,6 +72,33 @@ Material material(const std::string& name, const tinyobj::material_t& m, std::ve
     return out;
 }
 
+// The text without its `vw` (skin weight) lines, which phonglab does not use and which tinyobjloader casts to
+// int without a range check (undefined behaviour for 2.4e24, the OBJ fuzzer's find).
+std::string withoutSkinWeights(const std::string& name, const std::vector<unsigned char>& bytes,
+                               std::vector<std::string>& warnings) {
+    std::string text;
+    text.reserve(bytes.size());
+    bool dropped = false;
+    for (size_t start = 0; start < bytes.size();) {
+        size_t end = start;
+        while (end < bytes.size() && bytes[end] != '\n')
+            ++end;
+        size_t first = start;
+        while (first < end && (bytes[first] == ' ' || bytes[first] == '\t'))
+            ++first;
+        bool skinWeight = end - first >= 3 && bytes[first] == 'v' && bytes[first + 1] == 'w' &&
+                          (bytes[first + 2] == ' ' || bytes[first + 2] == '\t');
+        if (skinWeight)
+            dropped = true;
+        else
+            text.append(reinterpret_cast<const char*>(bytes.data()) + start, end - start);
+        text += '\n';
+        start = end + 1;
+    }
+    if (dropped) warnings.push_back(name + ": vw (skin weight) lines are ignored");
+    return text;
+}
+
 glm::dvec3 vec3At(const std::vector<tinyobj::real_t>& values, size_t i) {
     return glm::dvec3(values[3 * i], values[3 * i + 1], values[3 * i + 2]);
 }
@@ -92,7 +119,7 @@ Scene loadObj(const std::string& name, const std::vector<unsigned char>& bytes, 
     std::vector<tinyobj::shape_t> shapes;
     std::vector<tinyobj::material_t> materials;
     std::string warn, err;
-    std::istringstream text(std::string(bytes.begin(), bytes.end()));
+    std::istringstream text(withoutSkinWeights(name, bytes, scene.warnings));
     bool ok =
         tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &text, &reader, /*triangulate=*/true,
                          /*default_vcols_fallback=*/false);

@@ -126,6 +126,13 @@ def deep_hierarchy(tmp):
     check("and the GPU frame matches the reference", status == 0, out + err)
 
 
+def legal_obj(tmp):
+    status, _, err, _, _ = run(["reference", "obj_vw_huge.obj", "--size", "16x12", "--float", str(tmp / "vw.pfm")],
+                               HOSTILE)
+    want = "phonglab: warning: obj_vw_huge.obj: vw (skin weight) lines are ignored"
+    check("an OBJ with a huge vw line loads, its weights ignored with a warning", status == 0 and want in err, err)
+
+
 def escapes_made_here(tmp):
     """The cases whose files depend on where the test runs: absolute paths, links, the current folder."""
     outside = tmp / "outside"
@@ -258,7 +265,7 @@ def device_limits(tmp):
 def main():
     with tempfile.TemporaryDirectory(prefix="phonglab-hostile-") as t:
         tmp = Path(t)
-        for part in [hostile_files, deep_hierarchy, escapes_made_here, hostile_images] + \
+        for part in [hostile_files, deep_hierarchy, legal_obj, escapes_made_here, hostile_images] + \
                 ([concurrent_writers, pipeline_cache, device_limits] if GPU else []):
             sub = tmp / part.__name__
             sub.mkdir()

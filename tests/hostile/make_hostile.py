@@ -171,7 +171,9 @@ def deep_chain(depth):
     return doc
 
 
-LEGAL = [("deep_chain_10000.gltf", deep_chain(10000))]
+# Found by tools/fuzz.sh obj: tinyobjloader casts a `vw` weight's joint id to int unchecked (UB for 2.4e24).
+LEGAL = [("deep_chain_10000.gltf", deep_chain(10000)),
+         ("obj_vw_huge.obj", TRI_OBJ + "vw 1 2.4e24 1\nf 1 2 3\n")]
 
 
 def render(doc):
