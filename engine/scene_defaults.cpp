@@ -8,17 +8,27 @@
 namespace pl {
 namespace {
 constexpr double kDegree = 3.14159265358979323846 / 180.0;
+
+struct Box {
+    glm::dvec3 lo{INFINITY}, hi{-INFINITY};
+    glm::dvec3 center() const { return 0.5 * (lo + hi); }
+};
+
+Box boundsOf(const Scene& scene) {
+    Box b;
+    for (const glm::dvec3& p : scene.positions) {
+        b.lo = glm::min(b.lo, p);
+        b.hi = glm::max(b.hi, p);
+    }
+    return b;
+}
 } // namespace
 
 Camera framingCamera(const Scene& scene) {
     if (scene.positions.empty()) return labCamera();
-    glm::dvec3 lo(INFINITY), hi(-INFINITY);
-    for (const glm::dvec3& p : scene.positions) {
-        lo = glm::min(lo, p);
-        hi = glm::max(hi, p);
-    }
-    const glm::dvec3 center = 0.5 * (lo + hi);
-    const double radius = std::max(0.5 * glm::length(hi - lo), 1e-9);
+    const Box box = boundsOf(scene);
+    const glm::dvec3 center = box.center();
+    const double radius = std::max(0.5 * glm::length(box.hi - box.lo), 1e-9);
 
     Camera cam;
     cam.yfov = 45.0 * kDegree;
@@ -50,12 +60,7 @@ Camera framingCamera(const Scene& scene) {
 
 std::vector<Light> defaultLights(const Scene& scene, const Camera& camera) {
     const glm::dvec3 right = camera.rotation[0], up = camera.rotation[1], back = camera.rotation[2];
-    glm::dvec3 lo(INFINITY), hi(-INFINITY);
-    for (const glm::dvec3& p : scene.positions) {
-        lo = glm::min(lo, p);
-        hi = glm::max(hi, p);
-    }
-    const glm::dvec3 center = scene.positions.empty() ? glm::dvec3(0.0) : 0.5 * (lo + hi);
+    const glm::dvec3 center = scene.positions.empty() ? glm::dvec3(0.0) : boundsOf(scene).center();
     const double reach = glm::length(camera.position - center) * 2.0;
     // The key is a point light, so that even one flat face is shaded across (N.L and the highlight vary);
     // unattenuated, so that its brightness does not depend on the scene's units.

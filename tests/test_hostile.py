@@ -26,7 +26,7 @@ results = {"passed": 0, "failed": 0}
 
 
 def run(args, cwd, env=None, timeout=60):
-    """Runs phonglab; returns (status, stdout, stderr, peak RSS in MiB, seconds)."""
+    """Runs phonglab; returns (status, stdout, stderr, 0, seconds); run_measured has the peak RSS."""
     start = time.monotonic()
     proc = subprocess.Popen([EXE] + args, cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             stdin=subprocess.DEVNULL)
@@ -36,7 +36,6 @@ def run(args, cwd, env=None, timeout=60):
         proc.kill()
         out, err = proc.communicate()
         return None, out.decode(), err.decode() + "\n(timed out)", 0, timeout
-    # wait4 already happened inside communicate(); the children's peak is read per process below
     seconds = time.monotonic() - start
     return proc.returncode, out.decode(), err.decode(), 0, seconds
 
