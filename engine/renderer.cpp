@@ -493,7 +493,7 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
     gpu::FrameData frame{};
     frame.viewProj =
         gpu::mat4(viewProjection(camera, r.origin, double(settings.width) / double(settings.height)));
-    frame.camera = v4(camera.position - r.origin);
+    frame.camera = v4(camera.position - r.origin, settings.display ? settings.displayScale : 1.0);
     frame.ambient = v4(scene.ambient);
     frame.options =
         gpu::ivec4(int(scene.lights.size()),

@@ -340,6 +340,15 @@ Material loadMaterial(const Checker& c, const tinygltf::Material& gm, size_t ind
     return m;
 }
 
+void setCone(const Checker& c, Light& l, double inner, double outer, const std::string& element) {
+    c.nonNegative(inner, element + ".innerConeAngle");
+    c.nonNegative(outer, element + ".outerConeAngle");
+    if (outer > kPi / 2) c.fail(element + ".outerConeAngle", std::to_string(outer) + " is greater than pi/2");
+    if (inner > outer) c.fail(element + ".innerConeAngle", "is greater than outerConeAngle");
+    l.innerCone = inner;
+    l.outerCone = outer;
+}
+
 Light loadLight(const Checker& c, const tinygltf::Light& gl, size_t index, const glm::dmat4& world,
                 const std::string& nodeElement) {
     std::string element = indexed("lights", index);
@@ -364,21 +373,23 @@ Light loadLight(const Checker& c, const tinygltf::Light& gl, size_t index, const
         c.fail(element + ".type", "'" + gl.type + "' is not point, spot or directional");
     c.nonNegative(gl.range, element + ".range");
     l.range = l.type == LightType::Directional ? 0.0 : gl.range;
-    if (l.type == LightType::Spot) {
-        l.innerCone = gl.spot.innerConeAngle;
-        l.outerCone = gl.spot.outerConeAngle;
-        c.nonNegative(l.innerCone, element + ".spot.innerConeAngle");
-        c.nonNegative(l.outerCone, element + ".spot.outerConeAngle");
-        if (l.outerCone > kPi / 2)
-            c.fail(element + ".spot.outerConeAngle", std::to_string(l.outerCone) + " is greater than pi/2");
-        if (l.innerCone > l.outerCone)
-            c.fail(element + ".spot.innerConeAngle", "is greater than outerConeAngle");
-    }
+    if (l.type == LightType::Spot)
+        setCone(c, l, gl.spot.innerConeAngle, gl.spot.outerConeAngle, element + ".spot");
     if (const tinygltf::Value* phong = phongExtras(gl.extras)) {
         if (const auto* v = member(*phong, "attenuation")) {
             l.attenuation = nonNegativeVec3(c, *v, element + ".extras.phong.attenuation");
             if (l.attenuation == glm::dvec3(0.0))
                 c.fail(element + ".extras.phong.attenuation", "is all zero [0, 0, 0]");
+        }
+        // A point light may carry the cone it gets when the viewer's F turns it into a spot (docs/scenes.md).
+        if (const auto* cone = member(*phong, "spot"); cone && l.type == LightType::Point) {
+            std::string coneElement = element + ".extras.phong.spot";
+            if (!cone->IsObject()) c.fail(coneElement, "is not an object");
+            auto angle = [&](const char* name, double fallback) {
+                const auto* a = member(*cone, name);
+                return a ? number(c, *a, coneElement + "." + name) : fallback;
+            };
+            setCone(c, l, angle("innerConeAngle", 0.0), angle("outerConeAngle", kPi / 4), coneElement);
         }
     }
     l.position = glm::dvec3(world[3]);
@@ -572,6 +583,13 @@ Scene withTessellatedSpheres(const Scene& scene, uint32_t segments) {
     return out;
 }
 
+void toggleSpot(Light& light) {
+    if (light.type == LightType::Point)
+        light.type = LightType::Spot;
+    else if (light.type == LightType::Spot)
+        light.type = LightType::Point;
+}
+
 Camera labCamera() {
     Camera cam;
     cam.position = glm::dvec3(0.0, 1.6, 2.5);
@@ -602,6 +620,9 @@ namespace {
 // What the file did not say: the framing camera and, for a lit scene without lights, the default rig.
 void completeScene(Scene& scene, const LoadOptions& options) {
     if (!scene.hasCamera) scene.camera = framingCamera(scene);
+    if (options.toggleSpots)
+        for (Light& l : scene.lights)
+            toggleSpot(l);
     if (scene.lights.empty() && options.defaultLights && drawsLitMaterials(scene)) {
         scene.lights = defaultLights(scene, scene.camera);
         scene.defaultLights = true;

@@ -77,6 +77,7 @@ struct LoadOptions {
     int cameraIndex = -1;      // -1: the first camera node of the default scene
     std::string assetRoot;     // the folder external files must lie in; empty: the scene's own folder
     bool defaultLights = true; // add the default key and fill lights to a lit scene whose file has none
+    bool toggleSpots = false;  // start each of the file's lights as the viewer's F makes it (toggleSpot)
 };
 
 // The most triangles a scene may hold after instancing (docs/security.md).
@@ -92,6 +93,11 @@ Scene loadSceneFromMemory(const std::string& name, const unsigned char* data, si
 // The scene with every analytic sphere's mesh replaced by a UV sphere of `segments` around and segments / 2
 // rings (smooth normals), for measuring what tessellation costs and how much error it leaves.
 Scene withTessellatedSpheres(const Scene& scene, uint32_t segments);
+
+// F in the viewer, and the lab's two states: a point light becomes a spot with the cone it carries (the glTF
+// default, or extras.phong.spot), and a spot becomes a point light that keeps its cone for the next toggle.
+// Directional lights stay as they are.
+void toggleSpot(Light& light);
 
 // The lab's camera: scenes/lab08.gltf carries it, and a scene without triangles gets it.
 Camera labCamera();

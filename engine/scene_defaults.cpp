@@ -11,7 +11,6 @@ constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
 struct Box {
     glm::dvec3 lo{INFINITY}, hi{-INFINITY};
-    glm::dvec3 center() const { return 0.5 * (lo + hi); }
 };
 
 Box boundsOf(const Scene& scene) {
@@ -24,11 +23,24 @@ Box boundsOf(const Scene& scene) {
 }
 } // namespace
 
+SceneBounds sceneBounds(const Scene& scene) {
+    if (scene.positions.empty()) return {};
+    const Box box = boundsOf(scene);
+    return {0.5 * (box.lo + box.hi), 0.5 * glm::length(box.hi - box.lo)};
+}
+
+void bracketBounds(Camera& camera, const SceneBounds& bounds) {
+    const double radius = std::max(bounds.radius, 1e-9);
+    const double distance = glm::length(camera.position - bounds.center);
+    camera.znear = std::max(distance - radius, radius * 1e-3) * 0.9;
+    camera.zfar = (distance + radius) * 1.1;
+}
+
 Camera framingCamera(const Scene& scene) {
     if (scene.positions.empty()) return labCamera();
-    const Box box = boundsOf(scene);
-    const glm::dvec3 center = box.center();
-    const double radius = std::max(0.5 * glm::length(box.hi - box.lo), 1e-9);
+    const SceneBounds bounds = sceneBounds(scene);
+    const glm::dvec3 center = bounds.center;
+    const double radius = std::max(bounds.radius, 1e-9);
 
     Camera cam;
     cam.yfov = 45.0 * kDegree;
@@ -52,15 +64,13 @@ Camera framingCamera(const Scene& scene) {
     }
     distance = std::max(distance, radius * 1.01);
     cam.position = center + back * distance;
-    // Everything lies within `radius` of the center: from distance - radius to distance + radius deep.
-    cam.znear = std::max(distance - radius, radius * 1e-3) * 0.9;
-    cam.zfar = (distance + radius) * 1.1;
+    bracketBounds(cam, bounds);
     return cam;
 }
 
 std::vector<Light> defaultLights(const Scene& scene, const Camera& camera) {
     const glm::dvec3 right = camera.rotation[0], up = camera.rotation[1], back = camera.rotation[2];
-    const glm::dvec3 center = scene.positions.empty() ? glm::dvec3(0.0) : boundsOf(scene).center();
+    const glm::dvec3 center = sceneBounds(scene).center;
     const double reach = glm::length(camera.position - center) * 2.0;
     // The key is a point light, so that even one flat face is shaded across (N.L and the highlight vary);
     // unattenuated, so that its brightness does not depend on the scene's units.

@@ -5,6 +5,18 @@
 
 namespace pl {
 
+// The center of the scene's bounding box and half its diagonal: what the framing camera looks at, and what
+// the viewer's orbit turns around. The origin and 0 for a scene without triangles.
+struct SceneBounds {
+    glm::dvec3 center{0.0};
+    double radius = 0.0;
+};
+SceneBounds sceneBounds(const Scene& scene);
+
+// Near and far planes that bracket the bounding sphere as seen from the camera's position, so that a 1 mm
+// part and a 500 m terrain keep their depth precision: 0.9 (d - r), at least r / 1000, and 1.1 (d + r).
+void bracketBounds(Camera& camera, const SceneBounds& bounds);
+
 // Seen from the front and a little above (+Z turned 30 degrees toward +X, 20 degrees up), looking at the
 // center of the scene's bounding box, 45 degrees of vertical field of view, at the distance where every
 // vertex lies inside 90% of a square frame; near and far planes bracket the bounding sphere. The lab's camera

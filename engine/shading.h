@@ -29,6 +29,9 @@ struct FrameSettings {
     // --exposure (exposure.h): applied by the commands that write or show the frame, never by renderFrame.
     bool autoExposure = false;
     double exposureEv = 0.0;
+    // The viewer's exposure, 2^EV: its RGBA8 display targets clamp, so the fragment shader scales them.
+    // Frames read back (display false) are always drawn at 1 and exposed as they are written.
+    double displayScale = 1.0;
 };
 
 const char* name(Interp v);

@@ -18,6 +18,6 @@ void main() {
     if (effect(PL_EFFECT_DOUBLE_SIDED) && !gl_FrontFacing) N = -N;
     vec3 color = shadePoint(vPosition, N, vColor);
 #endif
-    outColor = vec4(color, 1.0);
+    outColor = vec4(color * frame.camera.w, 1.0); // w: the viewer's exposure; exactly 1 otherwise
     if (PL_WRITE_IDS) outId = vTriangle + 1u;
 }

@@ -51,7 +51,7 @@ struct LightData {
 
 struct FrameData {
     mat4 viewProj;  // origin-relative world -> clip
-    vec4 camera;    // xyz: camera position relative to the scene origin
+    vec4 camera;    // xyz: camera position relative to the scene origin; w: display exposure scale (1 unless the viewer's)
     vec4 ambient;   // rgb: scene ambient intensity Ia
     ivec4 options;  // x: light count, y: specular model (PL_SPECULAR_*), z: effect switches (PL_EFFECT_*)
 };

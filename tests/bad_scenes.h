@@ -140,6 +140,20 @@ inline std::vector<BadScene> badScenes() {
         {"inner cone over outer",
          [](json& d) { d["extensions"]["KHR_lights_punctual"]["lights"][0]["spot"]["innerConeAngle"] = 0.7; },
          "lights[0].spot.innerConeAngle"},
+        {"a point light's F cone over pi/2",
+         [](json& d) {
+             auto& l = d["extensions"]["KHR_lights_punctual"]["lights"][0];
+             l["type"] = "point";
+             l["extras"] = {{"phong", {{"spot", {{"outerConeAngle", 2.0}}}}}};
+         },
+         "lights[0].extras.phong.spot.outerConeAngle"},
+        {"a point light's F cone that is not a number",
+         [](json& d) {
+             auto& l = d["extensions"]["KHR_lights_punctual"]["lights"][0];
+             l["type"] = "point";
+             l["extras"] = {{"phong", {{"spot", {{"innerConeAngle", "wide"}}}}}};
+         },
+         "lights[0].extras.phong.spot.innerConeAngle"},
         {"unsupported extensionsRequired",
          [](json& d) {
              d["extensionsRequired"] = {"KHR_draco_mesh_compression"};

@@ -33,6 +33,31 @@ TEST(Cli, RenderWritesThePngAndPrintsItsPath) {
         ASSERT_EQ(pl::quantize(f.rgb[i], false) / 255.0f, img.rgb[i]);
 }
 
+// The lab's two frames: lab08 opens with its point light, and --toggle-spot starts it as F makes it, the spot
+// straight down. The point light lights the sphere (its highlight nearly white) and the floor far from the
+// light; the spot leaves both to the ambient term, 0.125, but for the patch under it.
+TEST(Cli, Lab08StartsWithThePointLightAndTogglesToTheSpot) {
+    auto dir = test::tempDir("cli-lab-states");
+    auto point = dir / "point.png", spot = dir / "spot.png";
+    std::string lab = q(test::sourcePath("scenes/lab08.gltf"));
+    ASSERT_EQ(test::runPhonglab("render " + lab + " --size 160x90 --out " + q(point), dir).status, 0);
+    auto r = test::runPhonglab("render " + lab + " --size 160x90 --toggle-spot --out " + q(spot), dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    pl::Image p = pl::readImage(point.string()), s = pl::readImage(spot.string());
+    auto red = [](const pl::Image& img, uint32_t x, uint32_t y) { return img.at(x, y)[0]; };
+    float sphereHighlight = 0;
+    for (uint32_t y = 20; y < 50; ++y)
+        for (uint32_t x = 60; x < 100; ++x)
+            sphereHighlight = std::max(sphereHighlight, red(p, x, y));
+    EXPECT_GT(sphereHighlight, 0.9f) << "the point light's highlight on the sphere";
+    EXPECT_NEAR(red(s, 80, 35), 0.125f, 1.0f / 255) << "the sphere's center under the spot: ambient only";
+    EXPECT_GT(red(p, 45, 75), red(s, 45, 75) + 0.05f) << "the floor left of the sphere, outside the cone";
+    float spotPatch = 0;
+    for (uint32_t x = 60; x < 100; ++x)
+        spotPatch = std::max(spotPatch, red(s, x, 89));
+    EXPECT_GT(spotPatch, 0.3f) << "the spot's patch at the bottom edge";
+}
+
 TEST(Cli, EveryRejectedSceneFailsWithOneLineAndWritesNothing) {
     auto dir = test::tempDir("cli-reject");
     for (const test::BadScene& bad : test::badScenes()) {

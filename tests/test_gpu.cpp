@@ -59,7 +59,9 @@ TEST_P(EveryScene, MatchesTheReferenceOnCoveredPixels) {
 INSTANTIATE_TEST_SUITE_P(Scenes, EveryScene, ::testing::ValuesIn(test::kScenes));
 
 TEST_F(GpuRender, LabSpotLightsTheFloorUnderItAndNotOutsideTheCone) {
-    Scene scene = loadScene(test::sourcePath("scenes/lab08.gltf"));
+    LoadOptions spot;
+    spot.toggleSpots = true; // the lab's spot, as F makes it
+    Scene scene = loadScene(test::sourcePath("scenes/lab08.gltf"), spot);
     // Look straight down at the floor point under the light, so the whole cone is in view.
     scene.hasCamera = true;
     scene.camera.position = glm::dvec3(0, 3, 1);
@@ -67,9 +69,10 @@ TEST_F(GpuRender, LabSpotLightsTheFloorUnderItAndNotOutsideTheCone) {
     FrameSettings settings;
     settings.width = settings.height = 101;
     GpuFrame f = render(scene, settings);
-    // Center pixel: directly under the light, d = 1, N.L = 1: Kd * 1 + ambient + specular.
+    // Center pixel: directly under the light, d = 1, N.L = 1, f_att = 1 / (1 + 1): Kd / 2 + ambient +
+    // specular.
     double center = f.color.at(50, 50)[0];
-    EXPECT_GT(center, 0.5 * 1.0 + 0.25 * 0.5 - 1e-3);
+    EXPECT_GT(center, 0.5 * 0.5 + 0.25 * 0.5 - 1e-3);
     // Far outside the 30 degree cone (tan 30 * 1 = 0.58 units), only ambient: 0.25 * 0.5.
     EXPECT_NEAR(f.color.at(2, 2)[0], 0.125, 1e-4);
 }

@@ -32,6 +32,7 @@ TEST_F(RawProgram, DrawsWhatPhonglabDraws) {
     Scene lab = loadScene(test::sourcePath("scenes/lab08.gltf"));
     Scene plain = lab; // the bench's limit draw: the sphere (draw 0) and the floor (draw 3)
     plain.draws = {lab.draws[0], lab.draws[3]};
+    toggleSpot(plain.lights[0]); // the lab's spot, as F makes it
     FrameSettings settings;
     settings.width = W;
     settings.height = H;
@@ -51,15 +52,16 @@ TEST_F(RawProgram, DrawsWhatPhonglabDraws) {
         return off;
     };
     size_t off = differing(render(plain, settings));
-    EXPECT_GT(brightest, 128u) << "the spot on the floor is missing";
+    // The floor's ambient alone is 0.125 (32); under the spot it reaches 0.375 (96).
+    EXPECT_GT(brightest, 80u) << "the spot on the floor is missing";
     // At most a few silhouette pixels may differ: the two build their vertices with different float
     // roundings (on lavapipe none does).
     const size_t allowed = size_t(W) * H / 1000;
     EXPECT_LE(off, allowed) << off << " pixels differ by more than 2/255";
-    // And the comparison sees a small change of the light: 5% more quadratic attenuation.
-    plain.lights[0].attenuation.z *= 1.05;
+    // And the comparison sees a small change of the light: 10% more intensity.
+    plain.lights[0].intensity *= 1.1;
     size_t changed = differing(render(plain, settings));
-    EXPECT_GT(changed, 4 * allowed) << "a 5% change of kq moves only " << changed << " pixels";
+    EXPECT_GT(changed, 4 * allowed) << "a 10% change of the intensity moves only " << changed << " pixels";
 }
 
 } // namespace

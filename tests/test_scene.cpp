@@ -25,12 +25,19 @@ TEST(Scene, Lab08IsTheLabScene) {
     Scene s = loadScene(test::sourcePath("scenes/lab08.gltf"));
     ASSERT_EQ(s.lights.size(), 1u);
     const Light& l = s.lights[0];
-    EXPECT_EQ(l.type, LightType::Spot);
+    EXPECT_EQ(l.type, LightType::Point); // the lab starts with its point light
     EXPECT_NEAR(glm::distance(l.position, glm::dvec3(0, 1, 1)), 0, 1e-12);
     EXPECT_NEAR(glm::distance(l.direction, glm::dvec3(0, -1, 0)), 0, 1e-12);
-    EXPECT_NEAR(l.outerCone, 30 * kPi / 180, 1e-12);
-    EXPECT_EQ(l.innerCone, 0.0);
-    EXPECT_EQ(l.attenuation, glm::dvec3(0, 0, 1)); // glTF's inverse square by default
+    EXPECT_EQ(l.attenuation, glm::dvec3(1, 0, 1)); // 1 / (1 + d^2): the sphere's front at 0.8, not 4
+    // F gives it the lab's spot, which the file carries: down, a 30 degree cut-off; and F again takes it
+    // back.
+    Light spot = l;
+    toggleSpot(spot);
+    EXPECT_EQ(spot.type, LightType::Spot);
+    EXPECT_NEAR(spot.outerCone, 30 * kPi / 180, 1e-12);
+    EXPECT_EQ(spot.innerCone, 0.0);
+    toggleSpot(spot);
+    EXPECT_EQ(spot.type, LightType::Point);
     EXPECT_EQ(s.ambient, glm::dvec3(0.25));
     EXPECT_TRUE(s.hasCamera); // the lab's camera, written into the file
     EXPECT_NEAR(glm::distance(s.camera.position, glm::dvec3(0, 1.6, 2.5)), 0, 1e-12);

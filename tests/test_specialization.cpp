@@ -19,9 +19,10 @@ TEST(Effects, EachSceneHasTheEffectSetItCallsFor) {
         const char* scene;
         uint32_t switches, lights;
     };
-    const uint32_t lab = PL_EFFECT_SPOT | PL_EFFECT_ATTENUATION | PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT;
+    const uint32_t lab = PL_EFFECT_POINT | PL_EFFECT_ATTENUATION | PL_EFFECT_ATTENUATION_KC_KL |
+                         PL_EFFECT_SPECULAR | PL_EFFECT_AMBIENT;
     const Expected expected[] = {
-        // The sphere and the boxes stand outside the spot's cone, but one light is too few for lists.
+        // The lab starts with its point light, attenuated by 1 / (1 + d^2); one light is too few for lists.
         {"lab08", lab, 1},
         {"multilight",
          PL_EFFECT_POINT | PL_EFFECT_SPOT | PL_EFFECT_RANGE | PL_EFFECT_ATTENUATION |

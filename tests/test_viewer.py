@@ -56,8 +56,12 @@ def read_png(path):
     return width, height, rows
 
 
+# The lab's floor is 32 in red under the ambient term alone and up to 96 right under the spot.
+SPOT_LIT = 60
+
+
 def bright(img, threshold=120):
-    """Pixels brighter than threshold in red: the lit spot on the lab's floor."""
+    """Pixels brighter than threshold in red."""
     _, _, rows = img
     return [(x, y) for y, row in enumerate(rows) for x, p in enumerate(row) if p[0] > threshold]
 
@@ -108,37 +112,42 @@ def main():
     display = ":" + xvfb.stdout.readline().strip()
     try:
         v = Viewer(display, work, shaders)
-        spot = v.shot()
-        check(spot[0] == 320 and spot[1] == 240, "the window renders at its framebuffer size (320x240)")
-        lit = bright(spot)
-        check(len(lit) > 200, f"the lab's spot lights the floor ({len(lit)} bright pixels)")
+        start = v.shot()
+        check(start[0] == 320 and start[1] == 240, "the window renders at its framebuffer size (320x240)")
+        highlight = bright(start, 200)
+        check(len(highlight) > 3 and all(100 < x < 220 and 40 < y < 140 for x, y in highlight),
+              f"the lab starts with its point light: the sphere's highlight ({len(highlight)} pixels)")
         headless = work / "headless.png"
         subprocess.run([EXE, "render", str(SOURCE / "scenes/lab08.gltf"), "--size", "320x240", "--out",
                         str(headless)], check=True, capture_output=True)
-        check(read_png(headless)[2] == spot[2], "the window's frame equals `phonglab render` at the same size")
+        check(read_png(headless)[2] == start[2], "the window's frame equals `phonglab render` at the same size")
 
         outside = (10, 150, 60, 200)  # floor far outside the cone, lower left
         v.keys("f")
-        point = v.shot()
-        check(mean(point, outside) > mean(spot, outside) + 5, "F: point light, the floor outside the cone brightens")
+        spot = v.shot()
+        check(mean(spot, outside) < mean(start, outside) - 5, "F: the lab's spot; the floor outside the cone darkens")
+        lit = bright(spot, SPOT_LIT)
+        check(len(lit) > 200, f"the lab's spot lights the floor ({len(lit)} lit pixels)")
         v.keys("f")
-        check(v.shot()[2] == spot[2], "F again: back to the spot; pixels outside the cone darken again")
+        check(v.shot()[2] == start[2], "F again: back to the point light, the frame it started with")
+        v.keys("f")  # the spot again, for the arrows and the cut-off keys
 
         cy0 = sum(y for _, y in lit) / len(lit)
         v.hold("Up", 0.25)  # about 15 degrees at 60 degrees per second
         moved = v.shot()
-        lit_moved = bright(moved, 90)
+        lit_moved = bright(moved, SPOT_LIT - 10)
         cy1 = sum(y for _, y in lit_moved) / max(1, len(lit_moved))
         check(len(lit_moved) > 50 and cy1 < cy0 - 3, f"Up arrow tilts the spot away: centroid y {cy0:.1f} -> {cy1:.1f}")
         v.hold("Down", 0.8)  # back to straight down (the pitch is clamped there)
 
-        base = len(bright(v.shot()))
+        base = len(bright(v.shot(), SPOT_LIT))
         v.keys(*["equal"] * 10)
-        wide = len(bright(v.shot()))
+        wide = len(bright(v.shot(), SPOT_LIT))
         v.keys(*["minus"] * 20)
-        narrow = len(bright(v.shot()))
+        narrow = len(bright(v.shot(), SPOT_LIT))
         check(wide > base * 1.2 and narrow < base * 0.8, f"= / - widen and narrow the spot: {base} -> {wide} -> {narrow}")
         v.keys(*["equal"] * 10)
+        v.keys("f")  # the point light for the rest
 
         smooth = v.shot()
         v.keys("1")
@@ -175,6 +184,37 @@ def main():
         check(dimmer[2] != smooth[2], "the reloaded shader is the one drawing")
         lighting.write_text(good)
         v.keys("F5")
+
+        base = v.shot()
+        v.keys("bracketright")
+        brighter = v.shot()
+        ratio = mean(brighter, outside) / mean(base, outside)
+        check(1.3 < ratio < 1.5, f"]: half a stop brighter (x{ratio:.3f} on the floor, 1.414 expected)")
+        v.keys("bracketleft")
+        check(v.shot()[2] == base[2], "[: back to 0 EV, the frame it had")
+
+        v.keys("Home")
+        framed = v.shot()
+        check(framed[2] != base[2], "Home: the framing camera, another view")
+        v.keys("End")
+        check(v.shot()[2] == base[2], "End: the file's camera again, exactly")
+        v.keys("h")  # no overlay under the mouse
+        v.xdo("mousemove", "--window", v.window, "160", "120")
+        v.xdo("mousedown", "1")
+        for step in range(1, 6):
+            v.xdo("mousemove", "--window", v.window, str(160 + 10 * step), "120")
+            time.sleep(0.05)
+        v.xdo("mouseup", "1")
+        orbited = v.shot()
+        check(orbited[2] != base[2] and len(bright(orbited, 200)) > 0,
+              f"left drag: orbits the scene (another view, {len(bright(orbited, 200))} highlight pixels)")
+        v.keys("End")
+        v.xdo("mousemove", "--window", v.window, "160", "120")
+        v.xdo("click", "--repeat", "3", "4")
+        zoomed = v.shot()
+        check(len(bright(zoomed, 200)) > len(highlight), "wheel: zooms in (the highlight grows)")
+        v.keys("End", "h")
+        check(v.shot()[2] == base[2], "End after orbit and zoom: the file's camera")
 
         for w, h in ((400, 300), (200, 150), (320, 240)):
             v.xdo("windowsize", "--sync", v.window, str(w), str(h))

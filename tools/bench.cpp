@@ -629,6 +629,7 @@ int runBench(const BenchOptions& o) {
             Scene lab = loadScene(o.sceneDir + "/lab08.gltf");
             Scene plain = lab; // the sphere (draw 0) and the floor (draw 3); the boxes go
             plain.draws = {lab.draws[0], lab.draws[3]};
+            toggleSpot(plain.lights[0]); // the lab's spot, as F makes it
             Renderer r;
             createRenderer(r, ctx, plain);
             FrameSettings fs;

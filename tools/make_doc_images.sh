@@ -6,6 +6,7 @@ exe=${PHONGLAB:-build/release/phonglab}
 out=docs/images
 mkdir -p "$out"
 "$exe" render scenes/lab08.gltf --size 640x360 --out "$out/lab08.png" --validation
+"$exe" render scenes/lab08.gltf --size 640x360 --toggle-spot --out "$out/lab08-spot.png" --validation
 "$exe" render scenes/materials.gltf --size 640x360 --out "$out/materials.png" --validation
 "$exe" render scenes/multilight.gltf --size 640x360 --out "$out/multilight.png" --validation
 "$exe" render scenes/triangle.gltf --size 360x360 --out "$out/triangle.png" --validation

@@ -99,12 +99,17 @@ class Gltf:
 
     def light(self, name, kind, color, intensity, attenuation=None, range_=None, outer=None, inner=None):
         l = {"name": name, "type": kind, "color": list(color), "intensity": intensity}
+        phong = {}
         if kind == "spot":
             l["spot"] = {"innerConeAngle": inner or 0.0, "outerConeAngle": outer}
+        elif outer is not None:  # a point light with the cone the viewer's F key gives it
+            phong["spot"] = {"innerConeAngle": inner or 0.0, "outerConeAngle": outer}
         if range_ is not None:
             l["range"] = range_
         if attenuation is not None:
-            l["extras"] = {"phong": {"attenuation": list(attenuation)}}
+            phong["attenuation"] = list(attenuation)
+        if phong:
+            l["extras"] = {"phong": phong}
         self.lights.append(l)
         self.used.add("KHR_lights_punctual")
         return len(self.lights) - 1
@@ -245,8 +250,10 @@ def camera_node(g, name, eye, target, yfov=50.0, znear=0.05, zfar=100.0):
 # ---- scenes -----------------------------------------------------------------------------------------------------
 
 def lab08(offset=None):
-    """The lab's scene: a sphere, two rotated boxes, a floor, one spot light with a 30 degree cut-off, the lab's
-    camera. With an offset, everything sits under one node translated that far."""
+    """The lab's scene: a sphere, two rotated boxes, a floor, the lab's light at (0, 1, 1) and the lab's camera. The
+    light starts as the lab does, a point light, and carries the lab's spot (down, 30 degree cut-off) for F. Its
+    attenuation 1 / (1 + d^2) keeps the sphere's front, 0.5 from the light, at 0.8 instead of inverse square's 4.
+    With an offset, everything sits under one node translated that far."""
     g = Gltf()
     root = g.node("world offset", translation=offset) if offset else None
     gray = g.material("lab gray", kd=(0.5, 0.5, 0.5), phong={
@@ -266,8 +273,8 @@ def lab08(offset=None):
            scale=(0.5, 0.5, 0.5), parent=root)
     g.node("box left", cube_teal, translation=(-2, 0.5, 0), rotation=quat_axis_angle((1, 1, 0), 60), parent=root)
     g.node("floor", floor, parent=root)
-    spot = g.light("lab spot", "spot", (1, 1, 1), 1.0, outer=math.radians(30))
-    g.node("spot light", translation=(0, 1, 1), rotation=DOWN, light=spot, parent=root)
+    lamp = g.light("lab light", "point", (1, 1, 1), 1.0, attenuation=(1, 0, 1), outer=math.radians(30))
+    g.node("lab light", translation=(0, 1, 1), rotation=DOWN, light=lamp, parent=root)
     # The lab's camera, explicit: a file without a camera gets the framing camera instead.
     cam = g.camera(60.0, 0.01, 200.0)
     g.node("lab camera", camera=cam, translation=(0, 1.6, 2.5), rotation=quat_axis_angle((1, 0, 0), -15),

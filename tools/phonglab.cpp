@@ -47,6 +47,7 @@ const char* kFrameOptions = R"(  --size WxH                 output size (default
   --camera INDEX             the INDEX-th camera node of the default scene (default 0, the first)
   --asset-root DIR           files the scene names may lie anywhere in DIR (default: the scene's folder)
   --no-default-lights        a file without lights stays unlit but for the ambient term (default: key + fill)
+  --toggle-spot              start each light as the viewer's F makes it: point <-> spot (lab08: its spot)
   --pipeline specialized|uber  compile out what the scene does not use (default), or one pipeline for all
   --precision float32|float16|float64  the GPU's lighting arithmetic (default float32)
   --background R,G,B         clear color in linear RGB (default 0,0,0)
@@ -194,6 +195,7 @@ pl::LoadOptions loadOptions(const Args& a) {
     o.cameraIndex = int(countOption(a, "--camera", -1, 0));
     o.assetRoot = a.get("--asset-root");
     o.defaultLights = !a.flag("--no-default-lights");
+    o.toggleSpots = a.flag("--toggle-spot");
     return o;
 }
 
@@ -246,6 +248,8 @@ void writeFrameOutputs(const Args& a, const pl::FrameSettings& settings, pl::Ima
 const std::vector<std::string> kFrameValued = {
     "--size", "--interp", "--lighting", "--specular", "--camera",    "--asset-root", "--background",
     "--out",  "--float",  "--device",   "--pipeline", "--precision", "--exposure"};
+const std::vector<std::string> kFrameFlags = {"--validation", "--srgb", "--no-default-lights",
+                                              "--toggle-spot"};
 
 int cmdRender(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
@@ -256,7 +260,7 @@ int cmdRender(int argc, char** argv) {
                     kFrameOptions, kDeviceOptions);
         return 0;
     }
-    Args a = parse(argc, argv, kFrameValued, {"--validation", "--srgb", "--no-default-lights"});
+    Args a = parse(argc, argv, kFrameValued, kFrameFlags);
     if (!a.has("--out") && !a.has("--float")) throw Usage("needs --out F.png or --float F.pfm");
     pl::FrameSettings settings = frameSettings(a);
     pl::Scene scene = loadFor(a);
@@ -284,7 +288,7 @@ int cmdReference(int argc, char** argv) {
     }
     std::vector<std::string> valued = kFrameValued;
     valued.push_back("--threads");
-    Args a = parse(argc, argv, valued, {"--analytic", "--srgb", "--no-default-lights"});
+    Args a = parse(argc, argv, valued, {"--analytic", "--srgb", "--no-default-lights", "--toggle-spot"});
     if (!a.has("--out") && !a.has("--float")) throw Usage("needs --float F.pfm or --out F.png");
     pl::FrameSettings settings = frameSettings(a);
     pl::Scene scene = loadFor(a);
@@ -387,7 +391,7 @@ int cmdCompare(int argc, char** argv) {
             kFrameOptions, kDeviceOptions);
         return 0;
     }
-    Args a = parse(argc, argv, kFrameValued, {"--validation", "--srgb", "--no-default-lights"});
+    Args a = parse(argc, argv, kFrameValued, kFrameFlags);
     if (!a.has("--out")) throw Usage("needs --out F.png");
     if (a.has("--interp")) throw Usage("--interp does not apply: compare shows all three");
     pl::FrameSettings settings = frameSettings(a);
@@ -455,9 +459,11 @@ int cmdView(int argc, char** argv) {
             "usage: phonglab view [SCENE] [options]\n\n"
             "Opens SCENE (default scenes/lab08.gltf) in a window. Keys: F spot on/off, arrows aim the spot,\n"
             "=/- widen/narrow its cut-off, Tab next light, W A S D Q E move the light (right mouse button\n"
-            "held: fly the camera, mouse look), 1 2 3 flat/smooth/noperspective, C the three side by side,\n"
-            "G per-vertex/per-fragment lighting, B Blinn/Phong, F5 reload shaders, F12 screenshot,\n"
-            "H overlay, Esc quit.\n\n"
+            "held: fly the camera, mouse look), left drag orbit the scene, wheel zoom, Home frame the "
+            "scene,\n"
+            "End the file's camera, [ ] exposure -/+ half a stop, 1 2 3 flat/smooth/noperspective, C the\n"
+            "three side by side, G per-vertex/per-fragment lighting, B Blinn/Phong, F5 reload shaders,\n"
+            "F12 screenshot, H overlay, Esc quit.\n\n"
             "  --size WxH                 window size (default 1280x720)\n"
             "  --no-vsync                 present without waiting for vertical blank\n"
             "  --frames N                 quit after N frames\n"
@@ -465,17 +471,21 @@ int cmdView(int argc, char** argv) {
             "  --screenshot-dir DIR       where F12 writes phonglab-NNNN.png (default .)\n"
             "  --shaders DIR              GLSL that F5 recompiles (default: the source tree's shaders/)\n"
             "  --no-light-lists           every object loops over every light (for benchmarks)\n"
-            "  --interp, --lighting, --specular, --camera as for render\n%s",
+            "  --exposure EV|auto         the start exposure (auto: from the first frame, as render's)\n"
+            "  --interp, --lighting, --specular, --camera, --no-default-lights, --toggle-spot as for "
+            "render\n%s",
             kDeviceOptions);
         return 0;
     }
-    Args a = parse(argc, argv,
-                   {"--size", "--interp", "--lighting", "--specular", "--camera", "--asset-root", "--device",
-                    "--frames", "--screenshot", "--screenshot-dir", "--shaders", "--pipeline"},
-                   {"--validation", "--no-vsync", "--no-light-lists", "--no-default-lights"});
+    Args a =
+        parse(argc, argv,
+              {"--size", "--interp", "--lighting", "--specular", "--camera", "--asset-root", "--device",
+               "--frames", "--screenshot", "--screenshot-dir", "--shaders", "--pipeline", "--exposure"},
+              {"--validation", "--no-vsync", "--no-light-lists", "--no-default-lights", "--toggle-spot"});
     pl::ViewerOptions o;
     pl::FrameSettings f = frameSettings(a);
     o.variant = f.variant;
+    o.exposure = {f.autoExposure, f.exposureEv};
     o.uber = f.uber;
     o.lightLists = !a.flag("--no-light-lists");
     if (a.has("--size")) o.width = f.width, o.height = f.height;

@@ -234,12 +234,12 @@ int main(int argc, char** argv) {
                               vertices.data());
     VkBuffer ibo = hostBuffer(device, indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, indices.data());
 
-    // The lab's camera, spot light (white, 30 degree cut-off, inverse-square attenuation) and gray material,
-    // in one uniform block: lab08's values, written out by hand.
+    // The lab's camera, light in its spot state (white, down, 30 degree cut-off, attenuation 1 / (1 + d^2))
+    // and gray material, in one uniform block: lab08's values, written out by hand.
     struct {
         float viewProj[16];
         float camera[4] = {0, 1.6f, 2.5f, 0}, lightPos[4] = {0, 1, 1, float(std::cos(30 * M_PI / 180))},
-              lightDir[4] = {0, -1, 0, 0}, lightColor[4] = {1, 1, 1, 0}, attenuation[4] = {0, 0, 1, 0},
+              lightDir[4] = {0, -1, 0, 0}, lightColor[4] = {1, 1, 1, 0}, attenuation[4] = {1, 0, 1, 0},
               ambient[4] = {0.25f, 0.25f, 0.25f, 0}, emissive[4] = {0, 0, 0, 0},
               ka[4] = {0.5f, 0.5f, 0.5f, 0}, kd[4] = {0.5f, 0.5f, 0.5f, 0}, ks[4] = {0.5f, 0.5f, 0.5f, 30};
     } frame;

@@ -5,8 +5,10 @@
 #include "viewer.h"
 
 #include "error.h"
+#include "exposure.h"
 #include "image.h"
 #include "renderer.h"
+#include "scene_defaults.h"
 #include "vk_swapchain.h"
 
 #define GLFW_INCLUDE_VULKAN
@@ -57,7 +59,10 @@ struct Viewer {
     Scene scene;
     Camera camera;
     double cameraYaw = 0, cameraPitch = 0;
-    bool cameraTouched = false; // until the mouse moves it, the camera is exactly the scene's
+    SceneBounds bounds;    // what Home frames and the orbit turns around
+    bool orbiting = false; // the left button is held: the camera turns around bounds.center
+    double orbitDistance = 0;
+    double exposureEv = 0; // [ and ] step it by half a stop
     std::vector<Aim> aims;
     size_t selected = 0;
     ShadingVariant variant;
@@ -85,12 +90,80 @@ struct Viewer {
 // ---- input
 // -------------------------------------------------------------------------------------------------
 
-void toggleSpot(Viewer& v) {
+void toggleSelectedSpot(Viewer& v) {
     if (v.scene.lights.empty()) return;
     Light& l = v.scene.lights[v.selected];
-    if (l.type == LightType::Directional) return;
-    l.type = l.type == LightType::Spot ? LightType::Point : LightType::Spot;
-    l.direction = v.aims[v.selected].direction();
+    toggleSpot(l);
+    if (l.type != LightType::Directional) l.direction = v.aims[v.selected].direction();
+}
+
+// The camera exactly as given (the file's, or the framing camera of Home), with the fly and orbit angles
+// taken from it.
+void setCamera(Viewer& v, const Camera& camera) {
+    v.camera = camera;
+    glm::dvec3 forward = -camera.rotation[2];
+    v.cameraYaw = std::atan2(-forward.x, -forward.z);
+    v.cameraPitch = std::asin(std::clamp(forward.y, -1.0, 1.0));
+}
+
+glm::dmat3 cameraRotation(double yaw, double pitch) {
+    return glm::dmat3(glm::rotate(glm::dmat4(1.0), yaw, glm::dvec3(0, 1, 0)) *
+                      glm::rotate(glm::dmat4(1.0), pitch, glm::dvec3(1, 0, 0)));
+}
+
+// The orbit: the camera at orbitDistance from the scene's center, looking at it, with planes that bracket the
+// scene from there.
+void placeOnOrbit(Viewer& v) {
+    v.camera.rotation = cameraRotation(v.cameraYaw, v.cameraPitch);
+    v.camera.position = v.bounds.center + v.camera.rotation[2] * v.orbitDistance;
+    bracketBounds(v.camera, v.bounds);
+}
+
+// Mouse input arrives as events rather than being polled per frame, so that a quick drag counts in full.
+void onMouseButton(GLFWwindow* window, int button, int action, int) {
+    auto* v = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
+    if (action == GLFW_PRESS) glfwGetCursorPos(window, &v->lastCursorX, &v->lastCursorY);
+    if (button != GLFW_MOUSE_BUTTON_LEFT) return;
+    bool overOverlay = v->imguiReady && ImGui::GetIO().WantCaptureMouse;
+    bool flying = glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
+    if (action == GLFW_PRESS && !overOverlay && !flying) {
+        v->orbiting = true;
+        v->orbitDistance = glm::length(v->camera.position - v->bounds.center);
+    } else if (action == GLFW_RELEASE) {
+        v->orbiting = false;
+    }
+}
+
+void onCursor(GLFWwindow* window, double x, double y) {
+    auto* v = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
+    bool flying = glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
+    if (flying || v->orbiting) {
+        // Mouse look turns the view with the mouse; the orbit drags the scene round (the camera goes the
+        // other way), a little faster.
+        double turn = v->orbiting ? 0.005 : 0.003;
+        v->cameraYaw -= (x - v->lastCursorX) * turn;
+        v->cameraPitch = std::clamp(v->cameraPitch - (y - v->lastCursorY) * turn, -1.5, 1.5);
+        if (v->orbiting) {
+            placeOnOrbit(*v);
+        } else {
+            v->camera.rotation = cameraRotation(v->cameraYaw, v->cameraPitch);
+        }
+    }
+    v->lastCursorX = x;
+    v->lastCursorY = y;
+}
+
+void onScroll(GLFWwindow* window, double, double yoffset) {
+    auto* v = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
+    if (v->imguiReady && ImGui::GetIO().WantCaptureMouse) return;
+    // Zoom: toward or away from the scene's center, 10% of the distance per notch, keeping the view
+    // direction.
+    glm::dvec3 offset = v->camera.position - v->bounds.center;
+    double distance = glm::length(offset);
+    if (!(distance > 0)) return;
+    double zoomed = distance * std::pow(0.9, yoffset);
+    v->camera.position = v->bounds.center + offset * (zoomed / distance);
+    if (v->camera.znear > 0.5 * zoomed || v->camera.zfar < 2 * zoomed) bracketBounds(v->camera, v->bounds);
 }
 
 void setInterp(Viewer& v, Interp interp) {
@@ -107,7 +180,7 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
         glfwSetWindowShouldClose(window, GLFW_TRUE);
         break;
     case GLFW_KEY_F:
-        toggleSpot(*v);
+        toggleSelectedSpot(*v);
         break;
     case GLFW_KEY_TAB:
         if (!v->scene.lights.empty()) v->selected = (v->selected + 1) % v->scene.lights.size();
@@ -142,6 +215,16 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
         break;
     case GLFW_KEY_H:
         v->overlay = !v->overlay;
+        break;
+    case GLFW_KEY_HOME:
+        setCamera(*v, framingCamera(v->scene));
+        break;
+    case GLFW_KEY_END:
+        setCamera(*v, v->scene.camera);
+        break;
+    case GLFW_KEY_LEFT_BRACKET:
+    case GLFW_KEY_RIGHT_BRACKET:
+        v->exposureEv = std::clamp(v->exposureEv + (key == GLFW_KEY_RIGHT_BRACKET ? 0.5 : -0.5), -20.0, 20.0);
         break;
     case GLFW_KEY_F12:
         v->screenshotRequested = true;
@@ -192,18 +275,6 @@ void applyHeldKeys(Viewer& v, double dt) {
     if (v.imguiReady && ImGui::GetIO().WantCaptureKeyboard) return;
     auto held = [&](int key) { return glfwGetKey(w, key) == GLFW_PRESS ? 1.0 : 0.0; };
     bool flying = glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
-    double cx, cy;
-    glfwGetCursorPos(w, &cx, &cy);
-    if (flying && (cx != v.lastCursorX || cy != v.lastCursorY)) {
-        v.cameraYaw -= (cx - v.lastCursorX) * 0.003;
-        v.cameraPitch = std::clamp(v.cameraPitch - (cy - v.lastCursorY) * 0.003, -1.5, 1.5);
-        v.cameraTouched = true;
-    }
-    v.lastCursorX = cx;
-    v.lastCursorY = cy;
-    if (v.cameraTouched)
-        v.camera.rotation = glm::dmat3(glm::rotate(glm::dmat4(1.0), v.cameraYaw, glm::dvec3(0, 1, 0)) *
-                                       glm::rotate(glm::dmat4(1.0), v.cameraPitch, glm::dvec3(1, 0, 0)));
     glm::dvec3 move(held(GLFW_KEY_D) - held(GLFW_KEY_A), held(GLFW_KEY_E) - held(GLFW_KEY_Q),
                     held(GLFW_KEY_S) - held(GLFW_KEY_W));
     const double speed = 1.5; // units per second
@@ -356,6 +427,23 @@ void drawMarkers(Viewer& v) {
     }
 }
 
+const char* typeName(LightType t) {
+    return t == LightType::Spot ? "spot" : t == LightType::Point ? "point" : "directional";
+}
+
+// Every light by name and type (the first 16), the selected one highlighted; a click selects it, as Tab does.
+void drawLightList(Viewer& v) {
+    const size_t shown = std::min<size_t>(v.scene.lights.size(), 16);
+    for (size_t i = 0; i < shown; ++i) {
+        const Light& l = v.scene.lights[i];
+        std::string label = std::to_string(i + 1) + ". " + (l.name.empty() ? "(unnamed)" : l.name) + " (" +
+                            typeName(l.type) + ")##light" + std::to_string(i);
+        if (ImGui::Selectable(label.c_str(), i == v.selected)) v.selected = i;
+    }
+    if (v.scene.lights.size() > shown)
+        ImGui::TextDisabled("... and %zu more (Tab)", v.scene.lights.size() - shown);
+}
+
 void drawOverlay(Viewer& v) {
     ImGui_ImplVulkan_NewFrame();
     ImGui_ImplGlfw_NewFrame();
@@ -370,13 +458,17 @@ void drawOverlay(Viewer& v) {
         ImGui::Text("interp %s%s | lighting %s | specular %s | %s pipeline", name(v.variant.interp),
                     v.compare ? " (compare)" : "", name(v.variant.lighting), name(v.variant.specular),
                     v.options.uber ? "uber" : "specialized");
+        float ev = float(v.exposureEv);
+        if (ImGui::SliderFloat("exposure (EV)", &ev, -10.0f, 10.0f, "%.1f")) v.exposureEv = ev;
         if (!v.scene.lights.empty()) {
-            Light& l = v.scene.lights[v.selected];
             ImGui::Separator();
+            if (v.scene.defaultLights)
+                ImGui::TextColored(ImVec4(1, 0.8f, 0.4f, 1),
+                                   "the file has no lights: phonglab's default key and fill");
+            drawLightList(v);
+            Light& l = v.scene.lights[v.selected];
             ImGui::Text("light %zu of %zu: %s (%s)", v.selected + 1, v.scene.lights.size(), l.name.c_str(),
-                        l.type == LightType::Spot    ? "spot"
-                        : l.type == LightType::Point ? "point"
-                                                     : "directional");
+                        typeName(l.type));
             glm::vec3 pos(l.position);
             if (ImGui::DragFloat3("position", &pos.x, 0.01f)) l.position = glm::dvec3(pos);
             Aim& aim = v.aims[v.selected];
@@ -426,6 +518,7 @@ void drawOverlay(Viewer& v) {
         }
         ImGui::Separator();
         ImGui::TextDisabled("F spot  arrows aim  =/- cut-off  Tab light  WASDQE move (RMB: fly)\n"
+                            "LMB drag orbit  wheel zoom  Home frame  End file's camera  [ ] exposure\n"
                             "1 2 3 interp  C compare  G Gouraud  B Blinn/Phong  F5 reload  F12 shot  H help");
         ImGui::End();
     }
@@ -498,6 +591,7 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     settings.variant = v.variant;
     settings.uber = v.options.uber;
     settings.display = true;
+    settings.displayScale = std::exp2(v.exposureEv);
     // The scene's effects now, so that F (spot on or off) gets its specialized pipeline this very frame.
     Effects effects = effectsOf(v.renderer, v.scene);
     updateUniforms(v.renderer, v.scene, effects, v.camera, settings, slotIndex);
@@ -598,6 +692,19 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     return true;
 }
 
+// --exposure auto takes its scale from one float frame at the window's size, by the rule `render` uses, and
+// then holds it as a number of stops that [ and ] step, so the picture does not pump as the view changes.
+double startExposure(Viewer& v, FrameSettings settings) {
+    if (!v.options.exposure.automatic) return v.options.exposure.ev;
+    VkExtent2D size = framebufferExtent(v.window);
+    settings.width = std::max(1u, size.width);
+    settings.height = std::max(1u, size.height);
+    GpuFrame frame = renderFrame(v.renderer, v.scene, settings);
+    double ev = std::log2(exposureScale(v.options.exposure, frame.color, frame.ids));
+    std::fprintf(stderr, "phonglab: view: --exposure auto: %+.2f EV\n", ev);
+    return ev;
+}
+
 void destroyViewer(Viewer& v) {
     if (v.ctx.device) vkDeviceWaitIdle(v.ctx.device);
     if (v.imguiReady) {
@@ -634,10 +741,8 @@ int runViewer(const ViewerOptions& options) {
     v.scene = loadScene(options.scenePath, options.load);
     for (const std::string& w : v.scene.warnings)
         std::fprintf(stderr, "phonglab: warning: %s\n", w.c_str());
-    v.camera = v.scene.camera;
-    glm::dvec3 forward = -v.camera.rotation[2];
-    v.cameraYaw = std::atan2(-forward.x, -forward.z);
-    v.cameraPitch = std::asin(std::clamp(forward.y, -1.0, 1.0));
+    setCamera(v, v.scene.camera);
+    v.bounds = sceneBounds(v.scene);
     for (const Light& l : v.scene.lights)
         v.aims.push_back(Aim::of(l.direction));
     v.variant = options.variant;
@@ -655,6 +760,9 @@ int runViewer(const ViewerOptions& options) {
         glfwSetWindowUserPointer(v.window, &v);
         glfwSetKeyCallback(v.window, onKey);
         glfwSetFramebufferSizeCallback(v.window, onResize);
+        glfwSetScrollCallback(v.window, onScroll);
+        glfwSetMouseButtonCallback(v.window, onMouseButton);
+        glfwSetCursorPosCallback(v.window, onCursor);
 
         ContextOptions co = options.context;
         uint32_t count = 0;
@@ -671,6 +779,7 @@ int runViewer(const ViewerOptions& options) {
         first.variant = v.variant;
         first.uber = options.uber;
         pipelineFor(v.renderer, pipelineKey(first, effectsOf(v.renderer, v.scene), v.variant.interp));
+        v.exposureEv = startExposure(v, first);
 
         for (FrameSlot& s : v.slots) {
             VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};

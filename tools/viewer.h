@@ -1,5 +1,6 @@
 #pragma once
 // phonglab view: options and entry point.
+#include "exposure.h"
 #include "scene.h"
 #include "shading.h"
 #include "vk_context.h"
@@ -18,6 +19,7 @@ struct ViewerOptions {
     std::string screenshotDir = "."; // where F12 writes phonglab-NNNN.png
     std::string shaderDir;           // where F5 reads the GLSL
     ShadingVariant variant;
+    Exposure exposure;      // the start; [ and ] step it. Auto: from the first frame, then held
     bool uber = false;      // the uber pipeline instead of specialized ones
     bool lightLists = true; // per-draw light lists
     ContextOptions context;
