@@ -185,7 +185,7 @@ dvec3 shadeReference(const Scene& scene, const Material& m, const ShadePoint& p,
         }
         double nDotL = glm::dot(N, L);
         double spec = 0.0;
-        if (nDotL > 0.0) { // no specular where there is no diffuse
+        if (nDotL > 1e-5) { // lum: no specular where there is no diffuse, gated above rounding (docs/lighting.md)
             if (specular == Specular::Blinn) {
                 dvec3 H = L + V;
                 double h = glm::length(H);

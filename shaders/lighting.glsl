@@ -72,7 +72,10 @@ rvec3 shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks,
         } else {
             spec = powz(max(dot(reflect(-L, N), V), real(0.0)), shininess);
         }
-        spec = nDotL > real(0.0) ? spec : real(0.0); // no specular where there is no diffuse
+        // lum: no specular where there is no diffuse. The gate sits at 1e-5, not 0, so that a light in the plane of
+        // a flat surface (N.L exactly 0) does not switch the specular on and off with the rounding of the
+        // interpolated position (docs/lighting.md).
+        spec = nDotL > real(1e-5) ? spec : real(0.0);
     }
     return attenuation * window * spot * rvec3(light.intensity.rgb) * (Kd * max(nDotL, real(0.0)) + Ks * spec);
 }

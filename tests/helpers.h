@@ -26,7 +26,8 @@ inline const std::vector<const char*> kHardScenes = {"256_lights_summed",       
                                                      "nonuniform_scale",        "shininess",
                                                      "spot_cutoff_0_5deg",      "spot_cutoff_90deg",
                                                      "spot_inner_equals_outer", "spot_unnormalized_direction",
-                                                     "subpixel_triangles"};
+                                                     "subpixel_triangles",      "lamp_in_floor",
+                                                     "spot_in_floor",           "light_in_tilted_plane"};
 
 // Both, as paths under scenes/ without the extension ("lab08", "hard/shininess", ...).
 inline std::vector<std::string> allScenes() {

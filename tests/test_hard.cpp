@@ -28,7 +28,8 @@ double allowed(double reference) {
 // renderer can match the double reference there. For those scenes the test asks for backward stability
 // instead: the GPU may differ from the exact image by as much as the exact image changes when the light moves
 // by the float spacing of the camera-relative coordinates (1e-6 here), on top of the usual tolerance.
-const std::vector<std::string> kIllConditioned = {"light_on_surface", "light_1e4_above_surface"};
+const std::vector<std::string> kIllConditioned = {"light_on_surface", "light_1e4_above_surface",
+                                                  "lamp_in_floor", "spot_in_floor"};
 constexpr double kPositionSpacing = 1e-6;
 
 std::vector<double> conditioning(const std::string& name, const Scene& scene, const FrameSettings& settings,
@@ -116,6 +117,46 @@ INSTANTIATE_TEST_SUITE_P(Hard, EveryHardScene,
                                             ::testing::Values(Lighting::Fragment, Lighting::Vertex),
                                             ::testing::Values(Specular::Blinn, Specular::Phong)),
                          caseName);
+
+// ---- the lum gate: a light in the plane of a flat surface
+// ------------------------------------------------------------
+// N.L is exactly 0 on such a surface, and the exact image is uniform; rounding of the interpolated position
+// must not switch the specular on and off (docs/lighting.md). Outside a disc of 4 pixels around the light's
+// image, where the image is ill-conditioned (EveryHardScene checks it there by backward stability), every
+// variant meets the usual tolerance with no allowance at all.
+class LumGate : public test::Gpu, public ::testing::WithParamInterface<Case> {};
+
+TEST_P(LumGate, ALightInTheSurfacesPlaneLeavesItClean) {
+    auto [name, interp, lighting, specular] = GetParam();
+    Scene scene = loadHard(name);
+    FrameSettings settings = small({interp, lighting, specular});
+    GpuFrame gpu = render(scene, settings);
+    ReferenceFrame ref = renderReference(scene, settings);
+    test::Agreement a = test::agreement(gpu, ref);
+    const double aspect = double(settings.width) / settings.height;
+    glm::dvec4 clip = viewProjection(scene.camera, scene.camera.position, aspect) *
+                      glm::dvec4(scene.lights[0].position - scene.camera.position, 1.0);
+    glm::dvec2 light((clip.x / clip.w * 0.5 + 0.5) * settings.width,
+                     (0.5 - clip.y / clip.w * 0.5) * settings.height);
+    size_t clear = 0;
+    for (size_t i = 0; i < a.mask.size(); ++i) {
+        glm::dvec2 pixel(double(i % settings.width) + 0.5, double(i / settings.width) + 0.5);
+        if (clip.w > 0 && glm::distance(pixel, light) < 4.0) a.mask[i] = 0;
+        clear += a.mask[i];
+    }
+    Mismatch m = compare(gpu, ref, a.mask, std::vector<double>(ref.color.rgb.size(), 0.0));
+    EXPECT_GT(clear, size_t(settings.width) * settings.height / 3) << "the surface is in view";
+    EXPECT_EQ(m.over, 0u) << m.over << " of " << m.compared << " pixels over, worst " << m.worst
+                          << "x the tolerance";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Hard, LumGate,
+    ::testing::Combine(::testing::Values("lamp_in_floor", "spot_in_floor", "light_in_tilted_plane"),
+                       ::testing::Values(Interp::Smooth, Interp::Flat, Interp::NoPerspective),
+                       ::testing::Values(Lighting::Fragment, Lighting::Vertex),
+                       ::testing::Values(Specular::Blinn, Specular::Phong)),
+    caseName);
 
 // ---- continuity: a tiny change of the hazard changes the GPU image as it changes the exact one
 // ----------------

@@ -440,6 +440,42 @@ def hard_light_on_surface():
     return g
 
 
+def hard_lamp_in_floor():
+    """A lamp standing on the floor: a point light in the floor's plane at one of its vertices, shininess 0. N.L
+    is exactly 0 on the whole floor, so lum is 0 everywhere, but the interpolated float position carries ~1e-7
+    of rounding; a gate at N.L > 0 turns that into specular streaks of Ks * f_att across the floor."""
+    g = Gltf()
+    _stage(g, shininess=0)
+    g.node("lamp", translation=(0.5, 0, 0.5), light=g.light("lamp", "point", (1, 1, 1), 1.0))
+    return g
+
+
+def hard_spot_in_floor():
+    """A spot lying in the floor's plane and shining along it (+X), shininess 0: as lamp_in_floor, with the cone
+    deciding which of the rounding-noise pixels a gate at 0 would light."""
+    g = Gltf()
+    _stage(g, shininess=0)
+    g.node("spot", translation=(-1.5, 0, 0), rotation=look_rotation((1, 0, 0)),
+           light=g.light("along the floor", "spot", (1, 1, 1), 2.0, outer=math.radians(50)))
+    return g
+
+
+def hard_light_in_tilted_plane():
+    """A plane tilted 35 degrees about (1, 0, 1) with a point light in its plane, off screen, shininess 2: every
+    vertex is rounded to float off the plane differently, so N.L is noise of either sign around 0 everywhere."""
+    g = Gltf()
+    m = g.material("tilted", phong={"ambient": [0.2, 0.2, 0.2], "diffuse": [0.6, 0.6, 0.6],
+                                    "specular": [0.5] * 3, "shininess": 2})
+    p, n, _, i = grid(-2, 2, -2, 2, 8, 8)
+    tilt = g.node("tilt", rotation=quat_axis_angle((1, 0, 1), 35))
+    g.node("plane", g.mesh(p, i, m, normals=n), parent=tilt)
+    g.node("light", translation=(3.7, 0, -4.1), parent=tilt,
+           light=g.light("in the plane", "point", (1, 1, 1), 20.0, attenuation=(1, 0, 0.2)))
+    camera_node(g, "camera", (0, 2.2, 2.6), (0, 0, 0), yfov=50)
+    g.ambient((0.1, 0.1, 0.1))
+    return g
+
+
 def hard_light_1e4_above_surface():
     """A point light 1e-4 above the floor with inverse-square attenuation: 1e8 at the closest point."""
     g = Gltf()
