@@ -50,6 +50,7 @@ Image compareSheet(Renderer& renderer, const Scene& scene, const FrameSettings& 
         FrameSettings s = settings;
         s.variant.interp = order[i];
         GpuFrame frame = renderFrame(renderer, scene, s);
+        requireFinite(frame.color, scene.path + ": the " + name(order[i]) + " panel");
         panels[i] = std::move(frame.color);
         ids[i] = std::move(frame.ids);
     }

@@ -20,6 +20,20 @@
 #include <stb/stb_image.h>
 
 namespace pl {
+
+size_t countNonFinite(const Image& image) {
+    size_t n = 0;
+    for (float v : image.rgb)
+        n += !std::isfinite(v);
+    return n;
+}
+
+void requireFinite(const Image& image, const std::string& what) {
+    if (size_t n = countNonFinite(image))
+        throw Error(what + ": " + std::to_string(n) + " of " + std::to_string(image.rgb.size()) +
+                    " channel values are not finite (NaN or infinity); nothing is written");
+}
+
 namespace {
 
 double srgbEncode(double c) {

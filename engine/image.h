@@ -16,6 +16,12 @@ struct Image {
     const float* at(uint32_t x, uint32_t y) const { return &rgb[(size_t(y) * width + x) * 3]; }
 };
 
+// The last check on every frame before it is written, shown side by side or compared: spec section 1 says
+// no NaN or infinity ever reaches an output, so one that does is reported, never hidden or clamped away.
+size_t countNonFinite(const Image& image);
+// Throws pl::Error("WHAT: N of M channel values are not finite ...") when any is.
+void requireFinite(const Image& image, const std::string& what);
+
 // The bytes of the two file formats phonglab writes.
 std::vector<unsigned char> encodePng(const Image& image, bool srgb = false);
 std::vector<unsigned char> encodePfm(const Image& image);

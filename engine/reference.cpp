@@ -137,19 +137,15 @@ struct RayCamera {
         }
     }
 
-    // Screen position (pixels) and view depth of a world point.
-    dvec3 project(const dvec3& p) const {
+    // Homogeneous 2D coordinates (X, Y, W) of a world point, in pixels: its screen position is (X/W, Y/W),
+    // and W is its view depth (1 for an orthographic camera). Defined behind the camera too (W <= 0).
+    dvec3 homogeneous(const dvec3& p) const {
         dvec3 v = glm::transpose(cam.rotation) * (p - cam.position);
+        if (cam.orthographic)
+            return {(v.x / cam.xmag + 1.0) * 0.5 * width, (1.0 - v.y / cam.ymag) * 0.5 * height, 1.0};
         double depth = -v.z;
-        double ndcX, ndcY;
-        if (cam.orthographic) {
-            ndcX = v.x / cam.xmag;
-            ndcY = v.y / cam.ymag;
-        } else {
-            ndcX = v.x / (depth * aspect * tanHalf);
-            ndcY = v.y / (depth * tanHalf);
-        }
-        return {(ndcX + 1.0) * 0.5 * width, (1.0 - ndcY) * 0.5 * height, depth};
+        return {(v.x / (aspect * tanHalf) + depth) * 0.5 * width, (depth - v.y / tanHalf) * 0.5 * height,
+                depth};
     }
 };
 
@@ -185,7 +181,8 @@ dvec3 shadeReference(const Scene& scene, const Material& m, const ShadePoint& p,
         }
         double nDotL = glm::dot(N, L);
         double spec = 0.0;
-        if (nDotL > 1e-5) { // lum: no specular where there is no diffuse, gated above rounding (docs/lighting.md)
+        if (nDotL >
+            1e-5) { // lum: no specular where there is no diffuse, gated above rounding (docs/lighting.md)
             if (specular == Specular::Blinn) {
                 dvec3 H = L + V;
                 double h = glm::length(H);
@@ -317,7 +314,7 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
                                          variant.specular);
                 for (int k = 0; k < 3; ++k)
                     frame.color.at(x, y)[k] = float(c[k]);
-                frame.ids[pixel] = kUncomparableId - 1 - uint32_t(sphereHit - scene.spheres.data());
+                frame.ids[pixel] = kFirstAnalyticSphereId - uint32_t(sphereHit - scene.spheres.data());
                 continue;
             }
             if (hit.triangle == UINT32_MAX) {
@@ -339,26 +336,24 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
                 w = {1.0, 0.0, 0.0};
                 break; // the provoking vertex
             case Interp::NoPerspective: {
-                dvec3 s[3];
+                // Linear in framebuffer space over the whole triangle, whatever part of it the rasterizer
+                // clips (docs/interpolation.md): the 2D barycentrics of the pixel center with respect to the
+                // three projected vertices. The homogeneous edge function E_i = (h_j x h_k) . p is W_j W_k
+                // times vertex i's 2D weight (normalized, E_i gives the perspective-correct weights); W_i E_i
+                // is W_0 W_1 W_2 times it, with no division by a W, so a vertex behind the camera (W <= 0,
+                // projected through the eye) is no special case.
+                dvec3 h[3];
                 for (int k = 0; k < 3; ++k)
-                    s[k] = rc.project(scene.positions[3 * t + size_t(k)]);
-                // Where the rasterizer must clip the triangle (at the camera plane or the frustum's sides),
-                // the GPU interpolates over the clipped polygon; lavapipe's clipper also yields NaN there for
-                // noperspective varyings (Mesa 22.3). Those pixels are not comparable: see docs/images.md.
-                bool clipped = false;
-                for (const dvec3& q : s)
-                    clipped = clipped || (q.z <= cam.znear && !cam.orthographic) || q.x < 0 || q.x > W ||
-                              q.y < 0 || q.y > H;
-                if (clipped) {
-                    id = kUncomparableId;
-                    w = {1.0 - hit.u - hit.v, hit.u, hit.v};
-                    break;
-                }
-                double px = x + 0.5, py = y + 0.5;
-                double area = (s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[2].x - s[0].x) * (s[1].y - s[0].y);
-                double w1 = ((px - s[0].x) * (s[2].y - s[0].y) - (s[2].x - s[0].x) * (py - s[0].y)) / area;
-                double w2 = ((s[1].x - s[0].x) * (py - s[0].y) - (px - s[0].x) * (s[1].y - s[0].y)) / area;
-                w = {1.0 - w1 - w2, w1, w2};
+                    h[k] = rc.homogeneous(scene.positions[3 * t + size_t(k)]);
+                const dvec3 pixelCenter(x + 0.5, y + 0.5, 1.0);
+                dvec3 e(h[0].z * glm::dot(glm::cross(h[1], h[2]), pixelCenter),
+                        h[1].z * glm::dot(glm::cross(h[2], h[0]), pixelCenter),
+                        h[2].z * glm::dot(glm::cross(h[0], h[1]), pixelCenter));
+                double sum = e.x + e.y + e.z;
+                // A triangle seen exactly edge-on has no screen area; the ray hit it, so take the hit's
+                // weights.
+                w = std::abs(sum) > 0 && std::isfinite(sum) ? e / sum
+                                                            : dvec3(1.0 - hit.u - hit.v, hit.u, hit.v);
                 break;
             }
             }

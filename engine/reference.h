@@ -17,7 +17,7 @@ struct ReferenceOptions {
 
 struct ReferenceFrame {
     Image color;
-    std::vector<uint32_t> ids; // per pixel: triangle + 1, kBackgroundId, or kUncomparableId
+    std::vector<uint32_t> ids; // per pixel: triangle + 1, kBackgroundId, or an analytic sphere's
 };
 
 ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings,

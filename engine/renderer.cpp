@@ -193,6 +193,7 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     r.lightLists = options.lightLists;
     r.everyEffect = options.everyEffect;
     r.indexedDisplay = options.indexedDisplay;
+    r.noperspectiveBySmooth = noperspectiveBySmooth(ctx, options.noperspective);
     r.lightListStride = uint32_t(scene.lights.size()) + 1;
     updateMaterials(r, scene);
 
@@ -418,6 +419,20 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
     return pipeline;
 }
 
+bool clipsNoPerspectiveWrongly(const Context& ctx) {
+    return ctx.driverId == VK_DRIVER_ID_MESA_LLVMPIPE;
+}
+
+bool noperspectiveBySmooth(const Context& ctx, NoPerspectivePath path) {
+    return path == NoPerspectivePath::SmoothOverW ||
+           (path == NoPerspectivePath::Auto && clipsNoPerspectiveWrongly(ctx));
+}
+
+ShaderKey shaderKey(const Renderer& r, const Renderer::PipelineKey& key, ShaderStage stage) {
+    return {stage, key.interp, key.lighting, key.precision,
+            key.interp == Interp::NoPerspective && r.noperspectiveBySmooth};
+}
+
 VkPipeline pipelineFor(Renderer& r, const Renderer::PipelineKey& key) {
     if (auto it = r.pipelines.find(key); it != r.pipelines.end()) return it->second;
     if ((key.precision == Precision::Float16 && !r.ctx->shaderFloat16) ||
@@ -425,7 +440,7 @@ VkPipeline pipelineFor(Renderer& r, const Renderer::PipelineKey& key) {
         throw Error(std::string(r.ctx->properties.deviceName) + " has no " + name(key.precision) +
                     " shader arithmetic");
     auto spirv = [&](ShaderStage stage) {
-        ShaderKey sk{stage, key.interp, key.lighting, key.precision};
+        ShaderKey sk = shaderKey(r, key, stage);
         if (!r.shaderDir.empty()) {
             CompiledShader c = compileShader(shaderSource(r.shaderDir, sk));
             if (!c.ok()) throw Error(c.errors);

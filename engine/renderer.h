@@ -30,6 +30,7 @@ struct RendererOptions {
     // Display frames draw the indexed, shared vertices (Renderer::vertices); off: the de-indexed ones, for
     // the test that proves both give the same pixels.
     bool indexedDisplay = true;
+    NoPerspectivePath noperspective = NoPerspectivePath::Auto;
 };
 
 // The targets one frame renders into. Analysis targets (headless output, tests, accuracy): linear RGBA32F
@@ -96,12 +97,22 @@ struct Renderer {
     bool lightLists = true;
     bool everyEffect = false;
     bool indexedDisplay = true;
-    uint32_t lightListStride = 1; // 1 + light count words per draw: [count, indices...]
+    bool noperspectiveBySmooth = false; // noperspective carried by smooth (NoPerspectivePath, resolved)
+    uint32_t lightListStride = 1;       // 1 + light count words per draw: [count, indices...]
     // World offset subtracted in double on the host, so lighting runs on small camera-relative numbers.
     glm::dvec3 origin{0.0};
 };
 
 void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const RendererOptions& options = {});
+
+// Whether the device's own noperspective qualifier is wrong on triangles its clipper cuts: Mesa's lavapipe
+// (22.3 gives wrong values past the frustum's sides and NaN where a triangle crosses the camera plane), so
+// Auto carries noperspective by smooth there (docs/interpolation.md).
+bool clipsNoPerspectiveWrongly(const Context& ctx);
+bool noperspectiveBySmooth(const Context& ctx, NoPerspectivePath path);
+
+// The shader modules of a pipeline, as this renderer builds them (the viewer's F5 compiles the same).
+ShaderKey shaderKey(const Renderer& r, const Renderer::PipelineKey& key, ShaderStage stage);
 void destroyRenderer(Renderer& r);
 
 // The scene's effect set as this renderer draws it: with its draws' bounds, without light lists where it was

@@ -4,7 +4,8 @@ namespace pl {
 
 std::string shaderModuleName(const ShaderKey& key) {
     return std::string(key.stage == ShaderStage::Vertex ? "scene.vert" : "scene.frag") + "." +
-           name(key.interp) + "." + name(key.lighting) + "." + name(key.precision);
+           name(key.interp) + (key.noperspectiveBySmooth ? "-by-smooth" : "") + "." + name(key.lighting) +
+           "." + name(key.precision);
 }
 
 ShaderSource shaderSource(const std::string& shaderDir, const ShaderKey& key) {
@@ -12,8 +13,11 @@ ShaderSource shaderSource(const std::string& shaderDir, const ShaderKey& key) {
     s.path = shaderDir + (key.stage == ShaderStage::Vertex ? "/scene.vert" : "/scene.frag");
     s.stage = key.stage;
     // The qualifier is a define, not a copy of the shader: interface.glsl applies it to every shaded varying.
-    s.defines = std::string("#define PL_INTERP ") + name(key.interp) + "\n#define PL_VERTEX_LIGHTING " +
-                (key.lighting == Lighting::Vertex ? "1" : "0") + "\n#define PL_PRECISION " +
+    bool bySmooth = key.noperspectiveBySmooth && key.interp == Interp::NoPerspective;
+    s.defines = std::string("#define PL_INTERP ") + (bySmooth ? "smooth" : name(key.interp)) +
+                "\n#define PL_NOPERSPECTIVE_BY_SMOOTH " + (bySmooth ? "1" : "0") +
+                "\n#define PL_VERTEX_LIGHTING " + (key.lighting == Lighting::Vertex ? "1" : "0") +
+                "\n#define PL_PRECISION " +
                 (key.precision == Precision::Float16   ? "16"
                  : key.precision == Precision::Float64 ? "64"
                                                        : "32") +
@@ -27,7 +31,9 @@ std::vector<ShaderKey> allShaderKeys() {
         for (Interp interp : {Interp::Smooth, Interp::Flat, Interp::NoPerspective})
             for (Lighting lighting : {Lighting::Fragment, Lighting::Vertex})
                 for (Precision precision : {Precision::Float32, Precision::Float16, Precision::Float64})
-                    keys.push_back({stage, interp, lighting, precision});
+                    for (bool bySmooth : {false, true})
+                        if (!bySmooth || interp == Interp::NoPerspective)
+                            keys.push_back({stage, interp, lighting, precision, bySmooth});
     return keys;
 }
 

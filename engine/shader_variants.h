@@ -14,6 +14,8 @@ struct ShaderKey {
     Interp interp = Interp::Smooth;
     Lighting lighting = Lighting::Fragment;
     Precision precision = Precision::Float32;
+    // With interp NoPerspective: carried by smooth as q*w and w (NoPerspectivePath::SmoothOverW).
+    bool noperspectiveBySmooth = false;
 };
 
 std::string shaderModuleName(const ShaderKey& key); // e.g. "scene.frag.smooth.fragment"

@@ -23,6 +23,19 @@ const char* name(Precision v) {
     return v == Precision::Float16 ? "float16" : v == Precision::Float64 ? "float64" : "float32";
 }
 
+const char* name(NoPerspectivePath v) {
+    return v == NoPerspectivePath::Qualifier     ? "qualifier"
+           : v == NoPerspectivePath::SmoothOverW ? "smooth-w"
+                                                 : "auto";
+}
+
+std::optional<NoPerspectivePath> parseNoPerspectivePath(const std::string& s) {
+    for (NoPerspectivePath v :
+         {NoPerspectivePath::Auto, NoPerspectivePath::Qualifier, NoPerspectivePath::SmoothOverW})
+        if (s == name(v)) return v;
+    return std::nullopt;
+}
+
 std::optional<Precision> parsePrecision(const std::string& s) {
     for (Precision v : {Precision::Float32, Precision::Float16, Precision::Float64})
         if (s == name(v)) return v;

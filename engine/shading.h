@@ -11,6 +11,10 @@ enum class Interp { Smooth, Flat, NoPerspective };
 enum class Lighting { Fragment, Vertex };
 enum class Specular { Blinn, Phong };
 enum class Precision { Float32, Float16, Float64 }; // the lighting arithmetic on the GPU
+// How `noperspective` reaches the fragment stage (docs/interpolation.md): the qualifier itself, or carried by
+// `smooth` as q*w and w and divided per fragment, which equals it exactly, for drivers whose clipper gets the
+// qualifier wrong. Auto picks by the driver.
+enum class NoPerspectivePath { Auto, Qualifier, SmoothOverW };
 
 struct ShadingVariant {
     Interp interp = Interp::Smooth;
@@ -42,11 +46,13 @@ std::optional<Interp> parseInterp(const std::string& s);
 std::optional<Lighting> parseLighting(const std::string& s);
 std::optional<Specular> parseSpecular(const std::string& s);
 std::optional<Precision> parsePrecision(const std::string& s);
+const char* name(NoPerspectivePath v);
+std::optional<NoPerspectivePath> parseNoPerspectivePath(const std::string& s);
 
 // Pixel ids both renderers write beside the color: triangle index + 1, 0 for background.
 constexpr uint32_t kBackgroundId = 0;
-// The reference marks pixels it cannot model the way the rasterizer does (noperspective on a triangle that
-// the rasterizer must clip, at the camera plane or the frustum's sides); comparisons skip them.
-constexpr uint32_t kUncomparableId = 0xFFFFFFFFu;
+// `phonglab reference --analytic` marks the pixels of analytic sphere i with kFirstAnalyticSphereId - i: the
+// true sphere, which no triangle of the mesh stands for.
+constexpr uint32_t kFirstAnalyticSphereId = 0xFFFFFFFEu;
 
 } // namespace pl

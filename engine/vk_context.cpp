@@ -111,10 +111,15 @@ std::vector<VkPhysicalDevice> physicalDevices(VkInstance instance) {
     return devices;
 }
 
-std::string driverOf(VkPhysicalDevice pd) {
+VkPhysicalDeviceDriverProperties driverPropertiesOf(VkPhysicalDevice pd) {
     VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
     VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
     vkGetPhysicalDeviceProperties2(pd, &props);
+    return driver;
+}
+
+std::string driverOf(VkPhysicalDevice pd) {
+    VkPhysicalDeviceDriverProperties driver = driverPropertiesOf(pd);
     return std::string(driver.driverName) + " " + driver.driverInfo;
 }
 
@@ -204,6 +209,7 @@ void createContext(Context& ctx, const ContextOptions& options) {
     }
     vkGetPhysicalDeviceMemoryProperties(ctx.physicalDevice, &ctx.memory);
     ctx.driverName = driverOf(ctx.physicalDevice);
+    ctx.driverId = driverPropertiesOf(ctx.physicalDevice).driverID;
     VkPhysicalDeviceMaintenance3Properties maintenance3{
         VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &maintenance3};

@@ -39,6 +39,7 @@ struct Context {
     VkPhysicalDeviceMemoryProperties memory{};
     VkDeviceSize maxAllocationSize = 0; // the largest single allocation the driver makes (maintenance3)
     std::string driverName;
+    VkDriverId driverId = VkDriverId(0);
     bool validation = false;
     std::atomic<uint32_t> validationMessages{0}; // warnings and errors the layer reported
     std::vector<std::string> featuresUsed;

@@ -26,6 +26,19 @@ layout(constant_id = 4) const int PL_SPEC_SPECULAR = PL_SPECULAR_BLINN;
 #define PL_VARYING in
 #endif
 
+// noperspective carried by smooth (docs/interpolation.md): the vertex stage writes q * w and w, perspective-
+// correct interpolation of both gives (sum b_i q_i w_i / w_i) / (sum b_i w_i / w_i) over the screen-space
+// barycentrics b_i, and the ratio is sum b_i q_i, noperspective's value, over the whole triangle however the
+// clipper cuts it. PL_SEND wraps what the vertex stage writes, PL_RECEIVE what the fragment stage reads.
+#if PL_NOPERSPECTIVE_BY_SMOOTH
+layout(location = 5) smooth PL_VARYING float vClipW;
+#define PL_SEND(q) ((q) * gl_Position.w)
+#define PL_RECEIVE(q) ((q) * (1.0 / vClipW))
+#else
+#define PL_SEND(q) (q)
+#define PL_RECEIVE(q) (q)
+#endif
+
 #if PL_VERTEX_LIGHTING
 layout(location = 0) PL_INTERP PL_VARYING vec3 vLitFront; // lit color for the front face
 layout(location = 1) PL_INTERP PL_VARYING vec3 vLitBack;  // and for the back face (double-sided materials)

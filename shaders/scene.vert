@@ -13,16 +13,20 @@ layout(location = 3) in vec3 inFaceNormal;
 
 void main() {
     gl_Position = frame.viewProj * vec4(inPosition, 1.0);
+#if PL_NOPERSPECTIVE_BY_SMOOTH
+    vClipW = gl_Position.w;
+#endif
     vFaceNormal = inFaceNormal;
     vTriangle = uint(gl_VertexIndex) / 3u; // triangles are de-indexed: vertices 3t..3t+2
 #if PL_VERTEX_LIGHTING
     vec3 N = length(inNormal) < 1e-6 ? inFaceNormal : normalize(inNormal);
-    vLitFront = shadePoint(inPosition, N, inColor);
+    vec3 litFront = shadePoint(inPosition, N, inColor);
     bool twoSided = effect(PL_EFFECT_DOUBLE_SIDED) && (material.flags.x & PL_MATERIAL_DOUBLE_SIDED) != 0;
-    vLitBack = twoSided ? shadePoint(inPosition, -N, inColor) : vLitFront;
+    vLitFront = PL_SEND(litFront);
+    vLitBack = PL_SEND(twoSided ? shadePoint(inPosition, -N, inColor) : litFront);
 #else
-    vPosition = inPosition;
-    vNormal = inNormal;
-    vColor = inColor;
+    vPosition = PL_SEND(inPosition);
+    vNormal = PL_SEND(inNormal);
+    vColor = PL_SEND(inColor);
 #endif
 }

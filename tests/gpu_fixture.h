@@ -21,11 +21,19 @@ class Gpu : public ::testing::Test {
 
     pl::GpuFrame render(const pl::Scene& scene, const pl::FrameSettings& settings, bool lightLists = true,
                         bool everyEffect = false) {
-        pl::Renderer r;
         pl::RendererOptions ro;
-        ro.pipelineCachePath = "-";
         ro.lightLists = lightLists;
         ro.everyEffect = everyEffect;
+        pl::GpuFrame f = renderWith(scene, settings, ro);
+        EXPECT_EQ(pl::countNonFinite(f.color), 0u)
+            << "NaN or infinity in the frame"; // an error in every test
+        return f;
+    }
+    // The same with any renderer options, and no check of the values.
+    pl::GpuFrame renderWith(const pl::Scene& scene, const pl::FrameSettings& settings,
+                            pl::RendererOptions ro) {
+        pl::Renderer r;
+        ro.pipelineCachePath = "-";
         pl::createRenderer(r, ctx, scene, ro);
         pl::GpuFrame f = pl::renderFrame(r, scene, settings);
         pl::destroyRenderer(r);
@@ -55,11 +63,9 @@ inline Agreement agreement(const pl::GpuFrame& gpu, const pl::ReferenceFrame& re
     Agreement a;
     a.mask.assign(gpu.ids.size(), 0);
     for (size_t i = 0; i < gpu.ids.size(); ++i) {
-        if (ref.ids[i] == pl::kUncomparableId) continue; // counts neither way
         ++a.total;
         if (gpu.ids[i] == ref.ids[i]) ++a.sameCoverage;
-        if (gpu.ids[i] == ref.ids[i] && gpu.ids[i] != pl::kBackgroundId &&
-            ref.ids[i] != pl::kUncomparableId) {
+        if (gpu.ids[i] == ref.ids[i] && gpu.ids[i] != pl::kBackgroundId) {
             a.mask[i] = 1;
             ++a.covered;
         }

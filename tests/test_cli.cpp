@@ -58,6 +58,28 @@ TEST(Cli, Lab08StartsWithThePointLightAndTogglesToTheSpot) {
     EXPECT_GT(spotPatch, 0.3f) << "the spot's patch at the bottom edge";
 }
 
+// The last check on every frame: NaN never reaches a file. Lavapipe's own noperspective qualifier makes some
+// on the lab's clipped floor, so asking for it shows the check (Auto's path has none).
+TEST(Cli, AFrameWithNaNIsAnErrorAndNothingIsWritten) {
+    auto dir = test::tempDir("cli-nan");
+    auto png = dir / "np.png";
+    std::string lab = q(test::sourcePath("scenes/lab08.gltf"));
+    std::string args = " --size 320x240 --interp noperspective --lighting vertex --out " + q(png);
+    auto info = test::runPhonglab("info", dir);
+    if (info.out.find("noperspective: carried by smooth") == std::string::npos)
+        GTEST_SKIP() << "not lavapipe";
+    auto r = test::runPhonglab("render " + lab + args + " --noperspective-path qualifier", dir);
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_NE(r.err.find("channel values are not finite (NaN or infinity); nothing is written"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(png));
+    auto fine = test::runPhonglab("render " + lab + args, dir);
+    EXPECT_EQ(fine.status, 0) << fine.err;
+    EXPECT_TRUE(std::filesystem::exists(png));
+}
+
 TEST(Cli, EveryRejectedSceneFailsWithOneLineAndWritesNothing) {
     auto dir = test::tempDir("cli-reject");
     for (const test::BadScene& bad : test::badScenes()) {

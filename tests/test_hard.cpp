@@ -92,9 +92,6 @@ TEST_P(EveryHardScene, FiniteAndMatchesTheReference) {
     for (size_t i = 0; i < gpu.ids.size(); ++i) {
         for (int k = 0; k < 3; ++k)
             ASSERT_TRUE(std::isfinite(ref.color.rgb[i * 3 + size_t(k)])) << "reference";
-        // lavapipe's clipper gives noperspective varyings NaN on clipped triangles (docs/interpolation.md):
-        // those pixels, and only those, the reference marks not comparable.
-        if (ref.ids[i] == kUncomparableId) continue;
         for (int k = 0; k < 3; ++k)
             ASSERT_TRUE(std::isfinite(gpu.color.rgb[i * 3 + size_t(k)]))
                 << "pixel " << i % settings.width << "," << i / settings.width;

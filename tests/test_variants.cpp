@@ -340,4 +340,63 @@ TEST_F(Variants, GouraudEqualsPhongOnAPlaneUnderADirectionalLight) {
     EXPECT_GT(mean, 0.3) << "the plane must be lit";
 }
 
+// ---- noperspective's two paths (docs/interpolation.md)
+// ----------------------------------------------------------------
+
+// Where nothing is clipped, smooth q*w over smooth w is the qualifier itself, up to float rounding.
+TEST_F(Variants, NoPerspectiveBySmoothEqualsTheQualifierWhereNothingIsClipped) {
+    Scene scene = loadScene(test::sourcePath("scenes/interpolation.gltf")); // everything inside the view
+    FrameSettings settings;
+    settings.width = 160;
+    settings.height = 120;
+    settings.variant.interp = Interp::NoPerspective;
+    for (Lighting lighting : {Lighting::Fragment, Lighting::Vertex}) {
+        settings.variant.lighting = lighting;
+        RendererOptions qualifier, bySmooth;
+        qualifier.noperspective = NoPerspectivePath::Qualifier;
+        bySmooth.noperspective = NoPerspectivePath::SmoothOverW;
+        GpuFrame a = renderWith(scene, settings, qualifier), b = renderWith(scene, settings, bySmooth);
+        size_t compared = 0;
+        double worst = 0;
+        for (size_t i = 0; i < a.ids.size(); ++i) {
+            if (a.ids[i] == kBackgroundId || a.ids[i] != b.ids[i]) continue;
+            ++compared;
+            for (int k = 0; k < 3; ++k)
+                worst = std::max(
+                    worst, double(std::abs(a.color.rgb[i * 3 + size_t(k)] - b.color.rgb[i * 3 + size_t(k)])));
+        }
+        EXPECT_GT(compared, size_t(settings.width) * settings.height / 5);
+        EXPECT_LE(worst, 1e-5) << name(lighting);
+    }
+}
+
+// Why Auto carries noperspective by smooth on lavapipe: its own qualifier is wrong on the lab's clipped floor
+// (NaN where triangles cross the camera plane, wrong values past the frustum's sides), and the other path is
+// right there (EveryVariant). When a lavapipe gets it right, this says so, and Auto can trust the qualifier.
+TEST_F(Variants, LavapipesNoPerspectiveQualifierIsWrongOnClippedTriangles) {
+    if (!clipsNoPerspectiveWrongly(ctx)) GTEST_SKIP() << ctx.driverName << " is trusted with the qualifier";
+    Scene scene = loadScene(test::sourcePath("scenes/lab08.gltf"));
+    FrameSettings settings;
+    settings.width = 320;
+    settings.height = 240;
+    settings.variant = {Interp::NoPerspective, Lighting::Vertex, Specular::Blinn};
+    RendererOptions qualifier;
+    qualifier.noperspective = NoPerspectivePath::Qualifier;
+    GpuFrame driver = renderWith(scene, settings, qualifier);
+    ReferenceFrame ref = renderReference(scene, settings);
+    size_t wrong = 0;
+    for (size_t i = 0; i < driver.ids.size(); ++i) {
+        if (driver.ids[i] == kBackgroundId || driver.ids[i] != ref.ids[i]) continue;
+        for (int k = 0; k < 3; ++k) {
+            double g = driver.color.rgb[i * 3 + size_t(k)], r = ref.color.rgb[i * 3 + size_t(k)];
+            if (!(std::abs(g - r) <= kTolerance)) {
+                ++wrong;
+                break;
+            }
+        }
+    }
+    EXPECT_GT(countNonFinite(driver.color), 0u) << "no NaN from the qualifier any more";
+    EXPECT_GT(wrong, 100u) << "the qualifier matches the reference: this lavapipe clips noperspective right";
+}
+
 } // namespace

@@ -50,6 +50,9 @@ const char* kFrameOptions = R"(  --size WxH                 output size (default
   --toggle-spot              start each light as the viewer's F makes it: point <-> spot (lab08: its spot)
   --pipeline specialized|uber  compile out what the scene does not use (default), or one pipeline for all
   --precision float32|float16|float64  the GPU's lighting arithmetic (default float32)
+  --noperspective-path auto|qualifier|smooth-w  how noperspective reaches the fragments: the qualifier, or
+                             smooth q*w and w divided per fragment (equal, and right where a driver's clipper
+                             is wrong); auto (default) picks smooth-w on lavapipe; qualifier shows the driver's own
   --background R,G,B         clear color in linear RGB (default 0,0,0)
   --exposure EV|auto         scale the color by 2^EV, or by a scale from the frame itself (default 0: none)
   --srgb                     encode the PNG with the sRGB transfer function (default: none, as the lab)
@@ -215,6 +218,14 @@ pl::ContextOptions contextOptions(const Args& a) {
     return o;
 }
 
+pl::NoPerspectivePath noperspectivePath(const Args& a) {
+    auto path = pl::parseNoPerspectivePath(a.get("--noperspective-path", "auto"));
+    if (!path)
+        throw Usage("--noperspective-path: '" + a.get("--noperspective-path") +
+                    "' is not auto, qualifier or smooth-w");
+    return *path;
+}
+
 // Runs `work` with a renderer for the scene on the chosen device, tears both down whatever happens, and fails
 // when the validation layer reported anything: the headless commands' one Vulkan lifecycle.
 template <class Work> auto withRenderer(const Args& a, const pl::Scene& scene, Work work) {
@@ -222,7 +233,9 @@ template <class Work> auto withRenderer(const Args& a, const pl::Scene& scene, W
     pl::createContext(ctx, contextOptions(a));
     pl::Renderer renderer;
     try {
-        pl::createRenderer(renderer, ctx, scene);
+        pl::RendererOptions ro;
+        ro.noperspective = noperspectivePath(a);
+        pl::createRenderer(renderer, ctx, scene, ro);
         auto result = work(renderer);
         pl::destroyRenderer(renderer);
         pl::destroyContext(ctx);
@@ -238,6 +251,7 @@ template <class Work> auto withRenderer(const Args& a, const pl::Scene& scene, W
 // The frame commands' image outputs, exposed (exposure.h) and all written or none (output_files.h).
 void writeFrameOutputs(const Args& a, const pl::FrameSettings& settings, pl::Image color,
                        const std::vector<uint32_t>& ids) {
+    pl::requireFinite(color, a.positional[0]);
     pl::exposeImage(color, ids, pl::exposureScale({settings.autoExposure, settings.exposureEv}, color, ids));
     std::vector<pl::OutputFile> outputs;
     if (a.has("--out")) outputs.push_back({a.get("--out"), pl::encodePng(color, a.flag("--srgb"))});
@@ -247,7 +261,7 @@ void writeFrameOutputs(const Args& a, const pl::FrameSettings& settings, pl::Ima
 
 const std::vector<std::string> kFrameValued = {
     "--size", "--interp", "--lighting", "--specular", "--camera",    "--asset-root", "--background",
-    "--out",  "--float",  "--device",   "--pipeline", "--precision", "--exposure"};
+    "--out",  "--float",  "--device",   "--pipeline", "--precision", "--exposure",   "--noperspective-path"};
 const std::vector<std::string> kFrameFlags = {"--validation", "--srgb", "--no-default-lights",
                                               "--toggle-spot"};
 
@@ -340,12 +354,12 @@ int cmdDiff(int argc, char** argv) {
 int cmdInfo(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
         std::printf(
-            "usage: phonglab info [SCENE] [--device NAME] [--validation]\n\n"
+            "usage: phonglab info [SCENE] [--device NAME] [--validation] [--noperspective-path P]\n\n"
             "Lists the Vulkan devices, the one phonglab chooses, and the features it uses; with SCENE,\n"
             "also the scene's effect set: what its specialized pipelines evaluate.\n");
         return 0;
     }
-    Args a = parse(argc, argv, {"--device"}, {"--validation"});
+    Args a = parse(argc, argv, {"--device", "--noperspective-path"}, {"--validation"});
     if (a.positional.size() > 1) throw Usage("takes at most one SCENE");
     if (a.positional.size() == 1) {
         pl::Scene scene = loadFor(a);
@@ -370,6 +384,11 @@ int cmdInfo(int argc, char** argv) {
     pl::createContext(ctx, contextOptions(a));
     std::printf("chosen: %s (%s)\n", ctx.properties.deviceName, ctx.driverName.c_str());
     std::printf("validation: %s\n", ctx.validation ? "on" : "off");
+    std::printf("noperspective: %s\n",
+                pl::noperspectiveBySmooth(ctx, noperspectivePath(a))
+                    ? "carried by smooth as q*w and w, divided per fragment (this driver's clipper gets the "
+                      "qualifier wrong; --noperspective-path qualifier shows it)"
+                    : "the qualifier itself");
     std::printf("features used:");
     for (const std::string& f : ctx.featuresUsed)
         std::printf(" %s;", f.c_str());
@@ -472,20 +491,21 @@ int cmdView(int argc, char** argv) {
             "  --shaders DIR              GLSL that F5 recompiles (default: the source tree's shaders/)\n"
             "  --no-light-lists           every object loops over every light (for benchmarks)\n"
             "  --exposure EV|auto         the start exposure (auto: from the first frame, as render's)\n"
-            "  --interp, --lighting, --specular, --camera, --no-default-lights, --toggle-spot as for "
-            "render\n%s",
+            "  --interp, --lighting, --specular, --camera, --no-default-lights, --toggle-spot,\n"
+            "  --noperspective-path as for render\n%s",
             kDeviceOptions);
         return 0;
     }
-    Args a =
-        parse(argc, argv,
-              {"--size", "--interp", "--lighting", "--specular", "--camera", "--asset-root", "--device",
-               "--frames", "--screenshot", "--screenshot-dir", "--shaders", "--pipeline", "--exposure"},
-              {"--validation", "--no-vsync", "--no-light-lists", "--no-default-lights", "--toggle-spot"});
+    Args a = parse(
+        argc, argv,
+        {"--size", "--interp", "--lighting", "--specular", "--camera", "--asset-root", "--device", "--frames",
+         "--screenshot", "--screenshot-dir", "--shaders", "--pipeline", "--exposure", "--noperspective-path"},
+        {"--validation", "--no-vsync", "--no-light-lists", "--no-default-lights", "--toggle-spot"});
     pl::ViewerOptions o;
     pl::FrameSettings f = frameSettings(a);
     o.variant = f.variant;
     o.exposure = {f.autoExposure, f.exposureEv};
+    o.noperspective = noperspectivePath(a);
     o.uber = f.uber;
     o.lightLists = !a.flag("--no-light-lists");
     if (a.has("--size")) o.width = f.width, o.height = f.height;

@@ -234,10 +234,10 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
         std::vector<std::pair<Renderer::PipelineKey, VkPipeline>> rebuilt;
         std::string errors;
         for (const auto& [key2, old] : v->renderer.pipelines) {
-            CompiledShader vs = compileShader(shaderSource(
-                v->options.shaderDir, {ShaderStage::Vertex, key2.interp, key2.lighting, key2.precision}));
-            CompiledShader fs = compileShader(shaderSource(
-                v->options.shaderDir, {ShaderStage::Fragment, key2.interp, key2.lighting, key2.precision}));
+            CompiledShader vs = compileShader(
+                shaderSource(v->options.shaderDir, shaderKey(v->renderer, key2, ShaderStage::Vertex)));
+            CompiledShader fs = compileShader(
+                shaderSource(v->options.shaderDir, shaderKey(v->renderer, key2, ShaderStage::Fragment)));
             errors += vs.errors + fs.errors;
             if (errors.empty())
                 rebuilt.push_back({key2, buildPipeline(v->renderer, vs.spirv, fs.spirv, key2)});
@@ -458,6 +458,10 @@ void drawOverlay(Viewer& v) {
         ImGui::Text("interp %s%s | lighting %s | specular %s | %s pipeline", name(v.variant.interp),
                     v.compare ? " (compare)" : "", name(v.variant.lighting), name(v.variant.specular),
                     v.options.uber ? "uber" : "specialized");
+        if (v.compare || v.variant.interp == Interp::NoPerspective)
+            ImGui::Text("noperspective: %s", v.renderer.noperspectiveBySmooth
+                                                 ? "carried by smooth (q*w, w): this driver clips it wrongly"
+                                                 : "the qualifier itself");
         float ev = float(v.exposureEv);
         if (ImGui::SliderFloat("exposure (EV)", &ev, -10.0f, 10.0f, "%.1f")) v.exposureEv = ev;
         if (!v.scene.lights.empty()) {
@@ -774,6 +778,7 @@ int runViewer(const ViewerOptions& options) {
         RendererOptions ro;
         ro.framesInFlight = kFramesInFlight;
         ro.lightLists = options.lightLists;
+        ro.noperspective = options.noperspective;
         createRenderer(v.renderer, v.ctx, v.scene, ro);
         FrameSettings first;
         first.variant = v.variant;

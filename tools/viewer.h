@@ -19,7 +19,8 @@ struct ViewerOptions {
     std::string screenshotDir = "."; // where F12 writes phonglab-NNNN.png
     std::string shaderDir;           // where F5 reads the GLSL
     ShadingVariant variant;
-    Exposure exposure;      // the start; [ and ] step it. Auto: from the first frame, then held
+    Exposure exposure; // the start; [ and ] step it. Auto: from the first frame, then held
+    NoPerspectivePath noperspective = NoPerspectivePath::Auto;
     bool uber = false;      // the uber pipeline instead of specialized ones
     bool lightLists = true; // per-draw light lists
     ContextOptions context;
