@@ -10,7 +10,7 @@ phonglab_warnings(phonglab_unit_tests)
 # GPU tests: render on the Vulkan device (lavapipe in CI) with the validation layer on, checked against the
 # CPU reference; and the command line as a user runs it.
 add_executable(phonglab_gpu_tests test_gpu.cpp test_variants.cpp test_specialization.cpp test_hard.cpp test_cli.cpp
-                                  test_raw.cpp)
+                                  test_raw.cpp test_search.cpp)
 target_link_libraries(phonglab_gpu_tests PRIVATE phonglab_engine GTest::gtest_main)
 target_compile_definitions(phonglab_gpu_tests PRIVATE PHONGLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                       PHONGLAB_EXE="$<TARGET_FILE:phonglab>"
