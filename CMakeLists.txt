@@ -64,6 +64,7 @@ add_library(phonglab_engine STATIC
   engine/image.cpp
   engine/reference.cpp
   engine/renderer.cpp
+  engine/pipelines.cpp
   engine/gltf_source.cpp
   engine/obj_scene.cpp
   engine/output_files.cpp

@@ -1,5 +1,5 @@
 #pragma once
-// Images in linear float RGB, row 0 at the top, and the files phonglab writes (spec section 4).
+// Images in linear float RGB, row 0 at the top, and the files phonglab writes (docs/images.md).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -16,7 +16,7 @@ struct Image {
     const float* at(uint32_t x, uint32_t y) const { return &rgb[(size_t(y) * width + x) * 3]; }
 };
 
-// The last check on every frame before it is written, shown side by side or compared: spec section 1 says
+// The last check on every frame before it is written, shown side by side or compared: docs/lighting.md says
 // no NaN or infinity ever reaches an output, so one that does is reported, never hidden or clamped away.
 size_t countNonFinite(const Image& image);
 // Throws pl::Error("WHAT: N of M channel values are not finite ...") when any is.
@@ -30,7 +30,7 @@ std::vector<unsigned char> encodePfm(const Image& image);
 void writePng(const std::string& path, const Image& image, bool srgb = false);
 void writePfm(const std::string& path, const Image& image);
 
-// 8-bit quantization of spec section 4: round(clamp(c, 0, 1) * 255), optionally sRGB-encoded first.
+// 8-bit quantization of docs/images.md: round(clamp(c, 0, 1) * 255), optionally sRGB-encoded first.
 uint8_t quantize(float linear, bool srgb);
 
 // PNG (8-bit, values scaled to [0, 1]) or PFM (linear float), chosen by the file's contents. Sizes are

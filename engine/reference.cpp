@@ -10,7 +10,7 @@ namespace {
 
 using glm::dvec3;
 
-// 0^0 = 1 and never pow of a negative base (spec section 1).
+// 0^0 = 1 and never pow of a negative base (docs/lighting.md).
 double powz(double x, double n) {
     if (n == 0.0) return 1.0;
     if (x <= 0.0) return 0.0;

@@ -1,7 +1,7 @@
 #pragma once
 // The CPU reference renderer: the oracle the GPU is checked against. Double precision, one ray through each
-// pixel center, nearest hit through a BVH, and the lighting formula of spec section 1 written out again here,
-// on purpose apart from the GLSL, so that a slip in one cannot hide in the other.
+// pixel center, nearest hit through a BVH, and the lighting formula of docs/lighting.md written out again
+// here, on purpose apart from the GLSL, so that a slip in one cannot hide in the other.
 #include "image.h"
 #include "scene.h"
 #include "shading.h"
@@ -23,7 +23,7 @@ struct ReferenceFrame {
 ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings,
                                const ReferenceOptions& options = {});
 
-// The formula of spec section 1 at one point, in double. Exposed for unit tests.
+// The formula of docs/lighting.md at one point, in double. Exposed for unit tests.
 struct ShadePoint {
     glm::dvec3 position, normal, eye;
     glm::dvec3 vertexColor{1.0};

@@ -82,7 +82,7 @@ struct Renderer {
     Buffer vertices, sharedVertices, indices;
     // Uniforms per frame in flight, so that the host never writes a buffer the GPU may still read.
     struct FrameUniforms {
-        Buffer frame, lights, lightLists;
+        Buffer frame, lights, lightLists, diagnostics; // diagnostics: DiagnosticsData, written by the GPU
         VkDescriptorSet set = VK_NULL_HANDLE;
     };
     std::vector<FrameUniforms> perFrame;
@@ -137,7 +137,12 @@ void updateMaterials(Renderer& r, const Scene& scene);
 void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, const Camera& camera,
                     const FrameSettings& settings, uint32_t frameIndex = 0);
 
-// Clip-space matrix of spec section 3's camera, reverse-Z, for an origin-relative world. Double precision.
+// Fragments of the frame last drawn with these uniforms whose color was NaN or infinite (read after its
+// fence).
+uint32_t nonFiniteFragments(const Renderer& r, uint32_t frameIndex = 0);
+
+// Clip-space matrix of the camera (docs/scenes.md), reverse-Z, for an origin-relative world. Double
+// precision.
 glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double aspect);
 
 RenderTargets createTargets(Context& ctx, const FrameSettings& settings);

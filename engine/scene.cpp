@@ -1,4 +1,4 @@
-// glTF 2.0 loading with the spec's profile (section 3). Everything is flattened to world space in double
+// glTF 2.0 loading with the profile of docs/scenes.md. Everything is flattened to world space in double
 // precision here, once, so the GPU renderer and the CPU reference start from the very same numbers.
 #include "scene.h"
 #include "error.h"

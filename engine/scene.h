@@ -1,6 +1,6 @@
 #pragma once
 // The scene as phonglab sees it after loading a glTF file: flattened to world space in double precision,
-// validated against the spec's profile, ready for both the GPU renderer and the CPU reference.
+// validated against the profile of docs/scenes.md, ready for both the GPU renderer and the CPU reference.
 #include <glm/glm.hpp>
 #include <optional>
 #include <string>

@@ -145,4 +145,27 @@ std::vector<ReflectedMember> reflectUniforms(const ShaderSource& source) {
     return members;
 }
 
+ReflectedInterface reflectInterface(const ShaderSource& source) {
+    Parsed p = parseAndLink(source);
+    ReflectedInterface out;
+    if (!p.errors.empty() ||
+        !p.program->buildReflection(EShReflectionAllBlockVariables | EShReflectionAllIOVariables))
+        return out;
+    // glslang lists buffer blocks among the uniform blocks too; the qualifier says which is which.
+    for (int i = 0; i < p.program->getNumUniformBlocks(); ++i) {
+        const glslang::TObjectReflection& b = p.program->getUniformBlock(i);
+        bool storage = b.getType() && b.getType()->getQualifier().storage == glslang::EvqBuffer;
+        out.bindings.push_back({b.name, b.getBinding(), storage});
+    }
+    if (source.stage == ShaderStage::Vertex)
+        for (int i = 0; i < p.program->getNumPipeInputs(); ++i) {
+            const glslang::TObjectReflection& in = p.program->getPipeInput(i);
+            if (in.name.rfind("gl_", 0) == 0) continue;
+            out.inputs.push_back({in.name,
+                                  in.getType() ? int(in.getType()->getQualifier().layoutLocation) : -1,
+                                  in.glDefineType});
+        }
+    return out;
+}
+
 } // namespace pl

@@ -30,4 +30,21 @@ struct ReflectedMember {
 };
 std::vector<ReflectedMember> reflectUniforms(const ShaderSource& source);
 
+// The resources and vertex inputs a stage declares, as the compiler sees them, for the layout test.
+struct ReflectedBinding {
+    std::string block;
+    int binding;
+    bool storage; // a buffer block (std430), not a uniform block
+};
+struct ReflectedInput {
+    std::string name;
+    int location;
+    int glType; // GL_FLOAT_VEC3 = 0x8B51, ...
+};
+struct ReflectedInterface {
+    std::vector<ReflectedBinding> bindings;
+    std::vector<ReflectedInput> inputs;
+};
+ReflectedInterface reflectInterface(const ShaderSource& source);
+
 } // namespace pl

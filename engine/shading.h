@@ -1,5 +1,6 @@
 #pragma once
-// The shading variants of spec section 2 and the settings a frame is made with. Both renderers take these.
+// The shading variants (docs/interpolation.md) and the settings a frame is made with. Both renderers take
+// these.
 #include <glm/glm.hpp>
 #include <cstdint>
 #include <optional>

@@ -248,6 +248,11 @@ void createContext(Context& ctx, const ContextOptions& options) {
     VkPhysicalDeviceFeatures available{};
     vkGetPhysicalDeviceFeatures(ctx.physicalDevice, &available);
     features.features.pipelineStatisticsQuery = available.pipelineStatisticsQuery;
+    // Required: the fragment stage counts the non-finite colors of every frame (the last check of
+    // docs/lighting.md); every desktop driver and lavapipe offer it.
+    if (!available.fragmentStoresAndAtomics)
+        throw Error(std::string(ctx.properties.deviceName) + " has no fragmentStoresAndAtomics");
+    features.features.fragmentStoresAndAtomics = VK_TRUE;
     ctx.pipelineStatistics = available.pipelineStatisticsQuery == VK_TRUE;
     // Optional: float16 and float64 arithmetic for the precision variants (--precision).
     VkPhysicalDeviceVulkan12Features has12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
@@ -266,7 +271,7 @@ void createContext(Context& ctx, const ContextOptions& options) {
             std::strcmp(e.extensionName, VK_KHR_PIPELINE_EXECUTABLE_PROPERTIES_EXTENSION_NAME) == 0;
     ctx.timestamps = families[ctx.queueFamily].timestampValidBits > 0;
     ctx.featuresUsed = {"Vulkan 1.3", "dynamicRendering", "synchronization2",
-                        "extendedDynamicState (cull mode)"};
+                        "extendedDynamicState (cull mode)", "fragmentStoresAndAtomics"};
     if (ctx.pipelineStatistics) ctx.featuresUsed.push_back("pipelineStatisticsQuery");
     if (ctx.shaderFloat16) ctx.featuresUsed.push_back("shaderFloat16");
     if (ctx.shaderFloat64) ctx.featuresUsed.push_back("shaderFloat64");

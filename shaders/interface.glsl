@@ -3,22 +3,28 @@
 // carries a shaded quantity; PL_VERTEX_LIGHTING picks Gouraud (1) or Phong (0) shading.
 #include "shared_types.h"
 
-layout(std140, set = 0, binding = 0) uniform FrameBlock { FrameData frame; };
-layout(std140, set = 0, binding = 1) uniform LightBlock { LightData lights[PL_MAX_LIGHTS]; };
+layout(std140, set = 0, binding = PL_BINDING_FRAME) uniform FrameBlock { FrameData frame; };
+layout(std140, set = 0, binding = PL_BINDING_LIGHTS) uniform LightBlock { LightData lights[PL_MAX_LIGHTS]; };
 layout(push_constant) uniform MaterialBlock { MaterialPush material; };
 // Per draw: [count, light index...] of the lights that can reach it; the others contribute exactly zero.
-layout(std430, set = 0, binding = 2) readonly buffer LightListBlock { uint lightList[]; };
+layout(std430, set = 0, binding = PL_BINDING_LIGHT_LISTS) readonly buffer LightListBlock { uint lightList[]; };
+// The last check on every frame, on the GPU: the viewer warns when a frame had non-finite colors.
+#ifdef PL_VERTEX_STAGE
+layout(std430, set = 0, binding = PL_BINDING_DIAGNOSTICS) readonly buffer DiagnosticsBlock { DiagnosticsData diagnostics; };
+#else
+layout(std430, set = 0, binding = PL_BINDING_DIAGNOSTICS) buffer DiagnosticsBlock { DiagnosticsData diagnostics; };
+#endif
 
 // Specialization: a specialized pipeline sets these from the scene's effect set, and the driver compiles out
 // every switch that is off and unrolls the light loop. The uber pipeline keeps the defaults and reads the same
 // switches and the light count from the frame block at run time.
-layout(constant_id = 0) const bool PL_SPECIALIZED = false;
-layout(constant_id = 1) const int PL_SPEC_LIGHT_COUNT = 0;
-layout(constant_id = 2) const int PL_SPEC_EFFECTS = PL_EFFECT_ALL;
+layout(constant_id = PL_CONSTANT_SPECIALIZED) const bool PL_SPECIALIZED = false;
+layout(constant_id = PL_CONSTANT_LIGHT_COUNT) const int PL_SPEC_LIGHT_COUNT = 0;
+layout(constant_id = PL_CONSTANT_EFFECTS) const int PL_SPEC_EFFECTS = PL_EFFECT_ALL;
 // Analysis targets (headless, tests) carry a triangle-id attachment; display targets (viewer, timing) do not.
-layout(constant_id = 3) const bool PL_WRITE_IDS = true;
+layout(constant_id = PL_CONSTANT_WRITE_IDS) const bool PL_WRITE_IDS = true;
 // The specular model (PL_SPECULAR_*) of a specialized pipeline; the uber pipeline reads frame.options.y.
-layout(constant_id = 4) const int PL_SPEC_SPECULAR = PL_SPECULAR_BLINN;
+layout(constant_id = PL_CONSTANT_SPECULAR) const int PL_SPEC_SPECULAR = PL_SPECULAR_BLINN;
 
 #ifdef PL_VERTEX_STAGE
 #define PL_VARYING out

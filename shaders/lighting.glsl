@@ -1,4 +1,4 @@
-// lighting.glsl — the lab's lighting formula (spec section 1), the one place it lives on the GPU.
+// lighting.glsl — the lab's lighting formula (docs/lighting.md), the one place it lives on the GPU.
 // Every shader variant includes this file; the guards of section 1 are here and nowhere else.
 // Needs: FrameData frame, LightData lights[], MaterialPush material (see shared_types.h).
 

@@ -19,6 +19,7 @@ void main() {
     if (effect(PL_EFFECT_DOUBLE_SIDED) && !gl_FrontFacing) N = -N;
     vec3 color = shadePoint(PL_RECEIVE(vPosition), N, PL_RECEIVE(vColor));
 #endif
+    if (any(isnan(color)) || any(isinf(color))) atomicAdd(diagnostics.counts.x, 1);
     outColor = vec4(color * frame.camera.w, 1.0); // w: the viewer's exposure; exactly 1 otherwise
     if (PL_WRITE_IDS) outId = vTriangle + 1u;
 }

@@ -6,10 +6,10 @@
 
 // Positions arrive in world space relative to the scene origin (subtracted in double on the host), and normals
 // already transformed by the inverse transpose of each node's matrix: the scene is static, so that is done once.
-layout(location = 0) in vec3 inPosition;
-layout(location = 1) in vec3 inNormal;
-layout(location = 2) in vec3 inColor;
-layout(location = 3) in vec3 inFaceNormal;
+layout(location = PL_ATTRIBUTE_POSITION) in vec3 inPosition;
+layout(location = PL_ATTRIBUTE_NORMAL) in vec3 inNormal;
+layout(location = PL_ATTRIBUTE_COLOR) in vec3 inColor;
+layout(location = PL_ATTRIBUTE_FACE_NORMAL) in vec3 inFaceNormal;
 
 void main() {
     gl_Position = frame.viewProj * vec4(inPosition, 1.0);

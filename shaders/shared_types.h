@@ -14,6 +14,26 @@ using mat4 = glm::mat4;
 
 #define PL_MAX_LIGHTS 256
 
+// Vertex input locations (one interleaved binding; engine/vertex_format.h describes the Vertex that feeds it).
+#define PL_ATTRIBUTE_POSITION 0
+#define PL_ATTRIBUTE_NORMAL 1
+#define PL_ATTRIBUTE_COLOR 2
+#define PL_ATTRIBUTE_FACE_NORMAL 3
+
+// Descriptor set 0, declared once: interface.glsl binds these, engine/pipelines.cpp lays out the set from
+// kSetBindings, and tests/test_layout.cpp checks the two by reflection.
+#define PL_BINDING_FRAME 0       // uniform FrameBlock
+#define PL_BINDING_LIGHTS 1      // uniform LightBlock
+#define PL_BINDING_LIGHT_LISTS 2 // storage LightListBlock
+#define PL_BINDING_DIAGNOSTICS 3 // storage DiagnosticsBlock: what the last check on a frame counts
+
+// Specialization constant ids, in the order of the host's specialization list (engine/pipelines.cpp).
+#define PL_CONSTANT_SPECIALIZED 0
+#define PL_CONSTANT_LIGHT_COUNT 1
+#define PL_CONSTANT_EFFECTS 2
+#define PL_CONSTANT_WRITE_IDS 3
+#define PL_CONSTANT_SPECULAR 4
+
 #define PL_LIGHT_POINT 0
 #define PL_LIGHT_SPOT 1
 #define PL_LIGHT_DIRECTIONAL 2
@@ -54,6 +74,11 @@ struct FrameData {
     vec4 camera;    // xyz: camera position relative to the scene origin; w: display exposure scale (1 unless the viewer's)
     vec4 ambient;   // rgb: scene ambient intensity Ia
     ivec4 options;  // x: light count, y: specular model (PL_SPECULAR_*), z: effect switches (PL_EFFECT_*)
+};
+
+// Written by the fragment stage, read by the host after the frame: non-finite colors it produced.
+struct DiagnosticsData {
+    ivec4 counts; // x: fragments whose color was NaN or infinite
 };
 
 // Per draw, in push constants (64 bytes, well under the 128 every device offers).

@@ -1,5 +1,5 @@
 #pragma once
-// One small valid glTF file and, for every rejection rule of spec section 3, a change that breaks it.
+// One small valid glTF file and, for every rejection rule of docs/scenes.md, a change that breaks it.
 // Shared by the loader tests and the command-line tests, so each rule is proven at both levels.
 #include <nlohmann/json.hpp>
 
@@ -61,7 +61,7 @@ inline nlohmann::json validGltf() {
 }
 
 struct BadScene {
-    const char* rule;                          // what spec section 3 rejects
+    const char* rule;                          // what docs/scenes.md rejects
     std::function<void(nlohmann::json&)> edit; // breaks the valid file
     const char* element;                       // the error must name this element
 };

@@ -1,13 +1,18 @@
 // The host structs in shaders/shared_types.h must match the GLSL blocks byte for byte. This asks the compiler
 // (glslang's reflection of the real shaders) for every member's offset, rather than trusting static_assert.
 #include "helpers.h"
+#include "pipelines.h"
 #include "renderer.h"
 #include "shader_variants.h"
+#include "vertex_format.h"
 
 #include <gtest/gtest.h>
 
 #include <cstddef>
+#include <fstream>
 #include <map>
+#include <regex>
+#include <sstream>
 
 namespace {
 
@@ -58,6 +63,80 @@ TEST(Layout, LightBlockFitsTheMinimumUniformRange) {
     EXPECT_LE(sizeof(gpu::LightData) * PL_MAX_LIGHTS, 16384u);
     EXPECT_GE(PL_MAX_LIGHTS, 256);
     EXPECT_LE(sizeof(gpu::MaterialPush), 128u);
+}
+
+// Set 0 is declared once (kSetBindings); every block a stage declares has the binding and kind it says.
+TEST(Layout, DescriptorBindingsMatchTheShadersByReflection) {
+    const std::map<std::string, uint32_t> blocks = {{"FrameBlock", PL_BINDING_FRAME},
+                                                    {"LightBlock", PL_BINDING_LIGHTS},
+                                                    {"LightListBlock", PL_BINDING_LIGHT_LISTS},
+                                                    {"DiagnosticsBlock", PL_BINDING_DIAGNOSTICS}};
+    for (auto [stage, lighting] : {std::pair{ShaderStage::Vertex, Lighting::Vertex},
+                                   std::pair{ShaderStage::Fragment, Lighting::Fragment}}) {
+        ReflectedInterface in =
+            reflectInterface(shaderSource(test::sourcePath("shaders"), {stage, Interp::Smooth, lighting}));
+        size_t seen = 0;
+        for (const ReflectedBinding& b : in.bindings) {
+            if (b.block == "MaterialBlock") continue; // push constants
+            ASSERT_TRUE(blocks.count(b.block)) << b.block << " is not in kSetBindings";
+            uint32_t binding = blocks.at(b.block);
+            ASSERT_LT(binding, kSetBindings.size());
+            EXPECT_EQ(b.binding, int(binding)) << b.block;
+            EXPECT_EQ(kSetBindings[binding].binding, binding) << "kSetBindings is indexed by binding";
+            EXPECT_EQ(kSetBindings[binding].type,
+                      b.storage ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER : VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER)
+                << b.block;
+            ++seen;
+        }
+        EXPECT_GE(seen, 3u) << "reflection found too few blocks";
+    }
+}
+
+// The vertex format is described once (engine/vertex_format.h); the vertex shader reads each attribute at
+// that location, as a vec3.
+TEST(Layout, VertexInputsMatchTheVertexFormatByReflection) {
+    ReflectedInterface in = reflectInterface(
+        shaderSource(test::sourcePath("shaders"), {ShaderStage::Vertex, Interp::Smooth, Lighting::Fragment}));
+    ASSERT_EQ(in.inputs.size(), kVertexAttributes.size());
+    for (const ReflectedInput& input : in.inputs) {
+        bool found = false;
+        for (const VkVertexInputAttributeDescription& a : kVertexAttributes)
+            if (int(a.location) == input.location) {
+                found = true;
+                EXPECT_EQ(a.format, VK_FORMAT_R32G32B32_SFLOAT) << input.name;
+                EXPECT_EQ(input.glType, 0x8B51) << input.name << " is not a vec3";
+                EXPECT_LE(a.offset + 12, sizeof(Vertex)) << input.name;
+            }
+        EXPECT_TRUE(found) << input.name << " at location " << input.location << " has no attribute";
+    }
+}
+
+// The host's specialization list names each constant_id of interface.glsl once, in order, with its type's
+// size: the GLSL declarations are read from the file itself.
+TEST(Layout, SpecializationEntriesMatchTheConstantIds) {
+    std::ifstream file(test::sourcePath("shaders/interface.glsl"));
+    std::stringstream text;
+    text << file.rdbuf();
+    const std::map<std::string, uint32_t> ids = {{"PL_CONSTANT_SPECIALIZED", PL_CONSTANT_SPECIALIZED},
+                                                 {"PL_CONSTANT_LIGHT_COUNT", PL_CONSTANT_LIGHT_COUNT},
+                                                 {"PL_CONSTANT_EFFECTS", PL_CONSTANT_EFFECTS},
+                                                 {"PL_CONSTANT_WRITE_IDS", PL_CONSTANT_WRITE_IDS},
+                                                 {"PL_CONSTANT_SPECULAR", PL_CONSTANT_SPECULAR}};
+    std::regex declaration(R"(layout\(constant_id = (\w+)\) const (bool|int) (\w+))");
+    std::string glsl = text.str();
+    size_t count = 0;
+    for (auto it = std::sregex_iterator(glsl.begin(), glsl.end(), declaration); it != std::sregex_iterator();
+         ++it) {
+        std::string id = (*it)[1], type = (*it)[2];
+        ASSERT_TRUE(ids.count(id)) << id << " is not a PL_CONSTANT_* of shared_types.h";
+        uint32_t n = ids.at(id);
+        ASSERT_LT(n, kSpecializationEntries.size()) << id;
+        EXPECT_EQ(kSpecializationEntries[n].constantID, n) << id;
+        EXPECT_EQ(kSpecializationEntries[n].size, 4u) << id << ": bool and int are 32 bits";
+        EXPECT_LE(kSpecializationEntries[n].offset + 4, sizeof(SpecializationConstants)) << id;
+        ++count;
+    }
+    EXPECT_EQ(count, kSpecializationEntries.size()) << "a constant_id without a host entry, or the reverse";
 }
 
 } // namespace

@@ -1,4 +1,4 @@
-// The reference's lighting formula against hand-computed values of spec section 1.
+// The reference's lighting formula against hand-computed values of docs/lighting.md.
 #include "reference.h"
 
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
-// The shading variants of spec section 2 on lavapipe with validation: each against the reference, and the
-// properties that define the qualifiers, measured on purpose-built geometry rather than golden images.
+// The shading variants of docs/interpolation.md on lavapipe with validation: each against the reference, and
+// the properties that define the qualifiers, measured on purpose-built geometry rather than golden images.
 #include "error.h"
 #include "gpu_fixture.h"
 #include "helpers.h"
@@ -382,7 +382,13 @@ TEST_F(Variants, LavapipesNoPerspectiveQualifierIsWrongOnClippedTriangles) {
     settings.variant = {Interp::NoPerspective, Lighting::Vertex, Specular::Blinn};
     RendererOptions qualifier;
     qualifier.noperspective = NoPerspectivePath::Qualifier;
-    GpuFrame driver = renderWith(scene, settings, qualifier);
+    qualifier.pipelineCachePath = "-";
+    Renderer renderer;
+    createRenderer(renderer, ctx, scene, qualifier);
+    GpuFrame driver = renderFrame(renderer, scene, settings);
+    // The GPU's own last check (the viewer's warning) counts the fragments the CPU finds non-finite.
+    EXPECT_EQ(nonFiniteFragments(renderer), countNonFinite(driver.color) / 3);
+    destroyRenderer(renderer);
     ReferenceFrame ref = renderReference(scene, settings);
     size_t wrong = 0;
     for (size_t i = 0; i < driver.ids.size(); ++i) {

@@ -235,6 +235,20 @@ def main():
         check("validation:" not in err, "the validation layer reported nothing")
         if "validation:" in err:
             print(err[:2000])
+
+        # The last check on every frame: lavapipe's own noperspective qualifier makes NaN on the lab's
+        # clipped floor, and the viewer says so (the default path has none, and says nothing).
+        env = dict(os.environ, DISPLAY=display)
+        common = [EXE, "view", str(SOURCE / "scenes/lab08.gltf"), "--size", "320x240", "--frames", "4",
+                  "--interp", "noperspective", "--lighting", "vertex"]
+        info = subprocess.run([EXE, "info"], capture_output=True, text=True).stdout
+        if "carried by smooth" in info:
+            bad = subprocess.run(common + ["--noperspective-path", "qualifier"], env=env, capture_output=True,
+                                 text=True, timeout=60)
+            check(bad.returncode == 0 and "had a NaN or infinite color" in bad.stderr,
+                  "a frame with NaN: the viewer warns on stderr")
+            good = subprocess.run(common, env=env, capture_output=True, text=True, timeout=60)
+            check(good.returncode == 0 and "NaN" not in good.stderr, "the default path: no warning")
     finally:
         xvfb.terminate()
     print(f"viewer window tests: {len(FAILURES)} failed")

@@ -1,4 +1,4 @@
-// phonglab bench: what accuracy costs in time (spec section 7). For each scene and each variant along the
+// phonglab bench: what accuracy costs in time (docs/bench.md). For each scene and each variant along the
 // accuracy axes it times frames on the device (timestamp queries, pipeline statistics) and measures the error
 // against the CPU reference, then writes report.json, report.md and pareto.svg.
 #include "bench.h"

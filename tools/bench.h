@@ -1,5 +1,5 @@
 #pragma once
-// phonglab bench: options and entry point (spec section 7, docs/bench.md).
+// phonglab bench: options and entry point (docs/bench.md).
 #include "vk_context.h"
 
 #include <string>

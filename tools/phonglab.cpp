@@ -1,4 +1,4 @@
-// phonglab: the command line (spec section 5). Each subcommand is a function of the parsed arguments.
+// phonglab: the command line (README.md, "Using it"). Each subcommand is a function of the parsed arguments.
 #include "bench.h"
 #include "compare.h"
 #include "effects.h"

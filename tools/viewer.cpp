@@ -62,7 +62,8 @@ struct Viewer {
     SceneBounds bounds;    // what Home frames and the orbit turns around
     bool orbiting = false; // the left button is held: the camera turns around bounds.center
     double orbitDistance = 0;
-    double exposureEv = 0; // [ and ] step it by half a stop
+    double exposureEv = 0;           // [ and ] step it by half a stop
+    uint32_t nonFiniteFragments = 0; // in the last frame read back (reportNonFinite)
     std::vector<Aim> aims;
     size_t selected = 0;
     ShadingVariant variant;
@@ -515,6 +516,9 @@ void drawOverlay(Viewer& v) {
                 updateMaterials(v.renderer, v.scene);
             }
         }
+        if (v.nonFiniteFragments)
+            ImGui::TextColored(ImVec4(1, 0.35f, 0.3f, 1), "%u fragments with a NaN or infinite color",
+                               v.nonFiniteFragments);
         if (!v.shaderError.empty()) {
             ImGui::Separator();
             ImGui::TextColored(ImVec4(1, 0.35f, 0.3f, 1), "shader error (previous pipelines kept):");
@@ -566,10 +570,22 @@ void writeScreenshot(Viewer& v, FrameSlot& slot, uint32_t panels, VkExtent2D pan
     std::fflush(stdout);
 }
 
+// The last check on every frame (docs/lighting.md): the GPU counts fragments with a NaN or infinite color,
+// and the viewer warns, on stderr once per run of bad frames and in the overlay while they last.
+void reportNonFinite(Viewer& v, uint32_t slotIndex) {
+    if (!v.slots[slotIndex].timestampsWritten) return; // the slot has not drawn yet
+    uint32_t count = nonFiniteFragments(v.renderer, slotIndex);
+    if (count && !v.nonFiniteFragments)
+        std::fprintf(stderr, "phonglab: view: warning: %u fragments of a frame had a NaN or infinite color\n",
+                     count);
+    v.nonFiniteFragments = count;
+}
+
 bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     FrameSlot& slot = v.slots[slotIndex];
     auto cpuStart = std::chrono::steady_clock::now();
     PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.fence, VK_TRUE, UINT64_MAX));
+    reportNonFinite(v, slotIndex);
     if (slot.timestampsWritten) {
         uint64_t ticks[2];
         if (vkGetQueryPoolResults(v.ctx.device, slot.timestamps, 0, 2, sizeof ticks, ticks, sizeof(uint64_t),

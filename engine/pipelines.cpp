@@ -1,0 +1,348 @@
+#include "pipelines.h"
+#include "error.h"
+#include "untrusted_file.h"
+#include "vertex_format.h"
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+namespace pl {
+
+// Set 0, once: the binding numbers are shaders/shared_types.h's, and tests/test_layout.cpp checks this list
+// against the shaders' own bindings by reflection.
+const std::vector<SetBinding> kSetBindings = {
+    {PL_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
+    {PL_BINDING_LIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
+    {PL_BINDING_LIGHT_LISTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
+    {PL_BINDING_DIAGNOSTICS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
+};
+
+// One entry per constant_id of shaders/interface.glsl, in id order, each at its member of
+// SpecializationConstants; tests/test_layout.cpp checks the ids and types against the GLSL.
+const std::vector<VkSpecializationMapEntry> kSpecializationEntries = {
+    {PL_CONSTANT_SPECIALIZED, offsetof(SpecializationConstants, specialized), sizeof(VkBool32)},
+    {PL_CONSTANT_LIGHT_COUNT, offsetof(SpecializationConstants, lightCount), sizeof(int32_t)},
+    {PL_CONSTANT_EFFECTS, offsetof(SpecializationConstants, effects), sizeof(int32_t)},
+    {PL_CONSTANT_WRITE_IDS, offsetof(SpecializationConstants, writeIds), sizeof(VkBool32)},
+    {PL_CONSTANT_SPECULAR, offsetof(SpecializationConstants, specular), sizeof(int32_t)},
+};
+
+namespace {
+
+std::string defaultCachePath() {
+    std::filesystem::path base;
+    if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
+        base = xdg;
+    else if (const char* home = std::getenv("HOME"); home && *home)
+        base = std::filesystem::path(home) / ".cache";
+    else
+        return "";
+    return (base / "phonglab" / "pipelines.bin").string();
+}
+
+// The cache file is only a hint: anything wrong with it (not a regular file, over the cap, another driver's
+// header) costs a rebuild of the pipelines, never the command.
+std::vector<unsigned char> readPipelineCache(const Context& ctx, const std::string& path) {
+    constexpr uint64_t kMaxCacheBytes = uint64_t(64) << 20;
+    if (path.empty()) return {};
+    std::error_code ec;
+    if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec))) return {}; // the first run
+    std::vector<unsigned char> data;
+    try {
+        data = readUntrustedFile(path, kMaxCacheBytes);
+    } catch (const Error& e) {
+        warn(std::string(e.what()) + "; the pipeline cache is ignored");
+        return {};
+    }
+    // VkPipelineCacheHeaderVersionOne: header size, version, vendor, device, the driver's cache UUID.
+    VkPipelineCacheHeaderVersionOne header{};
+    bool valid = data.size() >= sizeof header;
+    if (valid) {
+        std::memcpy(&header, data.data(), sizeof header);
+        valid = header.headerSize >= sizeof header && header.headerSize <= data.size() &&
+                header.headerVersion == VK_PIPELINE_CACHE_HEADER_VERSION_ONE;
+    }
+    if (!valid) {
+        warn(path + ": not a Vulkan pipeline cache; it is ignored and will be rewritten");
+        return {};
+    }
+    if (header.vendorID != ctx.properties.vendorID || header.deviceID != ctx.properties.deviceID ||
+        std::memcmp(header.pipelineCacheUUID, ctx.properties.pipelineCacheUUID, VK_UUID_SIZE) != 0)
+        return {}; // another driver's cache: rewritten for this one, as every driver does
+    return data;
+}
+
+VkShaderModule createModule(Context& ctx, const uint32_t* words, size_t count) {
+    VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    info.codeSize = count * 4;
+    info.pCode = words;
+    VkShaderModule module;
+    PL_VK(vkCreateShaderModule(ctx.device, &info, nullptr, &module));
+    return module;
+}
+
+} // namespace
+
+void createLayouts(Renderer& r) {
+    Context& ctx = *r.ctx;
+    std::vector<VkDescriptorSetLayoutBinding> bindings;
+    for (const SetBinding& b : kSetBindings)
+        bindings.push_back({b.binding, b.type, b.count, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
+                            nullptr});
+    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    setInfo.bindingCount = uint32_t(bindings.size());
+    setInfo.pBindings = bindings.data();
+    PL_VK(vkCreateDescriptorSetLayout(ctx.device, &setInfo, nullptr, &r.setLayout));
+
+    VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                             sizeof(gpu::MaterialPush)};
+    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layoutInfo.setLayoutCount = 1;
+    layoutInfo.pSetLayouts = &r.setLayout;
+    layoutInfo.pushConstantRangeCount = 1;
+    layoutInfo.pPushConstantRanges = &push;
+    PL_VK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &r.pipelineLayout));
+}
+
+void createDescriptorPool(Renderer& r, uint32_t sets) {
+    std::vector<VkDescriptorPoolSize> sizes;
+    for (const SetBinding& b : kSetBindings)
+        sizes.push_back({b.type, b.count * sets});
+    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    poolInfo.maxSets = sets;
+    poolInfo.poolSizeCount = uint32_t(sizes.size());
+    poolInfo.pPoolSizes = sizes.data();
+    PL_VK(vkCreateDescriptorPool(r.ctx->device, &poolInfo, nullptr, &r.descriptorPool));
+}
+
+VkDescriptorSet allocateSet(Renderer& r) {
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = r.descriptorPool;
+    alloc.descriptorSetCount = 1;
+    alloc.pSetLayouts = &r.setLayout;
+    VkDescriptorSet set;
+    PL_VK(vkAllocateDescriptorSets(r.ctx->device, &alloc, &set));
+    return set;
+}
+
+void writeBufferBinding(Renderer& r, VkDescriptorSet set, uint32_t binding, const Buffer& buffer, VkDeviceSize bytes) {
+    VkDescriptorBufferInfo info{buffer.buffer, 0, bytes};
+    VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    write.dstSet = set;
+    write.dstBinding = binding;
+    write.descriptorCount = 1;
+    write.descriptorType = kSetBindings.at(binding).type;
+    write.pBufferInfo = &info;
+    vkUpdateDescriptorSets(r.ctx->device, 1, &write, 0, nullptr);
+}
+
+void openPipelineCache(Renderer& r, const std::string& path) {
+    Context& ctx = *r.ctx;
+    // Pipeline cache: drivers check the header and ignore data from another driver or version.
+    r.pipelineCachePath = path.empty() ? defaultCachePath() : path;
+    if (r.pipelineCachePath == "-") r.pipelineCachePath.clear();
+    std::vector<unsigned char> cacheData = readPipelineCache(ctx, r.pipelineCachePath);
+    VkPipelineCacheCreateInfo cacheInfo{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
+    cacheInfo.initialDataSize = cacheData.size();
+    cacheInfo.pInitialData = cacheData.data();
+    if (vkCreatePipelineCache(ctx.device, &cacheInfo, nullptr, &r.pipelineCache) != VK_SUCCESS) {
+        cacheInfo.initialDataSize = 0;
+        PL_VK(vkCreatePipelineCache(ctx.device, &cacheInfo, nullptr, &r.pipelineCache));
+    }
+}
+
+// The switches a renderer turns on whatever the lights and materials: its meshes' (taken once) and, when made
+// with everyEffect, every effect but vertex colors (RendererOptions says why).
+static uint32_t forcedSwitches(const Renderer& r) {
+    return r.geometryEffects | (r.everyEffect ? PL_EFFECT_ALL & ~uint32_t(PL_EFFECT_VERTEX_COLOR) : 0u);
+}
+
+Effects effectsOf(const Renderer& r, const Scene& scene) {
+    Effects e = effectsOf(scene, r.bounds, forcedSwitches(r));
+    if (!r.lightLists) e.switches &= ~uint32_t(PL_EFFECT_LIGHT_LISTS);
+    return e;
+}
+
+// The switches a frame runs with. With MSAA a fragment is shaded at the pixel center even where only some
+// samples are covered, so its normal is extrapolated beyond the triangle and can vanish whatever the
+// vertices.
+uint32_t switchesFor(const Effects& effects, const FrameSettings& settings) {
+    return effects.switches | (settings.msaa > 1 ? uint32_t(PL_EFFECT_NORMAL_FALLBACK) : 0u);
+}
+
+bool drawsSharedVertices(const Renderer& r, const FrameSettings& settings) {
+    // The face normal is per triangle: where a frame may fall back to it, only the de-indexed copy has it.
+    // Lights and materials never turn the fallback on, so the renderer's forced switches decide, as they do
+    // for the frame's shader. Shaders reloaded from source (F5) may read anything, the face normal and
+    // gl_VertexIndex included.
+    Effects meshes;
+    meshes.switches = forcedSwitches(r);
+    const bool faceNormals = (switchesFor(meshes, settings) & PL_EFFECT_NORMAL_FALLBACK) != 0;
+    return r.indexedDisplay && !faceNormals && r.shaderDir.empty();
+}
+
+Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& effects, Interp interp) {
+    Renderer::PipelineKey key;
+    key.interp = interp;
+    key.lighting = settings.variant.lighting;
+    key.precision = settings.variant.precision;
+    key.specialized = !settings.uber;
+    key.samples = settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
+    key.display = settings.display;
+    if (key.specialized) {
+        key.switches = switchesFor(effects, settings);
+        key.lightCount = effects.lightCount;
+        key.specular = settings.variant.specular;
+    }
+    return key;
+}
+
+VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std::vector<uint32_t>& fs,
+                         const Renderer::PipelineKey& key) {
+    Context& ctx = *r.ctx;
+    VkShaderModule modules[2] = {createModule(ctx, vs.data(), vs.size()),
+                                 createModule(ctx, fs.data(), fs.size())};
+    // The uber pipeline passes the defaults of shaders/interface.glsl for all but the targets' one (not
+    // specialized, so every effect compiled in; which of them run, the light count and the specular model it
+    // reads from the frame's uniforms).
+    SpecializationConstants constants{key.specialized, int32_t(key.lightCount),
+                                      key.specialized ? int32_t(key.switches) : PL_EFFECT_ALL, !key.display,
+                                      key.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN};
+    VkSpecializationInfo specialization{uint32_t(kSpecializationEntries.size()), kSpecializationEntries.data(),
+                                        sizeof constants, &constants};
+    VkPipelineShaderStageCreateInfo stages[2] = {};
+    for (int i = 0; i < 2; ++i) {
+        stages[i].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+        stages[i].stage = i == 0 ? VK_SHADER_STAGE_VERTEX_BIT : VK_SHADER_STAGE_FRAGMENT_BIT;
+        stages[i].module = modules[i];
+        stages[i].pName = "main";
+        stages[i].pSpecializationInfo = &specialization;
+    }
+    VkPipelineVertexInputStateCreateInfo vertexInput{
+        VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    vertexInput.vertexBindingDescriptionCount = 1;
+    vertexInput.pVertexBindingDescriptions = &kVertexBinding;
+    vertexInput.vertexAttributeDescriptionCount = uint32_t(kVertexAttributes.size());
+    vertexInput.pVertexAttributeDescriptions = kVertexAttributes.data();
+    VkPipelineInputAssemblyStateCreateInfo assembly{
+        VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    viewport.viewportCount = 1;
+    viewport.scissorCount = 1;
+    VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    raster.polygonMode = VK_POLYGON_MODE_FILL;
+    raster.cullMode = VK_CULL_MODE_BACK_BIT; // dynamic: per draw, none for double-sided materials
+    // Counter-clockwise is glTF's front face; the negative-height viewport keeps that meaning in Vulkan.
+    raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    raster.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo multisample{
+        VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    multisample.rasterizationSamples = key.samples;
+    VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    depth.depthTestEnable = VK_TRUE;
+    depth.depthWriteEnable = VK_TRUE;
+    depth.depthCompareOp = VK_COMPARE_OP_GREATER; // reverse-Z
+    VkPipelineColorBlendAttachmentState blend[2] = {};
+    for (auto& b : blend)
+        b.colorWriteMask = 0xF;
+    VkPipelineColorBlendStateCreateInfo blending{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    const uint32_t attachments = key.display ? 1 : 2;
+    blending.attachmentCount = attachments;
+    blending.pAttachments = blend;
+    VkDynamicState dynamicStates[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
+                                      VK_DYNAMIC_STATE_CULL_MODE};
+    VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    dynamic.dynamicStateCount = 3;
+    dynamic.pDynamicStates = dynamicStates;
+    // Dynamic rendering: the pipeline names its attachment formats instead of a render pass.
+    VkFormat colorFormats[2] = {key.display ? kDisplayFormat : kColorFormat, kIdFormat};
+    VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
+    rendering.colorAttachmentCount = attachments;
+    rendering.pColorAttachmentFormats = colorFormats;
+    rendering.depthAttachmentFormat = kDepthFormat;
+
+    VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
+    info.stageCount = 2;
+    info.pStages = stages;
+    info.pVertexInputState = &vertexInput;
+    info.pInputAssemblyState = &assembly;
+    info.pViewportState = &viewport;
+    info.pRasterizationState = &raster;
+    info.pMultisampleState = &multisample;
+    info.pDepthStencilState = &depth;
+    info.pColorBlendState = &blending;
+    info.pDynamicState = &dynamic;
+    info.layout = r.pipelineLayout;
+    VkPipeline pipeline;
+    VkResult result = vkCreateGraphicsPipelines(ctx.device, r.pipelineCache, 1, &info, nullptr, &pipeline);
+    vkDestroyShaderModule(ctx.device, modules[0], nullptr);
+    vkDestroyShaderModule(ctx.device, modules[1], nullptr);
+    vkCheck(result, "vkCreateGraphicsPipelines");
+    r.pipelineCacheDirty = true;
+    return pipeline;
+}
+
+bool clipsNoPerspectiveWrongly(const Context& ctx) {
+    return ctx.driverId == VK_DRIVER_ID_MESA_LLVMPIPE;
+}
+
+bool noperspectiveBySmooth(const Context& ctx, NoPerspectivePath path) {
+    return path == NoPerspectivePath::SmoothOverW ||
+           (path == NoPerspectivePath::Auto && clipsNoPerspectiveWrongly(ctx));
+}
+
+ShaderKey shaderKey(const Renderer& r, const Renderer::PipelineKey& key, ShaderStage stage) {
+    return {stage, key.interp, key.lighting, key.precision,
+            key.interp == Interp::NoPerspective && r.noperspectiveBySmooth};
+}
+
+VkPipeline pipelineFor(Renderer& r, const Renderer::PipelineKey& key) {
+    if (auto it = r.pipelines.find(key); it != r.pipelines.end()) return it->second;
+    if ((key.precision == Precision::Float16 && !r.ctx->shaderFloat16) ||
+        (key.precision == Precision::Float64 && !r.ctx->shaderFloat64))
+        throw Error(std::string(r.ctx->properties.deviceName) + " has no " + name(key.precision) +
+                    " shader arithmetic");
+    auto spirv = [&](ShaderStage stage) {
+        ShaderKey sk = shaderKey(r, key, stage);
+        if (!r.shaderDir.empty()) {
+            CompiledShader c = compileShader(shaderSource(r.shaderDir, sk));
+            if (!c.ok()) throw Error(c.errors);
+            return c.spirv;
+        }
+        const EmbeddedSpirv* m = findEmbeddedSpirv(shaderModuleName(sk));
+        if (!m) throw Error("no SPIR-V for " + shaderModuleName(sk));
+        return std::vector<uint32_t>(m->words, m->words + m->wordCount);
+    };
+    VkPipeline p = buildPipeline(r, spirv(ShaderStage::Vertex), spirv(ShaderStage::Fragment), key);
+    r.pipelines[key] = p;
+    return p;
+}
+
+void savePipelineCache(Renderer& r) {
+    if (r.pipelineCachePath.empty() || !r.pipelineCacheDirty) return;
+    size_t size = 0;
+    if (vkGetPipelineCacheData(r.ctx->device, r.pipelineCache, &size, nullptr) != VK_SUCCESS || size == 0)
+        return;
+    std::string data(size, '\0');
+    if (vkGetPipelineCacheData(r.ctx->device, r.pipelineCache, &size, data.data()) != VK_SUCCESS) return;
+    std::error_code ec;
+    std::filesystem::path path(r.pipelineCachePath);
+    std::filesystem::create_directories(path.parent_path(), ec);
+    std::string tmp = r.pipelineCachePath + "." + std::to_string(::getpid()) + ".partial";
+    {
+        std::ofstream out(tmp, std::ios::binary);
+        out.write(data.data(), std::streamsize(size));
+        if (!out) {
+            std::filesystem::remove(tmp, ec);
+            return; // a cache that cannot be written only costs time on the next run
+        }
+    }
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) std::filesystem::remove(tmp, ec);
+    r.pipelineCacheDirty = false;
+}
+
+} // namespace pl

@@ -1,0 +1,39 @@
+#pragma once
+// Layouts, pipelines and the pipeline cache (engine/pipelines.cpp): what renderer.cpp builds its frames
+// with. The public entry points (pipelineFor, pipelineKey, effectsOf, ...) are declared in renderer.h; these
+// are the renderer's own.
+#include "renderer.h"
+
+namespace pl {
+
+struct SetBinding {
+    uint32_t binding;
+    VkDescriptorType type;
+    uint32_t count;
+};
+// Set 0's bindings, indexed by binding number.
+extern const std::vector<SetBinding> kSetBindings;
+
+// The specialization constants' values, and where each constant_id finds its own.
+struct SpecializationConstants {
+    VkBool32 specialized;
+    int32_t lightCount, effects;
+    VkBool32 writeIds;
+    int32_t specular;
+};
+extern const std::vector<VkSpecializationMapEntry> kSpecializationEntries;
+
+// Set 0's layout from kSetBindings, and the pipeline layout with the material push constants.
+void createLayouts(Renderer& r);
+// A pool for `sets` descriptor sets of that layout.
+void createDescriptorPool(Renderer& r, uint32_t sets);
+VkDescriptorSet allocateSet(Renderer& r);
+void writeBufferBinding(Renderer& r, VkDescriptorSet set, uint32_t binding, const Buffer& buffer, VkDeviceSize bytes);
+
+// The pipeline cache from disk (path empty: the default; "-": none), or an empty one.
+void openPipelineCache(Renderer& r, const std::string& path);
+
+// The switches a frame runs with: the effect set's, and the normal fallback under MSAA.
+uint32_t switchesFor(const Effects& effects, const FrameSettings& settings);
+
+} // namespace pl

@@ -1,0 +1,33 @@
+#pragma once
+// The one vertex format: the struct the host fills and the vertex-input state that describes it to a
+// pipeline, side by side, with the locations shaders/scene.vert reads (PL_ATTRIBUTE_* in shared_types.h).
+// tests/test_layout.cpp checks the locations and formats against the vertex shader by reflection.
+#include "../shaders/shared_types.h"
+
+#include <vulkan/vulkan.h>
+
+#include <array>
+#include <cstddef>
+
+namespace pl {
+
+struct Vertex {
+    float position[3];   // world, relative to the renderer's origin
+    float normal[3];     // world; zero where the file's normal was zero
+    float color[3];      // COLOR_0 rgb
+    float faceNormal[3]; // per triangle: last, since shared vertices compare the bytes before it
+};
+
+// Everything before faceNormal decides whether two corners are one shared vertex (renderer.cpp).
+constexpr size_t kVertexSharedBytes = offsetof(Vertex, faceNormal);
+
+constexpr std::array<VkVertexInputAttributeDescription, 4> kVertexAttributes = {{
+    {PL_ATTRIBUTE_POSITION, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
+    {PL_ATTRIBUTE_NORMAL, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)},
+    {PL_ATTRIBUTE_COLOR, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, color)},
+    {PL_ATTRIBUTE_FACE_NORMAL, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, faceNormal)},
+}};
+
+constexpr VkVertexInputBindingDescription kVertexBinding = {0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
+
+} // namespace pl
