@@ -71,6 +71,8 @@ add_library(phonglab_engine STATIC
   engine/scene.cpp
   engine/scene_defaults.cpp
   engine/text.cpp
+  engine/texture.cpp
+  engine/gpu_textures.cpp
   engine/tinygltf_impl.cpp
   engine/tinyobjloader_impl.cpp
   engine/untrusted_file.cpp

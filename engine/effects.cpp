@@ -57,6 +57,8 @@ Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds, uint32_
         if (scene.lights.size() >= kLightListMinimum)
             for (const Light& l : scene.lights)
                 if (!lightCanReach(l, bounds.at(i))) e.switches |= PL_EFFECT_LIGHT_LISTS;
+        if (m.baseColorTexture >= 0 || (m.emissiveTexture >= 0 && !m.unlit)) e.switches |= PL_EFFECT_TEXTURES;
+        if (m.alphaMode == AlphaMode::Mask) e.switches |= PL_EFFECT_ALPHA_MASK;
         if (m.unlit) {
             e.switches |= PL_EFFECT_UNLIT;
             continue;
@@ -121,6 +123,8 @@ std::string describe(const Effects& e) {
     s += std::string("  double-sided faces: ") + on(PL_EFFECT_DOUBLE_SIDED) + "\n";
     s += std::string("  unlit materials: ") + on(PL_EFFECT_UNLIT) + "\n";
     s += std::string("  light lists (a light out of some draw's reach): ") + on(PL_EFFECT_LIGHT_LISTS) + "\n";
+    s += std::string("  textures (base color, emissive): ") + on(PL_EFFECT_TEXTURES) + "\n";
+    s += std::string("  alpha mask: ") + on(PL_EFFECT_ALPHA_MASK) + "\n";
     s += std::string("  normals that can vanish (face normal fallback): ") + on(PL_EFFECT_NORMAL_FALLBACK) +
          "\n";
     return s;

@@ -6,6 +6,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <set>
 
 namespace pl {
@@ -39,6 +40,7 @@ std::pair<const char*, size_t> glbJson(const GltfInput& in, const unsigned char*
 // and nothing else, so its own look-ups (including its fallback to the current folder) find nothing more.
 struct AllowedFiles {
     std::set<std::string> paths;
+    std::map<size_t, std::string> images; // image index -> its resolved file, for images in files
 };
 
 bool isDataUri(const std::string& uri) {
@@ -79,6 +81,7 @@ void resolveExternalFiles(const GltfInput& in, const char* text, size_t size, Al
             std::string path = resolveInside(in.root, in.sceneDir, decoded, problem);
             if (!problem.empty()) fail(in, element, "'" + written + "' " + problem);
             allowed.paths.insert(path);
+            if (std::string(kind) == "images") allowed.images[i] = path;
         }
     }
 }
@@ -117,9 +120,14 @@ bool writeWholeFile(std::string* err, const std::string&, const std::vector<unsi
     return false;
 }
 
-bool keepImageUndecoded(tinygltf::Image*, const int, std::string*, std::string*, int, int,
-                        const unsigned char*, int, void*) {
-    return true; // embedded images are decoded by phonglab, not by tinygltf
+// Embedded images (data URIs, buffer views) are kept encoded, as their bytes: phonglab decodes them itself,
+// with its own checks (engine/texture.cpp). tinygltf's own decoder is compiled out.
+bool keepImageEncoded(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                      const unsigned char* bytes, int size, void*) {
+    if (size < 0) return false;
+    image->image.assign(bytes, bytes + size);
+    image->width = image->height = -1; // encoded
+    return true;
 }
 
 [[noreturn]] void parseFailure(const GltfInput& in, const std::string& err) {
@@ -165,7 +173,7 @@ tinygltf::Model parseGltf(const GltfInput& in, const unsigned char* data, size_t
     resolveExternalFiles(in, json, jsonSize, allowed);
 
     tinygltf::TinyGLTF loader;
-    loader.SetImageLoader(keepImageUndecoded, nullptr);
+    loader.SetImageLoader(keepImageEncoded, nullptr);
     tinygltf::FsCallbacks fs{fileExists, expandFilePath, readWholeFile, writeWholeFile, &allowed};
     loader.SetFsCallbacks(fs);
     tinygltf::Model model;
@@ -173,6 +181,17 @@ tinygltf::Model parseGltf(const GltfInput& in, const unsigned char* data, size_t
     bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, unsigned(size), in.sceneDir)
                      : loader.LoadASCIIFromString(&model, &err, &warn, json, unsigned(jsonSize), in.sceneDir);
     if (!ok) parseFailure(in, err);
+    // Images in files, which tinygltf does not open (TINYGLTF_NO_EXTERNAL_IMAGE): their bytes, from the file
+    // the first pass resolved inside the allowed folder.
+    for (auto& [index, path] : allowed.images)
+        if (index < model.images.size() && model.images[index].image.empty()) {
+            try {
+                model.images[index].image = readUntrustedFile(path);
+            } catch (const Error& e) {
+                fail(in, "images[" + std::to_string(index) + "].uri", e.what());
+            }
+            model.images[index].width = model.images[index].height = -1;
+        }
     return model;
 }
 

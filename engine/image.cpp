@@ -17,6 +17,7 @@
 #define STB_IMAGE_IMPLEMENTATION
 #define STB_IMAGE_STATIC
 #define STBI_ONLY_PNG
+#define STBI_ONLY_JPEG
 #include <stb/stb_image.h>
 
 namespace pl {
@@ -124,6 +125,35 @@ Image readPng(const std::string& path, const std::vector<unsigned char>& bytes) 
 }
 
 } // namespace
+
+Rgba8Image decodeTexture(const std::string& name, const std::vector<unsigned char>& bytes) {
+    if (bytes.empty()) throw Error(name + ": the image is empty");
+    if (bytes.size() > size_t(std::numeric_limits<int>::max()))
+        throw Error(name + ": the image is over 2 GiB");
+    int w = 0, h = 0, n = 0;
+    if (!stbi_info_from_memory(bytes.data(), int(bytes.size()), &w, &h, &n))
+        throw Error(name + ": not a PNG or JPEG image phonglab can read");
+    if (w <= 0 || h <= 0 || uint64_t(w) * uint64_t(h) > kMaxTexturePixels)
+        throw Error(name + ": image size " + std::to_string(w) + "x" + std::to_string(h) + " is not in 1.." +
+                    std::to_string(kMaxTexturePixels) + " pixels");
+    // A PNG that claims more pixels than deflate can pack into its bytes is refused before decoding.
+    if (bytes.size() >= 8 && bytes[0] == 0x89 && bytes[1] == 'P' &&
+        uint64_t(w) * uint64_t(h) > 1032 * uint64_t(bytes.size()) + 65536)
+        throw Error(name + ": PNG size " + std::to_string(w) + "x" + std::to_string(h) +
+                    " is more than its " + std::to_string(bytes.size()) + " bytes can hold compressed");
+    unsigned char* pixels = stbi_load_from_memory(bytes.data(), int(bytes.size()), &w, &h, &n, 4);
+    if (!pixels) {
+        const char* reason = stbi_failure_reason();
+        throw Error(name + ": not a readable image (" +
+                    (reason && *reason ? reason : "truncated or corrupt") + ")");
+    }
+    Rgba8Image img;
+    img.width = uint32_t(w);
+    img.height = uint32_t(h);
+    img.rgba.assign(pixels, pixels + size_t(w) * size_t(h) * 4);
+    stbi_image_free(pixels);
+    return img;
+}
 
 uint8_t quantize(float linear, bool srgb) {
     double c = std::isfinite(linear) ? std::clamp(double(linear), 0.0, 1.0) : 0.0;

@@ -40,6 +40,17 @@ Image readImage(const std::string& path);
 Image decodeImage(const std::string& name, const std::vector<unsigned char>& bytes);
 bool isPfm(const std::string& path);
 
+// An 8-bit RGBA picture as a texture stores it, row 0 first (glTF's texture coordinate v = 0).
+struct Rgba8Image {
+    uint32_t width = 0, height = 0;
+    std::vector<uint8_t> rgba;
+};
+// The largest texture phonglab decodes: 8192 x 8192 (256 MiB of RGBA with its mipmaps). Real models use 4096.
+constexpr uint64_t kMaxTexturePixels = uint64_t(1) << 26;
+// A PNG or JPEG texture from its bytes, its size checked from the header before anything is decoded;
+// throws pl::Error("NAME: problem") for anything else, truncated or over the size.
+Rgba8Image decodeTexture(const std::string& name, const std::vector<unsigned char>& bytes);
+
 // Statistics over a set of pixels (all, or those where mask is non-zero).
 struct DiffStats {
     size_t compared = 0;       // pixels compared

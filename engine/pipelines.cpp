@@ -3,6 +3,7 @@
 #include "untrusted_file.h"
 #include "vertex_format.h"
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,11 @@ const std::vector<SetBinding> kSetBindings = {
     {PL_BINDING_LIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
     {PL_BINDING_LIGHT_LISTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
     {PL_BINDING_DIAGNOSTICS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
+};
+
+const std::vector<SetBinding> kMaterialSetBindings = {
+    {PL_BINDING_BASE_COLOR_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1},
+    {PL_BINDING_EMISSIVE_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1},
 };
 
 // One entry per constant_id of shaders/interface.glsl, in id order, each at its member of
@@ -85,49 +91,71 @@ VkShaderModule createModule(Context& ctx, const uint32_t* words, size_t count) {
 
 } // namespace
 
-void createLayouts(Renderer& r) {
-    Context& ctx = *r.ctx;
+static VkDescriptorSetLayout createSetLayout(Context& ctx, const std::vector<SetBinding>& table,
+                                             VkShaderStageFlags stages) {
     std::vector<VkDescriptorSetLayoutBinding> bindings;
-    for (const SetBinding& b : kSetBindings)
-        bindings.push_back({b.binding, b.type, b.count, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
-                            nullptr});
+    for (const SetBinding& b : table)
+        bindings.push_back({b.binding, b.type, b.count, stages, nullptr});
     VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     setInfo.bindingCount = uint32_t(bindings.size());
     setInfo.pBindings = bindings.data();
-    PL_VK(vkCreateDescriptorSetLayout(ctx.device, &setInfo, nullptr, &r.setLayout));
+    VkDescriptorSetLayout layout;
+    PL_VK(vkCreateDescriptorSetLayout(ctx.device, &setInfo, nullptr, &layout));
+    return layout;
+}
 
+void createLayouts(Renderer& r) {
+    Context& ctx = *r.ctx;
+    r.setLayout =
+        createSetLayout(ctx, kSetBindings, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT);
+    r.materialSetLayout = createSetLayout(ctx, kMaterialSetBindings, VK_SHADER_STAGE_FRAGMENT_BIT);
     VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                              sizeof(gpu::MaterialPush)};
+    VkDescriptorSetLayout layouts[2] = {r.setLayout, r.materialSetLayout};
     VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    layoutInfo.setLayoutCount = 1;
-    layoutInfo.pSetLayouts = &r.setLayout;
+    layoutInfo.setLayoutCount = 2;
+    layoutInfo.pSetLayouts = layouts;
     layoutInfo.pushConstantRangeCount = 1;
     layoutInfo.pPushConstantRanges = &push;
     PL_VK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &r.pipelineLayout));
 }
 
-void createDescriptorPool(Renderer& r, uint32_t sets) {
+void createDescriptorPool(Renderer& r, uint32_t frameSets, uint32_t materialSets) {
     std::vector<VkDescriptorPoolSize> sizes;
     for (const SetBinding& b : kSetBindings)
-        sizes.push_back({b.type, b.count * sets});
+        sizes.push_back({b.type, b.count * frameSets});
+    for (const SetBinding& b : kMaterialSetBindings)
+        sizes.push_back({b.type, b.count * materialSets});
     VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    poolInfo.maxSets = sets;
+    poolInfo.maxSets = frameSets + materialSets;
     poolInfo.poolSizeCount = uint32_t(sizes.size());
     poolInfo.pPoolSizes = sizes.data();
     PL_VK(vkCreateDescriptorPool(r.ctx->device, &poolInfo, nullptr, &r.descriptorPool));
 }
 
-VkDescriptorSet allocateSet(Renderer& r) {
+VkDescriptorSet allocateSet(Renderer& r, VkDescriptorSetLayout layout) {
     VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
     alloc.descriptorPool = r.descriptorPool;
     alloc.descriptorSetCount = 1;
-    alloc.pSetLayouts = &r.setLayout;
+    alloc.pSetLayouts = &layout;
     VkDescriptorSet set;
     PL_VK(vkAllocateDescriptorSets(r.ctx->device, &alloc, &set));
     return set;
 }
 
-void writeBufferBinding(Renderer& r, VkDescriptorSet set, uint32_t binding, const Buffer& buffer, VkDeviceSize bytes) {
+void writeImageBinding(Renderer& r, VkDescriptorSet set, uint32_t binding,
+                       const VkDescriptorImageInfo& image) {
+    VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    write.dstSet = set;
+    write.dstBinding = binding;
+    write.descriptorCount = 1;
+    write.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    write.pImageInfo = &image;
+    vkUpdateDescriptorSets(r.ctx->device, 1, &write, 0, nullptr);
+}
+
+void writeBufferBinding(Renderer& r, VkDescriptorSet set, uint32_t binding, const Buffer& buffer,
+                        VkDeviceSize bytes) {
     VkDescriptorBufferInfo info{buffer.buffer, 0, bytes};
     VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     write.dstSet = set;
@@ -207,11 +235,11 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
     // The uber pipeline passes the defaults of shaders/interface.glsl for all but the targets' one (not
     // specialized, so every effect compiled in; which of them run, the light count and the specular model it
     // reads from the frame's uniforms).
-    SpecializationConstants constants{key.specialized, int32_t(key.lightCount),
-                                      key.specialized ? int32_t(key.switches) : PL_EFFECT_ALL, !key.display,
-                                      key.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN};
-    VkSpecializationInfo specialization{uint32_t(kSpecializationEntries.size()), kSpecializationEntries.data(),
-                                        sizeof constants, &constants};
+    SpecializationConstants constants{
+        key.specialized, int32_t(key.lightCount), key.specialized ? int32_t(key.switches) : PL_EFFECT_ALL,
+        !key.display, key.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN};
+    VkSpecializationInfo specialization{uint32_t(kSpecializationEntries.size()),
+                                        kSpecializationEntries.data(), sizeof constants, &constants};
     VkPipelineShaderStageCreateInfo stages[2] = {};
     for (int i = 0; i < 2; ++i) {
         stages[i].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
@@ -243,11 +271,23 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
     multisample.rasterizationSamples = key.samples;
     VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
     depth.depthTestEnable = VK_TRUE;
-    depth.depthWriteEnable = VK_TRUE;
+    // Blended draws test against the opaque depth but do not write it, and leave the id of what is behind.
+    depth.depthWriteEnable = key.blend ? VK_FALSE : VK_TRUE;
     depth.depthCompareOp = VK_COMPARE_OP_GREATER; // reverse-Z
     VkPipelineColorBlendAttachmentState blend[2] = {};
     for (auto& b : blend)
         b.colorWriteMask = 0xF;
+    if (key.blend) {
+        // "Over": color = a src + (1 - a) dst; the target's alpha stays 1 (opaque behind everything).
+        blend[0].blendEnable = VK_TRUE;
+        blend[0].srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
+        blend[0].dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+        blend[0].colorBlendOp = VK_BLEND_OP_ADD;
+        blend[0].srcAlphaBlendFactor = VK_BLEND_FACTOR_ZERO;
+        blend[0].dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+        blend[0].alphaBlendOp = VK_BLEND_OP_ADD;
+        blend[1].colorWriteMask = 0;
+    }
     VkPipelineColorBlendStateCreateInfo blending{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
     const uint32_t attachments = key.display ? 1 : 2;
     blending.attachmentCount = attachments;
@@ -316,8 +356,17 @@ VkPipeline pipelineFor(Renderer& r, const Renderer::PipelineKey& key) {
         if (!m) throw Error("no SPIR-V for " + shaderModuleName(sk));
         return std::vector<uint32_t>(m->words, m->words + m->wordCount);
     };
-    VkPipeline p = buildPipeline(r, spirv(ShaderStage::Vertex), spirv(ShaderStage::Fragment), key);
+    std::vector<uint32_t> vs = spirv(ShaderStage::Vertex), fs = spirv(ShaderStage::Fragment);
+    VkPipeline p = buildPipeline(r, vs, fs, key);
     r.pipelines[key] = p;
+    // A scene with blended draws gets each opaque pipeline's blending twin with it.
+    if (!key.blend && std::any_of(r.draws.begin(), r.draws.end(), [](const auto& d) { return d.blend; })) {
+        Renderer::PipelineKey twin = key;
+        twin.blend = true;
+        VkPipeline b = buildPipeline(r, vs, fs, twin);
+        r.pipelines[twin] = b;
+        r.blendTwin[p] = b;
+    }
     return p;
 }
 

@@ -11,8 +11,9 @@ struct SetBinding {
     VkDescriptorType type;
     uint32_t count;
 };
-// Set 0's bindings, indexed by binding number.
+// Set 0's bindings (per frame) and set 1's (per material), each indexed by binding number.
 extern const std::vector<SetBinding> kSetBindings;
+extern const std::vector<SetBinding> kMaterialSetBindings;
 
 // The specialization constants' values, and where each constant_id finds its own.
 struct SpecializationConstants {
@@ -23,12 +24,15 @@ struct SpecializationConstants {
 };
 extern const std::vector<VkSpecializationMapEntry> kSpecializationEntries;
 
-// Set 0's layout from kSetBindings, and the pipeline layout with the material push constants.
+// Set 0's and set 1's layouts from their tables, and the pipeline layout with the material push constants.
 void createLayouts(Renderer& r);
-// A pool for `sets` descriptor sets of that layout.
-void createDescriptorPool(Renderer& r, uint32_t sets);
-VkDescriptorSet allocateSet(Renderer& r);
-void writeBufferBinding(Renderer& r, VkDescriptorSet set, uint32_t binding, const Buffer& buffer, VkDeviceSize bytes);
+// A pool for that many sets of each layout.
+void createDescriptorPool(Renderer& r, uint32_t frameSets, uint32_t materialSets);
+VkDescriptorSet allocateSet(Renderer& r, VkDescriptorSetLayout layout);
+void writeImageBinding(Renderer& r, VkDescriptorSet set, uint32_t binding,
+                       const VkDescriptorImageInfo& image);
+void writeBufferBinding(Renderer& r, VkDescriptorSet set, uint32_t binding, const Buffer& buffer,
+                        VkDeviceSize bytes);
 
 // The pipeline cache from disk (path empty: the default; "-": none), or an empty one.
 void openPipelineCache(Renderer& r, const std::string& path);

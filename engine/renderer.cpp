@@ -3,6 +3,7 @@
 #include "pipelines.h"
 #include "vertex_format.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -58,15 +59,18 @@ void updateMaterials(Renderer& r, const Scene& scene) {
     for (const Draw& d : scene.draws) {
         const Material& m = scene.materials[d.material];
         gpu::MaterialPush push{};
-        push.emissive = v4(m.emissive);
+        push.emissive = v4(m.emissive, m.alphaCutoff);
         push.ambient = v4(m.ambient);
-        push.diffuse = v4(m.diffuse);
+        push.diffuse = v4(m.diffuse, m.alpha);
         push.specular = v4(m.specular, m.shininess);
-        push.flags =
-            gpu::ivec4((m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0),
-                       int(r.draws.size() * r.lightListStride), 0, 0);
+        const bool blend = m.alphaMode == AlphaMode::Blend;
+        push.flags = gpu::ivec4(
+            (m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0) |
+                (m.alphaMode == AlphaMode::Mask ? PL_MATERIAL_MASK : 0) | (blend ? PL_MATERIAL_BLEND : 0),
+            int(r.draws.size() * r.lightListStride), m.baseColorTexture, m.emissiveTexture);
         r.draws.push_back({d.firstVertex, d.vertexCount, push,
-                           VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT)});
+                           VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT), blend,
+                           d.material});
     }
 }
 
@@ -111,6 +115,31 @@ static void buildSharedVertices(Renderer& r) {
     if (corners) std::memcpy(r.indices.mapped, indices.data(), 4 * size_t(corners));
 }
 
+// Opaque and masked draws in scene order, then blended ones from the farthest to the nearest center, so that
+// each is blended over what lies behind it (per draw, not per triangle: docs/scenes.md).
+static void orderDraws(Renderer& r, const glm::dvec3& eye) {
+    std::vector<uint32_t> opaque, blended;
+    for (uint32_t i = 0; i < r.draws.size(); ++i)
+        (r.draws[i].blend ? blended : opaque).push_back(i);
+    auto distance = [&](uint32_t i) { return glm::length(r.bounds.at(i).center - eye); };
+    std::stable_sort(blended.begin(), blended.end(),
+                     [&](uint32_t a, uint32_t b) { return distance(a) > distance(b); });
+    opaque.insert(opaque.end(), blended.begin(), blended.end());
+    r.drawOrder = std::move(opaque);
+}
+
+// Set 1 of each material: its base color and emissive textures, white where it has none.
+static void createMaterialSets(Renderer& r, const Scene& scene) {
+    for (const Material& m : scene.materials) {
+        VkDescriptorSet set = allocateSet(r, r.materialSetLayout);
+        writeImageBinding(r, set, PL_BINDING_BASE_COLOR_TEXTURE,
+                          textureDescriptor(r.textures, m.baseColorTexture));
+        writeImageBinding(r, set, PL_BINDING_EMISSIVE_TEXTURE,
+                          textureDescriptor(r.textures, m.emissiveTexture));
+        r.materialSets.push_back(set);
+    }
+}
+
 void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const RendererOptions& options) {
     r.ctx = &ctx;
     r.origin = scene.camera.position;
@@ -120,9 +149,11 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     for (size_t i = 0; i < vertices.size(); ++i) {
         glm::dvec3 p = scene.positions[i] - r.origin;
         const glm::dvec3 &n = scene.normals[i], &c = scene.colors[i], &f = scene.faceNormals[i / 3];
+        const glm::dvec2 uv = scene.texCoords.empty() ? glm::dvec2(0.0) : scene.texCoords[i];
         vertices[i] = {{float(p.x), float(p.y), float(p.z)},
                        {float(n.x), float(n.y), float(n.z)},
                        {float(c.x), float(c.y), float(c.z)},
+                       {float(uv.x), float(uv.y)},
                        {float(f.x), float(f.y), float(f.z)}};
     }
     r.vertices =
@@ -138,9 +169,11 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     r.lightListStride = uint32_t(scene.lights.size()) + 1;
     updateMaterials(r, scene);
 
+    r.textures = uploadTextures(ctx, scene);
     createLayouts(r);
     const uint32_t frames = std::max(1u, options.framesInFlight);
-    createDescriptorPool(r, frames);
+    createDescriptorPool(r, frames, uint32_t(scene.materials.size()));
+    createMaterialSets(r, scene);
     const VkDeviceSize listBytes = VkDeviceSize(r.lightListStride) * std::max<size_t>(1, r.draws.size()) * 4;
     r.perFrame.resize(frames);
     for (Renderer::FrameUniforms& f : r.perFrame) {
@@ -153,7 +186,7 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
         f.diagnostics =
             createHostBuffer(ctx, sizeof(gpu::DiagnosticsData), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
         std::memset(f.diagnostics.mapped, 0, sizeof(gpu::DiagnosticsData));
-        f.set = allocateSet(r);
+        f.set = allocateSet(r, r.setLayout);
         writeBufferBinding(r, f.set, PL_BINDING_FRAME, f.frame, sizeof(gpu::FrameData));
         writeBufferBinding(r, f.set, PL_BINDING_LIGHTS, f.lights, sizeof(gpu::LightData) * PL_MAX_LIGHTS);
         writeBufferBinding(r, f.set, PL_BINDING_LIGHT_LISTS, f.lightLists, listBytes);
@@ -174,6 +207,7 @@ void destroyRenderer(Renderer& r) {
     if (r.descriptorPool) vkDestroyDescriptorPool(ctx.device, r.descriptorPool, nullptr);
     if (r.pipelineLayout) vkDestroyPipelineLayout(ctx.device, r.pipelineLayout, nullptr);
     if (r.setLayout) vkDestroyDescriptorSetLayout(ctx.device, r.setLayout, nullptr);
+    if (r.materialSetLayout) vkDestroyDescriptorSetLayout(ctx.device, r.materialSetLayout, nullptr);
     destroyBuffer(ctx, r.vertices);
     destroyBuffer(ctx, r.sharedVertices);
     destroyBuffer(ctx, r.indices);
@@ -183,6 +217,7 @@ void destroyRenderer(Renderer& r) {
         destroyBuffer(ctx, f.lightLists);
         destroyBuffer(ctx, f.diagnostics);
     }
+    destroyTextures(ctx, r.textures);
     r = Renderer{};
 }
 
@@ -200,6 +235,7 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
                    int(switchesFor(effects, settings)), 0);
     std::memcpy(target.frame.mapped, &frame, sizeof frame);
     std::memset(target.diagnostics.mapped, 0, sizeof(gpu::DiagnosticsData)); // counted afresh each frame
+    orderDraws(r, camera.position);
     auto* lights = static_cast<gpu::LightData*>(target.lights.mapped);
     for (size_t i = 0; i < scene.lights.size() && i < PL_MAX_LIGHTS; ++i) {
         const Light& l = scene.lights[i];
@@ -398,7 +434,22 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
     VkDeviceSize offset = 0;
     vkCmdBindVertexBuffers(cmd, 0, 1, indexed ? &r.sharedVertices.buffer : &r.vertices.buffer, &offset);
     if (indexed) vkCmdBindIndexBuffer(cmd, r.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
-    for (const Renderer::DrawCall& d : r.draws) {
+    if (r.drawOrder.size() != r.draws.size()) orderDraws(r, r.origin);
+    uint32_t boundMaterial = UINT32_MAX;
+    for (uint32_t index : r.drawOrder) {
+        const Renderer::DrawCall& d = r.draws[index];
+        if (d.blend) {
+            auto twin = r.blendTwin.find(pipeline);
+            if (twin != r.blendTwin.end() && twin->second != pipeline) {
+                pipeline = twin->second; // the blended draws come last: switched once
+                vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+            }
+        }
+        if (d.materialIndex != boundMaterial) {
+            vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelineLayout, 1, 1,
+                                    &r.materialSets.at(d.materialIndex), 0, nullptr);
+            boundMaterial = d.materialIndex;
+        }
         vkCmdSetCullMode(cmd, d.cull);
         vkCmdPushConstants(cmd, r.pipelineLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
                            0, sizeof d.material, &d.material);

@@ -3,6 +3,7 @@
 // dynamic rendering into float color + triangle-id + depth targets. The headless command and the viewer share
 // it.
 #include "effects.h"
+#include "gpu_textures.h"
 #include "image.h"
 #include "scene.h"
 #include "shader_variants.h"
@@ -52,7 +53,9 @@ constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 
 struct Renderer {
     Context* ctx = nullptr;
-    VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+    VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;         // set 0, per frame
+    VkDescriptorSetLayout materialSetLayout = VK_NULL_HANDLE; // set 1, per material: its textures
+    std::vector<VkDescriptorSet> materialSets;                // one per scene material
     VkPipelineLayout pipelineLayout = VK_NULL_HANDLE;
     VkDescriptorPool descriptorPool = VK_NULL_HANDLE;
     VkPipelineCache pipelineCache = VK_NULL_HANDLE;
@@ -68,6 +71,7 @@ struct Renderer {
         Specular specular = Specular::Blinn; // specialized pipelines only; the uber one reads the frame block
         VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
         bool display = false;
+        bool blend = false;
         auto operator<=>(const PipelineKey&) const = default;
     };
     std::map<PipelineKey, VkPipeline> pipelines;
@@ -90,8 +94,16 @@ struct Renderer {
         uint32_t firstVertex, vertexCount;
         gpu::MaterialPush material;
         VkCullModeFlags cull;
+        bool blend = false; // alphaMode BLEND: after the opaque draws, back to front, by the blend pipeline
+        uint32_t materialIndex = 0; // the scene's, whose set 1 the draw binds
     };
     std::vector<DrawCall> draws;
+    // The draws in the order a frame records them: opaque and masked ones first, then the blended ones,
+    // farthest first from the camera of the last updateUniforms.
+    std::vector<uint32_t> drawOrder;
+    GpuTextures textures;
+    // Each opaque pipeline's twin for blended draws (same variant, blending on, no depth or id writes).
+    std::map<VkPipeline, VkPipeline> blendTwin;
     std::vector<Bounds> bounds;   // per draw, for its light list
     uint32_t geometryEffects = 0; // PL_EFFECT_* of the meshes, taken once (effects.h)
     bool lightLists = true;

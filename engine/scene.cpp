@@ -16,6 +16,9 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
 #include <set>
 
 namespace pl {
@@ -288,8 +291,51 @@ Material defaultMaterial() {
 
 namespace {
 
+// How a material's textures are addressed: the TEXCOORD_n set and KHR_texture_transform's matrix, applied
+// to the draw's coordinates when the scene loads.
+struct UvMapping {
+    int set = -1; // -1: the material has no texture
+    glm::dmat3 transform{1.0};
+};
+
+// Finds (or decodes, once per image and color space) the scene texture a glTF texture index stands for;
+// -1 where the file's texture cannot be used, with the reason among the warnings.
+using TextureLookup = std::function<int(int gltfTexture, bool srgb, const std::string& element)>;
+
+UvMapping uvMapping(const Checker& c, const tinygltf::TextureInfo& info, const std::string& element) {
+    UvMapping uv;
+    uv.set = info.texCoord;
+    if (auto it = info.extensions.find("KHR_texture_transform"); it != info.extensions.end()) {
+        const tinygltf::Value& t = it->second;
+        std::string e = element + ".extensions.KHR_texture_transform";
+        glm::dvec2 offset(0.0), scale(1.0);
+        double rotation = 0.0;
+        auto pair = [&](const char* key, glm::dvec2& out) {
+            if (const tinygltf::Value* v = member(t, key)) {
+                if (!v->IsArray() || v->ArrayLen() != 2)
+                    c.fail(e + "." + key, "is not an array of two numbers");
+                out = {number(c, v->Get(0), e + "." + key + "[0]"),
+                       number(c, v->Get(1), e + "." + key + "[1]")};
+            }
+        };
+        pair("offset", offset);
+        pair("scale", scale);
+        if (const tinygltf::Value* v = member(t, "rotation")) rotation = number(c, *v, e + ".rotation");
+        if (const tinygltf::Value* v = member(t, "texCoord")) uv.set = int(number(c, *v, e + ".texCoord"));
+        // uv' = T R S uv, rotation counter-clockwise as the extension's own GLSL writes it.
+        const double cs = std::cos(rotation), sn = std::sin(rotation);
+        glm::dmat3 T(1, 0, 0, 0, 1, 0, offset.x, offset.y, 1), R(cs, sn, 0, -sn, cs, 0, 0, 0, 1),
+            S(scale.x, 0, 0, 0, scale.y, 0, 0, 0, 1);
+        uv.transform = T * R * S;
+    }
+    if (uv.set < 0 || uv.set > 1)
+        c.fail(element + ".texCoord", "TEXCOORD_" + std::to_string(uv.set) + " is not 0 or 1");
+    return uv;
+}
+
 Material loadMaterial(const Checker& c, const tinygltf::Material& gm, size_t index,
-                      std::vector<std::pair<std::string, std::string>>& warnings) {
+                      std::vector<std::pair<std::string, std::string>>& warnings, const TextureLookup& lookup,
+                      UvMapping& uv) {
     std::string element = indexed("materials", index);
     Material m;
     m.name = gm.name;
@@ -310,14 +356,46 @@ Material loadMaterial(const Checker& c, const tinygltf::Material& gm, size_t ind
             c.nonNegative(k, element + ".extensions.KHR_materials_emissive_strength.emissiveStrength");
             m.emissive *= k;
         }
-    // Textures are not drawn yet: an emissive factor only scales its texture, and alone would paint the
-    // whole surface with it (DamagedHelmet's factor 1 turns it white), so it goes with the texture.
-    if (gm.emissiveTexture.index >= 0 && m.emissive != glm::dvec3(0.0)) {
-        m.emissive = glm::dvec3(0.0);
-        warnings.push_back({"emissive", element +
-                                            ": emissiveFactor only scales its emissiveTexture, which is not "
-                                            "drawn; no emission (and so for any other such material)"});
+    if (base.size() == 4) {
+        c.nonNegative(base[3], element + ".pbrMetallicRoughness.baseColorFactor[3]");
+        m.alpha = std::min(base[3], 1.0);
     }
+    if (gm.alphaMode == "MASK")
+        m.alphaMode = AlphaMode::Mask;
+    else if (gm.alphaMode == "BLEND")
+        m.alphaMode = AlphaMode::Blend;
+    else if (!gm.alphaMode.empty() && gm.alphaMode != "OPAQUE")
+        c.fail(element + ".alphaMode", "'" + gm.alphaMode + "' is not OPAQUE, MASK or BLEND");
+    c.nonNegative(gm.alphaCutoff, element + ".alphaCutoff");
+    m.alphaCutoff = gm.alphaCutoff;
+    // The maps: one texture coordinate set and transform per material (that of the base color, else the
+    // emissive's); a map that wants another is drawn with it, and says so.
+    const tinygltf::TextureInfo& baseInfo = gm.pbrMetallicRoughness.baseColorTexture;
+    const tinygltf::TextureInfo& emissiveInfo = gm.emissiveTexture;
+    if (baseInfo.index >= 0) {
+        std::string e = element + ".pbrMetallicRoughness.baseColorTexture";
+        m.baseColorTexture = lookup(baseInfo.index, true, e);
+        if (m.baseColorTexture >= 0) uv = uvMapping(c, baseInfo, e);
+    }
+    if (emissiveInfo.index >= 0) {
+        std::string e = element + ".emissiveTexture";
+        m.emissiveTexture = lookup(emissiveInfo.index, true, e);
+        UvMapping own = uvMapping(c, emissiveInfo, e);
+        if (m.emissiveTexture >= 0 && uv.set < 0)
+            uv = own;
+        else if (m.emissiveTexture >= 0 && (own.set != uv.set || own.transform != uv.transform))
+            warnings.push_back(
+                {"uv", e + ": uses other texture coordinates than the base color's; drawn with those"});
+    }
+    // An emissive factor only scales its texture, and alone would paint the whole surface with it
+    // (DamagedHelmet's factor 1 turns it white): without a usable texture, it goes too.
+    if (emissiveInfo.index >= 0 && m.emissiveTexture < 0) m.emissive = glm::dvec3(0.0);
+    if (gm.normalTexture.index >= 0)
+        warnings.push_back(
+            {"normalTexture", element + ": normalTexture is not drawn yet; ignored (and so for any other)"});
+    if (gm.occlusionTexture.index >= 0)
+        warnings.push_back({"occlusionTexture",
+                            element + ": occlusionTexture is not drawn yet; ignored (and so for any other)"});
     m.ambient = m.diffuse;
     m.specular = glm::dvec3(0.5);
     m.shininess = 30.0;
@@ -443,7 +521,8 @@ Camera loadCamera(const Checker& c, const tinygltf::Camera& gc, size_t index, co
 }
 
 void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Primitive& prim,
-                  const std::string& element, const glm::dmat4& world, uint32_t material, Scene& scene) {
+                  const std::string& element, const glm::dmat4& world, uint32_t material, const UvMapping& uv,
+                  Scene& scene) {
     auto pos = prim.attributes.find("POSITION");
     if (pos == prim.attributes.end()) c.fail(element + ".attributes", "has no POSITION");
     std::vector<double> p = readAccessor(c, m, pos->second, 3, element + ".attributes.POSITION");
@@ -461,6 +540,22 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
         for (double v : col)
             if (v < 0) c.fail(element + ".attributes.COLOR_0", "holds a negative value");
     }
+    std::vector<double> tc;
+    if (uv.set >= 0) {
+        std::string name = "TEXCOORD_" + std::to_string(uv.set);
+        auto it = prim.attributes.find(name);
+        if (it == prim.attributes.end())
+            c.fail(element + ".attributes", "has no " + name + " for its material's textures");
+        tc = readAccessor(c, m, it->second, 2, element + ".attributes." + name);
+        if (tc.size() / 2 != vertexCount)
+            c.fail(element + ".attributes." + name, "count differs from POSITION");
+        for (double& v : tc)
+            if (!std::isfinite(v))
+                c.fail(element + ".attributes." + name, "holds a value that is not finite");
+        if (scene.texCoords.size() < scene.positions.size()) scene.texCoords.resize(scene.positions.size());
+    }
+    // Scene::texCoords holds one per vertex once any draw has textures (zeros for the draws without).
+    const bool keepTexCoords = uv.set >= 0 || !scene.texCoords.empty();
     // The budget is checked from the accessors' counts, before any triangle is made.
     const size_t corners = prim.indices >= 0 && size_t(prim.indices) < m.accessors.size()
                                ? m.accessors[size_t(prim.indices)].count
@@ -521,6 +616,10 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
             scene.normals.push_back(wn);
             scene.colors.push_back(col.empty() ? glm::dvec3(1.0)
                                                : glm::dvec3(col[3 * v], col[3 * v + 1], col[3 * v + 2]));
+            if (keepTexCoords)
+                scene.texCoords.push_back(
+                    tc.empty() ? glm::dvec2(0.0)
+                               : glm::dvec2(uv.transform * glm::dvec3(tc[2 * v], tc[2 * v + 1], 1.0)));
         }
     }
     draw.vertexCount = uint32_t(scene.positions.size()) - draw.firstVertex;
@@ -619,6 +718,7 @@ namespace {
 
 // What the file did not say: the framing camera and, for a lit scene without lights, the default rig.
 void completeScene(Scene& scene, const LoadOptions& options) {
+    if (!scene.texCoords.empty()) scene.texCoords.resize(scene.positions.size()); // draws without textures
     if (!scene.hasCamera) scene.camera = framingCamera(scene);
     if (options.toggleSpots)
         for (Light& l : scene.lights)
@@ -680,7 +780,6 @@ Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadO
     auto warnOnce = [&](const std::string& key, const std::string& text) {
         if (warned.insert(key).second) scene.warnings.push_back(path + ": " + text);
     };
-    if (!model.textures.empty()) warnOnce("textures", "textures are outside phonglab's profile; ignored");
     if (!model.skins.empty())
         warnOnce("skins", "skins are outside phonglab's profile; the bind pose is drawn");
     if (!model.animations.empty())
@@ -688,8 +787,43 @@ Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadO
 
     scene.materials.reserve(model.materials.size() + 1);
     std::vector<std::pair<std::string, std::string>> materialWarnings; // (what is ignored, the line)
+    std::map<std::pair<int, bool>, int> texturesMade;                  // (glTF texture, sRGB) -> scene's
+    std::map<int, std::shared_ptr<Rgba8Image>> decoded;                // glTF image -> its pixels
+    std::map<std::pair<int, bool>, std::shared_ptr<const TextureLevels>> levels;
+    TextureLookup lookup = [&](int index, bool srgb, const std::string& element) -> int {
+        if (auto it = texturesMade.find({index, srgb}); it != texturesMade.end()) return it->second;
+        if (index < 0 || size_t(index) >= model.textures.size())
+            c.fail(element + ".index", "texture does not exist");
+        const tinygltf::Texture& t = model.textures[size_t(index)];
+        if (t.source < 0 || size_t(t.source) >= model.images.size())
+            c.fail(indexed("textures", size_t(index)) + ".source", "image does not exist");
+        if (scene.textures.size() >= kMaxSceneTextures) {
+            warnOnce("textureCount",
+                     "more than " + std::to_string(kMaxSceneTextures) + " textures; the rest are not drawn");
+            return texturesMade[{index, srgb}] = -1;
+        }
+        std::shared_ptr<Rgba8Image>& image = decoded[t.source];
+        if (!image) {
+            const tinygltf::Image& gi = model.images[size_t(t.source)];
+            image = std::make_shared<Rgba8Image>(
+                decodeTexture(path + ": " + indexed("images", size_t(t.source)), gi.image));
+        }
+        auto& chain = levels[{t.source, srgb}];
+        if (!chain) chain = std::make_shared<const TextureLevels>(buildMipChain(*image, srgb));
+        SceneTexture tex;
+        tex.image = chain;
+        if (t.sampler >= 0) {
+            if (size_t(t.sampler) >= model.samplers.size())
+                c.fail(indexed("textures", size_t(index)) + ".sampler", "sampler does not exist");
+            const tinygltf::Sampler& s = model.samplers[size_t(t.sampler)];
+            tex.sampler = samplerFromGltf(s.magFilter, s.minFilter, s.wrapS, s.wrapT);
+        }
+        scene.textures.push_back(tex);
+        return texturesMade[{index, srgb}] = int(scene.textures.size() - 1);
+    };
+    std::vector<UvMapping> uvOf(model.materials.size());
     for (size_t i = 0; i < model.materials.size(); ++i)
-        scene.materials.push_back(loadMaterial(c, model.materials[i], i, materialWarnings));
+        scene.materials.push_back(loadMaterial(c, model.materials[i], i, materialWarnings, lookup, uvOf[i]));
     for (const auto& [key, text] : materialWarnings)
         warnOnce(key, text);
     const uint32_t defaultMaterialIndex = uint32_t(scene.materials.size());
@@ -761,7 +895,8 @@ Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadO
                 if (prim.material >= 0 && size_t(prim.material) >= model.materials.size())
                     c.fail(element + ".material", "does not exist");
                 uint32_t material = prim.material >= 0 ? uint32_t(prim.material) : defaultMaterialIndex;
-                addPrimitive(c, model, prim, element, world, material, scene);
+                const UvMapping uv = prim.material >= 0 ? uvOf[size_t(prim.material)] : UvMapping{};
+                addPrimitive(c, model, prim, element, world, material, uv, scene);
             }
             if (const tinygltf::Value* phong = phongExtras(node.extras))
                 if (const auto* analytic = member(*phong, "analytic"))

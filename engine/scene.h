@@ -1,6 +1,8 @@
 #pragma once
 // The scene as phonglab sees it after loading a glTF file: flattened to world space in double precision,
 // validated against the profile of docs/scenes.md, ready for both the GPU renderer and the CPU reference.
+#include "texture.h"
+
 #include <glm/glm.hpp>
 #include <optional>
 #include <string>
@@ -9,6 +11,10 @@
 namespace pl {
 
 enum class LightType { Point, Spot, Directional };
+enum class AlphaMode { Opaque, Mask, Blend };
+
+// The most textures a scene draws (the size of the shaders' texture array); more are dropped with a warning.
+constexpr size_t kMaxSceneTextures = 32;
 
 struct Material {
     std::string name;
@@ -16,6 +22,12 @@ struct Material {
     double shininess = 30.0;
     bool unlit = false;
     bool doubleSided = false;
+    // Textures (Scene::textures, -1: none), sampled at the draw's texture coordinates (Scene::texCoords):
+    // the base color's rgb multiplies Kd and Ka as COLOR_0 does, the emissive's multiplies Ke.
+    int baseColorTexture = -1, emissiveTexture = -1;
+    double alpha = 1.0; // baseColorFactor.a, times the base color texel's alpha
+    AlphaMode alphaMode = AlphaMode::Opaque;
+    double alphaCutoff = 0.5; // AlphaMode::Mask: discarded below
 };
 
 struct Light {
@@ -66,6 +78,8 @@ struct Scene {
     std::vector<glm::dvec3> positions; // world space
     std::vector<glm::dvec3> normals;   // unit world normals, or zero where the file's normal was zero
     std::vector<glm::dvec3> colors;    // COLOR_0 rgb, 1 where absent
+    std::vector<glm::dvec2> texCoords; // empty, or one per vertex: the set its material's textures use
+    std::vector<SceneTexture> textures;
     std::vector<glm::dvec3>
         faceNormals; // one per triangle, unit, from the winding (front = counter-clockwise)
     std::vector<std::string> warnings;

@@ -155,7 +155,17 @@ ReflectedInterface reflectInterface(const ShaderSource& source) {
     for (int i = 0; i < p.program->getNumUniformBlocks(); ++i) {
         const glslang::TObjectReflection& b = p.program->getUniformBlock(i);
         bool storage = b.getType() && b.getType()->getQualifier().storage == glslang::EvqBuffer;
-        out.bindings.push_back({b.name, b.getBinding(), storage});
+        int set = b.getType() && b.getType()->getQualifier().hasSet()
+                      ? int(b.getType()->getQualifier().layoutSet)
+                      : 0;
+        out.bindings.push_back({b.name, b.getBinding(), storage, false, set});
+    }
+    for (int i = 0; i < p.program->getNumUniformVariables(); ++i) {
+        const glslang::TObjectReflection& u = p.program->getUniform(i);
+        const glslang::TType* type = u.getType();
+        if (!type || type->getBasicType() != glslang::EbtSampler) continue;
+        int set = type->getQualifier().hasSet() ? int(type->getQualifier().layoutSet) : 0;
+        out.bindings.push_back({u.name, u.getBinding(), false, true, set});
     }
     if (source.stage == ShaderStage::Vertex)
         for (int i = 0; i < p.program->getNumPipeInputs(); ++i) {

@@ -32,9 +32,11 @@ std::vector<ReflectedMember> reflectUniforms(const ShaderSource& source);
 
 // The resources and vertex inputs a stage declares, as the compiler sees them, for the layout test.
 struct ReflectedBinding {
-    std::string block;
+    std::string block; // the block's name, or a sampler's
     int binding;
     bool storage; // a buffer block (std430), not a uniform block
+    bool sampler = false;
+    int set = 0;
 };
 struct ReflectedInput {
     std::string name;

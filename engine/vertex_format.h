@@ -15,16 +15,18 @@ struct Vertex {
     float position[3];   // world, relative to the renderer's origin
     float normal[3];     // world; zero where the file's normal was zero
     float color[3];      // COLOR_0 rgb
+    float texCoord[2];   // the set the material's textures use, transformed; 0 without textures
     float faceNormal[3]; // per triangle: last, since shared vertices compare the bytes before it
 };
 
 // Everything before faceNormal decides whether two corners are one shared vertex (renderer.cpp).
 constexpr size_t kVertexSharedBytes = offsetof(Vertex, faceNormal);
 
-constexpr std::array<VkVertexInputAttributeDescription, 4> kVertexAttributes = {{
+constexpr std::array<VkVertexInputAttributeDescription, 5> kVertexAttributes = {{
     {PL_ATTRIBUTE_POSITION, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
     {PL_ATTRIBUTE_NORMAL, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)},
     {PL_ATTRIBUTE_COLOR, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, color)},
+    {PL_ATTRIBUTE_TEXCOORD, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, texCoord)},
     {PL_ATTRIBUTE_FACE_NORMAL, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, faceNormal)},
 }};
 

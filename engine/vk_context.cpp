@@ -249,10 +249,13 @@ void createContext(Context& ctx, const ContextOptions& options) {
     vkGetPhysicalDeviceFeatures(ctx.physicalDevice, &available);
     features.features.pipelineStatisticsQuery = available.pipelineStatisticsQuery;
     // Required: the fragment stage counts the non-finite colors of every frame (the last check of
-    // docs/lighting.md); every desktop driver and lavapipe offer it.
-    if (!available.fragmentStoresAndAtomics)
-        throw Error(std::string(ctx.properties.deviceName) + " has no fragmentStoresAndAtomics");
+    // docs/lighting.md), and blended draws blend the color attachment but leave the id attachment alone.
+    // Every desktop driver and lavapipe offer both.
+    if (!available.fragmentStoresAndAtomics || !available.independentBlend)
+        throw Error(std::string(ctx.properties.deviceName) +
+                    " lacks fragmentStoresAndAtomics or independentBlend");
     features.features.fragmentStoresAndAtomics = VK_TRUE;
+    features.features.independentBlend = VK_TRUE;
     ctx.pipelineStatistics = available.pipelineStatisticsQuery == VK_TRUE;
     // Optional: float16 and float64 arithmetic for the precision variants (--precision).
     VkPhysicalDeviceVulkan12Features has12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
@@ -270,8 +273,12 @@ void createContext(Context& ctx, const ContextOptions& options) {
         ctx.pipelineExecutableProperties |=
             std::strcmp(e.extensionName, VK_KHR_PIPELINE_EXECUTABLE_PROPERTIES_EXTENSION_NAME) == 0;
     ctx.timestamps = families[ctx.queueFamily].timestampValidBits > 0;
-    ctx.featuresUsed = {"Vulkan 1.3", "dynamicRendering", "synchronization2",
-                        "extendedDynamicState (cull mode)", "fragmentStoresAndAtomics"};
+    ctx.featuresUsed = {"Vulkan 1.3",
+                        "dynamicRendering",
+                        "synchronization2",
+                        "extendedDynamicState (cull mode)",
+                        "fragmentStoresAndAtomics",
+                        "independentBlend"};
     if (ctx.pipelineStatistics) ctx.featuresUsed.push_back("pipelineStatisticsQuery");
     if (ctx.shaderFloat16) ctx.featuresUsed.push_back("shaderFloat16");
     if (ctx.shaderFloat64) ctx.featuresUsed.push_back("shaderFloat64");

@@ -52,12 +52,12 @@ void destroyBuffer(Context& ctx, Buffer& b) {
 namespace {
 
 VkImageCreateInfo textureInfo(uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
-                              VkSampleCountFlagBits samples) {
+                              VkSampleCountFlagBits samples, uint32_t mipLevels = 1) {
     VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
     info.imageType = VK_IMAGE_TYPE_2D;
     info.format = format;
     info.extent = {width, height, 1};
-    info.mipLevels = 1;
+    info.mipLevels = mipLevels;
     info.arrayLayers = 1;
     info.samples = samples;
     info.tiling = VK_IMAGE_TILING_OPTIMAL;
@@ -79,13 +79,14 @@ VkDeviceSize textureBytes(Context& ctx, uint32_t width, uint32_t height, VkForma
 }
 
 Texture createTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
-                      VkImageAspectFlags aspect, VkSampleCountFlagBits samples) {
+                      VkImageAspectFlags aspect, VkSampleCountFlagBits samples, uint32_t mipLevels) {
     Texture t;
     t.format = format;
     t.width = width;
     t.height = height;
+    t.mipLevels = mipLevels;
     try {
-        VkImageCreateInfo info = textureInfo(width, height, format, usage, samples);
+        VkImageCreateInfo info = textureInfo(width, height, format, usage, samples, mipLevels);
         PL_VK(vkCreateImage(ctx.device, &info, nullptr, &t.image));
         VkMemoryRequirements req;
         vkGetImageMemoryRequirements(ctx.device, t.image, &req);
@@ -95,7 +96,7 @@ Texture createTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat fo
         view.image = t.image;
         view.viewType = VK_IMAGE_VIEW_TYPE_2D;
         view.format = format;
-        view.subresourceRange = {aspect, 0, 1, 0, 1};
+        view.subresourceRange = {aspect, 0, mipLevels, 0, 1};
         PL_VK(vkCreateImageView(ctx.device, &view, nullptr, &t.view));
     } catch (...) {
         destroyTexture(ctx, t);

@@ -17,6 +17,7 @@ struct Texture {
     VkImageView view = VK_NULL_HANDLE;
     VkFormat format = VK_FORMAT_UNDEFINED;
     uint32_t width = 0, height = 0;
+    uint32_t mipLevels = 1;
 };
 
 // Host-visible and coherent: simple and fast enough on lavapipe and integrated GPUs, where all memory is
@@ -25,7 +26,8 @@ Buffer createHostBuffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usag
 void destroyBuffer(Context& ctx, Buffer& buffer);
 
 Texture createTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
-                      VkImageAspectFlags aspect, VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT);
+                      VkImageAspectFlags aspect, VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT,
+                      uint32_t mipLevels = 1);
 void destroyTexture(Context& ctx, Texture& texture);
 // The device memory such a texture would take, asked before creating it.
 VkDeviceSize textureBytes(Context& ctx, uint32_t width, uint32_t height, VkFormat format,

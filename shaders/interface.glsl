@@ -46,8 +46,12 @@ layout(location = 5) smooth PL_VARYING float vClipW;
 #endif
 
 #if PL_VERTEX_LIGHTING
-layout(location = 0) PL_INTERP PL_VARYING vec3 vLitFront; // lit color for the front face
-layout(location = 1) PL_INTERP PL_VARYING vec3 vLitBack;  // and for the back face (double-sided materials)
+// Gouraud with textures (docs/interpolation.md): the lit color in two parts, so that a base color texel
+// scales the part it multiplies (ambient and diffuse) per fragment, and the emission is added per fragment.
+layout(location = 0) PL_INTERP PL_VARYING vec3 vLitFront;      // Ia Ka + sum f I Kd max(N.L, 0), front face
+layout(location = 1) PL_INTERP PL_VARYING vec3 vLitBack;       // and for the back face (double-sided)
+layout(location = 2) PL_INTERP PL_VARYING vec3 vSpecularFront; // sum f I Ks lum spec
+layout(location = 7) PL_INTERP PL_VARYING vec3 vSpecularBack;
 #else
 layout(location = 0) PL_INTERP PL_VARYING vec3 vPosition; // world position relative to the scene origin
 layout(location = 1) PL_INTERP PL_VARYING vec3 vNormal;   // world normal, renormalized per fragment
@@ -57,3 +61,9 @@ layout(location = 2) PL_INTERP PL_VARYING vec3 vColor;    // COLOR_0
 // whose normals can vanish (drawsSharedVertices in engine/renderer.cpp; shaders reloaded with F5 always are).
 layout(location = 3) flat PL_VARYING vec3 vFaceNormal; // geometric normal, the fallback for a vanishing normal
 layout(location = 4) flat PL_VARYING uint vTriangle;   // triangle index, written to the id attachment
+layout(location = 6) PL_INTERP PL_VARYING vec2 vTexCoord; // the material's texture coordinates
+
+#ifndef PL_VERTEX_STAGE
+layout(set = 1, binding = PL_BINDING_BASE_COLOR_TEXTURE) uniform sampler2D baseColorTexture;
+layout(set = 1, binding = PL_BINDING_EMISSIVE_TEXTURE) uniform sampler2D emissiveTexture;
+#endif

@@ -30,8 +30,10 @@ bool effect(int bit) { return ((PL_SPECIALIZED ? PL_SPEC_EFFECTS : frame.options
 // Selects rather than branches: a SIMD rasterizer such as lavapipe runs both sides of a branch anyway.
 real powz(real x, real n) { return n == real(0.0) ? real(1.0) : x <= real(0.0) ? real(0.0) : rpow(x, n); }
 
-// The contribution of one light at point P with unit normal N, seen along unit V.
-rvec3 shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks, real shininess) {
+// The contribution of one light at point P with unit normal N, seen along unit V, added to its two parts:
+// f_att w spot I Kd max(N.L, 0) to `diffuse` and f_att w spot I Ks lum spec to `specular`.
+void shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks, real shininess, inout rvec3 diffuse,
+                inout rvec3 specular) {
     int type = int(light.position.w);
     bool positional = effect(PL_EFFECT_POINT) || effect(PL_EFFECT_SPOT);
     rvec3 S = rvec3(light.direction.xyz);
@@ -77,21 +79,29 @@ rvec3 shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks,
         // interpolated position (docs/lighting.md).
         spec = nDotL > real(1e-5) ? spec : real(0.0);
     }
-    return attenuation * window * spot * rvec3(light.intensity.rgb) * (Kd * max(nDotL, real(0.0)) + Ks * spec);
+    rvec3 scale = attenuation * window * spot * rvec3(light.intensity.rgb);
+    diffuse += scale * Kd * max(nDotL, real(0.0));
+    specular += scale * Ks * spec;
 }
 
-// color = Ke + Ia*Ka + sum_i f_att * w * spot * I * (Kd max(N.L, 0) + Ks lum spec), with COLOR_0 scaling Kd and Ka.
-vec3 shadePoint(vec3 position, vec3 normal, vec3 vertexColor) {
+// The formula in the two parts that textures treat differently (docs/scenes.md): `lit` = Ia Ka + sum f I Kd
+// max(N.L, 0), which a base color texel multiplies as COLOR_0 does, and `specular` = sum f I Ks lum spec,
+// which it does not. color = Ke + lit + specular without textures; an unlit material's lit part is its Kd.
+void shadeParts(vec3 position, vec3 normal, vec3 vertexColor, out vec3 lit, out vec3 specularPart) {
     rvec3 P = rvec3(position), N = rvec3(normal);
     if (!effect(PL_EFFECT_VERTEX_COLOR)) vertexColor = vec3(1.0); // exactly what COLOR_0 holds then
     rvec3 Kd = rvec3(material.diffuse.rgb * vertexColor);
-    if (effect(PL_EFFECT_UNLIT) && (material.flags.x & PL_MATERIAL_UNLIT) != 0) return vec3(Kd);
+    specularPart = vec3(0.0);
+    if (effect(PL_EFFECT_UNLIT) && (material.flags.x & PL_MATERIAL_UNLIT) != 0) {
+        lit = vec3(Kd);
+        return;
+    }
     rvec3 Ka = rvec3(material.ambient.rgb * vertexColor);
     rvec3 toEye = rvec3(frame.camera.xyz) - P;
     real eyeDistance = length(toEye);
     rvec3 V = eyeDistance > real(0.0) ? toEye * (real(1.0) / eyeDistance) : N;
-    rvec3 color = effect(PL_EFFECT_EMISSIVE) ? rvec3(material.emissive.rgb) : rvec3(0.0);
-    if (effect(PL_EFFECT_AMBIENT)) color += rvec3(frame.ambient.rgb) * Ka;
+    rvec3 diffuse = effect(PL_EFFECT_AMBIENT) ? rvec3(frame.ambient.rgb) * Ka : rvec3(0.0);
+    rvec3 specular = rvec3(0.0);
     // The scene's light count bounds (and in specialized pipelines unrolls) the loop. A draw's light list skips
     // only lights whose every term is exactly zero for it. Without lists (few lights, or every light reaching
     // every draw) the lights are read in order, at indices the compiler knows.
@@ -101,10 +111,17 @@ vec3 shadePoint(vec3 position, vec3 normal, vec3 vertexColor) {
     if (effect(PL_EFFECT_LIGHT_LISTS)) {
         int list = material.flags.y, listed = int(lightList[list]);
         for (int i = 0; i < lightCount && i < listed; ++i)
-            color += shadeLight(lights[lightList[list + 1 + i]], P, N, V, Kd, Ks, shininess);
+            shadeLight(lights[lightList[list + 1 + i]], P, N, V, Kd, Ks, shininess, diffuse, specular);
     } else {
         for (int i = 0; i < lightCount; ++i)
-            color += shadeLight(lights[i], P, N, V, Kd, Ks, shininess);
+            shadeLight(lights[i], P, N, V, Kd, Ks, shininess, diffuse, specular);
     }
-    return vec3(color);
+    lit = vec3(diffuse);
+    specularPart = vec3(specular);
+}
+
+// Ke, which an emissive texel multiplies; none for unlit materials (KHR_materials_unlit: the base color only).
+vec3 emission() {
+    bool unlit = effect(PL_EFFECT_UNLIT) && (material.flags.x & PL_MATERIAL_UNLIT) != 0;
+    return effect(PL_EFFECT_EMISSIVE) && !unlit ? material.emissive.rgb : vec3(0.0);
 }

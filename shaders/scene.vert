@@ -9,6 +9,7 @@
 layout(location = PL_ATTRIBUTE_POSITION) in vec3 inPosition;
 layout(location = PL_ATTRIBUTE_NORMAL) in vec3 inNormal;
 layout(location = PL_ATTRIBUTE_COLOR) in vec3 inColor;
+layout(location = PL_ATTRIBUTE_TEXCOORD) in vec2 inTexCoord;
 layout(location = PL_ATTRIBUTE_FACE_NORMAL) in vec3 inFaceNormal;
 
 void main() {
@@ -18,12 +19,17 @@ void main() {
 #endif
     vFaceNormal = inFaceNormal;
     vTriangle = uint(gl_VertexIndex) / 3u; // triangles are de-indexed: vertices 3t..3t+2
+    vTexCoord = PL_SEND(inTexCoord);
 #if PL_VERTEX_LIGHTING
     vec3 N = length(inNormal) < 1e-6 ? inFaceNormal : normalize(inNormal);
-    vec3 litFront = shadePoint(inPosition, N, inColor);
+    vec3 lit, specular;
+    shadeParts(inPosition, N, inColor, lit, specular);
+    vLitFront = PL_SEND(lit);
+    vSpecularFront = PL_SEND(specular);
     bool twoSided = effect(PL_EFFECT_DOUBLE_SIDED) && (material.flags.x & PL_MATERIAL_DOUBLE_SIDED) != 0;
-    vLitFront = PL_SEND(litFront);
-    vLitBack = PL_SEND(twoSided ? shadePoint(inPosition, -N, inColor) : litFront);
+    if (twoSided) shadeParts(inPosition, -N, inColor, lit, specular);
+    vLitBack = PL_SEND(lit);
+    vSpecularBack = PL_SEND(specular);
 #else
     vPosition = PL_SEND(inPosition);
     vNormal = PL_SEND(inNormal);

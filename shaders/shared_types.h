@@ -19,6 +19,8 @@ using mat4 = glm::mat4;
 #define PL_ATTRIBUTE_NORMAL 1
 #define PL_ATTRIBUTE_COLOR 2
 #define PL_ATTRIBUTE_FACE_NORMAL 3
+#define PL_ATTRIBUTE_TEXCOORD 4
+
 
 // Descriptor set 0, declared once: interface.glsl binds these, engine/pipelines.cpp lays out the set from
 // kSetBindings, and tests/test_layout.cpp checks the two by reflection.
@@ -26,6 +28,11 @@ using mat4 = glm::mat4;
 #define PL_BINDING_LIGHTS 1      // uniform LightBlock
 #define PL_BINDING_LIGHT_LISTS 2 // storage LightListBlock
 #define PL_BINDING_DIAGNOSTICS 3 // storage DiagnosticsBlock: what the last check on a frame counts
+
+// Descriptor set 1, one per material: its textures (a 1x1 white texture where it has none), bound per draw.
+// (An array indexed by the draw would need shaderSampledImageArrayDynamicIndexing, which lavapipe lacks.)
+#define PL_BINDING_BASE_COLOR_TEXTURE 0
+#define PL_BINDING_EMISSIVE_TEXTURE 1
 
 // Specialization constant ids, in the order of the host's specialization list (engine/pipelines.cpp).
 #define PL_CONSTANT_SPECIALIZED 0
@@ -56,11 +63,15 @@ using mat4 = glm::mat4;
 #define PL_EFFECT_LIGHT_LISTS 2048 // some light cannot reach some draw; without it every list is every light
 #define PL_EFFECT_ATTENUATION_KC_KL 4096 // some light has kc or kl other than 0; without it f_att = 1 / (kq d^2)
 #define PL_EFFECT_NORMAL_FALLBACK 8192   // some interpolated normal can vanish: the face normal stands in
-#define PL_EFFECT_ALL 16383
+#define PL_EFFECT_TEXTURES 16384         // some material has a base color or emissive texture
+#define PL_EFFECT_ALPHA_MASK 32768       // some material is alphaMode MASK: fragments below the cutoff go
+#define PL_EFFECT_ALL 65535
 
 // Material flags (MaterialPush.flags.x).
 #define PL_MATERIAL_UNLIT 1
 #define PL_MATERIAL_DOUBLE_SIDED 2
+#define PL_MATERIAL_MASK 4  // alphaMode MASK
+#define PL_MATERIAL_BLEND 8 // alphaMode BLEND: drawn after the opaque draws, back to front, blended
 
 struct LightData {
     vec4 position;    // xyz: position relative to the scene origin; w: type (PL_LIGHT_*)
@@ -83,11 +94,12 @@ struct DiagnosticsData {
 
 // Per draw, in push constants (64 bytes, well under the 128 every device offers).
 struct MaterialPush {
-    vec4 emissive;  // rgb: Ke
+    vec4 emissive;  // rgb: Ke; w: alphaCutoff (MASK)
     vec4 ambient;   // rgb: Ka
-    vec4 diffuse;   // rgb: Kd
+    vec4 diffuse;   // rgb: Kd; w: alpha, baseColorFactor.a
     vec4 specular;  // rgb: Ks; w: shininess n
-    ivec4 flags;    // x: PL_MATERIAL_* bits, y: where this draw's light list starts in LightListBlock
+    ivec4 flags;    // x: PL_MATERIAL_* bits, y: where this draw's light list starts in LightListBlock,
+                    // z: base color texture, w: emissive texture (the scene's index, -1: none; set 1 binds it)
 };
 
 #ifdef __cplusplus

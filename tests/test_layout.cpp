@@ -71,6 +71,8 @@ TEST(Layout, DescriptorBindingsMatchTheShadersByReflection) {
                                                     {"LightBlock", PL_BINDING_LIGHTS},
                                                     {"LightListBlock", PL_BINDING_LIGHT_LISTS},
                                                     {"DiagnosticsBlock", PL_BINDING_DIAGNOSTICS}};
+    const std::map<std::string, uint32_t> samplers = {{"baseColorTexture", PL_BINDING_BASE_COLOR_TEXTURE},
+                                                      {"emissiveTexture", PL_BINDING_EMISSIVE_TEXTURE}};
     for (auto [stage, lighting] : {std::pair{ShaderStage::Vertex, Lighting::Vertex},
                                    std::pair{ShaderStage::Fragment, Lighting::Fragment}}) {
         ReflectedInterface in =
@@ -78,6 +80,17 @@ TEST(Layout, DescriptorBindingsMatchTheShadersByReflection) {
         size_t seen = 0;
         for (const ReflectedBinding& b : in.bindings) {
             if (b.block == "MaterialBlock") continue; // push constants
+            if (b.sampler) {                          // set 1, per material
+                ASSERT_TRUE(samplers.count(b.block)) << b.block << " is not in kMaterialSetBindings";
+                EXPECT_EQ(b.set, 1) << b.block;
+                uint32_t binding = samplers.at(b.block);
+                ASSERT_LT(binding, kMaterialSetBindings.size());
+                EXPECT_EQ(b.binding, int(binding)) << b.block;
+                EXPECT_EQ(kMaterialSetBindings[binding].type, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER);
+                ++seen;
+                continue;
+            }
+            EXPECT_EQ(b.set, 0) << b.block;
             ASSERT_TRUE(blocks.count(b.block)) << b.block << " is not in kSetBindings";
             uint32_t binding = blocks.at(b.block);
             ASSERT_LT(binding, kSetBindings.size());
@@ -93,7 +106,7 @@ TEST(Layout, DescriptorBindingsMatchTheShadersByReflection) {
 }
 
 // The vertex format is described once (engine/vertex_format.h); the vertex shader reads each attribute at
-// that location, as a vec3.
+// that location, with that type.
 TEST(Layout, VertexInputsMatchTheVertexFormatByReflection) {
     ReflectedInterface in = reflectInterface(
         shaderSource(test::sourcePath("shaders"), {ShaderStage::Vertex, Interp::Smooth, Lighting::Fragment}));
@@ -103,9 +116,12 @@ TEST(Layout, VertexInputsMatchTheVertexFormatByReflection) {
         for (const VkVertexInputAttributeDescription& a : kVertexAttributes)
             if (int(a.location) == input.location) {
                 found = true;
-                EXPECT_EQ(a.format, VK_FORMAT_R32G32B32_SFLOAT) << input.name;
-                EXPECT_EQ(input.glType, 0x8B51) << input.name << " is not a vec3";
-                EXPECT_LE(a.offset + 12, sizeof(Vertex)) << input.name;
+                // GL_FLOAT_VEC2 0x8B50 and GL_FLOAT_VEC3 0x8B51, as 32-bit floats.
+                const bool vec2 = a.format == VK_FORMAT_R32G32_SFLOAT;
+                EXPECT_TRUE(vec2 || a.format == VK_FORMAT_R32G32B32_SFLOAT) << input.name;
+                EXPECT_EQ(input.glType, vec2 ? 0x8B50 : 0x8B51)
+                    << input.name << ": another type than the format";
+                EXPECT_LE(a.offset + (vec2 ? 8u : 12u), sizeof(Vertex)) << input.name;
             }
         EXPECT_TRUE(found) << input.name << " at location " << input.location << " has no attribute";
     }

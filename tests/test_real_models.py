@@ -7,6 +7,7 @@ one flat colour inside its silhouette). Skips when ../shared is absent. docs/sce
 usage: test_real_models.py PHONGLAB SOURCE_DIR
 """
 import json
+import shutil
 import struct
 import subprocess
 import sys
@@ -49,6 +50,50 @@ def describe(path):
     return bool(doc.get("cameras")), lights
 
 
+def mean_colour(rows, pixels):
+    n = max(1, len(pixels))
+    return [sum(rows[y][3 * x + k] for x, y in pixels) / n for k in range(3)]
+
+
+def blue_share(rows, pixels):
+    return sum(1 for x, y in pixels if rows[y][3 * x + 2] > 1.3 * rows[y][3 * x] + 0.02) / max(1, len(pixels))
+
+
+# What the textures must show, per model (docs/scenes.md, "Textures"): colour statistics of the covered pixels.
+TEXTURED = {
+    "Duck.gltf": ("is yellow (its base color texture)",
+                  lambda rows, px: (lambda m: m[0] > 1.5 * m[2] and m[1] > 1.2 * m[2])(mean_colour(rows, px))),
+    "BoxTextured.gltf": ("shows its logo (blue texels)", lambda rows, px: blue_share(rows, px) > 0.1),
+    "CesiumMan.gltf": ("shows its texture (blue texels)", lambda rows, px: blue_share(rows, px) > 0.05),
+    "DamagedHelmet.glb": ("is textured, not white", lambda rows, px: max(mean_colour(rows, px)) < 0.6),
+    "Fox.glb": ("is orange (its texture)",
+                lambda rows, px: (lambda m: m[0] > 1.5 * m[2])(mean_colour(rows, px))),
+}
+
+
+def without_masks(model, workdir):
+    """A copy of a .gltf whose MASK materials are drawn opaque, so that framing is judged on the geometry
+    rather than on the texels its alpha keeps (a masked quad shows only its ornament); None when it has none."""
+    if model.suffix != ".gltf":
+        return None
+    doc = json.loads(model.read_bytes())
+    masked = [m for m in doc.get("materials", []) if m.get("alphaMode") == "MASK"]
+    if not masked:
+        return None
+    for m in masked:
+        del m["alphaMode"]
+    folder = Path(workdir) / ("opaque-" + model.stem)
+    shutil.copytree(model.parent, folder)
+    copy = folder / model.name
+    copy.write_text(json.dumps(doc))
+    return copy
+
+
+def covered_pixels(pfm):
+    w, h, rows = read_pfm(pfm)
+    return w, h, rows, [(x, y) for y in range(h) for x in range(w) if tuple(rows[y][3 * x:3 * x + 3]) != BACKGROUND]
+
+
 def main():
     if not SHARED.is_dir():
         print("SKIP: ../shared is absent")
@@ -67,20 +112,32 @@ def main():
                   proc.stderr)
             if proc.returncode != 0:
                 continue
-            w, h, rows = read_pfm(pfm)
-            covered = [(x, y) for y in range(h) for x in range(w)
-                       if tuple(rows[y][3 * x:3 * x + 3]) != BACKGROUND]
+            w, h, rows, covered = covered_pixels(pfm)
             has_camera, has_lights = describe(model)
+            geometry = covered
             if not covered:
                 check(model.name + " has geometry on screen", model.name == "valid_full.gltf", "nothing drawn")
                 continue
             if not has_camera:
-                xs = [x for x, _ in covered]
-                ys = [y for _, y in covered]
+                opaque = without_masks(model, t)
+                if opaque:
+                    opaque_pfm = Path(t) / (model.stem + "-opaque.pfm")
+                    subprocess.run(args[:2] + [str(opaque)] + args[3:5] + ["--float", str(opaque_pfm)] + args[7:],
+                                   capture_output=True, timeout=300, check=True)
+                    geometry = covered_pixels(opaque_pfm)[3]
+                xs = [x for x, _ in geometry]
+                ys = [y for _, y in geometry]
                 inside = min(xs) > 0 and min(ys) > 0 and max(xs) < w - 1 and max(ys) < h - 1
                 area = (max(xs) - min(xs) + 1) * (max(ys) - min(ys) + 1) / float(w * h)
                 check("%s is framed: bounds inside the frame, %.0f%% of it" % (model.name, 100 * area),
                       inside and area >= 1 / 6.0, "bounds x %d..%d y %d..%d" % (min(xs), max(xs), min(ys), max(ys)))
+            if model.name in TEXTURED:
+                what, ok = TEXTURED[model.name]
+                check("%s %s" % (model.name, what), ok(rows, covered), "mean colour %s" % mean_colour(rows, covered))
+            if model.name == "01_alpha_mask.gltf":
+                holes = len(geometry) - len(covered)
+                check("01_alpha_mask.gltf has holes where its alpha is under the cutoff (%d pixels)" % holes,
+                      holes > len(geometry) // 4, "")
             if not has_lights:
                 shades = {tuple(round(v * 255) for v in rows[y][3 * x:3 * x + 3]) for x, y in covered}
                 check("%s is shaded: %d distinct colours inside its silhouette" % (model.name, len(shades)),

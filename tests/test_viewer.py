@@ -176,8 +176,8 @@ def main():
         check(re.search(re.escape(str(lighting)) + r":\d+: ", err) is not None,
               "F5 with a broken shader reports file:line: message on stderr")
         check(broken[2] == smooth[2], "F5 with a broken shader keeps rendering with the previous pipelines")
-        assert "    return vec3(color);" in good
-        lighting.write_text(good.replace("    return vec3(color);", "    return vec3(color) * 0.5;"))
+        assert "    lit = vec3(diffuse);" in good
+        lighting.write_text(good.replace("    lit = vec3(diffuse);", "    lit = vec3(diffuse) * 0.5;"))
         v.keys("F5")
         dimmer = v.shot()
         check("shaders reloaded" in v.stderr.read_text(), "F5 after fixing the file recovers")

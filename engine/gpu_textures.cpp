@@ -1,0 +1,132 @@
+#include "gpu_textures.h"
+#include "error.h"
+
+#include <cstring>
+#include <map>
+
+namespace pl {
+namespace {
+
+VkSamplerAddressMode addressMode(Wrap w) {
+    return w == Wrap::ClampToEdge      ? VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE
+           : w == Wrap::MirroredRepeat ? VK_SAMPLER_ADDRESS_MODE_MIRRORED_REPEAT
+                                       : VK_SAMPLER_ADDRESS_MODE_REPEAT;
+}
+
+VkSampler createSampler(Context& ctx, const Sampler& s, uint32_t levels) {
+    VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    info.magFilter = s.magLinear ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
+    info.minFilter = s.minLinear ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
+    info.mipmapMode = s.mipLinear ? VK_SAMPLER_MIPMAP_MODE_LINEAR : VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    info.addressModeU = addressMode(s.wrapS);
+    info.addressModeV = addressMode(s.wrapT);
+    info.addressModeW = VK_SAMPLER_ADDRESS_MODE_REPEAT;
+    info.minLod = 0.0f;
+    // Without mipmaps, glTF's NEAREST and LINEAR min filters read level 0 alone (docs/scenes.md).
+    info.maxLod = s.mipmaps ? float(levels - 1) : 0.0f;
+    VkSampler sampler;
+    PL_VK(vkCreateSampler(ctx.device, &info, nullptr, &sampler));
+    return sampler;
+}
+
+// Every level through one staging buffer, then the whole image to shader-read layout.
+Texture uploadLevels(Context& ctx, const TextureLevels& t) {
+    const VkFormat format = t.srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM;
+    const Rgba8Image& base = t.levels.front();
+    Texture tex = createTexture(ctx, base.width, base.height, format,
+                                VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                VK_IMAGE_ASPECT_COLOR_BIT, VK_SAMPLE_COUNT_1_BIT, uint32_t(t.levels.size()));
+    VkDeviceSize bytes = 0;
+    for (const Rgba8Image& l : t.levels)
+        bytes += l.rgba.size();
+    Buffer staging;
+    try {
+        staging = createHostBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+        std::vector<VkBufferImageCopy> copies;
+        VkDeviceSize at = 0;
+        for (uint32_t i = 0; i < t.levels.size(); ++i) {
+            const Rgba8Image& l = t.levels[i];
+            std::memcpy(static_cast<char*>(staging.mapped) + at, l.rgba.data(), l.rgba.size());
+            VkBufferImageCopy c{};
+            c.bufferOffset = at;
+            c.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, i, 0, 1};
+            c.imageExtent = {l.width, l.height, 1};
+            copies.push_back(c);
+            at += l.rgba.size();
+        }
+        submitOnce(ctx, [&](VkCommandBuffer cmd) {
+            VkImageMemoryBarrier2 toCopy{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+            toCopy.srcStageMask = VK_PIPELINE_STAGE_2_NONE;
+            toCopy.dstStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+            toCopy.dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+            toCopy.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+            toCopy.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+            toCopy.srcQueueFamilyIndex = toCopy.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+            toCopy.image = tex.image;
+            toCopy.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, tex.mipLevels, 0, 1};
+            VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+            dep.imageMemoryBarrierCount = 1;
+            dep.pImageMemoryBarriers = &toCopy;
+            vkCmdPipelineBarrier2(cmd, &dep);
+            vkCmdCopyBufferToImage(cmd, staging.buffer, tex.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                                   uint32_t(copies.size()), copies.data());
+            VkImageMemoryBarrier2 toRead = toCopy;
+            toRead.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+            toRead.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+            toRead.dstStageMask = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+            toRead.dstAccessMask = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
+            toRead.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+            toRead.newLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+            dep.pImageMemoryBarriers = &toRead;
+            vkCmdPipelineBarrier2(cmd, &dep);
+        });
+    } catch (...) {
+        destroyBuffer(ctx, staging);
+        destroyTexture(ctx, tex);
+        throw;
+    }
+    destroyBuffer(ctx, staging);
+    return tex;
+}
+
+} // namespace
+
+GpuTextures uploadTextures(Context& ctx, const Scene& scene) {
+    GpuTextures g;
+    try {
+        TextureLevels white;
+        white.levels.push_back({1, 1, {255, 255, 255, 255}});
+        g.white = uploadLevels(ctx, white);
+        g.whiteSampler = createSampler(ctx, Sampler{}, 1);
+        std::map<const TextureLevels*, uint32_t> uploaded;
+        for (const SceneTexture& t : scene.textures) {
+            auto [it, added] = uploaded.try_emplace(t.image.get(), uint32_t(g.images.size()));
+            if (added) g.images.push_back(uploadLevels(ctx, *t.image));
+            g.imageOf.push_back(it->second);
+            g.samplers.push_back(createSampler(ctx, t.sampler, uint32_t(t.image->levels.size())));
+        }
+    } catch (...) {
+        destroyTextures(ctx, g);
+        throw;
+    }
+    return g;
+}
+
+void destroyTextures(Context& ctx, GpuTextures& g) {
+    for (VkSampler s : g.samplers)
+        vkDestroySampler(ctx.device, s, nullptr);
+    for (Texture& t : g.images)
+        destroyTexture(ctx, t);
+    if (g.whiteSampler) vkDestroySampler(ctx.device, g.whiteSampler, nullptr);
+    destroyTexture(ctx, g.white);
+    g = GpuTextures{};
+}
+
+VkDescriptorImageInfo textureDescriptor(const GpuTextures& g, int index) {
+    if (index >= 0 && size_t(index) < g.samplers.size())
+        return {g.samplers[size_t(index)], g.images[g.imageOf[size_t(index)]].view,
+                VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    return {g.whiteSampler, g.white.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+}
+
+} // namespace pl

@@ -1,0 +1,132 @@
+#include "texture.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pl {
+namespace {
+
+double srgbToLinear(double c) {
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+double linearToSrgb(double c) {
+    return c <= 0.0031308 ? c * 12.92 : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+}
+
+// A texel index wrapped into [0, size) by the sampler's mode.
+int wrapIndex(long long i, int size, Wrap mode) {
+    switch (mode) {
+    case Wrap::ClampToEdge:
+        return int(std::clamp<long long>(i, 0, size - 1));
+    case Wrap::MirroredRepeat: {
+        long long period = 2LL * size, m = ((i % period) + period) % period;
+        return int(m < size ? m : period - 1 - m);
+    }
+    default:
+        return int(((i % size) + size) % size);
+    }
+}
+
+glm::dvec4 texel(const Rgba8Image& level, bool srgb, long long x, long long y, const Sampler& s) {
+    int xi = wrapIndex(x, int(level.width), s.wrapS), yi = wrapIndex(y, int(level.height), s.wrapT);
+    const uint8_t* p = &level.rgba[(size_t(yi) * level.width + size_t(xi)) * 4];
+    glm::dvec4 c(p[0] / 255.0, p[1] / 255.0, p[2] / 255.0, p[3] / 255.0);
+    if (srgb)
+        for (int k = 0; k < 3; ++k)
+            c[k] = srgbToLinear(c[k]);
+    return c;
+}
+
+glm::dvec4 sampleLevel(const SceneTexture& t, size_t levelIndex, glm::dvec2 uv, bool linear) {
+    const Rgba8Image& level = t.image->levels[levelIndex];
+    const bool srgb = t.image->srgb;
+    double u = uv.x * level.width, v = uv.y * level.height;
+    if (!linear)
+        return texel(level, srgb, (long long)std::floor(u), (long long)std::floor(v), t.sampler);
+    u -= 0.5;
+    v -= 0.5;
+    double i0 = std::floor(u), j0 = std::floor(v), a = u - i0, b = v - j0;
+    auto at = [&](double i, double j) { return texel(level, srgb, (long long)i, (long long)j, t.sampler); };
+    return (1 - a) * (1 - b) * at(i0, j0) + a * (1 - b) * at(i0 + 1, j0) + (1 - a) * b * at(i0, j0 + 1) +
+           a * b * at(i0 + 1, j0 + 1);
+}
+
+} // namespace
+
+Sampler samplerFromGltf(int magFilter, int minFilter, int wrapS, int wrapT) {
+    Sampler s;
+    s.magLinear = magFilter != 9728;
+    switch (minFilter) {
+    case 9728: // NEAREST
+    case 9729: // LINEAR
+        s.minLinear = minFilter == 9729;
+        s.mipmaps = false;
+        break;
+    case 9984: // NEAREST_MIPMAP_NEAREST
+    case 9985: // LINEAR_MIPMAP_NEAREST
+    case 9986: // NEAREST_MIPMAP_LINEAR
+    case 9987: // LINEAR_MIPMAP_LINEAR
+        s.minLinear = minFilter == 9985 || minFilter == 9987;
+        s.mipLinear = minFilter == 9986 || minFilter == 9987;
+        break;
+    default:
+        break;
+    }
+    auto wrap = [](int w) {
+        return w == 33071 ? Wrap::ClampToEdge : w == 33648 ? Wrap::MirroredRepeat : Wrap::Repeat;
+    };
+    s.wrapS = wrap(wrapS);
+    s.wrapT = wrap(wrapT);
+    return s;
+}
+
+TextureLevels buildMipChain(Rgba8Image base, bool srgb) {
+    TextureLevels t;
+    t.srgb = srgb;
+    t.levels.push_back(std::move(base));
+    while (t.levels.back().width > 1 || t.levels.back().height > 1) {
+        const Rgba8Image& up = t.levels.back();
+        Rgba8Image down;
+        down.width = std::max(1u, up.width / 2);
+        down.height = std::max(1u, up.height / 2);
+        down.rgba.resize(size_t(down.width) * down.height * 4);
+        for (uint32_t y = 0; y < down.height; ++y)
+            for (uint32_t x = 0; x < down.width; ++x)
+                for (int k = 0; k < 4; ++k) {
+                    double sum = 0;
+                    int n = 0;
+                    for (uint32_t dy = 0; dy < 2; ++dy)
+                        for (uint32_t dx = 0; dx < 2; ++dx) {
+                            uint32_t sx = std::min(2 * x + dx, up.width - 1), sy = std::min(2 * y + dy, up.height - 1);
+                            double c = up.rgba[(size_t(sy) * up.width + sx) * 4 + size_t(k)] / 255.0;
+                            sum += srgb && k < 3 ? srgbToLinear(c) : c;
+                            ++n;
+                        }
+                    double mean = sum / n;
+                    if (srgb && k < 3) mean = linearToSrgb(mean);
+                    down.rgba[(size_t(y) * down.width + x) * 4 + size_t(k)] =
+                        uint8_t(std::lround(std::clamp(mean, 0.0, 1.0) * 255.0));
+                }
+        t.levels.push_back(std::move(down));
+    }
+    return t;
+}
+
+glm::dvec4 sampleTexture(const SceneTexture& t, glm::dvec2 uv, double lod) {
+    if (!(lod > 0.0) || !t.sampler.mipmaps || t.image->levels.size() == 1) {
+        bool linear = lod > 0.0 ? t.sampler.minLinear : t.sampler.magLinear;
+        return sampleLevel(t, 0, uv, linear);
+    }
+    const double top = double(t.image->levels.size() - 1);
+    const double d = std::min(lod, top);
+    if (!t.sampler.mipLinear) {
+        size_t level = size_t(std::max(0.0, std::ceil(d + 0.5) - 1.0)); // Vulkan's nearest level
+        return sampleLevel(t, std::min(level, t.image->levels.size() - 1), uv, t.sampler.minLinear);
+    }
+    size_t lo = size_t(std::floor(d)), hi = std::min(lo + 1, t.image->levels.size() - 1);
+    double f = d - std::floor(d);
+    return (1 - f) * sampleLevel(t, lo, uv, t.sampler.minLinear) + f * sampleLevel(t, hi, uv, t.sampler.minLinear);
+}
+
+} // namespace pl

@@ -1,0 +1,44 @@
+#pragma once
+// Material textures as both renderers use them (docs/scenes.md, "Textures"): the decoded image with the mip
+// levels phonglab makes for it, glTF's sampler, and the sampling rule the reference renderer follows, written
+// from Vulkan's definitions (texel coordinates, wrap modes, sRGB decoding before filtering, level choice).
+#include "image.h"
+
+#include <glm/glm.hpp>
+
+#include <memory>
+#include <vector>
+
+namespace pl {
+
+enum class Wrap { Repeat, ClampToEdge, MirroredRepeat };
+
+struct Sampler {
+    bool magLinear = true, minLinear = true;
+    bool mipmaps = true, mipLinear = true; // without mipmaps, level 0 only
+    Wrap wrapS = Wrap::Repeat, wrapT = Wrap::Repeat;
+};
+
+// glTF's sampler numbers (9728 NEAREST ... 9987 LINEAR_MIPMAP_LINEAR, 33071 CLAMP_TO_EDGE, 33648
+// MIRRORED_REPEAT, 10497 REPEAT); -1 where the file says nothing: linear, trilinear, repeat.
+Sampler samplerFromGltf(int magFilter, int minFilter, int wrapS, int wrapT);
+
+// Level 0 is the image; each next level halves each side (at least 1), every texel the mean of the 2x2 (or
+// fewer, at an odd edge) texels under it, averaged in linear light where the texture is sRGB, down to 1x1.
+struct TextureLevels {
+    std::vector<Rgba8Image> levels;
+    bool srgb = true; // base color and emissive; false for data such as occlusion
+};
+TextureLevels buildMipChain(Rgba8Image base, bool srgb);
+
+struct SceneTexture {
+    std::shared_ptr<const TextureLevels> image;
+    Sampler sampler;
+};
+
+// Linear RGBA of the texture at (u, v) for a level of detail lod (log2 of texels per pixel), as Vulkan
+// defines it: magnification at lod <= 0, the filters and wrap modes of the sampler, sRGB texels decoded before
+// they are filtered.
+glm::dvec4 sampleTexture(const SceneTexture& texture, glm::dvec2 uv, double lod);
+
+} // namespace pl
