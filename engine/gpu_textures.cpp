@@ -55,30 +55,15 @@ Texture uploadLevels(Context& ctx, const TextureLevels& t) {
             at += l.rgba.size();
         }
         submitOnce(ctx, [&](VkCommandBuffer cmd) {
-            VkImageMemoryBarrier2 toCopy{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-            toCopy.srcStageMask = VK_PIPELINE_STAGE_2_NONE;
-            toCopy.dstStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
-            toCopy.dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-            toCopy.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-            toCopy.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-            toCopy.srcQueueFamilyIndex = toCopy.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-            toCopy.image = tex.image;
-            toCopy.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, tex.mipLevels, 0, 1};
-            VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-            dep.imageMemoryBarrierCount = 1;
-            dep.pImageMemoryBarriers = &toCopy;
-            vkCmdPipelineBarrier2(cmd, &dep);
+            imageBarrier(cmd, tex.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_NONE, 0,
+                         VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, tex.mipLevels);
             vkCmdCopyBufferToImage(cmd, staging.buffer, tex.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                                    uint32_t(copies.size()), copies.data());
-            VkImageMemoryBarrier2 toRead = toCopy;
-            toRead.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
-            toRead.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-            toRead.dstStageMask = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
-            toRead.dstAccessMask = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
-            toRead.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-            toRead.newLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-            dep.pImageMemoryBarriers = &toRead;
-            vkCmdPipelineBarrier2(cmd, &dep);
+            imageBarrier(cmd, tex.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT,
+                         VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                         VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, tex.mipLevels);
         });
     } catch (...) {
         destroyBuffer(ctx, staging);

@@ -10,9 +10,9 @@
 namespace pl {
 
 struct GpuTextures {
-    std::vector<Texture> images;       // one per distinct TextureLevels
-    std::vector<VkSampler> samplers;   // one per scene texture
-    std::vector<uint32_t> imageOf;     // scene texture -> images index
+    std::vector<Texture> images;     // one per distinct TextureLevels
+    std::vector<VkSampler> samplers; // one per scene texture
+    std::vector<uint32_t> imageOf;   // scene texture -> images index
     Texture white;
     VkSampler whiteSampler = VK_NULL_HANDLE;
 };

@@ -131,6 +131,19 @@ Rgba8Image decodeTexture(const std::string& name, const std::vector<unsigned cha
     if (bytes.size() > size_t(std::numeric_limits<int>::max()))
         throw Error(name + ": the image is over 2 GiB");
     int w = 0, h = 0, n = 0;
+    // A PNG's size is read from its IHDR first: stb_image refuses huge headers without saying why.
+    static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (bytes.size() >= 24 && std::memcmp(bytes.data(), signature, 8) == 0 &&
+        std::memcmp(&bytes[12], "IHDR", 4) == 0) {
+        auto be32 = [&](size_t at) {
+            return uint64_t(bytes[at]) << 24 | uint64_t(bytes[at + 1]) << 16 | uint64_t(bytes[at + 2]) << 8 |
+                   bytes[at + 3];
+        };
+        const uint64_t pw = be32(16), ph = be32(20);
+        if (pw == 0 || ph == 0 || pw * ph > kMaxTexturePixels)
+            throw Error(name + ": image size " + std::to_string(pw) + "x" + std::to_string(ph) +
+                        " is not in 1.." + std::to_string(kMaxTexturePixels) + " pixels");
+    }
     if (!stbi_info_from_memory(bytes.data(), int(bytes.size()), &w, &h, &n))
         throw Error(name + ": not a PNG or JPEG image phonglab can read");
     if (w <= 0 || h <= 0 || uint64_t(w) * uint64_t(h) > kMaxTexturePixels)

@@ -125,8 +125,13 @@ struct RayCamera {
     // Ray through the center of pixel (x, y); its direction has a forward component of exactly 1, so the ray
     // parameter of a hit is its view depth, the quantity the near and far planes clip.
     void ray(uint32_t x, uint32_t y, dvec3& origin, dvec3& dir) const {
-        double ndcX = (2.0 * (x + 0.5) / width) - 1.0;
-        double ndcY = 1.0 - (2.0 * (y + 0.5) / height);
+        rayAt(x + 0.5, y + 0.5, origin, dir);
+    }
+
+    // The ray through any position (px, py) of the frame, in pixels.
+    void rayAt(double px, double py, dvec3& origin, dvec3& dir) const {
+        double ndcX = (2.0 * px / width) - 1.0;
+        double ndcY = 1.0 - (2.0 * py / height);
         dvec3 right = cam.rotation[0], up = cam.rotation[1], forward = -cam.rotation[2];
         if (cam.orthographic) {
             origin = cam.position + right * (ndcX * cam.xmag) + up * (ndcY * cam.ymag);
@@ -152,14 +157,25 @@ struct RayCamera {
 } // namespace
 
 dvec3 shadeReference(const Scene& scene, const Material& m, const ShadePoint& p, Specular specular) {
+    ShadeParts parts = shadeReferenceParts(scene, m, p, specular);
+    return parts.emission + parts.lit + parts.specular;
+}
+
+ShadeParts shadeReferenceParts(const Scene& scene, const Material& m, const ShadePoint& p,
+                               Specular specular) {
     dvec3 kd = m.diffuse * p.vertexColor;
     dvec3 ka = m.ambient * p.vertexColor;
-    if (m.unlit) return kd;
+    ShadeParts parts;
+    if (m.unlit) {
+        parts.lit = kd;
+        return parts;
+    }
     dvec3 toEye = p.eye - p.position;
     double eyeDistance = glm::length(toEye);
     dvec3 V = eyeDistance > 0 ? toEye / eyeDistance : p.normal;
     const dvec3& N = p.normal;
-    dvec3 color = m.emissive + scene.ambient * ka;
+    parts.emission = m.emissive;
+    parts.lit = scene.ambient * ka;
     for (const Light& light : scene.lights) {
         dvec3 L;
         double attenuation = 1.0, window = 1.0, spot = 1.0;
@@ -192,10 +208,11 @@ dvec3 shadeReference(const Scene& scene, const Material& m, const ShadePoint& p,
                 spec = powz(std::max(glm::dot(R, V), 0.0), m.shininess);
             }
         }
-        color +=
-            attenuation * window * spot * light.intensity * (kd * std::max(nDotL, 0.0) + m.specular * spec);
+        const dvec3 scale = attenuation * window * spot * light.intensity;
+        parts.lit += scale * kd * std::max(nDotL, 0.0);
+        parts.specular += scale * m.specular * spec;
     }
-    return color;
+    return parts;
 }
 
 ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings,
@@ -227,8 +244,9 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
         return scene.materials[scene.draws[drawOf[t]].material];
     };
 
-    // Per-vertex lit colors for Gouraud shading, front and back, computed once.
-    std::vector<dvec3> litFront, litBack;
+    // Per-vertex lighting for Gouraud shading, front and back, computed once, in its parts: a texel scales
+    // the lit part per fragment, as the GPU's two varyings let it (docs/interpolation.md).
+    std::vector<ShadeParts> litFront, litBack;
     auto vertexNormal = [&](size_t v) {
         return glm::length(scene.normals[v]) < 1e-6 ? scene.faceNormals[v / 3]
                                                     : glm::normalize(scene.normals[v]);
@@ -239,59 +257,168 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
         for (size_t v = 0; v < scene.positions.size(); ++v) {
             const Material& m = materialOf(uint32_t(v / 3));
             dvec3 n = vertexNormal(v);
-            litFront[v] = shadeReference(scene, m, {scene.positions[v], n, cam.position, scene.colors[v]},
-                                         variant.specular);
+            litFront[v] = shadeReferenceParts(
+                scene, m, {scene.positions[v], n, cam.position, scene.colors[v]}, variant.specular);
             litBack[v] =
                 m.doubleSided
-                    ? shadeReference(scene, m, {scene.positions[v], -n, cam.position, scene.colors[v]},
-                                     variant.specular)
+                    ? shadeReferenceParts(scene, m, {scene.positions[v], -n, cam.position, scene.colors[v]},
+                                          variant.specular)
                     : litFront[v];
         }
     }
+
+    // The interpolation weights of triangle t's vertices at pixel position (px, py), by the variant's
+    // qualifier, extended past the triangle's edges (the neighbours a texture's level of detail looks at).
+    auto weightsAt = [&](uint32_t t, double px, double py) -> dvec3 {
+        switch (variant.interp) {
+        case Interp::Flat:
+            return {1.0, 0.0, 0.0}; // the provoking vertex
+        case Interp::NoPerspective: {
+            // Linear in framebuffer space over the whole triangle, whatever part of it the rasterizer clips
+            // (docs/interpolation.md): the 2D barycentrics of the pixel position with respect to the three
+            // projected vertices. The homogeneous edge function E_i = (h_j x h_k) . p is W_j W_k times vertex
+            // i's 2D weight (normalized, E_i gives the perspective-correct weights); W_i E_i is W_0 W_1 W_2
+            // times it, with no division by a W, so a vertex behind the camera (W <= 0, projected through the
+            // eye) is no special case.
+            dvec3 h[3];
+            for (int k = 0; k < 3; ++k)
+                h[k] = rc.homogeneous(scene.positions[3 * t + size_t(k)]);
+            const dvec3 p(px, py, 1.0);
+            dvec3 e(h[0].z * glm::dot(glm::cross(h[1], h[2]), p),
+                    h[1].z * glm::dot(glm::cross(h[2], h[0]), p),
+                    h[2].z * glm::dot(glm::cross(h[0], h[1]), p));
+            double sum = e.x + e.y + e.z;
+            if (std::abs(sum) > 0 && std::isfinite(sum)) return e / sum;
+            [[fallthrough]]; // seen exactly edge-on: no screen area; the ray's weights
+        }
+        default: {
+            // Perspective-correct: where the ray through (px, py) meets the triangle's plane.
+            dvec3 origin, dir;
+            rc.rayAt(px, py, origin, dir);
+            const dvec3& p0 = scene.positions[3 * t];
+            dvec3 e1 = scene.positions[3 * t + 1] - p0, e2 = scene.positions[3 * t + 2] - p0;
+            dvec3 pv = glm::cross(dir, e2);
+            double det = glm::dot(e1, pv);
+            if (det == 0.0) return {1.0, 0.0, 0.0};
+            dvec3 tv = origin - p0, qv = glm::cross(tv, e1);
+            double u = glm::dot(tv, pv) / det, v = glm::dot(dir, qv) / det;
+            return {1.0 - u - v, u, v};
+        }
+        }
+    };
+    auto uvAt = [&](uint32_t t, const dvec3& w) {
+        return w[0] * scene.texCoords[3 * t] + w[1] * scene.texCoords[3 * t + 1] +
+               w[2] * scene.texCoords[3 * t + 2];
+    };
+    // A texture's level of detail as the GPU derives it: texture coordinates differenced across the pixel's
+    // 2x2 quad (from its top-left pixel, as coarse derivatives are), scaled to level 0's texels, the longer
+    // of the two axes, log2.
+    auto lodAt = [&](uint32_t t, uint32_t x, uint32_t y, const SceneTexture& tex) {
+        const double x0 = double(x & ~1u) + 0.5, y0 = double(y & ~1u) + 0.5;
+        glm::dvec2 c = uvAt(t, weightsAt(t, x0, y0));
+        glm::dvec2 size(tex.image->levels[0].width, tex.image->levels[0].height);
+        glm::dvec2 dx = (uvAt(t, weightsAt(t, x0 + 1, y0)) - c) * size,
+                   dy = (uvAt(t, weightsAt(t, x0, y0 + 1)) - c) * size;
+        double rho = std::max(glm::length(dx), glm::length(dy));
+        return rho > 0 ? std::log2(rho) : -INFINITY;
+    };
+
+    // The nearest hit after `after` along the ray (ordered by distance, then triangle, so that coplanar
+    // triangles come one after the other): a masked texel or a blended surface lets the ray go on.
+    auto nearestHit = [&](const dvec3& origin, const dvec3& dir, const Hit& after,
+                          std::vector<uint32_t>& stack) {
+        dvec3 invDir = 1.0 / dir;
+        Hit hit;
+        hit.t = std::min(cam.zfar, 1e300);
+        stack.assign(1, 0);
+        while (!stack.empty() && !bvh.order.empty()) {
+            const BvhNode& node = bvh.nodes[stack.back()];
+            stack.pop_back();
+            if (!hitsBox(node.box, origin, invDir, hit.t)) continue;
+            if (node.count == 0) {
+                stack.push_back(node.left);
+                stack.push_back(node.right);
+                continue;
+            }
+            for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+                uint32_t t = bvh.order[i];
+                const dvec3& p0 = scene.positions[3 * t];
+                dvec3 e1 = scene.positions[3 * t + 1] - p0, e2 = scene.positions[3 * t + 2] - p0;
+                dvec3 pv = glm::cross(dir, e2);
+                double det = glm::dot(e1, pv);
+                if (det == 0.0) continue;
+                // Back faces of single-sided materials are culled, as the rasterizer does.
+                bool back = glm::dot(scene.faceNormals[t], dir) > 0;
+                if (back && !materialOf(t).doubleSided) continue;
+                dvec3 tv = origin - p0;
+                double u = glm::dot(tv, pv) / det;
+                if (u < 0 || u > 1) continue;
+                dvec3 qv = glm::cross(tv, e1);
+                double v = glm::dot(dir, qv) / det;
+                if (v < 0 || u + v > 1) continue;
+                double th = glm::dot(e2, qv) / det;
+                if (th < cam.znear || th > hit.t || (th == hit.t && t >= hit.triangle)) continue;
+                if (after.triangle != UINT32_MAX && (th < after.t || (th == after.t && t <= after.triangle)))
+                    continue;
+                hit = {th, t, u, v};
+            }
+        }
+        return hit;
+    };
+
+    // One surface's color and alpha at a pixel: the weights of the variant, the textures, the lighting.
+    auto shadeHit = [&](const Hit& hit, const dvec3& dir, uint32_t x, uint32_t y, double& alpha) {
+        const uint32_t t = hit.triangle;
+        const Material& m = materialOf(t);
+        const bool back = glm::dot(scene.faceNormals[t], dir) > 0;
+        const dvec3 w = variant.interp == Interp::Smooth ? dvec3(1.0 - hit.u - hit.v, hit.u, hit.v)
+                                                         : weightsAt(t, x + 0.5, y + 0.5);
+        glm::dvec4 base(1.0);
+        dvec3 emissiveTexel(1.0);
+        if (!scene.texCoords.empty()) {
+            const glm::dvec2 uv = uvAt(t, w);
+            if (m.baseColorTexture >= 0) {
+                const SceneTexture& tex = scene.textures[size_t(m.baseColorTexture)];
+                base = sampleTexture(tex, uv, lodAt(t, x, y, tex));
+            }
+            if (m.emissiveTexture >= 0) {
+                const SceneTexture& tex = scene.textures[size_t(m.emissiveTexture)];
+                emissiveTexel = dvec3(sampleTexture(tex, uv, lodAt(t, x, y, tex)));
+            }
+        }
+        alpha = m.alpha * base.a;
+        auto mix3 = [&](auto get) {
+            return w[0] * get(3 * t) + w[1] * get(3 * t + 1) + w[2] * get(3 * t + 2);
+        };
+        ShadeParts parts;
+        if (variant.lighting == Lighting::Vertex) {
+            const std::vector<ShadeParts>& lit = back ? litBack : litFront;
+            parts.emission = lit[3 * t].emission; // per material: the same at every vertex
+            parts.lit = mix3([&](size_t v) { return lit[v].lit; });
+            parts.specular = mix3([&](size_t v) { return lit[v].specular; });
+        } else {
+            dvec3 P = mix3([&](size_t v) { return scene.positions[v]; });
+            dvec3 n = mix3([&](size_t v) { return scene.normals[v]; });
+            double len = glm::length(n);
+            dvec3 N = len < 1e-6 ? scene.faceNormals[t] : n / len;
+            if (back) N = -N; // only double-sided materials get here
+            parts = shadeReferenceParts(scene, m,
+                                        {P, N, cam.position, mix3([&](size_t v) { return scene.colors[v]; })},
+                                        variant.specular);
+        }
+        return parts.emission * emissiveTexel + dvec3(base) * parts.lit + parts.specular;
+    };
 
     auto traceRow = [&](uint32_t y) {
         std::vector<uint32_t> stack;
         for (uint32_t x = 0; x < W; ++x) {
             dvec3 origin, dir;
             rc.ray(x, y, origin, dir);
-            dvec3 invDir = 1.0 / dir;
-            Hit hit;
-            hit.t = std::min(cam.zfar, 1e300);
-            stack.assign(1, 0);
-            while (!stack.empty() && !bvh.order.empty()) {
-                const BvhNode& node = bvh.nodes[stack.back()];
-                stack.pop_back();
-                if (!hitsBox(node.box, origin, invDir, hit.t)) continue;
-                if (node.count == 0) {
-                    stack.push_back(node.left);
-                    stack.push_back(node.right);
-                    continue;
-                }
-                for (uint32_t i = node.first; i < node.first + node.count; ++i) {
-                    uint32_t t = bvh.order[i];
-                    const dvec3& p0 = scene.positions[3 * t];
-                    dvec3 e1 = scene.positions[3 * t + 1] - p0, e2 = scene.positions[3 * t + 2] - p0;
-                    dvec3 pv = glm::cross(dir, e2);
-                    double det = glm::dot(e1, pv);
-                    if (det == 0.0) continue;
-                    // Back faces of single-sided materials are culled, as the rasterizer does.
-                    bool back = glm::dot(scene.faceNormals[t], dir) > 0;
-                    if (back && !materialOf(t).doubleSided) continue;
-                    dvec3 tv = origin - p0;
-                    double u = glm::dot(tv, pv) / det;
-                    if (u < 0 || u > 1) continue;
-                    dvec3 qv = glm::cross(tv, e1);
-                    double v = glm::dot(dir, qv) / det;
-                    if (v < 0 || u + v > 1) continue;
-                    double th = glm::dot(e2, qv) / det;
-                    if (th < cam.znear || th >= hit.t) continue;
-                    hit = {th, t, u, v};
-                }
-            }
             size_t pixel = size_t(y) * W + x;
+            Hit first = nearestHit(origin, dir, Hit{}, stack);
             // Analytic spheres: the true surface, nearest against the mesh hits.
             const AnalyticSphere* sphereHit = nullptr;
-            double sphereT = hit.t;
+            double sphereT = first.t;
             if (options.analytic)
                 for (const AnalyticSphere& s : scene.spheres) {
                     dvec3 oc = origin - s.center;
@@ -317,62 +444,36 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
                 frame.ids[pixel] = kFirstAnalyticSphereId - uint32_t(sphereHit - scene.spheres.data());
                 continue;
             }
-            if (hit.triangle == UINT32_MAX) {
-                for (int k = 0; k < 3; ++k)
-                    frame.color.at(x, y)[k] = float(settings.background[k]);
-                continue;
-            }
-            uint32_t t = hit.triangle;
-            const Material& m = materialOf(t);
-            bool back = glm::dot(scene.faceNormals[t], dir) > 0;
-            // Interpolation weights of the three vertices, by the variant's qualifier.
-            dvec3 w(1.0, 0.0, 0.0);
-            uint32_t id = t + 1;
-            switch (variant.interp) {
-            case Interp::Smooth:
-                w = {1.0 - hit.u - hit.v, hit.u, hit.v};
-                break;
-            case Interp::Flat:
-                w = {1.0, 0.0, 0.0};
-                break; // the provoking vertex
-            case Interp::NoPerspective: {
-                // Linear in framebuffer space over the whole triangle, whatever part of it the rasterizer
-                // clips (docs/interpolation.md): the 2D barycentrics of the pixel center with respect to the
-                // three projected vertices. The homogeneous edge function E_i = (h_j x h_k) . p is W_j W_k
-                // times vertex i's 2D weight (normalized, E_i gives the perspective-correct weights); W_i E_i
-                // is W_0 W_1 W_2 times it, with no division by a W, so a vertex behind the camera (W <= 0,
-                // projected through the eye) is no special case.
-                dvec3 h[3];
-                for (int k = 0; k < 3; ++k)
-                    h[k] = rc.homogeneous(scene.positions[3 * t + size_t(k)]);
-                const dvec3 pixelCenter(x + 0.5, y + 0.5, 1.0);
-                dvec3 e(h[0].z * glm::dot(glm::cross(h[1], h[2]), pixelCenter),
-                        h[1].z * glm::dot(glm::cross(h[2], h[0]), pixelCenter),
-                        h[2].z * glm::dot(glm::cross(h[0], h[1]), pixelCenter));
-                double sum = e.x + e.y + e.z;
-                // A triangle seen exactly edge-on has no screen area; the ray hit it, so take the hit's
-                // weights.
-                w = std::abs(sum) > 0 && std::isfinite(sum) ? e / sum
-                                                            : dvec3(1.0 - hit.u - hit.v, hit.u, hit.v);
+            // Surfaces front to back: a masked texel under its cutoff lets the ray through, a blended surface
+            // adds alpha times its color and passes on (1 - alpha) of the light behind it, and the first
+            // opaque one ends the ray and names the pixel, as the GPU's blended draws leave the id behind
+            // them.
+            dvec3 color(0.0);
+            double through = 1.0;
+            uint32_t id = kBackgroundId;
+            Hit hit = first;
+            for (int layer = 0; layer < 256 && hit.triangle != UINT32_MAX; ++layer) {
+                const Material& m = materialOf(hit.triangle);
+                double alpha = 1.0;
+                dvec3 c = shadeHit(hit, dir, x, y, alpha);
+                if (m.alphaMode == AlphaMode::Mask && alpha < m.alphaCutoff) {
+                    hit = nearestHit(origin, dir, hit, stack);
+                    continue;
+                }
+                if (m.alphaMode == AlphaMode::Blend) {
+                    color += through * alpha * c;
+                    through *= 1.0 - alpha;
+                    hit = nearestHit(origin, dir, hit, stack);
+                    continue;
+                }
+                color += through * c;
+                through = 0.0;
+                id = hit.triangle + 1;
                 break;
             }
-            }
-            auto mix3 = [&](const std::vector<dvec3>& a) {
-                return w[0] * a[3 * t] + w[1] * a[3 * t + 1] + w[2] * a[3 * t + 2];
-            };
-            dvec3 c;
-            if (variant.lighting == Lighting::Vertex) {
-                c = back ? mix3(litBack) : mix3(litFront);
-            } else {
-                dvec3 P = mix3(scene.positions);
-                dvec3 n = mix3(scene.normals);
-                double len = glm::length(n);
-                dvec3 N = len < 1e-6 ? scene.faceNormals[t] : n / len;
-                if (back) N = -N; // only double-sided materials get here
-                c = shadeReference(scene, m, {P, N, cam.position, mix3(scene.colors)}, variant.specular);
-            }
+            color += through * settings.background;
             for (int k = 0; k < 3; ++k)
-                frame.color.at(x, y)[k] = float(c[k]);
+                frame.color.at(x, y)[k] = float(color[k]);
             frame.ids[pixel] = id;
         }
     };

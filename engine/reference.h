@@ -28,6 +28,15 @@ struct ShadePoint {
     glm::dvec3 position, normal, eye;
     glm::dvec3 vertexColor{1.0};
 };
+// The formula in the parts textures treat differently (docs/scenes.md, "Textures"): Ke, which an emissive
+// texel multiplies; lit = Ia Ka + sum f I Kd max(N.L, 0), which a base color texel multiplies; and the
+// specular sum. An unlit material's lit part is its Kd, with neither of the others.
+struct ShadeParts {
+    glm::dvec3 emission{0.0}, lit{0.0}, specular{0.0};
+};
+ShadeParts shadeReferenceParts(const Scene& scene, const Material& material, const ShadePoint& point,
+                               Specular specular);
+// Their sum: the color of an untextured point.
 glm::dvec3 shadeReference(const Scene& scene, const Material& material, const ShadePoint& point,
                           Specular specular);
 

@@ -42,8 +42,7 @@ glm::dvec4 sampleLevel(const SceneTexture& t, size_t levelIndex, glm::dvec2 uv, 
     const Rgba8Image& level = t.image->levels[levelIndex];
     const bool srgb = t.image->srgb;
     double u = uv.x * level.width, v = uv.y * level.height;
-    if (!linear)
-        return texel(level, srgb, (long long)std::floor(u), (long long)std::floor(v), t.sampler);
+    if (!linear) return texel(level, srgb, (long long)std::floor(u), (long long)std::floor(v), t.sampler);
     u -= 0.5;
     v -= 0.5;
     double i0 = std::floor(u), j0 = std::floor(v), a = u - i0, b = v - j0;
@@ -98,7 +97,8 @@ TextureLevels buildMipChain(Rgba8Image base, bool srgb) {
                     int n = 0;
                     for (uint32_t dy = 0; dy < 2; ++dy)
                         for (uint32_t dx = 0; dx < 2; ++dx) {
-                            uint32_t sx = std::min(2 * x + dx, up.width - 1), sy = std::min(2 * y + dy, up.height - 1);
+                            uint32_t sx = std::min(2 * x + dx, up.width - 1),
+                                     sy = std::min(2 * y + dy, up.height - 1);
                             double c = up.rgba[(size_t(sy) * up.width + sx) * 4 + size_t(k)] / 255.0;
                             sum += srgb && k < 3 ? srgbToLinear(c) : c;
                             ++n;
@@ -126,7 +126,8 @@ glm::dvec4 sampleTexture(const SceneTexture& t, glm::dvec2 uv, double lod) {
     }
     size_t lo = size_t(std::floor(d)), hi = std::min(lo + 1, t.image->levels.size() - 1);
     double f = d - std::floor(d);
-    return (1 - f) * sampleLevel(t, lo, uv, t.sampler.minLinear) + f * sampleLevel(t, hi, uv, t.sampler.minLinear);
+    return (1 - f) * sampleLevel(t, lo, uv, t.sampler.minLinear) +
+           f * sampleLevel(t, hi, uv, t.sampler.minLinear);
 }
 
 } // namespace pl

@@ -37,8 +37,8 @@ struct SceneTexture {
 };
 
 // Linear RGBA of the texture at (u, v) for a level of detail lod (log2 of texels per pixel), as Vulkan
-// defines it: magnification at lod <= 0, the filters and wrap modes of the sampler, sRGB texels decoded before
-// they are filtered.
+// defines it: magnification at lod <= 0, the filters and wrap modes of the sampler, sRGB texels decoded
+// before they are filtered.
 glm::dvec4 sampleTexture(const SceneTexture& texture, glm::dvec2 uv, double lod);
 
 } // namespace pl

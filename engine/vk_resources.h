@@ -36,7 +36,7 @@ VkDeviceSize textureBytes(Context& ctx, uint32_t width, uint32_t height, VkForma
 // One image layout transition with synchronization2 stage and access masks.
 void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,
                   VkImageLayout to, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
-                  VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess);
+                  VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess, uint32_t mipLevels = 1);
 
 // A global memory dependency, e.g. transfer writes -> host reads before mapping a readback buffer.
 void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,

@@ -12,8 +12,8 @@
 namespace test {
 
 // Every scene in scenes/, as tools/make_scenes.py writes them.
-inline const std::vector<const char*> kScenes = {"lab08",    "multilight",    "materials",
-                                                 "triangle", "interpolation", "lights256"};
+inline const std::vector<const char*> kScenes = {"lab08",         "multilight", "materials", "triangle",
+                                                 "interpolation", "lights256",  "textured"};
 
 // Every scene in scenes/hard/, one numerical hazard each.
 inline const std::vector<const char*> kHardScenes = {"256_lights_summed",       "back_faces",

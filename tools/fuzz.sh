@@ -28,6 +28,7 @@ obj)
   ;;
 image)
   find docs/images -name '*.png' -size -200k -exec cp -n {} "$corpus/" \; 2>/dev/null || true
+  [[ -d ../shared/real-models ]] && find ../shared/real-models \( -name '*.jpg' -o -name '*.png' \) -size -200k -exec cp -n {} "$corpus/" \;
   printf 'PF\n2 1\n-1.0\n%024d' 0 >"$corpus/tiny.pfm"
   printf 'Pf\n1 1\n-1.0\n%04d' 0 >"$corpus/gray.pfm"
   options+=(-max_len=100000)

@@ -10,6 +10,7 @@ mkdir -p "$out"
 "$exe" render scenes/materials.gltf --size 640x360 --out "$out/materials.png" --validation
 "$exe" render scenes/multilight.gltf --size 640x360 --out "$out/multilight.png" --validation
 "$exe" render scenes/triangle.gltf --size 360x360 --out "$out/triangle.png" --validation
+"$exe" render scenes/textured.gltf --size 640x360 --out "$out/textured.png" --validation
 for scene in interpolation lab08; do
   "$exe" compare "scenes/$scene.gltf" --size 400x300 --out "$out/compare-$scene.png" --validation
   "$exe" compare "scenes/$scene.gltf" --size 400x300 --lighting vertex --out "$out/compare-$scene-vertex.png" --validation

@@ -9,9 +9,19 @@ import json
 import math
 import struct
 import sys
+import zlib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+
+
+def png(width, height, rgba):
+    """A PNG file's bytes, written here so that scenes stay reproducible byte for byte without a library."""
+    raw = b"".join(b"\x00" + bytes(rgba[y * width * 4:(y + 1) * width * 4]) for y in range(height))
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
 
 
 class Gltf:
@@ -50,20 +60,40 @@ class Gltf:
         self.doc["accessors"].append(acc)
         return len(self.doc["accessors"]) - 1
 
-    def mesh(self, positions, indices, material, normals=None, colors=None, name=None):
+    def mesh(self, positions, indices, material, normals=None, colors=None, name=None, uvs=None):
         attributes = {"POSITION": self._accessor(positions, "VEC3")}
         if normals is not None:
             attributes["NORMAL"] = self._accessor(normals, "VEC3")
         if colors is not None:
             attributes["COLOR_0"] = self._accessor(colors, "VEC3")
+        if uvs is not None:
+            attributes["TEXCOORD_0"] = self._accessor(uvs, "VEC2")
         prim = {"attributes": attributes, "indices": self._accessor(indices, "SCALAR"), "material": material}
         self.doc["meshes"].append({"primitives": [prim], **({"name": name} if name else {})})
         return len(self.doc["meshes"]) - 1
 
-    def material(self, name, kd=None, phong=None, unlit=False, double_sided=False):
+    def texture(self, width, height, rgba, mag=9729, min_=9987, wrap=10497):
+        """An embedded PNG (8-bit RGBA rows, top row first) with its sampler; returns the texture index."""
+        self.doc.setdefault("images", []).append({"uri": "data:image/png;base64," +
+                                                  base64.b64encode(png(width, height, rgba)).decode()})
+        self.doc.setdefault("samplers", []).append({"magFilter": mag, "minFilter": min_, "wrapS": wrap, "wrapT": wrap})
+        self.doc.setdefault("textures", []).append({"source": len(self.doc["images"]) - 1,
+                                                    "sampler": len(self.doc["samplers"]) - 1})
+        return len(self.doc["textures"]) - 1
+
+    def material(self, name, kd=None, phong=None, unlit=False, double_sided=False, texture=None, alpha=None,
+                 alpha_mode=None, emissive_texture=None):
         m = {"name": name}
-        if kd is not None:
-            m["pbrMetallicRoughness"] = {"baseColorFactor": list(kd) + [1.0], "metallicFactor": 0.0}
+        if kd is not None or texture is not None:
+            m["pbrMetallicRoughness"] = {"baseColorFactor": list(kd or (1, 1, 1)) + [1.0 if alpha is None else alpha],
+                                         "metallicFactor": 0.0}
+        if texture is not None:
+            m["pbrMetallicRoughness"]["baseColorTexture"] = {"index": texture}
+        if emissive_texture is not None:
+            m["emissiveTexture"] = {"index": emissive_texture}
+            m["emissiveFactor"] = [1.0, 1.0, 1.0]
+        if alpha_mode:
+            m["alphaMode"] = alpha_mode
         if phong:
             m["extras"] = {"phong": phong}
         if unlit:
@@ -280,6 +310,56 @@ def lab08(offset=None):
     g.node("lab camera", camera=cam, translation=(0, 1.6, 2.5), rotation=quat_axis_angle((1, 0, 0), -15),
            parent=root)
     g.ambient((0.25, 0.25, 0.25))
+    return g
+
+
+def _quad(g, material, corner, right, up, uv0=(0, 0), uv1=(1, 1)):
+    """A quad from `corner` along `right` and `up`, texture coordinates uv0 at the corner (v down, as glTF)."""
+    p = [corner, tuple(c + r for c, r in zip(corner, right)), tuple(c + r + u for c, r, u in zip(corner, right, up)),
+         tuple(c + u for c, u in zip(corner, up))]
+    n = [c for c in (right[1] * up[2] - right[2] * up[1], right[2] * up[0] - right[0] * up[2],
+                     right[0] * up[1] - right[1] * up[0])]
+    length = math.sqrt(sum(c * c for c in n))
+    n = tuple(c / length for c in n)
+    uv = [(uv0[0], uv1[1]), (uv1[0], uv1[1]), (uv1[0], uv0[1]), (uv0[0], uv0[1])]
+    return g.mesh(p, [0, 1, 2, 0, 2, 3], material, normals=[n] * 4, uvs=uv)
+
+
+def textured():
+    """Textures, all magnified so that both renderers read level 0 alone: a repeated checker, a clamped 4x4
+    tile under a linear filter, a nearest-filtered one, a masked grid with holes, a half-transparent blended
+    pane in front of them, and an emissive texture. Lit by a point and a directional light."""
+    g = Gltf()
+    def pattern(w, h, f):
+        return [c for y in range(h) for x in range(w) for c in f(x, y)]
+    checker = g.texture(8, 8, pattern(8, 8, lambda x, y: (230, 200, 60, 255) if (x + y) % 2 else (40, 90, 200, 255)))
+    tile = pattern(4, 4, lambda x, y: (60 * x + 40, 60 * y + 40, 180 - 40 * x, 255))
+    clamped = g.texture(4, 4, tile, wrap=33071)
+    nearest = g.texture(4, 4, tile, mag=9728, min_=9984)
+    grid = g.texture(8, 8, pattern(8, 8, lambda x, y: (250, 250, 250, 255 if x % 3 == 0 or y % 3 == 0 else 0)))
+    glass = g.texture(2, 2, [200, 40, 40, 255, 40, 200, 40, 255, 40, 40, 200, 255, 200, 200, 40, 255])
+    glow = g.texture(4, 4, pattern(4, 4, lambda x, y: (255, 120, 0, 255) if (x + y) % 3 == 0 else (0, 0, 0, 255)))
+    phong = {"specular": [0.3, 0.3, 0.3], "shininess": 20}
+    m_checker = g.material("checker", texture=checker, phong=dict(phong, diffuse=[1, 1, 1], ambient=[1, 1, 1]))
+    m_clamped = g.material("clamped", texture=clamped, phong=dict(phong, diffuse=[1, 1, 1], ambient=[1, 1, 1]))
+    m_nearest = g.material("nearest", texture=nearest, phong=dict(phong, diffuse=[1, 1, 1], ambient=[1, 1, 1]))
+    m_mask = g.material("mask", texture=grid, alpha_mode="MASK", double_sided=True,
+                        phong=dict(phong, diffuse=[0.9, 0.9, 0.9], ambient=[0.9, 0.9, 0.9]))
+    m_glass = g.material("glass", texture=glass, alpha=0.5, alpha_mode="BLEND",
+                         phong=dict(phong, diffuse=[1, 1, 1], ambient=[1, 1, 1]))
+    m_glow = g.material("glow", kd=(0.3, 0.3, 0.3), emissive_texture=glow,
+                        phong={"diffuse": [0.3, 0.3, 0.3], "ambient": [0.3, 0.3, 0.3], "specular": [0.2] * 3,
+                               "shininess": 10, "emissive": [1, 1, 1]})
+    g.node("checker wall", _quad(g, m_checker, (-2, 0, -1), (2, 0, 0), (0, 2, 0), (0, 0), (2, 2)))
+    g.node("clamped", _quad(g, m_clamped, (0.2, 0, -1), (1.6, 0, 0), (0, 1.6, 0), (-0.25, -0.25), (1.25, 1.25)))
+    g.node("nearest", _quad(g, m_nearest, (0.2, 1.8, -1), (1.0, 0, 0), (0, 1.0, 0)))
+    g.node("mask", _quad(g, m_mask, (-1.6, 0.2, -0.4), (1.2, 0, 0), (0, 1.2, 0)))
+    g.node("glow", _quad(g, m_glow, (-1.9, 1.6, -0.9), (1.0, 0, 0), (0, 1.0, 0)))
+    g.node("glass", _quad(g, m_glass, (-0.6, 0.5, 0.3), (1.4, 0, 0), (0, 1.0, 0)))
+    g.node("key", translation=(1.5, 2.5, 2.0), light=g.light("key", "point", (1, 1, 1), 1.0, attenuation=(1, 0, 0.05)))
+    g.node("fill", rotation=look_rotation((-0.3, -0.5, -1)), light=g.light("fill", "directional", (1, 1, 1), 0.3))
+    camera_node(g, "camera", (-0.1, 1.5, 3.4), (-0.1, 1.35, -0.5), yfov=50)
+    g.ambient((0.2, 0.2, 0.2))
     return g
 
 
@@ -687,7 +767,7 @@ HARD = {name[len("hard_"):]: fn for name, fn in sorted(globals().items()) if nam
 
 
 SCENES = {"lab08": lab08, "multilight": multilight, "materials": materials, "triangle": triangle,
-          "interpolation": interpolation, "lights256": lights256}
+          "interpolation": interpolation, "lights256": lights256, "textured": textured}
 
 
 def main():

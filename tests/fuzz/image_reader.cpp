@@ -1,4 +1,5 @@
-// libFuzzer target for the PNG and PFM readers of `phonglab diff`: any bytes in, an image or a pl::Error out.
+// libFuzzer target for the PNG and PFM readers of `phonglab diff` and the PNG and JPEG texture decoder of the
+// scene loaders: any bytes in, an image or a pl::Error out.
 // Built by the `fuzz` preset (clang); run with tools/fuzz.sh image.
 #include "error.h"
 #include "image.h"
@@ -12,6 +13,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         volatile float sink = 0;
         for (float v : image.rgb)
             sink = sink + v;
+    } catch (const pl::Error&) {
+    }
+    try {
+        pl::Rgba8Image texture = pl::decodeTexture("fuzz", std::vector<unsigned char>(data, data + size));
+        volatile uint8_t sink = 0;
+        for (uint8_t v : texture.rgba)
+            sink = uint8_t(sink + v);
     } catch (const pl::Error&) {
     }
     return 0;

@@ -8,6 +8,7 @@ Run from anywhere: python3 tests/hostile/make_hostile.py [--check]
 import base64
 import json
 import struct
+import zlib
 import sys
 from pathlib import Path
 
@@ -110,6 +111,51 @@ for name, uri, why in [
          "{f}: buffers[0].uri: '" + uri + "' " + why)
 case("escape/image_dotdot.gltf", triangle(images=[{"uri": "../secret.png"}]),
      "{f}: images[0].uri: '../secret.png' leaves the scene's folder")
+
+# 2b. Images: sizes checked from the header before decoding, and references checked.
+UVS = struct.pack("<6f", 0, 0, 1, 0, 0, 1)
+TRIANGLE_UV = "data:application/octet-stream;base64," + base64.b64encode(TRIANGLE + UVS).decode()
+
+
+def textured(image_uri, texture=0, source=0):
+    """The triangle with texture coordinates and a base color texture whose image is image_uri."""
+    return triangle(
+        meshes=[{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "material": 0}]}],
+        accessors=[{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
+                   {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"}],
+        bufferViews=[{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 24}],
+        buffers=[{"byteLength": 60, "uri": TRIANGLE_UV}],
+        materials=[{"pbrMetallicRoughness": {"baseColorTexture": {"index": texture}}}],
+        textures=[{"source": source}],
+        images=[{"uri": image_uri}])
+
+
+def data_uri(mime, payload):
+    return "data:%s;base64,%s" % (mime, base64.b64encode(payload).decode())
+
+
+def png_header(width, height):
+    """A PNG signature and IHDR claiming width x height, then an empty IDAT and IEND."""
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(b"\x00" * 64)) + chunk(b"IEND", b""))
+
+
+# A baseline JPEG cut off after its frame header: the size reads, the pixels do not.
+TRUNCATED_JPEG = (b"\xff\xd8" + b"\xff\xc0" + struct.pack(">HBHHB", 11, 8, 16, 16, 1) + b"\x01\x11\x00")
+case("texture_png_100000.gltf", textured(data_uri("image/png", png_header(100000, 100000))),
+     "{f}: images[0]: image size 100000x100000 is not in 1..67108864 pixels")
+case("texture_png_more_than_its_bytes.gltf", textured(data_uri("image/png", png_header(8000, 8000))),
+     "{f}: images[0]: PNG size 8000x8000 is more than its 69 bytes can hold compressed")
+case("texture_jpeg_truncated.gltf", textured(data_uri("image/jpeg", TRUNCATED_JPEG)),
+     "{f}: images[0]: not a readable image (expected marker)")
+case("texture_not_an_image.gltf", textured(data_uri("image/gif", b"GIF89a" + b"\x00" * 32)),
+     "{f}: images[0]: not a PNG or JPEG image phonglab can read")
+case("texture_index_out_of_range.gltf", textured(data_uri("image/png", png_header(2, 2)), texture=5),
+     "{f}: materials[0].pbrMetallicRoughness.baseColorTexture.index: texture does not exist")
+case("texture_source_out_of_range.gltf", textured(data_uri("image/png", png_header(2, 2)), source=3),
+     "{f}: textures[0].source: image does not exist")
 
 # 3. Nesting that would overflow a stack.
 deep_extras = "[" * 100000 + "]" * 100000
