@@ -114,7 +114,8 @@ if(PHONGLAB_FUZZ)
     target_link_options(${name} PRIVATE ${PHONGLAB_FUZZ_FLAGS})
   endfunction()
   set(PHONGLAB_LOADER_SOURCES engine/scene.cpp engine/scene_defaults.cpp engine/gltf_source.cpp engine/obj_scene.cpp
-                              engine/tinygltf_impl.cpp engine/tinyobjloader_impl.cpp engine/untrusted_file.cpp)
+                              engine/tinygltf_impl.cpp engine/tinyobjloader_impl.cpp engine/untrusted_file.cpp
+                              engine/texture.cpp engine/image.cpp engine/output_files.cpp)
   phonglab_fuzz_target(phonglab_fuzz_scene tests/fuzz/scene_loader.cpp ${PHONGLAB_LOADER_SOURCES})
   phonglab_fuzz_target(phonglab_fuzz_obj tests/fuzz/obj_loader.cpp ${PHONGLAB_LOADER_SOURCES})
   phonglab_fuzz_target(phonglab_fuzz_image tests/fuzz/image_reader.cpp engine/image.cpp engine/untrusted_file.cpp

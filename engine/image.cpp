@@ -126,10 +126,55 @@ Image readPng(const std::string& path, const std::vector<unsigned char>& bytes) 
 
 } // namespace
 
+// stb_image 2.27 (Debian 12's) builds a JPEG Huffman table from up to 16 x 255 code counts into room for 256
+// and reads as many symbol values after it, writing past both (the image fuzzer's find; stb 2.28 checks it).
+// So every DHT segment is checked first, wherever it lies: before the first scan or between scans.
+bool jpegHuffmanTablesFit(const std::vector<unsigned char>& b) {
+    size_t i = 2; // after SOI
+    bool entropy = false;
+    while (i + 1 < b.size()) {
+        if (b[i] != 0xFF) {
+            ++i;
+            continue;
+        }
+        const unsigned char m = b[i + 1];
+        if (m == 0xFF) { // fill byte
+            ++i;
+            continue;
+        }
+        if (m == 0x00 || (m >= 0xD0 && m <= 0xD7) || m == 0x01) { // stuffed byte, restart, TEM: no length
+            i += 2;
+            continue;
+        }
+        if (m == 0xD9) return true; // EOI
+        if (entropy && m != 0xC4 && m != 0xDA && m != 0xDD && m != 0xDB && (m < 0xE0 || m > 0xEF) &&
+            m != 0xFE && m != 0xDC)
+            return true;                    // a marker stb stops at
+        if (i + 3 >= b.size()) return true; // truncated: stb says so
+        const size_t length = size_t(b[i + 2]) << 8 | b[i + 3];
+        if (length < 2 || i + 2 + length > b.size()) return true;
+        if (m == 0xC4) {
+            size_t at = i + 4, end = i + 2 + length;
+            while (at + 17 <= end) {
+                size_t n = 0;
+                for (size_t k = 0; k < 16; ++k)
+                    n += b[at + 1 + k];
+                if (n > 256) return false;
+                at += 17 + n;
+            }
+        }
+        entropy = entropy || m == 0xDA;
+        i += 2 + length;
+    }
+    return true;
+}
+
 Rgba8Image decodeTexture(const std::string& name, const std::vector<unsigned char>& bytes) {
     if (bytes.empty()) throw Error(name + ": the image is empty");
     if (bytes.size() > size_t(std::numeric_limits<int>::max()))
         throw Error(name + ": the image is over 2 GiB");
+    if (bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8 && !jpegHuffmanTablesFit(bytes))
+        throw Error(name + ": not a readable image (a JPEG Huffman table with more than 256 codes)");
     int w = 0, h = 0, n = 0;
     // A PNG's size is read from its IHDR first: stb_image refuses huge headers without saying why.
     static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};

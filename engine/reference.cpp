@@ -222,6 +222,7 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
     ReferenceFrame frame;
     frame.color = Image(W, H);
     frame.ids.assign(size_t(W) * H, kBackgroundId);
+    if (!scene.textures.empty()) frame.allowance.assign(size_t(W) * H * 3, 0.0f);
 
     size_t triangles = scene.triangleCount();
     std::vector<uint32_t> drawOf(triangles, 0);
@@ -315,10 +316,10 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
     // of the two axes, log2.
     auto lodAt = [&](uint32_t t, uint32_t x, uint32_t y, const SceneTexture& tex) {
         const double x0 = double(x & ~1u) + 0.5, y0 = double(y & ~1u) + 0.5;
-        glm::dvec2 c = uvAt(t, weightsAt(t, x0, y0));
+        const double px = x + 0.5, py = y + 0.5;
         glm::dvec2 size(tex.image->levels[0].width, tex.image->levels[0].height);
-        glm::dvec2 dx = (uvAt(t, weightsAt(t, x0 + 1, y0)) - c) * size,
-                   dy = (uvAt(t, weightsAt(t, x0, y0 + 1)) - c) * size;
+        glm::dvec2 dx = (uvAt(t, weightsAt(t, x0 + 1, py)) - uvAt(t, weightsAt(t, x0, py))) * size,
+                   dy = (uvAt(t, weightsAt(t, px, y0 + 1)) - uvAt(t, weightsAt(t, px, y0))) * size;
         double rho = std::max(glm::length(dx), glm::length(dy));
         return rho > 0 ? std::log2(rho) : -INFINITY;
     };
@@ -366,24 +367,37 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
         return hit;
     };
 
-    // One surface's color and alpha at a pixel: the weights of the variant, the textures, the lighting.
-    auto shadeHit = [&](const Hit& hit, const dvec3& dir, uint32_t x, uint32_t y, double& alpha) {
+    // A texel at the level of detail, and how far it moves when the level is snapped down or up to 1/16.
+    auto sampleWithSpread = [&](const SceneTexture& tex, glm::dvec2 uv, double lod, glm::dvec4& spread) {
+        glm::dvec4 texel = sampleTexture(tex, uv, lod);
+        if (lod > 0 && std::isfinite(lod)) {
+            glm::dvec4 lo = sampleTexture(tex, uv, std::floor(lod * 16) / 16),
+                       hi = sampleTexture(tex, uv, std::ceil(lod * 16) / 16);
+            spread = glm::abs(hi - lo);
+        }
+        return texel;
+    };
+
+    // One surface's color and alpha at a pixel: the weights of the variant, the textures, the lighting; and
+    // the color's allowance for the level of detail (ReferenceFrame::allowance).
+    auto shadeHit = [&](const Hit& hit, const dvec3& dir, uint32_t x, uint32_t y, double& alpha,
+                        dvec3& allowance) {
         const uint32_t t = hit.triangle;
         const Material& m = materialOf(t);
         const bool back = glm::dot(scene.faceNormals[t], dir) > 0;
         const dvec3 w = variant.interp == Interp::Smooth ? dvec3(1.0 - hit.u - hit.v, hit.u, hit.v)
                                                          : weightsAt(t, x + 0.5, y + 0.5);
-        glm::dvec4 base(1.0);
+        glm::dvec4 base(1.0), baseSpread(0.0), emissiveSpread(0.0);
         dvec3 emissiveTexel(1.0);
         if (!scene.texCoords.empty()) {
             const glm::dvec2 uv = uvAt(t, w);
             if (m.baseColorTexture >= 0) {
                 const SceneTexture& tex = scene.textures[size_t(m.baseColorTexture)];
-                base = sampleTexture(tex, uv, lodAt(t, x, y, tex));
+                base = sampleWithSpread(tex, uv, lodAt(t, x, y, tex), baseSpread);
             }
             if (m.emissiveTexture >= 0) {
                 const SceneTexture& tex = scene.textures[size_t(m.emissiveTexture)];
-                emissiveTexel = dvec3(sampleTexture(tex, uv, lodAt(t, x, y, tex)));
+                emissiveTexel = dvec3(sampleWithSpread(tex, uv, lodAt(t, x, y, tex), emissiveSpread));
             }
         }
         alpha = m.alpha * base.a;
@@ -406,6 +420,7 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
                                         {P, N, cam.position, mix3([&](size_t v) { return scene.colors[v]; })},
                                         variant.specular);
         }
+        allowance = parts.emission * dvec3(emissiveSpread) + dvec3(baseSpread) * glm::abs(parts.lit);
         return parts.emission * emissiveTexel + dvec3(base) * parts.lit + parts.specular;
     };
 
@@ -448,25 +463,28 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
             // adds alpha times its color and passes on (1 - alpha) of the light behind it, and the first
             // opaque one ends the ray and names the pixel, as the GPU's blended draws leave the id behind
             // them.
-            dvec3 color(0.0);
+            dvec3 color(0.0), allowance(0.0);
             double through = 1.0;
             uint32_t id = kBackgroundId;
             Hit hit = first;
             for (int layer = 0; layer < 256 && hit.triangle != UINT32_MAX; ++layer) {
                 const Material& m = materialOf(hit.triangle);
                 double alpha = 1.0;
-                dvec3 c = shadeHit(hit, dir, x, y, alpha);
+                dvec3 spread(0.0);
+                dvec3 c = shadeHit(hit, dir, x, y, alpha, spread);
                 if (m.alphaMode == AlphaMode::Mask && alpha < m.alphaCutoff) {
                     hit = nearestHit(origin, dir, hit, stack);
                     continue;
                 }
                 if (m.alphaMode == AlphaMode::Blend) {
                     color += through * alpha * c;
+                    allowance += through * alpha * spread;
                     through *= 1.0 - alpha;
                     hit = nearestHit(origin, dir, hit, stack);
                     continue;
                 }
                 color += through * c;
+                allowance += through * spread;
                 through = 0.0;
                 id = hit.triangle + 1;
                 break;
@@ -474,6 +492,9 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
             color += through * settings.background;
             for (int k = 0; k < 3; ++k)
                 frame.color.at(x, y)[k] = float(color[k]);
+            if (!frame.allowance.empty())
+                for (int k = 0; k < 3; ++k)
+                    frame.allowance[pixel * 3 + size_t(k)] = float(allowance[k]);
             frame.ids[pixel] = id;
         }
     };

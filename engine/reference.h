@@ -18,6 +18,10 @@ struct ReferenceOptions {
 struct ReferenceFrame {
     Image color;
     std::vector<uint32_t> ids; // per pixel: triangle + 1, kBackgroundId, or an analytic sphere's
+    // Per channel, for scenes with textures (empty otherwise): how much the color may move when the level of
+    // detail is snapped to the 1/16 that Vulkan lets a device blend mip levels with (mipmapPrecisionBits is
+    // at least 4), the room a correct GPU has where a texture is minified (docs/images.md).
+    std::vector<float> allowance;
 };
 
 ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings,

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace test {
 
 class Gpu : public ::testing::Test {
@@ -57,6 +59,19 @@ inline std::vector<uint8_t> coveredMask(const pl::GpuFrame& frame, size_t& count
     for (size_t i = 0; i < mask.size(); ++i)
         count += mask[i] = frame.ids[i] != pl::kBackgroundId;
     return mask;
+}
+
+// The GPU's color with each channel's difference from the reference reduced by the reference's allowance
+// (ReferenceFrame::allowance: where a minified texture lets the level of detail move), so that the usual
+// tolerance then applies to what is left.
+inline pl::Image beyondAllowance(const pl::Image& gpu, const pl::ReferenceFrame& ref) {
+    if (ref.allowance.empty()) return gpu;
+    pl::Image out = gpu;
+    for (size_t c = 0; c < out.rgb.size(); ++c) {
+        double g = gpu.rgb[c], r = ref.color.rgb[c], d = g - r, room = ref.allowance[c];
+        out.rgb[c] = float(std::abs(d) <= room ? r : r + (d > 0 ? d - room : d + room));
+    }
+    return out;
 }
 
 inline Agreement agreement(const pl::GpuFrame& gpu, const pl::ReferenceFrame& ref) {

@@ -12,8 +12,9 @@
 namespace test {
 
 // Every scene in scenes/, as tools/make_scenes.py writes them.
-inline const std::vector<const char*> kScenes = {"lab08",         "multilight", "materials", "triangle",
-                                                 "interpolation", "lights256",  "textured"};
+inline const std::vector<const char*> kScenes = {"lab08",    "multilight",    "materials",
+                                                 "triangle", "interpolation", "lights256",
+                                                 "textured", "textured_floor"};
 
 // Every scene in scenes/hard/, one numerical hazard each.
 inline const std::vector<const char*> kHardScenes = {"256_lights_summed",       "back_faces",

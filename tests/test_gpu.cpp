@@ -22,7 +22,7 @@ Checked checkAgainstReference(test::Gpu& fixture, const Scene& scene, const Fram
     ReferenceFrame ref = renderReference(scene, settings);
     Checked c;
     c.agreement = test::agreement(gpu, ref);
-    c.stats = diffImages(gpu.color, ref.color, kTolerance, &c.agreement.mask);
+    c.stats = diffImages(test::beyondAllowance(gpu.color, ref), ref.color, kTolerance, &c.agreement.mask);
     for (size_t i = 0; i < c.agreement.mask.size(); ++i)
         if (c.agreement.mask[i])
             for (int k = 0; k < 3; ++k) {

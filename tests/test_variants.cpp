@@ -32,7 +32,7 @@ TEST_P(EveryVariant, MatchesTheReferenceOnCoveredPixels) {
     GpuFrame gpu = render(scene, settings);
     ReferenceFrame ref = renderReference(scene, settings);
     test::Agreement a = test::agreement(gpu, ref);
-    DiffStats s = diffImages(gpu.color, ref.color, kTolerance, &a.mask);
+    DiffStats s = diffImages(test::beyondAllowance(gpu.color, ref), ref.color, kTolerance, &a.mask);
     EXPECT_GT(double(a.covered) / double(a.total), 0.1);
     EXPECT_LE(s.maxAbs, kTolerance) << s.over << " of " << s.compared << " pixels over";
 }

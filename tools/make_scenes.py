@@ -363,6 +363,22 @@ def textured():
     return g
 
 
+def textured_floor():
+    """A checkered floor receding to the horizon under a trilinear, repeating sampler: texels from magnified
+    at the bottom of the frame to minified a hundredfold at the top, the texture-filtering benchmark's scene."""
+    g = Gltf()
+    size = 64
+    checker = g.texture(size, size, [c for y in range(size) for x in range(size)
+                                     for c in ((235, 235, 235, 255) if (x // 8 + y // 8) % 2 else (30, 30, 30, 255))])
+    m = g.material("checker floor", texture=checker, phong={"diffuse": [1, 1, 1], "ambient": [1, 1, 1],
+                                                            "specular": [0, 0, 0], "shininess": 1})
+    g.node("floor", _quad(g, m, (-40, 0, 2), (80, 0, 0), (0, 0, -200), (0, 0), (20, 50)))
+    g.node("sun", rotation=look_rotation((0, -1, 0)), light=g.light("sun", "directional", (1, 1, 1), 0.7))
+    camera_node(g, "camera", (0, 1.0, 3), (0, 0.6, -10), yfov=50, znear=0.05, zfar=500)
+    g.ambient((0.3, 0.3, 0.3))
+    return g
+
+
 def multilight():
     """Eight colored point and spot lights with distance attenuation over spheres and boxes."""
     g = Gltf()
@@ -767,7 +783,8 @@ HARD = {name[len("hard_"):]: fn for name, fn in sorted(globals().items()) if nam
 
 
 SCENES = {"lab08": lab08, "multilight": multilight, "materials": materials, "triangle": triangle,
-          "interpolation": interpolation, "lights256": lights256, "textured": textured}
+          "interpolation": interpolation, "lights256": lights256, "textured": textured,
+          "textured_floor": textured_floor}
 
 
 def main():

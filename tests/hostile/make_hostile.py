@@ -144,6 +144,11 @@ def png_header(width, height):
 
 # A baseline JPEG cut off after its frame header: the size reads, the pixels do not.
 TRUNCATED_JPEG = (b"\xff\xd8" + b"\xff\xc0" + struct.pack(">HBHHB", 11, 8, 16, 16, 1) + b"\x01\x11\x00")
+# A JPEG whose Huffman table counts 16 x 255 codes: stb_image 2.27 writes past its 256 (the fuzzer's find).
+OVERFULL_DHT = (b"\xff\xd8" + b"\xff\xc4" + struct.pack(">H", 2 + 17) + b"\x00" + b"\xff" * 16 +
+                b"\xff\xc0" + struct.pack(">HBHHB", 11, 8, 16, 16, 1) + b"\x01\x11\x00" + b"\xff\xd9")
+case("texture_jpeg_huffman_overflow.gltf", textured(data_uri("image/jpeg", OVERFULL_DHT)),
+     "{f}: images[0]: not a readable image (a JPEG Huffman table with more than 256 codes)")
 case("texture_png_100000.gltf", textured(data_uri("image/png", png_header(100000, 100000))),
      "{f}: images[0]: image size 100000x100000 is not in 1..67108864 pixels")
 case("texture_png_more_than_its_bytes.gltf", textured(data_uri("image/png", png_header(8000, 8000))),
