@@ -1,6 +1,7 @@
 #include "gpu_textures.h"
 #include "error.h"
 
+#include <algorithm>
 #include <cstring>
 #include <map>
 
@@ -24,6 +25,10 @@ VkSampler createSampler(Context& ctx, const Sampler& s, uint32_t levels) {
     info.minLod = 0.0f;
     // Without mipmaps, glTF's NEAREST and LINEAR min filters read level 0 alone (docs/scenes.md).
     info.maxLod = s.mipmaps ? float(levels - 1) : 0.0f;
+    if (s.anisotropy > 1.0f && ctx.samplerAnisotropy) {
+        info.anisotropyEnable = VK_TRUE;
+        info.maxAnisotropy = std::min(s.anisotropy, ctx.properties.limits.maxSamplerAnisotropy);
+    }
     VkSampler sampler;
     PL_VK(vkCreateSampler(ctx.device, &info, nullptr, &sampler));
     return sampler;

@@ -80,6 +80,13 @@ Sampler samplerFromGltf(int magFilter, int minFilter, int wrapS, int wrapT) {
     return s;
 }
 
+Sampler withFiltering(Sampler s, Filtering f) {
+    s.magLinear = s.minLinear = f != Filtering::Nearest;
+    s.mipmaps = s.mipLinear = f == Filtering::Trilinear || f == Filtering::Anisotropic;
+    s.anisotropy = f == Filtering::Anisotropic ? 16.0f : 1.0f;
+    return s;
+}
+
 TextureLevels buildMipChain(Rgba8Image base, bool srgb) {
     TextureLevels t;
     t.srgb = srgb;

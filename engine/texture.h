@@ -17,7 +17,13 @@ struct Sampler {
     bool magLinear = true, minLinear = true;
     bool mipmaps = true, mipLinear = true; // without mipmaps, level 0 only
     Wrap wrapS = Wrap::Repeat, wrapT = Wrap::Repeat;
+    float anisotropy = 1.0f; // > 1: anisotropic filtering up to that ratio (the bench's axis; not in glTF)
 };
+
+// The samplers of the bench's texture-filtering axis (docs/bench.md): nearest, bilinear without mipmaps,
+// trilinear, and trilinear with 16x anisotropy, each keeping the texture's wrap modes.
+enum class Filtering { Nearest, Bilinear, Trilinear, Anisotropic };
+Sampler withFiltering(Sampler s, Filtering f);
 
 // glTF's sampler numbers (9728 NEAREST ... 9987 LINEAR_MIPMAP_LINEAR, 33071 CLAMP_TO_EDGE, 33648
 // MIRRORED_REPEAT, 10497 REPEAT); -1 where the file says nothing: linear, trilinear, repeat.

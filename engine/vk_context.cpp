@@ -257,6 +257,9 @@ void createContext(Context& ctx, const ContextOptions& options) {
     features.features.fragmentStoresAndAtomics = VK_TRUE;
     features.features.independentBlend = VK_TRUE;
     ctx.pipelineStatistics = available.pipelineStatisticsQuery == VK_TRUE;
+    // Optional: anisotropic filtering, one variant of the bench's texture-filtering axis.
+    features.features.samplerAnisotropy = available.samplerAnisotropy;
+    ctx.samplerAnisotropy = available.samplerAnisotropy == VK_TRUE;
     // Optional: float16 and float64 arithmetic for the precision variants (--precision).
     VkPhysicalDeviceVulkan12Features has12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
     VkPhysicalDeviceFeatures2 query{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &has12};
@@ -282,6 +285,7 @@ void createContext(Context& ctx, const ContextOptions& options) {
     if (ctx.pipelineStatistics) ctx.featuresUsed.push_back("pipelineStatisticsQuery");
     if (ctx.shaderFloat16) ctx.featuresUsed.push_back("shaderFloat16");
     if (ctx.shaderFloat64) ctx.featuresUsed.push_back("shaderFloat64");
+    if (ctx.samplerAnisotropy) ctx.featuresUsed.push_back("samplerAnisotropy");
 
     std::vector<const char*> deviceExtensions;
     if (options.presentation) deviceExtensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);

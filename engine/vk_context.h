@@ -46,6 +46,7 @@ struct Context {
     bool pipelineStatistics = false;                   // pipelineStatisticsQuery is enabled
     bool timestamps = false;                           // the queue writes timestamps
     bool shaderFloat16 = false, shaderFloat64 = false; // enabled for the precision variants
+    bool samplerAnisotropy = false;                    // enabled for the bench's anisotropic filtering
     bool pipelineExecutableProperties = false;         // VK_KHR_pipeline_executable_properties is offered
 };
 

@@ -18,6 +18,7 @@
 #include <csignal>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -37,6 +38,7 @@ struct Case {
     FrameSettings settings;
     uint32_t tessellation = 0;          // segments of the analytic spheres' meshes; 0: as in the file
     bool supersampledReference = false; // MSAA axis: against 4x4 rays per pixel
+    std::optional<Filtering> filtering; // texture-filtering axis: every texture's sampler replaced
 };
 
 struct Measured {
@@ -223,6 +225,19 @@ std::vector<Case> casesFor(const std::string& path, const Scene& scene, const Be
         c.settings.msaa = 4;
         c.supersampledReference = true;
     });
+    if (!scene.textures.empty()) {
+        // Filtering trades aliasing for time; measured against the supersampled truth, which averages the
+        // texture over each pixel with the file's own samplers at 4x4 rays.
+        const std::pair<Filtering, const char*> filters[] = {{Filtering::Nearest, "nearest"},
+                                                             {Filtering::Bilinear, "bilinear"},
+                                                             {Filtering::Trilinear, "trilinear"},
+                                                             {Filtering::Anisotropic, "anisotropic 16x"}};
+        for (auto [f, label] : filters)
+            add("filtering", label, [&](Case& c) {
+                c.filtering = f;
+                c.supersampledReference = true;
+            });
+    }
     if (!scene.spheres.empty()) {
         std::vector<uint32_t> levels =
             o.quick ? std::vector<uint32_t>{8, 32, 128} : std::vector<uint32_t>{8, 16, 32, 64, 128, 256};
@@ -541,6 +556,16 @@ int runBench(const BenchOptions& o) {
                          ": " + c.variant);
                 Scene scene =
                     c.tessellation ? withTessellatedSpheres(loaded[si], c.tessellation) : loaded[si];
+                if (c.filtering)
+                    for (SceneTexture& t : scene.textures)
+                        t.sampler = withFiltering(t.sampler, *c.filtering);
+                if (c.filtering == Filtering::Anisotropic && !ctx.samplerAnisotropy) {
+                    report["skipped"].push_back({{"scene", c.scene},
+                                                 {"axis", c.axis},
+                                                 {"variant", c.variant},
+                                                 {"reason", "the device has no samplerAnisotropy"}});
+                    continue;
+                }
                 Renderer r;
                 createRenderer(r, ctx, scene);
                 Measured m = measure(r, scene, c.settings, o.warmup, o.frames);
