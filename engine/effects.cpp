@@ -59,6 +59,8 @@ Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds, uint32_
                 if (!lightCanReach(l, bounds.at(i))) e.switches |= PL_EFFECT_LIGHT_LISTS;
         if (m.baseColorTexture >= 0 || (m.emissiveTexture >= 0 && !m.unlit)) e.switches |= PL_EFFECT_TEXTURES;
         if (m.alphaMode == AlphaMode::Mask) e.switches |= PL_EFFECT_ALPHA_MASK;
+        if (m.occlusionTexture >= 0 && !m.unlit) e.switches |= PL_EFFECT_OCCLUSION_MAP;
+        if (m.normalTexture >= 0 && !m.unlit) e.switches |= PL_EFFECT_NORMAL_MAP;
         if (m.unlit) {
             e.switches |= PL_EFFECT_UNLIT;
             continue;
@@ -125,6 +127,8 @@ std::string describe(const Effects& e) {
     s += std::string("  light lists (a light out of some draw's reach): ") + on(PL_EFFECT_LIGHT_LISTS) + "\n";
     s += std::string("  textures (base color, emissive): ") + on(PL_EFFECT_TEXTURES) + "\n";
     s += std::string("  alpha mask: ") + on(PL_EFFECT_ALPHA_MASK) + "\n";
+    s += std::string("  occlusion map: ") + on(PL_EFFECT_OCCLUSION_MAP) + "\n";
+    s += std::string("  normal map: ") + on(PL_EFFECT_NORMAL_MAP) + "\n";
     s += std::string("  normals that can vanish (face normal fallback): ") + on(PL_EFFECT_NORMAL_FALLBACK) +
          "\n";
     return s;

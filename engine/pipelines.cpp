@@ -23,6 +23,8 @@ const std::vector<SetBinding> kSetBindings = {
 const std::vector<SetBinding> kMaterialSetBindings = {
     {PL_BINDING_BASE_COLOR_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1},
     {PL_BINDING_EMISSIVE_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1},
+    {PL_BINDING_OCCLUSION_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1},
+    {PL_BINDING_NORMAL_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1},
 };
 
 // One entry per constant_id of shaders/interface.glsl, in id order, each at its member of

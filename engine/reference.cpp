@@ -158,7 +158,7 @@ struct RayCamera {
 
 dvec3 shadeReference(const Scene& scene, const Material& m, const ShadePoint& p, Specular specular) {
     ShadeParts parts = shadeReferenceParts(scene, m, p, specular);
-    return parts.emission + parts.lit + parts.specular;
+    return parts.emission + parts.ambient + parts.lit + parts.specular;
 }
 
 ShadeParts shadeReferenceParts(const Scene& scene, const Material& m, const ShadePoint& p,
@@ -175,7 +175,7 @@ ShadeParts shadeReferenceParts(const Scene& scene, const Material& m, const Shad
     dvec3 V = eyeDistance > 0 ? toEye / eyeDistance : p.normal;
     const dvec3& N = p.normal;
     parts.emission = m.emissive;
-    parts.lit = scene.ambient * ka;
+    parts.ambient = scene.ambient * ka;
     for (const Light& light : scene.lights) {
         dvec3 L;
         double attenuation = 1.0, window = 1.0, spot = 1.0;
@@ -367,6 +367,31 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
         return hit;
     };
 
+    // The normal map's normal, as the shader derives it (docs/scenes.md): T = dP/du from the position's and
+    // the coordinates' differences across the pixel's quad (the same for any two pixels of a flat triangle),
+    // projected off N, B = N x T, the texel's xy scaled.
+    auto mappedNormal = [&](uint32_t t, uint32_t x, uint32_t y, dvec3 N, dvec3 texel, double scale) {
+        const double x0 = double(x & ~1u) + 0.5, y0 = double(y & ~1u) + 0.5, px = x + 0.5, py = y + 0.5;
+        auto posAt = [&](const dvec3& w) {
+            return w[0] * scene.positions[3 * t] + w[1] * scene.positions[3 * t + 1] +
+                   w[2] * scene.positions[3 * t + 2];
+        };
+        dvec3 a = weightsAt(t, x0, py), b = weightsAt(t, x0 + 1, py), c = weightsAt(t, px, y0),
+              d = weightsAt(t, px, y0 + 1);
+        dvec3 dpx = posAt(b) - posAt(a), dpy = posAt(d) - posAt(c);
+        glm::dvec2 dux = uvAt(t, b) - uvAt(t, a), duy = uvAt(t, d) - uvAt(t, c);
+        double det = dux.x * duy.y - duy.x * dux.y;
+        if (std::abs(det) < 1e-20) return N;
+        dvec3 dPdu = (duy.y * dpx - dux.y * dpy) / det;
+        dvec3 T = dPdu - N * glm::dot(N, dPdu);
+        if (glm::dot(T, T) < 1e-30) return N;
+        T = glm::normalize(T);
+        dvec3 B = glm::cross(N, T);
+        dvec3 mapped = T * (texel.x * scale) + B * (texel.y * scale) + N * texel.z;
+        double len = glm::length(mapped);
+        return len > 1e-6 ? mapped / len : N;
+    };
+
     // A texel at the level of detail, and how far it moves when the level is snapped down or up to 1/16.
     auto sampleWithSpread = [&](const SceneTexture& tex, glm::dvec2 uv, double lod, glm::dvec4& spread) {
         glm::dvec4 texel = sampleTexture(tex, uv, lod);
@@ -387,10 +412,23 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
         const bool back = glm::dot(scene.faceNormals[t], dir) > 0;
         const dvec3 w = variant.interp == Interp::Smooth ? dvec3(1.0 - hit.u - hit.v, hit.u, hit.v)
                                                          : weightsAt(t, x + 0.5, y + 0.5);
-        glm::dvec4 base(1.0), baseSpread(0.0), emissiveSpread(0.0);
+        glm::dvec4 base(1.0), baseSpread(0.0), emissiveSpread(0.0), occlusionSpread(0.0);
         dvec3 emissiveTexel(1.0);
+        double occlusion = 1.0;
+        glm::dvec3 normalTexel(0.0, 0.0, 1.0);
+        const bool normalMapped = m.normalTexture >= 0 && variant.lighting == Lighting::Fragment && !m.unlit;
         if (!scene.texCoords.empty()) {
             const glm::dvec2 uv = uvAt(t, w);
+            if (m.occlusionTexture >= 0 && !m.unlit) {
+                const SceneTexture& tex = scene.textures[size_t(m.occlusionTexture)];
+                double ao = sampleWithSpread(tex, uv, lodAt(t, x, y, tex), occlusionSpread).r;
+                occlusion = 1.0 + m.occlusionStrength * (ao - 1.0);
+                occlusionSpread *= m.occlusionStrength;
+            }
+            if (normalMapped) {
+                const SceneTexture& tex = scene.textures[size_t(m.normalTexture)];
+                normalTexel = dvec3(sampleTexture(tex, uv, lodAt(t, x, y, tex))) * 2.0 - 1.0;
+            }
             if (m.baseColorTexture >= 0) {
                 const SceneTexture& tex = scene.textures[size_t(m.baseColorTexture)];
                 base = sampleWithSpread(tex, uv, lodAt(t, x, y, tex), baseSpread);
@@ -408,6 +446,7 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
         if (variant.lighting == Lighting::Vertex) {
             const std::vector<ShadeParts>& lit = back ? litBack : litFront;
             parts.emission = lit[3 * t].emission; // per material: the same at every vertex
+            parts.ambient = mix3([&](size_t v) { return lit[v].ambient; });
             parts.lit = mix3([&](size_t v) { return lit[v].lit; });
             parts.specular = mix3([&](size_t v) { return lit[v].specular; });
         } else {
@@ -416,12 +455,15 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
             double len = glm::length(n);
             dvec3 N = len < 1e-6 ? scene.faceNormals[t] : n / len;
             if (back) N = -N; // only double-sided materials get here
+            if (normalMapped) N = mappedNormal(t, x, y, N, normalTexel, m.normalScale);
             parts = shadeReferenceParts(scene, m,
                                         {P, N, cam.position, mix3([&](size_t v) { return scene.colors[v]; })},
                                         variant.specular);
         }
-        allowance = parts.emission * dvec3(emissiveSpread) + dvec3(baseSpread) * glm::abs(parts.lit);
-        return parts.emission * emissiveTexel + dvec3(base) * parts.lit + parts.specular;
+        const dvec3 shaded = occlusion * parts.ambient + parts.lit;
+        allowance = parts.emission * dvec3(emissiveSpread) + dvec3(baseSpread) * glm::abs(shaded) +
+                    dvec3(base) * occlusionSpread.r * parts.ambient;
+        return parts.emission * emissiveTexel + dvec3(base) * shaded + parts.specular;
     };
 
     auto traceRow = [&](uint32_t y) {

@@ -33,10 +33,11 @@ struct ShadePoint {
     glm::dvec3 vertexColor{1.0};
 };
 // The formula in the parts textures treat differently (docs/scenes.md, "Textures"): Ke, which an emissive
-// texel multiplies; lit = Ia Ka + sum f I Kd max(N.L, 0), which a base color texel multiplies; and the
-// specular sum. An unlit material's lit part is its Kd, with neither of the others.
+// texel multiplies; ambient = Ia Ka, which an occlusion texel scales; lit = sum f I Kd max(N.L, 0), which a
+// base color texel multiplies with the ambient; and the specular sum. An unlit material's lit part is its Kd,
+// with none of the others.
 struct ShadeParts {
-    glm::dvec3 emission{0.0}, lit{0.0}, specular{0.0};
+    glm::dvec3 emission{0.0}, ambient{0.0}, lit{0.0}, specular{0.0};
 };
 ShadeParts shadeReferenceParts(const Scene& scene, const Material& material, const ShadePoint& point,
                                Specular specular);

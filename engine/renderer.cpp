@@ -63,6 +63,8 @@ void updateMaterials(Renderer& r, const Scene& scene) {
         push.ambient = v4(m.ambient);
         push.diffuse = v4(m.diffuse, m.alpha);
         push.specular = v4(m.specular, m.shininess);
+        push.maps = gpu::vec4(m.occlusionTexture >= 0 ? float(m.occlusionStrength) : 0.0f,
+                              float(m.normalScale), m.normalTexture >= 0 ? 1.0f : 0.0f, 0.0f);
         const bool blend = m.alphaMode == AlphaMode::Blend;
         push.flags = gpu::ivec4(
             (m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0) |
@@ -136,6 +138,9 @@ static void createMaterialSets(Renderer& r, const Scene& scene) {
                           textureDescriptor(r.textures, m.baseColorTexture));
         writeImageBinding(r, set, PL_BINDING_EMISSIVE_TEXTURE,
                           textureDescriptor(r.textures, m.emissiveTexture));
+        writeImageBinding(r, set, PL_BINDING_OCCLUSION_TEXTURE,
+                          textureDescriptor(r.textures, m.occlusionTexture));
+        writeImageBinding(r, set, PL_BINDING_NORMAL_TEXTURE, textureDescriptor(r.textures, m.normalTexture));
         r.materialSets.push_back(set);
     }
 }

@@ -11,6 +11,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -390,12 +391,31 @@ Material loadMaterial(const Checker& c, const tinygltf::Material& gm, size_t ind
     // An emissive factor only scales its texture, and alone would paint the whole surface with it
     // (DamagedHelmet's factor 1 turns it white): without a usable texture, it goes too.
     if (emissiveInfo.index >= 0 && m.emissiveTexture < 0) m.emissive = glm::dvec3(0.0);
-    if (gm.normalTexture.index >= 0)
-        warnings.push_back(
-            {"normalTexture", element + ": normalTexture is not drawn yet; ignored (and so for any other)"});
-    if (gm.occlusionTexture.index >= 0)
-        warnings.push_back({"occlusionTexture",
-                            element + ": occlusionTexture is not drawn yet; ignored (and so for any other)"});
+    // Data maps, linear: occlusion on the ambient term, tangent-space normals.
+    auto dataMap = [&](int texture, int texCoord, const tinygltf::ExtensionMap& extensions,
+                       const std::string& e) {
+        if (texture < 0) return -1;
+        tinygltf::TextureInfo info;
+        info.index = texture;
+        info.texCoord = texCoord;
+        info.extensions = extensions;
+        int made = lookup(texture, false, e);
+        UvMapping own = uvMapping(c, info, e);
+        if (made >= 0 && uv.set < 0)
+            uv = own;
+        else if (made >= 0 && (own.set != uv.set || own.transform != uv.transform))
+            warnings.push_back(
+                {"uv", e + ": uses other texture coordinates than the base color's; drawn with those"});
+        return made;
+    };
+    m.occlusionTexture = dataMap(gm.occlusionTexture.index, gm.occlusionTexture.texCoord,
+                                 gm.occlusionTexture.extensions, element + ".occlusionTexture");
+    m.occlusionStrength = std::clamp(gm.occlusionTexture.strength, 0.0, 1.0);
+    c.finite(gm.occlusionTexture.strength, element + ".occlusionTexture.strength");
+    m.normalTexture = dataMap(gm.normalTexture.index, gm.normalTexture.texCoord, gm.normalTexture.extensions,
+                              element + ".normalTexture");
+    c.finite(gm.normalTexture.scale, element + ".normalTexture.scale");
+    m.normalScale = gm.normalTexture.scale;
     m.ambient = m.diffuse;
     m.specular = glm::dvec3(0.5);
     m.shininess = 30.0;

@@ -25,6 +25,10 @@ struct Material {
     // Textures (Scene::textures, -1: none), sampled at the draw's texture coordinates (Scene::texCoords):
     // the base color's rgb multiplies Kd and Ka as COLOR_0 does, the emissive's multiplies Ke.
     int baseColorTexture = -1, emissiveTexture = -1;
+    // occlusionTexture (linear; its red channel scales Ia Ka by 1 + strength (ao - 1)) and normalTexture
+    // (linear; tangent-space normals, xy times scale, per-fragment lighting only), at the same coordinates.
+    int occlusionTexture = -1, normalTexture = -1;
+    double occlusionStrength = 1.0, normalScale = 1.0;
     double alpha = 1.0; // baseColorFactor.a, times the base color texel's alpha
     AlphaMode alphaMode = AlphaMode::Opaque;
     double alphaCutoff = 0.5; // AlphaMode::Mask: discarded below

@@ -48,10 +48,11 @@ layout(location = 5) smooth PL_VARYING float vClipW;
 #if PL_VERTEX_LIGHTING
 // Gouraud with textures (docs/interpolation.md): the lit color in two parts, so that a base color texel
 // scales the part it multiplies (ambient and diffuse) per fragment, and the emission is added per fragment.
-layout(location = 0) PL_INTERP PL_VARYING vec3 vLitFront;      // Ia Ka + sum f I Kd max(N.L, 0), front face
+layout(location = 0) PL_INTERP PL_VARYING vec3 vLitFront;      // sum f I Kd max(N.L, 0), front face
 layout(location = 1) PL_INTERP PL_VARYING vec3 vLitBack;       // and for the back face (double-sided)
 layout(location = 2) PL_INTERP PL_VARYING vec3 vSpecularFront; // sum f I Ks lum spec
 layout(location = 7) PL_INTERP PL_VARYING vec3 vSpecularBack;
+layout(location = 8) PL_INTERP PL_VARYING vec3 vAmbient;       // Ia Ka, which an occlusion texel scales
 #else
 layout(location = 0) PL_INTERP PL_VARYING vec3 vPosition; // world position relative to the scene origin
 layout(location = 1) PL_INTERP PL_VARYING vec3 vNormal;   // world normal, renormalized per fragment
@@ -66,4 +67,6 @@ layout(location = 6) PL_INTERP PL_VARYING vec2 vTexCoord; // the material's text
 #ifndef PL_VERTEX_STAGE
 layout(set = 1, binding = PL_BINDING_BASE_COLOR_TEXTURE) uniform sampler2D baseColorTexture;
 layout(set = 1, binding = PL_BINDING_EMISSIVE_TEXTURE) uniform sampler2D emissiveTexture;
+layout(set = 1, binding = PL_BINDING_OCCLUSION_TEXTURE) uniform sampler2D occlusionTexture;
+layout(set = 1, binding = PL_BINDING_NORMAL_TEXTURE) uniform sampler2D normalTexture;
 #endif

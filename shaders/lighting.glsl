@@ -84,14 +84,17 @@ void shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks, 
     specular += scale * Ks * spec;
 }
 
-// The formula in the two parts that textures treat differently (docs/scenes.md): `lit` = Ia Ka + sum f I Kd
-// max(N.L, 0), which a base color texel multiplies as COLOR_0 does, and `specular` = sum f I Ks lum spec,
-// which it does not. color = Ke + lit + specular without textures; an unlit material's lit part is its Kd.
-void shadeParts(vec3 position, vec3 normal, vec3 vertexColor, out vec3 lit, out vec3 specularPart) {
+// The formula in the parts that textures treat differently (docs/scenes.md): `ambient` = Ia Ka, which an
+// occlusion texel scales, `lit` = sum f I Kd max(N.L, 0), both of which a base color texel multiplies as
+// COLOR_0 does, and `specular` = sum f I Ks lum spec, which it does not. color = Ke + ambient + lit + specular
+// without textures; an unlit material's lit part is its Kd.
+void shadeParts(vec3 position, vec3 normal, vec3 vertexColor, out vec3 ambientPart, out vec3 lit,
+                out vec3 specularPart) {
     rvec3 P = rvec3(position), N = rvec3(normal);
     if (!effect(PL_EFFECT_VERTEX_COLOR)) vertexColor = vec3(1.0); // exactly what COLOR_0 holds then
     rvec3 Kd = rvec3(material.diffuse.rgb * vertexColor);
     specularPart = vec3(0.0);
+    ambientPart = vec3(0.0);
     if (effect(PL_EFFECT_UNLIT) && (material.flags.x & PL_MATERIAL_UNLIT) != 0) {
         lit = vec3(Kd);
         return;
@@ -100,7 +103,8 @@ void shadeParts(vec3 position, vec3 normal, vec3 vertexColor, out vec3 lit, out 
     rvec3 toEye = rvec3(frame.camera.xyz) - P;
     real eyeDistance = length(toEye);
     rvec3 V = eyeDistance > real(0.0) ? toEye * (real(1.0) / eyeDistance) : N;
-    rvec3 diffuse = effect(PL_EFFECT_AMBIENT) ? rvec3(frame.ambient.rgb) * Ka : rvec3(0.0);
+    ambientPart = effect(PL_EFFECT_AMBIENT) ? vec3(rvec3(frame.ambient.rgb) * Ka) : vec3(0.0);
+    rvec3 diffuse = rvec3(0.0);
     rvec3 specular = rvec3(0.0);
     // The scene's light count bounds (and in specialized pipelines unrolls) the loop. A draw's light list skips
     // only lights whose every term is exactly zero for it. Without lists (few lights, or every light reaching

@@ -6,21 +6,57 @@
 layout(location = 0) out vec4 outColor;
 layout(location = 1) out uint outId; // triangle + 1; 0 is the background
 
+// The normal map's normal (docs/scenes.md, "Textures"): tangent space from the screen-space derivatives of the
+// position and the texture coordinates, T = dP/du projected off N and B = N x T, as glTF's sample viewer derives
+// it; the texel's xy scaled by the material's normalTexture.scale. Unchanged where the coordinates do not vary.
+// The derivatives and the texel are taken before any discard, where every fragment of the quad still runs.
+struct NormalMapInput {
+    vec3 dpx, dpy;
+    vec2 dux, duy;
+    vec3 texel; // in [-1, 1]
+};
+
+vec3 mappedNormal(vec3 N, NormalMapInput m) {
+    float det = m.dux.x * m.duy.y - m.duy.x * m.dux.y;
+    if (abs(det) < 1e-20) return N;
+    vec3 dPdu = (m.duy.y * m.dpx - m.dux.y * m.dpy) / det;
+    vec3 T = dPdu - N * dot(N, dPdu);
+    if (dot(T, T) < 1e-30) return N;
+    T = normalize(T);
+    vec3 B = cross(N, T);
+    vec3 t = vec3(m.texel.xy * material.maps.y, m.texel.z);
+    vec3 mapped = T * t.x + B * t.y + N * t.z;
+    float len = length(mapped);
+    return len > 1e-6 ? mapped / len : N;
+}
+
 void main() {
     // The material's textures (docs/scenes.md): the base color texel multiplies Kd and Ka as COLOR_0 does and
-    // its alpha the material's; the emissive texel multiplies Ke. Indices come from the draw's push constants.
+    // its alpha the material's; the emissive texel multiplies Ke; the occlusion texel's red scales Ia Ka.
     vec4 base = vec4(1.0);
     vec3 emissiveTexel = vec3(1.0);
+    float occlusion = 1.0;
+    vec2 uv = PL_RECEIVE(vTexCoord);
     if (effect(PL_EFFECT_TEXTURES)) {
-        vec2 uv = PL_RECEIVE(vTexCoord);
         if (material.flags.z >= 0) base = texture(baseColorTexture, uv);
         if (material.flags.w >= 0) emissiveTexel = texture(emissiveTexture, uv).rgb;
     }
+    if (effect(PL_EFFECT_OCCLUSION_MAP) && material.maps.x > 0.0)
+        occlusion = 1.0 + material.maps.x * (texture(occlusionTexture, uv).r - 1.0);
+#if !PL_VERTEX_LIGHTING
+    vec3 position = PL_RECEIVE(vPosition);
+    NormalMapInput normalMap;
+    if (effect(PL_EFFECT_NORMAL_MAP) && material.maps.z > 0.0)
+        normalMap = NormalMapInput(dFdx(position), dFdy(position), dFdx(uv), dFdy(uv),
+                                   texture(normalTexture, uv).xyz * 2.0 - 1.0);
+#endif
     float alpha = material.diffuse.w * base.a;
     if (effect(PL_EFFECT_ALPHA_MASK) && (material.flags.x & PL_MATERIAL_MASK) != 0 && alpha < material.emissive.w)
         discard;
-    vec3 lit, specular;
+    vec3 ambient, lit, specular;
 #if PL_VERTEX_LIGHTING
+    // Gouraud: the lighting came from the vertices; a normal map, which needs a normal per fragment, is not used.
+    ambient = PL_RECEIVE(vAmbient);
     lit = PL_RECEIVE(gl_FrontFacing ? vLitFront : vLitBack);
     specular = PL_RECEIVE(gl_FrontFacing ? vSpecularFront : vSpecularBack);
 #else
@@ -31,11 +67,12 @@ void main() {
     vec3 N = effect(PL_EFFECT_NORMAL_FALLBACK) && len < 1e-6 ? vFaceNormal : normal * (1.0 / len);
     // Only double-sided materials reach here: single-sided back faces are culled.
     if (effect(PL_EFFECT_DOUBLE_SIDED) && !gl_FrontFacing) N = -N;
-    shadeParts(PL_RECEIVE(vPosition), N, PL_RECEIVE(vColor), lit, specular);
+    if (effect(PL_EFFECT_NORMAL_MAP) && material.maps.z > 0.0) N = mappedNormal(N, normalMap);
+    shadeParts(position, N, PL_RECEIVE(vColor), ambient, lit, specular);
 #endif
     // precise: no fused multiply-add here, so that pipelines that fold a switched-off term (emission 0, texel 1)
     // and the uber pipeline round this sum alike (tests/test_specialization.cpp).
-    precise vec3 color = emission() * emissiveTexel + base.rgb * lit + specular;
+    precise vec3 color = emission() * emissiveTexel + base.rgb * (occlusion * ambient + lit) + specular;
     if (any(isnan(color)) || any(isinf(color))) atomicAdd(diagnostics.counts.x, 1);
     // Blended materials (drawn by the blend pipeline) carry their alpha; everything else is opaque.
     float coverage = (material.flags.x & PL_MATERIAL_BLEND) != 0 ? alpha : 1.0;

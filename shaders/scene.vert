@@ -22,12 +22,13 @@ void main() {
     vTexCoord = PL_SEND(inTexCoord);
 #if PL_VERTEX_LIGHTING
     vec3 N = length(inNormal) < 1e-6 ? inFaceNormal : normalize(inNormal);
-    vec3 lit, specular;
-    shadeParts(inPosition, N, inColor, lit, specular);
+    vec3 ambient, lit, specular;
+    shadeParts(inPosition, N, inColor, ambient, lit, specular);
+    vAmbient = PL_SEND(ambient);
     vLitFront = PL_SEND(lit);
     vSpecularFront = PL_SEND(specular);
     bool twoSided = effect(PL_EFFECT_DOUBLE_SIDED) && (material.flags.x & PL_MATERIAL_DOUBLE_SIDED) != 0;
-    if (twoSided) shadeParts(inPosition, -N, inColor, lit, specular);
+    if (twoSided) shadeParts(inPosition, -N, inColor, ambient, lit, specular);
     vLitBack = PL_SEND(lit);
     vSpecularBack = PL_SEND(specular);
 #else

@@ -33,6 +33,8 @@ using mat4 = glm::mat4;
 // (An array indexed by the draw would need shaderSampledImageArrayDynamicIndexing, which lavapipe lacks.)
 #define PL_BINDING_BASE_COLOR_TEXTURE 0
 #define PL_BINDING_EMISSIVE_TEXTURE 1
+#define PL_BINDING_OCCLUSION_TEXTURE 2
+#define PL_BINDING_NORMAL_TEXTURE 3
 
 // Specialization constant ids, in the order of the host's specialization list (engine/pipelines.cpp).
 #define PL_CONSTANT_SPECIALIZED 0
@@ -65,7 +67,9 @@ using mat4 = glm::mat4;
 #define PL_EFFECT_NORMAL_FALLBACK 8192   // some interpolated normal can vanish: the face normal stands in
 #define PL_EFFECT_TEXTURES 16384         // some material has a base color or emissive texture
 #define PL_EFFECT_ALPHA_MASK 32768       // some material is alphaMode MASK: fragments below the cutoff go
-#define PL_EFFECT_ALL 65535
+#define PL_EFFECT_OCCLUSION_MAP 65536    // some material has an occlusionTexture (it scales the ambient term)
+#define PL_EFFECT_NORMAL_MAP 131072      // some material has a normalTexture (per-fragment lighting only)
+#define PL_EFFECT_ALL 262143
 
 // Material flags (MaterialPush.flags.x).
 #define PL_MATERIAL_UNLIT 1
@@ -100,6 +104,7 @@ struct MaterialPush {
     vec4 specular;  // rgb: Ks; w: shininess n
     ivec4 flags;    // x: PL_MATERIAL_* bits, y: where this draw's light list starts in LightListBlock,
                     // z: base color texture, w: emissive texture (the scene's index, -1: none; set 1 binds it)
+    vec4 maps;      // x: occlusion strength (0: no occlusion map), y: normal scale, z: 1 with a normal map
 };
 
 #ifdef __cplusplus

@@ -42,6 +42,7 @@ TEST(Layout, HostStructsMatchGlslOffsetsByReflection) {
             {"material.diffuse", offsetof(gpu::MaterialPush, diffuse)},
             {"material.specular", offsetof(gpu::MaterialPush, specular)},
             {"material.flags", offsetof(gpu::MaterialPush, flags)},
+            {"material.maps", offsetof(gpu::MaterialPush, maps)},
             {"lights[0].position", offsetof(gpu::LightData, position)},
             {"lights[0].direction", offsetof(gpu::LightData, direction)},
             {"lights[0].intensity", offsetof(gpu::LightData, intensity)},
@@ -72,7 +73,9 @@ TEST(Layout, DescriptorBindingsMatchTheShadersByReflection) {
                                                     {"LightListBlock", PL_BINDING_LIGHT_LISTS},
                                                     {"DiagnosticsBlock", PL_BINDING_DIAGNOSTICS}};
     const std::map<std::string, uint32_t> samplers = {{"baseColorTexture", PL_BINDING_BASE_COLOR_TEXTURE},
-                                                      {"emissiveTexture", PL_BINDING_EMISSIVE_TEXTURE}};
+                                                      {"emissiveTexture", PL_BINDING_EMISSIVE_TEXTURE},
+                                                      {"occlusionTexture", PL_BINDING_OCCLUSION_TEXTURE},
+                                                      {"normalTexture", PL_BINDING_NORMAL_TEXTURE}};
     for (auto [stage, lighting] : {std::pair{ShaderStage::Vertex, Lighting::Vertex},
                                    std::pair{ShaderStage::Fragment, Lighting::Fragment}}) {
         ReflectedInterface in =

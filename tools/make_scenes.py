@@ -82,7 +82,7 @@ class Gltf:
         return len(self.doc["textures"]) - 1
 
     def material(self, name, kd=None, phong=None, unlit=False, double_sided=False, texture=None, alpha=None,
-                 alpha_mode=None, emissive_texture=None):
+                 alpha_mode=None, emissive_texture=None, occlusion=None, normal=None):
         m = {"name": name}
         if kd is not None or texture is not None:
             m["pbrMetallicRoughness"] = {"baseColorFactor": list(kd or (1, 1, 1)) + [1.0 if alpha is None else alpha],
@@ -94,6 +94,10 @@ class Gltf:
             m["emissiveFactor"] = [1.0, 1.0, 1.0]
         if alpha_mode:
             m["alphaMode"] = alpha_mode
+        if occlusion is not None:
+            m["occlusionTexture"] = {"index": occlusion[0], "strength": occlusion[1]}
+        if normal is not None:
+            m["normalTexture"] = {"index": normal[0], "scale": normal[1]}
         if phong:
             m["extras"] = {"phong": phong}
         if unlit:
@@ -328,7 +332,8 @@ def _quad(g, material, corner, right, up, uv0=(0, 0), uv1=(1, 1)):
 def textured():
     """Textures, all magnified so that both renderers read level 0 alone: a repeated checker, a clamped 4x4
     tile under a linear filter, a nearest-filtered one, a masked grid with holes, a half-transparent blended
-    pane in front of them, and an emissive texture. Lit by a point and a directional light."""
+    pane in front of them, an emissive texture, an occlusion map and a normal map (ridges). Lit by a point and a
+    directional light."""
     g = Gltf()
     def pattern(w, h, f):
         return [c for y in range(h) for x in range(w) for c in f(x, y)]
@@ -350,6 +355,17 @@ def textured():
     m_glow = g.material("glow", kd=(0.3, 0.3, 0.3), emissive_texture=glow,
                         phong={"diffuse": [0.3, 0.3, 0.3], "ambient": [0.3, 0.3, 0.3], "specular": [0.2] * 3,
                                "shininess": 10, "emissive": [1, 1, 1]})
+    # Ridges: normals tilted +-30 degrees about the tangent's axis in stripes, encoded as (n + 1) / 2.
+    tilt = (-1, 0, 1, 0)
+    bumps = g.texture(8, 8, pattern(8, 8, lambda x, y: (int(round((tilt[x % 4] * 0.5 + 1) * 127.5)), 128,
+                                                         int(round((0.866 if tilt[x % 4] else 1.0) * 127.5 + 127.5)),
+                                                         255)),
+                      mag=9728, min_=9984)  # nearest: see docs/scenes.md on normal maps and filter weights
+    shade = g.texture(4, 4, pattern(4, 4, lambda x, y: (60 * y + 60, 0, 0, 255)))
+    m_bumps = g.material("ridges", normal=(bumps, 1.0), occlusion=(shade, 0.8),
+                         phong={"diffuse": [0.8, 0.8, 0.8], "ambient": [0.8, 0.8, 0.8], "specular": [0.6] * 3,
+                                "shininess": 30})
+    g.node("ridges", _quad(g, m_bumps, (1.9, 0.3, -1.1), (0.9, 0, 0), (0, 1.4, 0)))
     g.node("checker wall", _quad(g, m_checker, (-2, 0, -1), (2, 0, 0), (0, 2, 0), (0, 0), (2, 2)))
     g.node("clamped", _quad(g, m_clamped, (0.2, 0, -1), (1.6, 0, 0), (0, 1.6, 0), (-0.25, -0.25), (1.25, 1.25)))
     g.node("nearest", _quad(g, m_nearest, (0.2, 1.8, -1), (1.0, 0, 0), (0, 1.0, 0)))
