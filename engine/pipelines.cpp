@@ -126,8 +126,9 @@ void createDescriptorPool(Renderer& r, uint32_t frameSets, uint32_t materialSets
     std::vector<VkDescriptorPoolSize> sizes;
     for (const SetBinding& b : kSetBindings)
         sizes.push_back({b.type, b.count * frameSets});
-    for (const SetBinding& b : kMaterialSetBindings)
-        sizes.push_back({b.type, b.count * materialSets});
+    if (materialSets > 0) // a scene without materials (render --out-dir's library) has no set 1
+        for (const SetBinding& b : kMaterialSetBindings)
+            sizes.push_back({b.type, b.count * materialSets});
     VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     poolInfo.maxSets = frameSets + materialSets;
     poolInfo.poolSizeCount = uint32_t(sizes.size());
@@ -323,7 +324,7 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
     vkDestroyShaderModule(ctx.device, modules[0], nullptr);
     vkDestroyShaderModule(ctx.device, modules[1], nullptr);
     vkCheck(result, "vkCreateGraphicsPipelines");
-    r.pipelineCacheDirty = true;
+    (r.library ? r.library->pipelineCacheDirty : r.pipelineCacheDirty) = true;
     return pipeline;
 }
 
@@ -342,7 +343,8 @@ ShaderKey shaderKey(const Renderer& r, const Renderer::PipelineKey& key, ShaderS
 }
 
 VkPipeline pipelineFor(Renderer& r, const Renderer::PipelineKey& key) {
-    if (auto it = r.pipelines.find(key); it != r.pipelines.end()) return it->second;
+    Renderer& owner = r.library ? *r.library : r; // a borrowing renderer builds into its library
+    if (auto it = owner.pipelines.find(key); it != owner.pipelines.end()) return it->second;
     if ((key.precision == Precision::Float16 && !r.ctx->shaderFloat16) ||
         (key.precision == Precision::Float64 && !r.ctx->shaderFloat64))
         throw Error(std::string(r.ctx->properties.deviceName) + " has no " + name(key.precision) +
@@ -360,14 +362,14 @@ VkPipeline pipelineFor(Renderer& r, const Renderer::PipelineKey& key) {
     };
     std::vector<uint32_t> vs = spirv(ShaderStage::Vertex), fs = spirv(ShaderStage::Fragment);
     VkPipeline p = buildPipeline(r, vs, fs, key);
-    r.pipelines[key] = p;
+    owner.pipelines[key] = p;
     // A scene with blended draws gets each opaque pipeline's blending twin with it.
     if (!key.blend && std::any_of(r.draws.begin(), r.draws.end(), [](const auto& d) { return d.blend; })) {
         Renderer::PipelineKey twin = key;
         twin.blend = true;
         VkPipeline b = buildPipeline(r, vs, fs, twin);
-        r.pipelines[twin] = b;
-        r.blendTwin[p] = b;
+        owner.pipelines[twin] = b;
+        owner.blendTwin[p] = b;
     }
     return p;
 }

@@ -175,7 +175,15 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     updateMaterials(r, scene);
 
     r.textures = uploadTextures(ctx, scene);
-    createLayouts(r);
+    r.library = options.library;
+    if (r.library) {
+        r.setLayout = r.library->setLayout;
+        r.materialSetLayout = r.library->materialSetLayout;
+        r.pipelineLayout = r.library->pipelineLayout;
+        r.pipelineCache = r.library->pipelineCache;
+    } else {
+        createLayouts(r);
+    }
     const uint32_t frames = std::max(1u, options.framesInFlight);
     createDescriptorPool(r, frames, uint32_t(scene.materials.size()));
     createMaterialSets(r, scene);
@@ -197,22 +205,24 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
         writeBufferBinding(r, f.set, PL_BINDING_LIGHT_LISTS, f.lightLists, listBytes);
         writeBufferBinding(r, f.set, PL_BINDING_DIAGNOSTICS, f.diagnostics, sizeof(gpu::DiagnosticsData));
     }
-    openPipelineCache(r, options.pipelineCachePath);
+    if (!r.library) openPipelineCache(r, options.pipelineCachePath);
 }
 
 void destroyRenderer(Renderer& r) {
     if (!r.ctx) return;
     Context& ctx = *r.ctx;
     vkDeviceWaitIdle(ctx.device);
-    savePipelineCache(r);
-    for (auto& [key, p] : r.pipelines)
-        vkDestroyPipeline(ctx.device, p, nullptr);
-    r.pipelines.clear();
-    if (r.pipelineCache) vkDestroyPipelineCache(ctx.device, r.pipelineCache, nullptr);
     if (r.descriptorPool) vkDestroyDescriptorPool(ctx.device, r.descriptorPool, nullptr);
-    if (r.pipelineLayout) vkDestroyPipelineLayout(ctx.device, r.pipelineLayout, nullptr);
-    if (r.setLayout) vkDestroyDescriptorSetLayout(ctx.device, r.setLayout, nullptr);
-    if (r.materialSetLayout) vkDestroyDescriptorSetLayout(ctx.device, r.materialSetLayout, nullptr);
+    if (!r.library) { // the borrowed ones belong to the library
+        savePipelineCache(r);
+        for (auto& [key, p] : r.pipelines)
+            vkDestroyPipeline(ctx.device, p, nullptr);
+        r.pipelines.clear();
+        if (r.pipelineCache) vkDestroyPipelineCache(ctx.device, r.pipelineCache, nullptr);
+        if (r.pipelineLayout) vkDestroyPipelineLayout(ctx.device, r.pipelineLayout, nullptr);
+        if (r.setLayout) vkDestroyDescriptorSetLayout(ctx.device, r.setLayout, nullptr);
+        if (r.materialSetLayout) vkDestroyDescriptorSetLayout(ctx.device, r.materialSetLayout, nullptr);
+    }
     destroyBuffer(ctx, r.vertices);
     destroyBuffer(ctx, r.sharedVertices);
     destroyBuffer(ctx, r.indices);
@@ -444,8 +454,9 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
     for (uint32_t index : r.drawOrder) {
         const Renderer::DrawCall& d = r.draws[index];
         if (d.blend) {
-            auto twin = r.blendTwin.find(pipeline);
-            if (twin != r.blendTwin.end() && twin->second != pipeline) {
+            const auto& twins = r.library ? r.library->blendTwin : r.blendTwin;
+            auto twin = twins.find(pipeline);
+            if (twin != twins.end() && twin->second != pipeline) {
                 pipeline = twin->second; // the blended draws come last: switched once
                 vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
             }

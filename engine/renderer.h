@@ -32,6 +32,10 @@ struct RendererOptions {
     // the test that proves both give the same pixels.
     bool indexedDisplay = true;
     NoPerspectivePath noperspective = NoPerspectivePath::Auto;
+    // Borrow the layouts, the pipeline cache and the pipelines of another renderer made with the same
+    // options, which must outlive this one: `render --out-dir` draws many scenes with the pipelines built
+    // once.
+    struct Renderer* library = nullptr;
 };
 
 // The targets one frame renders into. Analysis targets (headless output, tests, accuracy): linear RGBA32F
@@ -104,6 +108,7 @@ struct Renderer {
     GpuTextures textures;
     // Each opaque pipeline's twin for blended draws (same variant, blending on, no depth or id writes).
     std::map<VkPipeline, VkPipeline> blendTwin;
+    Renderer* library = nullptr;  // RendererOptions::library: whose layouts, cache and pipelines these are
     std::vector<Bounds> bounds;   // per draw, for its light list
     uint32_t geometryEffects = 0; // PL_EFFECT_* of the meshes, taken once (effects.h)
     bool lightLists = true;

@@ -80,6 +80,34 @@ TEST(Cli, AFrameWithNaNIsAnErrorAndNothingIsWritten) {
     EXPECT_TRUE(std::filesystem::exists(png));
 }
 
+// Many scenes in one process: each written as DIR/<scene>.png (and .pfm), equal to its own `render`; a bad
+// one fails alone with its line, and the status is 1 at the end.
+TEST(Cli, RenderOutDirWritesEverySceneAndFailsTheBadOneAlone) {
+    auto dir = test::tempDir("cli-out-dir");
+    auto out = dir / "frames";
+    std::filesystem::create_directories(out);
+    test::writeFile(dir / "broken.gltf", "{ not json");
+    std::string lab = q(test::sourcePath("scenes/lab08.gltf")),
+                tri = q(test::sourcePath("scenes/triangle.gltf"));
+    auto r = test::runPhonglab("render " + lab + " " + q(dir / "broken.gltf") + " " + tri +
+                                   " --size 64x48 --out-dir " + q(out) + " --float",
+                               dir);
+    EXPECT_EQ(r.status, 1);
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("broken.gltf: JSON: is not valid JSON"), std::string::npos) << r.err;
+    EXPECT_EQ(r.out, (out / "lab08.png").string() + "\n" + (out / "triangle.png").string() + "\n");
+    for (const char* f : {"lab08.png", "lab08.pfm", "triangle.png", "triangle.pfm"})
+        EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+    EXPECT_FALSE(std::filesystem::exists(out / "broken.png"));
+    auto single = dir / "single.png";
+    ASSERT_EQ(test::runPhonglab("render " + lab + " --size 64x48 --out " + q(single), dir).status, 0);
+    EXPECT_EQ(test::readFile(single), test::readFile(out / "lab08.png"))
+        << "one process for many changes no pixel";
+    // Two scenes that would write the same file are bad usage, before anything is rendered.
+    auto twice = test::runPhonglab("render " + lab + " " + lab + " --out-dir " + q(out), dir);
+    EXPECT_EQ(twice.status, 2) << twice.err;
+}
+
 TEST(Cli, EveryRejectedSceneFailsWithOneLineAndWritesNothing) {
     auto dir = test::tempDir("cli-reject");
     for (const test::BadScene& bad : test::badScenes()) {

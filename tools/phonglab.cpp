@@ -265,15 +265,91 @@ const std::vector<std::string> kFrameValued = {
 const std::vector<std::string> kFrameFlags = {"--validation", "--srgb", "--no-default-lights",
                                               "--toggle-spot"};
 
+// render SCENE... --out-dir DIR [--float]: one Vulkan start for many scenes. Each scene is loaded, drawn and
+// written on its own; one that fails prints its one line and the rest go on; exit 1 at the end if any failed.
+int renderMany(int argc, char** argv) {
+    std::vector<std::string> valued, flags = kFrameFlags;
+    for (const std::string& v : kFrameValued)
+        if (v != "--float" && v != "--out") valued.push_back(v);
+    valued.push_back("--out-dir");
+    flags.push_back("--float"); // a flag here: DIR/<scene>.pfm beside each PNG
+    Args a = parse(argc, argv, valued, flags);
+    if (a.positional.empty()) throw Usage("--out-dir needs at least one SCENE");
+    const std::filesystem::path dir = a.get("--out-dir");
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) throw pl::Error(dir.string() + ": is not a folder");
+    std::map<std::string, std::string> named; // output name -> the scene that took it
+    for (const std::string& path : a.positional) {
+        std::string stem = std::filesystem::path(path).stem().string();
+        if (named.count(stem))
+            throw Usage("'" + path + "' and '" + named[stem] + "' would both write " + stem + ".png");
+        named[stem] = path;
+    }
+    pl::FrameSettings settings = frameSettings(a);
+    pl::LoadOptions lo = loadOptions(a);
+    pl::RendererOptions ro;
+    ro.noperspective = noperspectivePath(a);
+    pl::Context ctx;
+    pl::createContext(ctx, contextOptions(a));
+    // The layouts, pipeline cache and pipelines, built once and shared by every scene's renderer.
+    pl::Renderer library;
+    pl::createRenderer(library, ctx, pl::Scene{}, ro);
+    ro.library = &library;
+    int failed = 0;
+    for (const std::string& path : a.positional) {
+        pl::Renderer renderer;
+        try {
+            pl::Scene scene = pl::loadScene(path, lo);
+            for (const std::string& w : scene.warnings)
+                std::fprintf(stderr, "phonglab: warning: %s\n", w.c_str());
+            pl::createRenderer(renderer, ctx, scene, ro);
+            pl::GpuFrame frame = pl::renderFrame(renderer, scene, settings);
+            pl::destroyRenderer(renderer);
+            const std::string stem = std::filesystem::path(path).stem().string();
+            pl::requireFinite(frame.color, path);
+            pl::exposeImage(
+                frame.color, frame.ids,
+                pl::exposureScale({settings.autoExposure, settings.exposureEv}, frame.color, frame.ids));
+            std::vector<pl::OutputFile> outputs{
+                {(dir / (stem + ".png")).string(), pl::encodePng(frame.color, a.flag("--srgb"))}};
+            if (a.flag("--float"))
+                outputs.push_back({(dir / (stem + ".pfm")).string(), pl::encodePfm(frame.color)});
+            pl::writeFilesAtomically(outputs);
+            std::printf("%s\n", outputs.front().path.c_str());
+        } catch (const pl::Error& e) {
+            pl::destroyRenderer(renderer);
+            std::fprintf(stderr, "phonglab: %s\n", e.what());
+            ++failed;
+        } catch (const std::bad_alloc&) {
+            pl::destroyRenderer(renderer);
+            std::fprintf(stderr, "phonglab: %s: out of memory\n", path.c_str());
+            ++failed;
+        }
+    }
+    pl::destroyRenderer(library);
+    pl::destroyContext(ctx);
+    pl::checkValidation(ctx);
+    return failed ? 1 : 0;
+}
+
 int cmdRender(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
-        std::printf("usage: phonglab render SCENE --out F.png [--float F.pfm] [options]\n\n"
-                    "Renders SCENE headless on a Vulkan device and writes the frame.\n\n"
-                    "  --out F.png                8-bit RGBA, round(clamp(c,0,1)*255)\n"
-                    "  --float F.pfm              the unclamped linear color, little-endian PFM\n%s%s",
-                    kFrameOptions, kDeviceOptions);
+        std::printf(
+            "usage: phonglab render SCENE --out F.png [--float F.pfm] [options]\n"
+            "       phonglab render SCENE... --out-dir DIR [--float] [options]\n\n"
+            "Renders SCENE headless on a Vulkan device and writes the frame. With --out-dir, renders\n"
+            "every SCENE in one process (one Vulkan start) into DIR/<scene name>.png (and .pfm with\n"
+            "--float); a scene that fails prints its error and the others are still written; the exit\n"
+            "status is 1 if any failed.\n\n"
+            "  --out F.png                8-bit RGBA, round(clamp(c,0,1)*255)\n"
+            "  --float F.pfm              the unclamped linear color, little-endian PFM\n"
+            "  --out-dir DIR              many scenes, one file each, named after the scene\n%s%s",
+            kFrameOptions, kDeviceOptions);
         return 0;
     }
+    for (int i = 0; i < argc; ++i)
+        if (std::string(argv[i]) == "--out-dir" || std::string(argv[i]).rfind("--out-dir=", 0) == 0)
+            return renderMany(argc, argv);
     Args a = parse(argc, argv, kFrameValued, kFrameFlags);
     if (!a.has("--out") && !a.has("--float")) throw Usage("needs --out F.png or --float F.pfm");
     pl::FrameSettings settings = frameSettings(a);
