@@ -85,6 +85,12 @@ struct Viewer {
     bool imguiReady = false;
     bool framebufferResized = false;
     double cpuMs = 0, gpuMs = 0, fps = 0;
+    // Where a frame's time goes (docs/viewer.md, "Frame pacing"): on the device, the scene pass, the blit to
+    // the swapchain image and the overlay pass (timestamps of the slot's previous frame); on the host, the
+    // wait for the slot's fence, the acquire, recording and submitting (cpuMs), and the present call.
+    struct Breakdown {
+        double scene = 0, blit = 0, overlay = 0, wait = 0, acquire = 0, present = 0;
+    } times;
     double lastCursorX = 0, lastCursorY = 0;
 };
 
@@ -456,6 +462,9 @@ void drawOverlay(Viewer& v) {
         ImGui::Begin("phonglab", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
         ImGui::Text("%s", v.ctx.properties.deviceName);
         ImGui::Text("CPU %.2f ms  GPU %.2f ms  %.1f fps", v.cpuMs, v.gpuMs, v.fps);
+        ImGui::Text("GPU scene %.2f blit %.2f overlay %.2f | CPU wait %.2f acquire %.2f present %.2f ms",
+                    v.times.scene, v.times.blit, v.times.overlay, v.times.wait, v.times.acquire,
+                    v.times.present);
         ImGui::Text("interp %s%s | lighting %s | specular %s | %s pipeline", name(v.variant.interp),
                     v.compare ? " (compare)" : "", name(v.variant.lighting), name(v.variant.specular),
                     v.options.uber ? "uber" : "specialized");
@@ -583,19 +592,31 @@ void reportNonFinite(Viewer& v, uint32_t slotIndex) {
 
 bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     FrameSlot& slot = v.slots[slotIndex];
-    auto cpuStart = std::chrono::steady_clock::now();
+    using Clock = std::chrono::steady_clock;
+    auto since = [](Clock::time_point t) {
+        return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+    };
+    auto waitStart = Clock::now();
     PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.fence, VK_TRUE, UINT64_MAX));
+    v.times.wait = since(waitStart);
+    auto cpuStart = Clock::now();
     reportNonFinite(v, slotIndex);
     if (slot.timestampsWritten) {
-        uint64_t ticks[2];
-        if (vkGetQueryPoolResults(v.ctx.device, slot.timestamps, 0, 2, sizeof ticks, ticks, sizeof(uint64_t),
-                                  VK_QUERY_RESULT_64_BIT) == VK_SUCCESS)
-            v.gpuMs = double(ticks[1] - ticks[0]) * v.ctx.properties.limits.timestampPeriod * 1e-6;
+        uint64_t ticks[4];
+        if (vkGetQueryPoolResults(v.ctx.device, slot.timestamps, 0, 4, sizeof ticks, ticks, sizeof(uint64_t),
+                                  VK_QUERY_RESULT_64_BIT) == VK_SUCCESS) {
+            const double ms = v.ctx.properties.limits.timestampPeriod * 1e-6;
+            v.gpuMs = v.times.scene = double(ticks[1] - ticks[0]) * ms;
+            v.times.blit = double(ticks[2] - ticks[1]) * ms;
+            v.times.overlay = double(ticks[3] - ticks[2]) * ms;
+        }
     }
 
     uint32_t imageIndex = 0;
+    auto acquireStart = Clock::now();
     VkResult acquired = vkAcquireNextImageKHR(v.ctx.device, v.swapchain.swapchain, UINT64_MAX,
                                               slot.imageAvailable, VK_NULL_HANDLE, &imageIndex);
+    v.times.acquire = since(acquireStart);
     if (acquired == VK_ERROR_OUT_OF_DATE_KHR) return recreateSwapchain(v), false;
     if (acquired != VK_SUBOPTIMAL_KHR) vkCheck(acquired, "vkAcquireNextImageKHR");
     PL_VK(vkResetFences(v.ctx.device, 1, &slot.fence));
@@ -635,7 +656,7 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     PL_VK(vkBeginCommandBuffer(cmd, &begin));
-    vkCmdResetQueryPool(cmd, slot.timestamps, 0, 2);
+    vkCmdResetQueryPool(cmd, slot.timestamps, 0, 4);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.timestamps, 0);
     for (uint32_t p = 0; p < panels; ++p)
         recordScene(v.renderer, cmd, slot.targets[p], settings, pipelines[p], slotIndex);
@@ -663,6 +684,7 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
                        VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
         if (screenshot) recordReadback(cmd, slot.targets[p], false);
     }
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, slot.timestamps, 2);
     imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT,
                  VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
@@ -674,6 +696,7 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     vkCmdBeginRenderPass(cmd, &pass, VK_SUBPASS_CONTENTS_INLINE);
     ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
     vkCmdEndRenderPass(cmd);
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, slot.timestamps, 3);
     PL_VK(vkEndCommandBuffer(cmd));
 
     VkSemaphore finished = v.swapchain.renderFinished[imageIndex];
@@ -689,7 +712,7 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     submit.pSignalSemaphores = &finished;
     PL_VK(vkQueueSubmit(v.ctx.queue, 1, &submit, slot.fence));
     slot.timestampsWritten = true;
-    v.cpuMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpuStart).count();
+    v.cpuMs = since(cpuStart);
 
     VkPresentInfoKHR present{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
     present.waitSemaphoreCount = 1;
@@ -697,7 +720,9 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     present.swapchainCount = 1;
     present.pSwapchains = &v.swapchain.swapchain;
     present.pImageIndices = &imageIndex;
+    auto presentStart = Clock::now();
     VkResult presented = vkQueuePresentKHR(v.ctx.queue, &present);
+    v.times.present = since(presentStart);
 
     if (screenshot) {
         PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.fence, VK_TRUE, UINT64_MAX));
@@ -815,7 +840,7 @@ int runViewer(const ViewerOptions& options) {
             PL_VK(vkCreateSemaphore(v.ctx.device, &sem, nullptr, &s.imageAvailable));
             VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
             q.queryType = VK_QUERY_TYPE_TIMESTAMP;
-            q.queryCount = 2;
+            q.queryCount = 4;
             PL_VK(vkCreateQueryPool(v.ctx.device, &q, nullptr, &s.timestamps));
         }
         while (!recreateSwapchain(v))
@@ -826,6 +851,7 @@ int runViewer(const ViewerOptions& options) {
         uint32_t slot = 0;
         auto last = std::chrono::steady_clock::now(), start = last;
         std::vector<double> cpuTimes, gpuTimes;
+        std::vector<Viewer::Breakdown> breakdowns;
         while (!glfwWindowShouldClose(v.window)) {
             glfwPollEvents();
             auto now = std::chrono::steady_clock::now();
@@ -842,6 +868,7 @@ int runViewer(const ViewerOptions& options) {
             bool lastFrame = options.frames > 0 && frames + 1 >= options.frames;
             if (!drawFrame(v, slot, lastFrame)) continue;
             cpuTimes.push_back(v.cpuMs);
+            breakdowns.push_back(v.times);
             if (frames >= int(kFramesInFlight)) gpuTimes.push_back(v.gpuMs); // the slot's previous frame
             slot = (slot + 1) % kFramesInFlight;
             if (++frames >= options.frames && options.frames > 0) break;
@@ -858,6 +885,20 @@ int runViewer(const ViewerOptions& options) {
                          "(medians)\n",
                          frames, v.swapchain.extent.width, v.swapchain.extent.height, seconds,
                          frames / seconds, median(cpuTimes), median(gpuTimes));
+            auto part = [&](double Viewer::Breakdown::*field) {
+                std::vector<double> x;
+                for (size_t i = kFramesInFlight; i < breakdowns.size(); ++i)
+                    x.push_back(breakdowns[i].*field);
+                return median(x);
+            };
+            std::fprintf(
+                stderr,
+                "phonglab: view: per frame (medians): GPU scene %.2f, blit %.2f, overlay %.2f ms; CPU wait "
+                "%.2f, acquire %.2f, record and submit %.2f, present %.2f ms; frame %.2f ms\n",
+                part(&Viewer::Breakdown::scene), part(&Viewer::Breakdown::blit),
+                part(&Viewer::Breakdown::overlay), part(&Viewer::Breakdown::wait),
+                part(&Viewer::Breakdown::acquire), median(cpuTimes), part(&Viewer::Breakdown::present),
+                1000.0 * seconds / frames);
         }
     } catch (...) {
         destroyViewer(v);
