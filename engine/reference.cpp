@@ -370,7 +370,17 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
     // The normal map's normal, as the shader derives it (docs/scenes.md): T = dP/du from the position's and
     // the coordinates' differences across the pixel's quad (the same for any two pixels of a flat triangle),
     // projected off N, B = N x T, the texel's xy scaled.
-    auto mappedNormal = [&](uint32_t t, uint32_t x, uint32_t y, dvec3 N, dvec3 texel, double scale) {
+    auto mappedNormal = [&](uint32_t t, uint32_t x, uint32_t y, dvec3 N, dvec3 texel, double scale,
+                            const glm::dvec4& tangent) {
+        if (glm::dot(dvec3(tangent), dvec3(tangent)) > 1e-12) { // the file's TANGENT, interpolated
+            dvec3 T = dvec3(tangent) - N * glm::dot(N, dvec3(tangent));
+            if (glm::dot(T, T) < 1e-30) return N;
+            T = glm::normalize(T);
+            dvec3 B = glm::cross(N, T) * (tangent.w < 0 ? -1.0 : 1.0);
+            dvec3 mapped = T * (texel.x * scale) + B * (texel.y * scale) + N * texel.z;
+            double len = glm::length(mapped);
+            return len > 1e-6 ? mapped / len : N;
+        }
         const double x0 = double(x & ~1u) + 0.5, y0 = double(y & ~1u) + 0.5, px = x + 0.5, py = y + 0.5;
         auto posAt = [&](const dvec3& w) {
             return w[0] * scene.positions[3 * t] + w[1] * scene.positions[3 * t + 1] +
@@ -455,7 +465,11 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
             double len = glm::length(n);
             dvec3 N = len < 1e-6 ? scene.faceNormals[t] : n / len;
             if (back) N = -N; // only double-sided materials get here
-            if (normalMapped) N = mappedNormal(t, x, y, N, normalTexel, m.normalScale);
+            const glm::dvec4 tangent = scene.tangents.empty()
+                                           ? glm::dvec4(0.0)
+                                           : w[0] * scene.tangents[3 * t] + w[1] * scene.tangents[3 * t + 1] +
+                                                 w[2] * scene.tangents[3 * t + 2];
+            if (normalMapped) N = mappedNormal(t, x, y, N, normalTexel, m.normalScale, tangent);
             parts = shadeReferenceParts(scene, m,
                                         {P, N, cam.position, mix3([&](size_t v) { return scene.colors[v]; })},
                                         variant.specular);

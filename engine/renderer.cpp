@@ -155,10 +155,12 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
         glm::dvec3 p = scene.positions[i] - r.origin;
         const glm::dvec3 &n = scene.normals[i], &c = scene.colors[i], &f = scene.faceNormals[i / 3];
         const glm::dvec2 uv = scene.texCoords.empty() ? glm::dvec2(0.0) : scene.texCoords[i];
+        const glm::dvec4 t = scene.tangents.empty() ? glm::dvec4(0.0) : scene.tangents[i];
         vertices[i] = {{float(p.x), float(p.y), float(p.z)},
                        {float(n.x), float(n.y), float(n.z)},
                        {float(c.x), float(c.y), float(c.z)},
                        {float(uv.x), float(uv.y)},
+                       {float(t.x), float(t.y), float(t.z), float(t.w)},
                        {float(f.x), float(f.y), float(f.z)}};
     }
     r.vertices =

@@ -576,6 +576,17 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
     }
     // Scene::texCoords holds one per vertex once any draw has textures (zeros for the draws without).
     const bool keepTexCoords = uv.set >= 0 || !scene.texCoords.empty();
+    std::vector<double> tg;
+    if (auto it = prim.attributes.find("TANGENT"); it != prim.attributes.end() && uv.set >= 0) {
+        tg = readAccessor(c, m, it->second, 4, element + ".attributes.TANGENT");
+        if (tg.size() / 4 != vertexCount)
+            c.fail(element + ".attributes.TANGENT", "count differs from POSITION");
+        for (double v : tg)
+            if (!std::isfinite(v))
+                c.fail(element + ".attributes.TANGENT", "holds a value that is not finite");
+        if (scene.tangents.size() < scene.positions.size()) scene.tangents.resize(scene.positions.size());
+    }
+    const bool keepTangents = !tg.empty() || !scene.tangents.empty();
     // The budget is checked from the accessors' counts, before any triangle is made.
     const size_t corners = prim.indices >= 0 && size_t(prim.indices) < m.accessors.size()
                                ? m.accessors[size_t(prim.indices)].count
@@ -636,6 +647,19 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
             scene.normals.push_back(wn);
             scene.colors.push_back(col.empty() ? glm::dvec3(1.0)
                                                : glm::dvec3(col[3 * v], col[3 * v + 1], col[3 * v + 2]));
+            if (keepTangents) {
+                glm::dvec4 tangent(0.0);
+                if (!tg.empty()) {
+                    // Tangents turn with the node's matrix (not its inverse transpose); a mirror flips the
+                    // bitangent's side.
+                    glm::dvec3 wt = m3 * glm::dvec3(tg[4 * v], tg[4 * v + 1], tg[4 * v + 2]);
+                    double len = glm::length(wt);
+                    if (len > 1e-12)
+                        tangent =
+                            glm::dvec4(wt / len, (tg[4 * v + 3] < 0 ? -1.0 : 1.0) * (mirrored ? -1.0 : 1.0));
+                }
+                scene.tangents.push_back(tangent);
+            }
             if (keepTexCoords)
                 scene.texCoords.push_back(
                     tc.empty() ? glm::dvec2(0.0)
@@ -739,6 +763,7 @@ namespace {
 // What the file did not say: the framing camera and, for a lit scene without lights, the default rig.
 void completeScene(Scene& scene, const LoadOptions& options) {
     if (!scene.texCoords.empty()) scene.texCoords.resize(scene.positions.size()); // draws without textures
+    if (!scene.tangents.empty()) scene.tangents.resize(scene.positions.size());
     if (!scene.hasCamera) scene.camera = framingCamera(scene);
     if (options.toggleSpots)
         for (Light& l : scene.lights)

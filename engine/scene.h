@@ -83,6 +83,9 @@ struct Scene {
     std::vector<glm::dvec3> normals;   // unit world normals, or zero where the file's normal was zero
     std::vector<glm::dvec3> colors;    // COLOR_0 rgb, 1 where absent
     std::vector<glm::dvec2> texCoords; // empty, or one per vertex: the set its material's textures use
+    // Empty, or one per vertex: the file's TANGENT in world space (xyz unit, w the bitangent's sign), zero
+    // where a vertex has none (its normal map then derives the frame per fragment).
+    std::vector<glm::dvec4> tangents;
     std::vector<SceneTexture> textures;
     std::vector<glm::dvec3>
         faceNormals; // one per triangle, unit, from the winding (front = counter-clockwise)

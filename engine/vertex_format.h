@@ -16,17 +16,19 @@ struct Vertex {
     float normal[3];     // world; zero where the file's normal was zero
     float color[3];      // COLOR_0 rgb
     float texCoord[2];   // the set the material's textures use, transformed; 0 without textures
+    float tangent[4];    // the file's TANGENT in world space, w the bitangent's sign; 0: none
     float faceNormal[3]; // per triangle: last, since shared vertices compare the bytes before it
 };
 
 // Everything before faceNormal decides whether two corners are one shared vertex (renderer.cpp).
 constexpr size_t kVertexSharedBytes = offsetof(Vertex, faceNormal);
 
-constexpr std::array<VkVertexInputAttributeDescription, 5> kVertexAttributes = {{
+constexpr std::array<VkVertexInputAttributeDescription, 6> kVertexAttributes = {{
     {PL_ATTRIBUTE_POSITION, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
     {PL_ATTRIBUTE_NORMAL, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)},
     {PL_ATTRIBUTE_COLOR, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, color)},
     {PL_ATTRIBUTE_TEXCOORD, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, texCoord)},
+    {PL_ATTRIBUTE_TANGENT, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(Vertex, tangent)},
     {PL_ATTRIBUTE_FACE_NORMAL, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, faceNormal)},
 }};
 

@@ -63,6 +63,9 @@ layout(location = 2) PL_INTERP PL_VARYING vec3 vColor;    // COLOR_0
 layout(location = 3) flat PL_VARYING vec3 vFaceNormal; // geometric normal, the fallback for a vanishing normal
 layout(location = 4) flat PL_VARYING uint vTriangle;   // triangle index, written to the id attachment
 layout(location = 6) PL_INTERP PL_VARYING vec2 vTexCoord; // the material's texture coordinates
+#if !PL_VERTEX_LIGHTING
+layout(location = 9) PL_INTERP PL_VARYING vec4 vTangent; // the file's TANGENT (w: bitangent sign); 0: none
+#endif
 
 #ifndef PL_VERTEX_STAGE
 layout(set = 1, binding = PL_BINDING_BASE_COLOR_TEXTURE) uniform sampler2D baseColorTexture;

@@ -16,14 +16,23 @@ struct NormalMapInput {
     vec3 texel; // in [-1, 1]
 };
 
-vec3 mappedNormal(vec3 N, NormalMapInput m) {
-    float det = m.dux.x * m.duy.y - m.duy.x * m.dux.y;
-    if (abs(det) < 1e-20) return N;
-    vec3 dPdu = (m.duy.y * m.dpx - m.dux.y * m.dpy) / det;
-    vec3 T = dPdu - N * dot(N, dPdu);
-    if (dot(T, T) < 1e-30) return N;
-    T = normalize(T);
-    vec3 B = cross(N, T);
+// With the file's TANGENT (interpolated, w the bitangent's sign) the frame is the file's; without it, derived.
+vec3 mappedNormal(vec3 N, NormalMapInput m, vec4 tangent) {
+    vec3 T, B;
+    if (dot(tangent.xyz, tangent.xyz) > 1e-12) {
+        T = tangent.xyz - N * dot(N, tangent.xyz);
+        if (dot(T, T) < 1e-30) return N;
+        T = normalize(T);
+        B = cross(N, T) * (tangent.w < 0.0 ? -1.0 : 1.0);
+    } else {
+        float det = m.dux.x * m.duy.y - m.duy.x * m.dux.y;
+        if (abs(det) < 1e-20) return N;
+        vec3 dPdu = (m.duy.y * m.dpx - m.dux.y * m.dpy) / det;
+        T = dPdu - N * dot(N, dPdu);
+        if (dot(T, T) < 1e-30) return N;
+        T = normalize(T);
+        B = cross(N, T);
+    }
     vec3 t = vec3(m.texel.xy * material.maps.y, m.texel.z);
     vec3 mapped = T * t.x + B * t.y + N * t.z;
     float len = length(mapped);
@@ -67,7 +76,7 @@ void main() {
     vec3 N = effect(PL_EFFECT_NORMAL_FALLBACK) && len < 1e-6 ? vFaceNormal : normal * (1.0 / len);
     // Only double-sided materials reach here: single-sided back faces are culled.
     if (effect(PL_EFFECT_DOUBLE_SIDED) && !gl_FrontFacing) N = -N;
-    if (effect(PL_EFFECT_NORMAL_MAP) && material.maps.z > 0.0) N = mappedNormal(N, normalMap);
+    if (effect(PL_EFFECT_NORMAL_MAP) && material.maps.z > 0.0) N = mappedNormal(N, normalMap, PL_RECEIVE(vTangent));
     shadeParts(position, N, PL_RECEIVE(vColor), ambient, lit, specular);
 #endif
     // precise: no fused multiply-add here, so that pipelines that fold a switched-off term (emission 0, texel 1)

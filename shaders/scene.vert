@@ -10,6 +10,7 @@ layout(location = PL_ATTRIBUTE_POSITION) in vec3 inPosition;
 layout(location = PL_ATTRIBUTE_NORMAL) in vec3 inNormal;
 layout(location = PL_ATTRIBUTE_COLOR) in vec3 inColor;
 layout(location = PL_ATTRIBUTE_TEXCOORD) in vec2 inTexCoord;
+layout(location = PL_ATTRIBUTE_TANGENT) in vec4 inTangent;
 layout(location = PL_ATTRIBUTE_FACE_NORMAL) in vec3 inFaceNormal;
 
 void main() {
@@ -35,5 +36,6 @@ void main() {
     vPosition = PL_SEND(inPosition);
     vNormal = PL_SEND(inNormal);
     vColor = PL_SEND(inColor);
+    vTangent = PL_SEND(inTangent);
 #endif
 }

@@ -20,6 +20,7 @@ using mat4 = glm::mat4;
 #define PL_ATTRIBUTE_COLOR 2
 #define PL_ATTRIBUTE_FACE_NORMAL 3
 #define PL_ATTRIBUTE_TEXCOORD 4
+#define PL_ATTRIBUTE_TANGENT 5
 
 
 // Descriptor set 0, declared once: interface.glsl binds these, engine/pipelines.cpp lays out the set from

@@ -119,12 +119,15 @@ TEST(Layout, VertexInputsMatchTheVertexFormatByReflection) {
         for (const VkVertexInputAttributeDescription& a : kVertexAttributes)
             if (int(a.location) == input.location) {
                 found = true;
-                // GL_FLOAT_VEC2 0x8B50 and GL_FLOAT_VEC3 0x8B51, as 32-bit floats.
-                const bool vec2 = a.format == VK_FORMAT_R32G32_SFLOAT;
-                EXPECT_TRUE(vec2 || a.format == VK_FORMAT_R32G32B32_SFLOAT) << input.name;
-                EXPECT_EQ(input.glType, vec2 ? 0x8B50 : 0x8B51)
+                // GL_FLOAT_VEC2, VEC3 and VEC4 (0x8B50..0x8B52), as 32-bit floats.
+                const int components = a.format == VK_FORMAT_R32G32_SFLOAT         ? 2
+                                       : a.format == VK_FORMAT_R32G32B32_SFLOAT    ? 3
+                                       : a.format == VK_FORMAT_R32G32B32A32_SFLOAT ? 4
+                                                                                   : 0;
+                EXPECT_NE(components, 0) << input.name;
+                EXPECT_EQ(input.glType, 0x8B50 + components - 2)
                     << input.name << ": another type than the format";
-                EXPECT_LE(a.offset + (vec2 ? 8u : 12u), sizeof(Vertex)) << input.name;
+                EXPECT_LE(a.offset + 4u * uint32_t(components), sizeof(Vertex)) << input.name;
             }
         EXPECT_TRUE(found) << input.name << " at location " << input.location << " has no attribute";
     }

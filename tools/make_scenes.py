@@ -60,7 +60,7 @@ class Gltf:
         self.doc["accessors"].append(acc)
         return len(self.doc["accessors"]) - 1
 
-    def mesh(self, positions, indices, material, normals=None, colors=None, name=None, uvs=None):
+    def mesh(self, positions, indices, material, normals=None, colors=None, name=None, uvs=None, tangents=None):
         attributes = {"POSITION": self._accessor(positions, "VEC3")}
         if normals is not None:
             attributes["NORMAL"] = self._accessor(normals, "VEC3")
@@ -68,6 +68,8 @@ class Gltf:
             attributes["COLOR_0"] = self._accessor(colors, "VEC3")
         if uvs is not None:
             attributes["TEXCOORD_0"] = self._accessor(uvs, "VEC2")
+        if tangents is not None:
+            attributes["TANGENT"] = self._accessor(tangents, "VEC4")
         prim = {"attributes": attributes, "indices": self._accessor(indices, "SCALAR"), "material": material}
         self.doc["meshes"].append({"primitives": [prim], **({"name": name} if name else {})})
         return len(self.doc["meshes"]) - 1
@@ -317,7 +319,7 @@ def lab08(offset=None):
     return g
 
 
-def _quad(g, material, corner, right, up, uv0=(0, 0), uv1=(1, 1)):
+def _quad(g, material, corner, right, up, uv0=(0, 0), uv1=(1, 1), tangent=None):
     """A quad from `corner` along `right` and `up`, texture coordinates uv0 at the corner (v down, as glTF)."""
     p = [corner, tuple(c + r for c, r in zip(corner, right)), tuple(c + r + u for c, r, u in zip(corner, right, up)),
          tuple(c + u for c, u in zip(corner, up))]
@@ -326,7 +328,8 @@ def _quad(g, material, corner, right, up, uv0=(0, 0), uv1=(1, 1)):
     length = math.sqrt(sum(c * c for c in n))
     n = tuple(c / length for c in n)
     uv = [(uv0[0], uv1[1]), (uv1[0], uv1[1]), (uv1[0], uv0[1]), (uv0[0], uv0[1])]
-    return g.mesh(p, [0, 1, 2, 0, 2, 3], material, normals=[n] * 4, uvs=uv)
+    return g.mesh(p, [0, 1, 2, 0, 2, 3], material, normals=[n] * 4, uvs=uv,
+                  tangents=None if tangent is None else [tangent] * 4)
 
 
 def textured():
@@ -365,7 +368,9 @@ def textured():
     m_bumps = g.material("ridges", normal=(bumps, 1.0), occlusion=(shade, 0.8),
                          phong={"diffuse": [0.8, 0.8, 0.8], "ambient": [0.8, 0.8, 0.8], "specular": [0.6] * 3,
                                 "shininess": 30})
-    g.node("ridges", _quad(g, m_bumps, (1.9, 0.3, -1.1), (0.9, 0, 0), (0, 1.4, 0)))
+    # Its TANGENT turns the frame a quarter: the ridges' normals lean up and down, not left and right as in a
+    # frame derived from the coordinates (docs/scenes.md).
+    g.node("ridges", _quad(g, m_bumps, (1.9, 0.3, -1.1), (0.9, 0, 0), (0, 1.4, 0), tangent=(0, 1, 0, 1)))
     g.node("checker wall", _quad(g, m_checker, (-2, 0, -1), (2, 0, 0), (0, 2, 0), (0, 0), (2, 2)))
     g.node("clamped", _quad(g, m_clamped, (0.2, 0, -1), (1.6, 0, 0), (0, 1.6, 0), (-0.25, -0.25), (1.25, 1.25)))
     g.node("nearest", _quad(g, m_nearest, (0.2, 1.8, -1), (1.0, 0, 0), (0, 1.0, 0)))
