@@ -253,8 +253,8 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
     }
     VkPipelineVertexInputStateCreateInfo vertexInput{
         VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    vertexInput.vertexBindingDescriptionCount = 1;
-    vertexInput.pVertexBindingDescriptions = &kVertexBinding;
+    vertexInput.vertexBindingDescriptionCount = uint32_t(kVertexBindings.size());
+    vertexInput.pVertexBindingDescriptions = kVertexBindings.data();
     vertexInput.vertexAttributeDescriptionCount = uint32_t(kVertexAttributes.size());
     vertexInput.pVertexAttributeDescriptions = kVertexAttributes.data();
     VkPipelineInputAssemblyStateCreateInfo assembly{
@@ -296,9 +296,10 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
     blending.attachmentCount = attachments;
     blending.pAttachments = blend;
     VkDynamicState dynamicStates[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
-                                      VK_DYNAMIC_STATE_CULL_MODE};
+                                      VK_DYNAMIC_STATE_CULL_MODE,
+                                      VK_DYNAMIC_STATE_VERTEX_INPUT_BINDING_STRIDE};
     VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-    dynamic.dynamicStateCount = 3;
+    dynamic.dynamicStateCount = 4;
     dynamic.pDynamicStates = dynamicStates;
     // Dynamic rendering: the pipeline names its attachment formats instead of a render pass.
     VkFormat colorFormats[2] = {key.display ? kDisplayFormat : kColorFormat, kIdFormat};

@@ -84,7 +84,9 @@ static void buildSharedVertices(Renderer& r) {
     for (const Renderer::DrawCall& d : r.draws)
         corners = std::max(corners, d.firstVertex + d.vertexCount);
     const auto* in = static_cast<const Vertex*>(r.vertices.mapped);
-    using Key = std::array<uint32_t, kVertexSharedBytes / 4>; // the bits of position, normal and color
+    const auto* inSurface = static_cast<const SurfaceVertex*>(r.surface.mapped);
+    // The bits of position, normal and color, and of the texture coordinates and tangent where there are any.
+    using Key = std::array<uint32_t, kVertexSharedBytes / 4 + sizeof(SurfaceVertex) / 4>;
     struct KeyHash {
         size_t operator()(const Key& k) const {
             uint64_t h = 1469598103934665603ull; // FNV-1a over the words
@@ -96,14 +98,19 @@ static void buildSharedVertices(Renderer& r) {
     std::unordered_map<Key, uint32_t, KeyHash> seen;
     seen.reserve(corners);
     std::vector<Vertex> shared;
+    std::vector<SurfaceVertex> sharedSurface;
     std::vector<uint32_t> indices(corners);
     for (uint32_t i = 0; i < corners; ++i) {
-        Key key;
-        std::memcpy(key.data(), &in[i], sizeof key);
+        Key key{};
+        std::memcpy(key.data(), &in[i], kVertexSharedBytes);
+        if (r.perVertexSurface)
+            std::memcpy(reinterpret_cast<char*>(key.data()) + kVertexSharedBytes, &inSurface[i],
+                        sizeof(SurfaceVertex));
         auto [it, added] = seen.try_emplace(key, uint32_t(shared.size()));
         if (added) {
             shared.push_back(in[i]);
             std::memcpy(shared.back().faceNormal, in[i].normal, sizeof in[i].normal); // unread where drawn
+            if (r.perVertexSurface) sharedSurface.push_back(inSurface[i]);
         }
         indices[i] = it->second;
     }
@@ -112,6 +119,14 @@ static void buildSharedVertices(Renderer& r) {
         createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * shared.size(), sizeof(Vertex)),
                          VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     if (!shared.empty()) std::memcpy(r.sharedVertices.mapped, shared.data(), sizeof(Vertex) * shared.size());
+    if (r.perVertexSurface) {
+        r.sharedSurface = createHostBuffer(
+            ctx, std::max<VkDeviceSize>(sizeof(SurfaceVertex) * sharedSurface.size(), sizeof(SurfaceVertex)),
+            VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+        if (!sharedSurface.empty())
+            std::memcpy(r.sharedSurface.mapped, sharedSurface.data(),
+                        sizeof(SurfaceVertex) * sharedSurface.size());
+    }
     r.indices = createHostBuffer(ctx, std::max<VkDeviceSize>(4 * VkDeviceSize(corners), 4),
                                  VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
     if (corners) std::memcpy(r.indices.mapped, indices.data(), 4 * size_t(corners));
@@ -154,19 +169,26 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     for (size_t i = 0; i < vertices.size(); ++i) {
         glm::dvec3 p = scene.positions[i] - r.origin;
         const glm::dvec3 &n = scene.normals[i], &c = scene.colors[i], &f = scene.faceNormals[i / 3];
-        const glm::dvec2 uv = scene.texCoords.empty() ? glm::dvec2(0.0) : scene.texCoords[i];
-        const glm::dvec4 t = scene.tangents.empty() ? glm::dvec4(0.0) : scene.tangents[i];
         vertices[i] = {{float(p.x), float(p.y), float(p.z)},
                        {float(n.x), float(n.y), float(n.z)},
                        {float(c.x), float(c.y), float(c.z)},
-                       {float(uv.x), float(uv.y)},
-                       {float(t.x), float(t.y), float(t.z), float(t.w)},
                        {float(f.x), float(f.y), float(f.z)}};
     }
     r.vertices =
         createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * vertices.size(), sizeof(Vertex)),
                          VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     if (!vertices.empty()) std::memcpy(r.vertices.mapped, vertices.data(), sizeof(Vertex) * vertices.size());
+    vertices = {};
+    r.perVertexSurface = !scene.texCoords.empty();
+    std::vector<SurfaceVertex> surface(r.perVertexSurface ? scene.positions.size() : 1, SurfaceVertex{});
+    for (size_t i = 0; r.perVertexSurface && i < surface.size(); ++i) {
+        const glm::dvec2 uv = scene.texCoords[i];
+        const glm::dvec4 t = scene.tangents.empty() ? glm::dvec4(0.0) : scene.tangents[i];
+        surface[i] = {{float(uv.x), float(uv.y)}, {float(t.x), float(t.y), float(t.z), float(t.w)}};
+    }
+    r.surface =
+        createHostBuffer(ctx, sizeof(SurfaceVertex) * surface.size(), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    std::memcpy(r.surface.mapped, surface.data(), sizeof(SurfaceVertex) * surface.size());
     r.bounds = drawBounds(scene);
     r.geometryEffects = geometryEffects(scene);
     r.lightLists = options.lightLists;
@@ -227,6 +249,8 @@ void destroyRenderer(Renderer& r) {
     }
     destroyBuffer(ctx, r.vertices);
     destroyBuffer(ctx, r.sharedVertices);
+    destroyBuffer(ctx, r.surface);
+    destroyBuffer(ctx, r.sharedSurface);
     destroyBuffer(ctx, r.indices);
     for (Renderer::FrameUniforms& f : r.perFrame) {
         destroyBuffer(ctx, f.frame);
@@ -448,8 +472,11 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
                             &r.perFrame.at(frameIndex).set, 0, nullptr);
     const bool indexed = t.display && drawsSharedVertices(r, settings);
     if (indexed && !r.indices.buffer) buildSharedVertices(r);
-    VkDeviceSize offset = 0;
-    vkCmdBindVertexBuffers(cmd, 0, 1, indexed ? &r.sharedVertices.buffer : &r.vertices.buffer, &offset);
+    const VkBuffer buffers[2] = {indexed ? r.sharedVertices.buffer : r.vertices.buffer,
+                                 indexed && r.perVertexSurface ? r.sharedSurface.buffer : r.surface.buffer};
+    const VkDeviceSize offsets[2] = {0, 0};
+    const VkDeviceSize strides[2] = {sizeof(Vertex), r.perVertexSurface ? sizeof(SurfaceVertex) : 0};
+    vkCmdBindVertexBuffers2(cmd, 0, 2, buffers, offsets, nullptr, strides);
     if (indexed) vkCmdBindIndexBuffer(cmd, r.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
     if (r.drawOrder.size() != r.draws.size()) orderDraws(r, r.origin);
     uint32_t boundMaterial = UINT32_MAX;

@@ -88,6 +88,9 @@ struct Renderer {
     // application's meshes are: display frames draw these where no normal can vanish (drawsSharedVertices),
     // and the vertex stage runs once per vertex instead of once per corner. Both give the same pixels.
     Buffer vertices, sharedVertices, indices;
+    // Binding 1: one SurfaceVertex per vertex (and per shared vertex) where the scene has textures, else one.
+    Buffer surface, sharedSurface;
+    bool perVertexSurface = false;
     // Uniforms per frame in flight, so that the host never writes a buffer the GPU may still read.
     struct FrameUniforms {
         Buffer frame, lights, lightLists, diagnostics; // diagnostics: DiagnosticsData, written by the GPU

@@ -11,27 +11,37 @@
 
 namespace pl {
 
+// Binding 0, every scene: the geometry.
 struct Vertex {
     float position[3];   // world, relative to the renderer's origin
     float normal[3];     // world; zero where the file's normal was zero
     float color[3];      // COLOR_0 rgb
-    float texCoord[2];   // the set the material's textures use, transformed; 0 without textures
-    float tangent[4];    // the file's TANGENT in world space, w the bitangent's sign; 0: none
     float faceNormal[3]; // per triangle: last, since shared vertices compare the bytes before it
 };
 
-// Everything before faceNormal decides whether two corners are one shared vertex (renderer.cpp).
+// Binding 1, what textures need. A scene without textures binds one zero SurfaceVertex with stride 0 (the
+// stride is dynamic state), so its vertices cost 48 bytes, not 72.
+struct SurfaceVertex {
+    float texCoord[2]; // the set the material's textures use, transformed
+    float tangent[4];  // the file's TANGENT in world space, w the bitangent's sign; 0: none
+};
+
+// Everything before faceNormal decides whether two corners are one shared vertex (renderer.cpp), with the
+// SurfaceVertex where the scene has one per vertex.
 constexpr size_t kVertexSharedBytes = offsetof(Vertex, faceNormal);
 
 constexpr std::array<VkVertexInputAttributeDescription, 6> kVertexAttributes = {{
     {PL_ATTRIBUTE_POSITION, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
     {PL_ATTRIBUTE_NORMAL, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)},
     {PL_ATTRIBUTE_COLOR, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, color)},
-    {PL_ATTRIBUTE_TEXCOORD, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, texCoord)},
-    {PL_ATTRIBUTE_TANGENT, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(Vertex, tangent)},
     {PL_ATTRIBUTE_FACE_NORMAL, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, faceNormal)},
+    {PL_ATTRIBUTE_TEXCOORD, 1, VK_FORMAT_R32G32_SFLOAT, offsetof(SurfaceVertex, texCoord)},
+    {PL_ATTRIBUTE_TANGENT, 1, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(SurfaceVertex, tangent)},
 }};
 
-constexpr VkVertexInputBindingDescription kVertexBinding = {0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
+constexpr std::array<VkVertexInputBindingDescription, 2> kVertexBindings = {{
+    {0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX},
+    {1, sizeof(SurfaceVertex), VK_VERTEX_INPUT_RATE_VERTEX}, // its stride is set when it is bound
+}};
 
 } // namespace pl

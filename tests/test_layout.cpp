@@ -127,7 +127,9 @@ TEST(Layout, VertexInputsMatchTheVertexFormatByReflection) {
                 EXPECT_NE(components, 0) << input.name;
                 EXPECT_EQ(input.glType, 0x8B50 + components - 2)
                     << input.name << ": another type than the format";
-                EXPECT_LE(a.offset + 4u * uint32_t(components), sizeof(Vertex)) << input.name;
+                EXPECT_LE(a.offset + 4u * uint32_t(components),
+                          a.binding == 0 ? sizeof(Vertex) : sizeof(SurfaceVertex))
+                    << input.name;
             }
         EXPECT_TRUE(found) << input.name << " at location " << input.location << " has no attribute";
     }
