@@ -70,6 +70,7 @@ add_library(phonglab_engine STATIC
   engine/output_files.cpp
   engine/scene.cpp
   engine/scene_defaults.cpp
+  engine/sanitizer_support.cpp
   engine/text.cpp
   engine/texture.cpp
   engine/gpu_textures.cpp
@@ -95,7 +96,7 @@ target_compile_definitions(phonglab PRIVATE PHONGLAB_SHADER_DIR="${CMAKE_SOURCE_
 phonglab_warnings(phonglab)
 
 # The minimal hand-written Vulkan program that phonglab bench compares its frame time with.
-add_executable(phonglab-raw tools/raw_vulkan.cpp)
+add_executable(phonglab-raw tools/raw_vulkan.cpp engine/sanitizer_support.cpp)
 target_link_libraries(phonglab-raw PRIVATE phonglab_shaderc Vulkan::Vulkan)
 target_compile_definitions(phonglab-raw PRIVATE PHONGLAB_RAW_SHADER_DIR="${CMAKE_SOURCE_DIR}/tools/raw")
 phonglab_warnings(phonglab-raw)

@@ -1,5 +1,6 @@
 #include "vk_context.h"
 #include "error.h"
+#include "sanitizer_support.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -295,6 +296,7 @@ void createContext(Context& ctx, const ContextOptions& options) {
     deviceInfo.enabledExtensionCount = uint32_t(deviceExtensions.size());
     deviceInfo.ppEnabledExtensionNames = deviceExtensions.data();
     PL_VK(vkCreateDevice(ctx.physicalDevice, &deviceInfo, nullptr, &ctx.device));
+    keepDriverResident(); // ASan builds only: the driver's leaks told apart from phonglab's
     vkGetDeviceQueue(ctx.device, ctx.queueFamily, 0, &ctx.queue);
 
     VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};

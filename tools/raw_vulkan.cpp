@@ -5,6 +5,7 @@
 //   phonglab-raw [WIDTH HEIGHT FRAMES [OUT.ppm]]   prints: gpu_ms_median=... wall_ms_median=...
 //   phonglab-raw WIDTH HEIGHT --serve              reads frame counts from stdin, prints a line for each
 // With OUT.ppm it also writes the frame, which tests compare with phonglab's to prove it is the same draw.
+#include "sanitizer_support.h"
 #include "shader_compiler.h"
 
 #include <vulkan/vulkan.h>
@@ -200,6 +201,7 @@ int main(int argc, char** argv) {
     di.pQueueCreateInfos = &qi;
     VkDevice device;
     CHECK(vkCreateDevice(pd, &di, nullptr, &device));
+    pl::keepDriverResident(); // ASan builds only: the driver's leaks are not this program's
     VkQueue queue;
     vkGetDeviceQueue(device, family, 0, &queue);
 

@@ -6,8 +6,8 @@ tools/setup.sh
 cmake --preset ci >/dev/null
 cmake --build --preset ci
 ctest --preset ci -j "$(nproc)"
-# The loader, images, reference math and the command line's rejection paths again under AddressSanitizer and
-# UndefinedBehaviorSanitizer (Vulkan's driver and loader are not instrumented, so the GPU tests stay out).
+# Every test again under AddressSanitizer and UndefinedBehaviorSanitizer, GPU ones included (the Vulkan driver's
+# own leaks are told apart: engine/sanitizer_support.cpp), but for the window test, whose timing ASan slows.
 cmake --preset asan >/dev/null
 cmake --build --preset asan
 ctest --preset asan -j "$(nproc)"
