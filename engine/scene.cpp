@@ -303,7 +303,9 @@ struct UvMapping {
 // -1 where the file's texture cannot be used, with the reason among the warnings.
 using TextureLookup = std::function<int(int gltfTexture, bool srgb, const std::string& element)>;
 
-UvMapping uvMapping(const Checker& c, const tinygltf::TextureInfo& info, const std::string& element) {
+// Any of tinygltf's texture infos (base color and emissive, occlusion, normal): their texCoord and
+// extensions.
+template <class Info> UvMapping uvMapping(const Checker& c, const Info& info, const std::string& element) {
     UvMapping uv;
     uv.set = info.texCoord;
     if (auto it = info.extensions.find("KHR_texture_transform"); it != info.extensions.end()) {
@@ -378,28 +380,10 @@ Material loadMaterial(const Checker& c, const tinygltf::Material& gm, size_t ind
         m.baseColorTexture = lookup(baseInfo.index, true, e);
         if (m.baseColorTexture >= 0) uv = uvMapping(c, baseInfo, e);
     }
-    if (emissiveInfo.index >= 0) {
-        std::string e = element + ".emissiveTexture";
-        m.emissiveTexture = lookup(emissiveInfo.index, true, e);
-        UvMapping own = uvMapping(c, emissiveInfo, e);
-        if (m.emissiveTexture >= 0 && uv.set < 0)
-            uv = own;
-        else if (m.emissiveTexture >= 0 && (own.set != uv.set || own.transform != uv.transform))
-            warnings.push_back(
-                {"uv", e + ": uses other texture coordinates than the base color's; drawn with those"});
-    }
-    // An emissive factor only scales its texture, and alone would paint the whole surface with it
-    // (DamagedHelmet's factor 1 turns it white): without a usable texture, it goes too.
-    if (emissiveInfo.index >= 0 && m.emissiveTexture < 0) m.emissive = glm::dvec3(0.0);
-    // Data maps, linear: occlusion on the ambient term, tangent-space normals.
-    auto dataMap = [&](int texture, int texCoord, const tinygltf::ExtensionMap& extensions,
-                       const std::string& e) {
-        if (texture < 0) return -1;
-        tinygltf::TextureInfo info;
-        info.index = texture;
-        info.texCoord = texCoord;
-        info.extensions = extensions;
-        int made = lookup(texture, false, e);
+    // A map after the base color: its texture, and the material's coordinates if it is the first map.
+    auto laterMap = [&](const auto& info, bool srgb, const std::string& e) {
+        if (info.index < 0) return -1;
+        int made = lookup(info.index, srgb, e);
         UvMapping own = uvMapping(c, info, e);
         if (made >= 0 && uv.set < 0)
             uv = own;
@@ -408,12 +392,15 @@ Material loadMaterial(const Checker& c, const tinygltf::Material& gm, size_t ind
                 {"uv", e + ": uses other texture coordinates than the base color's; drawn with those"});
         return made;
     };
-    m.occlusionTexture = dataMap(gm.occlusionTexture.index, gm.occlusionTexture.texCoord,
-                                 gm.occlusionTexture.extensions, element + ".occlusionTexture");
+    m.emissiveTexture = laterMap(emissiveInfo, true, element + ".emissiveTexture");
+    // An emissive factor only scales its texture, and alone would paint the whole surface with it
+    // (DamagedHelmet's factor 1 turns it white): without a usable texture, it goes too.
+    if (emissiveInfo.index >= 0 && m.emissiveTexture < 0) m.emissive = glm::dvec3(0.0);
+    // Data maps, linear: occlusion on the ambient term, tangent-space normals.
+    m.occlusionTexture = laterMap(gm.occlusionTexture, false, element + ".occlusionTexture");
     m.occlusionStrength = std::clamp(gm.occlusionTexture.strength, 0.0, 1.0);
     c.finite(gm.occlusionTexture.strength, element + ".occlusionTexture.strength");
-    m.normalTexture = dataMap(gm.normalTexture.index, gm.normalTexture.texCoord, gm.normalTexture.extensions,
-                              element + ".normalTexture");
+    m.normalTexture = laterMap(gm.normalTexture, false, element + ".normalTexture");
     c.finite(gm.normalTexture.scale, element + ".normalTexture.scale");
     m.normalScale = gm.normalTexture.scale;
     m.ambient = m.diffuse;

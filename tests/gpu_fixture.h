@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace test {
 
@@ -72,6 +74,23 @@ inline pl::Image beyondAllowance(const pl::Image& gpu, const pl::ReferenceFrame&
         out.rgb[c] = float(std::abs(d) <= room ? r : r + (d > 0 ? d - room : d + room));
     }
     return out;
+}
+
+// Backward stability (docs/hard-cases.md): per channel, how much the exact image changes when every light
+// moves by `spacing` along each axis, either way.
+inline std::vector<double> lightMoveSpread(const pl::Scene& scene, const pl::FrameSettings& settings,
+                                           const pl::ReferenceFrame& ref, double spacing) {
+    std::vector<double> spread(ref.color.rgb.size(), 0.0);
+    for (int axis = 0; axis < 3; ++axis)
+        for (double sign : {-1.0, 1.0}) {
+            pl::Scene moved = scene;
+            for (pl::Light& l : moved.lights)
+                l.position[axis] += sign * spacing;
+            pl::ReferenceFrame r = pl::renderReference(moved, settings);
+            for (size_t c = 0; c < spread.size(); ++c)
+                spread[c] = std::max(spread[c], std::abs(double(r.color.rgb[c]) - ref.color.rgb[c]));
+        }
+    return spread;
 }
 
 inline Agreement agreement(const pl::GpuFrame& gpu, const pl::ReferenceFrame& ref) {

@@ -34,19 +34,9 @@ constexpr double kPositionSpacing = 1e-6;
 
 std::vector<double> conditioning(const std::string& name, const Scene& scene, const FrameSettings& settings,
                                  const ReferenceFrame& ref) {
-    std::vector<double> spread(ref.color.rgb.size(), 0.0);
     if (std::find(kIllConditioned.begin(), kIllConditioned.end(), name) == kIllConditioned.end())
-        return spread;
-    for (int axis = 0; axis < 3; ++axis)
-        for (double sign : {-1.0, 1.0}) {
-            Scene moved = scene;
-            for (Light& l : moved.lights)
-                l.position[axis] += sign * kPositionSpacing;
-            ReferenceFrame r = renderReference(moved, settings);
-            for (size_t c = 0; c < spread.size(); ++c)
-                spread[c] = std::max(spread[c], std::abs(double(r.color.rgb[c]) - ref.color.rgb[c]));
-        }
-    return spread;
+        return std::vector<double>(ref.color.rgb.size(), 0.0);
+    return test::lightMoveSpread(scene, settings, ref, kPositionSpacing);
 }
 
 struct Mismatch {

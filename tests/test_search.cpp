@@ -160,18 +160,8 @@ std::vector<double> spread(const Scene& scene, const FrameSettings& settings, co
     double reach = 0;
     for (const dvec3& p : scene.positions)
         reach = std::max(reach, glm::length(p - scene.camera.position));
-    const double spacing = reach * 1e-6; // about 8 float ulps at that magnitude, as hard/'s 1e-6 at unit size
-    std::vector<double> out(ref.color.rgb.size(), 0.0);
-    for (int axis = 0; axis < 3; ++axis)
-        for (double sign : {-1.0, 1.0}) {
-            Scene moved = scene;
-            for (Light& l : moved.lights)
-                l.position[axis] += sign * spacing;
-            ReferenceFrame r = renderReference(moved, settings);
-            for (size_t c = 0; c < out.size(); ++c)
-                out[c] = std::max(out[c], std::abs(double(r.color.rgb[c]) - ref.color.rgb[c]));
-        }
-    return out;
+    // About 8 float ulps at that magnitude, as scenes/hard/'s 1e-6 at unit size.
+    return test::lightMoveSpread(scene, settings, ref, reach * 1e-6);
 }
 
 // The seeds to run: PHONGLAB_SEARCH_SEEDS=FIRST:COUNT, default 1:6 (a few seconds in CI).

@@ -202,13 +202,17 @@ pl::LoadOptions loadOptions(const Args& a) {
     return o;
 }
 
-pl::Scene loadFor(const Args& a) {
-    if (a.positional.size() != 1) throw Usage("expects exactly one SCENE");
-    pl::LoadOptions o = loadOptions(a);
-    pl::Scene scene = pl::loadScene(a.positional[0], o);
+// A scene, its warnings printed one line each.
+pl::Scene loadWarned(const std::string& path, const pl::LoadOptions& options) {
+    pl::Scene scene = pl::loadScene(path, options);
     for (const std::string& w : scene.warnings)
         std::fprintf(stderr, "phonglab: warning: %s\n", w.c_str());
     return scene;
+}
+
+pl::Scene loadFor(const Args& a) {
+    if (a.positional.size() != 1) throw Usage("expects exactly one SCENE");
+    return loadWarned(a.positional[0], loadOptions(a));
 }
 
 pl::ContextOptions contextOptions(const Args& a) {
@@ -248,15 +252,23 @@ template <class Work> auto withRenderer(const Args& a, const pl::Scene& scene, W
     }
 }
 
-// The frame commands' image outputs, exposed (exposure.h) and all written or none (output_files.h).
-void writeFrameOutputs(const Args& a, const pl::FrameSettings& settings, pl::Image color,
-                       const std::vector<uint32_t>& ids) {
-    pl::requireFinite(color, a.positional[0]);
+// A frame's image outputs: checked for non-finite values, exposed (exposure.h), and all written or none
+// (output_files.h). An empty path writes no such file.
+void writeFrameOutputs(const std::string& scene, const pl::FrameSettings& settings, pl::Image color,
+                       const std::vector<uint32_t>& ids, const std::string& png, const std::string& pfm,
+                       bool srgb) {
+    pl::requireFinite(color, scene);
     pl::exposeImage(color, ids, pl::exposureScale({settings.autoExposure, settings.exposureEv}, color, ids));
     std::vector<pl::OutputFile> outputs;
-    if (a.has("--out")) outputs.push_back({a.get("--out"), pl::encodePng(color, a.flag("--srgb"))});
-    if (a.has("--float")) outputs.push_back({a.get("--float"), pl::encodePfm(color)});
+    if (!png.empty()) outputs.push_back({png, pl::encodePng(color, srgb)});
+    if (!pfm.empty()) outputs.push_back({pfm, pl::encodePfm(color)});
     pl::writeFilesAtomically(outputs);
+}
+
+void writeFrameOutputs(const Args& a, const pl::FrameSettings& settings, pl::Image color,
+                       const std::vector<uint32_t>& ids) {
+    writeFrameOutputs(a.positional[0], settings, std::move(color), ids, a.get("--out"), a.get("--float"),
+                      a.flag("--srgb"));
 }
 
 const std::vector<std::string> kFrameValued = {
@@ -299,23 +311,14 @@ int renderMany(int argc, char** argv) {
     for (const std::string& path : a.positional) {
         pl::Renderer renderer;
         try {
-            pl::Scene scene = pl::loadScene(path, lo);
-            for (const std::string& w : scene.warnings)
-                std::fprintf(stderr, "phonglab: warning: %s\n", w.c_str());
+            pl::Scene scene = loadWarned(path, lo);
             pl::createRenderer(renderer, ctx, scene, ro);
             pl::GpuFrame frame = pl::renderFrame(renderer, scene, settings);
             pl::destroyRenderer(renderer);
-            const std::string stem = std::filesystem::path(path).stem().string();
-            pl::requireFinite(frame.color, path);
-            pl::exposeImage(
-                frame.color, frame.ids,
-                pl::exposureScale({settings.autoExposure, settings.exposureEv}, frame.color, frame.ids));
-            std::vector<pl::OutputFile> outputs{
-                {(dir / (stem + ".png")).string(), pl::encodePng(frame.color, a.flag("--srgb"))}};
-            if (a.flag("--float"))
-                outputs.push_back({(dir / (stem + ".pfm")).string(), pl::encodePfm(frame.color)});
-            pl::writeFilesAtomically(outputs);
-            std::printf("%s\n", outputs.front().path.c_str());
+            const std::string stem = (dir / std::filesystem::path(path).stem()).string();
+            writeFrameOutputs(path, settings, std::move(frame.color), frame.ids, stem + ".png",
+                              a.flag("--float") ? stem + ".pfm" : "", a.flag("--srgb"));
+            std::printf("%s.png\n", stem.c_str());
         } catch (const pl::Error& e) {
             pl::destroyRenderer(renderer);
             std::fprintf(stderr, "phonglab: %s\n", e.what());
