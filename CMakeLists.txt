@@ -62,6 +62,11 @@ add_library(phonglab_engine STATIC
   engine/effects.cpp
   engine/exposure.cpp
   engine/image.cpp
+  engine/lab_program.cpp
+  engine/lab_uniforms.cpp
+  engine/lab_renderer.cpp
+  engine/lab_reference.cpp
+  engine/lab_grade.cpp
   engine/reference.cpp
   engine/renderer.cpp
   engine/pipelines.cpp
@@ -88,7 +93,7 @@ set(PHONGLAB_TINYGLTF_DEFINITIONS TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WR
 target_compile_definitions(phonglab_engine PUBLIC ${PHONGLAB_TINYGLTF_DEFINITIONS})
 phonglab_warnings(phonglab_engine)
 
-add_executable(phonglab tools/phonglab.cpp tools/viewer.cpp tools/bench.cpp)
+add_executable(phonglab tools/phonglab.cpp tools/viewer.cpp tools/bench.cpp tools/grade.cpp)
 target_link_libraries(phonglab PRIVATE phonglab_engine glfw PkgConfig::IMGUI)
 target_include_directories(phonglab PRIVATE /usr/include/imgui/backends)
 target_compile_definitions(phonglab PRIVATE PHONGLAB_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders"

@@ -223,6 +223,7 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
     frame.color = Image(W, H);
     frame.ids.assign(size_t(W) * H, kBackgroundId);
     if (!scene.textures.empty()) frame.allowance.assign(size_t(W) * H * 3, 0.0f);
+    if (options.hits) frame.hits.assign(size_t(W) * H, glm::dvec2(0.0));
 
     size_t triangles = scene.triangleCount();
     std::vector<uint32_t> drawOf(triangles, 0);
@@ -543,6 +544,7 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
                 allowance += through * spread;
                 through = 0.0;
                 id = hit.triangle + 1;
+                if (options.hits) frame.hits[pixel] = {hit.u, hit.v};
                 break;
             }
             color += through * settings.background;

@@ -13,6 +13,7 @@ namespace pl {
 struct ReferenceOptions {
     bool analytic = false; // intersect the true spheres of extras.phong.analytic instead of their meshes
     unsigned threads = 0;  // 0: one per hardware thread
+    bool hits = false;     // keep each pixel's hit (ReferenceFrame::hits)
 };
 
 struct ReferenceFrame {
@@ -22,6 +23,9 @@ struct ReferenceFrame {
     // detail is snapped to the 1/16 that Vulkan lets a device blend mip levels with (mipmapPrecisionBits is
     // at least 4), the room a correct GPU has where a texture is minified (docs/images.md).
     std::vector<float> allowance;
+    // With ReferenceOptions::hits, per pixel: where the ray meets the triangle that names it, as the
+    // barycentric weights (u, v) of its vertices 1 and 2 (perspective-correct, along the ray).
+    std::vector<glm::dvec2> hits;
 };
 
 ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings,

@@ -23,14 +23,17 @@ gpu::vec4 v4(const glm::dvec3& v, double w = 0.0) {
 
 } // namespace
 
-glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double aspect) {
-    // View: the inverse of the camera's rigid frame, taken about the origin-relative camera position.
+glm::dmat4 cameraView(const Camera& camera, const glm::dvec3& origin) {
+    // The inverse of the camera's rigid frame, taken about the origin-relative camera position.
     glm::dmat3 rt = glm::transpose(camera.rotation);
     glm::dmat4 view(rt);
     view[3] = glm::dvec4(-(rt * (camera.position - origin)), 1.0);
-    // Projection to Vulkan clip space with y up (the viewport flips it) and reverse-Z: depth 1 at the near
-    // plane, 0 at the far plane or at infinity, which spends float depth precision where perspective needs
-    // it.
+    return view;
+}
+
+glm::dmat4 cameraProjection(const Camera& camera, double aspect) {
+    // Vulkan clip space with y up (the viewport flips it) and reverse-Z: depth 1 at the near plane, 0 at the
+    // far plane or at infinity, which spends float depth precision where perspective needs it.
     glm::dmat4 proj(0.0);
     double n = camera.znear, f = camera.zfar;
     if (camera.orthographic) {
@@ -51,7 +54,11 @@ glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double
             proj[3][2] = n * f / (f - n);
         }
     }
-    return proj * view;
+    return proj;
+}
+
+glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double aspect) {
+    return cameraProjection(camera, aspect) * cameraView(camera, origin);
 }
 
 void updateMaterials(Renderer& r, const Scene& scene) {
@@ -411,8 +418,8 @@ void destroyTargets(Context& ctx, RenderTargets& t) {
     destroyBuffer(ctx, t.readback);
 }
 
-void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const FrameSettings& settings,
-                 VkPipeline pipeline, uint32_t frameIndex) {
+void beginScenePass(VkCommandBuffer cmd, const RenderTargets& t, const glm::dvec3& background,
+                    uint32_t colorAttachments) {
     const VkPipelineStageFlags2 colorStage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
     const VkPipelineStageFlags2 depthStages =
         VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
@@ -444,7 +451,7 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
             colors[i].resolveImageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
         }
     }
-    const glm::dvec3& bg = settings.background;
+    const glm::dvec3& bg = background;
     colors[0].clearValue.color = {{float(bg.x), float(bg.y), float(bg.z), 1.0f}};
     colors[1].clearValue.color.uint32[0] = kBackgroundId;
     VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
@@ -456,7 +463,7 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
     VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
     rendering.renderArea = {{0, 0}, {t.color.width, t.color.height}};
     rendering.layerCount = 1;
-    rendering.colorAttachmentCount = t.display ? 1 : 2;
+    rendering.colorAttachmentCount = colorAttachments;
     rendering.pColorAttachments = colors;
     rendering.pDepthAttachment = &depth;
     vkCmdBeginRendering(cmd, &rendering);
@@ -467,6 +474,11 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
     VkRect2D scissor{{0, 0}, {t.color.width, t.color.height}};
     vkCmdSetViewport(cmd, 0, 1, &viewport);
     vkCmdSetScissor(cmd, 0, 1, &scissor);
+}
+
+void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const FrameSettings& settings,
+                 VkPipeline pipeline, uint32_t frameIndex) {
+    beginScenePass(cmd, t, settings.background, t.display ? 1 : 2);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelineLayout, 0, 1,
                             &r.perFrame.at(frameIndex).set, 0, nullptr);
@@ -503,15 +515,19 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
         else
             vkCmdDraw(cmd, d.vertexCount, 1, d.firstVertex, 0); // firstVertex keeps gl_VertexIndex / 3 global
     }
-    vkCmdEndRendering(cmd);
+    endScenePass(cmd, t);
     // The fragment stage's count of non-finite colors, for the host to read once the frame's fence signals.
     memoryBarrier(cmd, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
                   VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+}
 
+void endScenePass(VkCommandBuffer cmd, const RenderTargets& t) {
+    vkCmdEndRendering(cmd);
     for (VkImage image : {t.color.image, t.ids.image})
         if (image)
             imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                         VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, colorStage,
+                         VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                         VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
                          VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_TRANSFER_BIT,
                          VK_ACCESS_2_TRANSFER_READ_BIT);
 }

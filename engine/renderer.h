@@ -164,6 +164,10 @@ uint32_t nonFiniteFragments(const Renderer& r, uint32_t frameIndex = 0);
 // Clip-space matrix of the camera (docs/scenes.md), reverse-Z, for an origin-relative world. Double
 // precision.
 glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double aspect);
+// Its two factors: world (less origin) to camera, and camera to clip space. Lab shaders take them apart, as
+// the framework's View and Projection.
+glm::dmat4 cameraView(const Camera& camera, const glm::dvec3& origin);
+glm::dmat4 cameraProjection(const Camera& camera, double aspect);
 
 RenderTargets createTargets(Context& ctx, const FrameSettings& settings);
 void destroyTargets(Context& ctx, RenderTargets& targets);
@@ -171,6 +175,13 @@ void destroyTargets(Context& ctx, RenderTargets& targets);
 // Records the scene pass into targets, leaving color and ids in TRANSFER_SRC layout.
 void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& targets,
                  const FrameSettings& settings, VkPipeline pipeline, uint32_t frameIndex = 0);
+
+// The scene pass's frame around the draws, for the lab shaders' pipeline too: targets cleared (color to the
+// background, ids to kBackgroundId, depth to the far plane), rendering begun with that many color attachments
+// (1: color only), the viewport set with +y up; and at its end color and ids in TRANSFER_SRC layout.
+void beginScenePass(VkCommandBuffer cmd, const RenderTargets& targets, const glm::dvec3& background,
+                    uint32_t colorAttachments);
+void endScenePass(VkCommandBuffer cmd, const RenderTargets& targets);
 
 // Copies color (and ids) of targets into their readback buffer, visible to the host once the submit's fence
 // is done.

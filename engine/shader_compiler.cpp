@@ -52,13 +52,14 @@ class FileIncluder : public glslang::TShader::Includer {
     std::filesystem::path root_;
 };
 
-void initializeOnce() {
+} // namespace
+
+void initializeCompiler() {
     static std::once_flag once;
     std::call_once(once, [] { glslang::InitializeProcess(); });
 }
 
-// glslang says "ERROR: path:12: 'x' : undeclared identifier"; users and editors want "path:12: message".
-std::string tidyLog(const std::string& log) {
+std::string tidyCompilerLog(const std::string& log) {
     std::stringstream in(log), out;
     std::string line;
     static const std::regex located(R"(^(?:ERROR|WARNING): (.+?):(\d+): (.*)$)");
@@ -76,6 +77,8 @@ std::string tidyLog(const std::string& log) {
     return s.empty() && !log.empty() ? log : s;
 }
 
+namespace {
+
 EShLanguage language(ShaderStage stage) {
     return stage == ShaderStage::Vertex ? EShLangVertex : EShLangFragment;
 }
@@ -87,7 +90,7 @@ struct Parsed {
 };
 
 Parsed parseAndLink(const ShaderSource& source) {
-    initializeOnce();
+    initializeCompiler();
     Parsed p;
     std::string text;
     if (!readText(source.path, text)) {
@@ -106,12 +109,12 @@ Parsed parseAndLink(const ShaderSource& source) {
     FileIncluder includer(std::filesystem::path(source.path).parent_path());
     auto messages = EShMessages(EShMsgSpvRules | EShMsgVulkanRules);
     if (!p.shader->parse(GetDefaultResources(), 450, false, messages, includer)) {
-        p.errors = tidyLog(p.shader->getInfoLog());
+        p.errors = tidyCompilerLog(p.shader->getInfoLog());
         return p;
     }
     p.program = std::make_unique<glslang::TProgram>();
     p.program->addShader(p.shader.get());
-    if (!p.program->link(messages)) p.errors = tidyLog(p.program->getInfoLog());
+    if (!p.program->link(messages)) p.errors = tidyCompilerLog(p.program->getInfoLog());
     return p;
 }
 

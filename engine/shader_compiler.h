@@ -23,6 +23,11 @@ struct CompiledShader {
 
 CompiledShader compileShader(const ShaderSource& source);
 
+// For the other compile path (lab_program.h): glslang's process set-up, once, and its log as
+// "file:line: message" lines, the form users and editors read (glslang writes "ERROR: file:12: 'x' : ...").
+void initializeCompiler();
+std::string tidyCompilerLog(const std::string& log);
+
 // A block member as the compiler lays it out, for the layout test.
 struct ReflectedMember {
     std::string name;

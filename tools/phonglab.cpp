@@ -4,6 +4,7 @@
 #include "effects.h"
 #include "error.h"
 #include "exposure.h"
+#include "grade.h"
 #include "image.h"
 #include "output_files.h"
 #include "reference.h"
@@ -36,6 +37,7 @@ commands:
   bench [SCENE...] --out DIR [--quick]       what accuracy costs in time: report.json, report.md, pareto.svg
   diff A B [--max-diff N] [--max-pixels N]    fuzzy image comparison (PNG or PFM)
   info                                        Vulkan devices, the one chosen, the features used
+  grade DIR... [--out REPORT_DIR]             a lab solution's shaders against the lab's reference
 
 Run 'phonglab COMMAND --help' for a command's options.
 )";
@@ -67,7 +69,14 @@ struct Args {
     std::vector<std::string> positional;
     std::map<std::string, std::string> values;
     std::map<std::string, bool> flags;
+    std::vector<std::pair<std::string, std::string>> every; // each value in order, for repeatable options
 
+    std::vector<std::string> all(const std::string& k) const {
+        std::vector<std::string> out;
+        for (const auto& [key, value] : every)
+            if (key == k) out.push_back(value);
+        return out;
+    }
     bool has(const std::string& k) const { return values.count(k) > 0; }
     std::string get(const std::string& k, const std::string& fallback = "") const {
         auto it = values.find(k);
@@ -96,6 +105,7 @@ Args parse(int argc, char** argv, const std::vector<std::string>& valued,
                     value = argv[++i];
                 }
                 a.values[key] = value;
+                a.every.push_back({key, value});
             } else if (std::find(flags.begin(), flags.end(), key) != flags.end() && !inlineValue) {
                 a.flags[key] = true;
             } else {
@@ -602,6 +612,68 @@ int cmdView(int argc, char** argv) {
     return pl::runViewer(o);
 }
 
+// --uniform NAME=QUANTITY, repeated, over the framework's names.
+pl::LabBindings labBindings(const Args& a) {
+    pl::LabBindings bindings = pl::frameworkBindings();
+    for (const std::string& mapping : a.all("--uniform")) {
+        std::string problem;
+        if (!pl::addLabBinding(bindings, mapping, problem)) throw Usage(problem);
+    }
+    return bindings;
+}
+
+std::string quantityHelp() {
+    std::string text;
+    for (const pl::LabQuantityInfo& q : pl::labQuantities())
+        text += "    " + std::string(q.name) +
+                std::string(20 - std::min<size_t>(19, std::strlen(q.name)), ' ') + q.what + "\n";
+    return text;
+}
+
+int cmdGrade(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::printf(
+            "usage: phonglab grade DIR... [options]\n\n"
+            "Grades lab solutions: each DIR holds VertexShader.glsl and FragmentShader.glsl in the lab\n"
+            "framework's style (#version 330, loose uniforms). Renders the lab's states (point light, spot "
+            "on,\n"
+            "spot rotated, cut-off widened and narrowed, and diagnostic ones) with the solution and with "
+            "the\n"
+            "lab's reference; one PASS/FAIL line per state with the likeliest cause of a failure. With "
+            "several\n"
+            "DIRs: one line per folder and a summary. Exit 0 when all pass, 1 otherwise, 2 on bad usage.\n"
+            "(docs/lab-shaders.md)\n\n"
+            "  --scene SCENE              the scene (default scenes/lab08.gltf); its first light is the "
+            "lab's\n"
+            "  --uniform NAME=QUANTITY    fill the solution's uniform NAME with QUANTITY (repeatable); the\n"
+            "                             framework's names (Model, View, Projection, light_position, ...)\n"
+            "                             are filled without it. Quantities:\n%s"
+            "  --out REPORT_DIR           write report.md and, per state, the solution's frame, the "
+            "reference\n"
+            "                             and a heat map of the difference\n"
+            "  --size WxH                 frame size (default 320x240)\n"
+            "  --camera, --asset-root     as for render\n%s",
+            quantityHelp().c_str(), kDeviceOptions);
+        return 0;
+    }
+    Args a =
+        parse(argc, argv, {"--scene", "--uniform", "--out", "--size", "--camera", "--asset-root", "--device"},
+              {"--validation"});
+    pl::GradeOptions o;
+    if (a.positional.empty()) throw Usage("expects at least one lab solution folder");
+    o.dirs = a.positional;
+    o.bindings = labBindings(a);
+    o.scenePath = a.get("--scene", "scenes/lab08.gltf");
+    if (!a.has("--scene") && !std::filesystem::exists(o.scenePath)) // started outside the source tree
+        o.scenePath = std::string(PHONGLAB_SHADER_DIR) + "/../scenes/lab08.gltf";
+    if (a.has("--size")) parseSize(a.get("--size"), o.width, o.height);
+    o.load = loadOptions(a);
+    o.load.defaultLights = true;
+    o.reportDir = a.get("--out");
+    o.context = contextOptions(a);
+    return pl::runGrade(o);
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -612,7 +684,7 @@ int main(int argc, char** argv) {
     }
     static const std::map<std::string, int (*)(int, char**)> commands = {
         {"render", cmdRender},   {"reference", cmdReference}, {"diff", cmdDiff},   {"info", cmdInfo},
-        {"compare", cmdCompare}, {"view", cmdView},           {"bench", cmdBench},
+        {"compare", cmdCompare}, {"view", cmdView},           {"bench", cmdBench}, {"grade", cmdGrade},
     };
     std::string command = argv[1];
     auto it = commands.find(command);

@@ -1,0 +1,165 @@
+#include "lab_reference.h"
+
+#include "reference.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace pl {
+namespace {
+
+using glm::dvec3;
+
+double powz(double x, double n) {
+    if (n == 0) return 1.0;
+    return x <= 0 ? 0.0 : std::pow(x, n);
+}
+
+// The lab's color at one point, as a solution's fragment shader computes it (docs/lab-shaders.md).
+dvec3 labColor(const dvec3& P, const dvec3& N, const LabFrameState& f, const LabMaterial& m,
+               const LabInterpretation& in, LabMistake mistake) {
+    const Light& light = f.light;
+    const double shininess = f.shininess.value_or(m.shininess);
+    dvec3 toLight = light.position - P;
+    const double d = glm::length(toLight);
+    dvec3 L = toLight / std::max(d, 1e-6);
+    if (mistake == LabMistake::LightToSurface) L = -L;
+    dvec3 toEye = f.eye - P;
+    dvec3 V = toEye / std::max(glm::length(toEye), 1e-12);
+    const double nDotL = glm::dot(N, L);
+    const double diffuse = m.kd * std::max(nDotL, 0.0);
+    double specular = 0.0;
+    if (nDotL > 1e-5 || mistake == LabMistake::NoLumGate) {
+        if (in.specular == Specular::Blinn) {
+            dvec3 H = L + V;
+            double h = glm::length(H);
+            specular = h < 1e-6 ? 0.0 : m.ks * powz(std::max(glm::dot(N, H / h), 0.0), shininess);
+        } else {
+            dvec3 R = 2.0 * glm::dot(N, L) * N - L;
+            specular = m.ks * powz(std::max(glm::dot(R, V), 0.0), shininess);
+        }
+    }
+    double attenuation = 1.0;
+    const dvec3& k = light.attenuation;
+    if (in.attenuation == LabAttenuation::InverseSquare) attenuation = 1.0 / std::max(d * d, 1e-4);
+    if (in.attenuation == LabAttenuation::Scene)
+        attenuation = 1.0 / std::max(k.x + k.y * d + k.z * d * d, 1e-4);
+    double spot = 1.0;
+    if (light.type == LightType::Spot) {
+        const double s = glm::dot(-L, light.direction);
+        const double cutoff = mistake == LabMistake::DegreesToCos ? light.outerCone * 180.0 / std::numbers::pi
+                                                                  : light.outerCone;
+        const double c = std::cos(cutoff);
+        const double t = (s - c) / std::max(1.0 - c, 1e-4);
+        const bool inside = mistake == LabMistake::ConeInverted ? s < c : s > c;
+        spot = !inside ? 0.0 : mistake == LabMistake::LinearFalloff ? t : t * t;
+    }
+    const double lit = mistake == LabMistake::AttenuationAdded ? spot * (attenuation + diffuse + specular)
+                                                               : attenuation * spot * (diffuse + specular);
+    const dvec3 ambient = f.ambient * (in.ambient == LabAmbient::KdObjectColor ? m.kd : 1.0);
+    return m.objectColor * (ambient + light.intensity * lit);
+}
+
+} // namespace
+
+const std::vector<LabInterpretation>& labInterpretations() {
+    static const std::vector<LabInterpretation> all = [] {
+        std::vector<LabInterpretation> out;
+        for (Specular s : {Specular::Blinn, Specular::Phong})
+            for (LabAttenuation a :
+                 {LabAttenuation::Scene, LabAttenuation::InverseSquare, LabAttenuation::None})
+                for (LabAmbient am : {LabAmbient::ObjectColor, LabAmbient::KdObjectColor})
+                    out.push_back({am, a, s});
+        return out;
+    }();
+    return all;
+}
+
+std::string describe(const LabInterpretation& in) {
+    std::string s = in.specular == Specular::Blinn ? "Blinn" : "Phong";
+    s += in.attenuation == LabAttenuation::Scene           ? ", attenuation 1/(kc + kl d + kq d^2)"
+         : in.attenuation == LabAttenuation::InverseSquare ? ", attenuation 1/d^2"
+                                                           : ", no attenuation";
+    s += in.ambient == LabAmbient::ObjectColor ? ", ambient 0.25 object_color"
+                                               : ", ambient 0.25 kd object_color";
+    return s;
+}
+
+const std::vector<LabMistakeInfo>& labMistakes() {
+    static const std::vector<LabMistakeInfo> all = {
+        {LabMistake::NoLumGate, "no lum gate",
+         "specular is added where the light is behind the surface (no lum gate)"},
+        {LabMistake::LinearFalloff, "linear falloff", "the spot's falloff is linear, not quadratic"},
+        {LabMistake::DegreesToCos, "degrees to cos", "cos() is given the cut-off in degrees"},
+        {LabMistake::ConeInverted, "cone inverted", "the cone test is inverted: lit outside the cone"},
+        {LabMistake::UnnormalizedNormal, "N not normalized", "N is not normalized per fragment"},
+        {LabMistake::PerVertex, "per vertex", "the lighting is computed per vertex, not per fragment"},
+        {LabMistake::LightToSurface, "L from the light", "L points from the light to the surface"},
+        {LabMistake::AttenuationAdded, "attenuation added", "the attenuation is added instead of multiplied"},
+    };
+    return all;
+}
+
+LabGeometry labGeometry(const Scene& scene, uint32_t width, uint32_t height) {
+    FrameSettings settings;
+    settings.width = width;
+    settings.height = height;
+    ReferenceOptions options;
+    options.hits = true;
+    // Visibility only: the lighting it computes is phonglab's and is dropped.
+    ReferenceFrame frame = renderReference(scene, settings, options);
+    LabGeometry g;
+    g.width = width;
+    g.height = height;
+    g.ids = std::move(frame.ids);
+    g.hits = std::move(frame.hits);
+    g.drawOf.assign(scene.triangleCount(), 0);
+    for (uint32_t d = 0; d < scene.draws.size(); ++d)
+        for (uint32_t v = scene.draws[d].firstVertex;
+             v < scene.draws[d].firstVertex + scene.draws[d].vertexCount; v += 3)
+            g.drawOf[v / 3] = d;
+    return g;
+}
+
+Image renderLabReference(const Scene& scene, const LabGeometry& g, const LabFrameState& frame,
+                         const LabInterpretation& in, LabMistake mistake) {
+    Image out(g.width, g.height);
+    std::vector<LabMaterial> materials;
+    for (const Material& m : scene.materials)
+        materials.push_back(labMaterial(m));
+    auto vertexNormal = [&](size_t v) {
+        return glm::length(scene.normals[v]) < 1e-6 ? scene.faceNormals[v / 3] : scene.normals[v];
+    };
+    for (size_t pixel = 0; pixel < g.ids.size(); ++pixel) {
+        if (g.ids[pixel] == kBackgroundId) continue;
+        const uint32_t t = g.ids[pixel] - 1;
+        const LabMaterial& m = materials[scene.draws[g.drawOf[t]].material];
+        const glm::dvec2 uv = g.hits[pixel];
+        const dvec3 w(1.0 - uv.x - uv.y, uv.x, uv.y);
+        dvec3 color(0.0);
+        if (mistake == LabMistake::PerVertex) {
+            for (int k = 0; k < 3; ++k) {
+                const size_t v = 3 * size_t(t) + size_t(k);
+                color += w[k] * labColor(scene.positions[v], vertexNormal(v), frame, m, in, LabMistake::None);
+            }
+        } else {
+            dvec3 P(0.0), n(0.0);
+            for (int k = 0; k < 3; ++k) {
+                const size_t v = 3 * size_t(t) + size_t(k);
+                P += w[k] * scene.positions[v];
+                n += w[k] * vertexNormal(v);
+            }
+            const double len = glm::length(n);
+            const dvec3 N = mistake == LabMistake::UnnormalizedNormal ? n
+                            : len > 1e-12                             ? n / len
+                                                                      : scene.faceNormals[t];
+            color = labColor(P, N, frame, m, in, mistake);
+        }
+        for (int k = 0; k < 3; ++k)
+            out.rgb[pixel * 3 + size_t(k)] = float(color[k]);
+    }
+    return out;
+}
+
+} // namespace pl

@@ -1,0 +1,309 @@
+#include "lab_renderer.h"
+
+#include "error.h"
+
+#include <cstring>
+
+namespace pl {
+namespace {
+
+// The framework's vertex: what a lab vertex shader's inputs read, by name or by the framework's location.
+struct LabVertex {
+    float position[3]; // object space: the world less the draw's center
+    float normal[3];   // world (Model only translates)
+    float texCoord[2];
+    float color[3];
+};
+
+struct LabAttribute {
+    const char* name;
+    uint32_t location; // the framework's
+    VkFormat format;
+    uint32_t offset;
+    int glType; // the type it holds; a shader may read fewer or more float components
+};
+constexpr LabAttribute kLabAttributes[] = {
+    {"v_position", 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(LabVertex, position), 0x8B51},
+    {"v_normal", 1, VK_FORMAT_R32G32B32_SFLOAT, offsetof(LabVertex, normal), 0x8B51},
+    {"v_texture_coord", 2, VK_FORMAT_R32G32_SFLOAT, offsetof(LabVertex, texCoord), 0x8B50},
+    {"v_color", 3, VK_FORMAT_R32G32B32_SFLOAT, offsetof(LabVertex, color), 0x8B51},
+};
+
+bool isFloatType(int glType) {
+    return glType == 0x1406 || glType == 0x8B50 || glType == 0x8B51 || glType == 0x8B52;
+}
+
+// Each vertex input of the program fed from the attribute of its name, or else of its location.
+std::vector<VkVertexInputAttributeDescription> vertexAttributes(const LabProgram& program) {
+    std::vector<VkVertexInputAttributeDescription> out;
+    const std::string file = program.dir + "/" + kLabVertexFile;
+    for (const LabInput& in : program.inputs) {
+        const LabAttribute* source = nullptr;
+        for (const LabAttribute& a : kLabAttributes)
+            if (in.name == a.name) source = &a;
+        for (const LabAttribute& a : kLabAttributes)
+            if (!source && in.location == a.location) source = &a;
+        if (!source)
+            throw Error(file + ": input '" + in.name + "' at location " + std::to_string(in.location) +
+                        ": phonglab feeds v_position (0), v_normal (1), v_texture_coord (2) and v_color (3)");
+        if (!isFloatType(in.glType))
+            throw Error(file + ": input '" + in.name + "' is " + glTypeName(in.glType) +
+                        "; phonglab feeds floats");
+        out.push_back({in.location, 0, source->format, source->offset});
+    }
+    return out;
+}
+
+VkShaderModule createModule(Context& ctx, const std::vector<uint32_t>& words) {
+    VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    info.codeSize = words.size() * 4;
+    info.pCode = words.data();
+    VkShaderModule module;
+    PL_VK(vkCreateShaderModule(ctx.device, &info, nullptr, &module));
+    return module;
+}
+
+VkPipeline buildLabPipeline(LabRenderer& r, const LabProgram& program) {
+    Context& ctx = *r.ctx;
+    std::vector<VkVertexInputAttributeDescription> attributes = vertexAttributes(program);
+    VkShaderModule modules[2] = {createModule(ctx, program.vertexSpirv),
+                                 createModule(ctx, program.fragmentSpirv)};
+    VkPipelineShaderStageCreateInfo stages[2] = {};
+    for (int i = 0; i < 2; ++i) {
+        stages[i].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+        stages[i].stage = i == 0 ? VK_SHADER_STAGE_VERTEX_BIT : VK_SHADER_STAGE_FRAGMENT_BIT;
+        stages[i].module = modules[i];
+        stages[i].pName = "main";
+    }
+    VkVertexInputBindingDescription binding{0, sizeof(LabVertex), VK_VERTEX_INPUT_RATE_VERTEX};
+    VkPipelineVertexInputStateCreateInfo vertexInput{
+        VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    vertexInput.vertexBindingDescriptionCount = 1;
+    vertexInput.pVertexBindingDescriptions = &binding;
+    vertexInput.vertexAttributeDescriptionCount = uint32_t(attributes.size());
+    vertexInput.pVertexAttributeDescriptions = attributes.data();
+    VkPipelineInputAssemblyStateCreateInfo assembly{
+        VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    viewport.viewportCount = 1;
+    viewport.scissorCount = 1;
+    VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    raster.polygonMode = VK_POLYGON_MODE_FILL;
+    raster.cullMode = VK_CULL_MODE_BACK_BIT; // dynamic, per draw, as phonglab's own pipelines
+    raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    raster.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo multisample{
+        VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    depth.depthTestEnable = VK_TRUE;
+    depth.depthWriteEnable = VK_TRUE;
+    depth.depthCompareOp = VK_COMPARE_OP_GREATER; // reverse-Z, as cameraProjection builds it
+    VkPipelineColorBlendAttachmentState blend{};
+    blend.colorWriteMask = 0xF;
+    VkPipelineColorBlendStateCreateInfo blending{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    blending.attachmentCount = 1;
+    blending.pAttachments = &blend;
+    VkDynamicState dynamicStates[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
+                                      VK_DYNAMIC_STATE_CULL_MODE};
+    VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    dynamic.dynamicStateCount = 3;
+    dynamic.pDynamicStates = dynamicStates;
+    VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
+    rendering.colorAttachmentCount = 1;
+    rendering.pColorAttachmentFormats = &r.colorFormat;
+    rendering.depthAttachmentFormat = kDepthFormat;
+
+    VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
+    info.stageCount = 2;
+    info.pStages = stages;
+    info.pVertexInputState = &vertexInput;
+    info.pInputAssemblyState = &assembly;
+    info.pViewportState = &viewport;
+    info.pRasterizationState = &raster;
+    info.pMultisampleState = &multisample;
+    info.pDepthStencilState = &depth;
+    info.pColorBlendState = &blending;
+    info.pDynamicState = &dynamic;
+    info.layout = r.pipelineLayout;
+    VkPipeline pipeline;
+    VkResult result = vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
+    vkDestroyShaderModule(ctx.device, modules[0], nullptr);
+    vkDestroyShaderModule(ctx.device, modules[1], nullptr);
+    vkCheck(result, "vkCreateGraphicsPipelines");
+    return pipeline;
+}
+
+// The scene's triangles in each draw's object space, and the draws.
+void uploadGeometry(LabRenderer& r, const Scene& scene) {
+    std::vector<LabVertex> vertices(scene.positions.size());
+    for (const Draw& d : scene.draws) {
+        glm::dvec3 lo(INFINITY), hi(-INFINITY);
+        for (uint32_t v = d.firstVertex; v < d.firstVertex + d.vertexCount; ++v) {
+            lo = glm::min(lo, scene.positions[v]);
+            hi = glm::max(hi, scene.positions[v]);
+        }
+        const glm::dvec3 center = d.vertexCount ? 0.5 * (lo + hi) : glm::dvec3(0.0);
+        for (uint32_t v = d.firstVertex; v < d.firstVertex + d.vertexCount; ++v) {
+            LabVertex& out = vertices[v];
+            glm::dvec3 p = scene.positions[v] - center;
+            glm::dvec3 n = glm::length(scene.normals[v]) < 1e-6 ? scene.faceNormals[v / 3] : scene.normals[v];
+            for (int k = 0; k < 3; ++k) {
+                out.position[k] = float(p[k]);
+                out.normal[k] = float(n[k]);
+                out.color[k] = float(scene.colors[v][k]);
+            }
+            for (int k = 0; k < 2; ++k)
+                out.texCoord[k] = scene.texCoords.empty() ? 0.0f : float(scene.texCoords[v][k]);
+        }
+        const Material& m = scene.materials.at(d.material);
+        r.draws.push_back({d.firstVertex, d.vertexCount, center, labMaterial(m),
+                           VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT)});
+    }
+    const VkDeviceSize bytes = std::max<VkDeviceSize>(vertices.size() * sizeof(LabVertex), sizeof(LabVertex));
+    r.vertices = createHostBuffer(*r.ctx, bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    if (!vertices.empty())
+        std::memcpy(r.vertices.mapped, vertices.data(), vertices.size() * sizeof(LabVertex));
+}
+
+} // namespace
+
+void createLabRenderer(LabRenderer& r, Context& ctx, const Scene& scene, VkFormat colorFormat,
+                       uint32_t framesInFlight) {
+    r.ctx = &ctx;
+    r.colorFormat = colorFormat;
+    // Set 0, binding 0: the default uniform block, one slice per draw at a dynamic offset.
+    VkDescriptorSetLayoutBinding binding{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC, 1,
+                                         VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    setInfo.bindingCount = 1;
+    setInfo.pBindings = &binding;
+    PL_VK(vkCreateDescriptorSetLayout(ctx.device, &setInfo, nullptr, &r.setLayout));
+    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layoutInfo.setLayoutCount = 1;
+    layoutInfo.pSetLayouts = &r.setLayout;
+    PL_VK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &r.pipelineLayout));
+    VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC, framesInFlight};
+    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    poolInfo.maxSets = framesInFlight;
+    poolInfo.poolSizeCount = 1;
+    poolInfo.pPoolSizes = &poolSize;
+    PL_VK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &r.descriptorPool));
+    uploadGeometry(r, scene);
+    r.perFrame.resize(framesInFlight);
+}
+
+void setLabProgram(LabRenderer& r, LabProgram program, LabBindings bindings) {
+    Context& ctx = *r.ctx;
+    VkPipeline pipeline = buildLabPipeline(r, program);
+    vkDeviceWaitIdle(ctx.device); // the old pipeline and buffers may be in a frame still in flight
+    if (r.pipeline) vkDestroyPipeline(ctx.device, r.pipeline, nullptr);
+    r.pipeline = pipeline;
+    // The uniform slices for this program's block.
+    const VkDeviceSize align =
+        std::max<VkDeviceSize>(ctx.properties.limits.minUniformBufferOffsetAlignment, 16);
+    const VkDeviceSize block = std::max<VkDeviceSize>(program.blockSize, 16);
+    r.sliceBytes = (block + align - 1) / align * align;
+    PL_VK(vkResetDescriptorPool(ctx.device, r.descriptorPool, 0));
+    for (LabRenderer::FrameUniforms& f : r.perFrame) {
+        destroyBuffer(ctx, f.block);
+        f.block = createHostBuffer(ctx, r.sliceBytes * std::max<size_t>(r.draws.size(), 1),
+                                   VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+        VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+        alloc.descriptorPool = r.descriptorPool;
+        alloc.descriptorSetCount = 1;
+        alloc.pSetLayouts = &r.setLayout;
+        PL_VK(vkAllocateDescriptorSets(ctx.device, &alloc, &f.set));
+        VkDescriptorBufferInfo info{f.block.buffer, 0, block};
+        VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        write.dstSet = f.set;
+        write.descriptorCount = 1;
+        write.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC;
+        write.pBufferInfo = &info;
+        vkUpdateDescriptorSets(ctx.device, 1, &write, 0, nullptr);
+    }
+    r.program = std::move(program);
+    r.bindings = std::move(bindings);
+}
+
+LabFrameState labFrameState(const Scene& scene, const Camera& camera, const Light& light, double aspect) {
+    LabFrameState f;
+    f.view = cameraView(camera, glm::dvec3(0.0));
+    f.projection = cameraProjection(camera, aspect);
+    f.eye = camera.position;
+    f.light = light;
+    f.ambient = scene.ambient;
+    return f;
+}
+
+void updateLabUniforms(LabRenderer& r, const LabFrameState& frame, uint32_t frameIndex) {
+    LabRenderer::FrameUniforms& f = r.perFrame.at(frameIndex);
+    for (size_t i = 0; i < r.draws.size(); ++i) {
+        LabDrawState draw;
+        draw.model = glm::dmat4(1.0);
+        draw.model[3] = glm::dvec4(r.draws[i].center, 1.0);
+        draw.material = r.draws[i].material;
+        auto* slice = static_cast<unsigned char*>(f.block.mapped) + i * r.sliceBytes;
+        writeLabUniforms(r.program, r.bindings, frame, draw, {slice, size_t(r.program.blockSize)});
+    }
+}
+
+void recordLabScene(LabRenderer& r, VkCommandBuffer cmd, const RenderTargets& t, const glm::dvec3& background,
+                    uint32_t frameIndex) {
+    beginScenePass(cmd, t, background, 1);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipeline);
+    VkDeviceSize offset = 0;
+    vkCmdBindVertexBuffers(cmd, 0, 1, &r.vertices.buffer, &offset);
+    const LabRenderer::FrameUniforms& f = r.perFrame.at(frameIndex);
+    for (size_t i = 0; i < r.draws.size(); ++i) {
+        const LabRenderer::DrawCall& d = r.draws[i];
+        const uint32_t dynamicOffset = uint32_t(i * r.sliceBytes);
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelineLayout, 0, 1, &f.set, 1,
+                                &dynamicOffset);
+        vkCmdSetCullMode(cmd, d.cull);
+        vkCmdDraw(cmd, d.vertexCount, 1, d.firstVertex, 0);
+    }
+    endScenePass(cmd, t);
+}
+
+Image renderLabFrame(LabRenderer& r, const LabFrameState& frame, uint32_t width, uint32_t height) {
+    if (r.colorFormat != kColorFormat) throw Error("renderLabFrame reads back float color");
+    FrameSettings settings;
+    settings.width = width;
+    settings.height = height;
+    updateLabUniforms(r, frame);
+    RenderTargets t = createTargets(*r.ctx, settings);
+    Image out(width, height);
+    try {
+        submitOnce(*r.ctx, [&](VkCommandBuffer cmd) {
+            recordLabScene(r, cmd, t, glm::dvec3(0.0));
+            recordReadback(cmd, t, false);
+        });
+        const float* rgba = static_cast<const float*>(t.readback.mapped);
+        for (size_t i = 0; i < size_t(width) * height; ++i)
+            for (int k = 0; k < 3; ++k)
+                out.rgb[i * 3 + size_t(k)] = rgba[i * 4 + size_t(k)];
+    } catch (...) {
+        destroyTargets(*r.ctx, t);
+        throw;
+    }
+    destroyTargets(*r.ctx, t);
+    return out;
+}
+
+void destroyLabRenderer(LabRenderer& r) {
+    if (!r.ctx) return;
+    VkDevice device = r.ctx->device;
+    vkDeviceWaitIdle(device);
+    for (LabRenderer::FrameUniforms& f : r.perFrame)
+        destroyBuffer(*r.ctx, f.block);
+    destroyBuffer(*r.ctx, r.vertices);
+    if (r.pipeline) vkDestroyPipeline(device, r.pipeline, nullptr);
+    vkDestroyDescriptorPool(device, r.descriptorPool, nullptr);
+    vkDestroyPipelineLayout(device, r.pipelineLayout, nullptr);
+    vkDestroyDescriptorSetLayout(device, r.setLayout, nullptr);
+    r = LabRenderer{};
+}
+
+} // namespace pl

@@ -1,0 +1,214 @@
+#include "grade.h"
+
+#include "error.h"
+#include "image.h"
+#include "lab_grade.h"
+#include "output_files.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+namespace pl {
+namespace {
+
+std::string percent(double share) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.2f%%", 100.0 * share);
+    return text;
+}
+
+std::string slug(const std::string& name) {
+    std::string out;
+    for (char c : name)
+        out += std::isalnum(static_cast<unsigned char>(c)) ? char(std::tolower(static_cast<unsigned char>(c)))
+                                                           : '-';
+    while (out.find("--") != std::string::npos)
+        out.erase(out.find("--"), 1);
+    return out;
+}
+
+// Where the frame is off, over the reference dimmed to gray: red where a channel is just past the tolerance,
+// yellow from a quarter up.
+Image heatMap(const Image& frame, const Image& reference) {
+    Image out(frame.width, frame.height);
+    for (size_t p = 0; p < size_t(frame.width) * frame.height; ++p) {
+        double error = 0, gray = 0;
+        bool off = false;
+        for (int k = 0; k < 3; ++k) {
+            const double a = frame.rgb[3 * p + size_t(k)], b = reference.rgb[3 * p + size_t(k)];
+            const double e = std::isfinite(a) ? std::abs(a - b) : INFINITY;
+            error = std::max(error, e);
+            off = off || !(e <= kLabAbsolute + kLabRelative * std::abs(b));
+            gray += b / 3;
+        }
+        float* c = &out.rgb[3 * p];
+        if (off) {
+            c[0] = 1.0f;
+            c[1] = float(std::min(error / 0.25, 1.0));
+            c[2] = 0.0f;
+        } else {
+            c[0] = c[1] = c[2] = float(0.3 * std::clamp(gray, 0.0, 1.0));
+        }
+    }
+    return out;
+}
+
+Image finiteCopy(Image image) {
+    for (float& v : image.rgb)
+        if (!std::isfinite(v)) v = 1.0f; // shown white in the report; counted in the state's line
+    return image;
+}
+
+std::string causeText(const LabStateGrade& s) {
+    if (s.nonFinite) return "the shader writes NaN or infinity (" + std::to_string(s.nonFinite) + " values)";
+    if (s.cause) return "likeliest cause: " + std::string(info(*s.cause).cause);
+    return "cause not recognized";
+}
+
+// One line per state, then the verdict.
+void printStates(const LabGrade& g) {
+    for (const LabStateGrade& s : g.states) {
+        std::string name = s.state + (s.diagnostic ? " (diagnostic)" : "");
+        std::printf("%s  %-36s %7s off", s.pass ? "PASS" : "FAIL", name.c_str(),
+                    percent(s.difference.shareOff).c_str());
+        if (!s.pass) std::printf("   %s", causeText(s).c_str());
+        std::printf("\n");
+    }
+}
+
+// The folder's likeliest cause over its failed states: the one most of them name.
+std::string overallCause(const LabGrade& g) {
+    std::map<std::string, int> votes;
+    for (const LabStateGrade& s : g.states)
+        if (!s.pass)
+            ++votes[s.nonFinite ? "writes NaN or infinity"
+                    : s.cause   ? info(*s.cause).name
+                                : "not recognized"];
+    std::string best;
+    int most = 0;
+    for (const auto& [cause, n] : votes)
+        if (n > most) most = n, best = cause;
+    return best;
+}
+
+size_t passedStates(const LabGrade& g) {
+    size_t n = 0;
+    for (const LabStateGrade& s : g.states)
+        n += s.pass;
+    return n;
+}
+
+void writeReport(const std::filesystem::path& dir, const GradeOptions& options, const LabGrade& g) {
+    std::filesystem::create_directories(dir);
+    std::ostringstream md;
+    md << "# phonglab grade: " << g.dir << "\n\n";
+    md << "Scene `" << options.scenePath << "`, " << options.width << "x" << options.height << ". ";
+    if (!g.errors.empty()) {
+        md << "**Not graded**: the shaders did not build.\n\n```\n" << g.errors << "```\n";
+    } else {
+        md << (g.pass ? "**PASS**, matching " : "**FAIL**; nearest interpretation: ")
+           << describe(g.interpretation) << ".\n\n";
+        if (!g.unfilled.empty()) {
+            md << "Uniforms phonglab could not fill (they stay 0):\n\n";
+            for (const std::string& u : g.unfilled)
+                md << "- `" << u << "`\n";
+            md << "\n";
+        }
+        md << "A pixel is off where a channel differs from the reference by more than " << kLabAbsolute
+           << " + " << kLabRelative << " x the reference; a state passes with at most "
+           << percent(kLabShareOff) << " of its pixels off.\n\n";
+        md << "| state | result | pixels off | largest difference | cause |\n|---|---|---|---|---|\n";
+        for (const LabStateGrade& s : g.states)
+            md << "| " << s.state << (s.diagnostic ? " (diagnostic)" : "") << " | "
+               << (s.pass ? "PASS" : "FAIL") << " | " << percent(s.difference.shareOff) << " | "
+               << s.difference.maxError << " | " << (s.pass ? "" : causeText(s)) << " |\n";
+        md << "\nEach state: the solution's frame, the reference, and where they differ (red to yellow).\n\n";
+        std::vector<OutputFile> files;
+        int index = 1;
+        for (const LabStateGrade& s : g.states) {
+            char prefix[16];
+            std::snprintf(prefix, sizeof prefix, "%02d-", index++);
+            const std::string base = prefix + slug(s.state);
+            files.push_back({(dir / (base + "-solution.png")).string(), encodePng(finiteCopy(s.frame))});
+            files.push_back({(dir / (base + "-reference.png")).string(), encodePng(s.reference)});
+            files.push_back(
+                {(dir / (base + "-heat.png")).string(), encodePng(heatMap(s.frame, s.reference))});
+            md << "### " << s.state << ": " << (s.pass ? "PASS" : "FAIL") << "\n\n![solution](" << base
+               << "-solution.png) ![reference](" << base << "-reference.png) ![difference](" << base
+               << "-heat.png)\n\n";
+        }
+        writeFilesAtomically(files);
+    }
+    const std::string text = md.str();
+    writeFilesAtomically(
+        {{(dir / "report.md").string(), std::vector<unsigned char>(text.begin(), text.end())}});
+}
+
+} // namespace
+
+int runGrade(const GradeOptions& options) {
+    Scene scene = loadScene(options.scenePath, options.load);
+    for (const std::string& w : scene.warnings)
+        warn(w);
+    Context ctx;
+    createContext(ctx, options.context);
+    LabGrader grader;
+    std::vector<LabGrade> grades;
+    try {
+        createLabGrader(grader, ctx, scene, options.width, options.height);
+        const bool many = options.dirs.size() > 1;
+        for (const std::string& dir : options.dirs) {
+            LabGrade g = gradeLabProgram(grader, compileLabProgram(dir), options.bindings);
+            if (!g.unfilled.empty()) {
+                std::string list;
+                for (const std::string& u : g.unfilled)
+                    list += (list.empty() ? "" : ", ") + u;
+                warn(dir + ": uniforms left at 0: " + list);
+            }
+            if (!g.errors.empty()) {
+                std::fprintf(stderr, "%s", g.errors.c_str());
+                std::printf("FAIL  %s: the shaders do not build\n", dir.c_str());
+            } else if (many) {
+                if (g.pass)
+                    std::printf("PASS  %s: %s\n", dir.c_str(), describe(g.interpretation).c_str());
+                else
+                    std::printf("FAIL  %s: %zu of %zu states pass; likeliest cause: %s\n", dir.c_str(),
+                                passedStates(g), g.states.size(), overallCause(g).c_str());
+            } else {
+                printStates(g);
+                std::printf(
+                    "%s  %s: %s %s\n", g.pass ? "PASS" : "FAIL", dir.c_str(),
+                    g.pass ? "matches" : "nearest interpretation:", describe(g.interpretation).c_str());
+            }
+            if (!options.reportDir.empty()) {
+                std::filesystem::path out = options.reportDir;
+                if (many)
+                    out /= std::to_string(grades.size() + 1) + "-" +
+                           slug(std::filesystem::path(dir).lexically_normal().filename().string());
+                writeReport(out, options, g);
+            }
+            g.states.clear(); // the frames are written; keep the verdicts only
+            grades.push_back(std::move(g));
+        }
+    } catch (...) {
+        destroyLabGrader(grader);
+        destroyContext(ctx);
+        throw;
+    }
+    destroyLabGrader(grader);
+    destroyContext(ctx);
+    checkValidation(ctx);
+    bool all = true;
+    for (const LabGrade& g : grades)
+        all = all && g.pass;
+    if (options.dirs.size() > 1) {
+        size_t passed = 0;
+        for (const LabGrade& g : grades)
+            passed += g.pass;
+        std::printf("\n%zu of %zu solutions pass\n", passed, grades.size());
+    }
+    return all ? 0 : 1;
+}
+
+} // namespace pl

@@ -1,0 +1,25 @@
+#pragma once
+// phonglab grade: options and entry point (docs/lab-shaders.md, "Grading").
+#include "lab_uniforms.h"
+#include "scene.h"
+#include "vk_context.h"
+
+#include <string>
+#include <vector>
+
+namespace pl {
+
+struct GradeOptions {
+    std::vector<std::string> dirs; // lab solution folders
+    std::string scenePath;
+    LoadOptions load;
+    LabBindings bindings; // the framework's names and the --uniform mappings
+    uint32_t width = 320, height = 240;
+    std::string reportDir; // empty: no report
+    ContextOptions context;
+};
+
+// Exit status: 0 when every folder passes every state, 1 otherwise.
+int runGrade(const GradeOptions& options);
+
+} // namespace pl
