@@ -69,7 +69,7 @@ std::vector<LabState> labStates(const Scene& scene, double aspect) {
     const glm::dvec3 center = nearestCenter(scene, point.position);
     const double reach = std::max(glm::length(point.position - center), 1e-3);
     Light behind = point;
-    behind.position = center + forward * (1.2 * reach) + scene.camera.rotation[1] * (0.25 * reach);
+    behind.position = center + forward * (1.2 * reach) + scene.camera.rotation[1] * (0.6 * reach);
     add("light behind, shininess 2", behind, true, 2.0);
     Light moved = point;
     moved.position = point.position + right * (0.8 * reach) - scene.camera.rotation[1] * (0.2 * reach);

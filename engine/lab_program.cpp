@@ -155,6 +155,12 @@ LabProgram compileLabProgram(const std::string& dir) {
     initializeCompiler();
     LabProgram out;
     out.dir = dir;
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) {
+        out.errors = dir + ": not a folder (a lab solution folder holds " + std::string(kLabVertexFile) +
+                     " and " + kLabFragmentFile + ")\n";
+        return out;
+    }
     Stage vs{(std::filesystem::path(dir) / kLabVertexFile).string(), {}, nullptr};
     Stage fs{(std::filesystem::path(dir) / kLabFragmentFile).string(), {}, nullptr};
     bool read = readStage(vs, out.errors);

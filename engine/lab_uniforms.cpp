@@ -1,8 +1,12 @@
 #include "lab_uniforms.h"
 
+#include "untrusted_file.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <sstream>
 #include <numbers>
 
 namespace pl {
@@ -198,13 +202,13 @@ LabBindings frameworkBindings() {
 bool addLabBinding(LabBindings& bindings, const std::string& mapping, std::string& problem) {
     size_t eq = mapping.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == mapping.size()) {
-        problem = "--uniform takes NAME=QUANTITY, not '" + mapping + "'";
+        problem = "a mapping is NAME=QUANTITY, not '" + mapping + "'";
         return false;
     }
     std::string name = mapping.substr(0, eq), quantity = mapping.substr(eq + 1);
     std::optional<LabQuantity> q = parseLabQuantity(quantity);
     if (!q) {
-        problem = "--uniform " + mapping + ": unknown quantity '" + quantity + "' (one of";
+        problem = mapping + ": unknown quantity '" + quantity + "' (one of";
         for (const LabQuantityInfo& info : labQuantities())
             problem += std::string(" ") + info.name;
         problem += ")";
@@ -212,6 +216,30 @@ bool addLabBinding(LabBindings& bindings, const std::string& mapping, std::strin
     }
     bindings[name] = *q;
     return true;
+}
+
+std::string addFolderLabBindings(LabBindings& bindings, const std::string& dir) {
+    const std::string path = (std::filesystem::path(dir) / kLabUniformsFile).string();
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) return "";
+    std::string text, errors;
+    try {
+        std::vector<unsigned char> bytes = readUntrustedFile(path, uint64_t(1) << 16);
+        text.assign(bytes.begin(), bytes.end());
+    } catch (const std::exception& e) {
+        return std::string(e.what()) + "\n";
+    }
+    std::istringstream in(text);
+    std::string line;
+    for (int number = 1; std::getline(in, line); ++number) {
+        line.erase(std::find(line.begin(), line.end(), '#'), line.end());
+        line.erase(0, line.find_first_not_of(" \t\r"));
+        line.erase(line.find_last_not_of(" \t\r") + 1);
+        std::string problem;
+        if (!line.empty() && !addLabBinding(bindings, line, problem))
+            errors += path + ":" + std::to_string(number) + ": " + problem + "\n";
+    }
+    return errors;
 }
 
 LabMaterial labMaterial(const Material& m) {

@@ -48,6 +48,12 @@ LabBindings frameworkBindings();
 // "NAME=QUANTITY" into bindings; false with `problem` set for a malformed one or an unknown quantity.
 bool addLabBinding(LabBindings& bindings, const std::string& mapping, std::string& problem);
 
+// A solution folder's own mappings, DIR/phonglab-uniforms.txt: NAME=QUANTITY lines, # comments. They add to
+// `bindings` (and override the command line's, being the folder's own). No file: nothing changes. Returns
+// "FILE:LINE: problem" lines, empty when all is well.
+constexpr const char* kLabUniformsFile = "phonglab-uniforms.txt";
+std::string addFolderLabBindings(LabBindings& bindings, const std::string& dir);
+
 // The lab's material is a color and three scalars (the framework's uniforms); phonglab's is RGB. kd is the
 // largest component of the diffuse color and object_color the diffuse color over kd, ks the largest
 // component of the specular color: the lab's gray (0.5, 0.5, 0.5) is white at kd = ks = 0.5.

@@ -66,11 +66,13 @@ std::string tidyCompilerLog(const std::string& log) {
     static const std::regex plain(R"(^ERROR: (.*)$)");
     std::smatch m;
     while (std::getline(in, line)) {
-        if (std::regex_match(line, m, located))
-            out << m[1] << ":" << m[2] << ": " << m[3] << "\n";
-        else if (std::regex_match(line, m, plain) &&
-                 line.find("compilation terminated") == std::string::npos &&
-                 line.find("compilation errors") == std::string::npos)
+        if (std::regex_match(line, m, located)) {
+            if (m[3].str().find("compilation terminated") == std::string::npos)
+                out << m[1] << ":" << m[2] << ": " << std::regex_replace(m[3].str(), std::regex(" +$"), "")
+                    << "\n";
+        } else if (std::regex_match(line, m, plain) &&
+                   line.find("compilation terminated") == std::string::npos &&
+                   line.find("compilation errors") == std::string::npos)
             out << m[1] << "\n";
     }
     std::string s = out.str();

@@ -263,12 +263,18 @@ void createContext(Context& ctx, const ContextOptions& options) {
     ctx.samplerAnisotropy = available.samplerAnisotropy == VK_TRUE;
     // Optional: float16 and float64 arithmetic for the precision variants (--precision).
     VkPhysicalDeviceVulkan12Features has12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
-    VkPhysicalDeviceFeatures2 query{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &has12};
+    VkPhysicalDeviceVulkan13Features has13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES, &has12};
+    VkPhysicalDeviceFeatures2 query{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &has13};
     vkGetPhysicalDeviceFeatures2(ctx.physicalDevice, &query);
     features.features.shaderFloat64 = available.shaderFloat64;
     ctx.shaderFloat64 = available.shaderFloat64 == VK_TRUE;
     features12.shaderFloat16 = has12.shaderFloat16;
     ctx.shaderFloat16 = has12.shaderFloat16 == VK_TRUE;
+    // Optional: maintenance4's relaxed interface matching. A lab vertex shader may write varyings its
+    // fragment shader does not read (a student's own code, valid GLSL), which the validation layer otherwise
+    // reports as a performance warning.
+    features13.maintenance4 = has13.maintenance4;
+    ctx.maintenance4 = has13.maintenance4 == VK_TRUE;
     uint32_t extensionCount = 0;
     vkEnumerateDeviceExtensionProperties(ctx.physicalDevice, nullptr, &extensionCount, nullptr);
     std::vector<VkExtensionProperties> offered(extensionCount);
@@ -287,6 +293,7 @@ void createContext(Context& ctx, const ContextOptions& options) {
     if (ctx.shaderFloat16) ctx.featuresUsed.push_back("shaderFloat16");
     if (ctx.shaderFloat64) ctx.featuresUsed.push_back("shaderFloat64");
     if (ctx.samplerAnisotropy) ctx.featuresUsed.push_back("samplerAnisotropy");
+    if (ctx.maintenance4) ctx.featuresUsed.push_back("maintenance4");
 
     std::vector<const char*> deviceExtensions;
     if (options.presentation) deviceExtensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);

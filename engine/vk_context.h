@@ -47,7 +47,8 @@ struct Context {
     bool timestamps = false;                           // the queue writes timestamps
     bool shaderFloat16 = false, shaderFloat64 = false; // enabled for the precision variants
     bool samplerAnisotropy = false;                    // enabled for the bench's anisotropic filtering
-    bool pipelineExecutableProperties = false;         // VK_KHR_pipeline_executable_properties is offered
+    bool maintenance4 = false;                 // relaxed stage interfaces, for lab shaders (lab_renderer.h)
+    bool pipelineExecutableProperties = false; // VK_KHR_pipeline_executable_properties is offered
 };
 
 // The context is created in place: the messenger's callback holds its address.

@@ -45,6 +45,11 @@ if(NOT PHONGLAB_SANITIZE)
   set_tests_properties(real_models PROPERTIES TIMEOUT 600)
 endif()
 
+# phonglab grade over phonglab's own lab solution, its interpretations and a copy per known mistake.
+add_test(NAME lab_grade COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_grade.py
+                                $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR})
+set_tests_properties(lab_grade PROPERTIES TIMEOUT 600)
+
 # The committed scenes are what the generator writes.
 add_test(NAME scenes_reproducible COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/make_scenes.py --check)
 

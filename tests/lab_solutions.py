@@ -1,6 +1,7 @@
 """Lab solutions for the grading tests, each made from phonglab's own (shaders/lab08) by literal edits: the
 interpretations the lab allows, and one copy per known mistake. Every edit must apply, so a change to the
-solution that breaks one fails loudly instead of testing the unchanged shader.
+solution that breaks one fails loudly instead of testing the unchanged shader. Each folder carries its uniform
+mappings in phonglab-uniforms.txt, as a class's solutions would for batch grading.
 
     python3 tests/lab_solutions.py SOURCE_DIR OUT_DIR   writes OUT_DIR/<name>/ for each, prints the names
 """
@@ -29,17 +30,17 @@ INTERPRETATIONS = {
 MISTAKES = {
     "no-lum-gate": ([("if (diffuse_light > 0.0)", "if (true)")], "no lum gate", []),
     "linear-falloff": ([("float light_att_factor = linear_att * linear_att;", "float light_att_factor = linear_att;")],
-                       "falloff is linear", []),
-    "degrees-to-cos": ([], "in degrees", ["cut_off=cutoff_deg"]),
+                       "linear falloff", []),
+    "degrees-to-cos": ([], "degrees to cos", ["cut_off=cutoff_deg"]),
     "cone-inverted": ([("if (spot_light > spot_light_limit)", "if (spot_light < spot_light_limit)")],
-                      "cone test is inverted", []),
+                      "cone inverted", []),
     "unnormalized-normal": ([("vec3 N = normalize(world_normal);", "vec3 N = world_normal;")],
-                            "not normalized per fragment", []),
+                            "N not normalized", []),
     "light-to-surface": ([("normalize(light_position - world_position)", "normalize(world_position - light_position)")],
-                         "from the light to the surface", []),
+                         "L from the light", []),
     "attenuation-added": ([(SPOT_LIGHT, "light = light_att_factor * (attenuation + diffuse_light + specular_light);"),
                            (POINT_LIGHT, "light = attenuation + diffuse_light + specular_light;")],
-                          "added instead of multiplied", []),
+                          "attenuation added", []),
     "per-vertex": (None, "per vertex", []),
 }
 
@@ -81,6 +82,7 @@ def write_all(source, out):
             (folder / "FragmentShader.glsl").write_text(fs)
             mapped = {u.split("=")[0]: u for u in UNIFORMS}
             mapped.update({u.split("=")[0]: u for u in uniforms})
+            (folder / "phonglab-uniforms.txt").write_text("".join(m + "\n" for m in mapped.values()))
             made[name] = (folder, expect, list(mapped.values()))
     return made
 

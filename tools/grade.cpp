@@ -92,6 +92,13 @@ std::string overallCause(const LabGrade& g) {
     return best;
 }
 
+// With several solutions, each one's report is in REPORT_DIR/<index>-<folder name>.
+std::string reportFolder(const std::string& dir, size_t index) {
+    std::filesystem::path p = std::filesystem::path(dir).lexically_normal();
+    std::string name = p.filename().empty() ? p.parent_path().filename().string() : p.filename().string();
+    return std::to_string(index + 1) + "-" + slug(name);
+}
+
 size_t passedStates(const LabGrade& g) {
     size_t n = 0;
     for (const LabStateGrade& s : g.states)
@@ -145,6 +152,38 @@ void writeReport(const std::filesystem::path& dir, const GradeOptions& options, 
         {{(dir / "report.md").string(), std::vector<unsigned char>(text.begin(), text.end())}});
 }
 
+// A folder's verdict in one phrase: its interpretation, or how many states pass and the likeliest cause.
+std::string summary(const LabGrade& g) {
+    if (g.pass) return describe(g.interpretation);
+    return std::to_string(passedStates(g)) + " of " + std::to_string(g.states.size()) +
+           " states pass; likeliest cause: " + overallCause(g);
+}
+
+std::string firstLine(const std::string& text) {
+    return text.substr(0, text.find('\n'));
+}
+
+struct SummaryRow {
+    std::string dir;
+    bool pass;
+    std::string verdict;
+};
+
+// REPORT_DIR/summary.md: one row per folder, linking its report.
+void writeSummary(const std::filesystem::path& dir, const GradeOptions& options,
+                  const std::vector<SummaryRow>& rows, size_t passed) {
+    std::ostringstream md;
+    md << "# phonglab grade: " << passed << " of " << rows.size() << " solutions pass\n\nScene `"
+       << options.scenePath << "`, " << options.width << "x" << options.height
+       << ".\n\n| solution | result | verdict |\n|---|---|---|\n";
+    for (size_t i = 0; i < rows.size(); ++i)
+        md << "| [" << rows[i].dir << "](" << reportFolder(rows[i].dir, i) << "/report.md) | "
+           << (rows[i].pass ? "PASS" : "FAIL") << " | " << rows[i].verdict << " |\n";
+    const std::string text = md.str();
+    writeFilesAtomically(
+        {{(dir / "summary.md").string(), std::vector<unsigned char>(text.begin(), text.end())}});
+}
+
 } // namespace
 
 int runGrade(const GradeOptions& options) {
@@ -155,11 +194,16 @@ int runGrade(const GradeOptions& options) {
     createContext(ctx, options.context);
     LabGrader grader;
     std::vector<LabGrade> grades;
+    std::vector<SummaryRow> rows;
     try {
         createLabGrader(grader, ctx, scene, options.width, options.height);
         const bool many = options.dirs.size() > 1;
         for (const std::string& dir : options.dirs) {
-            LabGrade g = gradeLabProgram(grader, compileLabProgram(dir), options.bindings);
+            LabBindings bindings = options.bindings;
+            const std::string bindingErrors = addFolderLabBindings(bindings, dir);
+            LabProgram program = compileLabProgram(dir);
+            if (!bindingErrors.empty()) program.errors = bindingErrors + program.errors;
+            LabGrade g = gradeLabProgram(grader, program, bindings);
             if (!g.unfilled.empty()) {
                 std::string list;
                 for (const std::string& u : g.unfilled)
@@ -168,24 +212,20 @@ int runGrade(const GradeOptions& options) {
             }
             if (!g.errors.empty()) {
                 std::fprintf(stderr, "%s", g.errors.c_str());
-                std::printf("FAIL  %s: the shaders do not build\n", dir.c_str());
+                std::printf("FAIL  %s: not graded: %s\n", dir.c_str(), firstLine(g.errors).c_str());
             } else if (many) {
-                if (g.pass)
-                    std::printf("PASS  %s: %s\n", dir.c_str(), describe(g.interpretation).c_str());
-                else
-                    std::printf("FAIL  %s: %zu of %zu states pass; likeliest cause: %s\n", dir.c_str(),
-                                passedStates(g), g.states.size(), overallCause(g).c_str());
+                std::printf("%s  %s: %s\n", g.pass ? "PASS" : "FAIL", dir.c_str(), summary(g).c_str());
             } else {
                 printStates(g);
                 std::printf(
                     "%s  %s: %s %s\n", g.pass ? "PASS" : "FAIL", dir.c_str(),
                     g.pass ? "matches" : "nearest interpretation:", describe(g.interpretation).c_str());
             }
+            rows.push_back(
+                {dir, g.pass, g.errors.empty() ? summary(g) : "not graded: the shaders do not build"});
             if (!options.reportDir.empty()) {
                 std::filesystem::path out = options.reportDir;
-                if (many)
-                    out /= std::to_string(grades.size() + 1) + "-" +
-                           slug(std::filesystem::path(dir).lexically_normal().filename().string());
+                if (many) out /= reportFolder(dir, grades.size());
                 writeReport(out, options, g);
             }
             g.states.clear(); // the frames are written; keep the verdicts only
@@ -206,7 +246,8 @@ int runGrade(const GradeOptions& options) {
         size_t passed = 0;
         for (const LabGrade& g : grades)
             passed += g.pass;
-        std::printf("\n%zu of %zu solutions pass\n", passed, grades.size());
+        std::printf("%zu of %zu solutions pass\n", passed, grades.size());
+        if (!options.reportDir.empty()) writeSummary(options.reportDir, options, rows, passed);
     }
     return all ? 0 : 1;
 }

@@ -617,7 +617,7 @@ pl::LabBindings labBindings(const Args& a) {
     pl::LabBindings bindings = pl::frameworkBindings();
     for (const std::string& mapping : a.all("--uniform")) {
         std::string problem;
-        if (!pl::addLabBinding(bindings, mapping, problem)) throw Usage(problem);
+        if (!pl::addLabBinding(bindings, mapping, problem)) throw Usage("--uniform " + problem);
     }
     return bindings;
 }

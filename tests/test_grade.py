@@ -1,0 +1,136 @@
+#!/usr/bin/env python3
+"""phonglab grade as a teacher runs it (docs/lab-shaders.md): phonglab's own lab solution passes every state;
+a copy in each interpretation the lab allows passes and is named; a copy with each known mistake fails with
+that mistake named; a class of folders grades in one call; bad input gets one line and the right exit status.
+The validation layer is on throughout: any message fails.
+
+    tests/test_grade.py PHONGLAB_EXE SOURCE_DIR
+"""
+import re
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+import lab_solutions  # noqa: E402
+from png_reader import read_png  # noqa: E402
+
+EXE, SOURCE = sys.argv[1], Path(sys.argv[2])
+FAILURES = []
+
+
+def check(condition, what):
+    print(("ok   " if condition else "FAIL ") + what, flush=True)
+    if not condition:
+        FAILURES.append(what)
+
+
+def grade(*args):
+    proc = subprocess.run([EXE, "grade", *map(str, args), "--validation"], capture_output=True, text=True,
+                          timeout=600, stdin=subprocess.DEVNULL)
+    return proc.returncode, proc.stdout, proc.stderr
+
+
+def png_mean(path):
+    """The mean of an image's red, green and blue bytes."""
+    _, _, rows = read_png(path)
+    values = [v for row in rows for pixel in row for v in pixel]
+    return sum(values) / len(values)
+
+
+def main():
+    work = Path(tempfile.mkdtemp(prefix="phonglab-grade-"))
+    solutions = lab_solutions.write_all(SOURCE, work / "solutions")
+
+    # phonglab's own solution, state by state, with its report.
+    status, out, err = grade(SOURCE / "shaders" / "lab08", *sum((["--uniform", u] for u in lab_solutions.UNIFORMS), []),
+                             "--out", work / "report")
+    lines = out.splitlines()
+    check(status == 0, f"the lab's own solution passes (exit {status}): {err.strip()[-300:]}")
+    states = [l for l in lines if l.startswith(("PASS", "FAIL"))][:-1]
+    for name in ["point light", "spot on", "spot rotated", "cut-off widened", "cut-off narrowed"]:
+        check(any(l.startswith("PASS") and name in l for l in states), f"the state '{name}' is graded and passes")
+    check(sum("(diagnostic)" in l for l in states) >= 2, "diagnostic states are graded too")
+    check("matches Blinn, attenuation 1/(kc + kl d + kq d^2), ambient 0.25 object_color" in lines[-1],
+          "the verdict names the interpretation: " + lines[-1])
+    report = work / "report"
+    check((report / "report.md").is_file(), "report.md is written")
+    pngs = sorted(report.glob("*.png"))
+    check(len(pngs) == 3 * len(states), f"three images per state ({len(pngs)} for {len(states)} states)")
+    means = [png_mean(p) for p in pngs if p.name.endswith("-solution.png")]
+    check(all(20 < m < 200 for m in means), f"the solution's frames are lit, not black or white: {means}")
+
+    # Every solution folder in one call: interpretations pass, mistakes fail with their name.
+    status, out, err = grade(*[folder for folder, _, _ in solutions.values()], "--out", work / "class")
+    check(status == 1, f"a class with failing solutions exits 1 (exit {status})")
+    check("validation" not in err, "no validation message: " + err.strip()[-300:])
+    by_folder = {}
+    for line in out.splitlines():
+        m = re.match(r"(PASS|FAIL)  (\S+): (.*)", line)
+        if m:
+            by_folder[Path(m.group(2)).name] = (m.group(1), m.group(3))
+    check(len(by_folder) == len(solutions), f"one line per folder ({len(by_folder)} of {len(solutions)})")
+    for name in lab_solutions.INTERPRETATIONS:
+        verdict = by_folder.get(name, ("missing", ""))
+        expect = solutions[name][1]
+        check(verdict[0] == "PASS" and expect in verdict[1], f"{name} passes as '{expect}': {verdict}")
+    for name in lab_solutions.MISTAKES:
+        verdict = by_folder.get(name, ("missing", ""))
+        expect = solutions[name][1]
+        check(verdict[0] == "FAIL" and verdict[1].endswith("likeliest cause: " + expect),
+              f"{name} fails with '{expect}': {verdict}")
+    check(f"{len(lab_solutions.INTERPRETATIONS)} of {len(solutions)} solutions pass" in out, "the summary line")
+    summary = (work / "class" / "summary.md")
+    check(summary.is_file() and summary.read_text().count("| FAIL |") == len(lab_solutions.MISTAKES),
+          "summary.md has a row per folder")
+
+    # One failing solution, state by state: the cause in words on the failed states only.
+    status, out, _ = grade(solutions["cone-inverted"][0])
+    failed = [l for l in out.splitlines() if l.startswith("FAIL  ") and "(diagnostic)" not in l and ":" not in l[:8]]
+    check(status == 1 and any("spot on" in l and "the cone test is inverted" in l for l in out.splitlines()),
+          "a failed state says its likeliest cause")
+    check(any(l.startswith("PASS") and "point light " in l for l in out.splitlines()),
+          "the states the mistake does not touch still pass")
+
+    # Bad input: one line each, exit 1 for a solution that cannot be graded, 2 for bad usage.
+    bad = work / "bad"
+    (bad / "empty").mkdir(parents=True)
+    status, out, err = grade(bad / "empty")
+    check(status == 1 and "VertexShader.glsl: no such file" in err, f"a folder without the shaders: {err.strip()}")
+    status, out, err = grade(bad / "missing")
+    check(status == 1 and "not a folder" in err, f"a folder that is not there: {err.strip()}")
+    syntax = bad / "syntax"
+    syntax.mkdir()
+    lab = SOURCE / "shaders" / "lab08"
+    (syntax / "VertexShader.glsl").write_text((lab / "VertexShader.glsl").read_text())
+    fragment = (lab / "FragmentShader.glsl").read_text()
+    (syntax / "FragmentShader.glsl").write_text(fragment.replace("float d = distance(", "float d = distanc("))
+    status, out, err = grade(syntax)
+    check(status == 1 and re.search(r"FragmentShader\.glsl:\d+: 'distanc'", err) is not None
+          and "compilation terminated" not in err, f"a compile error is file:line: message: {err.strip()}")
+    nan = bad / "nan"
+    nan.mkdir()
+    (nan / "VertexShader.glsl").write_text((lab / "VertexShader.glsl").read_text())
+    (nan / "FragmentShader.glsl").write_text(fragment.replace("(ambient_light + light), 1.0)",
+                                                              "(ambient_light + light) * sqrt(-1.0 - d), 1.0)"))
+    status, out, err = grade(nan, *sum((["--uniform", u] for u in lab_solutions.UNIFORMS), []))
+    check(status == 1 and "writes NaN or infinity" in out, "a shader that writes NaN fails, and says so")
+    status, _, err = grade(lab, "--uniform", "spot_on=spotty")
+    check(status == 2 and "unknown quantity 'spotty'" in err and err.count("\n") == 1,
+          f"an unknown quantity is bad usage: {err.strip()}")
+    status, _, err = grade()
+    check(status == 2 and err.count("\n") == 1, f"no folder is bad usage: {err.strip()}")
+    status, out, err = grade(lab)
+    unfilled = [l for l in err.splitlines() if "uniforms left at 0" in l]
+    check(len(unfilled) == 1 and "spot_on" in unfilled[0] and "cut_off" in unfilled[0],
+          f"uniforms nobody maps are listed once: {unfilled}")
+    status, _, err = grade(lab, "--scene", SOURCE / "scenes" / "triangle.gltf")
+    check(status == 1 and err.count("\n") == 1, f"a scene without a point or spot light: {err.strip()}")
+
+    print(f"{len(FAILURES)} failures")
+    return 1 if FAILURES else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
