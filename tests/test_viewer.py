@@ -44,11 +44,12 @@ def mean(img, box):
 
 
 class Viewer:
-    def __init__(self, display, workdir, shaders):
+    def __init__(self, display, workdir, shaders, extra=()):
         env = dict(os.environ, DISPLAY=display)
         self.env = env
         self.proc = subprocess.Popen([EXE, "view", str(SOURCE / "scenes/lab08.gltf"), "--size", "320x240",
-                                      "--validation", "--screenshot-dir", str(workdir), "--shaders", str(shaders)],
+                                      "--validation", "--screenshot-dir", str(workdir), "--shaders", str(shaders),
+                                      *extra],
                                      stdout=subprocess.PIPE, stderr=open(workdir / "stderr.txt", "w"), text=True,
                                      env=env)
         self.stderr = workdir / "stderr.txt"
@@ -73,6 +74,78 @@ class Viewer:
         return read_png(line)
 
 
+def spot_keys(v, start, prefix, lit_level=SPOT_LIT):
+    """F, the arrows and the cut-off keys on the lab's spot, from the point light's frame `start`; ends on the
+    point light again. `lit_level`: the red above which the floor is lit by the spot."""
+    outside = (10, 150, 60, 200)  # floor far outside the cone, lower left
+    v.keys("f")
+    spot = v.shot()
+    check(mean(spot, outside) < mean(start, outside) - 5, prefix + "F: the lab's spot; the floor outside the cone darkens")
+    lit = bright(spot, lit_level)
+    check(len(lit) > 200, prefix + f"the lab's spot lights the floor ({len(lit)} lit pixels)")
+    v.keys("f")
+    check(v.shot()[2] == start[2], prefix + "F again: back to the point light, the frame it started with")
+    v.keys("f")  # the spot again, for the arrows and the cut-off keys
+
+    cy0 = sum(y for _, y in lit) / len(lit)
+    v.hold("Up", 0.25)  # about 15 degrees at 60 degrees per second
+    moved = v.shot()
+    lit_moved = bright(moved, lit_level - 10)
+    cy1 = sum(y for _, y in lit_moved) / max(1, len(lit_moved))
+    check(len(lit_moved) > 50 and cy1 < cy0 - 3, prefix + f"Up arrow tilts the spot away: centroid y {cy0:.1f} -> {cy1:.1f}")
+    v.hold("Down", 0.8)  # back to straight down (the pitch is clamped there)
+
+    base = len(bright(v.shot(), lit_level))
+    v.keys(*["equal"] * 10)
+    wide = len(bright(v.shot(), lit_level))
+    v.keys(*["minus"] * 20)
+    narrow = len(bright(v.shot(), lit_level))
+    check(wide > base * 1.2 and narrow < base * 0.8, prefix + f"= / - widen and narrow the spot: {base} -> {wide} -> {narrow}")
+    v.keys(*["equal"] * 10)
+    v.keys("f")  # the point light for the rest
+
+
+def lab_shaders(display, work):
+    """A lab solution folder in the viewer (docs/lab-shaders.md): it draws what `phonglab grade` grades, the
+    lab's keys drive its uniforms, F5 reloads it and keeps the last good pipeline."""
+    lab = work / "lab"
+    shutil.copytree(SOURCE / "shaders" / "lab08", lab)
+    (lab / "phonglab-uniforms.txt").write_text("spot_on=spot\ncut_off=cutoff_rad\nlight_attenuation=attenuation\n")
+    v = Viewer(display, work, work / "shaders", ["--lab-shaders", str(lab)])
+    start = v.shot()
+    highlight = bright(start, 200)
+    check(len(highlight) > 3 and all(100 < x < 220 and 40 < y < 140 for x, y in highlight),
+          f"lab shaders: the sphere's highlight ({len(highlight)} pixels)")
+    subprocess.run([EXE, "grade", str(lab), "--out", str(work / "graded")], check=True, capture_output=True)
+    graded = read_png(work / "graded" / "01-point-light-solution.png")
+    worst = max(abs(a - b) for ra, rb in zip(graded[2], start[2]) for pa, pb in zip(ra, rb) for a, b in zip(pa, pb))
+    check(worst <= 1, f"lab shaders: the window shows the frame `phonglab grade` grades (largest difference {worst})")
+    # The lab's floor is white at kd 0.5: 64 in red under the ambient alone (phonglab's own: 32).
+    spot_keys(v, start, "lab shaders: ", lit_level=100)
+
+    fragment = lab / "FragmentShader.glsl"
+    good = fragment.read_text()
+    fragment.write_text(good + "\nthis is not GLSL\n")
+    v.keys("F5")
+    broken = v.shot()
+    time.sleep(0.2)
+    err = v.stderr.read_text()
+    check(re.search(re.escape(str(fragment)) + r":\d+: ", err) is not None,
+          "lab shaders: F5 with a broken shader reports file:line: message on stderr")
+    check(broken[2] == start[2], "lab shaders: F5 with a broken shader keeps the previous pipeline")
+    assert "float ambient_light = 0.25;" in good
+    fragment.write_text(good.replace("float ambient_light = 0.25;", "float ambient_light = 0.5;"))
+    v.keys("F5")
+    brighter = v.shot()
+    check("lab shaders reloaded" in v.stderr.read_text(), "lab shaders: F5 after fixing the file recovers")
+    check(mean(brighter, (10, 150, 60, 200)) > mean(start, (10, 150, 60, 200)) + 5,
+          "lab shaders: the reloaded shader is the one drawing (twice the ambient)")
+    v.keys("Escape")
+    code = v.proc.wait(timeout=30)
+    err = v.stderr.read_text()
+    check(code == 0 and "validation:" not in err, f"lab shaders: Esc quits with status 0, no validation message ({code})")
+
+
 def main():
     work = Path(tempfile.mkdtemp(prefix="phonglab-viewer-"))
     shaders = work / "shaders"
@@ -93,31 +166,7 @@ def main():
         check(read_png(headless)[2] == start[2], "the window's frame equals `phonglab render` at the same size")
 
         outside = (10, 150, 60, 200)  # floor far outside the cone, lower left
-        v.keys("f")
-        spot = v.shot()
-        check(mean(spot, outside) < mean(start, outside) - 5, "F: the lab's spot; the floor outside the cone darkens")
-        lit = bright(spot, SPOT_LIT)
-        check(len(lit) > 200, f"the lab's spot lights the floor ({len(lit)} lit pixels)")
-        v.keys("f")
-        check(v.shot()[2] == start[2], "F again: back to the point light, the frame it started with")
-        v.keys("f")  # the spot again, for the arrows and the cut-off keys
-
-        cy0 = sum(y for _, y in lit) / len(lit)
-        v.hold("Up", 0.25)  # about 15 degrees at 60 degrees per second
-        moved = v.shot()
-        lit_moved = bright(moved, SPOT_LIT - 10)
-        cy1 = sum(y for _, y in lit_moved) / max(1, len(lit_moved))
-        check(len(lit_moved) > 50 and cy1 < cy0 - 3, f"Up arrow tilts the spot away: centroid y {cy0:.1f} -> {cy1:.1f}")
-        v.hold("Down", 0.8)  # back to straight down (the pitch is clamped there)
-
-        base = len(bright(v.shot(), SPOT_LIT))
-        v.keys(*["equal"] * 10)
-        wide = len(bright(v.shot(), SPOT_LIT))
-        v.keys(*["minus"] * 20)
-        narrow = len(bright(v.shot(), SPOT_LIT))
-        check(wide > base * 1.2 and narrow < base * 0.8, f"= / - widen and narrow the spot: {base} -> {wide} -> {narrow}")
-        v.keys(*["equal"] * 10)
-        v.keys("f")  # the point light for the rest
+        spot_keys(v, start, "")
 
         smooth = v.shot()
         v.keys("1")
@@ -219,6 +268,7 @@ def main():
                   "a frame with NaN: the viewer warns on stderr")
             good = subprocess.run(common, env=env, capture_output=True, text=True, timeout=60)
             check(good.returncode == 0 and "NaN" not in good.stderr, "the default path: no warning")
+        lab_shaders(display, work)
     finally:
         xvfb.terminate()
     print(f"viewer window tests: {len(FAILURES)} failed")

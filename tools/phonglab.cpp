@@ -561,6 +561,16 @@ int cmdBench(int argc, char** argv) {
     return pl::runBench(o);
 }
 
+// --uniform NAME=QUANTITY, repeated, over the framework's names.
+pl::LabBindings labBindings(const Args& a) {
+    pl::LabBindings bindings = pl::frameworkBindings();
+    for (const std::string& mapping : a.all("--uniform")) {
+        std::string problem;
+        if (!pl::addLabBinding(bindings, mapping, problem)) throw Usage("--uniform " + problem);
+    }
+    return bindings;
+}
+
 int cmdView(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
         std::printf(
@@ -578,6 +588,11 @@ int cmdView(int argc, char** argv) {
             "  --screenshot F.png         with --frames: write the last frame's image\n"
             "  --screenshot-dir DIR       where F12 writes phonglab-NNNN.png (default .)\n"
             "  --shaders DIR              GLSL that F5 recompiles (default: the source tree's shaders/)\n"
+            "  --lab-shaders DIR          draw with a lab solution's VertexShader.glsl and "
+            "FragmentShader.glsl\n"
+            "                             (the lab framework's style; F5 reloads them; docs/lab-shaders.md)\n"
+            "  --uniform NAME=QUANTITY    with --lab-shaders: fill uniform NAME with QUANTITY (repeatable;\n"
+            "                             phonglab grade --help lists them)\n"
             "  --no-light-lists           every object loops over every light (for benchmarks)\n"
             "  --exposure EV|auto         the start exposure (auto: from the first frame, as render's)\n"
             "  --interp, --lighting, --specular, --camera, --no-default-lights, --toggle-spot,\n"
@@ -585,11 +600,12 @@ int cmdView(int argc, char** argv) {
             kDeviceOptions);
         return 0;
     }
-    Args a = parse(
-        argc, argv,
-        {"--size", "--interp", "--lighting", "--specular", "--camera", "--asset-root", "--device", "--frames",
-         "--screenshot", "--screenshot-dir", "--shaders", "--pipeline", "--exposure", "--noperspective-path"},
-        {"--validation", "--no-vsync", "--no-light-lists", "--no-default-lights", "--toggle-spot"});
+    Args a =
+        parse(argc, argv,
+              {"--size", "--interp", "--lighting", "--specular", "--camera", "--asset-root", "--device",
+               "--frames", "--screenshot", "--screenshot-dir", "--shaders", "--pipeline", "--exposure",
+               "--noperspective-path", "--lab-shaders", "--uniform"},
+              {"--validation", "--no-vsync", "--no-light-lists", "--no-default-lights", "--toggle-spot"});
     pl::ViewerOptions o;
     pl::FrameSettings f = frameSettings(a);
     o.variant = f.variant;
@@ -608,18 +624,11 @@ int cmdView(int argc, char** argv) {
     o.screenshot = a.get("--screenshot");
     o.screenshotDir = a.get("--screenshot-dir", ".");
     o.shaderDir = a.get("--shaders", PHONGLAB_SHADER_DIR);
+    o.labShaderDir = a.get("--lab-shaders");
+    if (a.has("--uniform") && o.labShaderDir.empty()) throw Usage("--uniform needs --lab-shaders");
+    o.labBindings = labBindings(a);
     o.context = contextOptions(a);
     return pl::runViewer(o);
-}
-
-// --uniform NAME=QUANTITY, repeated, over the framework's names.
-pl::LabBindings labBindings(const Args& a) {
-    pl::LabBindings bindings = pl::frameworkBindings();
-    for (const std::string& mapping : a.all("--uniform")) {
-        std::string problem;
-        if (!pl::addLabBinding(bindings, mapping, problem)) throw Usage("--uniform " + problem);
-    }
-    return bindings;
 }
 
 std::string quantityHelp() {

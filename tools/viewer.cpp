@@ -7,6 +7,7 @@
 #include "error.h"
 #include "exposure.h"
 #include "image.h"
+#include "lab_renderer.h"
 #include "renderer.h"
 #include "scene_defaults.h"
 #include "vk_swapchain.h"
@@ -78,6 +79,8 @@ struct Viewer {
     VkSurfaceKHR surface = VK_NULL_HANDLE;
     Swapchain swapchain;
     Renderer renderer;
+    LabRenderer lab;                      // --lab-shaders: draws the scene in place of renderer's pipelines
+    std::vector<std::string> labUnfilled; // its uniforms that no quantity fills, listed in the overlay
     std::array<FrameSlot, kFramesInFlight> slots;
     VkRenderPass overlayPass = VK_NULL_HANDLE;
     std::vector<VkFramebuffer> framebuffers;
@@ -178,6 +181,40 @@ void setInterp(Viewer& v, Interp interp) {
     v.compare = false;
 }
 
+// The lab solution's shaders, compiled and given to the lab renderer; on any error the pipeline before stays,
+// and the errors ("file:line: message") go to the overlay and stderr. False when nothing was kept.
+bool loadLabShaders(Viewer& v) {
+    LabBindings bindings = v.options.labBindings;
+    std::string errors = addFolderLabBindings(bindings, v.options.labShaderDir);
+    LabProgram program = compileLabProgram(v.options.labShaderDir);
+    errors += program.errors;
+    if (errors.empty()) try {
+            std::vector<std::string> unfilled = unfilledLabUniforms(program, bindings);
+            setLabProgram(v.lab, std::move(program), std::move(bindings));
+            if (unfilled != v.labUnfilled && !unfilled.empty()) {
+                std::string list;
+                for (const std::string& u : unfilled)
+                    list += (list.empty() ? "" : ", ") + u;
+                warn(v.options.labShaderDir + ": uniforms left at 0: " + list);
+            }
+            v.labUnfilled = std::move(unfilled);
+            v.shaderError.clear();
+            return true;
+        } catch (const Error& e) {
+            errors = std::string(e.what()) + "\n";
+        }
+    v.shaderError = errors;
+    std::fprintf(stderr, "phonglab: view: lab shaders failed, keeping the previous pipeline:\n%s",
+                 errors.c_str());
+    return false;
+}
+
+void reloadLabShaders(Viewer& v) {
+    if (loadLabShaders(v))
+        std::fprintf(stderr, "phonglab: view: lab shaders reloaded from %s\n",
+                     v.options.labShaderDir.c_str());
+}
+
 void onKey(GLFWwindow* window, int key, int, int action, int) {
     auto* v = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
     if (action != GLFW_PRESS) return; // once per press; held keys are read each frame in applyHeldKeys
@@ -237,6 +274,10 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
         v->screenshotRequested = true;
         break;
     case GLFW_KEY_F5: {
+        if (!v->options.labShaderDir.empty()) {
+            reloadLabShaders(*v);
+            break;
+        }
         // Recompile every pipeline in use from the GLSL on disk; on any error keep the ones we have.
         std::vector<std::pair<Renderer::PipelineKey, VkPipeline>> rebuilt;
         std::string errors;
@@ -468,6 +509,16 @@ void drawOverlay(Viewer& v) {
         ImGui::Text("interp %s%s | lighting %s | specular %s | %s pipeline", name(v.variant.interp),
                     v.compare ? " (compare)" : "", name(v.variant.lighting), name(v.variant.specular),
                     v.options.uber ? "uber" : "specialized");
+        if (!v.options.labShaderDir.empty()) {
+            ImGui::Text("lab shaders: %s (the variant keys and exposure do not apply)",
+                        v.options.labShaderDir.c_str());
+            if (!v.labUnfilled.empty()) {
+                ImGui::TextColored(ImVec4(1, 0.75f, 0.3f, 1),
+                                   "uniforms left at 0 (--uniform NAME=QUANTITY):");
+                for (const std::string& u : v.labUnfilled)
+                    ImGui::BulletText("%s", u.c_str());
+            }
+        }
         if (v.compare || v.variant.interp == Interp::NoPerspective)
             ImGui::Text("noperspective: %s", v.renderer.noperspectiveBySmooth
                                                  ? "carried by smooth (q*w, w): this driver clips it wrongly"
@@ -623,7 +674,8 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
 
     // What to draw: one panel, or the three interpolations side by side.
     VkExtent2D full = v.swapchain.extent;
-    uint32_t panels = v.compare ? 3 : 1;
+    const bool lab = !v.options.labShaderDir.empty();
+    uint32_t panels = v.compare && !lab ? 3 : 1;
     VkExtent2D panel{std::max(1u, full.width / panels), full.height};
     ensureTargets(v, slot, panels, panel);
     FrameSettings settings;
@@ -658,8 +710,18 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     PL_VK(vkBeginCommandBuffer(cmd, &begin));
     vkCmdResetQueryPool(cmd, slot.timestamps, 0, 4);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.timestamps, 0);
-    for (uint32_t p = 0; p < panels; ++p)
-        recordScene(v.renderer, cmd, slot.targets[p], settings, pipelines[p], slotIndex);
+    if (lab) {
+        // The student's shaders, their uniforms from the same state the keys drive: the selected light, the
+        // camera.
+        Light light = v.scene.lights.empty() ? Light{} : v.scene.lights[v.selected];
+        updateLabUniforms(v.lab,
+                          labFrameState(v.scene, v.camera, light, double(panel.width) / double(panel.height)),
+                          slotIndex);
+        recordLabScene(v.lab, cmd, slot.targets[0], settings.background, slotIndex);
+    } else {
+        for (uint32_t p = 0; p < panels; ++p)
+            recordScene(v.renderer, cmd, slot.targets[p], settings, pipelines[p], slotIndex);
+    }
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, slot.timestamps, 1);
 
     // Float targets to the swapchain image: a blit converts the format and does not filter at 1:1.
@@ -769,6 +831,7 @@ void destroyViewer(Viewer& v) {
         for (VkFramebuffer fb : v.framebuffers)
             vkDestroyFramebuffer(v.ctx.device, fb, nullptr);
         if (v.overlayPass) vkDestroyRenderPass(v.ctx.device, v.overlayPass, nullptr);
+        destroyLabRenderer(v.lab);
         destroyRenderer(v.renderer);
         destroySwapchain(v.ctx, v.swapchain);
     }
@@ -826,6 +889,10 @@ int runViewer(const ViewerOptions& options) {
         first.uber = options.uber;
         pipelineFor(v.renderer, pipelineKey(first, effectsOf(v.renderer, v.scene), v.variant.interp));
         v.exposureEv = startExposure(v, first);
+        if (!options.labShaderDir.empty()) {
+            createLabRenderer(v.lab, v.ctx, v.scene, kDisplayFormat, kFramesInFlight);
+            if (!loadLabShaders(v)) throw Error(options.labShaderDir + ": the lab shaders do not build");
+        }
 
         for (FrameSlot& s : v.slots) {
             VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};

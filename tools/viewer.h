@@ -1,6 +1,7 @@
 #pragma once
 // phonglab view: options and entry point.
 #include "exposure.h"
+#include "lab_uniforms.h"
 #include "scene.h"
 #include "shading.h"
 #include "vk_context.h"
@@ -18,6 +19,10 @@ struct ViewerOptions {
     std::string screenshot;          // write the last frame here (with --frames)
     std::string screenshotDir = "."; // where F12 writes phonglab-NNNN.png
     std::string shaderDir;           // where F5 reads the GLSL
+    // --lab-shaders: a lab solution's VertexShader.glsl and FragmentShader.glsl draw the scene instead of
+    // phonglab's pipelines (docs/lab-shaders.md); F5 reloads them. Empty: phonglab's own.
+    std::string labShaderDir;
+    LabBindings labBindings = frameworkBindings(); // and --uniform NAME=QUANTITY
     ShadingVariant variant;
     Exposure exposure; // the start; [ and ] step it. Auto: from the first frame, then held
     NoPerspectivePath noperspective = NoPerspectivePath::Auto;
