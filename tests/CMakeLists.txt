@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 
 # Unit tests: no Vulkan device needed.
-add_executable(phonglab_unit_tests test_layout.cpp test_scene.cpp test_reference.cpp test_image.cpp test_shader_compiler.cpp)
+add_executable(phonglab_unit_tests test_layout.cpp test_scene.cpp test_reference.cpp test_image.cpp test_shader_compiler.cpp
+                                   test_lab.cpp)
 target_link_libraries(phonglab_unit_tests PRIVATE phonglab_engine GTest::gtest_main)
 target_compile_definitions(phonglab_unit_tests PRIVATE PHONGLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 phonglab_warnings(phonglab_unit_tests)

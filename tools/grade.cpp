@@ -70,7 +70,7 @@ std::string causeText(const LabStateGrade& s) {
 void printStates(const LabGrade& g) {
     for (const LabStateGrade& s : g.states) {
         std::string name = s.state + (s.diagnostic ? " (diagnostic)" : "");
-        std::printf("%s  %-36s %7s off", s.pass ? "PASS" : "FAIL", name.c_str(),
+        std::printf("%s  %-40s %7s off", s.pass ? "PASS" : "FAIL", name.c_str(),
                     percent(s.difference.shareOff).c_str());
         if (!s.pass) std::printf("   %s", causeText(s).c_str());
         std::printf("\n");

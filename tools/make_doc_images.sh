@@ -16,3 +16,13 @@ for scene in interpolation lab08; do
   "$exe" compare "scenes/$scene.gltf" --size 400x300 --lighting vertex --out "$out/compare-$scene-vertex.png" --validation
 done
 "$exe" render scenes/lab08.gltf --size 640x360 --lighting vertex --out "$out/lab08-gouraud.png" --validation
+# docs/lab-shaders.md: a graded report of a solution with a known mistake (the cone test inverted), state
+# "spot on": the solution's frame, the reference and where they differ.
+lab=$(mktemp -d)
+python3 tests/lab_solutions.py . "$lab" >/dev/null
+(cd "$lab" && "$(realpath -m "$OLDPWD/$exe")" grade cone-inverted --out report --validation) \
+  >"$out/grade-cone-inverted.txt" || true
+for part in solution reference heat; do
+  cp "$lab/report/02-spot-on-$part.png" "$out/grade-spot-on-$part.png"
+done
+rm -rf "$lab"
