@@ -1,6 +1,7 @@
 #include "lab_grade.h"
 
 #include "error.h"
+#include "scene_defaults.h"
 
 #include <algorithm>
 #include <cmath>
@@ -35,7 +36,13 @@ std::vector<LabState> labStates(const Scene& scene, double aspect) {
     const Light* first = nullptr;
     for (const Light& l : scene.lights)
         if (!first && l.type != LightType::Directional) first = &l;
-    if (!first) throw Error(scene.path + ": no point or spot light to grade with (the lab has one)");
+    // The lab has one point light. A scene with none (only directional lights) is graded under phonglab's
+    // default key light, a point light placed for its bounds.
+    const Light key = defaultLights(scene, scene.camera).front();
+    if (!first) {
+        warn(scene.path + ": no point or spot light; graded with phonglab's default key light");
+        first = &key;
+    }
     Light point = *first, spot = *first;
     if (point.type == LightType::Spot) toggleSpot(point);
     if (spot.type == LightType::Point) toggleSpot(spot);
@@ -146,7 +153,8 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
         grade.errors = std::string(e.what()) + "\n";
         return grade;
     }
-    const std::vector<LabInterpretation>& interpretations = labInterpretations();
+    const std::vector<LabInterpretation> interpretations =
+        labInterpretations(grader.stages.front()->states.front().frame.light);
     // difference[state][interpretation]: how far each frame is from each allowed reading of the lab.
     struct Drawn {
         const LabGrader::Stage* stage;

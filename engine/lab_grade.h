@@ -18,8 +18,8 @@ struct LabState {
     LabFrameState frame;
 };
 // The lab's states from the scene's first light (as the file starts it, point or spot): point light, spot
-// on, spot rotated, cut-off widened and narrowed; and the diagnostic ones. Throws pl::Error for a scene
-// without a point or spot light.
+// on, spot rotated, cut-off widened and narrowed; and the diagnostic ones. A scene without a point or spot
+// light is graded under phonglab's default key light (scene_defaults.h), with a warning.
 std::vector<LabState> labStates(const Scene& scene, double aspect);
 
 // How far a frame is from a reference: a pixel is off when a channel differs by more than

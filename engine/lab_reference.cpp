@@ -58,22 +58,22 @@ dvec3 labColor(const dvec3& P, const dvec3& N, const LabFrameState& f, const Lab
     const double lit = mistake == LabMistake::AttenuationAdded ? spot * (attenuation + diffuse + specular)
                                                                : attenuation * spot * (diffuse + specular);
     const dvec3 ambient = f.ambient * (in.ambient == LabAmbient::KdObjectColor ? m.kd : 1.0);
-    return m.objectColor * (ambient + light.intensity * lit);
+    return m.objectColor * (ambient + (in.whiteLight ? dvec3(1.0) : light.intensity) * lit);
 }
 
 } // namespace
 
-const std::vector<LabInterpretation>& labInterpretations() {
-    static const std::vector<LabInterpretation> all = [] {
-        std::vector<LabInterpretation> out;
+std::vector<LabInterpretation> labInterpretations(const Light& light) {
+    std::vector<LabInterpretation> out;
+    for (bool white : {false, true}) {
+        if (white && light.intensity == glm::dvec3(1.0)) break;
         for (Specular s : {Specular::Blinn, Specular::Phong})
             for (LabAttenuation a :
                  {LabAttenuation::Scene, LabAttenuation::InverseSquare, LabAttenuation::None})
                 for (LabAmbient am : {LabAmbient::ObjectColor, LabAmbient::KdObjectColor})
-                    out.push_back({am, a, s});
-        return out;
-    }();
-    return all;
+                    out.push_back({am, a, s, white});
+    }
+    return out;
 }
 
 std::string describe(const LabInterpretation& in) {
@@ -83,6 +83,7 @@ std::string describe(const LabInterpretation& in) {
                                                            : ", no attenuation";
     s += in.ambient == LabAmbient::ObjectColor ? ", ambient 0.25 object_color"
                                                : ", ambient 0.25 kd object_color";
+    if (in.whiteLight) s += ", the lab's white light (not the scene's light color)";
     return s;
 }
 

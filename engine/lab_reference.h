@@ -21,8 +21,12 @@ struct LabInterpretation {
     LabAmbient ambient = LabAmbient::ObjectColor;
     LabAttenuation attenuation = LabAttenuation::Scene;
     Specular specular = Specular::Blinn;
+    // The light's color times its intensity, or the lab's white light at 1 (the lab has no light color; a
+    // scene whose light is not white at 1 lets a solution leave it out).
+    bool whiteLight = false;
 };
-const std::vector<LabInterpretation>& labInterpretations(); // all twelve
+// The twelve, and where `light` is not white at 1, the twelve again with the lab's white light.
+std::vector<LabInterpretation> labInterpretations(const Light& light);
 std::string describe(const LabInterpretation& interpretation);
 
 enum class LabMistake {

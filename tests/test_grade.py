@@ -125,8 +125,10 @@ def main():
     unfilled = [l for l in err.splitlines() if "uniforms left at 0" in l]
     check(len(unfilled) == 1 and "spot_on" in unfilled[0] and "cut_off" in unfilled[0],
           f"uniforms nobody maps are listed once: {unfilled}")
-    status, _, err = grade(lab, "--scene", SOURCE / "scenes" / "triangle.gltf")
-    check(status == 1 and err.count("\n") == 1, f"a scene without a point or spot light: {err.strip()}")
+    status, out, err = grade(lab, "--scene", SOURCE / "scenes" / "triangle.gltf",
+                             *sum((["--uniform", u] for u in lab_solutions.UNIFORMS), []))
+    check(status == 0 and "default key light" in err and "the lab's white light" in out,
+          f"a scene with a directional light only is graded under the default key light: {err.strip()} {out[-200:]}")
 
     print(f"{len(FAILURES)} failures")
     return 1 if FAILURES else 0

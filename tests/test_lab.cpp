@@ -138,7 +138,8 @@ void main() { world_position = v_position; world_normal = v_normal; gl_Position 
         uint32_t id = 0;
         for (size_t i = 5; i < spirv.size(); i += spirv[i] >> 16) {
             const uint32_t op = spirv[i] & 0xFFFF;
-            if (op == 5 && std::string(reinterpret_cast<const char*>(&spirv[i + 2])) == name) id = spirv[i + 1];
+            if (op == 5 && std::string(reinterpret_cast<const char*>(&spirv[i + 2])) == name)
+                id = spirv[i + 1];
             if (op == 71 && id && spirv[i + 1] == id && spirv[i + 2] == 30) return int(spirv[i + 3]);
         }
         return -1;
@@ -157,7 +158,9 @@ TEST(LabShaders, InterfacesPhonglabCannotFeedAreRefused) {
         {"sampler",
          "#version 330\nuniform sampler2D tex;\nout vec4 c;\nvoid main() { c = texture(tex, vec2(0.5)); }\n",
          "textures are not bound"},
-        {"block", "#version 330\nuniform Light { vec3 p; } light;\nout vec4 c;\nvoid main() { c = vec4(light.p, 1.0); }\n",
+        {"block",
+         "#version 330\nuniform Light { vec3 p; } light;\nout vec4 c;\nvoid main() { c = vec4(light.p, 1.0); "
+         "}\n",
          "fills loose uniforms only"},
         {"syntax", "#version 330\nout vec4 c;\nvoid main() { c = vec4(undefined_thing); }\n",
          "FragmentShader.glsl:3: 'undefined_thing'"},
@@ -178,7 +181,8 @@ TEST(LabShaders, MappingsAreCheckedAndFolderFilesNamed) {
     EXPECT_FALSE(pl::addLabBinding(bindings, "s=nonsense", problem));
     EXPECT_NE(problem.find("unknown quantity 'nonsense'"), std::string::npos) << problem;
     auto dir = labFolder("mappings", "");
-    std::ofstream(dir / pl::kLabUniformsFile) << "# mine\nspot_on = spot\n\ncut=cutoff_rad # radians\nbad line\n";
+    std::ofstream(dir / pl::kLabUniformsFile)
+        << "# mine\nspot_on = spot\n\ncut=cutoff_rad # radians\nbad line\n";
     std::string errors = pl::addFolderLabBindings(bindings, dir.string());
     EXPECT_NE(errors.find(std::string(pl::kLabUniformsFile) + ":5: "), std::string::npos) << errors;
     EXPECT_EQ(bindings.count("cut"), 1u);
@@ -193,7 +197,10 @@ TEST(LabShaders, TheLabsGrayIsWhiteAtHalfKdAndKs) {
     EXPECT_EQ(m.objectColor, glm::dvec3(1.0));
     EXPECT_EQ(m.kd, 0.5);
     EXPECT_EQ(m.ks, 0.5);
-    EXPECT_EQ(pl::labInterpretations().size(), 12u);
+    pl::Light light;
+    EXPECT_EQ(pl::labInterpretations(light).size(), 12u);
+    light.intensity = glm::dvec3(0.6);
+    EXPECT_EQ(pl::labInterpretations(light).size(), 24u);
     EXPECT_EQ(pl::labMistakes().size(), 8u);
 }
 
