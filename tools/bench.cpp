@@ -2,6 +2,7 @@
 // accuracy axes it times frames on the device (timestamp queries, pipeline statistics) and measures the error
 // against the CPU reference, then writes report.json, report.md and pareto.svg.
 #include "bench.h"
+#include "bench_plot.h"
 
 #include "error.h"
 #include "reference.h"
@@ -23,6 +24,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <cstring>
 #include <sstream>
@@ -247,162 +249,6 @@ std::vector<Case> casesFor(const std::string& path, const Scene& scene, const Be
     return cases;
 }
 
-std::string escape(const std::string& s) {
-    std::string out;
-    for (char ch : s)
-        out += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : ch == '&' ? "&amp;" : std::string(1, ch);
-    return out;
-}
-
-// Error against time, one panel per scene (cases of different scenes are not alternatives to each other),
-// both axes logarithmic: times span three decades once float16 and 4x MSAA are in, errors eight. The Pareto
-// front (no other case of the scene both faster and more accurate) is filled and joined. Cases within a few
-// pixels of each other share one label (smooth, fragment, specialized and float32 are one frame; others land
-// close by chance); a label that would overlap another is left out, front labels first, and report.md has
-// every number.
-std::string paretoSvg(const json& cases, const std::string& device) {
-    struct P {
-        double t, e;
-        std::string label;
-        bool front = false;
-    };
-    std::vector<std::string> scenes;
-    for (const json& c : cases)
-        if (std::find(scenes.begin(), scenes.end(), c["scene"].get<std::string>()) == scenes.end())
-            scenes.push_back(c["scene"]);
-    const double W = 1000, PH = 330, L = 80, R = 30, T = 72, B = 50, gap = 34;
-    const double H = T + double(std::max<size_t>(scenes.size(), 1)) * (PH + gap) - gap + B;
-    double t0 = 1e30, t1 = -1e30, e0 = 1e30, e1 = -1e30; // shared axes: the panels compare at a glance
-    for (const json& c : cases) {
-        double t = std::max(c["gpu_ms"]["median"].get<double>(), 1e-3);
-        double e = std::max(c["error"]["mean_abs"].get<double>(), 1e-9);
-        t0 = std::min(t0, std::log10(t)), t1 = std::max(t1, std::log10(t));
-        e0 = std::min(e0, std::log10(e)), e1 = std::max(e1, std::log10(e));
-    }
-    if (cases.empty()) t0 = 0, t1 = 1, e0 = -3, e1 = 0;
-    // Time bounds on the 1-2-5 ticks around the data, error bounds on whole decades.
-    auto tick = [](double logT, bool up) {
-        double decade = std::floor(logT), best = up ? decade + 1 : decade;
-        for (double m : {1.0, 2.0, 5.0, 10.0}) {
-            double v = decade + std::log10(m);
-            if (up ? (v >= logT - 1e-9 && v < best) : (v <= logT + 1e-9 && v > best)) best = v;
-        }
-        return best;
-    };
-    t0 = tick(t0, false), t1 = tick(t1, true), e0 = std::floor(e0), e1 = std::ceil(e1);
-    if (t1 - t0 < 0.3) t1 = t0 + 0.3;
-    if (e1 - e0 < 1) e1 = e0 + 1;
-    auto X = [&](double t) { return L + (std::log10(t) - t0) / (t1 - t0) * (W - L - R); };
-    std::ostringstream svg;
-    svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H
-        << "' font-family='sans-serif' font-size='11'>\n<rect width='100%' height='100%' fill='white'/>\n";
-    svg << "<text x='" << W / 2 << "' y='20' text-anchor='middle' font-size='14'>What accuracy costs: error "
-        << "against GPU time per frame (" << escape(device) << ")</text>\n";
-    svg << "<text x='" << W / 2
-        << "' y='38' text-anchor='middle' fill='#555'>one panel per scene; filled and joined: the Pareto "
-           "front "
-        << "(no case both faster and more accurate); one label for nearby cases</text>\n";
-    svg << "<text x='" << (L + W - R) / 2 << "' y='" << H - 12
-        << "' text-anchor='middle'>GPU time per frame, ms (median, log scale)</text>\n";
-    svg << "<text transform='translate(16," << (T + H - B) / 2 << ") rotate(-90)' text-anchor='middle'>mean "
-        << "absolute error against the reference (log scale)</text>\n";
-    const char* palette[] = {"#c33", "#36c", "#393", "#c83", "#839"};
-    for (size_t si = 0; si < scenes.size(); ++si) {
-        const char* color = palette[si % 5];
-        const double top = T + double(si) * (PH + gap), bottom = top + PH;
-        auto Y = [&](double e) { return top + (e1 - std::log10(e)) / (e1 - e0) * PH; };
-        svg << "<rect x='" << L << "' y='" << top << "' width='" << W - L - R << "' height='" << PH
-            << "' fill='none' stroke='black'/>\n<text x='" << L << "' y='" << top - 7 << "' fill='" << color
-            << "' font-size='13'>" << escape(scenes[si]) << "</text>\n";
-        for (int e = int(e0); e <= int(e1); ++e)
-            svg << "<line x1='" << L << "' y1='" << Y(std::pow(10.0, e)) << "' x2='" << W - R << "' y2='"
-                << Y(std::pow(10.0, e)) << "' stroke='#e4e4e4'/>\n<text x='" << L - 6 << "' y='"
-                << Y(std::pow(10.0, e)) + 4 << "' text-anchor='end'>1e" << e << "</text>\n";
-        for (int d = int(std::floor(t0)); d <= int(std::floor(t1)); ++d)
-            for (double m : {1.0, 2.0, 5.0}) {
-                double t = m * std::pow(10.0, d);
-                if (std::log10(t) < t0 - 1e-9 || std::log10(t) > t1 + 1e-9) continue;
-                svg << "<line x1='" << X(t) << "' y1='" << top << "' x2='" << X(t) << "' y2='" << bottom
-                    << "' stroke='#e4e4e4'/>\n";
-                if (si + 1 == scenes.size())
-                    svg << "<text x='" << X(t) << "' y='" << bottom + 16 << "' text-anchor='middle'>" << t
-                        << "</text>\n";
-            }
-
-        std::vector<P> pts;
-        for (const json& c : cases)
-            if (c["scene"] == scenes[si]) {
-                std::string variant = c["variant"];
-                if (c["axis"] == "msaa") variant += " MSAA";
-                pts.push_back({std::max(c["gpu_ms"]["median"].get<double>(), 1e-3),
-                               std::max(c["error"]["mean_abs"].get<double>(), 1e-9), variant});
-            }
-        std::sort(pts.begin(), pts.end(),
-                  [](const P& a, const P& b) { return a.t < b.t || (a.t == b.t && a.e < b.e); });
-        double best = 1e30;
-        svg << "<polyline fill='none' stroke='" << color << "' stroke-width='2' points='";
-        for (P& p : pts)
-            if (p.e < best) {
-                p.front = true, best = p.e;
-                svg << X(p.t) << "," << Y(p.e) << " ";
-            }
-        svg << "'/>\n";
-        for (const P& p : pts)
-            svg << "<circle cx='" << X(p.t) << "' cy='" << Y(p.e) << "' r='" << (p.front ? 5 : 3.5)
-                << "' fill='" << (p.front ? color : "white") << "' stroke='" << color << "'/>\n";
-
-        // Labels: points within a few pixels of each other merge into one label.
-        struct Label {
-            double x, y;
-            std::string text;
-            bool front;
-        };
-        std::vector<Label> labels;
-        for (const P& p : pts) {
-            auto near = std::find_if(labels.begin(), labels.end(), [&](const Label& l) {
-                return std::abs(l.x - X(p.t)) < 8 && std::abs(l.y - Y(p.e)) < 6;
-            });
-            if (near == labels.end()) {
-                labels.push_back({X(p.t), Y(p.e), p.label, p.front});
-            } else {
-                const bool full = near->text.size() >= 48;
-                if (!full)
-                    near->text += ", " + p.label;
-                else if (near->text.back() != '.')
-                    near->text += ", ...";
-                near->front = near->front || p.front;
-            }
-        }
-        std::stable_sort(labels.begin(), labels.end(),
-                         [](const Label& a, const Label& b) { return a.front && !b.front; });
-        struct Box {
-            double x0, y0, x1, y1;
-        };
-        std::vector<Box> taken;
-        for (const Label& l : labels)
-            taken.push_back({l.x - 5, l.y - 5, l.x + 5, l.y + 5});
-        for (const Label& l : labels) {
-            const double w = 6.2 * double(l.text.size()), h = 12;
-            // Right of the point above or below it, then left of it.
-            const double dx[] = {7, 7, -7 - w, -7 - w}, dy[] = {-3, 11, -3, 11};
-            for (int k = 0; k < 4; ++k) {
-                Box b{l.x + dx[k], l.y + dy[k] - h + 2, l.x + dx[k] + w, l.y + dy[k] + 2};
-                if (b.x0 < L || b.x1 > W - R || b.y0 < top || b.y1 > bottom) continue;
-                if (std::any_of(taken.begin(), taken.end(), [&](const Box& o) {
-                        return b.x0 < o.x1 && o.x0 < b.x1 && b.y0 < o.y1 && o.y0 < b.y1;
-                    }))
-                    continue;
-                taken.push_back(b);
-                svg << "<text x='" << b.x0 << "' y='" << l.y + dy[k] << "' fill='#333'>" << escape(l.text)
-                    << "</text>\n";
-                break;
-            }
-        }
-    }
-    svg << "</svg>\n";
-    return svg.str();
-}
-
 // Least-squares line y = a + b x, and R^2.
 json fit(const std::vector<double>& x, const std::vector<double>& y) {
     double n = double(x.size()), sx = 0, sy = 0, sxx = 0, sxy = 0;
@@ -481,97 +327,63 @@ bool stopRaw(RawServer& s) {
     return done == s.pid && WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
-} // namespace
+using Progress = std::function<void(const std::string&)>;
 
-int replotBench(const std::string& dir) {
-    std::filesystem::path out(dir);
-    std::ifstream in(out / "report.json");
-    if (!in) throw Error((out / "report.json").string() + ": cannot be read");
-    json report = json::parse(in, nullptr, false);
-    if (report.is_discarded() || !report.contains("cases"))
-        throw Error((out / "report.json").string() + ": not a bench report");
-    writeFile(out / "pareto.svg", paretoSvg(report["cases"], report["device"]["name"].get<std::string>()));
-    std::printf("%s\n", (out / "pareto.svg").string().c_str());
-    return 0;
+// The device and the build, as the report names them.
+json deviceReport(const Context& ctx) {
+    const char* threads = std::getenv("LP_NUM_THREADS");
+    return {{"name", ctx.properties.deviceName},
+            {"driver", ctx.driverName},
+            {"type", deviceTypeName(ctx.properties.deviceType)},
+            {"lp_num_threads", threads ? threads : "unset"},
+            {"cpu_cores", std::thread::hardware_concurrency()},
+            {"build_type", PHONGLAB_BUILD_TYPE},
+            {"pipeline_executable_properties", ctx.pipelineExecutableProperties},
+            {"features", ctx.featuresUsed}};
 }
 
-int runBench(const BenchOptions& o) {
-    std::vector<std::string> scenes = o.scenes;
-    if (scenes.empty())
-        scenes = o.quick
-                     ? std::vector<std::string>{o.sceneDir + "/interpolation.gltf"}
-                     : std::vector<std::string>{o.sceneDir + "/lab08.gltf", o.sceneDir + "/multilight.gltf",
-                                                o.sceneDir + "/interpolation.gltf"};
-    std::vector<Scene> loaded;
-    for (const std::string& s : scenes)
-        loaded.push_back(loadScene(s)); // all errors before any work
-
-    Context ctx;
-    createContext(ctx, o.context);
-    json report;
-    const char* threads = std::getenv("LP_NUM_THREADS");
-    report["device"] = {{"name", ctx.properties.deviceName},
-                        {"driver", ctx.driverName},
-                        {"type", deviceTypeName(ctx.properties.deviceType)},
-                        {"lp_num_threads", threads ? threads : "unset"},
-                        {"cpu_cores", std::thread::hardware_concurrency()},
-                        {"build_type", PHONGLAB_BUILD_TYPE},
-                        {"pipeline_executable_properties", ctx.pipelineExecutableProperties},
-                        {"features", ctx.featuresUsed}};
-    report["settings"] = {{"size", std::to_string(o.width) + "x" + std::to_string(o.height)},
-                          {"pipeline", o.uber ? "uber" : "specialized"},
-                          {"warmup_frames", o.warmup},
-                          {"frames", o.frames},
-                          {"quick", o.quick}};
-    report["skipped"] = json::array();
-    json cases = json::array();
-    auto progress = [&](const std::string& line) {
-        std::fprintf(stderr, "phonglab bench: %s\n", line.c_str());
-        std::fflush(stderr);
+// Every case of one scene along the accuracy axes: timed, and its error against the scene's truth. Cases the
+// device cannot run go to `skipped` with the reason.
+void benchScene(Context& ctx, const std::string& path, const Scene& loaded, const BenchOptions& o,
+                const std::string& counter, json& cases, json& skipped, const Progress& progress) {
+    std::vector<Case> list = casesFor(path, loaded, o);
+    std::map<std::pair<bool, Specular>, Truth> truths; // one per kind, shared by the scene's cases
+    auto truth = [&](const Case& c) -> const Truth& {
+        auto key = std::make_pair(c.supersampledReference, c.settings.variant.specular);
+        auto it = truths.find(key);
+        if (it == truths.end()) it = truths.emplace(key, truthFor(loaded, c)).first;
+        return it->second;
     };
-    try {
-        for (size_t si = 0; si < scenes.size(); ++si) {
-            std::vector<Case> list = casesFor(scenes[si], loaded[si], o);
-            std::map<std::pair<bool, Specular>, Truth> truths; // one per kind, shared by the scene's cases
-            auto truth = [&](const Case& c) -> const Truth& {
-                auto key = std::make_pair(c.supersampledReference, c.settings.variant.specular);
-                auto it = truths.find(key);
-                if (it == truths.end()) it = truths.emplace(key, truthFor(loaded[si], c)).first;
-                return it->second;
-            };
-            for (size_t ci = 0; ci < list.size(); ++ci) {
-                const Case& c = list[ci];
-                Precision p = c.settings.variant.precision;
-                if ((p == Precision::Float16 && !ctx.shaderFloat16) ||
-                    (p == Precision::Float64 && !ctx.shaderFloat64)) {
-                    report["skipped"].push_back(
-                        {{"scene", c.scene},
-                         {"axis", c.axis},
-                         {"variant", c.variant},
-                         {"reason", std::string("the device has no ") + name(p) + " shader arithmetic"}});
-                    continue;
-                }
-                progress("[" + std::to_string(si + 1) + "/" + std::to_string(scenes.size()) + " " + c.scene +
-                         "] " + std::to_string(ci + 1) + "/" + std::to_string(list.size()) + " " + c.axis +
-                         ": " + c.variant);
-                Scene scene =
-                    c.tessellation ? withTessellatedSpheres(loaded[si], c.tessellation) : loaded[si];
-                if (c.filtering)
-                    for (SceneTexture& t : scene.textures)
-                        t.sampler = withFiltering(t.sampler, *c.filtering);
-                if (c.filtering == Filtering::Anisotropic && !ctx.samplerAnisotropy) {
-                    report["skipped"].push_back({{"scene", c.scene},
-                                                 {"axis", c.axis},
-                                                 {"variant", c.variant},
-                                                 {"reason", "the device has no samplerAnisotropy"}});
-                    continue;
-                }
-                Renderer r;
-                createRenderer(r, ctx, scene);
-                Measured m = measure(r, scene, c.settings, o.warmup, o.frames);
-                destroyRenderer(r);
-                json row = {
-                    {"scene", c.scene},
+    for (size_t ci = 0; ci < list.size(); ++ci) {
+        const Case& c = list[ci];
+        Precision p = c.settings.variant.precision;
+        if ((p == Precision::Float16 && !ctx.shaderFloat16) ||
+            (p == Precision::Float64 && !ctx.shaderFloat64)) {
+            skipped.push_back(
+                {{"scene", c.scene},
+                 {"axis", c.axis},
+                 {"variant", c.variant},
+                 {"reason", std::string("the device has no ") + name(p) + " shader arithmetic"}});
+            continue;
+        }
+        progress("[" + counter + " " + c.scene + "] " + std::to_string(ci + 1) + "/" +
+                 std::to_string(list.size()) + " " + c.axis + ": " + c.variant);
+        Scene scene = c.tessellation ? withTessellatedSpheres(loaded, c.tessellation) : loaded;
+        if (c.filtering)
+            for (SceneTexture& t : scene.textures)
+                t.sampler = withFiltering(t.sampler, *c.filtering);
+        if (c.filtering == Filtering::Anisotropic && !ctx.samplerAnisotropy) {
+            skipped.push_back({{"scene", c.scene},
+                               {"axis", c.axis},
+                               {"variant", c.variant},
+                               {"reason", "the device has no samplerAnisotropy"}});
+            continue;
+        }
+        Renderer r;
+        createRenderer(r, ctx, scene);
+        Measured m = measure(r, scene, c.settings, o.warmup, o.frames);
+        destroyRenderer(r);
+        json row = {{"scene", c.scene},
                     {"axis", c.axis},
                     {"variant", c.variant},
                     {"triangles", scene.triangleCount()},
@@ -582,128 +394,122 @@ int runBench(const BenchOptions& o) {
                     {"cpu_ms", {{"median", percentile(m.cpuMs, 0.5)}}},
                     {"fragment_invocations", ctx.pipelineStatistics ? json(m.fragments) : json(nullptr)},
                     {"error", errorOf(m.frame, truth(c))}};
-                cases.push_back(row);
-            }
-        }
-        // Scaling: time against the number of lights and against resolution, on the lab's draw.
-        json scaling;
-        {
-            Scene many = loadScene(o.sceneDir + "/lights256.gltf");
-            std::vector<double> xs, ys;
-            json points = json::array();
-            for (uint32_t n : {1u, 8u, 64u, 256u}) {
-                progress("scaling: " + std::to_string(n) + " lights");
-                Scene s = many;
-                s.lights.resize(n);
-                Renderer r;
-                RendererOptions ro;
-                ro.lightLists = false; // every light on every pixel: the cost per light itself
-                createRenderer(r, ctx, s, ro);
-                FrameSettings fs;
-                fs.width = o.width;
-                fs.height = o.height;
-                Measured m = measure(r, s, fs, 1, o.quick ? 3 : 10);
-                destroyRenderer(r);
-                double ms = percentile(m.gpuMs, 0.5);
-                xs.push_back(n);
-                ys.push_back(ms);
-                points.push_back({{"lights", n}, {"gpu_ms", ms}});
-            }
-            double mp = double(o.width) * o.height / 1e6;
-            json f = fit(xs, ys);
-            f["slope_ms_per_light_per_megapixel"] = f["slope_ms"].get<double>() / mp;
-            scaling["lights"] = {
-                {"scene", "lights256 (first N lights, no light lists)"}, {"points", points}, {"fit", f}};
-        }
-        {
-            Scene lab = loadScene(o.sceneDir + "/lab08.gltf");
-            std::vector<std::pair<uint32_t, uint32_t>> sizes =
-                o.quick ? std::vector<std::pair<uint32_t, uint32_t>>{{320, 240}, {640, 480}, {1280, 720}}
-                        : std::vector<std::pair<uint32_t, uint32_t>>{
-                              {320, 240}, {640, 480}, {1280, 720}, {1920, 1080}, {3840, 2160}};
-            std::vector<double> xs, ys;
-            json points = json::array();
-            Renderer r;
-            createRenderer(r, ctx, lab);
-            for (auto [w, h] : sizes) {
-                progress("scaling: " + std::to_string(w) + "x" + std::to_string(h));
-                FrameSettings fs;
-                fs.width = w;
-                fs.height = h;
-                Measured m = measure(r, lab, fs, 1, o.quick ? 3 : 10);
-                double ms = percentile(m.gpuMs, 0.5), mp = double(w) * h / 1e6;
-                xs.push_back(mp);
-                ys.push_back(ms);
-                points.push_back({{"size", std::to_string(w) + "x" + std::to_string(h)},
-                                  {"megapixels", mp},
-                                  {"gpu_ms", ms}});
-            }
-            destroyRenderer(r);
-            json f = fit(xs, ys);
-            f["slope_ms_per_megapixel"] = f["slope_ms"];
-            scaling["resolution"] = {{"scene", "lab08"}, {"points", points}, {"fit", f}};
-        }
-        report["scaling"] = scaling;
-
-        // Close to the limit: the lab's sphere and floor under its spot light, against phonglab-raw, the
-        // minimal hand-written program that records the same draw once and submits it again and again.
-        {
-            uint32_t w = o.quick ? 640 : 1920, h = o.quick ? 360 : 1080;
-            progress("limit: lab08's sphere and floor at " + std::to_string(w) + "x" + std::to_string(h) +
-                     " against phonglab-raw");
-            Scene lab = loadScene(o.sceneDir + "/lab08.gltf");
-            Scene plain = lab; // the sphere (draw 0) and the floor (draw 3); the boxes go
-            plain.draws = {lab.draws[0], lab.draws[3]};
-            toggleSpot(plain.lights[0]); // the lab's spot, as F makes it
-            Renderer r;
-            createRenderer(r, ctx, plain);
-            FrameSettings fs;
-            fs.width = w;
-            fs.height = h;
-            // Turns of the two, one after the other, so that both see the same load on a shared machine; the
-            // ratio is the median of the turns' ratios.
-            const int rounds = o.quick ? 3 : 15, frames = 10;
-            // A raw program that died answers NaN rather than killing the bench with SIGPIPE.
-            auto previousSigpipe = std::signal(SIGPIPE, SIG_IGN);
-            RawServer raw;
-            bool rawRan = startRaw(raw, o.rawExe, w, h);
-            std::vector<double> ours, cpu, raws, ratios;
-            for (int round = 0; round < rounds && rawRan; ++round) {
-                Measured m = measure(r, plain, fs, 3, frames);
-                double ms = rawFrames(raw, frames);
-                ours.push_back(percentile(m.gpuMs, 0.5));
-                cpu.push_back(percentile(m.cpuMs, 0.5));
-                if (!std::isfinite(ms)) break;
-                raws.push_back(ms);
-                ratios.push_back(ours.back() / ms);
-            }
-            rawRan = stopRaw(raw) && rawRan;
-            std::signal(SIGPIPE, previousSigpipe);
-            destroyRenderer(r);
-            json limit = {{"size", std::to_string(w) + "x" + std::to_string(h)},
-                          {"rounds", rounds},
-                          {"frames_per_round", frames},
-                          {"phonglab_gpu_ms", percentile(ours, 0.5)},
-                          {"cpu_ms", percentile(cpu, 0.5)}};
-            if (rawRan && ratios.size() == size_t(rounds)) {
-                limit["raw_vulkan_gpu_ms"] = percentile(raws, 0.5);
-                limit["ratio"] = percentile(ratios, 0.5);
-                limit["ratio_per_round"] = ratios;
-            } else {
-                limit["raw_vulkan_gpu_ms"] = nullptr;
-                limit["note"] = "phonglab-raw failed or could not be run: " + o.rawExe;
-            }
-            report["limit"] = limit;
-        }
-    } catch (...) {
-        destroyContext(ctx);
-        throw;
+        cases.push_back(row);
     }
-    destroyContext(ctx);
-    checkValidation(ctx);
-    report["cases"] = cases;
+}
 
-    // report.md: the table.
+// Time against the number of lights, every light on every pixel: the cost per light itself.
+json lightScaling(Context& ctx, const BenchOptions& o, const Progress& progress) {
+    Scene many = loadScene(o.sceneDir + "/lights256.gltf");
+    std::vector<double> xs, ys;
+    json points = json::array();
+    for (uint32_t n : {1u, 8u, 64u, 256u}) {
+        progress("scaling: " + std::to_string(n) + " lights");
+        Scene s = many;
+        s.lights.resize(n);
+        Renderer r;
+        RendererOptions ro;
+        ro.lightLists = false; // every light on every pixel: the cost per light itself
+        createRenderer(r, ctx, s, ro);
+        FrameSettings fs;
+        fs.width = o.width;
+        fs.height = o.height;
+        Measured m = measure(r, s, fs, 1, o.quick ? 3 : 10);
+        destroyRenderer(r);
+        double ms = percentile(m.gpuMs, 0.5);
+        xs.push_back(n);
+        ys.push_back(ms);
+        points.push_back({{"lights", n}, {"gpu_ms", ms}});
+    }
+    double mp = double(o.width) * o.height / 1e6;
+    json f = fit(xs, ys);
+    f["slope_ms_per_light_per_megapixel"] = f["slope_ms"].get<double>() / mp;
+    return {{"scene", "lights256 (first N lights, no light lists)"}, {"points", points}, {"fit", f}};
+}
+
+// Time against resolution, on the lab's scene.
+json resolutionScaling(Context& ctx, const BenchOptions& o, const Progress& progress) {
+    Scene lab = loadScene(o.sceneDir + "/lab08.gltf");
+    std::vector<std::pair<uint32_t, uint32_t>> sizes =
+        o.quick ? std::vector<std::pair<uint32_t, uint32_t>>{{320, 240}, {640, 480}, {1280, 720}}
+                : std::vector<std::pair<uint32_t, uint32_t>>{
+                      {320, 240}, {640, 480}, {1280, 720}, {1920, 1080}, {3840, 2160}};
+    std::vector<double> xs, ys;
+    json points = json::array();
+    Renderer r;
+    createRenderer(r, ctx, lab);
+    for (auto [w, h] : sizes) {
+        progress("scaling: " + std::to_string(w) + "x" + std::to_string(h));
+        FrameSettings fs;
+        fs.width = w;
+        fs.height = h;
+        Measured m = measure(r, lab, fs, 1, o.quick ? 3 : 10);
+        double ms = percentile(m.gpuMs, 0.5), mp = double(w) * h / 1e6;
+        xs.push_back(mp);
+        ys.push_back(ms);
+        points.push_back(
+            {{"size", std::to_string(w) + "x" + std::to_string(h)}, {"megapixels", mp}, {"gpu_ms", ms}});
+    }
+    destroyRenderer(r);
+    json f = fit(xs, ys);
+    f["slope_ms_per_megapixel"] = f["slope_ms"];
+    return {{"scene", "lab08"}, {"points", points}, {"fit", f}};
+}
+
+// Close to the limit: the lab's sphere and floor under its spot light, against phonglab-raw, the minimal
+// hand-written program that records the same draw once and submits it again and again.
+json limitAgainstRaw(Context& ctx, const BenchOptions& o, const Progress& progress) {
+    uint32_t w = o.quick ? 640 : 1920, h = o.quick ? 360 : 1080;
+    progress("limit: lab08's sphere and floor at " + std::to_string(w) + "x" + std::to_string(h) +
+             " against phonglab-raw");
+    Scene lab = loadScene(o.sceneDir + "/lab08.gltf");
+    Scene plain = lab; // the sphere (draw 0) and the floor (draw 3); the boxes go
+    plain.draws = {lab.draws[0], lab.draws[3]};
+    toggleSpot(plain.lights[0]); // the lab's spot, as F makes it
+    Renderer r;
+    createRenderer(r, ctx, plain);
+    FrameSettings fs;
+    fs.width = w;
+    fs.height = h;
+    // Turns of the two, one after the other, so that both see the same load on a shared machine; the
+    // ratio is the median of the turns' ratios.
+    const int rounds = o.quick ? 3 : 15, frames = 10;
+    // A raw program that died answers NaN rather than killing the bench with SIGPIPE.
+    auto previousSigpipe = std::signal(SIGPIPE, SIG_IGN);
+    RawServer raw;
+    bool rawRan = startRaw(raw, o.rawExe, w, h);
+    std::vector<double> ours, cpu, raws, ratios;
+    for (int round = 0; round < rounds && rawRan; ++round) {
+        Measured m = measure(r, plain, fs, 3, frames);
+        double ms = rawFrames(raw, frames);
+        ours.push_back(percentile(m.gpuMs, 0.5));
+        cpu.push_back(percentile(m.cpuMs, 0.5));
+        if (!std::isfinite(ms)) break;
+        raws.push_back(ms);
+        ratios.push_back(ours.back() / ms);
+    }
+    rawRan = stopRaw(raw) && rawRan;
+    std::signal(SIGPIPE, previousSigpipe);
+    destroyRenderer(r);
+    json limit = {{"size", std::to_string(w) + "x" + std::to_string(h)},
+                  {"rounds", rounds},
+                  {"frames_per_round", frames},
+                  {"phonglab_gpu_ms", percentile(ours, 0.5)},
+                  {"cpu_ms", percentile(cpu, 0.5)}};
+    if (rawRan && ratios.size() == size_t(rounds)) {
+        limit["raw_vulkan_gpu_ms"] = percentile(raws, 0.5);
+        limit["ratio"] = percentile(ratios, 0.5);
+        limit["ratio_per_round"] = ratios;
+    } else {
+        limit["raw_vulkan_gpu_ms"] = nullptr;
+        limit["note"] = "phonglab-raw failed or could not be run: " + o.rawExe;
+    }
+    return limit;
+}
+
+// report.md: the cases' table, the scaling fits and the limit.
+std::string reportMarkdown(const json& report, const BenchOptions& o) {
+    const json& cases = report["cases"];
     std::ostringstream md;
     md << "# phonglab bench\n\n"
        << report["device"]["name"].get<std::string>() << " (" << report["device"]["driver"].get<std::string>()
@@ -766,10 +572,70 @@ int runBench(const BenchOptions& o) {
                       lim["rounds"].get<int>(), lim["frames_per_round"].get<int>());
         md << buf;
     }
+    return md.str();
+}
+
+} // namespace
+
+int replotBench(const std::string& dir) {
+    std::filesystem::path out(dir);
+    std::ifstream in(out / "report.json");
+    if (!in) throw Error((out / "report.json").string() + ": cannot be read");
+    json report = json::parse(in, nullptr, false);
+    if (report.is_discarded() || !report.contains("cases"))
+        throw Error((out / "report.json").string() + ": not a bench report");
+    writeFile(out / "pareto.svg", paretoSvg(report["cases"], report["device"]["name"].get<std::string>()));
+    std::printf("%s\n", (out / "pareto.svg").string().c_str());
+    return 0;
+}
+
+int runBench(const BenchOptions& o) {
+    std::vector<std::string> scenes = o.scenes;
+    if (scenes.empty())
+        scenes = o.quick
+                     ? std::vector<std::string>{o.sceneDir + "/interpolation.gltf"}
+                     : std::vector<std::string>{o.sceneDir + "/lab08.gltf", o.sceneDir + "/multilight.gltf",
+                                                o.sceneDir + "/interpolation.gltf"};
+    std::vector<Scene> loaded;
+    for (const std::string& s : scenes)
+        loaded.push_back(loadScene(s)); // all errors before any work
+
+    Context ctx;
+    createContext(ctx, o.context);
+    json report;
+    report["device"] = deviceReport(ctx);
+    report["settings"] = {{"size", std::to_string(o.width) + "x" + std::to_string(o.height)},
+                          {"pipeline", o.uber ? "uber" : "specialized"},
+                          {"warmup_frames", o.warmup},
+                          {"frames", o.frames},
+                          {"quick", o.quick}};
+    report["skipped"] = json::array();
+    json cases = json::array();
+    auto progress = [&](const std::string& line) {
+        std::fprintf(stderr, "phonglab bench: %s\n", line.c_str());
+        std::fflush(stderr);
+    };
+    try {
+        for (size_t si = 0; si < scenes.size(); ++si)
+            benchScene(ctx, scenes[si], loaded[si], o,
+                       std::to_string(si + 1) + "/" + std::to_string(scenes.size()), cases, report["skipped"],
+                       progress);
+        report["scaling"] = {{"lights", lightScaling(ctx, o, progress)},
+                             {"resolution", resolutionScaling(ctx, o, progress)}};
+        report["limit"] = limitAgainstRaw(ctx, o, progress);
+    } catch (...) {
+        destroyContext(ctx);
+        throw;
+    }
+    destroyContext(ctx);
+    checkValidation(ctx);
+    report["cases"] = cases;
+
+    const std::string md = reportMarkdown(report, o);
     std::filesystem::path out(o.outDir);
     std::filesystem::create_directories(out); // only now: a failed run leaves nothing behind
     writeFile(out / "report.json", report.dump(1) + "\n");
-    writeFile(out / "report.md", md.str());
+    writeFile(out / "report.md", md);
     writeFile(out / "pareto.svg", paretoSvg(cases, report["device"]["name"].get<std::string>()));
     std::printf("%s\n", (out / "report.md").string().c_str());
     return 0;
