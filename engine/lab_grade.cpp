@@ -172,11 +172,10 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
             g.nonFinite = countNonFinite(g.frame);
             references.emplace_back();
             difference.emplace_back();
-            for (const LabInterpretation& in : interpretations) {
-                references.back().push_back(
-                    renderLabReference(stage->scene, stage->geometry, state.frame, in));
-                difference.back().push_back(labDifference(g.frame, references.back().back()));
-            }
+            references.back() =
+                renderLabReferences(stage->scene, stage->geometry, state.frame, interpretations);
+            for (const Image& reference : references.back())
+                difference.back().push_back(labDifference(g.frame, reference));
             drawn.push_back({stage.get(), &state});
             grade.states.push_back(std::move(g));
         }
@@ -207,10 +206,10 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
         // it passes against that reference or is at least three times nearer to it than to the correct one.
         double nearest = g.difference.shareOff;
         for (const LabMistakeInfo& m : labMistakes())
-            for (const LabInterpretation& in : interpretations) {
-                LabDifference d =
-                    labDifference(g.frame, renderLabReference(drawn[s].stage->scene, drawn[s].stage->geometry,
-                                                              drawn[s].state->frame, in, m.mistake));
+            for (const Image& reference :
+                 renderLabReferences(drawn[s].stage->scene, drawn[s].stage->geometry, drawn[s].state->frame,
+                                     interpretations, m.mistake)) {
+                LabDifference d = labDifference(g.frame, reference);
                 if (d.shareOff < nearest && (labPasses(d) || 3 * d.shareOff < g.difference.shareOff)) {
                     nearest = d.shareOff;
                     g.cause = m.mistake;

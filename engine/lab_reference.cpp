@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <thread>
 
 namespace pl {
 namespace {
@@ -16,47 +17,57 @@ double powz(double x, double n) {
     return x <= 0 ? 0.0 : std::pow(x, n);
 }
 
-// The lab's color at one point, as a solution's fragment shader computes it (docs/lab-shaders.md).
-dvec3 labColor(const dvec3& P, const dvec3& N, const LabFrameState& f, const LabMaterial& m,
-               const LabInterpretation& in, LabMistake mistake) {
+// The lab's formula at one point (docs/lab-shaders.md) in the parts the interpretations combine
+// differently: the point's terms are computed once, and each interpretation's color from them.
+struct LabTerms {
+    double distance = 0, diffuse = 0, blinn = 0, phong = 0, spot = 1;
+};
+
+LabTerms labTerms(const dvec3& P, const dvec3& N, const LabFrameState& f, const LabMaterial& m,
+                  LabMistake mistake) {
     const Light& light = f.light;
     const double shininess = f.shininess.value_or(m.shininess);
+    LabTerms t;
     dvec3 toLight = light.position - P;
-    const double d = glm::length(toLight);
-    dvec3 L = toLight / std::max(d, 1e-6);
+    t.distance = glm::length(toLight);
+    dvec3 L = toLight / std::max(t.distance, 1e-6);
     if (mistake == LabMistake::LightToSurface) L = -L;
     dvec3 toEye = f.eye - P;
     dvec3 V = toEye / std::max(glm::length(toEye), 1e-12);
     const double nDotL = glm::dot(N, L);
-    const double diffuse = m.kd * std::max(nDotL, 0.0);
-    double specular = 0.0;
+    t.diffuse = m.kd * std::max(nDotL, 0.0);
     if (nDotL > 1e-5 || mistake == LabMistake::NoLumGate) {
-        if (in.specular == Specular::Blinn) {
-            dvec3 H = L + V;
-            double h = glm::length(H);
-            specular = h < 1e-6 ? 0.0 : m.ks * powz(std::max(glm::dot(N, H / h), 0.0), shininess);
-        } else {
-            dvec3 R = 2.0 * glm::dot(N, L) * N - L;
-            specular = m.ks * powz(std::max(glm::dot(R, V), 0.0), shininess);
-        }
+        dvec3 H = L + V;
+        double h = glm::length(H);
+        t.blinn = h < 1e-6 ? 0.0 : m.ks * powz(std::max(glm::dot(N, H / h), 0.0), shininess);
+        dvec3 R = 2.0 * glm::dot(N, L) * N - L; // reflect(-L, N)
+        t.phong = m.ks * powz(std::max(glm::dot(R, V), 0.0), shininess);
     }
-    double attenuation = 1.0;
-    const dvec3& k = light.attenuation;
-    if (in.attenuation == LabAttenuation::InverseSquare) attenuation = 1.0 / std::max(d * d, 1e-4);
-    if (in.attenuation == LabAttenuation::Scene)
-        attenuation = 1.0 / std::max(k.x + k.y * d + k.z * d * d, 1e-4);
-    double spot = 1.0;
     if (light.type == LightType::Spot) {
         const double s = glm::dot(-L, light.direction);
         const double cutoff = mistake == LabMistake::DegreesToCos ? light.outerCone * 180.0 / std::numbers::pi
                                                                   : light.outerCone;
         const double c = std::cos(cutoff);
-        const double t = (s - c) / std::max(1.0 - c, 1e-4);
+        const double x = (s - c) / std::max(1.0 - c, 1e-4);
         const bool inside = mistake == LabMistake::ConeInverted ? s < c : s > c;
-        spot = !inside ? 0.0 : mistake == LabMistake::LinearFalloff ? t : t * t;
+        t.spot = !inside ? 0.0 : mistake == LabMistake::LinearFalloff ? x : x * x;
     }
-    const double lit = mistake == LabMistake::AttenuationAdded ? spot * (attenuation + diffuse + specular)
-                                                               : attenuation * spot * (diffuse + specular);
+    return t;
+}
+
+dvec3 labColor(const LabTerms& t, const LabFrameState& f, const LabMaterial& m, const LabInterpretation& in,
+               LabMistake mistake) {
+    const Light& light = f.light;
+    const double d = t.distance;
+    double attenuation = 1.0;
+    const dvec3& k = light.attenuation;
+    if (in.attenuation == LabAttenuation::InverseSquare) attenuation = 1.0 / std::max(d * d, 1e-4);
+    if (in.attenuation == LabAttenuation::Scene)
+        attenuation = 1.0 / std::max(k.x + k.y * d + k.z * d * d, 1e-4);
+    const double specular = in.specular == Specular::Blinn ? t.blinn : t.phong;
+    const double lit = mistake == LabMistake::AttenuationAdded
+                           ? t.spot * (attenuation + t.diffuse + specular)
+                           : attenuation * t.spot * (t.diffuse + specular);
     const dvec3 ambient = f.ambient * (in.ambient == LabAmbient::KdObjectColor ? m.kd : 1.0);
     return m.objectColor * (ambient + (in.whiteLight ? dvec3(1.0) : light.intensity) * lit);
 }
@@ -123,43 +134,66 @@ LabGeometry labGeometry(const Scene& scene, uint32_t width, uint32_t height) {
     return g;
 }
 
-Image renderLabReference(const Scene& scene, const LabGeometry& g, const LabFrameState& frame,
-                         const LabInterpretation& in, LabMistake mistake) {
-    Image out(g.width, g.height);
+std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& g, const LabFrameState& frame,
+                                       const std::vector<LabInterpretation>& interpretations,
+                                       LabMistake mistake) {
+    std::vector<Image> out(interpretations.size(), Image(g.width, g.height));
     std::vector<LabMaterial> materials;
     for (const Material& m : scene.materials)
         materials.push_back(labMaterial(m));
     auto vertexNormal = [&](size_t v) {
         return glm::length(scene.normals[v]) < 1e-6 ? scene.faceNormals[v / 3] : scene.normals[v];
     };
-    for (size_t pixel = 0; pixel < g.ids.size(); ++pixel) {
-        if (g.ids[pixel] == kBackgroundId) continue;
-        const uint32_t t = g.ids[pixel] - 1;
-        const LabMaterial& m = materials[scene.draws[g.drawOf[t]].material];
-        const glm::dvec2 uv = g.hits[pixel];
-        const dvec3 w(1.0 - uv.x - uv.y, uv.x, uv.y);
-        dvec3 color(0.0);
-        if (mistake == LabMistake::PerVertex) {
-            for (int k = 0; k < 3; ++k) {
-                const size_t v = 3 * size_t(t) + size_t(k);
-                color += w[k] * labColor(scene.positions[v], vertexNormal(v), frame, m, in, LabMistake::None);
+    auto shadeRows = [&](uint32_t firstRow, uint32_t rowStep) {
+        for (uint32_t y = firstRow; y < g.height; y += rowStep)
+            for (size_t pixel = size_t(y) * g.width; pixel < size_t(y + 1) * g.width; ++pixel) {
+                if (g.ids[pixel] == kBackgroundId) continue;
+                const uint32_t t = g.ids[pixel] - 1;
+                const LabMaterial& m = materials[scene.draws[g.drawOf[t]].material];
+                const glm::dvec2 uv = g.hits[pixel];
+                const dvec3 w(1.0 - uv.x - uv.y, uv.x, uv.y);
+                if (mistake == LabMistake::PerVertex) {
+                    // Each interpretation's color at the three vertices, interpolated.
+                    LabTerms corner[3];
+                    for (int k = 0; k < 3; ++k) {
+                        const size_t v = 3 * size_t(t) + size_t(k);
+                        corner[k] = labTerms(scene.positions[v], vertexNormal(v), frame, m, LabMistake::None);
+                    }
+                    for (size_t i = 0; i < interpretations.size(); ++i) {
+                        dvec3 color(0.0);
+                        for (int k = 0; k < 3; ++k)
+                            color +=
+                                w[k] * labColor(corner[k], frame, m, interpretations[i], LabMistake::None);
+                        for (int c = 0; c < 3; ++c)
+                            out[i].rgb[pixel * 3 + size_t(c)] = float(color[c]);
+                    }
+                    continue;
+                }
+                dvec3 P(0.0), n(0.0);
+                for (int k = 0; k < 3; ++k) {
+                    const size_t v = 3 * size_t(t) + size_t(k);
+                    P += w[k] * scene.positions[v];
+                    n += w[k] * vertexNormal(v);
+                }
+                const double len = glm::length(n);
+                const dvec3 N = mistake == LabMistake::UnnormalizedNormal ? n
+                                : len > 1e-12                             ? n / len
+                                                                          : scene.faceNormals[t];
+                const LabTerms terms = labTerms(P, N, frame, m, mistake);
+                for (size_t i = 0; i < interpretations.size(); ++i) {
+                    const dvec3 color = labColor(terms, frame, m, interpretations[i], mistake);
+                    for (int c = 0; c < 3; ++c)
+                        out[i].rgb[pixel * 3 + size_t(c)] = float(color[c]);
+                }
             }
-        } else {
-            dvec3 P(0.0), n(0.0);
-            for (int k = 0; k < 3; ++k) {
-                const size_t v = 3 * size_t(t) + size_t(k);
-                P += w[k] * scene.positions[v];
-                n += w[k] * vertexNormal(v);
-            }
-            const double len = glm::length(n);
-            const dvec3 N = mistake == LabMistake::UnnormalizedNormal ? n
-                            : len > 1e-12                             ? n / len
-                                                                      : scene.faceNormals[t];
-            color = labColor(P, N, frame, m, in, mistake);
-        }
-        for (int k = 0; k < 3; ++k)
-            out.rgb[pixel * 3 + size_t(k)] = float(color[k]);
-    }
+    };
+    const unsigned threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+    std::vector<std::thread> pool;
+    for (unsigned i = 1; i < threads; ++i)
+        pool.emplace_back(shadeRows, i, threads);
+    shadeRows(0, threads);
+    for (std::thread& th : pool)
+        th.join();
     return out;
 }
 

@@ -56,8 +56,11 @@ struct LabGeometry {
 };
 LabGeometry labGeometry(const Scene& scene, uint32_t width, uint32_t height);
 
-// One frame of the lab's formula: background black, as the GPU's clear.
-Image renderLabReference(const Scene& scene, const LabGeometry& geometry, const LabFrameState& frame,
-                         const LabInterpretation& interpretation, LabMistake mistake = LabMistake::None);
+// One frame of the lab's formula per interpretation, background black as the GPU's clear: one pass over the
+// pixels, the point's terms shared by the interpretations.
+std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& geometry,
+                                       const LabFrameState& frame,
+                                       const std::vector<LabInterpretation>& interpretations,
+                                       LabMistake mistake = LabMistake::None);
 
 } // namespace pl

@@ -158,7 +158,10 @@ std::vector<DeviceInfo> listDevices() {
     return out;
 }
 
-void createContext(Context& ctx, const ContextOptions& options) {
+namespace {
+
+// The instance, with the validation layer and its messenger where asked for.
+void createInstanceWithMessenger(Context& ctx, const ContextOptions& options) {
     const char* envValidation = std::getenv("PHONGLAB_VALIDATION");
     ctx.validation =
         options.validation || (envValidation && std::strcmp(envValidation, "0") != 0 && *envValidation);
@@ -182,8 +185,11 @@ void createContext(Context& ctx, const ContextOptions& options) {
             vkGetInstanceProcAddr(ctx.instance, "vkCreateDebugUtilsMessengerEXT"));
         PL_VK(create(ctx.instance, &messengerInfo, nullptr, &ctx.messenger));
     }
+}
 
-    // Device choice: the filter if given, else a discrete GPU, then integrated, virtual, and the CPU last.
+// Device choice: the filter if given, else a discrete GPU, then integrated, virtual, and the CPU last; and
+// the properties the rest of phonglab reads from it.
+void choosePhysicalDevice(Context& ctx, const ContextOptions& options) {
     std::string filter = options.deviceFilter;
     if (filter.empty())
         if (const char* env = std::getenv("PHONGLAB_DEVICE")) filter = env;
@@ -216,7 +222,10 @@ void createContext(Context& ctx, const ContextOptions& options) {
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &maintenance3};
     vkGetPhysicalDeviceProperties2(ctx.physicalDevice, &props2);
     ctx.maxAllocationSize = maintenance3.maxMemoryAllocationSize;
+}
 
+// The first queue family with graphics; phonglab uses one queue for everything.
+void chooseQueueFamily(Context& ctx) {
     uint32_t familyCount = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(ctx.physicalDevice, &familyCount, nullptr);
     std::vector<VkQueueFamilyProperties> families(familyCount);
@@ -229,21 +238,27 @@ void createContext(Context& ctx, const ContextOptions& options) {
         }
     if (ctx.queueFamily == UINT32_MAX)
         throw Error(std::string(ctx.properties.deviceName) + ": no graphics queue");
+    ctx.timestamps = families[ctx.queueFamily].timestampValidBits > 0;
+}
 
-    float priority = 1.0f;
-    VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
-    queueInfo.queueFamilyIndex = ctx.queueFamily;
-    queueInfo.queueCount = 1;
-    queueInfo.pQueuePriorities = &priority;
+// The features phonglab requires and those it uses where the device has them, chained for vkCreateDevice.
+// Filled in place: the chain points into the struct.
+struct DeviceFeatures {
+    VkPhysicalDeviceVulkan12Features features12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+    VkPhysicalDeviceVulkan13Features features13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+};
 
+void chooseFeatures(Context& ctx, DeviceFeatures& chosen) {
+    chosen.features13.pNext = &chosen.features12;
+    chosen.features.pNext = &chosen.features13;
+    VkPhysicalDeviceVulkan12Features& features12 = chosen.features12;
+    VkPhysicalDeviceVulkan13Features& features13 = chosen.features13;
+    VkPhysicalDeviceFeatures2& features = chosen.features;
     // Vulkan 1.3 core features phonglab relies on: dynamic rendering (no render pass objects) and
     // synchronization2.
-    VkPhysicalDeviceVulkan12Features features12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
-    VkPhysicalDeviceVulkan13Features features13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES,
-                                                &features12};
     features13.dynamicRendering = VK_TRUE;
     features13.synchronization2 = VK_TRUE;
-    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &features13};
     // Optional: pipeline statistics (fragment-shader invocations) for `phonglab bench`, where the device has
     // them.
     VkPhysicalDeviceFeatures available{};
@@ -282,7 +297,6 @@ void createContext(Context& ctx, const ContextOptions& options) {
     for (const auto& e : offered)
         ctx.pipelineExecutableProperties |=
             std::strcmp(e.extensionName, VK_KHR_PIPELINE_EXECUTABLE_PROPERTIES_EXTENSION_NAME) == 0;
-    ctx.timestamps = families[ctx.queueFamily].timestampValidBits > 0;
     ctx.featuresUsed = {"Vulkan 1.3",
                         "dynamicRendering",
                         "synchronization2",
@@ -294,10 +308,21 @@ void createContext(Context& ctx, const ContextOptions& options) {
     if (ctx.shaderFloat64) ctx.featuresUsed.push_back("shaderFloat64");
     if (ctx.samplerAnisotropy) ctx.featuresUsed.push_back("samplerAnisotropy");
     if (ctx.maintenance4) ctx.featuresUsed.push_back("maintenance4");
+}
 
+// The logical device with its queue and command pool.
+void createDevice(Context& ctx, const ContextOptions& options) {
+    float priority = 1.0f;
+    VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    queueInfo.queueFamilyIndex = ctx.queueFamily;
+    queueInfo.queueCount = 1;
+    queueInfo.pQueuePriorities = &priority;
+
+    DeviceFeatures chosen;
+    chooseFeatures(ctx, chosen);
     std::vector<const char*> deviceExtensions;
     if (options.presentation) deviceExtensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
-    VkDeviceCreateInfo deviceInfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
+    VkDeviceCreateInfo deviceInfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &chosen.features};
     deviceInfo.queueCreateInfoCount = 1;
     deviceInfo.pQueueCreateInfos = &queueInfo;
     deviceInfo.enabledExtensionCount = uint32_t(deviceExtensions.size());
@@ -310,6 +335,15 @@ void createContext(Context& ctx, const ContextOptions& options) {
     poolInfo.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
     poolInfo.queueFamilyIndex = ctx.queueFamily;
     PL_VK(vkCreateCommandPool(ctx.device, &poolInfo, nullptr, &ctx.commandPool));
+}
+
+} // namespace
+
+void createContext(Context& ctx, const ContextOptions& options) {
+    createInstanceWithMessenger(ctx, options);
+    choosePhysicalDevice(ctx, options);
+    chooseQueueFamily(ctx);
+    createDevice(ctx, options);
 }
 
 void destroyContext(Context& ctx) {
@@ -336,28 +370,56 @@ void checkValidation(const Context& ctx) {
                     " message(s); see above");
 }
 
-void submitOnce(Context& ctx, const std::function<void(VkCommandBuffer)>& record) {
+CommandSlot createCommandSlot(Context& ctx, bool signaled) {
+    CommandSlot slot;
     VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
     alloc.commandPool = ctx.commandPool;
     alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
     alloc.commandBufferCount = 1;
-    VkCommandBuffer cmd;
-    PL_VK(vkAllocateCommandBuffers(ctx.device, &alloc, &cmd));
+    PL_VK(vkAllocateCommandBuffers(ctx.device, &alloc, &slot.cmd));
+    VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    if (signaled) fenceInfo.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+    VkResult result = vkCreateFence(ctx.device, &fenceInfo, nullptr, &slot.fence);
+    if (result != VK_SUCCESS) {
+        vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &slot.cmd);
+        vkCheck(result, "vkCreateFence");
+    }
+    return slot;
+}
+
+void destroyCommandSlot(Context& ctx, CommandSlot& slot) {
+    if (slot.fence) vkDestroyFence(ctx.device, slot.fence, nullptr);
+    if (slot.cmd) vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &slot.cmd);
+    slot = {};
+}
+
+void beginCommands(const CommandSlot& slot) {
+    PL_VK(vkResetCommandBuffer(slot.cmd, 0));
     VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    PL_VK(vkBeginCommandBuffer(cmd, &begin));
-    record(cmd);
-    PL_VK(vkEndCommandBuffer(cmd));
-    VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    VkFence fence;
-    PL_VK(vkCreateFence(ctx.device, &fenceInfo, nullptr, &fence));
+    PL_VK(vkBeginCommandBuffer(slot.cmd, &begin));
+}
+
+void submitCommands(Context& ctx, const CommandSlot& slot) {
+    PL_VK(vkEndCommandBuffer(slot.cmd));
     VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
     submit.commandBufferCount = 1;
-    submit.pCommandBuffers = &cmd;
-    PL_VK(vkQueueSubmit(ctx.queue, 1, &submit, fence));
-    PL_VK(vkWaitForFences(ctx.device, 1, &fence, VK_TRUE, UINT64_MAX));
-    vkDestroyFence(ctx.device, fence, nullptr);
-    vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
+    submit.pCommandBuffers = &slot.cmd;
+    PL_VK(vkQueueSubmit(ctx.queue, 1, &submit, slot.fence));
+}
+
+void submitOnce(Context& ctx, const std::function<void(VkCommandBuffer)>& record) {
+    CommandSlot slot = createCommandSlot(ctx);
+    try {
+        beginCommands(slot);
+        record(slot.cmd);
+        submitCommands(ctx, slot);
+        PL_VK(vkWaitForFences(ctx.device, 1, &slot.fence, VK_TRUE, UINT64_MAX));
+    } catch (...) {
+        destroyCommandSlot(ctx, slot);
+        throw;
+    }
+    destroyCommandSlot(ctx, slot);
 }
 
 } // namespace pl

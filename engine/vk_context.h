@@ -61,6 +61,20 @@ void checkValidation(const Context& ctx);
 std::vector<DeviceInfo> listDevices();
 const char* deviceTypeName(VkPhysicalDeviceType type);
 
+// A primary command buffer and the fence its submissions signal: what submitOnce, the bench's timed frames
+// and each of the viewer's frames in flight record and wait on. `signaled`: the fence starts signaled, for a
+// loop that waits before it records.
+struct CommandSlot {
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    VkFence fence = VK_NULL_HANDLE;
+};
+CommandSlot createCommandSlot(Context& ctx, bool signaled = false);
+void destroyCommandSlot(Context& ctx, CommandSlot& slot);
+// Resets the command buffer and begins it for one submission.
+void beginCommands(const CommandSlot& slot);
+// Ends the command buffer and submits it, signaling the slot's fence.
+void submitCommands(Context& ctx, const CommandSlot& slot);
+
 // Records with `record`, submits, and waits: for uploads, readbacks and headless frames.
 void submitOnce(Context& ctx, const std::function<void(VkCommandBuffer)>& record);
 

@@ -79,23 +79,13 @@ Measured measure(Renderer& r, const Scene& scene, const FrameSettings& settings,
         q.pipelineStatistics = VK_QUERY_PIPELINE_STATISTIC_FRAGMENT_SHADER_INVOCATIONS_BIT;
         PL_VK(vkCreateQueryPool(ctx.device, &q, nullptr, &statistics));
     }
-    VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    alloc.commandPool = ctx.commandPool;
-    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    alloc.commandBufferCount = 1;
-    VkCommandBuffer cmd;
-    PL_VK(vkAllocateCommandBuffers(ctx.device, &alloc, &cmd));
-    VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    VkFence fence;
-    PL_VK(vkCreateFence(ctx.device, &fenceInfo, nullptr, &fence));
+    CommandSlot slot = createCommandSlot(ctx);
+    const VkCommandBuffer cmd = slot.cmd;
 
     Measured m;
     for (int i = 0; i < warmup + frames; ++i) {
         auto cpuStart = std::chrono::steady_clock::now();
-        PL_VK(vkResetCommandBuffer(cmd, 0));
-        VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-        begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-        PL_VK(vkBeginCommandBuffer(cmd, &begin));
+        beginCommands(slot);
         vkCmdResetQueryPool(cmd, timestamps, 0, 2);
         if (statistics) vkCmdResetQueryPool(cmd, statistics, 0, 1);
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, timestamps, 0);
@@ -103,15 +93,11 @@ Measured measure(Renderer& r, const Scene& scene, const FrameSettings& settings,
         recordScene(r, cmd, t, display, displayPipeline);
         if (statistics) vkCmdEndQuery(cmd, statistics, 0);
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, timestamps, 1);
-        PL_VK(vkEndCommandBuffer(cmd));
-        VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-        submit.commandBufferCount = 1;
-        submit.pCommandBuffers = &cmd;
-        PL_VK(vkQueueSubmit(ctx.queue, 1, &submit, fence));
+        submitCommands(ctx, slot);
         double cpu =
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpuStart).count();
-        PL_VK(vkWaitForFences(ctx.device, 1, &fence, VK_TRUE, UINT64_MAX));
-        PL_VK(vkResetFences(ctx.device, 1, &fence));
+        PL_VK(vkWaitForFences(ctx.device, 1, &slot.fence, VK_TRUE, UINT64_MAX));
+        PL_VK(vkResetFences(ctx.device, 1, &slot.fence));
         if (i < warmup) continue;
         uint64_t ticks[2] = {};
         PL_VK(vkGetQueryPoolResults(ctx.device, timestamps, 0, 2, sizeof ticks, ticks, sizeof(uint64_t),
@@ -122,8 +108,7 @@ Measured measure(Renderer& r, const Scene& scene, const FrameSettings& settings,
             PL_VK(vkGetQueryPoolResults(ctx.device, statistics, 0, 1, sizeof m.fragments, &m.fragments,
                                         sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
     }
-    vkDestroyFence(ctx.device, fence, nullptr);
-    vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
+    destroyCommandSlot(ctx, slot);
     vkDestroyQueryPool(ctx.device, timestamps, nullptr);
     if (statistics) vkDestroyQueryPool(ctx.device, statistics, nullptr);
     destroyTargets(ctx, t);

@@ -35,8 +35,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegree = kPi / 180.0;
 
 struct FrameSlot {
-    VkCommandBuffer cmd = VK_NULL_HANDLE;
-    VkFence fence = VK_NULL_HANDLE;
+    CommandSlot commands; // its fence: the frame's submission is done
     VkSemaphore imageAvailable = VK_NULL_HANDLE;
     VkQueryPool timestamps = VK_NULL_HANDLE;
     bool timestampsWritten = false;
@@ -641,90 +640,92 @@ void reportNonFinite(Viewer& v, uint32_t slotIndex) {
     v.nonFiniteFragments = count;
 }
 
-bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
-    FrameSlot& slot = v.slots[slotIndex];
-    using Clock = std::chrono::steady_clock;
-    auto since = [](Clock::time_point t) {
-        return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-    };
-    auto waitStart = Clock::now();
-    PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.fence, VK_TRUE, UINT64_MAX));
-    v.times.wait = since(waitStart);
-    auto cpuStart = Clock::now();
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+// The slot's previous frame is done: its NaN count and its timestamps (scene pass, blit, overlay).
+void readPreviousFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex) {
     reportNonFinite(v, slotIndex);
-    if (slot.timestampsWritten) {
-        uint64_t ticks[4];
-        if (vkGetQueryPoolResults(v.ctx.device, slot.timestamps, 0, 4, sizeof ticks, ticks, sizeof(uint64_t),
-                                  VK_QUERY_RESULT_64_BIT) == VK_SUCCESS) {
-            const double ms = v.ctx.properties.limits.timestampPeriod * 1e-6;
-            v.gpuMs = v.times.scene = double(ticks[1] - ticks[0]) * ms;
-            v.times.blit = double(ticks[2] - ticks[1]) * ms;
-            v.times.overlay = double(ticks[3] - ticks[2]) * ms;
-        }
-    }
+    if (!slot.timestampsWritten) return;
+    uint64_t ticks[4];
+    if (vkGetQueryPoolResults(v.ctx.device, slot.timestamps, 0, 4, sizeof ticks, ticks, sizeof(uint64_t),
+                              VK_QUERY_RESULT_64_BIT) != VK_SUCCESS)
+        return;
+    const double ms = v.ctx.properties.limits.timestampPeriod * 1e-6;
+    v.gpuMs = v.times.scene = double(ticks[1] - ticks[0]) * ms;
+    v.times.blit = double(ticks[2] - ticks[1]) * ms;
+    v.times.overlay = double(ticks[3] - ticks[2]) * ms;
+}
 
-    uint32_t imageIndex = 0;
-    auto acquireStart = Clock::now();
-    VkResult acquired = vkAcquireNextImageKHR(v.ctx.device, v.swapchain.swapchain, UINT64_MAX,
-                                              slot.imageAvailable, VK_NULL_HANDLE, &imageIndex);
-    v.times.acquire = since(acquireStart);
-    if (acquired == VK_ERROR_OUT_OF_DATE_KHR) return recreateSwapchain(v), false;
-    if (acquired != VK_SUBOPTIMAL_KHR) vkCheck(acquired, "vkAcquireNextImageKHR");
-    PL_VK(vkResetFences(v.ctx.device, 1, &slot.fence));
-
-    // What to draw: one panel, or the three interpolations side by side.
-    VkExtent2D full = v.swapchain.extent;
-    const bool lab = !v.options.labShaderDir.empty();
-    uint32_t panels = v.compare && !lab ? 3 : 1;
-    VkExtent2D panel{std::max(1u, full.width / panels), full.height};
-    ensureTargets(v, slot, panels, panel);
+// What a frame draws: one panel, or the three interpolations side by side, with the pipelines and uniforms
+// for the state the keys left.
+struct FramePlan {
+    uint32_t panels = 1;
+    VkExtent2D panel{};
     FrameSettings settings;
-    settings.width = panel.width;
-    settings.height = panel.height;
+    std::array<VkPipeline, 3> pipelines{};
+    bool lab = false; // the lab shaders draw it (--lab-shaders)
+};
+
+FramePlan planFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex) {
+    FramePlan plan;
+    const VkExtent2D full = v.swapchain.extent;
+    plan.lab = !v.options.labShaderDir.empty();
+    plan.panels = v.compare && !plan.lab ? 3 : 1;
+    plan.panel = {std::max(1u, full.width / plan.panels), full.height};
+    ensureTargets(v, slot, plan.panels, plan.panel);
+    FrameSettings& settings = plan.settings;
+    settings.width = plan.panel.width;
+    settings.height = plan.panel.height;
     settings.variant = v.variant;
     settings.uber = v.options.uber;
     settings.display = true;
     settings.displayScale = std::exp2(v.exposureEv);
+    if (plan.lab) {
+        // The student's uniforms from the same state the keys drive: the selected light, the camera.
+        Light light = v.scene.lights.empty() ? Light{} : v.scene.lights[v.selected];
+        updateLabUniforms(
+            v.lab,
+            labFrameState(v.scene, v.camera, light, double(plan.panel.width) / double(plan.panel.height)),
+            slotIndex);
+        return plan;
+    }
     // The scene's effects now, so that F (spot on or off) gets its specialized pipeline this very frame.
     Effects effects = effectsOf(v.renderer, v.scene);
     updateUniforms(v.renderer, v.scene, effects, v.camera, settings, slotIndex);
-    std::array<VkPipeline, 3> pipelines{};
     const Interp order[3] = {Interp::Flat, Interp::Smooth, Interp::NoPerspective};
-    for (uint32_t p = 0; p < panels; ++p) {
+    for (uint32_t p = 0; p < plan.panels; ++p) {
         try {
-            pipelines[p] = pipelineFor(
+            plan.pipelines[p] = pipelineFor(
                 v.renderer, pipelineKey(settings, effects, v.compare ? order[p] : v.variant.interp));
         } catch (const Error& e) { // a variant first built from a broken file after F5: keep what works
             v.shaderError = e.what();
-            pipelines[p] = v.renderer.pipelines.begin()->second;
+            plan.pipelines[p] = v.renderer.pipelines.begin()->second;
         }
     }
-    drawOverlay(v);
-    bool screenshot = v.screenshotRequested || (lastFrame && !v.options.screenshot.empty());
-    if (lastFrame && !v.options.screenshot.empty()) v.screenshotPath = v.options.screenshot;
+    return plan;
+}
 
-    VkCommandBuffer cmd = slot.cmd;
-    PL_VK(vkResetCommandBuffer(cmd, 0));
-    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    PL_VK(vkBeginCommandBuffer(cmd, &begin));
+// The frame's commands: the scene pass per panel, the blits to the swapchain image, the overlay on top, with
+// a timestamp after each; and the panels read back for a screenshot.
+void recordFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan& plan, uint32_t imageIndex,
+                 bool screenshot) {
+    VkCommandBuffer cmd = slot.commands.cmd;
+    beginCommands(slot.commands);
     vkCmdResetQueryPool(cmd, slot.timestamps, 0, 4);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.timestamps, 0);
-    if (lab) {
-        // The student's shaders, their uniforms from the same state the keys drive: the selected light, the
-        // camera.
-        Light light = v.scene.lights.empty() ? Light{} : v.scene.lights[v.selected];
-        updateLabUniforms(v.lab,
-                          labFrameState(v.scene, v.camera, light, double(panel.width) / double(panel.height)),
-                          slotIndex);
-        recordLabScene(v.lab, cmd, slot.targets[0], settings.background, slotIndex);
+    if (plan.lab) {
+        recordLabScene(v.lab, cmd, slot.targets[0], plan.settings.background, slotIndex);
     } else {
-        for (uint32_t p = 0; p < panels; ++p)
-            recordScene(v.renderer, cmd, slot.targets[p], settings, pipelines[p], slotIndex);
+        for (uint32_t p = 0; p < plan.panels; ++p)
+            recordScene(v.renderer, cmd, slot.targets[p], plan.settings, plan.pipelines[p], slotIndex);
     }
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, slot.timestamps, 1);
 
-    // Float targets to the swapchain image: a blit converts the format and does not filter at 1:1.
+    // The targets to the swapchain image: a blit converts the format and does not filter at 1:1.
     VkImage target = v.swapchain.images[imageIndex];
     imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0,
@@ -736,7 +737,8 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     memoryBarrier(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                   VK_PIPELINE_STAGE_2_TRANSFER_BIT,
                   VK_ACCESS_2_TRANSFER_WRITE_BIT); // the clear before the blits over it
-    for (uint32_t p = 0; p < panels; ++p) {
+    const VkExtent2D panel = plan.panel;
+    for (uint32_t p = 0; p < plan.panels; ++p) {
         VkImageBlit blit{};
         blit.srcSubresource = blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
         blit.srcOffsets[1] = {int32_t(panel.width), int32_t(panel.height), 1};
@@ -754,13 +756,16 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     VkRenderPassBeginInfo pass{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     pass.renderPass = v.overlayPass;
     pass.framebuffer = v.framebuffers[imageIndex];
-    pass.renderArea = {{0, 0}, full};
+    pass.renderArea = {{0, 0}, v.swapchain.extent};
     vkCmdBeginRenderPass(cmd, &pass, VK_SUBPASS_CONTENTS_INLINE);
     ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
     vkCmdEndRenderPass(cmd);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, slot.timestamps, 3);
     PL_VK(vkEndCommandBuffer(cmd));
+}
 
+// Submits the frame after the image is acquired, and presents it once the frame is done.
+VkResult submitAndPresent(Viewer& v, FrameSlot& slot, uint32_t imageIndex) {
     VkSemaphore finished = v.swapchain.renderFinished[imageIndex];
     VkPipelineStageFlags waitStage =
         VK_PIPELINE_STAGE_TRANSFER_BIT; // the first write to the image is the clear
@@ -769,12 +774,11 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     submit.pWaitSemaphores = &slot.imageAvailable;
     submit.pWaitDstStageMask = &waitStage;
     submit.commandBufferCount = 1;
-    submit.pCommandBuffers = &cmd;
+    submit.pCommandBuffers = &slot.commands.cmd;
     submit.signalSemaphoreCount = 1;
     submit.pSignalSemaphores = &finished;
-    PL_VK(vkQueueSubmit(v.ctx.queue, 1, &submit, slot.fence));
+    PL_VK(vkQueueSubmit(v.ctx.queue, 1, &submit, slot.commands.fence));
     slot.timestampsWritten = true;
-    v.cpuMs = since(cpuStart);
 
     VkPresentInfoKHR present{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
     present.waitSemaphoreCount = 1;
@@ -784,11 +788,40 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     present.pImageIndices = &imageIndex;
     auto presentStart = Clock::now();
     VkResult presented = vkQueuePresentKHR(v.ctx.queue, &present);
-    v.times.present = since(presentStart);
+    v.times.present = msSince(presentStart);
+    return presented;
+}
+
+// One frame in the slot: wait for its previous frame, acquire, plan, record, submit, present. False when the
+// swapchain had to be recreated first and nothing was drawn.
+bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
+    FrameSlot& slot = v.slots[slotIndex];
+    auto waitStart = Clock::now();
+    PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.commands.fence, VK_TRUE, UINT64_MAX));
+    v.times.wait = msSince(waitStart);
+    auto cpuStart = Clock::now();
+    readPreviousFrame(v, slot, slotIndex);
+
+    uint32_t imageIndex = 0;
+    auto acquireStart = Clock::now();
+    VkResult acquired = vkAcquireNextImageKHR(v.ctx.device, v.swapchain.swapchain, UINT64_MAX,
+                                              slot.imageAvailable, VK_NULL_HANDLE, &imageIndex);
+    v.times.acquire = msSince(acquireStart);
+    if (acquired == VK_ERROR_OUT_OF_DATE_KHR) return recreateSwapchain(v), false;
+    if (acquired != VK_SUBOPTIMAL_KHR) vkCheck(acquired, "vkAcquireNextImageKHR");
+    PL_VK(vkResetFences(v.ctx.device, 1, &slot.commands.fence));
+
+    const FramePlan plan = planFrame(v, slot, slotIndex);
+    drawOverlay(v);
+    bool screenshot = v.screenshotRequested || (lastFrame && !v.options.screenshot.empty());
+    if (lastFrame && !v.options.screenshot.empty()) v.screenshotPath = v.options.screenshot;
+    recordFrame(v, slot, slotIndex, plan, imageIndex, screenshot);
+    VkResult presented = submitAndPresent(v, slot, imageIndex);
+    v.cpuMs = msSince(cpuStart) - v.times.present; // recording and submitting, not the present call
 
     if (screenshot) {
-        PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.fence, VK_TRUE, UINT64_MAX));
-        writeScreenshot(v, slot, panels, panel);
+        PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.commands.fence, VK_TRUE, UINT64_MAX));
+        writeScreenshot(v, slot, plan.panels, plan.panel);
         v.screenshotRequested = false;
         v.screenshotPath.clear();
     }
@@ -823,7 +856,7 @@ void destroyViewer(Viewer& v) {
         for (FrameSlot& s : v.slots) {
             for (RenderTargets& t : s.targets)
                 destroyTargets(v.ctx, t);
-            if (s.fence) vkDestroyFence(v.ctx.device, s.fence, nullptr);
+            destroyCommandSlot(v.ctx, s.commands);
             if (s.imageAvailable) vkDestroySemaphore(v.ctx.device, s.imageAvailable, nullptr);
             if (s.timestamps) vkDestroyQueryPool(v.ctx.device, s.timestamps, nullptr);
         }
@@ -895,14 +928,7 @@ int runViewer(const ViewerOptions& options) {
         }
 
         for (FrameSlot& s : v.slots) {
-            VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-            alloc.commandPool = v.ctx.commandPool;
-            alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-            alloc.commandBufferCount = 1;
-            PL_VK(vkAllocateCommandBuffers(v.ctx.device, &alloc, &s.cmd));
-            VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-            fence.flags = VK_FENCE_CREATE_SIGNALED_BIT;
-            PL_VK(vkCreateFence(v.ctx.device, &fence, nullptr, &s.fence));
+            s.commands = createCommandSlot(v.ctx, true); // signaled: the first frame's wait returns at once
             VkSemaphoreCreateInfo sem{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
             PL_VK(vkCreateSemaphore(v.ctx.device, &sem, nullptr, &s.imageAvailable));
             VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
