@@ -109,7 +109,8 @@ const LabMistakeInfo& info(LabMistake mistake) {
     throw Error("no such mistake");
 }
 
-void createLabGrader(LabGrader& grader, Context& ctx, const Scene& scene, uint32_t width, uint32_t height) {
+void createLabGrader(LabGrader& grader, Context& ctx, const Scene& scene, uint32_t width, uint32_t height,
+                     double frameTimeoutSeconds) {
     grader.width = width;
     grader.height = height;
     const double aspect = double(width) / double(height);
@@ -119,6 +120,7 @@ void createLabGrader(LabGrader& grader, Context& ctx, const Scene& scene, uint32
         stage->geometry = labGeometry(stage->scene, width, height);
         stage->states = std::move(states);
         createLabRenderer(stage->renderer, ctx, stage->scene, kColorFormat);
+        stage->renderer.frameTimeoutSeconds = frameTimeoutSeconds;
         grader.stages.push_back(std::move(stage));
     };
     std::vector<LabState> states = labStates(scene, aspect);

@@ -66,7 +66,8 @@ struct LabGrader {
     std::vector<std::unique_ptr<Stage>> stages; // the renderers hold their own addresses' worth of state
     uint32_t width = 0, height = 0;
 };
-void createLabGrader(LabGrader& grader, Context& ctx, const Scene& scene, uint32_t width, uint32_t height);
+void createLabGrader(LabGrader& grader, Context& ctx, const Scene& scene, uint32_t width, uint32_t height,
+                     double frameTimeoutSeconds = 30);
 void destroyLabGrader(LabGrader& grader);
 
 // Renders the program in every state (it replaces the renderers' programs) and grades the frames.

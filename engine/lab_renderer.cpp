@@ -2,6 +2,7 @@
 
 #include "error.h"
 
+#include <cstdio>
 #include <cstring>
 
 namespace pl {
@@ -276,14 +277,29 @@ Image renderLabFrame(LabRenderer& r, const LabFrameState& frame, uint32_t width,
     RenderTargets t = createTargets(*r.ctx, settings);
     Image out(width, height);
     try {
-        submitOnce(*r.ctx, [&](VkCommandBuffer cmd) {
-            recordLabScene(r, cmd, t, glm::dvec3(0.0));
-            recordReadback(cmd, t, false);
-        });
+        // A student's shader may loop for ever, and nothing stops a running draw: past the limit the frame is
+        // given up, and the caller must end the process (the device cannot be waited on or destroyed).
+        CommandSlot slot = createCommandSlot(*r.ctx);
+        beginCommands(slot);
+        recordLabScene(r, slot.cmd, t, glm::dvec3(0.0));
+        recordReadback(slot.cmd, t, false);
+        submitCommands(*r.ctx, slot);
+        VkResult waited =
+            vkWaitForFences(r.ctx->device, 1, &slot.fence, VK_TRUE, uint64_t(r.frameTimeoutSeconds * 1e9));
+        if (waited == VK_TIMEOUT) {
+            char limit[32];
+            std::snprintf(limit, sizeof limit, "%g", r.frameTimeoutSeconds);
+            throw LabFrameTimeout(r.program.dir + ": a frame took over " + limit +
+                                  " s to draw (an endless loop in a shader?)");
+        }
+        vkCheck(waited, "vkWaitForFences");
+        destroyCommandSlot(*r.ctx, slot);
         const float* rgba = static_cast<const float*>(t.readback.mapped);
         for (size_t i = 0; i < size_t(width) * height; ++i)
             for (int k = 0; k < 3; ++k)
                 out.rgb[i * 3 + size_t(k)] = rgba[i * 4 + size_t(k)];
+    } catch (const LabFrameTimeout&) {
+        throw; // the targets are still being drawn into: left as they are
     } catch (...) {
         destroyTargets(*r.ctx, t);
         throw;

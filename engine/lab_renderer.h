@@ -5,6 +5,7 @@
 // The viewer draws with it in place of phonglab's own pipelines; the grader reads its frames back.
 #include "lab_program.h"
 #include "lab_uniforms.h"
+#include "error.h"
 #include "renderer.h"
 
 namespace pl {
@@ -32,6 +33,7 @@ struct LabRenderer {
         VkDescriptorSet set = VK_NULL_HANDLE;
     };
     std::vector<FrameUniforms> perFrame;
+    double frameTimeoutSeconds = 30; // renderLabFrame's limit
 };
 
 // The scene's geometry and uniform buffers for `framesInFlight` frames, drawing into `colorFormat`
@@ -54,7 +56,12 @@ LabFrameState labFrameState(const Scene& scene, const Camera& camera, const Ligh
 void recordLabScene(LabRenderer& r, VkCommandBuffer cmd, const RenderTargets& targets,
                     const glm::dvec3& background, uint32_t frameIndex = 0);
 
-// Headless: one frame of this state into float color, read back.
+// Headless: one frame of this state into float color, read back. Throws LabFrameTimeout when the frame is not
+// done within r.frameTimeoutSeconds: the device is then still running the shader, and only ending the process
+// stops it.
+struct LabFrameTimeout : Error {
+    using Error::Error;
+};
 Image renderLabFrame(LabRenderer& r, const LabFrameState& frame, uint32_t width, uint32_t height);
 
 } // namespace pl

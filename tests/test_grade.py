@@ -116,6 +116,16 @@ def main():
                                                               "(ambient_light + light) * sqrt(-1.0 - d), 1.0)"))
     status, out, err = grade(nan, *sum((["--uniform", u] for u in lab_solutions.UNIFORMS), []))
     check(status == 1 and "writes NaN or infinity" in out, "a shader that writes NaN fails, and says so")
+    loop = bad / "loop"
+    loop.mkdir()
+    (loop / "VertexShader.glsl").write_text((lab / "VertexShader.glsl").read_text())
+    (loop / "FragmentShader.glsl").write_text(fragment.replace(
+        "    out_color = vec4(object_color * (ambient_light + light), 1.0);",
+        "    float x = d;\n    for (int i = 0; i < 2000000000; ++i) { x = sin(x) + light; if (x > 1e30) break; }\n"
+        "    out_color = vec4(object_color * (ambient_light + light) + x * 1e-30, 1.0);"))
+    status, _, err = grade(loop, "--timeout", "2")
+    check(status == 1 and "took over 2 s to draw" in err and err.count("\n") == 1,
+          f"a shader that never finishes ends the run with one line: {err.strip()}")
     status, _, err = grade(lab, "--uniform", "spot_on=spotty")
     check(status == 2 and "unknown quantity 'spotty'" in err and err.count("\n") == 1,
           f"an unknown quantity is bad usage: {err.strip()}")

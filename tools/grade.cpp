@@ -6,6 +6,7 @@
 #include "output_files.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
@@ -196,7 +197,7 @@ int runGrade(const GradeOptions& options) {
     std::vector<LabGrade> grades;
     std::vector<SummaryRow> rows;
     try {
-        createLabGrader(grader, ctx, scene, options.width, options.height);
+        createLabGrader(grader, ctx, scene, options.width, options.height, options.frameTimeoutSeconds);
         const bool many = options.dirs.size() > 1;
         for (const std::string& dir : options.dirs) {
             LabBindings bindings = options.bindings;
@@ -231,6 +232,11 @@ int runGrade(const GradeOptions& options) {
             g.states.clear(); // the frames are written; keep the verdicts only
             grades.push_back(std::move(g));
         }
+    } catch (const LabFrameTimeout& e) {
+        // The device is still drawing the endless frame: it can be neither waited on nor destroyed.
+        std::fprintf(stderr, "phonglab: %s; grading stops here\n", e.what());
+        std::fflush(nullptr);
+        std::_Exit(1);
     } catch (...) {
         destroyLabGrader(grader);
         destroyContext(ctx);

@@ -15,7 +15,8 @@ struct GradeOptions {
     LoadOptions load;
     LabBindings bindings; // the framework's names and the --uniform mappings
     uint32_t width = 320, height = 240;
-    std::string reportDir; // empty: no report
+    std::string reportDir;           // empty: no report
+    double frameTimeoutSeconds = 30; // a frame that takes longer ends the run (an endless loop)
     ContextOptions context;
 };
 

@@ -661,13 +661,17 @@ int cmdGrade(int argc, char** argv) {
             "reference\n"
             "                             and a heat map of the difference\n"
             "  --size WxH                 frame size (default 320x240)\n"
+            "  --timeout SECONDS          a frame that takes longer to draw (an endless loop in a shader) "
+            "ends\n"
+            "                             the run with exit 1 (default 30)\n"
             "  --camera, --asset-root     as for render\n%s",
             quantityHelp().c_str(), kDeviceOptions);
         return 0;
     }
-    Args a =
-        parse(argc, argv, {"--scene", "--uniform", "--out", "--size", "--camera", "--asset-root", "--device"},
-              {"--validation"});
+    Args a = parse(
+        argc, argv,
+        {"--scene", "--uniform", "--out", "--size", "--camera", "--asset-root", "--device", "--timeout"},
+        {"--validation"});
     pl::GradeOptions o;
     if (a.positional.empty()) throw Usage("expects at least one lab solution folder");
     o.dirs = a.positional;
@@ -679,6 +683,7 @@ int cmdGrade(int argc, char** argv) {
     o.load = loadOptions(a);
     o.load.defaultLights = true;
     o.reportDir = a.get("--out");
+    o.frameTimeoutSeconds = realOption(a, "--timeout", 30, 0.001);
     o.context = contextOptions(a);
     return pl::runGrade(o);
 }
