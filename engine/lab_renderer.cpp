@@ -153,7 +153,7 @@ void uploadGeometry(LabRenderer& r, const Scene& scene) {
             for (int k = 0; k < 3; ++k) {
                 out.position[k] = float(p[k]);
                 out.normal[k] = float(n[k]);
-                out.color[k] = float(scene.colors[v][k]);
+                out.color[k] = float(scene.color(v)[k]);
             }
             for (int k = 0; k < 2; ++k)
                 out.texCoord[k] = scene.texCoords.empty() ? 0.0f : float(scene.texCoords[v][k]);

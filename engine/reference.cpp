@@ -259,11 +259,11 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
         for (size_t v = 0; v < scene.positions.size(); ++v) {
             const Material& m = materialOf(uint32_t(v / 3));
             dvec3 n = vertexNormal(v);
-            litFront[v] = shadeReferenceParts(
-                scene, m, {scene.positions[v], n, cam.position, scene.colors[v]}, variant.specular);
+            litFront[v] = shadeReferenceParts(scene, m, {scene.positions[v], n, cam.position, scene.color(v)},
+                                              variant.specular);
             litBack[v] =
                 m.doubleSided
-                    ? shadeReferenceParts(scene, m, {scene.positions[v], -n, cam.position, scene.colors[v]},
+                    ? shadeReferenceParts(scene, m, {scene.positions[v], -n, cam.position, scene.color(v)},
                                           variant.specular)
                     : litFront[v];
         }
@@ -472,7 +472,7 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
                                                  w[2] * scene.tangents[3 * t + 2];
             if (normalMapped) N = mappedNormal(t, x, y, N, normalTexel, m.normalScale, tangent);
             parts = shadeReferenceParts(scene, m,
-                                        {P, N, cam.position, mix3([&](size_t v) { return scene.colors[v]; })},
+                                        {P, N, cam.position, mix3([&](size_t v) { return scene.color(v); })},
                                         variant.specular);
         }
         const dvec3 shaded = occlusion * parts.ambient + parts.lit;

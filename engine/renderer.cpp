@@ -92,8 +92,10 @@ static void buildSharedVertices(Renderer& r) {
         corners = std::max(corners, d.firstVertex + d.vertexCount);
     const auto* in = static_cast<const Vertex*>(r.vertices.mapped);
     const auto* inSurface = static_cast<const SurfaceVertex*>(r.surface.mapped);
-    // The bits of position, normal and color, and of the texture coordinates and tangent where there are any.
-    using Key = std::array<uint32_t, kVertexSharedBytes / 4 + sizeof(SurfaceVertex) / 4>;
+    const auto* inColor = static_cast<const ColorVertex*>(r.colors.mapped);
+    // The bits of position and normal, and of the texture coordinates, tangent and color where there are any.
+    constexpr size_t kSurfaceAt = kVertexSharedBytes, kColorAt = kSurfaceAt + sizeof(SurfaceVertex);
+    using Key = std::array<uint32_t, (kColorAt + sizeof(ColorVertex)) / 4>;
     struct KeyHash {
         size_t operator()(const Key& k) const {
             uint64_t h = 1469598103934665603ull; // FNV-1a over the words
@@ -106,18 +108,22 @@ static void buildSharedVertices(Renderer& r) {
     seen.reserve(corners);
     std::vector<Vertex> shared;
     std::vector<SurfaceVertex> sharedSurface;
+    std::vector<ColorVertex> sharedColor;
     std::vector<uint32_t> indices(corners);
     for (uint32_t i = 0; i < corners; ++i) {
         Key key{};
         std::memcpy(key.data(), &in[i], kVertexSharedBytes);
         if (r.perVertexSurface)
-            std::memcpy(reinterpret_cast<char*>(key.data()) + kVertexSharedBytes, &inSurface[i],
+            std::memcpy(reinterpret_cast<char*>(key.data()) + kSurfaceAt, &inSurface[i],
                         sizeof(SurfaceVertex));
+        if (r.perVertexColor)
+            std::memcpy(reinterpret_cast<char*>(key.data()) + kColorAt, &inColor[i], sizeof(ColorVertex));
         auto [it, added] = seen.try_emplace(key, uint32_t(shared.size()));
         if (added) {
             shared.push_back(in[i]);
             std::memcpy(shared.back().faceNormal, in[i].normal, sizeof in[i].normal); // unread where drawn
             if (r.perVertexSurface) sharedSurface.push_back(inSurface[i]);
+            if (r.perVertexColor) sharedColor.push_back(inColor[i]);
         }
         indices[i] = it->second;
     }
@@ -133,6 +139,13 @@ static void buildSharedVertices(Renderer& r) {
         if (!sharedSurface.empty())
             std::memcpy(r.sharedSurface.mapped, sharedSurface.data(),
                         sizeof(SurfaceVertex) * sharedSurface.size());
+    }
+    if (r.perVertexColor) {
+        r.sharedColors = createHostBuffer(
+            ctx, std::max<VkDeviceSize>(sizeof(ColorVertex) * sharedColor.size(), sizeof(ColorVertex)),
+            VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+        if (!sharedColor.empty())
+            std::memcpy(r.sharedColors.mapped, sharedColor.data(), sizeof(ColorVertex) * sharedColor.size());
     }
     r.indices = createHostBuffer(ctx, std::max<VkDeviceSize>(4 * VkDeviceSize(corners), 4),
                                  VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
@@ -171,31 +184,39 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     r.ctx = &ctx;
     r.origin = scene.camera.position;
 
-    // Buffers: de-indexed vertices relative to the origin, and the two uniform blocks.
-    std::vector<Vertex> vertices(scene.positions.size());
-    for (size_t i = 0; i < vertices.size(); ++i) {
+    // Buffers: de-indexed vertices relative to the origin, and the two uniform blocks. Written straight into
+    // the mapped buffer: a copy beside it would be the largest allocation of a big scene (1M triangles: 144
+    // MB).
+    const size_t count = scene.positions.size();
+    r.vertices = createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * count, sizeof(Vertex)),
+                                  VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    auto* vertices = static_cast<Vertex*>(r.vertices.mapped);
+    for (size_t i = 0; i < count; ++i) {
         glm::dvec3 p = scene.positions[i] - r.origin;
-        const glm::dvec3 &n = scene.normals[i], &c = scene.colors[i], &f = scene.faceNormals[i / 3];
+        const glm::dvec3 &n = scene.normals[i], &f = scene.faceNormals[i / 3];
         vertices[i] = {{float(p.x), float(p.y), float(p.z)},
                        {float(n.x), float(n.y), float(n.z)},
-                       {float(c.x), float(c.y), float(c.z)},
                        {float(f.x), float(f.y), float(f.z)}};
     }
-    r.vertices =
-        createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * vertices.size(), sizeof(Vertex)),
-                         VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    if (!vertices.empty()) std::memcpy(r.vertices.mapped, vertices.data(), sizeof(Vertex) * vertices.size());
-    vertices = {};
+    r.perVertexColor = !scene.colors.empty();
+    const size_t colorCount = r.perVertexColor ? count : 1;
+    r.colors = createHostBuffer(ctx, sizeof(ColorVertex) * colorCount, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    auto* colors = static_cast<ColorVertex*>(r.colors.mapped);
+    for (size_t i = 0; i < colorCount; ++i) {
+        const glm::dvec3 c = scene.color(i);
+        colors[i] = {{float(c.x), float(c.y), float(c.z)}};
+    }
     r.perVertexSurface = !scene.texCoords.empty();
-    std::vector<SurfaceVertex> surface(r.perVertexSurface ? scene.positions.size() : 1, SurfaceVertex{});
-    for (size_t i = 0; r.perVertexSurface && i < surface.size(); ++i) {
+    const size_t surfaceCount = r.perVertexSurface ? count : 1;
+    r.surface =
+        createHostBuffer(ctx, sizeof(SurfaceVertex) * surfaceCount, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    auto* surface = static_cast<SurfaceVertex*>(r.surface.mapped);
+    surface[0] = SurfaceVertex{};
+    for (size_t i = 0; r.perVertexSurface && i < count; ++i) {
         const glm::dvec2 uv = scene.texCoords[i];
         const glm::dvec4 t = scene.tangents.empty() ? glm::dvec4(0.0) : scene.tangents[i];
         surface[i] = {{float(uv.x), float(uv.y)}, {float(t.x), float(t.y), float(t.z), float(t.w)}};
     }
-    r.surface =
-        createHostBuffer(ctx, sizeof(SurfaceVertex) * surface.size(), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    std::memcpy(r.surface.mapped, surface.data(), sizeof(SurfaceVertex) * surface.size());
     r.bounds = drawBounds(scene);
     r.geometryEffects = geometryEffects(scene);
     r.lightLists = options.lightLists;
@@ -258,6 +279,8 @@ void destroyRenderer(Renderer& r) {
     destroyBuffer(ctx, r.sharedVertices);
     destroyBuffer(ctx, r.surface);
     destroyBuffer(ctx, r.sharedSurface);
+    destroyBuffer(ctx, r.colors);
+    destroyBuffer(ctx, r.sharedColors);
     destroyBuffer(ctx, r.indices);
     for (Renderer::FrameUniforms& f : r.perFrame) {
         destroyBuffer(ctx, f.frame);
@@ -484,11 +507,13 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
                             &r.perFrame.at(frameIndex).set, 0, nullptr);
     const bool indexed = t.display && drawsSharedVertices(r, settings);
     if (indexed && !r.indices.buffer) buildSharedVertices(r);
-    const VkBuffer buffers[2] = {indexed ? r.sharedVertices.buffer : r.vertices.buffer,
-                                 indexed && r.perVertexSurface ? r.sharedSurface.buffer : r.surface.buffer};
-    const VkDeviceSize offsets[2] = {0, 0};
-    const VkDeviceSize strides[2] = {sizeof(Vertex), r.perVertexSurface ? sizeof(SurfaceVertex) : 0};
-    vkCmdBindVertexBuffers2(cmd, 0, 2, buffers, offsets, nullptr, strides);
+    const VkBuffer buffers[3] = {indexed ? r.sharedVertices.buffer : r.vertices.buffer,
+                                 indexed && r.perVertexSurface ? r.sharedSurface.buffer : r.surface.buffer,
+                                 indexed && r.perVertexColor ? r.sharedColors.buffer : r.colors.buffer};
+    const VkDeviceSize offsets[3] = {0, 0, 0};
+    const VkDeviceSize strides[3] = {sizeof(Vertex), r.perVertexSurface ? sizeof(SurfaceVertex) : 0,
+                                     r.perVertexColor ? sizeof(ColorVertex) : 0};
+    vkCmdBindVertexBuffers2(cmd, 0, 3, buffers, offsets, nullptr, strides);
     if (indexed) vkCmdBindIndexBuffer(cmd, r.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
     if (r.drawOrder.size() != r.draws.size()) orderDraws(r, r.origin);
     uint32_t boundMaterial = UINT32_MAX;

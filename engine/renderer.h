@@ -91,6 +91,10 @@ struct Renderer {
     // Binding 1: one SurfaceVertex per vertex (and per shared vertex) where the scene has textures, else one.
     Buffer surface, sharedSurface;
     bool perVertexSurface = false;
+    // Binding 2: one ColorVertex per vertex (and per shared vertex) where the scene has vertex colors, else
+    // one.
+    Buffer colors, sharedColors;
+    bool perVertexColor = false;
     // Uniforms per frame in flight, so that the host never writes a buffer the GPU may still read.
     struct FrameUniforms {
         Buffer frame, lights, lightLists, diagnostics; // diagnostics: DiagnosticsData, written by the GPU

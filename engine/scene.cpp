@@ -663,6 +663,16 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
 
 } // namespace
 
+void releaseVertices(Scene& scene) {
+    // Swapped with empty ones: `v = {}` assigns an empty list and keeps the capacity.
+    std::vector<glm::dvec3>().swap(scene.positions);
+    std::vector<glm::dvec3>().swap(scene.normals);
+    std::vector<glm::dvec3>().swap(scene.colors);
+    std::vector<glm::dvec2>().swap(scene.texCoords);
+    std::vector<glm::dvec4>().swap(scene.tangents);
+    std::vector<glm::dvec3>().swap(scene.faceNormals);
+}
+
 Scene withTessellatedSpheres(const Scene& scene, uint32_t segments) {
     Scene out = scene;
     out.positions.clear();
@@ -685,7 +695,7 @@ Scene withTessellatedSpheres(const Scene& scene, uint32_t segments) {
         };
         if (!sphere) {
             for (uint32_t v = in.firstVertex; v < in.firstVertex + in.vertexCount; ++v)
-                emit(scene.positions[v], scene.normals[v], scene.colors[v]);
+                emit(scene.positions[v], scene.normals[v], scene.color(v));
             for (uint32_t t = in.firstVertex / 3; t < (in.firstVertex + in.vertexCount) / 3; ++t)
                 out.faceNormals.push_back(scene.faceNormals[t]);
         } else {
@@ -749,6 +759,9 @@ namespace {
 
 // What the file did not say: the framing camera and, for a lit scene without lights, the default rig.
 void completeScene(Scene& scene, const LoadOptions& options) {
+    if (std::all_of(scene.colors.begin(), scene.colors.end(),
+                    [](const glm::dvec3& c) { return c == glm::dvec3(1.0); }))
+        std::vector<glm::dvec3>().swap(scene.colors); // Scene::color gives the white
     if (!scene.texCoords.empty()) scene.texCoords.resize(scene.positions.size()); // draws without textures
     if (!scene.tangents.empty()) scene.tangents.resize(scene.positions.size());
     if (!scene.hasCamera) scene.camera = framingCamera(scene);

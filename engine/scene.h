@@ -81,7 +81,8 @@ struct Scene {
     glm::dvec3 ambient{0.25};
     std::vector<glm::dvec3> positions; // world space
     std::vector<glm::dvec3> normals;   // unit world normals, or zero where the file's normal was zero
-    std::vector<glm::dvec3> colors;    // COLOR_0 rgb, 1 where absent
+    // COLOR_0 rgb, 1 where absent; empty where every vertex is white (most files: 72 MB for 1M triangles).
+    std::vector<glm::dvec3> colors;
     std::vector<glm::dvec2> texCoords; // empty, or one per vertex: the set its material's textures use
     // Empty, or one per vertex: the file's TANGENT in world space (xyz unit, w the bitangent's sign), zero
     // where a vertex has none (its normal map then derives the frame per fragment).
@@ -92,6 +93,7 @@ struct Scene {
     std::vector<std::string> warnings;
 
     size_t triangleCount() const { return positions.size() / 3; }
+    glm::dvec3 color(size_t vertex) const { return colors.empty() ? glm::dvec3(1.0) : colors[vertex]; }
 };
 
 struct LoadOptions {
@@ -114,6 +116,11 @@ Scene loadSceneFromMemory(const std::string& name, const unsigned char* data, si
 // The scene with every analytic sphere's mesh replaced by a UV sphere of `segments` around and segments / 2
 // rings (smooth normals), for measuring what tessellation costs and how much error it leaves.
 Scene withTessellatedSpheres(const Scene& scene, uint32_t segments);
+
+// Frees the per-vertex arrays (positions, normals, colors, texture coordinates, tangents, face normals) once
+// a renderer holds them on the device: its frames need only the draws, materials, lights, camera and
+// textures, and on a 1M-triangle scene the arrays are 240 MB (docs/architecture.md, "Memory").
+void releaseVertices(Scene& scene);
 
 // F in the viewer, and the lab's two states: a point light becomes a spot with the cone it carries (the glTF
 // default, or extras.phong.spot), and a spot becomes a point light that keeps its cone for the next toggle.

@@ -127,9 +127,8 @@ TEST(Layout, VertexInputsMatchTheVertexFormatByReflection) {
                 EXPECT_NE(components, 0) << input.name;
                 EXPECT_EQ(input.glType, 0x8B50 + components - 2)
                     << input.name << ": another type than the format";
-                EXPECT_LE(a.offset + 4u * uint32_t(components),
-                          a.binding == 0 ? sizeof(Vertex) : sizeof(SurfaceVertex))
-                    << input.name;
+                ASSERT_LT(a.binding, kVertexBindings.size()) << input.name;
+                EXPECT_LE(a.offset + 4u * uint32_t(components), kVertexBindingBytes[a.binding]) << input.name;
             }
         EXPECT_TRUE(found) << input.name << " at location " << input.location << " has no attribute";
     }

@@ -169,7 +169,7 @@ TEST_F(Variants, FlatIsConstantPerTriangleAndEqualsTheProvokingVertex) {
                 if (v >= scene.draws[d].firstVertex) drawIndex = d;
             const Material& m = scene.materials[scene.draws[drawIndex].material];
             dvec3 expected = shadeReference(
-                scene, m, {scene.positions[v], scene.normals[v], scene.camera.position, scene.colors[v]},
+                scene, m, {scene.positions[v], scene.normals[v], scene.camera.position, scene.color(v)},
                 Specular::Blinn);
             for (int k = 0; k < 3; ++k)
                 EXPECT_NEAR(c[size_t(k)], expected[k], 1e-4) << "triangle " << t;

@@ -323,6 +323,7 @@ int renderMany(int argc, char** argv) {
         try {
             pl::Scene scene = loadWarned(path, lo);
             pl::createRenderer(renderer, ctx, scene, ro);
+            pl::releaseVertices(scene);
             pl::GpuFrame frame = pl::renderFrame(renderer, scene, settings);
             pl::destroyRenderer(renderer);
             const std::string stem = (dir / std::filesystem::path(path).stem()).string();
@@ -368,8 +369,10 @@ int cmdRender(int argc, char** argv) {
     pl::FrameSettings settings = frameSettings(a);
     pl::Scene scene = loadFor(a);
 
-    pl::GpuFrame frame =
-        withRenderer(a, scene, [&](pl::Renderer& r) { return pl::renderFrame(r, scene, settings); });
+    pl::GpuFrame frame = withRenderer(a, scene, [&](pl::Renderer& r) {
+        pl::releaseVertices(scene); // on the device now: a big scene's frame needs the memory
+        return pl::renderFrame(r, scene, settings);
+    });
 
     writeFrameOutputs(a, settings, std::move(frame.color), frame.ids);
     std::printf("%s\n", a.has("--out") ? a.get("--out").c_str() : a.get("--float").c_str());
