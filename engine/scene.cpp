@@ -604,6 +604,16 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
             indices.push_back(i);
     }
     size_t triangles = indices.size() / 3;
+    // Room for the primitive's triangles, grown geometrically across primitives, only now that its accessors
+    // were read: their counts are backed by the bytes really there (a file cannot make this reserve).
+    auto grow = [](auto& v, size_t extra) {
+        const size_t need = v.size() + extra;
+        if (need > v.capacity()) v.reserve(std::max(need, 2 * v.capacity()));
+    };
+    grow(scene.positions, 3 * triangles);
+    grow(scene.normals, 3 * triangles);
+    grow(scene.colors, 3 * triangles);
+    grow(scene.faceNormals, triangles);
     glm::dmat3 m3(world);
     glm::dmat3 normalMatrix = glm::inverseTranspose(m3);
     bool mirrored = glm::determinant(m3) < 0.0; // glTF: a mirroring transform flips the winding

@@ -11,10 +11,10 @@ import json
 import math
 import os
 import re
-import resource
 import statistics
 import struct
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -76,6 +76,9 @@ def frame_ms(exe, scene, frames, display):
 
 
 def main():
+    if len(sys.argv) == 4 and sys.argv[1] == "--make":  # in a process of its own: see below
+        print(sphere_glb(sys.argv[2], int(sys.argv[3])))
+        return
     ap = argparse.ArgumentParser()
     ap.add_argument("--exe", default=str(ROOT / "build/release/phonglab"))
     ap.add_argument("--runs", type=int, default=3)
@@ -85,7 +88,10 @@ def main():
     work = Path(tempfile.mkdtemp(prefix="phonglab-scale-"))
     scenes = [("lab08", ROOT / "scenes/lab08.gltf")]
     for n in map(int, args.sizes.split(",")):
-        made = sphere_glb(work / f"sphere{n}.glb", n)
+        # Made by a child process: a child's peak RSS starts from its parent's at fork, and this one's lists
+        # of millions of numbers would count against every render.
+        made = int(subprocess.run([sys.executable, __file__, "--make", str(work / f"sphere{n}.glb"), str(n)],
+                                  check=True, capture_output=True, text=True).stdout)
         scenes.append((f"{made:,} triangles", work / f"sphere{n}.glb"))
     xvfb = subprocess.Popen(["Xvfb", "-displayfd", "1", "-screen", "0", "1920x1080x24", "-nolisten", "tcp"],
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
