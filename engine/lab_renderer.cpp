@@ -197,6 +197,10 @@ void createLabRenderer(LabRenderer& r, Context& ctx, const Scene& scene, VkForma
 
 void setLabProgram(LabRenderer& r, LabProgram program, LabBindings bindings) {
     Context& ctx = *r.ctx;
+    if (program.blockSize > ctx.properties.limits.maxUniformBufferRange)
+        throw Error(program.dir + ": the uniforms take " + std::to_string(program.blockSize) +
+                    " bytes; the device's uniform buffers hold " +
+                    std::to_string(ctx.properties.limits.maxUniformBufferRange));
     VkPipeline pipeline = buildLabPipeline(r, program);
     vkDeviceWaitIdle(ctx.device); // the old pipeline and buffers may be in a frame still in flight
     if (r.pipeline) vkDestroyPipeline(ctx.device, r.pipeline, nullptr);

@@ -126,6 +126,14 @@ def main():
     status, _, err = grade(loop, "--timeout", "2")
     check(status == 1 and "took over 2 s to draw" in err and err.count("\n") == 1,
           f"a shader that never finishes ends the run with one line: {err.strip()}")
+    big = bad / "big"
+    big.mkdir()
+    (big / "VertexShader.glsl").write_text((lab / "VertexShader.glsl").read_text())
+    (big / "FragmentShader.glsl").write_text(fragment.replace(
+        "uniform vec3 object_color;", "uniform vec3 object_color;\nuniform vec4 big[200000];").replace(
+        "(ambient_light + light), 1.0)", "(ambient_light + light), 1.0) + big[int(d)]"))
+    status, out, err = grade(big)
+    check(status == 1 and "the device's uniform buffers hold" in err, f"uniforms past the device's limit: {err.strip()[-200:]}")
     status, _, err = grade(lab, "--uniform", "spot_on=spotty")
     check(status == 2 and "unknown quantity 'spotty'" in err and err.count("\n") == 1,
           f"an unknown quantity is bad usage: {err.strip()}")
