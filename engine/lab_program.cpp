@@ -194,7 +194,10 @@ LabProgram compileLabProgram(const std::string& dir) {
          {std::pair{EShLangVertex, &out.vertexSpirv}, std::pair{EShLangFragment, &out.fragmentSpirv}}) {
         spv::SpvBuildLogger logger;
         glslang::GlslangToSpv(*program.getIntermediate(lang), *spirv, &logger, &options);
-        if (spirv->empty()) out.errors += dir + ": SPIR-V generation failed: " + logger.getAllMessages();
+        // The SPIR-V validator's findings are logged, not returned: invalid code never reaches the driver.
+        const std::string logged = logger.getAllMessages();
+        if (spirv->empty() || logged.find("error") != std::string::npos)
+            out.errors += dir + ": SPIR-V generation failed: " + logged;
     }
     return out;
 }

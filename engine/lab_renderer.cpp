@@ -35,7 +35,8 @@ bool isFloatType(int glType) {
 }
 
 // Each vertex input of the program fed from the attribute of its name, or else of its location.
-std::vector<VkVertexInputAttributeDescription> vertexAttributes(const LabProgram& program) {
+std::vector<VkVertexInputAttributeDescription> vertexAttributes(const LabProgram& program,
+                                                                uint32_t maxAttributes) {
     std::vector<VkVertexInputAttributeDescription> out;
     const std::string file = program.dir + "/" + kLabVertexFile;
     for (const LabInput& in : program.inputs) {
@@ -47,6 +48,9 @@ std::vector<VkVertexInputAttributeDescription> vertexAttributes(const LabProgram
         if (!source)
             throw Error(file + ": input '" + in.name + "' at location " + std::to_string(in.location) +
                         ": phonglab feeds v_position (0), v_normal (1), v_texture_coord (2) and v_color (3)");
+        if (in.location >= maxAttributes)
+            throw Error(file + ": input '" + in.name + "' at location " + std::to_string(in.location) +
+                        ": the device has " + std::to_string(maxAttributes) + " vertex input locations");
         if (!isFloatType(in.glType))
             throw Error(file + ": input '" + in.name + "' is " + glTypeName(in.glType) +
                         "; phonglab feeds floats");
@@ -66,9 +70,15 @@ VkShaderModule createModule(Context& ctx, const std::vector<uint32_t>& words) {
 
 VkPipeline buildLabPipeline(LabRenderer& r, const LabProgram& program) {
     Context& ctx = *r.ctx;
-    std::vector<VkVertexInputAttributeDescription> attributes = vertexAttributes(program);
-    VkShaderModule modules[2] = {createModule(ctx, program.vertexSpirv),
-                                 createModule(ctx, program.fragmentSpirv)};
+    std::vector<VkVertexInputAttributeDescription> attributes =
+        vertexAttributes(program, ctx.properties.limits.maxVertexInputAttributes);
+    VkShaderModule modules[2] = {createModule(ctx, program.vertexSpirv), VK_NULL_HANDLE};
+    try {
+        modules[1] = createModule(ctx, program.fragmentSpirv);
+    } catch (...) {
+        vkDestroyShaderModule(ctx.device, modules[0], nullptr);
+        throw;
+    }
     VkPipelineShaderStageCreateInfo stages[2] = {};
     for (int i = 0; i < 2; ++i) {
         stages[i].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
@@ -185,14 +195,23 @@ void createLabRenderer(LabRenderer& r, Context& ctx, const Scene& scene, VkForma
     layoutInfo.setLayoutCount = 1;
     layoutInfo.pSetLayouts = &r.setLayout;
     PL_VK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &r.pipelineLayout));
-    VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC, framesInFlight};
-    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    poolInfo.maxSets = framesInFlight;
-    poolInfo.poolSizeCount = 1;
-    poolInfo.pPoolSizes = &poolSize;
-    PL_VK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &r.descriptorPool));
     uploadGeometry(r, scene);
     r.perFrame.resize(framesInFlight);
+}
+
+// What setLabProgram replaces as a whole: made beside the old ones, swapped in only once all exist.
+struct ProgramResources {
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VkDescriptorPool pool = VK_NULL_HANDLE;
+    std::vector<LabRenderer::FrameUniforms> perFrame;
+};
+
+void destroyProgramResources(Context& ctx, ProgramResources& p) {
+    for (LabRenderer::FrameUniforms& f : p.perFrame)
+        destroyBuffer(ctx, f.block);
+    if (p.pool) vkDestroyDescriptorPool(ctx.device, p.pool, nullptr);
+    if (p.pipeline) vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
+    p = {};
 }
 
 void setLabProgram(LabRenderer& r, LabProgram program, LabBindings bindings) {
@@ -201,33 +220,52 @@ void setLabProgram(LabRenderer& r, LabProgram program, LabBindings bindings) {
         throw Error(program.dir + ": the uniforms take " + std::to_string(program.blockSize) +
                     " bytes; the device's uniform buffers hold " +
                     std::to_string(ctx.properties.limits.maxUniformBufferRange));
-    VkPipeline pipeline = buildLabPipeline(r, program);
-    vkDeviceWaitIdle(ctx.device); // the old pipeline and buffers may be in a frame still in flight
-    if (r.pipeline) vkDestroyPipeline(ctx.device, r.pipeline, nullptr);
-    r.pipeline = pipeline;
-    // The uniform slices for this program's block.
+    // The uniform slices for this program's block, one per draw at a dynamic offset (32 bits).
     const VkDeviceSize align =
         std::max<VkDeviceSize>(ctx.properties.limits.minUniformBufferOffsetAlignment, 16);
     const VkDeviceSize block = std::max<VkDeviceSize>(program.blockSize, 16);
-    r.sliceBytes = (block + align - 1) / align * align;
-    PL_VK(vkResetDescriptorPool(ctx.device, r.descriptorPool, 0));
-    for (LabRenderer::FrameUniforms& f : r.perFrame) {
-        destroyBuffer(ctx, f.block);
-        f.block = createHostBuffer(ctx, r.sliceBytes * std::max<size_t>(r.draws.size(), 1),
-                                   VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
-        VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-        alloc.descriptorPool = r.descriptorPool;
-        alloc.descriptorSetCount = 1;
-        alloc.pSetLayouts = &r.setLayout;
-        PL_VK(vkAllocateDescriptorSets(ctx.device, &alloc, &f.set));
-        VkDescriptorBufferInfo info{f.block.buffer, 0, block};
-        VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-        write.dstSet = f.set;
-        write.descriptorCount = 1;
-        write.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC;
-        write.pBufferInfo = &info;
-        vkUpdateDescriptorSets(ctx.device, 1, &write, 0, nullptr);
+    const VkDeviceSize sliceBytes = (block + align - 1) / align * align;
+    const VkDeviceSize bufferBytes = sliceBytes * std::max<size_t>(r.draws.size(), 1);
+    if (bufferBytes > UINT32_MAX)
+        throw Error(program.dir + ": the uniforms of " + std::to_string(r.draws.size()) +
+                    " draws take more than 4 GiB");
+    const uint32_t frames = uint32_t(r.perFrame.size());
+    ProgramResources next;
+    try {
+        next.pipeline = buildLabPipeline(r, program);
+        VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC, frames};
+        VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+        poolInfo.maxSets = frames;
+        poolInfo.poolSizeCount = 1;
+        poolInfo.pPoolSizes = &poolSize;
+        PL_VK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &next.pool));
+        next.perFrame.resize(frames);
+        for (LabRenderer::FrameUniforms& f : next.perFrame) {
+            f.block = createHostBuffer(ctx, bufferBytes, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+            VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+            alloc.descriptorPool = next.pool;
+            alloc.descriptorSetCount = 1;
+            alloc.pSetLayouts = &r.setLayout;
+            PL_VK(vkAllocateDescriptorSets(ctx.device, &alloc, &f.set));
+            VkDescriptorBufferInfo info{f.block.buffer, 0, block};
+            VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+            write.dstSet = f.set;
+            write.descriptorCount = 1;
+            write.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC;
+            write.pBufferInfo = &info;
+            vkUpdateDescriptorSets(ctx.device, 1, &write, 0, nullptr);
+        }
+    } catch (...) {
+        destroyProgramResources(ctx, next); // the program before stays whole
+        throw;
     }
+    vkDeviceWaitIdle(ctx.device); // the old pipeline and buffers may be in a frame still in flight
+    ProgramResources old{r.pipeline, r.descriptorPool, std::move(r.perFrame)};
+    destroyProgramResources(ctx, old);
+    r.pipeline = next.pipeline;
+    r.descriptorPool = next.pool;
+    r.perFrame = std::move(next.perFrame);
+    r.sliceBytes = sliceBytes;
     r.program = std::move(program);
     r.bindings = std::move(bindings);
 }
@@ -284,12 +322,18 @@ Image renderLabFrame(LabRenderer& r, const LabFrameState& frame, uint32_t width,
         // A student's shader may loop for ever, and nothing stops a running draw: past the limit the frame is
         // given up, and the caller must end the process (the device cannot be waited on or destroyed).
         CommandSlot slot = createCommandSlot(*r.ctx);
-        beginCommands(slot);
-        recordLabScene(r, slot.cmd, t, glm::dvec3(0.0));
-        recordReadback(slot.cmd, t, false);
-        submitCommands(*r.ctx, slot);
-        VkResult waited =
-            vkWaitForFences(r.ctx->device, 1, &slot.fence, VK_TRUE, uint64_t(r.frameTimeoutSeconds * 1e9));
+        VkResult waited = VK_SUCCESS;
+        try {
+            beginCommands(slot);
+            recordLabScene(r, slot.cmd, t, glm::dvec3(0.0));
+            recordReadback(slot.cmd, t, false);
+            submitCommands(*r.ctx, slot);
+            const double ns = std::clamp(r.frameTimeoutSeconds * 1e9, 0.0, 1.8e19);
+            waited = vkWaitForFences(r.ctx->device, 1, &slot.fence, VK_TRUE, uint64_t(ns));
+        } catch (...) {
+            destroyCommandSlot(*r.ctx, slot);
+            throw;
+        }
         if (waited == VK_TIMEOUT) {
             char limit[32];
             std::snprintf(limit, sizeof limit, "%g", r.frameTimeoutSeconds);

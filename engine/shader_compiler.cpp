@@ -66,6 +66,8 @@ std::string tidyCompilerLog(const std::string& log) {
     static const std::regex plain(R"(^ERROR: (.*)$)");
     std::smatch m;
     while (std::getline(in, line)) {
+        // A student's `#error` can make a line of a megabyte; libstdc++'s regex recurses per character.
+        if (line.size() > 2000) line = line.substr(0, 2000) + " ...";
         if (std::regex_match(line, m, located)) {
             if (m[3].str().find("compilation terminated") == std::string::npos)
                 out << m[1] << ":" << m[2] << ": " << std::regex_replace(m[3].str(), std::regex(" +$"), "")

@@ -134,6 +134,13 @@ def main():
         "(ambient_light + light), 1.0)", "(ambient_light + light), 1.0) + big[int(d)]"))
     status, out, err = grade(big)
     check(status == 1 and "the device's uniform buffers hold" in err, f"uniforms past the device's limit: {err.strip()[-200:]}")
+    shout = bad / "shout"
+    shout.mkdir()
+    (shout / "VertexShader.glsl").write_text((lab / "VertexShader.glsl").read_text())
+    (shout / "FragmentShader.glsl").write_text("#version 330\n#error " + "x" * 900_000 + "\n")
+    status, out, err = grade(shout)
+    check(status == 1 and "not graded" in out and len(err) < 10_000,
+          f"a megabyte-long #error is one short line: exit {status}, {len(err)} bytes on stderr")
     status, _, err = grade(lab, "--uniform", "spot_on=spotty")
     check(status == 2 and "unknown quantity 'spotty'" in err and err.count("\n") == 1,
           f"an unknown quantity is bad usage: {err.strip()}")

@@ -113,7 +113,12 @@ void writeReport(const std::filesystem::path& dir, const GradeOptions& options, 
     md << "# phonglab grade: " << g.dir << "\n\n";
     md << "Scene `" << options.scenePath << "`, " << options.width << "x" << options.height << ". ";
     if (!g.errors.empty()) {
-        md << "**Not graded**: the shaders did not build.\n\n```\n" << g.errors << "```\n";
+        // The errors quote the student's text: no fence of theirs may close ours, no control character
+        // reaches a terminal that shows the file.
+        std::string quoted;
+        for (char ch : g.errors)
+            if (ch == '\n' || static_cast<unsigned char>(ch) >= 0x20) quoted += ch == '`' ? '\'' : ch;
+        md << "**Not graded**: the shaders did not build.\n\n```\n" << quoted << "```\n";
     } else {
         md << (g.pass ? "**PASS**, matching " : "**FAIL**; nearest interpretation: ")
            << describe(g.interpretation) << ".\n\n";

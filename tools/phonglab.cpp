@@ -689,6 +689,7 @@ int cmdGrade(int argc, char** argv) {
     o.load.defaultLights = true;
     o.reportDir = a.get("--out");
     o.frameTimeoutSeconds = realOption(a, "--timeout", 30, 0.001);
+    if (o.frameTimeoutSeconds > 1e6) throw Usage("--timeout: at most 1000000 seconds");
     o.context = contextOptions(a);
     return pl::runGrade(o);
 }
