@@ -8,6 +8,16 @@
 #include <glslang/Public/ShaderLang.h>
 #include <glslang/SPIRV/GlslangToSpv.h>
 
+#include <poll.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 
@@ -118,7 +128,168 @@ bool mapAcrossStages(glslang::TProgram& program) {
     return program.mapIO(&resolver, &mapper);
 }
 
+// The child's answer, a LabProgram in a byte stream: sizes first, checked against the bytes there when read.
+void put(std::string& out, uint64_t v) {
+    out.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+void put(std::string& out, const std::string& s) {
+    put(out, uint64_t(s.size()));
+    out += s;
+}
+void put(std::string& out, const std::vector<uint32_t>& words) {
+    put(out, uint64_t(words.size()));
+    out.append(reinterpret_cast<const char*>(words.data()), words.size() * 4);
+}
+
+std::string serialize(const LabProgram& p) {
+    std::string out;
+    put(out, p.errors);
+    put(out, p.vertexSpirv);
+    put(out, p.fragmentSpirv);
+    put(out, uint64_t(p.blockSize));
+    put(out, uint64_t(p.uniforms.size()));
+    for (const LabUniform& u : p.uniforms) {
+        put(out, u.name);
+        put(out, uint64_t(u.offset));
+        put(out, uint64_t(uint32_t(u.glType)));
+        put(out, uint64_t(u.arraySize));
+    }
+    put(out, uint64_t(p.inputs.size()));
+    for (const LabInput& in : p.inputs) {
+        put(out, in.name);
+        put(out, uint64_t(in.location));
+        put(out, uint64_t(uint32_t(in.glType)));
+    }
+    return out;
+}
+
+struct Reader {
+    const std::string& bytes;
+    size_t at = 0;
+    bool ok = true;
+    uint64_t number() {
+        uint64_t v = 0;
+        if (bytes.size() - at < sizeof v) return ok = false, 0;
+        std::memcpy(&v, bytes.data() + at, sizeof v);
+        at += sizeof v;
+        return v;
+    }
+    std::string text() {
+        uint64_t n = number();
+        if (!ok || n > bytes.size() - at) return ok = false, std::string();
+        std::string s = bytes.substr(at, n);
+        at += n;
+        return s;
+    }
+    std::vector<uint32_t> words() {
+        uint64_t n = number();
+        if (!ok || n > (bytes.size() - at) / 4) return ok = false, std::vector<uint32_t>();
+        std::vector<uint32_t> w(n);
+        std::memcpy(w.data(), bytes.data() + at, n * 4);
+        at += n * 4;
+        return w;
+    }
+};
+
+bool deserialize(const std::string& bytes, LabProgram& p) {
+    Reader r{bytes};
+    p.errors = r.text();
+    p.vertexSpirv = r.words();
+    p.fragmentSpirv = r.words();
+    p.blockSize = uint32_t(r.number());
+    const uint64_t uniforms = r.number();
+    for (uint64_t i = 0; r.ok && i < uniforms; ++i) {
+        LabUniform u;
+        u.name = r.text();
+        u.offset = uint32_t(r.number());
+        u.glType = int(uint32_t(r.number()));
+        u.arraySize = uint32_t(r.number());
+        p.uniforms.push_back(u);
+    }
+    const uint64_t inputs = r.number();
+    for (uint64_t i = 0; r.ok && i < inputs; ++i) {
+        LabInput in;
+        in.name = r.text();
+        in.location = uint32_t(r.number());
+        in.glType = int(uint32_t(r.number()));
+        p.inputs.push_back(in);
+    }
+    return r.ok && r.at == bytes.size();
+}
+
 } // namespace
+
+LabProgram compileLabProgramIsolated(const std::string& dir, double timeoutSeconds) {
+    LabProgram failed;
+    failed.dir = dir;
+    int fds[2];
+    if (pipe(fds) != 0) return compileLabProgram(dir);
+    std::fflush(nullptr);
+    const pid_t child = fork();
+    if (child < 0) {
+        close(fds[0]);
+        close(fds[1]);
+        return compileLabProgram(dir);
+    }
+    if (child == 0) {
+        close(fds[0]);
+#if !defined(__SANITIZE_ADDRESS__)
+        // A macro that doubles forty times grows by gigabytes a second: bounded, it fails here alone. (ASan
+        // reserves terabytes of address space for its shadow, so its builds go without.)
+        const rlimit memory{rlim_t(4) << 30, rlim_t(4) << 30};
+        setrlimit(RLIMIT_AS, &memory);
+#endif
+        const std::string bytes = serialize(compileLabProgram(dir));
+        for (size_t at = 0; at < bytes.size();) {
+            ssize_t n = write(fds[1], bytes.data() + at, bytes.size() - at);
+            if (n <= 0) _exit(1);
+            at += size_t(n);
+        }
+        _exit(0);
+    }
+    close(fds[1]);
+    std::string bytes;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeoutSeconds);
+    bool timedOut = false;
+    for (;;) {
+        const double left =
+            std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
+        if (left <= 0) {
+            timedOut = true;
+            break;
+        }
+        pollfd pfd{fds[0], POLLIN, 0};
+        if (poll(&pfd, 1, int(std::min(left * 1000.0, 1000.0)) + 1) < 0 && errno != EINTR) break;
+        if (!(pfd.revents & (POLLIN | POLLHUP | POLLERR))) continue;
+        char buffer[65536];
+        ssize_t n = read(fds[0], buffer, sizeof buffer);
+        if (n <= 0) break;
+        bytes.append(buffer, size_t(n));
+    }
+    close(fds[0]);
+    if (timedOut) kill(child, SIGKILL);
+    int status = 0;
+    while (waitpid(child, &status, 0) < 0 && errno == EINTR) {
+    }
+    LabProgram program;
+    program.dir = dir;
+    if (timedOut) {
+        char limit[32];
+        std::snprintf(limit, sizeof limit, "%g", timeoutSeconds);
+        failed.errors = dir + ": the shader compiler took over " + std::string(limit) + " s on these files\n";
+        return failed;
+    }
+    if (WIFSIGNALED(status)) {
+        failed.errors = dir + ": the shader compiler crashed on these files (signal " +
+                        std::to_string(WTERMSIG(status)) + ")\n";
+        return failed;
+    }
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !deserialize(bytes, program)) {
+        failed.errors = dir + ": the shader compiler failed on these files\n";
+        return failed;
+    }
+    return program;
+}
 
 const char* glTypeName(int glType) {
     switch (glType) {

@@ -40,6 +40,12 @@ constexpr const char* kLabFragmentFile = "FragmentShader.glsl";
 // location 0) is in `errors`.
 LabProgram compileLabProgram(const std::string& dir);
 
+// The same in a child process: the compiler parses text a student wrote, and glslang has crashed and hung on
+// crafted input before. A crash or a compile that takes longer than timeoutSeconds becomes the folder's
+// one-line error, and the caller goes on with the next folder. Call it before any other thread exists (the
+// grader compiles every folder before it creates the Vulkan device).
+LabProgram compileLabProgramIsolated(const std::string& dir, double timeoutSeconds);
+
 const char* glTypeName(int glType); // "float", "vec3", "mat4", ...
 
 } // namespace pl

@@ -141,6 +141,16 @@ def main():
     status, out, err = grade(shout)
     check(status == 1 and "not graded" in out and len(err) < 10_000,
           f"a megabyte-long #error is one short line: exit {status}, {len(err)} bytes on stderr")
+    macro = bad / "macro"
+    macro.mkdir()
+    (macro / "VertexShader.glsl").write_text((lab / "VertexShader.glsl").read_text())
+    (macro / "FragmentShader.glsl").write_text(
+        "#version 330\n#define X0 1.0\n" + "".join(f"#define X{i} (X{i - 1} + X{i - 1})\n" for i in range(1, 40)) +
+        "out vec4 c;\nvoid main() { c = vec4(X39); }\n")
+    status, out, err = grade(macro, lab, "--timeout", "3", *sum((["--uniform", u] for u in lab_solutions.UNIFORMS), []))
+    lines = out.splitlines()
+    check(status == 1 and "not graded" in lines[0] and "shader compiler" in lines[0] and lines[1].startswith("PASS"),
+          f"a shader that swamps the compiler fails alone, the next folder is graded: {lines[:2]}")
     status, _, err = grade(lab, "--uniform", "spot_on=spotty")
     check(status == 2 and "unknown quantity 'spotty'" in err and err.count("\n") == 1,
           f"an unknown quantity is bad usage: {err.strip()}")

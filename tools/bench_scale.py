@@ -2,7 +2,7 @@
 """What a big scene costs (a benchmark, not a test): UV spheres of 10k, 100k, 1M and 4M triangles written as
 .glb files, each rendered by `phonglab render --size 1280x720` (the whole process: wall time, peak RSS) and
 drawn by `phonglab view` in Xvfb (the scene pass's GPU time per frame, no vsync); lab08 at the same size for
-the ratios. Medians of --runs processes. Prints the README's scaling table.
+the ratios, each scene's runs taking turns with lab08's so both see the same load. Medians of --runs. Prints the README's scaling table.
 
     tools/bench_scale.py [--exe build/release/phonglab] [--runs 3] [--frames 20] [--sizes 10000,100000,1000000,4000000]
 """
@@ -38,20 +38,22 @@ def sphere_glb(path, triangles):
             a = i * (segments + 1) + j
             b = a + segments + 1
             idx += [a, a + 1, b, a + 1, b + 1, b]
-    pb = struct.pack("<%df" % len(pos), *pos)
-    ib = struct.pack("<%dI" % len(idx), *idx)
+    pb = struct.pack("<%df" % len(pos), *pos)  # the unit sphere's normals are its positions: stored twice,
+    ib = struct.pack("<%dI" % len(idx), *idx)  # as an exporter writes them (1M triangles: a 24 MB file)
     count = len(pos) // 3
     gltf = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
-            "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 0}, "indices": 1}]}],
-            "buffers": [{"byteLength": len(pb) + len(ib)}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}, "indices": 2}]}],
+            "buffers": [{"byteLength": 2 * len(pb) + len(ib)}],
             "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": len(pb)},
-                            {"buffer": 0, "byteOffset": len(pb), "byteLength": len(ib)}],
+                            {"buffer": 0, "byteOffset": len(pb), "byteLength": len(pb)},
+                            {"buffer": 0, "byteOffset": 2 * len(pb), "byteLength": len(ib)}],
             "accessors": [{"bufferView": 0, "componentType": 5126, "count": count, "type": "VEC3",
                            "min": [-1, -1, -1], "max": [1, 1, 1]},
-                          {"bufferView": 1, "componentType": 5125, "count": len(idx), "type": "SCALAR"}]}
+                          {"bufferView": 1, "componentType": 5126, "count": count, "type": "VEC3"},
+                          {"bufferView": 2, "componentType": 5125, "count": len(idx), "type": "SCALAR"}]}
     js = json.dumps(gltf).encode()
     js += b" " * (-len(js) % 4)
-    body = pb + ib
+    body = pb + pb + ib
     Path(path).write_bytes(struct.pack("<III", 0x46546C67, 2, 28 + len(js) + len(body)) +
                            struct.pack("<II", len(js), 0x4E4F534A) + js + struct.pack("<II", len(body), 0x004E4942) + body)
     return len(idx) // 3
@@ -81,7 +83,7 @@ def main():
         return
     ap = argparse.ArgumentParser()
     ap.add_argument("--exe", default=str(ROOT / "build/release/phonglab"))
-    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--frames", type=int, default=20)
     ap.add_argument("--sizes", default="10000,100000,1000000,4000000")
     args = ap.parse_args()
@@ -99,18 +101,21 @@ def main():
     rows = []
     try:
         for name, scene in scenes:
-            runs = [render(args.exe, scene, work / "out.png") for _ in range(args.runs)]
-            rows.append((name, scene.stat().st_size / 2**20, statistics.median(r[0] for r in runs),
+            runs, labs = [], []
+            for _ in range(args.runs):
+                runs.append(render(args.exe, scene, work / "out.png"))
+                labs.append(render(args.exe, scenes[0][1], work / "out.png")[0])
+            wall = statistics.median(r[0] for r in runs)
+            rows.append((name, scene.stat().st_size / 2**20, wall, wall / statistics.median(labs),
                          statistics.median(r[1] for r in runs), frame_ms(args.exe, scene, args.frames, display)))
     finally:
         xvfb.terminate()
-    lab = rows[0]
     print(f"`phonglab render --size 1280x720`, the whole process (load, first frame, PNG written), medians of "
-          f"{args.runs}; per frame: `phonglab view` in Xvfb, GPU scene pass, median of {args.frames} frames. "
+          f"{args.runs}, each run taking turns with one of lab08's; per frame: `phonglab view` in Xvfb, GPU scene pass, median of {args.frames} frames. "
           f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}, {os.cpu_count()} cores.\n")
     print("| scene | file MiB | render ms | × lab08 | peak MiB | per frame ms |\n|---|---|---|---|---|---|")
-    for name, size, wall, rss, ms in rows:
-        print(f"| {name} | {size:.1f} | {wall * 1000:.0f} | {wall / lab[2]:.2f} | {rss:.0f} | {ms:.1f} |")
+    for name, size, wall, ratio, rss, ms in rows:
+        print(f"| {name} | {size:.1f} | {wall * 1000:.0f} | {ratio:.2f} | {rss:.0f} | {ms:.1f} |")
 
 
 if __name__ == "__main__":

@@ -196,6 +196,11 @@ int runGrade(const GradeOptions& options) {
     Scene scene = loadScene(options.scenePath, options.load);
     for (const std::string& w : scene.warnings)
         warn(w);
+    // Every folder compiled first, each in a child process, while this one has no other thread (the Vulkan
+    // driver starts some).
+    std::vector<LabProgram> programs;
+    for (const std::string& dir : options.dirs)
+        programs.push_back(compileLabProgramIsolated(dir, options.frameTimeoutSeconds));
     Context ctx;
     createContext(ctx, options.context);
     LabGrader grader;
@@ -204,10 +209,11 @@ int runGrade(const GradeOptions& options) {
     try {
         createLabGrader(grader, ctx, scene, options.width, options.height, options.frameTimeoutSeconds);
         const bool many = options.dirs.size() > 1;
-        for (const std::string& dir : options.dirs) {
+        for (size_t i = 0; i < options.dirs.size(); ++i) {
+            const std::string& dir = options.dirs[i];
             LabBindings bindings = options.bindings;
             const std::string bindingErrors = addFolderLabBindings(bindings, dir);
-            LabProgram program = compileLabProgram(dir);
+            LabProgram& program = programs[i];
             if (!bindingErrors.empty()) program.errors = bindingErrors + program.errors;
             LabGrade g = gradeLabProgram(grader, program, bindings);
             if (!g.unfilled.empty()) {

@@ -666,9 +666,10 @@ int cmdGrade(int argc, char** argv) {
             "reference\n"
             "                             and a heat map of the difference\n"
             "  --size WxH                 frame size (default 320x240)\n"
-            "  --timeout SECONDS          a frame that takes longer to draw (an endless loop in a shader) "
-            "ends\n"
-            "                             the run with exit 1 (default 30)\n"
+            "  --timeout SECONDS          a folder whose shaders take longer to compile fails alone; a "
+            "frame\n"
+            "                             that takes longer to draw (an endless loop) ends the run, exit 1\n"
+            "                             (default 30)\n"
             "  --camera, --asset-root     as for render\n%s",
             quantityHelp().c_str(), kDeviceOptions);
         return 0;
