@@ -617,17 +617,24 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
     glm::dmat3 m3(world);
     glm::dmat3 normalMatrix = glm::inverseTranspose(m3);
     bool mirrored = glm::determinant(m3) < 0.0; // glTF: a mirroring transform flips the winding
+    // Each vertex to the world once: the triangles below take their corners from here (an indexed mesh
+    // shares a vertex among about six triangles).
+    std::vector<glm::dvec3> worldPositions(vertexCount), worldNormals(n.empty() ? 0 : vertexCount);
+    for (size_t v = 0; v < vertexCount; ++v) {
+        worldPositions[v] = glm::dvec3(world * glm::dvec4(p[3 * v], p[3 * v + 1], p[3 * v + 2], 1.0));
+        if (n.empty()) continue;
+        glm::dvec3 wn = normalMatrix * glm::dvec3(n[3 * v], n[3 * v + 1], n[3 * v + 2]);
+        double len = glm::length(wn);
+        worldNormals[v] = len > 1e-12 ? wn / len : glm::dvec3(0.0); // a zero normal stays zero: the fallback
+    }
     Draw draw;
     draw.material = material;
     draw.firstVertex = uint32_t(scene.positions.size());
     for (size_t t = 0; t < triangles; ++t) {
         uint32_t corner[3] = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
         if (mirrored) std::swap(corner[1], corner[2]); // keeps the provoking (first) vertex
-        glm::dvec3 wp[3];
-        for (int k = 0; k < 3; ++k) {
-            size_t v = corner[k];
-            wp[k] = glm::dvec3(world * glm::dvec4(p[3 * v], p[3 * v + 1], p[3 * v + 2], 1.0));
-        }
+        const glm::dvec3 wp[3] = {worldPositions[corner[0]], worldPositions[corner[1]],
+                                  worldPositions[corner[2]]};
         glm::dvec3 face = glm::cross(wp[1] - wp[0], wp[2] - wp[0]);
         double faceLen = glm::length(face);
         face = faceLen > 0 && std::isfinite(faceLen) ? face / faceLen : glm::dvec3(0.0, 0.0, 1.0);
@@ -635,13 +642,7 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
         for (int k = 0; k < 3; ++k) {
             size_t v = corner[k];
             scene.positions.push_back(wp[k]);
-            glm::dvec3 wn = face;
-            if (!n.empty()) {
-                wn = normalMatrix * glm::dvec3(n[3 * v], n[3 * v + 1], n[3 * v + 2]);
-                double len = glm::length(wn);
-                wn = len > 1e-12 ? wn / len : glm::dvec3(0.0); // a zero normal stays zero: see the fallback
-            }
-            scene.normals.push_back(wn);
+            scene.normals.push_back(n.empty() ? face : worldNormals[v]);
             scene.colors.push_back(col.empty() ? glm::dvec3(1.0)
                                                : glm::dvec3(col[3 * v], col[3 * v + 1], col[3 * v + 2]));
             if (keepTangents) {
