@@ -203,8 +203,11 @@ bool loadLabShaders(Viewer& v) {
             errors = std::string(e.what()) + "\n";
         }
     v.shaderError = errors;
-    std::fprintf(stderr, "phonglab: view: lab shaders failed, keeping the previous pipeline:\n%s",
-                 errors.c_str());
+    if (v.lab.pipeline)
+        std::fprintf(stderr, "phonglab: view: lab shaders failed, keeping the previous pipeline:\n%s",
+                     errors.c_str());
+    else
+        std::fprintf(stderr, "%s", errors.c_str()); // at the start: the caller's one line follows
     return false;
 }
 
