@@ -20,6 +20,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 
 namespace pl {
 namespace {
@@ -138,7 +139,7 @@ void put(std::string& out, const std::string& s) {
 }
 void put(std::string& out, const std::vector<uint32_t>& words) {
     put(out, uint64_t(words.size()));
-    out.append(reinterpret_cast<const char*>(words.data()), words.size() * 4);
+    if (!words.empty()) out.append(reinterpret_cast<const char*>(words.data()), words.size() * 4);
 }
 
 std::string serialize(const LabProgram& p) {
@@ -185,7 +186,7 @@ struct Reader {
         uint64_t n = number();
         if (!ok || n > (bytes.size() - at) / 4) return ok = false, std::vector<uint32_t>();
         std::vector<uint32_t> w(n);
-        std::memcpy(w.data(), bytes.data() + at, n * 4);
+        if (n) std::memcpy(w.data(), bytes.data() + at, n * 4); // an empty vector's data() may be null
         at += n * 4;
         return w;
     }
@@ -219,7 +220,22 @@ bool deserialize(const std::string& bytes, LabProgram& p) {
 
 } // namespace
 
+// glslang builds its built-in symbol tables on the first parse for a stage and caches them for the process:
+// built here once, from a trusted pair, every child inherits them instead of building its own.
+static void warmCompiler() {
+    static std::once_flag once;
+    std::call_once(once, [] {
+        initializeCompiler();
+        Stage vs{"warm-up vertex", "#version 330\nvoid main() { gl_Position = vec4(0.0); }\n", nullptr};
+        Stage fs{"warm-up fragment", "#version 330\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n", nullptr};
+        std::string errors;
+        parseStage(vs, EShLangVertex, errors);
+        parseStage(fs, EShLangFragment, errors);
+    });
+}
+
 LabProgram compileLabProgramIsolated(const std::string& dir, double timeoutSeconds) {
+    warmCompiler();
     LabProgram failed;
     failed.dir = dir;
     int fds[2];
