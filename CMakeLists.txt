@@ -79,6 +79,7 @@ add_library(phonglab_engine STATIC
   engine/text.cpp
   engine/texture.cpp
   engine/gpu_textures.cpp
+  engine/graphics_pipeline.cpp
   engine/tinygltf_impl.cpp
   engine/tinyobjloader_impl.cpp
   engine/untrusted_file.cpp

@@ -1,6 +1,7 @@
 #include "lab_renderer.h"
 
 #include "error.h"
+#include "graphics_pipeline.h"
 
 #include <cstdio>
 #include <cstring>
@@ -59,91 +60,26 @@ std::vector<VkVertexInputAttributeDescription> vertexAttributes(const LabProgram
     return out;
 }
 
-VkShaderModule createModule(Context& ctx, const std::vector<uint32_t>& words) {
-    VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-    info.codeSize = words.size() * 4;
-    info.pCode = words.data();
-    VkShaderModule module;
-    PL_VK(vkCreateShaderModule(ctx.device, &info, nullptr, &module));
-    return module;
-}
-
 VkPipeline buildLabPipeline(LabRenderer& r, const LabProgram& program) {
     Context& ctx = *r.ctx;
     std::vector<VkVertexInputAttributeDescription> attributes =
         vertexAttributes(program, ctx.properties.limits.maxVertexInputAttributes);
-    VkShaderModule modules[2] = {createModule(ctx, program.vertexSpirv), VK_NULL_HANDLE};
-    try {
-        modules[1] = createModule(ctx, program.fragmentSpirv);
-    } catch (...) {
-        vkDestroyShaderModule(ctx.device, modules[0], nullptr);
-        throw;
-    }
-    VkPipelineShaderStageCreateInfo stages[2] = {};
-    for (int i = 0; i < 2; ++i) {
-        stages[i].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
-        stages[i].stage = i == 0 ? VK_SHADER_STAGE_VERTEX_BIT : VK_SHADER_STAGE_FRAGMENT_BIT;
-        stages[i].module = modules[i];
-        stages[i].pName = "main";
-    }
-    VkVertexInputBindingDescription binding{0, sizeof(LabVertex), VK_VERTEX_INPUT_RATE_VERTEX};
-    VkPipelineVertexInputStateCreateInfo vertexInput{
-        VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    vertexInput.vertexBindingDescriptionCount = 1;
-    vertexInput.pVertexBindingDescriptions = &binding;
-    vertexInput.vertexAttributeDescriptionCount = uint32_t(attributes.size());
-    vertexInput.pVertexAttributeDescriptions = attributes.data();
-    VkPipelineInputAssemblyStateCreateInfo assembly{
-        VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-    VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-    viewport.viewportCount = 1;
-    viewport.scissorCount = 1;
-    VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-    raster.polygonMode = VK_POLYGON_MODE_FILL;
-    raster.cullMode = VK_CULL_MODE_BACK_BIT; // dynamic, per draw, as phonglab's own pipelines
-    raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
-    raster.lineWidth = 1.0f;
-    VkPipelineMultisampleStateCreateInfo multisample{
-        VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-    multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
-    VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-    depth.depthTestEnable = VK_TRUE;
-    depth.depthWriteEnable = VK_TRUE;
-    depth.depthCompareOp = VK_COMPARE_OP_GREATER; // reverse-Z, as cameraProjection builds it
+    const VkVertexInputBindingDescription binding{0, sizeof(LabVertex), VK_VERTEX_INPUT_RATE_VERTEX};
     VkPipelineColorBlendAttachmentState blend{};
     blend.colorWriteMask = 0xF;
-    VkPipelineColorBlendStateCreateInfo blending{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-    blending.attachmentCount = 1;
-    blending.pAttachments = &blend;
-    VkDynamicState dynamicStates[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
-                                      VK_DYNAMIC_STATE_CULL_MODE};
-    VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-    dynamic.dynamicStateCount = 3;
-    dynamic.pDynamicStates = dynamicStates;
-    VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
-    rendering.colorAttachmentCount = 1;
-    rendering.pColorAttachmentFormats = &r.colorFormat;
-    rendering.depthAttachmentFormat = kDepthFormat;
-
-    VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
-    info.stageCount = 2;
-    info.pStages = stages;
-    info.pVertexInputState = &vertexInput;
-    info.pInputAssemblyState = &assembly;
-    info.pViewportState = &viewport;
-    info.pRasterizationState = &raster;
-    info.pMultisampleState = &multisample;
-    info.pDepthStencilState = &depth;
-    info.pColorBlendState = &blending;
-    info.pDynamicState = &dynamic;
-    info.layout = r.pipelineLayout;
-    VkPipeline pipeline;
-    VkResult result = vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
-    vkDestroyShaderModule(ctx.device, modules[0], nullptr);
-    vkDestroyShaderModule(ctx.device, modules[1], nullptr);
-    vkCheck(result, "vkCreateGraphicsPipelines");
-    return pipeline;
+    const VkDynamicState dynamicStates[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
+                                            VK_DYNAMIC_STATE_CULL_MODE};
+    GraphicsPipelineDesc desc;
+    desc.vertexSpirv = &program.vertexSpirv;
+    desc.fragmentSpirv = &program.fragmentSpirv;
+    desc.bindings = {&binding, 1};
+    desc.attributes = attributes;
+    desc.colorFormats = {&r.colorFormat, 1};
+    desc.blend = {&blend, 1};
+    desc.depthFormat = kDepthFormat;
+    desc.dynamicStates = dynamicStates;
+    desc.layout = r.pipelineLayout;
+    return createGraphicsPipeline(ctx, desc);
 }
 
 // The scene's triangles in each draw's object space, and the draws.

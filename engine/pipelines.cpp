@@ -1,4 +1,6 @@
 #include "pipelines.h"
+
+#include "graphics_pipeline.h"
 #include "error.h"
 #include "untrusted_file.h"
 #include "vertex_format.h"
@@ -80,15 +82,6 @@ std::vector<unsigned char> readPipelineCache(const Context& ctx, const std::stri
         std::memcmp(header.pipelineCacheUUID, ctx.properties.pipelineCacheUUID, VK_UUID_SIZE) != 0)
         return {}; // another driver's cache: rewritten for this one, as every driver does
     return data;
-}
-
-VkShaderModule createModule(Context& ctx, const uint32_t* words, size_t count) {
-    VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-    info.codeSize = count * 4;
-    info.pCode = words;
-    VkShaderModule module;
-    PL_VK(vkCreateShaderModule(ctx.device, &info, nullptr, &module));
-    return module;
 }
 
 } // namespace
@@ -232,9 +225,6 @@ Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& 
 
 VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std::vector<uint32_t>& fs,
                          const Renderer::PipelineKey& key) {
-    Context& ctx = *r.ctx;
-    VkShaderModule modules[2] = {createModule(ctx, vs.data(), vs.size()),
-                                 createModule(ctx, fs.data(), fs.size())};
     // The uber pipeline passes the defaults of shaders/interface.glsl for all but the targets' one (not
     // specialized, so every effect compiled in; which of them run, the light count and the specular model it
     // reads from the frame's uniforms).
@@ -243,40 +233,6 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
         !key.display, key.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN};
     VkSpecializationInfo specialization{uint32_t(kSpecializationEntries.size()),
                                         kSpecializationEntries.data(), sizeof constants, &constants};
-    VkPipelineShaderStageCreateInfo stages[2] = {};
-    for (int i = 0; i < 2; ++i) {
-        stages[i].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
-        stages[i].stage = i == 0 ? VK_SHADER_STAGE_VERTEX_BIT : VK_SHADER_STAGE_FRAGMENT_BIT;
-        stages[i].module = modules[i];
-        stages[i].pName = "main";
-        stages[i].pSpecializationInfo = &specialization;
-    }
-    VkPipelineVertexInputStateCreateInfo vertexInput{
-        VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    vertexInput.vertexBindingDescriptionCount = uint32_t(kVertexBindings.size());
-    vertexInput.pVertexBindingDescriptions = kVertexBindings.data();
-    vertexInput.vertexAttributeDescriptionCount = uint32_t(kVertexAttributes.size());
-    vertexInput.pVertexAttributeDescriptions = kVertexAttributes.data();
-    VkPipelineInputAssemblyStateCreateInfo assembly{
-        VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-    VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-    viewport.viewportCount = 1;
-    viewport.scissorCount = 1;
-    VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-    raster.polygonMode = VK_POLYGON_MODE_FILL;
-    raster.cullMode = VK_CULL_MODE_BACK_BIT; // dynamic: per draw, none for double-sided materials
-    // Counter-clockwise is glTF's front face; the negative-height viewport keeps that meaning in Vulkan.
-    raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
-    raster.lineWidth = 1.0f;
-    VkPipelineMultisampleStateCreateInfo multisample{
-        VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-    multisample.rasterizationSamples = key.samples;
-    VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-    depth.depthTestEnable = VK_TRUE;
-    // Blended draws test against the opaque depth but do not write it, and leave the id of what is behind.
-    depth.depthWriteEnable = key.blend ? VK_FALSE : VK_TRUE;
-    depth.depthCompareOp = VK_COMPARE_OP_GREATER; // reverse-Z
     VkPipelineColorBlendAttachmentState blend[2] = {};
     for (auto& b : blend)
         b.colorWriteMask = 0xF;
@@ -291,40 +247,27 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
         blend[0].alphaBlendOp = VK_BLEND_OP_ADD;
         blend[1].colorWriteMask = 0;
     }
-    VkPipelineColorBlendStateCreateInfo blending{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-    const uint32_t attachments = key.display ? 1 : 2;
-    blending.attachmentCount = attachments;
-    blending.pAttachments = blend;
-    VkDynamicState dynamicStates[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
-                                      VK_DYNAMIC_STATE_CULL_MODE,
-                                      VK_DYNAMIC_STATE_VERTEX_INPUT_BINDING_STRIDE};
-    VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-    dynamic.dynamicStateCount = 4;
-    dynamic.pDynamicStates = dynamicStates;
-    // Dynamic rendering: the pipeline names its attachment formats instead of a render pass.
-    VkFormat colorFormats[2] = {key.display ? kDisplayFormat : kColorFormat, kIdFormat};
-    VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
-    rendering.colorAttachmentCount = attachments;
-    rendering.pColorAttachmentFormats = colorFormats;
-    rendering.depthAttachmentFormat = kDepthFormat;
-
-    VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
-    info.stageCount = 2;
-    info.pStages = stages;
-    info.pVertexInputState = &vertexInput;
-    info.pInputAssemblyState = &assembly;
-    info.pViewportState = &viewport;
-    info.pRasterizationState = &raster;
-    info.pMultisampleState = &multisample;
-    info.pDepthStencilState = &depth;
-    info.pColorBlendState = &blending;
-    info.pDynamicState = &dynamic;
-    info.layout = r.pipelineLayout;
-    VkPipeline pipeline;
-    VkResult result = vkCreateGraphicsPipelines(ctx.device, r.pipelineCache, 1, &info, nullptr, &pipeline);
-    vkDestroyShaderModule(ctx.device, modules[0], nullptr);
-    vkDestroyShaderModule(ctx.device, modules[1], nullptr);
-    vkCheck(result, "vkCreateGraphicsPipelines");
+    const size_t attachments = key.display ? 1 : 2;
+    const VkFormat colorFormats[2] = {key.display ? kDisplayFormat : kColorFormat, kIdFormat};
+    const VkDynamicState dynamicStates[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
+                                            VK_DYNAMIC_STATE_CULL_MODE,
+                                            VK_DYNAMIC_STATE_VERTEX_INPUT_BINDING_STRIDE};
+    GraphicsPipelineDesc desc;
+    desc.vertexSpirv = &vs;
+    desc.fragmentSpirv = &fs;
+    desc.specialization = &specialization;
+    desc.bindings = kVertexBindings;
+    desc.attributes = kVertexAttributes;
+    desc.colorFormats = {colorFormats, attachments};
+    desc.blend = {blend, attachments};
+    desc.depthFormat = kDepthFormat;
+    // Blended draws test against the opaque depth but do not write it, and leave the id of what is behind.
+    desc.depthWrite = !key.blend;
+    desc.samples = key.samples;
+    desc.dynamicStates = dynamicStates;
+    desc.layout = r.pipelineLayout;
+    desc.cache = r.pipelineCache;
+    VkPipeline pipeline = createGraphicsPipeline(*r.ctx, desc);
     (r.library ? r.library->pipelineCacheDirty : r.pipelineCacheDirty) = true;
     return pipeline;
 }
