@@ -14,16 +14,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 import lab_solutions  # noqa: E402
-from png_reader import read_png  # noqa: E402
+from checks import FAILURES, check, read_png  # noqa: E402
 
 EXE, SOURCE = sys.argv[1], Path(sys.argv[2])
-FAILURES = []
-
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what, flush=True)
-    if not condition:
-        FAILURES.append(what)
 
 
 def grade(*args):

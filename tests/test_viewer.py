@@ -14,16 +14,9 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from png_reader import read_png  # noqa: E402
+from checks import FAILURES, check, read_png  # noqa: E402
 
 EXE, SOURCE = sys.argv[1], Path(sys.argv[2])
-FAILURES = []
-
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what, flush=True)
-    if not condition:
-        FAILURES.append(what)
 
 
 # The lab's floor is 32 in red under the ambient term alone and up to 96 right under the spot.
@@ -105,6 +98,25 @@ def spot_keys(v, start, prefix, lit_level=SPOT_LIT):
     v.keys("f")  # the point light for the rest
 
 
+def hot_reload(v, source, before, old, new, prefix):
+    """F5 with `source` broken: stderr says file:line: message and the frame `before` stays. Then F5 with `old`
+    replaced by `new` in the good text: the reload is reported. Returns that frame; `source` is left edited."""
+    good = source.read_text()
+    source.write_text(good + "\nthis is not GLSL\n")
+    v.keys("F5")
+    broken = v.shot()
+    time.sleep(0.2)
+    check(re.search(re.escape(str(source)) + r":\d+: ", v.stderr.read_text()) is not None,
+          prefix + "F5 with a broken shader reports file:line: message on stderr")
+    check(broken[2] == before[2], prefix + "F5 with a broken shader keeps drawing with the previous pipelines")
+    assert old in good
+    source.write_text(good.replace(old, new))
+    v.keys("F5")
+    reloaded = v.shot()
+    check("shaders reloaded" in v.stderr.read_text(), prefix + "F5 after fixing the file recovers")
+    return reloaded
+
+
 def lab_shaders(display, work):
     """A lab solution folder in the viewer (docs/lab-shaders.md): it draws what `phonglab grade` grades, the
     lab's keys drive its uniforms, F5 reloads it and keeps the last good pipeline."""
@@ -123,21 +135,8 @@ def lab_shaders(display, work):
     # The lab's floor is white at kd 0.5: 64 in red under the ambient alone (phonglab's own: 32).
     spot_keys(v, start, "lab shaders: ", lit_level=100)
 
-    fragment = lab / "FragmentShader.glsl"
-    good = fragment.read_text()
-    fragment.write_text(good + "\nthis is not GLSL\n")
-    v.keys("F5")
-    broken = v.shot()
-    time.sleep(0.2)
-    err = v.stderr.read_text()
-    check(re.search(re.escape(str(fragment)) + r":\d+: ", err) is not None,
-          "lab shaders: F5 with a broken shader reports file:line: message on stderr")
-    check(broken[2] == start[2], "lab shaders: F5 with a broken shader keeps the previous pipeline")
-    assert "float ambient_light = 0.25;" in good
-    fragment.write_text(good.replace("float ambient_light = 0.25;", "float ambient_light = 0.5;"))
-    v.keys("F5")
-    brighter = v.shot()
-    check("lab shaders reloaded" in v.stderr.read_text(), "lab shaders: F5 after fixing the file recovers")
+    brighter = hot_reload(v, lab / "FragmentShader.glsl", start, "float ambient_light = 0.25;",
+                          "float ambient_light = 0.5;", "lab shaders: ")
     check(mean(brighter, (10, 150, 60, 200)) > mean(start, (10, 150, 60, 200)) + 5,
           "lab shaders: the reloaded shader is the one drawing (twice the ambient)")
     v.keys("Escape")
@@ -187,19 +186,7 @@ def main():
 
         lighting = shaders / "lighting.glsl"
         good = lighting.read_text()
-        lighting.write_text(good + "\nthis is not GLSL\n")
-        v.keys("F5")
-        broken = v.shot()
-        time.sleep(0.2)
-        err = v.stderr.read_text()
-        check(re.search(re.escape(str(lighting)) + r":\d+: ", err) is not None,
-              "F5 with a broken shader reports file:line: message on stderr")
-        check(broken[2] == smooth[2], "F5 with a broken shader keeps rendering with the previous pipelines")
-        assert "    lit = vec3(diffuse);" in good
-        lighting.write_text(good.replace("    lit = vec3(diffuse);", "    lit = vec3(diffuse) * 0.5;"))
-        v.keys("F5")
-        dimmer = v.shot()
-        check("shaders reloaded" in v.stderr.read_text(), "F5 after fixing the file recovers")
+        dimmer = hot_reload(v, lighting, smooth, "    lit = vec3(diffuse);", "    lit = vec3(diffuse) * 0.5;", "")
         check(dimmer[2] != smooth[2], "the reloaded shader is the one drawing")
         lighting.write_text(good)
         v.keys("F5")

@@ -1,7 +1,16 @@
-"""The 8-bit RGBA PNGs phonglab writes, decoded without a library (the tests use only Python's own)."""
+"""What the Python tests share: their pass/fail lines, and the 8-bit RGBA PNGs phonglab writes, decoded without
+a library (the tests use only Python's own)."""
 import struct
 import zlib
 from pathlib import Path
+
+FAILURES = []
+
+
+def check(condition, what):
+    print(("ok   " if condition else "FAIL ") + what, flush=True)
+    if not condition:
+        FAILURES.append(what)
 
 
 def read_png(path):
