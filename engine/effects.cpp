@@ -14,8 +14,9 @@ uint32_t geometryEffects(const Scene& scene) {
     // back to the face normal. Zero or non-unit normals (a scene built in memory may hold them; the loader
     // normalizes), or normals that nearly oppose, need the fallback.
     auto unit = [](const glm::dvec3& n) { return std::abs(glm::length(n) - 1.0) < 1e-3; };
-    for (size_t t = 0; t + 2 < scene.normals.size(); t += 3) {
-        const glm::dvec3* n = &scene.normals[t];
+    for (size_t t = 0; t < scene.triangleCount(); ++t) {
+        const glm::dvec3 n[3] = {scene.normals[scene.indices[3 * t]], scene.normals[scene.indices[3 * t + 1]],
+                                 scene.normals[scene.indices[3 * t + 2]]};
         bool spread =
             glm::dot(n[0], n[1]) < -0.25 || glm::dot(n[1], n[2]) < -0.25 || glm::dot(n[0], n[2]) < -0.25;
         if (!unit(n[0]) || !unit(n[1]) || !unit(n[2]) || spread) {
@@ -77,14 +78,14 @@ std::vector<Bounds> drawBounds(const Scene& scene) {
     std::vector<Bounds> out;
     for (const Draw& d : scene.draws) {
         glm::dvec3 lo(INFINITY), hi(-INFINITY);
-        for (uint32_t v = d.firstVertex; v < d.firstVertex + d.vertexCount; ++v) {
-            lo = glm::min(lo, scene.positions[v]);
-            hi = glm::max(hi, scene.positions[v]);
+        for (uint32_t c = d.firstIndex; c < d.firstIndex + d.indexCount; ++c) {
+            lo = glm::min(lo, scene.positions[scene.indices[c]]);
+            hi = glm::max(hi, scene.positions[scene.indices[c]]);
         }
         Bounds b;
         b.center = (lo + hi) * 0.5;
-        for (uint32_t v = d.firstVertex; v < d.firstVertex + d.vertexCount; ++v)
-            b.radius = std::max(b.radius, glm::distance(b.center, scene.positions[v]));
+        for (uint32_t c = d.firstIndex; c < d.firstIndex + d.indexCount; ++c)
+            b.radius = std::max(b.radius, glm::distance(b.center, scene.positions[scene.indices[c]]));
         out.push_back(b);
     }
     return out;

@@ -18,11 +18,11 @@ glm::dvec3 nearestCenter(const Scene& scene, const glm::dvec3& from) {
     glm::dvec3 best = from;
     double bestDistance = INFINITY;
     for (const Draw& d : scene.draws) {
-        if (!d.vertexCount) continue;
+        if (!d.indexCount) continue;
         glm::dvec3 lo(INFINITY), hi(-INFINITY);
-        for (uint32_t v = d.firstVertex; v < d.firstVertex + d.vertexCount; ++v) {
-            lo = glm::min(lo, scene.positions[v]);
-            hi = glm::max(hi, scene.positions[v]);
+        for (uint32_t c = d.firstIndex; c < d.firstIndex + d.indexCount; ++c) {
+            lo = glm::min(lo, scene.positions[scene.indices[c]]);
+            hi = glm::max(hi, scene.positions[scene.indices[c]]);
         }
         glm::dvec3 c = 0.5 * (lo + hi);
         if (glm::length(c - from) < bestDistance) bestDistance = glm::length(c - from), best = c;

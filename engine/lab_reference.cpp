@@ -128,9 +128,9 @@ LabGeometry labGeometry(const Scene& scene, uint32_t width, uint32_t height) {
     g.hits = std::move(frame.hits);
     g.drawOf.assign(scene.triangleCount(), 0);
     for (uint32_t d = 0; d < scene.draws.size(); ++d)
-        for (uint32_t v = scene.draws[d].firstVertex;
-             v < scene.draws[d].firstVertex + scene.draws[d].vertexCount; v += 3)
-            g.drawOf[v / 3] = d;
+        for (uint32_t c = scene.draws[d].firstIndex;
+             c < scene.draws[d].firstIndex + scene.draws[d].indexCount; c += 3)
+            g.drawOf[c / 3] = d;
     return g;
 }
 
@@ -141,8 +141,9 @@ std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& g,
     std::vector<LabMaterial> materials;
     for (const Material& m : scene.materials)
         materials.push_back(labMaterial(m));
-    auto vertexNormal = [&](size_t v) {
-        return glm::length(scene.normals[v]) < 1e-6 ? scene.faceNormals[v / 3] : scene.normals[v];
+    auto cornerNormal = [&](size_t c) {
+        const dvec3& n = scene.normals[scene.indices[c]];
+        return glm::length(n) < 1e-6 ? scene.faceNormals[c / 3] : n;
     };
     auto shadeRows = [&](uint32_t firstRow, uint32_t rowStep) {
         for (uint32_t y = firstRow; y < g.height; y += rowStep)
@@ -156,8 +157,9 @@ std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& g,
                     // Each interpretation's color at the three vertices, interpolated.
                     LabTerms corner[3];
                     for (int k = 0; k < 3; ++k) {
-                        const size_t v = 3 * size_t(t) + size_t(k);
-                        corner[k] = labTerms(scene.positions[v], vertexNormal(v), frame, m, LabMistake::None);
+                        const size_t c = 3 * size_t(t) + size_t(k);
+                        corner[k] = labTerms(scene.positions[scene.indices[c]], cornerNormal(c), frame, m,
+                                             LabMistake::None);
                     }
                     for (size_t i = 0; i < interpretations.size(); ++i) {
                         dvec3 color(0.0);
@@ -171,9 +173,9 @@ std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& g,
                 }
                 dvec3 P(0.0), n(0.0);
                 for (int k = 0; k < 3; ++k) {
-                    const size_t v = 3 * size_t(t) + size_t(k);
-                    P += w[k] * scene.positions[v];
-                    n += w[k] * vertexNormal(v);
+                    const size_t c = 3 * size_t(t) + size_t(k);
+                    P += w[k] * scene.positions[scene.indices[c]];
+                    n += w[k] * cornerNormal(c);
                 }
                 const double len = glm::length(n);
                 const dvec3 N = mistake == LabMistake::UnnormalizedNormal ? n

@@ -82,20 +82,22 @@ VkPipeline buildLabPipeline(LabRenderer& r, const LabProgram& program) {
     return createGraphicsPipeline(ctx, desc);
 }
 
-// The scene's triangles in each draw's object space, and the draws.
+// The scene's triangles in each draw's object space, de-indexed (a lab scene is small, and a corner whose
+// normal vanishes takes its triangle's face normal), and the draws.
 void uploadGeometry(LabRenderer& r, const Scene& scene) {
-    std::vector<LabVertex> vertices(scene.positions.size());
+    std::vector<LabVertex> vertices(scene.indices.size());
     for (const Draw& d : scene.draws) {
         glm::dvec3 lo(INFINITY), hi(-INFINITY);
-        for (uint32_t v = d.firstVertex; v < d.firstVertex + d.vertexCount; ++v) {
-            lo = glm::min(lo, scene.positions[v]);
-            hi = glm::max(hi, scene.positions[v]);
+        for (uint32_t c = d.firstIndex; c < d.firstIndex + d.indexCount; ++c) {
+            lo = glm::min(lo, scene.positions[scene.indices[c]]);
+            hi = glm::max(hi, scene.positions[scene.indices[c]]);
         }
-        const glm::dvec3 center = d.vertexCount ? 0.5 * (lo + hi) : glm::dvec3(0.0);
-        for (uint32_t v = d.firstVertex; v < d.firstVertex + d.vertexCount; ++v) {
-            LabVertex& out = vertices[v];
+        const glm::dvec3 center = d.indexCount ? 0.5 * (lo + hi) : glm::dvec3(0.0);
+        for (uint32_t c = d.firstIndex; c < d.firstIndex + d.indexCount; ++c) {
+            const uint32_t v = scene.indices[c];
+            LabVertex& out = vertices[c];
             glm::dvec3 p = scene.positions[v] - center;
-            glm::dvec3 n = glm::length(scene.normals[v]) < 1e-6 ? scene.faceNormals[v / 3] : scene.normals[v];
+            glm::dvec3 n = glm::length(scene.normals[v]) < 1e-6 ? scene.faceNormals[c / 3] : scene.normals[v];
             for (int k = 0; k < 3; ++k) {
                 out.position[k] = float(p[k]);
                 out.normal[k] = float(n[k]);
@@ -105,7 +107,7 @@ void uploadGeometry(LabRenderer& r, const Scene& scene) {
                 out.texCoord[k] = scene.texCoords.empty() ? 0.0f : float(scene.texCoords[v][k]);
         }
         const Material& m = scene.materials.at(d.material);
-        r.draws.push_back({d.firstVertex, d.vertexCount, center, labMaterial(m),
+        r.draws.push_back({d.firstIndex, d.indexCount, center, labMaterial(m),
                            VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT)});
     }
     const VkDeviceSize bytes = std::max<VkDeviceSize>(vertices.size() * sizeof(LabVertex), sizeof(LabVertex));

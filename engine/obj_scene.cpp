@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <sstream>
+#include <unordered_map>
 
 namespace pl {
 namespace {
@@ -144,6 +145,15 @@ Scene loadObj(const std::string& name, const std::vector<unsigned char>& bytes, 
     const uint32_t defaultIndex = uint32_t(scene.materials.size());
     scene.materials.push_back(defaultMaterial());
 
+    // A corner with a normal shares the scene vertex of every corner with the same v and vn; one without
+    // takes its face's normal, so it is its own vertex.
+    std::unordered_map<uint64_t, uint32_t> sharedVertex;
+    auto addVertex = [&](const glm::dvec3& p, const glm::dvec3& n, const glm::dvec3& c) {
+        scene.positions.push_back(p);
+        scene.normals.push_back(n);
+        scene.colors.push_back(c);
+        return uint32_t(scene.positions.size() - 1);
+    };
     bool skippedLines = false;
     for (const tinyobj::shape_t& shape : shapes) {
         const std::string element = "group '" + shape.name + "'";
@@ -162,7 +172,7 @@ Scene loadObj(const std::string& name, const std::vector<unsigned char>& bytes, 
                 id >= 0 && size_t(id) < materials.size() ? uint32_t(id) : defaultIndex;
             Draw draw;
             draw.material = materialIndex;
-            draw.firstVertex = uint32_t(scene.positions.size());
+            draw.firstIndex = uint32_t(scene.indices.size());
             for (; f < mesh.num_face_vertices.size() &&
                    (f < mesh.material_ids.size() ? mesh.material_ids[f] : -1) == id;
                  ++f) {
@@ -188,18 +198,23 @@ Scene loadObj(const std::string& name, const std::vector<unsigned char>& bytes, 
                 face = faceLen > 0 && std::isfinite(faceLen) ? face / faceLen : glm::dvec3(0.0, 0.0, 1.0);
                 scene.faceNormals.push_back(face);
                 for (int k = 0; k < 3; ++k) {
-                    // A corner without a normal takes the face's, as glTF does without NORMAL.
-                    double len = glm::length(n[k]);
-                    glm::dvec3 normal = mesh.indices[3 * f + size_t(k)].normal_index < 0 ? face
-                                        : len > 1e-12                                    ? n[k] / len
-                                                                                         : glm::dvec3(0.0);
-                    scene.positions.push_back(p[k]);
-                    scene.normals.push_back(normal);
-                    scene.colors.push_back(c[k]);
+                    const tinyobj::index_t& ix = mesh.indices[3 * f + size_t(k)];
+                    if (ix.normal_index < 0) { // as glTF does without NORMAL
+                        scene.indices.push_back(addVertex(p[k], face, c[k]));
+                        continue;
+                    }
+                    const uint64_t key =
+                        uint64_t(uint32_t(ix.vertex_index)) << 32 | uint32_t(ix.normal_index);
+                    auto [it, added] = sharedVertex.try_emplace(key, 0);
+                    if (added) {
+                        const double len = glm::length(n[k]);
+                        it->second = addVertex(p[k], len > 1e-12 ? n[k] / len : glm::dvec3(0.0), c[k]);
+                    }
+                    scene.indices.push_back(it->second);
                 }
             }
-            draw.vertexCount = uint32_t(scene.positions.size()) - draw.firstVertex;
-            if (draw.vertexCount > 0) scene.draws.push_back(draw);
+            draw.indexCount = uint32_t(scene.indices.size()) - draw.firstIndex;
+            if (draw.indexCount > 0) scene.draws.push_back(draw);
         }
     }
     if (skippedLines) scene.warnings.push_back(name + ": lines and points are not drawn; they are skipped");

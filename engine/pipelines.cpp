@@ -20,6 +20,7 @@ const std::vector<SetBinding> kSetBindings = {
     {PL_BINDING_LIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
     {PL_BINDING_LIGHT_LISTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
     {PL_BINDING_DIAGNOSTICS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
+    {PL_BINDING_FACE_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
 };
 
 const std::vector<SetBinding> kMaterialSetBindings = {
@@ -194,17 +195,6 @@ Effects effectsOf(const Renderer& r, const Scene& scene) {
 // vertices.
 uint32_t switchesFor(const Effects& effects, const FrameSettings& settings) {
     return effects.switches | (settings.msaa > 1 ? uint32_t(PL_EFFECT_NORMAL_FALLBACK) : 0u);
-}
-
-bool drawsSharedVertices(const Renderer& r, const FrameSettings& settings) {
-    // The face normal is per triangle: where a frame may fall back to it, only the de-indexed copy has it.
-    // Lights and materials never turn the fallback on, so the renderer's forced switches decide, as they do
-    // for the frame's shader. Shaders reloaded from source (F5) may read anything, the face normal and
-    // gl_VertexIndex included.
-    Effects meshes;
-    meshes.switches = forcedSwitches(r);
-    const bool faceNormals = (switchesFor(meshes, settings) & PL_EFFECT_NORMAL_FALLBACK) != 0;
-    return r.indexedDisplay && !faceNormals && r.shaderDir.empty();
 }
 
 Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& effects, Interp interp) {

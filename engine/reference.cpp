@@ -51,7 +51,7 @@ Bvh buildBvh(const Scene& scene, const std::vector<bool>& skip) {
     for (size_t t = 0; t < n; ++t) {
         if (skip[t]) continue;
         for (int k = 0; k < 3; ++k)
-            boxes[t].grow(scene.positions[3 * t + size_t(k)]);
+            boxes[t].grow(scene.positions[scene.indices[3 * t + size_t(k)]]);
         centers[t] = (boxes[t].lo + boxes[t].hi) * 0.5;
         bvh.order.push_back(uint32_t(t));
     }
@@ -228,15 +228,15 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
     size_t triangles = scene.triangleCount();
     std::vector<uint32_t> drawOf(triangles, 0);
     for (uint32_t d = 0; d < scene.draws.size(); ++d)
-        for (uint32_t v = scene.draws[d].firstVertex;
-             v < scene.draws[d].firstVertex + scene.draws[d].vertexCount; v += 3)
-            drawOf[v / 3] = d;
+        for (uint32_t c = scene.draws[d].firstIndex;
+             c < scene.draws[d].firstIndex + scene.draws[d].indexCount; c += 3)
+            drawOf[c / 3] = d;
     std::vector<bool> replaced(triangles,
                                false); // triangles of meshes whose analytic sphere is drawn instead
     if (options.analytic)
         for (const AnalyticSphere& s : scene.spheres)
-            for (uint32_t v = 0; v < scene.draws[s.draw].vertexCount; v += 3)
-                replaced[(scene.draws[s.draw].firstVertex + v) / 3] = true;
+            for (uint32_t c = 0; c < scene.draws[s.draw].indexCount; c += 3)
+                replaced[(scene.draws[s.draw].firstIndex + c) / 3] = true;
     Bvh bvh = buildBvh(scene, replaced);
 
     RayCamera rc{scene.camera, double(W) / double(H), std::tan(scene.camera.yfov / 2), W, H};
@@ -246,26 +246,28 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
         return scene.materials[scene.draws[drawOf[t]].material];
     };
 
-    // Per-vertex lighting for Gouraud shading, front and back, computed once, in its parts: a texel scales
-    // the lit part per fragment, as the GPU's two varyings let it (docs/interpolation.md).
+    // Per-corner lighting for Gouraud shading, front and back, computed once, in its parts: a texel scales
+    // the lit part per fragment, as the GPU's two varyings let it (docs/interpolation.md). Per corner, not
+    // per vertex: a vertex whose normal vanishes takes each of its triangles' face normals.
     std::vector<ShadeParts> litFront, litBack;
-    auto vertexNormal = [&](size_t v) {
-        return glm::length(scene.normals[v]) < 1e-6 ? scene.faceNormals[v / 3]
-                                                    : glm::normalize(scene.normals[v]);
+    auto cornerNormal = [&](size_t c) {
+        const dvec3& n = scene.normals[scene.indices[c]];
+        return glm::length(n) < 1e-6 ? scene.faceNormals[c / 3] : glm::normalize(n);
     };
     if (variant.lighting == Lighting::Vertex) {
-        litFront.resize(scene.positions.size());
-        litBack.resize(scene.positions.size());
-        for (size_t v = 0; v < scene.positions.size(); ++v) {
-            const Material& m = materialOf(uint32_t(v / 3));
-            dvec3 n = vertexNormal(v);
-            litFront[v] = shadeReferenceParts(scene, m, {scene.positions[v], n, cam.position, scene.color(v)},
+        litFront.resize(scene.indices.size());
+        litBack.resize(scene.indices.size());
+        for (size_t c = 0; c < scene.indices.size(); ++c) {
+            const Material& m = materialOf(uint32_t(c / 3));
+            const size_t v = scene.indices[c];
+            dvec3 n = cornerNormal(c);
+            litFront[c] = shadeReferenceParts(scene, m, {scene.positions[v], n, cam.position, scene.color(v)},
                                               variant.specular);
-            litBack[v] =
+            litBack[c] =
                 m.doubleSided
                     ? shadeReferenceParts(scene, m, {scene.positions[v], -n, cam.position, scene.color(v)},
                                           variant.specular)
-                    : litFront[v];
+                    : litFront[c];
         }
     }
 
@@ -284,7 +286,7 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
             // eye) is no special case.
             dvec3 h[3];
             for (int k = 0; k < 3; ++k)
-                h[k] = rc.homogeneous(scene.positions[3 * t + size_t(k)]);
+                h[k] = rc.homogeneous(scene.positions[scene.indices[3 * t + size_t(k)]]);
             const dvec3 p(px, py, 1.0);
             dvec3 e(h[0].z * glm::dot(glm::cross(h[1], h[2]), p),
                     h[1].z * glm::dot(glm::cross(h[2], h[0]), p),
@@ -297,8 +299,9 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
             // Perspective-correct: where the ray through (px, py) meets the triangle's plane.
             dvec3 origin, dir;
             rc.rayAt(px, py, origin, dir);
-            const dvec3& p0 = scene.positions[3 * t];
-            dvec3 e1 = scene.positions[3 * t + 1] - p0, e2 = scene.positions[3 * t + 2] - p0;
+            const dvec3& p0 = scene.positions[scene.indices[3 * t]];
+            dvec3 e1 = scene.positions[scene.indices[3 * t + 1]] - p0,
+                  e2 = scene.positions[scene.indices[3 * t + 2]] - p0;
             dvec3 pv = glm::cross(dir, e2);
             double det = glm::dot(e1, pv);
             if (det == 0.0) return {1.0, 0.0, 0.0};
@@ -309,8 +312,9 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
         }
     };
     auto uvAt = [&](uint32_t t, const dvec3& w) {
-        return w[0] * scene.texCoords[3 * t] + w[1] * scene.texCoords[3 * t + 1] +
-               w[2] * scene.texCoords[3 * t + 2];
+        return w[0] * scene.texCoords[scene.indices[3 * t]] +
+               w[1] * scene.texCoords[scene.indices[3 * t + 1]] +
+               w[2] * scene.texCoords[scene.indices[3 * t + 2]];
     };
     // A texture's level of detail as the GPU derives it: texture coordinates differenced across the pixel's
     // 2x2 quad (from its top-left pixel, as coarse derivatives are), scaled to level 0's texels, the longer
@@ -344,8 +348,9 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
             }
             for (uint32_t i = node.first; i < node.first + node.count; ++i) {
                 uint32_t t = bvh.order[i];
-                const dvec3& p0 = scene.positions[3 * t];
-                dvec3 e1 = scene.positions[3 * t + 1] - p0, e2 = scene.positions[3 * t + 2] - p0;
+                const dvec3& p0 = scene.positions[scene.indices[3 * t]];
+                dvec3 e1 = scene.positions[scene.indices[3 * t + 1]] - p0,
+                      e2 = scene.positions[scene.indices[3 * t + 2]] - p0;
                 dvec3 pv = glm::cross(dir, e2);
                 double det = glm::dot(e1, pv);
                 if (det == 0.0) continue;
@@ -384,8 +389,9 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
         }
         const double x0 = double(x & ~1u) + 0.5, y0 = double(y & ~1u) + 0.5, px = x + 0.5, py = y + 0.5;
         auto posAt = [&](const dvec3& w) {
-            return w[0] * scene.positions[3 * t] + w[1] * scene.positions[3 * t + 1] +
-                   w[2] * scene.positions[3 * t + 2];
+            return w[0] * scene.positions[scene.indices[3 * t]] +
+                   w[1] * scene.positions[scene.indices[3 * t + 1]] +
+                   w[2] * scene.positions[scene.indices[3 * t + 2]];
         };
         dvec3 a = weightsAt(t, x0, py), b = weightsAt(t, x0 + 1, py), c = weightsAt(t, px, y0),
               d = weightsAt(t, px, y0 + 1);
@@ -450,7 +456,7 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
             }
         }
         alpha = m.alpha * base.a;
-        auto mix3 = [&](auto get) {
+        auto mix3 = [&](auto get) { // get(corner)
             return w[0] * get(3 * t) + w[1] * get(3 * t + 1) + w[2] * get(3 * t + 2);
         };
         ShadeParts parts;
@@ -461,19 +467,20 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
             parts.lit = mix3([&](size_t v) { return lit[v].lit; });
             parts.specular = mix3([&](size_t v) { return lit[v].specular; });
         } else {
-            dvec3 P = mix3([&](size_t v) { return scene.positions[v]; });
-            dvec3 n = mix3([&](size_t v) { return scene.normals[v]; });
+            dvec3 P = mix3([&](size_t c) { return scene.positions[scene.indices[c]]; });
+            dvec3 n = mix3([&](size_t c) { return scene.normals[scene.indices[c]]; });
             double len = glm::length(n);
             dvec3 N = len < 1e-6 ? scene.faceNormals[t] : n / len;
             if (back) N = -N; // only double-sided materials get here
             const glm::dvec4 tangent = scene.tangents.empty()
                                            ? glm::dvec4(0.0)
-                                           : w[0] * scene.tangents[3 * t] + w[1] * scene.tangents[3 * t + 1] +
-                                                 w[2] * scene.tangents[3 * t + 2];
+                                           : w[0] * scene.tangents[scene.indices[3 * t]] +
+                                                 w[1] * scene.tangents[scene.indices[3 * t + 1]] +
+                                                 w[2] * scene.tangents[scene.indices[3 * t + 2]];
             if (normalMapped) N = mappedNormal(t, x, y, N, normalTexel, m.normalScale, tangent);
-            parts = shadeReferenceParts(scene, m,
-                                        {P, N, cam.position, mix3([&](size_t v) { return scene.color(v); })},
-                                        variant.specular);
+            parts = shadeReferenceParts(
+                scene, m, {P, N, cam.position, mix3([&](size_t c) { return scene.color(scene.indices[c]); })},
+                variant.specular);
         }
         const dvec3 shaded = occlusion * parts.ambient + parts.lit;
         allowance = parts.emission * dvec3(emissiveSpread) + dvec3(baseSpread) * glm::abs(shaded) +

@@ -77,79 +77,73 @@ void updateMaterials(Renderer& r, const Scene& scene) {
             (m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0) |
                 (m.alphaMode == AlphaMode::Mask ? PL_MATERIAL_MASK : 0) | (blend ? PL_MATERIAL_BLEND : 0),
             int(r.draws.size() * r.lightListStride), m.baseColorTexture, m.emissiveTexture);
-        r.draws.push_back({d.firstVertex, d.vertexCount, push,
+        push.draw = gpu::ivec4(int(d.firstIndex / 3), 0, 0, 0);
+        r.draws.push_back({d.firstIndex, d.indexCount, push,
                            VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT), blend,
                            d.material});
     }
 }
 
-// The indexed copy of the triangles (Renderer::sharedVertices), built from the de-indexed buffer the first
-// time a display frame draws: headless renders never need it. One index per corner, in the same order, so
-// that each draw's firstVertex and vertexCount address its indices.
-static void buildSharedVertices(Renderer& r) {
-    uint32_t corners = 0;
-    for (const Renderer::DrawCall& d : r.draws)
-        corners = std::max(corners, d.firstVertex + d.vertexCount);
-    const auto* in = static_cast<const Vertex*>(r.vertices.mapped);
-    const auto* inSurface = static_cast<const SurfaceVertex*>(r.surface.mapped);
-    const auto* inColor = static_cast<const ColorVertex*>(r.colors.mapped);
-    // The bits of position and normal, and of the texture coordinates, tangent and color where there are any.
-    constexpr size_t kSurfaceAt = kVertexSharedBytes, kColorAt = kSurfaceAt + sizeof(SurfaceVertex);
-    using Key = std::array<uint32_t, (kColorAt + sizeof(ColorVertex)) / 4>;
-    struct KeyHash {
-        size_t operator()(const Key& k) const {
-            uint64_t h = 1469598103934665603ull; // FNV-1a over the words
-            for (uint32_t w : k)
-                h = (h ^ w) * 1099511628211ull;
-            return size_t(h ^ (h >> 29));
-        }
-    };
-    std::unordered_map<Key, uint32_t, KeyHash> seen;
-    seen.reserve(corners);
-    std::vector<Vertex> shared;
-    std::vector<SurfaceVertex> sharedSurface;
-    std::vector<ColorVertex> sharedColor;
-    std::vector<uint32_t> indices(corners);
-    for (uint32_t i = 0; i < corners; ++i) {
-        Key key{};
-        std::memcpy(key.data(), &in[i], kVertexSharedBytes);
-        if (r.perVertexSurface)
-            std::memcpy(reinterpret_cast<char*>(key.data()) + kSurfaceAt, &inSurface[i],
-                        sizeof(SurfaceVertex));
-        if (r.perVertexColor)
-            std::memcpy(reinterpret_cast<char*>(key.data()) + kColorAt, &inColor[i], sizeof(ColorVertex));
-        auto [it, added] = seen.try_emplace(key, uint32_t(shared.size()));
-        if (added) {
-            shared.push_back(in[i]);
-            std::memcpy(shared.back().faceNormal, in[i].normal, sizeof in[i].normal); // unread where drawn
-            if (r.perVertexSurface) sharedSurface.push_back(inSurface[i]);
-            if (r.perVertexColor) sharedColor.push_back(inColor[i]);
-        }
-        indices[i] = it->second;
-    }
+// Vertex n of the scene's corner order, for a scene drawn de-indexed: vertex 3t + k is corner k of triangle
+// t.
+static uint32_t vertexAt(const Renderer& r, const Scene& scene, size_t n) {
+    return r.deindexed ? scene.indices[n] : uint32_t(n);
+}
+
+// A vertex normal that vanishes needs its triangle's face normal in the vertex stage (Gouraud), which only
+// a vertex of its own triangle can find, by gl_VertexIndex / 3: such scenes are drawn de-indexed.
+static bool needsDeindexed(const Scene& scene) {
+    return std::any_of(scene.normals.begin(), scene.normals.end(),
+                       [](const glm::dvec3& n) { return glm::length(n) < 1e-5; });
+}
+
+// The vertex streams relative to the origin in float, the index buffer, and the face normals, written
+// straight into the mapped buffers: a copy beside them would be the largest allocation of a big scene.
+static void uploadGeometry(Renderer& r, const Scene& scene, bool deindexed) {
     Context& ctx = *r.ctx;
-    r.sharedVertices =
-        createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * shared.size(), sizeof(Vertex)),
-                         VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    if (!shared.empty()) std::memcpy(r.sharedVertices.mapped, shared.data(), sizeof(Vertex) * shared.size());
-    if (r.perVertexSurface) {
-        r.sharedSurface = createHostBuffer(
-            ctx, std::max<VkDeviceSize>(sizeof(SurfaceVertex) * sharedSurface.size(), sizeof(SurfaceVertex)),
-            VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-        if (!sharedSurface.empty())
-            std::memcpy(r.sharedSurface.mapped, sharedSurface.data(),
-                        sizeof(SurfaceVertex) * sharedSurface.size());
+    r.deindexed = deindexed || needsDeindexed(scene);
+    const size_t count = r.deindexed ? scene.indices.size() : scene.positions.size();
+    r.vertices = createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * count, sizeof(Vertex)),
+                                  VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    auto* vertices = static_cast<Vertex*>(r.vertices.mapped);
+    for (size_t i = 0; i < count; ++i) {
+        const uint32_t v = vertexAt(r, scene, i);
+        const glm::dvec3 p = scene.positions[v] - r.origin, &n = scene.normals[v];
+        vertices[i] = {{float(p.x), float(p.y), float(p.z)}, {float(n.x), float(n.y), float(n.z)}};
     }
-    if (r.perVertexColor) {
-        r.sharedColors = createHostBuffer(
-            ctx, std::max<VkDeviceSize>(sizeof(ColorVertex) * sharedColor.size(), sizeof(ColorVertex)),
-            VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-        if (!sharedColor.empty())
-            std::memcpy(r.sharedColors.mapped, sharedColor.data(), sizeof(ColorVertex) * sharedColor.size());
+    r.perVertexColor = !scene.colors.empty();
+    const size_t colorCount = r.perVertexColor ? count : 1;
+    r.colors = createHostBuffer(ctx, sizeof(ColorVertex) * colorCount, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    auto* colors = static_cast<ColorVertex*>(r.colors.mapped);
+    for (size_t i = 0; i < colorCount; ++i) {
+        const glm::dvec3 c = r.perVertexColor ? scene.colors[vertexAt(r, scene, i)] : glm::dvec3(1.0);
+        colors[i] = {{float(c.x), float(c.y), float(c.z)}};
     }
-    r.indices = createHostBuffer(ctx, std::max<VkDeviceSize>(4 * VkDeviceSize(corners), 4),
-                                 VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-    if (corners) std::memcpy(r.indices.mapped, indices.data(), 4 * size_t(corners));
+    r.perVertexSurface = !scene.texCoords.empty();
+    const size_t surfaceCount = r.perVertexSurface ? count : 1;
+    r.surface =
+        createHostBuffer(ctx, sizeof(SurfaceVertex) * surfaceCount, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    auto* surface = static_cast<SurfaceVertex*>(r.surface.mapped);
+    surface[0] = SurfaceVertex{};
+    for (size_t i = 0; r.perVertexSurface && i < count; ++i) {
+        const uint32_t v = vertexAt(r, scene, i);
+        const glm::dvec2 uv = scene.texCoords[v];
+        const glm::dvec4 t = scene.tangents.empty() ? glm::dvec4(0.0) : scene.tangents[v];
+        surface[i] = {{float(uv.x), float(uv.y)}, {float(t.x), float(t.y), float(t.z), float(t.w)}};
+    }
+    if (!r.deindexed) {
+        r.indices = createHostBuffer(ctx, std::max<VkDeviceSize>(4 * scene.indices.size(), 4),
+                                     VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+        if (!scene.indices.empty())
+            std::memcpy(r.indices.mapped, scene.indices.data(), 4 * scene.indices.size());
+    }
+    const size_t triangles = scene.faceNormals.size();
+    r.faceNormals =
+        createHostBuffer(ctx, std::max<VkDeviceSize>(12 * triangles, 12), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    auto* faces = static_cast<float*>(r.faceNormals.mapped);
+    for (size_t t = 0; t < triangles; ++t)
+        for (int k = 0; k < 3; ++k)
+            faces[3 * t + size_t(k)] = float(scene.faceNormals[t][k]);
 }
 
 // Opaque and masked draws in scene order, then blended ones from the farthest to the nearest center, so that
@@ -184,44 +178,11 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     r.ctx = &ctx;
     r.origin = scene.camera.position;
 
-    // Buffers: de-indexed vertices relative to the origin, and the two uniform blocks. Written straight into
-    // the mapped buffer: a copy beside it would be the largest allocation of a big scene (1M triangles: 144
-    // MB).
-    const size_t count = scene.positions.size();
-    r.vertices = createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * count, sizeof(Vertex)),
-                                  VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    auto* vertices = static_cast<Vertex*>(r.vertices.mapped);
-    for (size_t i = 0; i < count; ++i) {
-        glm::dvec3 p = scene.positions[i] - r.origin;
-        const glm::dvec3 &n = scene.normals[i], &f = scene.faceNormals[i / 3];
-        vertices[i] = {{float(p.x), float(p.y), float(p.z)},
-                       {float(n.x), float(n.y), float(n.z)},
-                       {float(f.x), float(f.y), float(f.z)}};
-    }
-    r.perVertexColor = !scene.colors.empty();
-    const size_t colorCount = r.perVertexColor ? count : 1;
-    r.colors = createHostBuffer(ctx, sizeof(ColorVertex) * colorCount, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    auto* colors = static_cast<ColorVertex*>(r.colors.mapped);
-    for (size_t i = 0; i < colorCount; ++i) {
-        const glm::dvec3 c = scene.color(i);
-        colors[i] = {{float(c.x), float(c.y), float(c.z)}};
-    }
-    r.perVertexSurface = !scene.texCoords.empty();
-    const size_t surfaceCount = r.perVertexSurface ? count : 1;
-    r.surface =
-        createHostBuffer(ctx, sizeof(SurfaceVertex) * surfaceCount, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    auto* surface = static_cast<SurfaceVertex*>(r.surface.mapped);
-    surface[0] = SurfaceVertex{};
-    for (size_t i = 0; r.perVertexSurface && i < count; ++i) {
-        const glm::dvec2 uv = scene.texCoords[i];
-        const glm::dvec4 t = scene.tangents.empty() ? glm::dvec4(0.0) : scene.tangents[i];
-        surface[i] = {{float(uv.x), float(uv.y)}, {float(t.x), float(t.y), float(t.z), float(t.w)}};
-    }
+    uploadGeometry(r, scene, options.deindexed);
     r.bounds = drawBounds(scene);
     r.geometryEffects = geometryEffects(scene);
     r.lightLists = options.lightLists;
     r.everyEffect = options.everyEffect;
-    r.indexedDisplay = options.indexedDisplay;
     r.noperspectiveBySmooth = noperspectiveBySmooth(ctx, options.noperspective);
     r.lightListStride = uint32_t(scene.lights.size()) + 1;
     updateMaterials(r, scene);
@@ -256,6 +217,7 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
         writeBufferBinding(r, f.set, PL_BINDING_LIGHTS, f.lights, sizeof(gpu::LightData) * PL_MAX_LIGHTS);
         writeBufferBinding(r, f.set, PL_BINDING_LIGHT_LISTS, f.lightLists, listBytes);
         writeBufferBinding(r, f.set, PL_BINDING_DIAGNOSTICS, f.diagnostics, sizeof(gpu::DiagnosticsData));
+        writeBufferBinding(r, f.set, PL_BINDING_FACE_NORMALS, r.faceNormals, r.faceNormals.size);
     }
     if (!r.library) openPipelineCache(r, options.pipelineCachePath);
 }
@@ -276,12 +238,10 @@ void destroyRenderer(Renderer& r) {
         if (r.materialSetLayout) vkDestroyDescriptorSetLayout(ctx.device, r.materialSetLayout, nullptr);
     }
     destroyBuffer(ctx, r.vertices);
-    destroyBuffer(ctx, r.sharedVertices);
     destroyBuffer(ctx, r.surface);
-    destroyBuffer(ctx, r.sharedSurface);
     destroyBuffer(ctx, r.colors);
-    destroyBuffer(ctx, r.sharedColors);
     destroyBuffer(ctx, r.indices);
+    destroyBuffer(ctx, r.faceNormals);
     for (Renderer::FrameUniforms& f : r.perFrame) {
         destroyBuffer(ctx, f.frame);
         destroyBuffer(ctx, f.lights);
@@ -505,16 +465,12 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelineLayout, 0, 1,
                             &r.perFrame.at(frameIndex).set, 0, nullptr);
-    const bool indexed = t.display && drawsSharedVertices(r, settings);
-    if (indexed && !r.indices.buffer) buildSharedVertices(r);
-    const VkBuffer buffers[3] = {indexed ? r.sharedVertices.buffer : r.vertices.buffer,
-                                 indexed && r.perVertexSurface ? r.sharedSurface.buffer : r.surface.buffer,
-                                 indexed && r.perVertexColor ? r.sharedColors.buffer : r.colors.buffer};
+    const VkBuffer buffers[3] = {r.vertices.buffer, r.surface.buffer, r.colors.buffer};
     const VkDeviceSize offsets[3] = {0, 0, 0};
     const VkDeviceSize strides[3] = {sizeof(Vertex), r.perVertexSurface ? sizeof(SurfaceVertex) : 0,
                                      r.perVertexColor ? sizeof(ColorVertex) : 0};
     vkCmdBindVertexBuffers2(cmd, 0, 3, buffers, offsets, nullptr, strides);
-    if (indexed) vkCmdBindIndexBuffer(cmd, r.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+    if (!r.deindexed) vkCmdBindIndexBuffer(cmd, r.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
     if (r.drawOrder.size() != r.draws.size()) orderDraws(r, r.origin);
     uint32_t boundMaterial = UINT32_MAX;
     for (uint32_t index : r.drawOrder) {
@@ -535,10 +491,10 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
         vkCmdSetCullMode(cmd, d.cull);
         vkCmdPushConstants(cmd, r.pipelineLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
                            0, sizeof d.material, &d.material);
-        if (indexed)
-            vkCmdDrawIndexed(cmd, d.vertexCount, 1, d.firstVertex, 0, 0);
+        if (r.deindexed)
+            vkCmdDraw(cmd, d.indexCount, 1, d.firstIndex, 0); // firstIndex keeps gl_VertexIndex / 3 global
         else
-            vkCmdDraw(cmd, d.vertexCount, 1, d.firstVertex, 0); // firstVertex keeps gl_VertexIndex / 3 global
+            vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, 0);
     }
     endScenePass(cmd, t);
     // The fragment stage's count of non-finite colors, for the host to read once the frame's fence signals.

@@ -28,9 +28,9 @@ struct RendererOptions {
     // the triangle, which the rasterizer may round 1 ULP off 1 (lab08: 2 ULP in 3,489 of 36,864 channels).
     // Off is the exact one there, and comparing with on would test the interpolator, not the switch.
     bool everyEffect = false;
-    // Display frames draw the indexed, shared vertices (Renderer::vertices); off: the de-indexed ones, for
-    // the test that proves both give the same pixels.
-    bool indexedDisplay = true;
+    // Draw every corner as its own vertex even where the scene shares them, as a scene with a vanishing
+    // normal is drawn: for the test that proves both give the same pixels and ids.
+    bool deindexed = false;
     NoPerspectivePath noperspective = NoPerspectivePath::Auto;
     // Borrow the layouts, the pipeline cache and the pipelines of another renderer made with the same
     // options, which must outlive this one: `render --out-dir` draws many scenes with the pipelines built
@@ -82,19 +82,19 @@ struct Renderer {
     std::string
         shaderDir; // empty: pipelines come from the embedded SPIR-V; else compiled from here (after F5)
 
-    // The scene's triangles twice. De-indexed, three vertices each: analysis frames draw these, since their
-    // triangle ids come from gl_VertexIndex / 3 and the face normal (the fallback for a vanishing normal) is
-    // per triangle. Indexed, with a vertex shared wherever position, normal and color are equal, as an
-    // application's meshes are: display frames draw these where no normal can vanish (drawsSharedVertices),
-    // and the vertex stage runs once per vertex instead of once per corner. Both give the same pixels.
-    Buffer vertices, sharedVertices, indices;
-    // Binding 1: one SurfaceVertex per vertex (and per shared vertex) where the scene has textures, else one.
-    Buffer surface, sharedSurface;
+    // The scene's vertices as the scene shares them, with its index buffer; or, where a vertex normal
+    // vanishes, de-indexed (vertex 3t + k is corner k of triangle t, and no index buffer), so that the vertex
+    // stage finds the face normal by gl_VertexIndex / 3. Binding 0: one Vertex each.
+    Buffer vertices, indices;
+    bool deindexed = false;
+    // Binding 1: one SurfaceVertex per vertex where the scene has textures, else one.
+    Buffer surface;
     bool perVertexSurface = false;
-    // Binding 2: one ColorVertex per vertex (and per shared vertex) where the scene has vertex colors, else
-    // one.
-    Buffer colors, sharedColors;
+    // Binding 2: one ColorVertex per vertex where the scene has vertex colors, else one.
+    Buffer colors;
     bool perVertexColor = false;
+    // Each triangle's face normal, three floats (PL_BINDING_FACE_NORMALS), read by gl_PrimitiveID.
+    Buffer faceNormals;
     // Uniforms per frame in flight, so that the host never writes a buffer the GPU may still read.
     struct FrameUniforms {
         Buffer frame, lights, lightLists, diagnostics; // diagnostics: DiagnosticsData, written by the GPU
@@ -102,7 +102,7 @@ struct Renderer {
     };
     std::vector<FrameUniforms> perFrame;
     struct DrawCall {
-        uint32_t firstVertex, vertexCount;
+        uint32_t firstIndex, indexCount; // the scene's Draw
         gpu::MaterialPush material;
         VkCullModeFlags cull;
         bool blend = false; // alphaMode BLEND: after the opaque draws, back to front, by the blend pipeline
@@ -120,7 +120,6 @@ struct Renderer {
     uint32_t geometryEffects = 0; // PL_EFFECT_* of the meshes, taken once (effects.h)
     bool lightLists = true;
     bool everyEffect = false;
-    bool indexedDisplay = true;
     bool noperspectiveBySmooth = false; // noperspective carried by smooth (NoPerspectivePath, resolved)
     uint32_t lightListStride = 1;       // 1 + light count words per draw: [count, indices...]
     // World offset subtracted in double on the host, so lighting runs on small camera-relative numbers.
@@ -142,9 +141,6 @@ void destroyRenderer(Renderer& r);
 // The scene's effect set as this renderer draws it: with its draws' bounds, without light lists where it was
 // made without them, and every effect where it was made with everyEffect.
 Effects effectsOf(const Renderer& r, const Scene& scene);
-
-// Whether display frames of these settings draw the indexed, shared vertices (Renderer::vertices).
-bool drawsSharedVertices(const Renderer& r, const FrameSettings& settings);
 
 // Which pipeline a frame needs: its variant, and either the scene's effect set or the uber pipeline.
 Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& effects, Interp interp);

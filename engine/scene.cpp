@@ -590,7 +590,8 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
                 type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
                 c.fail(element + ".indices", "must be unsigned 8, 16 or 32-bit integers");
         }
-        std::vector<double> idx = readAccessor(c, m, prim.indices, 1, element + ".indices");
+        const std::vector<double> idx = readAccessor(c, m, prim.indices, 1, element + ".indices");
+        indices.reserve(idx.size());
         for (double v : idx) {
             if (!(v >= 0 && v < double(vertexCount))) {
                 char text[64];
@@ -600,25 +601,33 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
             indices.push_back(uint32_t(v));
         }
     } else {
+        indices.resize(vertexCount);
         for (uint32_t i = 0; i < vertexCount; ++i)
-            indices.push_back(i);
+            indices[i] = i;
     }
-    size_t triangles = indices.size() / 3;
-    // Room for the primitive's triangles, grown geometrically across primitives, only now that its accessors
-    // were read: their counts are backed by the bytes really there (a file cannot make this reserve).
+    const size_t triangles = indices.size() / 3;
+    // With normals the file's vertices are shared among its triangles; without, each corner is its own vertex
+    // whose normal is its triangle's face normal.
+    const bool shareVertices = !n.empty();
+    // Room for the primitive, grown geometrically across primitives, only now that its accessors were read:
+    // their counts are backed by the bytes really there (a file cannot make this reserve).
     auto grow = [](auto& v, size_t extra) {
         const size_t need = v.size() + extra;
         if (need > v.capacity()) v.reserve(std::max(need, 2 * v.capacity()));
     };
-    grow(scene.positions, 3 * triangles);
-    grow(scene.normals, 3 * triangles);
-    grow(scene.colors, 3 * triangles);
+    const size_t newVertices = shareVertices ? std::min(vertexCount, 3 * triangles) : 3 * triangles;
+    grow(scene.positions, newVertices);
+    grow(scene.normals, newVertices);
+    grow(scene.indices, 3 * triangles);
     grow(scene.faceNormals, triangles);
+    // Vertex colors, texture coordinates and tangents are kept per vertex once any primitive has them; the
+    // vertices before it get white, zero and zero.
+    if (!col.empty() && scene.colors.empty()) scene.colors.assign(scene.positions.size(), glm::dvec3(1.0));
+    const bool keepColors = !col.empty() || !scene.colors.empty();
     glm::dmat3 m3(world);
     glm::dmat3 normalMatrix = glm::inverseTranspose(m3);
     bool mirrored = glm::determinant(m3) < 0.0; // glTF: a mirroring transform flips the winding
-    // Each vertex to the world once: the triangles below take their corners from here (an indexed mesh
-    // shares a vertex among about six triangles).
+    // Each of the file's vertices to the world once: the triangles below take their corners from here.
     std::vector<glm::dvec3> worldPositions(vertexCount), worldNormals(n.empty() ? 0 : vertexCount);
     for (size_t v = 0; v < vertexCount; ++v) {
         worldPositions[v] = glm::dvec3(world * glm::dvec4(p[3 * v], p[3 * v + 1], p[3 * v + 2], 1.0));
@@ -627,9 +636,39 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
         double len = glm::length(wn);
         worldNormals[v] = len > 1e-12 ? wn / len : glm::dvec3(0.0); // a zero normal stays zero: the fallback
     }
+    const size_t firstNewVertex = scene.positions.size();
+    auto addVertex = [&](size_t v, const glm::dvec3& normal) {
+        scene.positions.push_back(worldPositions[v]);
+        scene.normals.push_back(normal);
+        if (keepColors)
+            scene.colors.push_back(col.empty() ? glm::dvec3(1.0)
+                                               : glm::dvec3(col[3 * v], col[3 * v + 1], col[3 * v + 2]));
+        if (keepTangents) {
+            glm::dvec4 tangent(0.0);
+            if (!tg.empty()) {
+                // Tangents turn with the node's matrix (not its inverse transpose); a mirror flips the
+                // bitangent's side.
+                glm::dvec3 wt = m3 * glm::dvec3(tg[4 * v], tg[4 * v + 1], tg[4 * v + 2]);
+                double len = glm::length(wt);
+                if (len > 1e-12)
+                    tangent =
+                        glm::dvec4(wt / len, (tg[4 * v + 3] < 0 ? -1.0 : 1.0) * (mirrored ? -1.0 : 1.0));
+            }
+            scene.tangents.push_back(tangent);
+        }
+        if (keepTexCoords)
+            scene.texCoords.push_back(
+                tc.empty() ? glm::dvec2(0.0)
+                           : glm::dvec2(uv.transform * glm::dvec3(tc[2 * v], tc[2 * v + 1], 1.0)));
+        return uint32_t(scene.positions.size() - 1);
+    };
+    // The scene's vertex for each of the file's, made when a triangle first uses it: vertices no triangle
+    // uses are not kept.
+    constexpr uint32_t kNone = UINT32_MAX;
+    std::vector<uint32_t> sceneVertex(shareVertices ? vertexCount : 0, kNone);
     Draw draw;
     draw.material = material;
-    draw.firstVertex = uint32_t(scene.positions.size());
+    draw.firstIndex = uint32_t(scene.indices.size());
     for (size_t t = 0; t < triangles; ++t) {
         uint32_t corner[3] = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
         if (mirrored) std::swap(corner[1], corner[2]); // keeps the provoking (first) vertex
@@ -639,37 +678,21 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
         double faceLen = glm::length(face);
         face = faceLen > 0 && std::isfinite(faceLen) ? face / faceLen : glm::dvec3(0.0, 0.0, 1.0);
         scene.faceNormals.push_back(face);
-        for (int k = 0; k < 3; ++k) {
-            size_t v = corner[k];
-            scene.positions.push_back(wp[k]);
-            scene.normals.push_back(n.empty() ? face : worldNormals[v]);
-            scene.colors.push_back(col.empty() ? glm::dvec3(1.0)
-                                               : glm::dvec3(col[3 * v], col[3 * v + 1], col[3 * v + 2]));
-            if (keepTangents) {
-                glm::dvec4 tangent(0.0);
-                if (!tg.empty()) {
-                    // Tangents turn with the node's matrix (not its inverse transpose); a mirror flips the
-                    // bitangent's side.
-                    glm::dvec3 wt = m3 * glm::dvec3(tg[4 * v], tg[4 * v + 1], tg[4 * v + 2]);
-                    double len = glm::length(wt);
-                    if (len > 1e-12)
-                        tangent =
-                            glm::dvec4(wt / len, (tg[4 * v + 3] < 0 ? -1.0 : 1.0) * (mirrored ? -1.0 : 1.0));
-                }
-                scene.tangents.push_back(tangent);
+        for (uint32_t v : corner) {
+            if (!shareVertices) {
+                scene.indices.push_back(addVertex(v, face));
+                continue;
             }
-            if (keepTexCoords)
-                scene.texCoords.push_back(
-                    tc.empty() ? glm::dvec2(0.0)
-                               : glm::dvec2(uv.transform * glm::dvec3(tc[2 * v], tc[2 * v + 1], 1.0)));
+            if (sceneVertex[v] == kNone) sceneVertex[v] = addVertex(v, worldNormals[v]);
+            scene.indices.push_back(sceneVertex[v]);
         }
     }
-    draw.vertexCount = uint32_t(scene.positions.size()) - draw.firstVertex;
-    for (size_t v = draw.firstVertex; v < scene.positions.size(); ++v)
+    draw.indexCount = uint32_t(scene.indices.size()) - draw.firstIndex;
+    for (size_t v = firstNewVertex; v < scene.positions.size(); ++v)
         for (int k = 0; k < 3; ++k)
             if (!std::isfinite(scene.positions[v][k]))
                 c.fail(element, "transformed positions are not finite");
-    if (draw.vertexCount > 0) scene.draws.push_back(draw);
+    if (draw.indexCount > 0) scene.draws.push_back(draw);
 }
 
 } // namespace
@@ -681,6 +704,7 @@ void releaseVertices(Scene& scene) {
     std::vector<glm::dvec3>().swap(scene.colors);
     std::vector<glm::dvec2>().swap(scene.texCoords);
     std::vector<glm::dvec4>().swap(scene.tangents);
+    std::vector<uint32_t>().swap(scene.indices);
     std::vector<glm::dvec3>().swap(scene.faceNormals);
 }
 
@@ -689,25 +713,29 @@ Scene withTessellatedSpheres(const Scene& scene, uint32_t segments) {
     out.positions.clear();
     out.normals.clear();
     out.colors.clear();
+    out.indices.clear();
     out.faceNormals.clear();
     out.draws.clear();
     const uint32_t rings = std::max(2u, segments / 2);
     for (uint32_t d = 0; d < scene.draws.size(); ++d) {
         const Draw& in = scene.draws[d];
         Draw draw = in;
-        draw.firstVertex = uint32_t(out.positions.size());
+        draw.firstIndex = uint32_t(out.indices.size());
         const AnalyticSphere* sphere = nullptr;
         for (const AnalyticSphere& s : scene.spheres)
             if (s.draw == d) sphere = &s;
         auto emit = [&](const glm::dvec3& p, const glm::dvec3& n, const glm::dvec3& color) {
+            out.indices.push_back(uint32_t(out.positions.size()));
             out.positions.push_back(p);
             out.normals.push_back(n);
             out.colors.push_back(color);
         };
         if (!sphere) {
-            for (uint32_t v = in.firstVertex; v < in.firstVertex + in.vertexCount; ++v)
+            for (uint32_t c = in.firstIndex; c < in.firstIndex + in.indexCount; ++c) {
+                const uint32_t v = scene.indices[c];
                 emit(scene.positions[v], scene.normals[v], scene.color(v));
-            for (uint32_t t = in.firstVertex / 3; t < (in.firstVertex + in.vertexCount) / 3; ++t)
+            }
+            for (uint32_t t = in.firstIndex / 3; t < (in.firstIndex + in.indexCount) / 3; ++t)
                 out.faceNormals.push_back(scene.faceNormals[t]);
         } else {
             auto unit = [&](uint32_t ring, uint32_t seg) {
@@ -728,7 +756,7 @@ Scene withTessellatedSpheres(const Scene& scene, uint32_t segments) {
                     }
                 }
         }
-        draw.vertexCount = uint32_t(out.positions.size()) - draw.firstVertex;
+        draw.indexCount = uint32_t(out.indices.size()) - draw.firstIndex;
         out.draws.push_back(draw);
     }
     return out;

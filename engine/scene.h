@@ -55,11 +55,12 @@ struct Camera {
     double xmag = 1.0, ymag = 1.0;
 };
 
-// One glTF primitive after flattening: its triangles are vertices [first, first + count) of the scene arrays.
+// One glTF primitive after flattening: its triangles are corners [firstIndex, firstIndex + indexCount) of
+// Scene::indices, triangles firstIndex / 3 onwards.
 struct Draw {
     uint32_t material = 0;
-    uint32_t firstVertex = 0;
-    uint32_t vertexCount = 0;
+    uint32_t firstIndex = 0;
+    uint32_t indexCount = 0;
 };
 
 struct AnalyticSphere {
@@ -68,7 +69,9 @@ struct AnalyticSphere {
     uint32_t draw = 0; // the draw whose mesh approximates it
 };
 
-// Triangles are stored de-indexed: vertex 3t, 3t+1, 3t+2 form triangle t, and 3t is its provoking vertex.
+// Triangles are indexed: corners 3t, 3t+1, 3t+2 of `indices` name triangle t's vertices, and corner 3t is its
+// provoking vertex. Vertices are shared where the file shares them (an indexed mesh with normals), so that a
+// big mesh costs its vertices once (docs/architecture.md, "Memory"); every vertex is some triangle's corner.
 struct Scene {
     std::string path;
     std::vector<Material> materials;
@@ -79,8 +82,8 @@ struct Scene {
     bool hasCamera = false;     // the file's own camera; otherwise the framing camera (scene_defaults.h)
     bool defaultLights = false; // the file has no lights and phonglab's default rig was added
     glm::dvec3 ambient{0.25};
-    std::vector<glm::dvec3> positions; // world space
-    std::vector<glm::dvec3> normals;   // unit world normals, or zero where the file's normal was zero
+    std::vector<glm::dvec3> positions; // per vertex, world space
+    std::vector<glm::dvec3> normals;   // per vertex: unit world normals, or zero where the file's was zero
     // COLOR_0 rgb, 1 where absent; empty where every vertex is white (most files: 72 MB for 1M triangles).
     std::vector<glm::dvec3> colors;
     std::vector<glm::dvec2> texCoords; // empty, or one per vertex: the set its material's textures use
@@ -88,11 +91,12 @@ struct Scene {
     // where a vertex has none (its normal map then derives the frame per fragment).
     std::vector<glm::dvec4> tangents;
     std::vector<SceneTexture> textures;
+    std::vector<uint32_t> indices; // per corner: three per triangle, into the per-vertex arrays
     std::vector<glm::dvec3>
         faceNormals; // one per triangle, unit, from the winding (front = counter-clockwise)
     std::vector<std::string> warnings;
 
-    size_t triangleCount() const { return positions.size() / 3; }
+    size_t triangleCount() const { return indices.size() / 3; }
     glm::dvec3 color(size_t vertex) const { return colors.empty() ? glm::dvec3(1.0) : colors[vertex]; }
 };
 
@@ -117,8 +121,8 @@ Scene loadSceneFromMemory(const std::string& name, const unsigned char* data, si
 // rings (smooth normals), for measuring what tessellation costs and how much error it leaves.
 Scene withTessellatedSpheres(const Scene& scene, uint32_t segments);
 
-// Frees the per-vertex arrays (positions, normals, colors, texture coordinates, tangents, face normals) once
-// a renderer holds them on the device: its frames need only the draws, materials, lights, camera and
+// Frees the vertex arrays (positions, normals, colors, texture coordinates, tangents, indices, face normals)
+// once a renderer holds them on the device: its frames need only the draws, materials, lights, camera and
 // textures, and on a 1M-triangle scene the arrays are 240 MB (docs/architecture.md, "Memory").
 void releaseVertices(Scene& scene);
 

@@ -11,35 +11,30 @@
 
 namespace pl {
 
-// Binding 0, every scene: the geometry.
+// Binding 0, every scene: the geometry. Each triangle's face normal is not here but in a storage buffer read
+// by gl_PrimitiveID (shaders/interface.glsl), so that vertices can be shared among triangles.
 struct Vertex {
-    float position[3];   // world, relative to the renderer's origin
-    float normal[3];     // world; zero where the file's normal was zero
-    float faceNormal[3]; // per triangle: last, since shared vertices compare the bytes before it
+    float position[3]; // world, relative to the renderer's origin
+    float normal[3];   // world; zero where the file's normal was zero
 };
 
 // Binding 1, what textures need. A scene without textures binds one zero SurfaceVertex with stride 0 (the
-// stride is dynamic state), so its vertices cost 36 bytes, not 60.
+// stride is dynamic state), so its vertices cost 24 bytes, not 48.
 struct SurfaceVertex {
     float texCoord[2]; // the set the material's textures use, transformed
     float tangent[4];  // the file's TANGENT in world space, w the bitangent's sign; 0: none
 };
 
 // Binding 2: COLOR_0 rgb. A scene whose vertices are all white (Scene::colors empty) binds one white
-// ColorVertex with stride 0: 12 bytes a corner saved (36 MB for 1M triangles).
+// ColorVertex with stride 0: 12 bytes a vertex saved.
 struct ColorVertex {
     float color[3];
 };
 
-// Everything before faceNormal decides whether two corners are one shared vertex (renderer.cpp), with the
-// SurfaceVertex and the ColorVertex where the scene has one per vertex.
-constexpr size_t kVertexSharedBytes = offsetof(Vertex, faceNormal);
-
-constexpr std::array<VkVertexInputAttributeDescription, 6> kVertexAttributes = {{
+constexpr std::array<VkVertexInputAttributeDescription, 5> kVertexAttributes = {{
     {PL_ATTRIBUTE_POSITION, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
     {PL_ATTRIBUTE_NORMAL, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)},
     {PL_ATTRIBUTE_COLOR, 2, VK_FORMAT_R32G32B32_SFLOAT, offsetof(ColorVertex, color)},
-    {PL_ATTRIBUTE_FACE_NORMAL, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, faceNormal)},
     {PL_ATTRIBUTE_TEXCOORD, 1, VK_FORMAT_R32G32_SFLOAT, offsetof(SurfaceVertex, texCoord)},
     {PL_ATTRIBUTE_TANGENT, 1, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(SurfaceVertex, tangent)},
 }};

@@ -266,12 +266,15 @@ void chooseFeatures(Context& ctx, DeviceFeatures& chosen) {
     features.features.pipelineStatisticsQuery = available.pipelineStatisticsQuery;
     // Required: the fragment stage counts the non-finite colors of every frame (the last check of
     // docs/lighting.md), and blended draws blend the color attachment but leave the id attachment alone.
-    // Every desktop driver and lavapipe offer both.
-    if (!available.fragmentStoresAndAtomics || !available.independentBlend)
+    // And the fragment stage names its triangle by gl_PrimitiveID (the triangle ids and face normals of
+    // indexed meshes, shaders/scene.frag), which SPIR-V allows a fragment shader under geometryShader.
+    if (!available.fragmentStoresAndAtomics || !available.independentBlend || !available.geometryShader)
         throw Error(std::string(ctx.properties.deviceName) +
-                    " lacks fragmentStoresAndAtomics or independentBlend");
+                    " lacks fragmentStoresAndAtomics, independentBlend or geometryShader");
+    // Every desktop driver and lavapipe offer all three.
     features.features.fragmentStoresAndAtomics = VK_TRUE;
     features.features.independentBlend = VK_TRUE;
+    features.features.geometryShader = VK_TRUE;
     ctx.pipelineStatistics = available.pipelineStatisticsQuery == VK_TRUE;
     // Optional: anisotropic filtering, one variant of the bench's texture-filtering axis.
     features.features.samplerAnisotropy = available.samplerAnisotropy;
@@ -302,7 +305,8 @@ void chooseFeatures(Context& ctx, DeviceFeatures& chosen) {
                         "synchronization2",
                         "extendedDynamicState (cull mode)",
                         "fragmentStoresAndAtomics",
-                        "independentBlend"};
+                        "independentBlend",
+                        "geometryShader (gl_PrimitiveID in the fragment stage)"};
     if (ctx.pipelineStatistics) ctx.featuresUsed.push_back("pipelineStatisticsQuery");
     if (ctx.shaderFloat16) ctx.featuresUsed.push_back("shaderFloat16");
     if (ctx.shaderFloat64) ctx.featuresUsed.push_back("shaderFloat64");

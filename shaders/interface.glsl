@@ -9,6 +9,12 @@ layout(push_constant) uniform MaterialBlock { MaterialPush material; };
 // Per draw: [count, light index...] of the lights that can reach it; the others contribute exactly zero.
 layout(std430, set = 0, binding = PL_BINDING_LIGHT_LISTS) readonly buffer LightListBlock { uint lightList[]; };
 // The last check on every frame, on the GPU: the viewer warns when a frame had non-finite colors.
+// Each triangle's geometric normal (scene order), the fallback where a normal vanishes: a triangle's own
+// datum, so indexed vertices shared among triangles need not carry it.
+layout(std430, set = 0, binding = PL_BINDING_FACE_NORMALS) readonly buffer FaceNormalBlock { float faceNormalData[]; };
+vec3 faceNormal(uint triangle) {
+    return vec3(faceNormalData[3u * triangle], faceNormalData[3u * triangle + 1u], faceNormalData[3u * triangle + 2u]);
+}
 #ifdef PL_VERTEX_STAGE
 layout(std430, set = 0, binding = PL_BINDING_DIAGNOSTICS) readonly buffer DiagnosticsBlock { DiagnosticsData diagnostics; };
 #else
@@ -58,10 +64,6 @@ layout(location = 0) PL_INTERP PL_VARYING vec3 vPosition; // world position rela
 layout(location = 1) PL_INTERP PL_VARYING vec3 vNormal;   // world normal, renormalized per fragment
 layout(location = 2) PL_INTERP PL_VARYING vec3 vColor;    // COLOR_0
 #endif
-// Per triangle, so valid only where the renderer draws de-indexed triangles: analysis frames, and display frames
-// whose normals can vanish (drawsSharedVertices in engine/renderer.cpp; shaders reloaded with F5 always are).
-layout(location = 3) flat PL_VARYING vec3 vFaceNormal; // geometric normal, the fallback for a vanishing normal
-layout(location = 4) flat PL_VARYING uint vTriangle;   // triangle index, written to the id attachment
 layout(location = 6) PL_INTERP PL_VARYING vec2 vTexCoord; // the material's texture coordinates
 #if !PL_VERTEX_LIGHTING
 layout(location = 9) PL_INTERP PL_VARYING vec4 vTangent; // the file's TANGENT (w: bitangent sign); 0: none

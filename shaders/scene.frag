@@ -6,6 +6,10 @@
 layout(location = 0) out vec4 outColor;
 layout(location = 1) out uint outId; // triangle + 1; 0 is the background
 
+// The scene's index of this fragment's triangle: gl_PrimitiveID counts the draw's triangles from 0, indexed or
+// not, and the draw says where its first one is.
+uint triangle() { return uint(material.draw.x) + uint(gl_PrimitiveID); }
+
 // The normal map's normal (docs/scenes.md, "Textures"): tangent space from the screen-space derivatives of the
 // position and the texture coordinates, T = dP/du projected off N and B = N x T, as glTF's sample viewer derives
 // it; the texel's xy scaled by the material's normalTexture.scale. Unchanged where the coordinates do not vary.
@@ -73,7 +77,7 @@ void main() {
     // they can, or any scene under MSAA), fall back to the face normal.
     vec3 normal = PL_RECEIVE(vNormal);
     float len = length(normal);
-    vec3 N = effect(PL_EFFECT_NORMAL_FALLBACK) && len < 1e-6 ? vFaceNormal : normal * (1.0 / len);
+    vec3 N = effect(PL_EFFECT_NORMAL_FALLBACK) && len < 1e-6 ? faceNormal(triangle()) : normal * (1.0 / len);
     // Only double-sided materials reach here: single-sided back faces are culled.
     if (effect(PL_EFFECT_DOUBLE_SIDED) && !gl_FrontFacing) N = -N;
     if (effect(PL_EFFECT_NORMAL_MAP) && material.maps.z > 0.0) N = mappedNormal(N, normalMap, PL_RECEIVE(vTangent));
@@ -86,5 +90,5 @@ void main() {
     // Blended materials (drawn by the blend pipeline) carry their alpha; everything else is opaque.
     float coverage = (material.flags.x & PL_MATERIAL_BLEND) != 0 ? alpha : 1.0;
     outColor = vec4(color * frame.camera.w, coverage); // w: the viewer's exposure; exactly 1 otherwise
-    if (PL_WRITE_IDS) outId = vTriangle + 1u;
+    if (PL_WRITE_IDS) outId = triangle() + 1u;
 }

@@ -11,18 +11,17 @@ layout(location = PL_ATTRIBUTE_NORMAL) in vec3 inNormal;
 layout(location = PL_ATTRIBUTE_COLOR) in vec3 inColor;
 layout(location = PL_ATTRIBUTE_TEXCOORD) in vec2 inTexCoord;
 layout(location = PL_ATTRIBUTE_TANGENT) in vec4 inTangent;
-layout(location = PL_ATTRIBUTE_FACE_NORMAL) in vec3 inFaceNormal;
 
 void main() {
     gl_Position = frame.viewProj * vec4(inPosition, 1.0);
 #if PL_NOPERSPECTIVE_BY_SMOOTH
     vClipW = gl_Position.w;
 #endif
-    vFaceNormal = inFaceNormal;
-    vTriangle = uint(gl_VertexIndex) / 3u; // triangles are de-indexed: vertices 3t..3t+2
     vTexCoord = PL_SEND(inTexCoord);
 #if PL_VERTEX_LIGHTING
-    vec3 N = length(inNormal) < 1e-6 ? inFaceNormal : normalize(inNormal);
+    // A vertex normal vanishes only in scenes the renderer draws de-indexed (engine/renderer.cpp), where vertex
+    // 3t + k is corner k of triangle t.
+    vec3 N = length(inNormal) < 1e-6 ? faceNormal(uint(gl_VertexIndex) / 3u) : normalize(inNormal);
     vec3 ambient, lit, specular;
     shadeParts(inPosition, N, inColor, ambient, lit, specular);
     vAmbient = PL_SEND(ambient);

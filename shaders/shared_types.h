@@ -14,11 +14,10 @@ using mat4 = glm::mat4;
 
 #define PL_MAX_LIGHTS 256
 
-// Vertex input locations (one interleaved binding; engine/vertex_format.h describes the Vertex that feeds it).
+// Vertex input locations (engine/vertex_format.h describes the vertex streams that feed them).
 #define PL_ATTRIBUTE_POSITION 0
 #define PL_ATTRIBUTE_NORMAL 1
 #define PL_ATTRIBUTE_COLOR 2
-#define PL_ATTRIBUTE_FACE_NORMAL 3
 #define PL_ATTRIBUTE_TEXCOORD 4
 #define PL_ATTRIBUTE_TANGENT 5
 
@@ -29,6 +28,7 @@ using mat4 = glm::mat4;
 #define PL_BINDING_LIGHTS 1      // uniform LightBlock
 #define PL_BINDING_LIGHT_LISTS 2 // storage LightListBlock
 #define PL_BINDING_DIAGNOSTICS 3 // storage DiagnosticsBlock: what the last check on a frame counts
+#define PL_BINDING_FACE_NORMALS 4 // storage FaceNormalBlock: three floats per triangle
 
 // Descriptor set 1, one per material: its textures (a 1x1 white texture where it has none), bound per draw.
 // (An array indexed by the draw would need shaderSampledImageArrayDynamicIndexing, which lavapipe lacks.)
@@ -106,6 +106,7 @@ struct MaterialPush {
     ivec4 flags;    // x: PL_MATERIAL_* bits, y: where this draw's light list starts in LightListBlock,
                     // z: base color texture, w: emissive texture (the scene's index, -1: none; set 1 binds it)
     vec4 maps;      // x: occlusion strength (0: no occlusion map), y: normal scale, z: 1 with a normal map
+    ivec4 draw;     // x: the draw's first triangle, from which gl_PrimitiveID counts; yzw: 0
 };
 
 #ifdef __cplusplus

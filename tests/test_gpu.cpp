@@ -86,7 +86,7 @@ TEST_F(GpuRender, TriangleIdsAreGlobalAcrossDraws) {
     uint32_t maxId = 0;
     for (uint32_t id : f.ids)
         maxId = std::max(maxId, id);
-    EXPECT_GT(maxId, scene.draws[3].firstVertex / 3)
+    EXPECT_GT(maxId, scene.draws[3].firstIndex / 3)
         << "the floor (last draw) must carry its global triangle ids";
     EXPECT_LE(maxId, scene.triangleCount());
 }

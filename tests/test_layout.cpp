@@ -71,7 +71,8 @@ TEST(Layout, DescriptorBindingsMatchTheShadersByReflection) {
     const std::map<std::string, uint32_t> blocks = {{"FrameBlock", PL_BINDING_FRAME},
                                                     {"LightBlock", PL_BINDING_LIGHTS},
                                                     {"LightListBlock", PL_BINDING_LIGHT_LISTS},
-                                                    {"DiagnosticsBlock", PL_BINDING_DIAGNOSTICS}};
+                                                    {"DiagnosticsBlock", PL_BINDING_DIAGNOSTICS},
+                                                    {"FaceNormalBlock", PL_BINDING_FACE_NORMALS}};
     const std::map<std::string, uint32_t> samplers = {{"baseColorTexture", PL_BINDING_BASE_COLOR_TEXTURE},
                                                       {"emissiveTexture", PL_BINDING_EMISSIVE_TEXTURE},
                                                       {"occlusionTexture", PL_BINDING_OCCLUSION_TEXTURE},

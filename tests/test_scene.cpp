@@ -57,7 +57,8 @@ TEST(Scene, Lab08IsTheLabScene) {
         }
     // Sphere vertices lie on the sphere of radius 0.5 around (0, 1, 0), normals point outward.
     const Draw& sphere = s.draws[0];
-    for (uint32_t v = sphere.firstVertex; v < sphere.firstVertex + sphere.vertexCount; v += 97) {
+    for (uint32_t c = sphere.firstIndex; c < sphere.firstIndex + sphere.indexCount; c += 97) {
+        const uint32_t v = s.indices[c];
         EXPECT_NEAR(glm::distance(s.positions[v], glm::dvec3(0, 1, 0)), 0.5, 1e-6);
         EXPECT_NEAR(glm::dot(s.normals[v], glm::normalize(s.positions[v] - glm::dvec3(0, 1, 0))), 1.0, 1e-6);
     }
@@ -106,7 +107,7 @@ TEST(Scene, NormalsUseTheInverseTransposeUnderNonUniformAndMirroringScale) {
         }
         // Mirroring flips the winding, so the front face still faces along the normal.
         EXPECT_NEAR(glm::dot(face, expected), 1.0, 1e-6);
-        EXPECT_EQ(s.positions[0], scale * glm::dvec3(1, 0, 0)); // the provoking vertex stays first
+        EXPECT_EQ(s.positions[s.indices[0]], scale * glm::dvec3(1, 0, 0)); // the provoking vertex stays first
     }
 }
 

@@ -48,6 +48,7 @@ void addTriangle(Scene& s, dvec3 a, dvec3 b, dvec3 c, const glm::dmat4& world, b
     s.faceNormals.push_back(face);
     dvec3 local[3] = {a, b, c};
     for (int k = 0; k < 3; ++k) {
+        s.indices.push_back(uint32_t(s.positions.size()));
         s.positions.push_back(p[k]);
         // Smooth normals bent away from the face, as a curved mesh's are, through the inverse transpose.
         dvec3 n = smoothNormals
@@ -91,10 +92,10 @@ Scene randomScene(uint64_t seed) {
             addTriangle(s, a, b, c, world, smooth);
             addTriangle(s, c, b, d, world, smooth);
         }
-    floor.vertexCount = uint32_t(s.positions.size());
+    floor.indexCount = uint32_t(s.indices.size());
     s.draws.push_back(floor);
     // Slivers and sub-pixel triangles standing on the floor.
-    Draw extras{1, uint32_t(s.positions.size()), 0};
+    Draw extras{1, uint32_t(s.indices.size()), 0};
     for (int t = 0; t < 3; ++t) {
         dvec3 base(r.uniform(-1, 1), r.uniform(0, 0.5), r.uniform(-1, 1));
         double size = r.pick({1e-3, r.uniform(0.05, 0.5)});
@@ -102,8 +103,8 @@ Scene randomScene(uint64_t seed) {
         addTriangle(s, base, base + dvec3(size, thin * size, 0), base + dvec3(0, size, thin * size), world,
                     false);
     }
-    extras.vertexCount = uint32_t(s.positions.size()) - extras.firstVertex;
-    if (extras.vertexCount) s.draws.push_back(extras);
+    extras.indexCount = uint32_t(s.indices.size()) - extras.firstIndex;
+    if (extras.indexCount) s.draws.push_back(extras);
 
     // Lights near, on and in the floor, from a few to many.
     int count = r.pick({1, 2, 3, 40});
@@ -112,7 +113,9 @@ Scene randomScene(uint64_t seed) {
         l.name = "random " + std::to_string(i);
         l.type = r.pick({LightType::Point, LightType::Spot, LightType::Directional});
         const size_t tri = std::uniform_int_distribution<size_t>(0, s.faceNormals.size() - 1)(r.engine);
-        dvec3 onSurface = (s.positions[3 * tri] + s.positions[3 * tri + 1] + s.positions[3 * tri + 2]) / 3.0;
+        dvec3 onSurface = (s.positions[s.indices[3 * tri]] + s.positions[s.indices[3 * tri + 1]] +
+                           s.positions[s.indices[3 * tri + 2]]) /
+                          3.0;
         double height = r.pick({0.0, 1e-6, 1e-3, 0.1, 1.0}) * scale;
         l.position =
             onSurface + s.faceNormals[tri] * height + (r.chance(0.3) ? r.direction() * scale : dvec3(0));

@@ -68,6 +68,7 @@ TEST(Effects, AttenuationOneZeroZeroNeedsNoAttenuationAndDirectionalNeedsNone) {
 TEST(Effects, FaceNormalFallbackOnlyWhereAnInterpolatedNormalCanVanish) {
     Scene s;
     s.positions = {glm::dvec3(0), glm::dvec3(1, 0, 0), glm::dvec3(0, 1, 0)};
+    s.indices = {0, 1, 2};
     s.colors.assign(3, glm::dvec3(1));
     auto fallback = [&](glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {
         s.normals = {a, b, c};
@@ -177,43 +178,29 @@ TEST_P(SpecializedEqualsUber, BitForBit) {
         0);
 }
 
-// Display frames (RGBA8, the viewer and the bench's timing) draw indexed vertices shared between triangles;
-// analysis frames draw them de-indexed. The same vertices in, the same pixels out.
+// The renderer draws the scene's vertices shared among triangles, through its index buffer, except where a
+// vertex normal vanishes. The same scene drawn de-indexed gives the same pixels and the same triangle ids.
 using DisplayCase = std::tuple<std::string, Interp, Lighting>;
 class SharedVertices : public test::Gpu, public ::testing::WithParamInterface<DisplayCase> {
   protected:
     struct Drawn {
-        std::vector<uint8_t> rgba;
-        bool shared = false;                           // the frame drew the indexed copy
-        VkDeviceSize sharedBytes = 0, cornerBytes = 0; // the sizes of the two vertex buffers
+        GpuFrame frame;
+        bool indexed = false;     // drawn through an index buffer
+        VkDeviceSize vertexBytes; // the size of binding 0's buffer
     };
-    Drawn displayFrame(const Scene& scene, const FrameSettings& settings, bool indexed) {
+    Drawn draw(const Scene& scene, const FrameSettings& settings, bool deindexed) {
         Renderer r;
         RendererOptions ro;
         ro.pipelineCachePath = "-";
-        ro.indexedDisplay = indexed;
+        ro.deindexed = deindexed;
         createRenderer(r, ctx, scene, ro);
-        FrameSettings display = settings;
-        display.display = true;
-        Effects effects = effectsOf(r, scene);
-        updateUniforms(r, scene, effects, scene.camera, display);
-        VkPipeline pipeline = pipelineFor(r, pipelineKey(display, effects, display.variant.interp));
-        RenderTargets t = createTargets(ctx, display);
-        submitOnce(ctx, [&](VkCommandBuffer cmd) {
-            recordScene(r, cmd, t, display, pipeline);
-            recordReadback(cmd, t, false);
-        });
-        const auto* bytes = static_cast<const uint8_t*>(t.readback.mapped);
-        Drawn out{std::vector<uint8_t>(bytes, bytes + size_t(settings.width) * settings.height * 4),
-                  drawsSharedVertices(r, display) && r.indices.buffer != VK_NULL_HANDLE,
-                  r.sharedVertices.size, r.vertices.size};
-        destroyTargets(ctx, t);
+        Drawn out{renderFrame(r, scene, settings), !r.deindexed, r.vertices.size};
         destroyRenderer(r);
         return out;
     }
 };
 
-TEST_P(SharedVertices, DrawTheSamePixelsAsDeIndexedOnes) {
+TEST_P(SharedVertices, DrawTheSamePixelsAndIdsAsDeIndexedOnes) {
     auto [sceneName, interp, lighting] = GetParam();
     Scene scene = loadScene(test::sourcePath("scenes/" + sceneName + ".gltf"));
     FrameSettings settings;
@@ -221,21 +208,25 @@ TEST_P(SharedVertices, DrawTheSamePixelsAsDeIndexedOnes) {
     settings.height = 96;
     settings.variant.interp = interp;
     settings.variant.lighting = lighting;
-    settings.background = glm::dvec3(0.0, 0.5, 1.0); // so that even a scene lit black shows its coverage
-    Drawn indexed = displayFrame(scene, settings, true);
-    Drawn deIndexed = displayFrame(scene, settings, false);
-    // Only scenes whose normals can vanish keep the de-indexed triangles, for their face normals.
-    const bool faceNormals = (geometryEffects(scene) & PL_EFFECT_NORMAL_FALLBACK) != 0;
-    EXPECT_EQ(indexed.shared, !faceNormals);
-    EXPECT_FALSE(deIndexed.shared);
-    if (indexed.shared && scene.triangleCount() > 1) { // a lone triangle has nothing to share
-        EXPECT_LT(indexed.sharedBytes, indexed.cornerBytes) << "no vertex is shared";
+    Drawn indexed = draw(scene, settings, false);
+    Drawn deIndexed = draw(scene, settings, true);
+    const bool vanishing = std::any_of(scene.normals.begin(), scene.normals.end(),
+                                       [](const glm::dvec3& n) { return glm::length(n) < 1e-5; });
+    EXPECT_EQ(indexed.indexed, !vanishing);
+    EXPECT_FALSE(deIndexed.indexed);
+    if (indexed.indexed && scene.triangleCount() > 1) { // a lone triangle has nothing to share
+        EXPECT_LT(indexed.vertexBytes, deIndexed.vertexBytes) << "no vertex is shared";
     }
     size_t covered = 0;
-    for (size_t i = 0; i < deIndexed.rgba.size(); i += 4)
-        covered += deIndexed.rgba[i] != 0 || deIndexed.rgba[i + 1] != 128 || deIndexed.rgba[i + 2] != 255;
+    for (uint32_t id : deIndexed.frame.ids)
+        covered += id != kBackgroundId;
     EXPECT_GT(covered, 0u) << "a frame of background proves nothing";
-    EXPECT_TRUE(indexed.rgba == deIndexed.rgba);
+    EXPECT_TRUE(indexed.frame.ids == deIndexed.frame.ids);
+    // Compared as bits: lavapipe's noperspective NaN (docs/interpolation.md) must be the same NaN in both.
+    ASSERT_EQ(indexed.frame.color.rgb.size(), deIndexed.frame.color.rgb.size());
+    EXPECT_EQ(std::memcmp(indexed.frame.color.rgb.data(), deIndexed.frame.color.rgb.data(),
+                          indexed.frame.color.rgb.size() * 4),
+              0);
 }
 
 std::string displayCaseName(const ::testing::TestParamInfo<DisplayCase>& info) {

@@ -113,10 +113,11 @@ Material unlitWhite() {
 void addTriangle(Scene& s, const dvec3 (&p)[3], const dvec3 (&color)[3], uint32_t material = 0) {
     Draw d;
     d.material = material;
-    d.firstVertex = uint32_t(s.positions.size());
-    d.vertexCount = 3;
+    d.firstIndex = uint32_t(s.indices.size());
+    d.indexCount = 3;
     dvec3 face = glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0]));
     for (int k = 0; k < 3; ++k) {
+        s.indices.push_back(uint32_t(s.positions.size()));
         s.positions.push_back(p[k]);
         s.normals.push_back(face);
         s.colors.push_back(color[k]);
@@ -163,10 +164,10 @@ TEST_F(Variants, FlatIsConstantPerTriangleAndEqualsTheProvokingVertex) {
         // ...and that color is the formula at the provoking vertex (position, normal and color of vertex 3t).
         for (const auto& [id, c] : first) {
             uint32_t t = id - 1;
-            size_t v = 3 * size_t(t);
+            size_t v = scene.indices[3 * size_t(t)];
             uint32_t drawIndex = 0;
             for (uint32_t d = 0; d < scene.draws.size(); ++d)
-                if (v >= scene.draws[d].firstVertex) drawIndex = d;
+                if (3 * size_t(t) >= scene.draws[d].firstIndex) drawIndex = d;
             const Material& m = scene.materials[scene.draws[drawIndex].material];
             dvec3 expected = shadeReference(
                 scene, m, {scene.positions[v], scene.normals[v], scene.camera.position, scene.color(v)},
@@ -256,7 +257,7 @@ TEST_F(Variants, GouraudLosesTheHighlightBetweenVerticesOfACoarseSphere) {
         return dvec3(std::sin(th) * std::cos(ph), std::cos(th), -std::sin(th) * std::sin(ph));
     };
     Draw d;
-    d.firstVertex = 0;
+    d.firstIndex = 0;
     for (int ring = 0; ring < rings; ++ring)
         for (int seg = 0; seg < segments; ++seg) {
             dvec3 a = at(ring, seg), b = at(ring + 1, seg), c = at(ring, seg + 1), e = at(ring + 1, seg + 1);
@@ -264,6 +265,7 @@ TEST_F(Variants, GouraudLosesTheHighlightBetweenVerticesOfACoarseSphere) {
                 dvec3 face = glm::cross(tri[1] - tri[0], tri[2] - tri[0]);
                 if (glm::length(face) < 1e-12) continue;
                 for (const dvec3& p : tri) {
+                    scene.indices.push_back(uint32_t(scene.positions.size()));
                     scene.positions.push_back(p);
                     scene.normals.push_back(p);
                     scene.colors.push_back(dvec3(1));
@@ -271,7 +273,7 @@ TEST_F(Variants, GouraudLosesTheHighlightBetweenVerticesOfACoarseSphere) {
                 scene.faceNormals.push_back(glm::normalize(face));
             }
         }
-    d.vertexCount = uint32_t(scene.positions.size());
+    d.indexCount = uint32_t(scene.indices.size());
     scene.draws = {d};
     // A directional light from the camera's side, aimed so the mirror point falls inside a face, not on a
     // vertex.
