@@ -205,6 +205,7 @@ Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& 
     key.specialized = !settings.uber;
     key.samples = settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
     key.display = settings.display;
+    key.primitiveId = !settings.display || (switchesFor(effects, settings) & PL_EFFECT_NORMAL_FALLBACK) != 0;
     if (key.specialized) {
         key.switches = switchesFor(effects, settings);
         key.lightCount = effects.lightCount;
@@ -272,8 +273,12 @@ bool noperspectiveBySmooth(const Context& ctx, NoPerspectivePath path) {
 }
 
 ShaderKey shaderKey(const Renderer& r, const Renderer::PipelineKey& key, ShaderStage stage) {
-    return {stage, key.interp, key.lighting, key.precision,
-            key.interp == Interp::NoPerspective && r.noperspectiveBySmooth};
+    return {stage,
+            key.interp,
+            key.lighting,
+            key.precision,
+            key.interp == Interp::NoPerspective && r.noperspectiveBySmooth,
+            stage == ShaderStage::Vertex || key.primitiveId};
 }
 
 VkPipeline pipelineFor(Renderer& r, const Renderer::PipelineKey& key) {

@@ -75,6 +75,7 @@ struct Renderer {
         Specular specular = Specular::Blinn; // specialized pipelines only; the uber one reads the frame block
         VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
         bool display = false;
+        bool primitiveId = true; // ShaderKey::primitiveId
         bool blend = false;
         auto operator<=>(const PipelineKey&) const = default;
     };

@@ -16,6 +16,10 @@ struct ShaderKey {
     Precision precision = Precision::Float32;
     // With interp NoPerspective: carried by smooth as q*w and w (NoPerspectivePath::SmoothOverW).
     bool noperspectiveBySmooth = false;
+    // Fragment stage: names its triangle by gl_PrimitiveID, for the id target and the face-normal fallback.
+    // Off for display frames that need neither: lavapipe assembles the primitives on the CPU for a fragment
+    // shader that reads gl_PrimitiveID, which made a 1M-triangle frame 1.7x as long (docs/architecture.md).
+    bool primitiveId = true;
 };
 
 std::string shaderModuleName(const ShaderKey& key); // e.g. "scene.frag.smooth.fragment"

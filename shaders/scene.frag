@@ -7,8 +7,13 @@ layout(location = 0) out vec4 outColor;
 layout(location = 1) out uint outId; // triangle + 1; 0 is the background
 
 // The scene's index of this fragment's triangle: gl_PrimitiveID counts the draw's triangles from 0, indexed or
-// not, and the draw says where its first one is.
+// not, and the draw says where its first one is. Display frames that neither write ids nor may fall back to
+// the face normal never ask, and their variant leaves gl_PrimitiveID out (ShaderKey::primitiveId).
+#if PL_PRIMITIVE_ID
 uint triangle() { return uint(material.draw.x) + uint(gl_PrimitiveID); }
+#else
+uint triangle() { return 0u; }
+#endif
 
 // The normal map's normal (docs/scenes.md, "Textures"): tangent space from the screen-space derivatives of the
 // position and the texture coordinates, T = dP/du projected off N and B = N x T, as glTF's sample viewer derives

@@ -7,6 +7,7 @@
 
 #include "../shaders/shared_types.h"
 
+#include <array>
 #include <cstring>
 #include <tuple>
 
@@ -180,13 +181,13 @@ TEST_P(SpecializedEqualsUber, BitForBit) {
 
 // The renderer draws the scene's vertices shared among triangles, through its index buffer, except where a
 // vertex normal vanishes. The same scene drawn de-indexed gives the same pixels and the same triangle ids.
-using DisplayCase = std::tuple<std::string, Interp, Lighting>;
-class SharedVertices : public test::Gpu, public ::testing::WithParamInterface<DisplayCase> {
+class IndexedFrames : public test::Gpu {
   protected:
     struct Drawn {
         GpuFrame frame;
-        bool indexed = false;     // drawn through an index buffer
-        VkDeviceSize vertexBytes; // the size of binding 0's buffer
+        std::vector<uint8_t> display; // RGBA8
+        bool indexed = false;         // drawn through an index buffer
+        VkDeviceSize vertexBytes;     // the size of binding 0's buffer
     };
     Drawn draw(const Scene& scene, const FrameSettings& settings, bool deindexed) {
         Renderer r;
@@ -194,11 +195,33 @@ class SharedVertices : public test::Gpu, public ::testing::WithParamInterface<Di
         ro.pipelineCachePath = "-";
         ro.deindexed = deindexed;
         createRenderer(r, ctx, scene, ro);
-        Drawn out{renderFrame(r, scene, settings), !r.deindexed, r.vertices.size};
+        Drawn out{renderFrame(r, scene, settings), displayFrame(r, scene, settings), !r.deindexed,
+                  r.vertices.size};
         destroyRenderer(r);
         return out;
     }
+    // The same frame as the viewer draws it: RGBA8, no ids, the variant without gl_PrimitiveID where the
+    // scene cannot fall back to the face normal.
+    std::vector<uint8_t> displayFrame(Renderer& r, const Scene& scene, const FrameSettings& settings) {
+        FrameSettings display = settings;
+        display.display = true;
+        Effects effects = effectsOf(r, scene);
+        updateUniforms(r, scene, effects, scene.camera, display);
+        VkPipeline pipeline = pipelineFor(r, pipelineKey(display, effects, display.variant.interp));
+        RenderTargets t = createTargets(ctx, display);
+        submitOnce(ctx, [&](VkCommandBuffer cmd) {
+            recordScene(r, cmd, t, display, pipeline);
+            recordReadback(cmd, t, false);
+        });
+        const auto* bytes = static_cast<const uint8_t*>(t.readback.mapped);
+        std::vector<uint8_t> rgba(bytes, bytes + size_t(settings.width) * settings.height * 4);
+        destroyTargets(ctx, t);
+        return rgba;
+    }
 };
+
+using DisplayCase = std::tuple<std::string, Interp, Lighting>;
+class SharedVertices : public IndexedFrames, public ::testing::WithParamInterface<DisplayCase> {};
 
 TEST_P(SharedVertices, DrawTheSamePixelsAndIdsAsDeIndexedOnes) {
     auto [sceneName, interp, lighting] = GetParam();
@@ -227,6 +250,61 @@ TEST_P(SharedVertices, DrawTheSamePixelsAndIdsAsDeIndexedOnes) {
     EXPECT_EQ(std::memcmp(indexed.frame.color.rgb.data(), deIndexed.frame.color.rgb.data(),
                           indexed.frame.color.rgb.size() * 4),
               0);
+    // Display frames, indexed or not, are the same bytes; and they are the analysis frame's colors to the
+    // RGBA8 step, with the same coverage.
+    EXPECT_TRUE(indexed.display == deIndexed.display);
+    size_t far = 0;
+    for (size_t i = 0; i < indexed.frame.ids.size(); ++i)
+        for (int k = 0; k < 3; ++k) {
+            const float analysis = indexed.frame.color.rgb[3 * i + size_t(k)];
+            const float expected = std::isfinite(analysis) ? std::clamp(analysis, 0.0f, 1.0f) * 255.0f
+                                   : indexed.frame.ids[i] == kBackgroundId ? 0.0f
+                                                                           : -1.0f;
+            if (expected >= 0 && std::abs(float(indexed.display[4 * i + size_t(k)]) - expected) > 1.0f) ++far;
+        }
+    EXPECT_EQ(far, 0u) << "display channels more than one step from the analysis frame";
+}
+
+// A display frame of a scene that may fall back to the face normal reads its triangle's, not the first
+// triangle's: the flat variant takes the provoking vertex's normal, zero here, for the whole second triangle.
+TEST_F(IndexedFrames, DisplayFramesFallBackToTheirOwnTrianglesFaceNormal) {
+    Scene scene;
+    Material m;
+    m.diffuse = glm::dvec3(0.8);
+    m.ambient = glm::dvec3(0.0);
+    m.specular = glm::dvec3(0.0);
+    scene.materials = {m};
+    const glm::dvec3 toCamera(0, 0, 1), tilted = glm::normalize(glm::dvec3(0, 1, 1));
+    auto add = [&](const std::array<glm::dvec3, 3>& p, const std::array<glm::dvec3, 3>& n) {
+        Draw d{0, uint32_t(scene.indices.size()), 3};
+        for (int k = 0; k < 3; ++k) {
+            scene.indices.push_back(uint32_t(scene.positions.size()));
+            scene.positions.push_back(p[size_t(k)]);
+            scene.normals.push_back(n[size_t(k)]);
+        }
+        scene.faceNormals.push_back(glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0])));
+        scene.draws.push_back(d);
+    };
+    // Triangle 0 faces up and away, tilted 45 degrees; triangle 1 faces the camera, its provoking normal
+    // zero.
+    add({glm::dvec3(-1, -0.9, 0), glm::dvec3(-0.2, -0.9, 0), glm::dvec3(-0.6, -0.5, -0.4)},
+        {tilted, tilted, tilted});
+    add({glm::dvec3(-0.5, -0.5, 0), glm::dvec3(0.5, -0.5, 0), glm::dvec3(0, 0.5, 0)},
+        {glm::dvec3(0), toCamera, toCamera});
+    Light l;
+    l.type = LightType::Directional;
+    l.direction = glm::dvec3(0, 0, -1);
+    scene.lights = {l};
+    scene.camera.position = glm::dvec3(0, 0, 3);
+    scene.camera.yfov = 1.0;
+    FrameSettings settings;
+    settings.width = settings.height = 64;
+    settings.variant.interp = Interp::Flat;
+    Drawn drawn = draw(scene, settings, false);
+    const size_t center = size_t(settings.height / 2) * settings.width + settings.width / 2;
+    ASSERT_EQ(drawn.frame.ids[center], 2u) << "the second triangle covers the center";
+    EXPECT_NEAR(drawn.frame.color.rgb[3 * center], 0.8, 1e-5) << "N.L = 1 with its own face normal";
+    EXPECT_NEAR(drawn.display[4 * center], 0.8 * 255, 1.0);
 }
 
 std::string displayCaseName(const ::testing::TestParamInfo<DisplayCase>& info) {
