@@ -92,7 +92,9 @@ struct Viewer {
     // wait for the slot's fence, the acquire, recording and submitting (cpuMs), and the present call.
     struct Breakdown {
         double scene = 0, blit = 0, overlay = 0, wait = 0, acquire = 0, present = 0;
+        double frame = 0; // from the start of the previous frame to this one's: what the eye sees
     } times;
+    std::chrono::steady_clock::time_point frameStart = std::chrono::steady_clock::now();
     double lastCursorX = 0, lastCursorY = 0;
 };
 
@@ -505,9 +507,10 @@ void drawOverlay(Viewer& v) {
         ImGui::Begin("phonglab", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
         ImGui::Text("%s", v.ctx.properties.deviceName);
         ImGui::Text("CPU %.2f ms  GPU %.2f ms  %.1f fps", v.cpuMs, v.gpuMs, v.fps);
-        ImGui::Text("GPU scene %.2f blit %.2f overlay %.2f | CPU wait %.2f acquire %.2f present %.2f ms",
+        ImGui::Text("GPU scene %.2f blit %.2f overlay %.2f | CPU wait %.2f acquire %.2f present %.2f | "
+                    "frame %.2f ms",
                     v.times.scene, v.times.blit, v.times.overlay, v.times.wait, v.times.acquire,
-                    v.times.present);
+                    v.times.present, v.times.frame);
         ImGui::Text("interp %s%s | lighting %s | specular %s | %s pipeline", name(v.variant.interp),
                     v.compare ? " (compare)" : "", name(v.variant.lighting), name(v.variant.specular),
                     v.options.uber ? "uber" : "specialized");
@@ -733,14 +736,16 @@ void recordFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan
     imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0,
                  VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
-    VkClearColorValue black{};
-    VkImageSubresourceRange all{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    vkCmdClearColorImage(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &black, 1,
-                         &all); // the odd leftover column
-    memoryBarrier(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                  VK_PIPELINE_STAGE_2_TRANSFER_BIT,
-                  VK_ACCESS_2_TRANSFER_WRITE_BIT); // the clear before the blits over it
     const VkExtent2D panel = plan.panel;
+    if (plan.panels * panel.width < v.swapchain.extent.width) {
+        // Compare mode's panels leave the odd column or two at the right: cleared, then blitted over (a
+        // clear of the whole image costs lavapipe about a millisecond at 1280x720, so only then).
+        VkClearColorValue black{};
+        VkImageSubresourceRange all{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+        vkCmdClearColorImage(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &black, 1, &all);
+        memoryBarrier(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    }
     for (uint32_t p = 0; p < plan.panels; ++p) {
         VkImageBlit blit{};
         blit.srcSubresource = blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
@@ -771,7 +776,7 @@ void recordFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan
 VkResult submitAndPresent(Viewer& v, FrameSlot& slot, uint32_t imageIndex) {
     VkSemaphore finished = v.swapchain.renderFinished[imageIndex];
     VkPipelineStageFlags waitStage =
-        VK_PIPELINE_STAGE_TRANSFER_BIT; // the first write to the image is the clear
+        VK_PIPELINE_STAGE_TRANSFER_BIT; // the first write to the image is a transfer: a blit or a clear
     VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
     submit.waitSemaphoreCount = 1;
     submit.pWaitSemaphores = &slot.imageAvailable;
@@ -800,6 +805,8 @@ VkResult submitAndPresent(Viewer& v, FrameSlot& slot, uint32_t imageIndex) {
 bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     FrameSlot& slot = v.slots[slotIndex];
     auto waitStart = Clock::now();
+    v.times.frame = std::chrono::duration<double, std::milli>(waitStart - v.frameStart).count();
+    v.frameStart = waitStart;
     PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.commands.fence, VK_TRUE, UINT64_MAX));
     v.times.wait = msSince(waitStart);
     auto cpuStart = Clock::now();
@@ -994,7 +1001,7 @@ int runViewer(const ViewerOptions& options) {
                 part(&Viewer::Breakdown::scene), part(&Viewer::Breakdown::blit),
                 part(&Viewer::Breakdown::overlay), part(&Viewer::Breakdown::wait),
                 part(&Viewer::Breakdown::acquire), median(cpuTimes), part(&Viewer::Breakdown::present),
-                1000.0 * seconds / frames);
+                part(&Viewer::Breakdown::frame));
         }
     } catch (...) {
         destroyViewer(v);
