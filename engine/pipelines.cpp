@@ -239,7 +239,7 @@ VkPipeline buildPipeline(Renderer& r, const std::vector<uint32_t>& vs, const std
         blend[1].colorWriteMask = 0;
     }
     const size_t attachments = key.display ? 1 : 2;
-    const VkFormat colorFormats[2] = {key.display ? kDisplayFormat : kColorFormat, kIdFormat};
+    const VkFormat colorFormats[2] = {key.display ? key.displayFormat : kColorFormat, kIdFormat};
     const VkDynamicState dynamicStates[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
                                             VK_DYNAMIC_STATE_CULL_MODE,
                                             VK_DYNAMIC_STATE_VERTEX_INPUT_BINDING_STRIDE};

@@ -504,7 +504,7 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
 
 void endScenePass(VkCommandBuffer cmd, const RenderTargets& t) {
     vkCmdEndRendering(cmd);
-    for (VkImage image : {t.color.image, t.ids.image})
+    for (VkImage image : {t.onSwapchain ? VK_NULL_HANDLE : t.color.image, t.ids.image})
         if (image)
             imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                          VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,

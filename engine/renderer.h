@@ -47,6 +47,9 @@ struct RenderTargets {
     Texture colorMS, idsMS;
     VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
     bool display = false;
+    // The color image is a swapchain's (the viewer draws on it directly): it is left a color attachment for
+    // what is drawn over it, not made ready for a copy.
+    bool onSwapchain = false;
     Buffer readback; // color then ids, host-visible, for the headless path
 };
 
@@ -75,7 +78,8 @@ struct Renderer {
         Specular specular = Specular::Blinn; // specialized pipelines only; the uber one reads the frame block
         VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
         bool display = false;
-        bool primitiveId = true; // ShaderKey::primitiveId
+        VkFormat displayFormat = kDisplayFormat; // display frames: the color target's (a swapchain's)
+        bool primitiveId = true;                 // ShaderKey::primitiveId
         bool blend = false;
         auto operator<=>(const PipelineKey&) const = default;
     };

@@ -13,6 +13,7 @@ struct Swapchain {
     std::vector<VkImage> images;
     std::vector<VkImageView> views;
     std::vector<VkSemaphore> renderFinished; // one per image: presentation may still wait on it
+    bool readable = false; // its images can be copied from (a screenshot of what the window shows)
 };
 
 // FIFO (vsync) when vsync, else MAILBOX or IMMEDIATE where offered. `old` is retired into the new one.

@@ -153,6 +153,20 @@ def main():
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     display = ":" + xvfb.stdout.readline().strip()
     try:
+        # The window draws the scene straight into its swapchain image (BGRA on X11): a colored scene shows
+        # whether the channels stay in order.
+        colored = {}
+        for name, command in (("window", ["view", "--frames", "3", "--validation", "--screenshot"]),
+                              ("headless", ["render", "--out"])):
+            colored[name] = work / f"materials-{name}.png"
+            subprocess.run([EXE, command[0], str(SOURCE / "scenes/materials.gltf"), "--size", "320x240",
+                            *command[1:], str(colored[name])], env=dict(os.environ, DISPLAY=display), check=True, capture_output=True)
+        window, headless_rgb = read_png(colored["window"]), read_png(colored["headless"])
+        worst = max(abs(a - b) for ra, rb in zip(window[2], headless_rgb[2]) for pa, pb in zip(ra, rb)
+                    for a, b in zip(pa, pb))
+        red = window[2][120][5]
+        check(worst <= 1 and red[0] > 2 * red[2],
+              f"a colored scene: the window's frame is `phonglab render`'s, channels in order (largest difference {worst}, red sphere {red})")
         v = Viewer(display, work, shaders)
         start = v.shot()
         check(start[0] == 320 and start[1] == 240, "the window renders at its framebuffer size (320x240)")

@@ -614,15 +614,32 @@ void ensureTargets(Viewer& v, FrameSlot& slot, uint32_t panels, VkExtent2D panel
         }
 }
 
-void writeScreenshot(Viewer& v, FrameSlot& slot, uint32_t panels, VkExtent2D panel) {
+// What a frame draws: one panel, or the three interpolations side by side, with the pipelines and uniforms
+// for the state the keys left.
+struct FramePlan {
+    uint32_t panels = 1;
+    VkExtent2D panel{};
+    FrameSettings settings;
+    std::array<VkPipeline, 3> pipelines{};
+    bool lab = false; // the lab shaders draw it (--lab-shaders)
+    // One panel of phonglab's shaders: the scene pass draws straight into the swapchain image, with pipelines
+    // made for its format, and no blit (2.3-2.8 ms of lab08's frame at 1280x720 on lavapipe).
+    bool direct = false;
+};
+
+// The panels' RGBA8 bytes, or BGRA8 where the one panel was read from a B8G8R8A8 swapchain image.
+void writeScreenshot(Viewer& v, FrameSlot& slot, const FramePlan& plan) {
+    const uint32_t panels = plan.panels;
+    const VkExtent2D panel = plan.panel;
+    const bool bgra = plan.direct && v.swapchain.format == VK_FORMAT_B8G8R8A8_UNORM;
     Image image(panel.width * panels, panel.height);
     for (uint32_t p = 0; p < panels; ++p) {
-        const uint8_t* rgba = static_cast<const uint8_t*>(slot.targets[p].readback.mapped);
+        const uint8_t* pixels = static_cast<const uint8_t*>(slot.targets[p].readback.mapped);
         for (uint32_t y = 0; y < panel.height; ++y)
             for (uint32_t x = 0; x < panel.width; ++x)
                 for (int k = 0; k < 3; ++k)
                     image.at(p * panel.width + x, y)[k] =
-                        rgba[(size_t(y) * panel.width + x) * 4 + size_t(k)] / 255.0f;
+                        pixels[(size_t(y) * panel.width + x) * 4 + size_t(bgra ? 2 - k : k)] / 255.0f;
     }
     std::string path = v.screenshotPath;
     if (path.empty()) {
@@ -666,21 +683,16 @@ void readPreviousFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex) {
     v.times.overlay = double(ticks[3] - ticks[2]) * ms;
 }
 
-// What a frame draws: one panel, or the three interpolations side by side, with the pipelines and uniforms
-// for the state the keys left.
-struct FramePlan {
-    uint32_t panels = 1;
-    VkExtent2D panel{};
-    FrameSettings settings;
-    std::array<VkPipeline, 3> pipelines{};
-    bool lab = false; // the lab shaders draw it (--lab-shaders)
-};
-
-FramePlan planFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex) {
+FramePlan planFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, bool screenshot) {
     FramePlan plan;
     const VkExtent2D full = v.swapchain.extent;
     plan.lab = !v.options.labShaderDir.empty();
     plan.panels = v.compare && !plan.lab ? 3 : 1;
+    // The swapchain's own format, when it is one the blit would only reorder (not an sRGB one), and a
+    // screenshot read from the image itself.
+    const VkFormat format = v.swapchain.format;
+    plan.direct = !plan.lab && plan.panels == 1 && (!screenshot || v.swapchain.readable) &&
+                  (format == VK_FORMAT_B8G8R8A8_UNORM || format == VK_FORMAT_R8G8B8A8_UNORM);
     plan.panel = {std::max(1u, full.width / plan.panels), full.height};
     ensureTargets(v, slot, plan.panels, plan.panel);
     FrameSettings& settings = plan.settings;
@@ -705,8 +717,10 @@ FramePlan planFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex) {
     const Interp order[3] = {Interp::Flat, Interp::Smooth, Interp::NoPerspective};
     for (uint32_t p = 0; p < plan.panels; ++p) {
         try {
-            plan.pipelines[p] = pipelineFor(
-                v.renderer, pipelineKey(settings, effects, v.compare ? order[p] : v.variant.interp));
+            Renderer::PipelineKey key =
+                pipelineKey(settings, effects, v.compare ? order[p] : v.variant.interp);
+            if (plan.direct) key.displayFormat = v.swapchain.format;
+            plan.pipelines[p] = pipelineFor(v.renderer, key);
         } catch (const Error& e) { // a variant first built from a broken file after F5: keep what works
             v.shaderError = e.what();
             plan.pipelines[p] = v.renderer.pipelines.begin()->second;
@@ -715,24 +729,10 @@ FramePlan planFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex) {
     return plan;
 }
 
-// The frame's commands: the scene pass per panel, the blits to the swapchain image, the overlay on top, with
-// a timestamp after each; and the panels read back for a screenshot.
-void recordFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan& plan, uint32_t imageIndex,
-                 bool screenshot) {
+// The panels' targets to the swapchain image: a blit converts the format and does not filter at 1:1. The
+// image is left ready for the overlay.
+void blitPanels(Viewer& v, FrameSlot& slot, const FramePlan& plan, VkImage target, bool screenshot) {
     VkCommandBuffer cmd = slot.commands.cmd;
-    beginCommands(slot.commands);
-    vkCmdResetQueryPool(cmd, slot.timestamps, 0, 4);
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.timestamps, 0);
-    if (plan.lab) {
-        recordLabScene(v.lab, cmd, slot.targets[0], plan.settings.background, slotIndex);
-    } else {
-        for (uint32_t p = 0; p < plan.panels; ++p)
-            recordScene(v.renderer, cmd, slot.targets[p], plan.settings, plan.pipelines[p], slotIndex);
-    }
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, slot.timestamps, 1);
-
-    // The targets to the swapchain image: a blit converts the format and does not filter at 1:1.
-    VkImage target = v.swapchain.images[imageIndex];
     imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0,
                  VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
@@ -756,11 +756,55 @@ void recordFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan
                        VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
         if (screenshot) recordReadback(cmd, slot.targets[p], false);
     }
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, slot.timestamps, 2);
     imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT,
                  VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
                  VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+}
+
+// The scene pass straight into the swapchain image (FramePlan::direct), with the slot's depth target; the
+// image is left ready for the overlay.
+void drawOnSwapchain(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan& plan,
+                     uint32_t imageIndex, bool screenshot) {
+    RenderTargets onSwapchain = slot.targets[0];
+    onSwapchain.color.image = v.swapchain.images[imageIndex];
+    onSwapchain.color.view = v.swapchain.views[imageIndex];
+    onSwapchain.color.format = v.swapchain.format;
+    // Without a screenshot the image stays a color attachment; the overlay pass's own dependency orders its
+    // drawing after the scene's. A screenshot copies the scene out first, as the panels' targets are.
+    onSwapchain.onSwapchain = !screenshot;
+    VkCommandBuffer cmd = slot.commands.cmd;
+    recordScene(v.renderer, cmd, onSwapchain, plan.settings, plan.pipelines[0], slotIndex);
+    if (!screenshot) return;
+    recordReadback(cmd, onSwapchain, false);
+    imageBarrier(cmd, onSwapchain.color.image, VK_IMAGE_ASPECT_COLOR_BIT,
+                 VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                 VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                 VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+}
+
+// The frame's commands: the scene pass per panel, the blits to the swapchain image (or the one panel drawn
+// on it), the overlay on top, with a timestamp after each; and the panels read back for a screenshot.
+void recordFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan& plan, uint32_t imageIndex,
+                 bool screenshot) {
+    VkCommandBuffer cmd = slot.commands.cmd;
+    beginCommands(slot.commands);
+    vkCmdResetQueryPool(cmd, slot.timestamps, 0, 4);
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.timestamps, 0);
+    if (plan.direct) {
+        drawOnSwapchain(v, slot, slotIndex, plan, imageIndex, screenshot);
+        vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, slot.timestamps, 1);
+    } else {
+        if (plan.lab) {
+            recordLabScene(v.lab, cmd, slot.targets[0], plan.settings.background, slotIndex);
+        } else {
+            for (uint32_t p = 0; p < plan.panels; ++p)
+                recordScene(v.renderer, cmd, slot.targets[p], plan.settings, plan.pipelines[p], slotIndex);
+        }
+        vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, slot.timestamps, 1);
+        blitPanels(v, slot, plan, v.swapchain.images[imageIndex], screenshot);
+    }
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, slot.timestamps, 2);
     VkRenderPassBeginInfo pass{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     pass.renderPass = v.overlayPass;
     pass.framebuffer = v.framebuffers[imageIndex];
@@ -821,9 +865,9 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     if (acquired != VK_SUBOPTIMAL_KHR) vkCheck(acquired, "vkAcquireNextImageKHR");
     PL_VK(vkResetFences(v.ctx.device, 1, &slot.commands.fence));
 
-    const FramePlan plan = planFrame(v, slot, slotIndex);
-    drawOverlay(v);
     bool screenshot = v.screenshotRequested || (lastFrame && !v.options.screenshot.empty());
+    const FramePlan plan = planFrame(v, slot, slotIndex, screenshot);
+    drawOverlay(v);
     if (lastFrame && !v.options.screenshot.empty()) v.screenshotPath = v.options.screenshot;
     recordFrame(v, slot, slotIndex, plan, imageIndex, screenshot);
     VkResult presented = submitAndPresent(v, slot, imageIndex);
@@ -831,7 +875,7 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
 
     if (screenshot) {
         PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.commands.fence, VK_TRUE, UINT64_MAX));
-        writeScreenshot(v, slot, plan.panels, plan.panel);
+        writeScreenshot(v, slot, plan);
         v.screenshotRequested = false;
         v.screenshotPath.clear();
     }
