@@ -123,7 +123,7 @@ Scene withTessellatedSpheres(const Scene& scene, uint32_t segments);
 
 // Frees the vertex arrays (positions, normals, colors, texture coordinates, tangents, indices, face normals)
 // once a renderer holds them on the device: its frames need only the draws, materials, lights, camera and
-// textures, and on a 1M-triangle scene the arrays are 240 MB (docs/architecture.md, "Memory").
+// textures, and on a 1M-triangle mesh the arrays are about 60 MB (docs/architecture.md, "Memory").
 void releaseVertices(Scene& scene);
 
 // F in the viewer, and the lab's two states: a point light becomes a spot with the cone it carries (the glTF
