@@ -27,7 +27,7 @@ gtest_discover_tests(phonglab_gpu_tests DISCOVERY_TIMEOUT 60
 # Every SPIR-V module the build made passes spirv-val for the Vulkan 1.3 environment.
 find_program(SPIRV_VAL spirv-val REQUIRED)
 add_test(NAME spirv_val COMMAND sh -c
-  "n=0; for f in '${PHONGLAB_SPV_DIR}'/*.spv; do '${SPIRV_VAL}' --target-env vulkan1.3 \"$f\" || exit 1; n=$((n+1)); done; echo \"$n modules valid\"; [ $n -ge 36 ]")
+  "n=0; for f in '${PHONGLAB_SPV_DIR}'/*.spv; do '${SPIRV_VAL}' --target-env vulkan1.3 \"$f\" || exit 1; n=$((n+1)); done; echo \"$n modules valid\"; [ $n -ge 72 ]")
 
 # Hostile input as a user meets it (tests/test_hostile.py, docs/security.md); the sanitizer build runs the
 # load-only part, without the Vulkan driver, which is not instrumented.
