@@ -84,14 +84,15 @@ void updateMaterials(Renderer& r, const Scene& scene) {
     }
 }
 
-// Vertex n of the scene's corner order, for a scene drawn de-indexed: vertex 3t + k is corner k of triangle
-// t.
+// The scene vertex behind the device's vertex n: the same one, or, where the scene is drawn de-indexed, the
+// vertex at corner n (device vertex 3t + k is corner k of triangle t).
 static uint32_t vertexAt(const Renderer& r, const Scene& scene, size_t n) {
     return r.deindexed ? scene.indices[n] : uint32_t(n);
 }
 
 // A vertex normal that vanishes needs its triangle's face normal in the vertex stage (Gouraud), which only
-// a vertex of its own triangle can find, by gl_VertexIndex / 3: such scenes are drawn de-indexed.
+// a vertex of its own triangle can find, by gl_VertexIndex / 3: such scenes are drawn de-indexed. 1e-5, so
+// that no normal the shader's float test (< 1e-6) could catch is drawn indexed.
 static bool needsDeindexed(const Scene& scene) {
     return std::any_of(scene.normals.begin(), scene.normals.end(),
                        [](const glm::dvec3& n) { return glm::length(n) < 1e-5; });
