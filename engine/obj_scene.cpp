@@ -74,7 +74,8 @@ Material material(const std::string& name, const tinyobj::material_t& m, std::ve
 }
 
 // The text without its `vw` (skin weight) lines, which phonglab does not use and which tinyobjloader casts to
-// int without a range check (undefined behaviour for 2.4e24, the OBJ fuzzer's find).
+// int without a range check (undefined behaviour for 2.4e24, the OBJ fuzzer's find). Lines end at \n or \r,
+// as tinyobjloader ends them (the fuzzer's second find); the separators are kept as they were.
 std::string withoutSkinWeights(const std::string& name, const std::vector<unsigned char>& bytes,
                                std::vector<std::string>& warnings) {
     std::string text;
@@ -82,7 +83,7 @@ std::string withoutSkinWeights(const std::string& name, const std::vector<unsign
     bool dropped = false;
     for (size_t start = 0; start < bytes.size();) {
         size_t end = start;
-        while (end < bytes.size() && bytes[end] != '\n')
+        while (end < bytes.size() && bytes[end] != '\n' && bytes[end] != '\r')
             ++end;
         size_t first = start;
         while (first < end && (bytes[first] == ' ' || bytes[first] == '\t'))
@@ -93,7 +94,7 @@ std::string withoutSkinWeights(const std::string& name, const std::vector<unsign
             dropped = true;
         else
             text.append(reinterpret_cast<const char*>(bytes.data()) + start, end - start);
-        text += '\n';
+        if (end < bytes.size()) text += char(bytes[end]);
         start = end + 1;
     }
     if (dropped) warnings.push_back(name + ": vw (skin weight) lines are ignored");

@@ -126,10 +126,11 @@ def deep_hierarchy(tmp):
 
 
 def legal_obj(tmp):
-    status, _, err, _, _ = run(["reference", "obj_vw_huge.obj", "--size", "16x12", "--float", str(tmp / "vw.pfm")],
-                               HOSTILE)
-    want = "phonglab: warning: obj_vw_huge.obj: vw (skin weight) lines are ignored"
-    check("an OBJ with a huge vw line loads, its weights ignored with a warning", status == 0 and want in err, err)
+    for name, lines in (("obj_vw_huge.obj", "lines"), ("obj_vw_after_cr.obj", "lines ended by carriage returns")):
+        status, _, err, _, _ = run(["reference", name, "--size", "16x12", "--float", str(tmp / "vw.pfm")], HOSTILE)
+        want = f"phonglab: warning: {name}: vw (skin weight) lines are ignored"
+        check(f"an OBJ with a huge vw line loads, its weights ignored with a warning ({lines})",
+              status == 0 and want in err, err)
 
 
 def escapes_made_here(tmp):

@@ -222,9 +222,11 @@ def deep_chain(depth):
     return doc
 
 
-# Found by tools/fuzz.sh obj: tinyobjloader casts a `vw` weight's joint id to int unchecked (UB for 2.4e24).
+# Found by tools/fuzz.sh obj: tinyobjloader casts a `vw` weight's joint id to int unchecked (UB for 2.4e24);
+# and again behind a carriage return, which tinyobjloader also ends a line at.
 LEGAL = [("deep_chain_10000.gltf", deep_chain(10000)),
-         ("obj_vw_huge.obj", TRI_OBJ + "vw 1 2.4e24 1\nf 1 2 3\n")]
+         ("obj_vw_huge.obj", TRI_OBJ + "vw 1 2.4e24 1\nf 1 2 3\n"),
+         ("obj_vw_after_cr.obj", TRI_OBJ.replace("\n", "\r") + "vw 1e980\rf 1 2 3\r\n")]
 
 
 def render(doc):
