@@ -273,12 +273,11 @@ bool noperspectiveBySmooth(const Context& ctx, NoPerspectivePath path) {
 }
 
 ShaderKey shaderKey(const Renderer& r, const Renderer::PipelineKey& key, ShaderStage stage) {
-    return {stage,
-            key.interp,
-            key.lighting,
-            key.precision,
-            key.interp == Interp::NoPerspective && r.noperspectiveBySmooth,
-            stage == ShaderStage::Vertex || key.primitiveId};
+    ShaderKey k{stage, key.interp, key.lighting, key.precision};
+    k.noperspectiveBySmooth = key.interp == Interp::NoPerspective && r.noperspectiveBySmooth;
+    // Shaders from disk (after F5) always name their triangle: an edited one may read it anywhere.
+    k.primitiveId = stage == ShaderStage::Vertex || key.primitiveId || !r.shaderDir.empty();
+    return k;
 }
 
 VkPipeline pipelineFor(Renderer& r, const Renderer::PipelineKey& key) {

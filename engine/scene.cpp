@@ -714,6 +714,8 @@ Scene withTessellatedSpheres(const Scene& scene, uint32_t segments) {
     out.normals.clear();
     out.colors.clear();
     out.indices.clear();
+    out.texCoords.clear();
+    out.tangents.clear();
     out.faceNormals.clear();
     out.draws.clear();
     const uint32_t rings = std::max(2u, segments / 2);
@@ -724,16 +726,22 @@ Scene withTessellatedSpheres(const Scene& scene, uint32_t segments) {
         const AnalyticSphere* sphere = nullptr;
         for (const AnalyticSphere& s : scene.spheres)
             if (s.draw == d) sphere = &s;
-        auto emit = [&](const glm::dvec3& p, const glm::dvec3& n, const glm::dvec3& color) {
+        // One vertex per corner; the texture coordinates and tangents of the scene's vertex `from`, or zero
+        // for a sphere's new vertex, where the scene has them.
+        auto emit = [&](const glm::dvec3& p, const glm::dvec3& n, const glm::dvec3& color, int64_t from) {
             out.indices.push_back(uint32_t(out.positions.size()));
             out.positions.push_back(p);
             out.normals.push_back(n);
             out.colors.push_back(color);
+            if (!scene.texCoords.empty())
+                out.texCoords.push_back(from >= 0 ? scene.texCoords[size_t(from)] : glm::dvec2(0.0));
+            if (!scene.tangents.empty())
+                out.tangents.push_back(from >= 0 ? scene.tangents[size_t(from)] : glm::dvec4(0.0));
         };
         if (!sphere) {
             for (uint32_t c = in.firstIndex; c < in.firstIndex + in.indexCount; ++c) {
                 const uint32_t v = scene.indices[c];
-                emit(scene.positions[v], scene.normals[v], scene.color(v));
+                emit(scene.positions[v], scene.normals[v], scene.color(v), v);
             }
             for (uint32_t t = in.firstIndex / 3; t < (in.firstIndex + in.indexCount) / 3; ++t)
                 out.faceNormals.push_back(scene.faceNormals[t]);
@@ -751,7 +759,7 @@ Scene withTessellatedSpheres(const Scene& scene, uint32_t segments) {
                         glm::dvec3 face = glm::cross(tri[1] - tri[0], tri[2] - tri[0]);
                         if (glm::length(face) < 1e-15) continue; // the poles' degenerate halves
                         for (const glm::dvec3& n : tri)
-                            emit(sphere->center + sphere->radius * n, n, glm::dvec3(1.0));
+                            emit(sphere->center + sphere->radius * n, n, glm::dvec3(1.0), -1);
                         out.faceNormals.push_back(glm::normalize(face));
                     }
                 }

@@ -8,13 +8,13 @@ layout(std140, set = 0, binding = PL_BINDING_LIGHTS) uniform LightBlock { LightD
 layout(push_constant) uniform MaterialBlock { MaterialPush material; };
 // Per draw: [count, light index...] of the lights that can reach it; the others contribute exactly zero.
 layout(std430, set = 0, binding = PL_BINDING_LIGHT_LISTS) readonly buffer LightListBlock { uint lightList[]; };
-// The last check on every frame, on the GPU: the viewer warns when a frame had non-finite colors.
 // Each triangle's geometric normal (scene order), the fallback where a normal vanishes: a triangle's own
 // datum, so indexed vertices shared among triangles need not carry it.
 layout(std430, set = 0, binding = PL_BINDING_FACE_NORMALS) readonly buffer FaceNormalBlock { float faceNormalData[]; };
 vec3 faceNormal(uint triangle) {
     return vec3(faceNormalData[3u * triangle], faceNormalData[3u * triangle + 1u], faceNormalData[3u * triangle + 2u]);
 }
+// The last check on every frame, on the GPU: the viewer warns when a frame had non-finite colors.
 #ifdef PL_VERTEX_STAGE
 layout(std430, set = 0, binding = PL_BINDING_DIAGNOSTICS) readonly buffer DiagnosticsBlock { DiagnosticsData diagnostics; };
 #else

@@ -97,7 +97,7 @@ struct DiagnosticsData {
     ivec4 counts; // x: fragments whose color was NaN or infinite
 };
 
-// Per draw, in push constants (64 bytes, well under the 128 every device offers).
+// Per draw, in push constants (112 bytes, under the 128 every device offers).
 struct MaterialPush {
     vec4 emissive;  // rgb: Ke; w: alphaCutoff (MASK)
     vec4 ambient;   // rgb: Ka

@@ -43,6 +43,7 @@ TEST(Layout, HostStructsMatchGlslOffsetsByReflection) {
             {"material.specular", offsetof(gpu::MaterialPush, specular)},
             {"material.flags", offsetof(gpu::MaterialPush, flags)},
             {"material.maps", offsetof(gpu::MaterialPush, maps)},
+            {"material.draw", offsetof(gpu::MaterialPush, draw)},
             {"lights[0].position", offsetof(gpu::LightData, position)},
             {"lights[0].direction", offsetof(gpu::LightData, direction)},
             {"lights[0].intensity", offsetof(gpu::LightData, intensity)},

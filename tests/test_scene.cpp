@@ -111,6 +111,25 @@ TEST(Scene, NormalsUseTheInverseTransposeUnderNonUniformAndMirroringScale) {
     }
 }
 
+// The bench's and the grader's tessellated spheres keep every other draw's texture coordinates, one per
+// vertex.
+TEST(Scene, TessellatedSpheresKeepTheOtherDrawsTextureCoordinates) {
+    Scene s;
+    s.materials.resize(1);
+    s.positions = {glm::dvec3(0), glm::dvec3(1, 0, 0), glm::dvec3(0, 1, 0), glm::dvec3(1, 1, 0)};
+    s.normals.assign(4, glm::dvec3(0, 0, 1));
+    s.texCoords = {glm::dvec2(0, 0), glm::dvec2(1, 0), glm::dvec2(0, 1), glm::dvec2(1, 1)};
+    s.indices = {0, 1, 2, 2, 1, 3, 0, 1, 2}; // a shared quad, then a stand-in for the sphere's mesh
+    s.faceNormals.assign(3, glm::dvec3(0, 0, 1));
+    s.draws = {Draw{0, 0, 6}, Draw{0, 6, 3}};
+    s.spheres = {AnalyticSphere{glm::dvec3(0, 0, -3), 0.5, 1}};
+    Scene out = withTessellatedSpheres(s, 8);
+    ASSERT_EQ(out.texCoords.size(), out.positions.size());
+    ASSERT_GT(out.draws.at(1).indexCount, 3u);
+    for (uint32_t c = 0; c < 6; ++c)
+        EXPECT_EQ(out.texCoords[out.indices[c]], s.texCoords[s.indices[c]]) << "corner " << c;
+}
+
 TEST(Scene, MissingNormalsBecomeFlatFaceNormals) {
     Scene s = loadScene(test::sourcePath("scenes/triangle.gltf"));
     for (int v = 0; v < 3; ++v)

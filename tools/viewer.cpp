@@ -26,6 +26,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <utility>
 
 namespace pl {
 namespace {
@@ -286,10 +287,12 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
         std::vector<std::pair<Renderer::PipelineKey, VkPipeline>> rebuilt;
         std::string errors;
         for (const auto& [key2, old] : v->renderer.pipelines) {
+            // From disk the fragment stage always names its triangle: an edited shader may read it anywhere.
+            ShaderKey fragment = shaderKey(v->renderer, key2, ShaderStage::Fragment);
+            fragment.primitiveId = true;
             CompiledShader vs = compileShader(
                 shaderSource(v->options.shaderDir, shaderKey(v->renderer, key2, ShaderStage::Vertex)));
-            CompiledShader fs = compileShader(
-                shaderSource(v->options.shaderDir, shaderKey(v->renderer, key2, ShaderStage::Fragment)));
+            CompiledShader fs = compileShader(shaderSource(v->options.shaderDir, fragment));
             errors += vs.errors + fs.errors;
             if (errors.empty())
                 rebuilt.push_back({key2, buildPipeline(v->renderer, vs.spirv, fs.spirv, key2)});
@@ -348,7 +351,7 @@ void applyHeldKeys(Viewer& v, double dt) {
 // ---------------------------------------------------------------------------
 
 void createOverlayPass(Viewer& v) {
-    // Dear ImGui 1.86's Vulkan backend needs a render pass: it draws over the blitted frame (load, not
+    // Dear ImGui 1.86's Vulkan backend needs a render pass: it draws over the scene's frame (load, not
     // clear).
     VkAttachmentDescription color{};
     color.format = v.swapchain.format;
@@ -683,6 +686,19 @@ void readPreviousFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex) {
     v.times.overlay = double(ticks[3] - ticks[2]) * ms;
 }
 
+// For a variant that fails to build from the files on disk after F5: a pipeline already made for the same
+// targets (the last good shaders), else the built-in shaders' (embedded SPIR-V), kept until F5 succeeds.
+VkPipeline fallbackPipeline(Renderer& r, const Renderer::PipelineKey& key) {
+    for (const auto& [k, pipeline] : r.pipelines)
+        if (k.display == key.display && k.displayFormat == key.displayFormat && k.samples == key.samples &&
+            k.blend == key.blend)
+            return pipeline;
+    const std::string shaderDir = std::exchange(r.shaderDir, std::string());
+    VkPipeline builtIn = pipelineFor(r, key);
+    r.shaderDir = shaderDir;
+    return builtIn;
+}
+
 FramePlan planFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, bool screenshot) {
     FramePlan plan;
     const VkExtent2D full = v.swapchain.extent;
@@ -716,14 +732,13 @@ FramePlan planFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, bool screens
     updateUniforms(v.renderer, v.scene, effects, v.camera, settings, slotIndex);
     const Interp order[3] = {Interp::Flat, Interp::Smooth, Interp::NoPerspective};
     for (uint32_t p = 0; p < plan.panels; ++p) {
+        Renderer::PipelineKey key = pipelineKey(settings, effects, v.compare ? order[p] : v.variant.interp);
+        if (plan.direct) key.displayFormat = v.swapchain.format;
         try {
-            Renderer::PipelineKey key =
-                pipelineKey(settings, effects, v.compare ? order[p] : v.variant.interp);
-            if (plan.direct) key.displayFormat = v.swapchain.format;
             plan.pipelines[p] = pipelineFor(v.renderer, key);
         } catch (const Error& e) { // a variant first built from a broken file after F5: keep what works
             v.shaderError = e.what();
-            plan.pipelines[p] = v.renderer.pipelines.begin()->second;
+            plan.pipelines[p] = fallbackPipeline(v.renderer, key);
         }
     }
     return plan;
@@ -819,8 +834,10 @@ void recordFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan
 // Submits the frame after the image is acquired, and presents it once the frame is done.
 VkResult submitAndPresent(Viewer& v, FrameSlot& slot, uint32_t imageIndex) {
     VkSemaphore finished = v.swapchain.renderFinished[imageIndex];
+    // The image's first use: a transfer (a blit or a clear) or, drawn directly, the scene pass's layout
+    // transition and its color writes.
     VkPipelineStageFlags waitStage =
-        VK_PIPELINE_STAGE_TRANSFER_BIT; // the first write to the image is a transfer: a blit or a clear
+        VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
     VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
     submit.waitSemaphoreCount = 1;
     submit.pWaitSemaphores = &slot.imageAvailable;
