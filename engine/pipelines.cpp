@@ -205,9 +205,10 @@ Renderer::PipelineKey pipelineKey(const FrameSettings& settings, const Effects& 
     key.specialized = !settings.uber;
     key.samples = settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
     key.display = settings.display;
-    key.primitiveId = !settings.display || (switchesFor(effects, settings) & PL_EFFECT_NORMAL_FALLBACK) != 0;
+    const uint32_t switches = switchesFor(effects, settings);
+    key.primitiveId = !settings.display || (switches & PL_EFFECT_NORMAL_FALLBACK) != 0;
     if (key.specialized) {
-        key.switches = switchesFor(effects, settings);
+        key.switches = switches;
         key.lightCount = effects.lightCount;
         key.specular = settings.variant.specular;
     }

@@ -732,7 +732,7 @@ Scene withTessellatedSpheres(const Scene& scene, uint32_t segments) {
             out.indices.push_back(uint32_t(out.positions.size()));
             out.positions.push_back(p);
             out.normals.push_back(n);
-            out.colors.push_back(color);
+            if (!scene.colors.empty()) out.colors.push_back(color); // empty: all white (Scene::color)
             if (!scene.texCoords.empty())
                 out.texCoords.push_back(from >= 0 ? scene.texCoords[size_t(from)] : glm::dvec2(0.0));
             if (!scene.tangents.empty())

@@ -283,16 +283,17 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
             reloadLabShaders(*v);
             break;
         }
-        // Recompile every pipeline in use from the GLSL on disk; on any error keep the ones we have.
+        // Recompile every pipeline in use from the GLSL on disk; on any error keep the ones we have. The
+        // renderer reads from disk during the attempt, so that shaderKey gives the modules from-disk shaders
+        // get.
+        const std::string previousDir = std::exchange(v->renderer.shaderDir, v->options.shaderDir);
         std::vector<std::pair<Renderer::PipelineKey, VkPipeline>> rebuilt;
         std::string errors;
         for (const auto& [key2, old] : v->renderer.pipelines) {
-            // From disk the fragment stage always names its triangle: an edited shader may read it anywhere.
-            ShaderKey fragment = shaderKey(v->renderer, key2, ShaderStage::Fragment);
-            fragment.primitiveId = true;
             CompiledShader vs = compileShader(
                 shaderSource(v->options.shaderDir, shaderKey(v->renderer, key2, ShaderStage::Vertex)));
-            CompiledShader fs = compileShader(shaderSource(v->options.shaderDir, fragment));
+            CompiledShader fs = compileShader(
+                shaderSource(v->options.shaderDir, shaderKey(v->renderer, key2, ShaderStage::Fragment)));
             errors += vs.errors + fs.errors;
             if (errors.empty())
                 rebuilt.push_back({key2, buildPipeline(v->renderer, vs.spirv, fs.spirv, key2)});
@@ -300,6 +301,7 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
         if (!errors.empty()) {
             for (auto& [k, p] : rebuilt)
                 vkDestroyPipeline(v->ctx.device, p, nullptr);
+            v->renderer.shaderDir = previousDir;
             v->shaderError = errors;
             std::fprintf(stderr, "phonglab: view: shader reload failed, keeping the previous pipelines:\n%s",
                          errors.c_str());
@@ -310,7 +312,7 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
             vkDestroyPipeline(v->ctx.device, v->renderer.pipelines[k], nullptr);
             v->renderer.pipelines[k] = p;
         }
-        v->renderer.shaderDir = v->options.shaderDir; // variants built later come from disk too
+        // v->renderer.shaderDir stays: variants built later come from disk too.
         v->shaderError.clear();
         std::fprintf(stderr, "phonglab: view: shaders reloaded from %s\n", v->options.shaderDir.c_str());
         break;
