@@ -34,51 +34,102 @@ VkSampler createSampler(Context& ctx, const Sampler& s, uint32_t levels) {
     return sampler;
 }
 
-// An image with room for every level, and where each level's bytes go in the one staging buffer of the
-// upload.
+// The staging buffer's size: textures go up in batches of at most this many bytes, a big level in bands of
+// rows, so that uploading never holds a second copy of the scene's textures (docs/security.md, "Textures").
+constexpr VkDeviceSize kStagingBytes = VkDeviceSize(32) << 20;
+
 struct PendingImage {
     Texture texture;
-    std::vector<VkBufferImageCopy> copies;
+    const TextureLevels* levels = nullptr;
 };
 
-PendingImage createLevels(Context& ctx, const TextureLevels& t, std::vector<uint8_t>& staging) {
+// The device's own limits, checked before anything is made for the texture: the loader's limits
+// (image.h) are Vulkan-independent, a device may allow less.
+void requireFits(const Context& ctx, const TextureLevels& t) {
+    const Rgba8Image& base = *t.base;
+    const uint32_t side = ctx.properties.limits.maxImageDimension2D;
+    if (base.width > side || base.height > side)
+        throw Error(t.name + ": texture " + std::to_string(base.width) + "x" + std::to_string(base.height) +
+                    " is larger than " + ctx.properties.deviceName + " allows (maxImageDimension2D " +
+                    std::to_string(side) + ")");
+}
+
+PendingImage createLevels(Context& ctx, const TextureLevels& t) {
     const VkFormat format = t.srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM;
-    const Rgba8Image& base = t.levels.front();
+    const Rgba8Image& base = *t.base;
     PendingImage p;
+    p.levels = &t;
     p.texture = createTexture(ctx, base.width, base.height, format,
                               VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                              VK_IMAGE_ASPECT_COLOR_BIT, VK_SAMPLE_COUNT_1_BIT, uint32_t(t.levels.size()));
-    for (uint32_t i = 0; i < t.levels.size(); ++i) {
-        const Rgba8Image& l = t.levels[i];
-        VkBufferImageCopy c{};
-        c.bufferOffset = staging.size();
-        c.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, i, 0, 1};
-        c.imageExtent = {l.width, l.height, 1};
-        p.copies.push_back(c);
-        staging.insert(staging.end(), l.rgba.begin(), l.rgba.end()); // 4-byte texels keep offsets aligned
-    }
+                              VK_IMAGE_ASPECT_COLOR_BIT, VK_SAMPLE_COUNT_1_BIT, uint32_t(t.count()));
     return p;
 }
 
-// Every image's levels through one staging buffer and one submission, then to shader-read layout.
-void uploadAll(Context& ctx, const std::vector<PendingImage>& images, const std::vector<uint8_t>& bytes) {
-    Buffer staging = createHostBuffer(ctx, bytes.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
-    try {
-        std::memcpy(staging.mapped, bytes.data(), bytes.size());
+// One band of rows of one level, copied from the staging buffer.
+struct BandCopy {
+    VkImage image;
+    VkBufferImageCopy region;
+};
+
+void recordLayouts(VkCommandBuffer cmd, const std::vector<PendingImage>& images, bool toTransfer) {
+    for (const PendingImage& p : images) {
+        const Texture& tex = p.texture;
+        if (toTransfer)
+            imageBarrier(cmd, tex.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_NONE, 0,
+                         VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, tex.mipLevels);
+        else
+            imageBarrier(cmd, tex.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT,
+                         VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                         VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, tex.mipLevels);
+    }
+}
+
+// Every image's levels through one staging buffer, batch by batch, then to shader-read layout.
+void uploadAll(Context& ctx, const std::vector<PendingImage>& images) {
+    VkDeviceSize largestRow = 4;
+    for (const PendingImage& p : images)
+        largestRow = std::max<VkDeviceSize>(largestRow, VkDeviceSize(p.levels->base->width) * 4);
+    Buffer staging =
+        createHostBuffer(ctx, std::max(kStagingBytes, largestRow), VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    std::vector<BandCopy> batch;
+    VkDeviceSize used = 0;
+    bool first = true;
+    auto flush = [&](bool last) {
         submitOnce(ctx, [&](VkCommandBuffer cmd) {
-            for (const PendingImage& p : images) {
-                const Texture& tex = p.texture;
-                imageBarrier(cmd, tex.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                             VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_NONE, 0,
-                             VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, tex.mipLevels);
-                vkCmdCopyBufferToImage(cmd, staging.buffer, tex.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                                       uint32_t(p.copies.size()), p.copies.data());
-                imageBarrier(cmd, tex.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                             VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT,
-                             VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-                             VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, tex.mipLevels);
-            }
+            if (first) recordLayouts(cmd, images, true);
+            for (const BandCopy& b : batch)
+                vkCmdCopyBufferToImage(cmd, staging.buffer, b.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                                       &b.region);
+            if (last) recordLayouts(cmd, images, false);
         });
+        first = false;
+        batch.clear();
+        used = 0;
+    };
+    try {
+        for (const PendingImage& p : images)
+            for (uint32_t level = 0; level < p.levels->count(); ++level) {
+                const Rgba8Image& l = p.levels->level(level);
+                const VkDeviceSize rowBytes = VkDeviceSize(l.width) * 4;
+                for (uint32_t row = 0; row < l.height;) {
+                    if (staging.size - used < rowBytes) flush(false);
+                    const uint32_t rows =
+                        uint32_t(std::min<VkDeviceSize>(l.height - row, (staging.size - used) / rowBytes));
+                    std::memcpy(static_cast<uint8_t*>(staging.mapped) + used, &l.rgba[size_t(row) * rowBytes],
+                                size_t(rows * rowBytes));
+                    VkBufferImageCopy region{};
+                    region.bufferOffset = used; // 4-byte texels keep offsets aligned
+                    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, level, 0, 1};
+                    region.imageOffset = {0, int32_t(row), 0};
+                    region.imageExtent = {l.width, rows, 1};
+                    batch.push_back({p.texture.image, region});
+                    used += rows * rowBytes;
+                    row += rows;
+                }
+            }
+        flush(true);
     } catch (...) {
         destroyBuffer(ctx, staging);
         throw;
@@ -91,24 +142,26 @@ void uploadAll(Context& ctx, const std::vector<PendingImage>& images, const std:
 GpuTextures uploadTextures(Context& ctx, const Scene& scene) {
     GpuTextures g;
     std::vector<PendingImage> pending;
+    TextureLevels white;
+    white.base = std::make_shared<const Rgba8Image>(Rgba8Image{1, 1, {255, 255, 255, 255}});
+    white.name = "the white texture";
+    for (const SceneTexture& t : scene.textures)
+        requireFits(ctx, *t.image);
     try {
-        std::vector<uint8_t> bytes;
-        TextureLevels white;
-        white.levels.push_back({1, 1, {255, 255, 255, 255}});
-        pending.push_back(createLevels(ctx, white, bytes));
+        pending.push_back(createLevels(ctx, white));
         g.white = pending.back().texture;
         g.whiteSampler = createSampler(ctx, Sampler{}, 1);
         std::map<const TextureLevels*, uint32_t> uploaded;
         for (const SceneTexture& t : scene.textures) {
             auto [it, added] = uploaded.try_emplace(t.image.get(), uint32_t(g.images.size()));
             if (added) {
-                pending.push_back(createLevels(ctx, *t.image, bytes));
+                pending.push_back(createLevels(ctx, *t.image));
                 g.images.push_back(pending.back().texture);
             }
             g.imageOf.push_back(it->second);
-            g.samplers.push_back(createSampler(ctx, t.sampler, uint32_t(t.image->levels.size())));
+            g.samplers.push_back(createSampler(ctx, t.sampler, uint32_t(t.image->count())));
         }
-        uploadAll(ctx, pending, bytes);
+        uploadAll(ctx, pending);
     } catch (...) {
         // The textures made so far are in g (white first), whether or not the upload ran.
         destroyTextures(ctx, g);

@@ -37,6 +37,112 @@ void requireFinite(const Image& image, const std::string& what) {
 
 namespace {
 
+const unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
+uint32_t be32(const std::vector<unsigned char>& b, size_t at) {
+    return uint32_t(b[at]) << 24 | uint32_t(b[at + 1]) << 16 | uint32_t(b[at + 2]) << 8 | b[at + 3];
+}
+
+bool isPng(const std::vector<unsigned char>& b) {
+    return b.size() >= 8 && std::memcmp(b.data(), kPngSignature, 8) == 0;
+}
+
+bool isJpeg(const std::vector<unsigned char>& b) {
+    return b.size() >= 2 && b[0] == 0xFF && b[1] == 0xD8;
+}
+
+std::string sizeText(uint64_t w, uint64_t h) {
+    return std::to_string(w) + "x" + std::to_string(h);
+}
+
+std::string limitsText() {
+    return " is outside phonglab's limits (1 to " + std::to_string(kMaxTextureSide) + " a side, at most " +
+           std::to_string(kMaxTexturePixels) + " pixels)";
+}
+
+// Walks a JPEG's segments as stb_image does: back to back up to the first scan, then entropy-coded data in
+// which a marker is 0xFF followed by anything but 0x00, a fill byte or a restart. Debian 12's stb_image 2.27
+// builds a Huffman table from 16 counts into room for 256 codes without checking their sum, and reads a
+// table's counts past its segment's end when the segment is cut short (both write past its tables; stb 2.28
+// checks the first). So every DHT segment must hold whole tables of at most 256 codes, exactly filling it,
+// and no segment may run past the end of the file. Returns the problem, or "" when stb may see the stream.
+std::string jpegProblem(const std::vector<unsigned char>& b) {
+    size_t i = 2; // after SOI
+    bool entropy = false;
+    while (i + 1 < b.size()) {
+        if (b[i] != 0xFF) {
+            ++i;
+            continue;
+        }
+        const unsigned char m = b[i + 1];
+        if (m == 0xFF) { // fill byte
+            ++i;
+            continue;
+        }
+        if (m == 0x00 || (m >= 0xD0 && m <= 0xD7) || m == 0x01) { // stuffed byte, restart, TEM: no length
+            i += 2;
+            continue;
+        }
+        if (m == 0xD9) return ""; // EOI
+        if (entropy && m != 0xC4 && m != 0xDA && m != 0xDD && m != 0xDB && (m < 0xE0 || m > 0xEF) &&
+            m != 0xFE && m != 0xDC)
+            return ""; // a marker stb stops at
+        if (i + 3 >= b.size()) return "a JPEG segment is cut off by the end of the file";
+        const size_t length = size_t(b[i + 2]) << 8 | b[i + 3];
+        if (length < 2) return "a JPEG segment declares a length under 2";
+        if (i + 2 + length > b.size()) return "a JPEG segment runs past the end of the file";
+        if (m == 0xC4) {
+            size_t at = i + 4;
+            const size_t end = i + 2 + length;
+            while (at < end) {
+                if (at + 17 > end) return "a JPEG Huffman table is cut off by the end of its segment";
+                size_t n = 0;
+                for (size_t k = 0; k < 16; ++k)
+                    n += b[at + 1 + k];
+                if (n > 256) return "a JPEG Huffman table with more than 256 codes";
+                if (at + 17 + n > end) return "a JPEG Huffman table's codes run past the end of its segment";
+                at += 17 + n;
+            }
+        }
+        entropy = entropy || m == 0xDA;
+        i += 2 + length;
+    }
+    return "";
+}
+
+// Walks a PNG's chunks: each must lie inside the file, IHDR first. Returns the problem or "", and sets
+// `emptyData` when an IDAT chunk is empty (stb_image hands memcpy a null pointer for it).
+std::string pngProblem(const std::vector<unsigned char>& b, bool& emptyData) {
+    emptyData = false;
+    size_t at = 8;
+    bool first = true;
+    while (at + 12 <= b.size()) {
+        const uint64_t length = be32(b, at);
+        if (length > 0x7FFFFFFFu) return "a PNG chunk declares over 2^31 bytes";
+        if (at + 12 + length > b.size()) return "a PNG chunk runs past the end of the file";
+        const bool ihdr = std::memcmp(&b[at + 4], "IHDR", 4) == 0;
+        if (first && (!ihdr || length != 13)) return "a PNG must start with its 13-byte IHDR chunk";
+        if (std::memcmp(&b[at + 4], "IDAT", 4) == 0 && length == 0) emptyData = true;
+        if (std::memcmp(&b[at + 4], "IEND", 4) == 0) return "";
+        first = false;
+        at += 12 + length;
+    }
+    return first ? "a PNG without its IHDR chunk" : "";
+}
+
+// The same PNG without its empty IDAT chunks, which carry no data.
+std::vector<unsigned char> withoutEmptyData(const std::vector<unsigned char>& b) {
+    std::vector<unsigned char> out(b.begin(), b.begin() + 8);
+    out.reserve(b.size());
+    for (size_t at = 8; at + 12 <= b.size();) {
+        const size_t length = be32(b, at);
+        if (!(length == 0 && std::memcmp(&b[at + 4], "IDAT", 4) == 0))
+            out.insert(out.end(), b.begin() + long(at), b.begin() + long(at + 12 + length));
+        at += 12 + length;
+    }
+    return out;
+}
+
 double srgbEncode(double c) {
     return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
 }
@@ -86,17 +192,11 @@ Image readPfm(const std::string& path, const std::vector<unsigned char>& bytes) 
 
 Image readPng(const std::string& path, const std::vector<unsigned char>& bytes) {
     // The size from the IHDR chunk that must come first, checked before stb_image allocates for it.
-    static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    if (bytes.size() < 26 || std::memcmp(bytes.data(), signature, 8) != 0 ||
-        std::memcmp(&bytes[12], "IHDR", 4) != 0)
+    if (bytes.size() < 26 || !isPng(bytes) || std::memcmp(&bytes[12], "IHDR", 4) != 0)
         throw Error(path + ": not a PNG or PFM image");
-    auto be32 = [&](size_t at) {
-        return uint64_t(bytes[at]) << 24 | uint64_t(bytes[at + 1]) << 16 | uint64_t(bytes[at + 2]) << 8 |
-               bytes[at + 3];
-    };
-    const uint64_t w = be32(16), h = be32(20);
+    const uint64_t w = be32(bytes, 16), h = be32(bytes, 20);
     if (w == 0 || h == 0 || w * h > kMaxReadPixels)
-        throw Error(path + ": PNG size " + std::to_string(w) + "x" + std::to_string(h) + " is not in 1.." +
+        throw Error(path + ": PNG size " + sizeText(w, h) + " is not in 1.." +
                     std::to_string(kMaxReadPixels) + " pixels");
     // Deflate packs at most 1032 bytes into one, so the pixels a file can really hold are bounded by its
     // size; stb_image would otherwise allocate for the header's claim first (the image fuzzer's find).
@@ -105,13 +205,19 @@ Image readPng(const std::string& path, const std::vector<unsigned char>& bytes) 
     const uint64_t channels = colorType < 7 && channelsOf[colorType] ? uint64_t(channelsOf[colorType]) : 4;
     const uint64_t rawBytes = h * (1 + (w * channels * std::max(bitDepth, 1u) + 7) / 8);
     if (rawBytes > 1032 * uint64_t(bytes.size()) + 65536)
-        throw Error(path + ": PNG size " + std::to_string(w) + "x" + std::to_string(h) + " needs " +
-                    std::to_string(rawBytes) + " bytes of pixels, more than its " +
-                    std::to_string(bytes.size()) + " bytes can hold compressed");
+        throw Error(path + ": PNG size " + sizeText(w, h) + " needs " + std::to_string(rawBytes) +
+                    " bytes of pixels, more than its " + std::to_string(bytes.size()) +
+                    " bytes can hold compressed");
     if (bytes.size() > size_t(std::numeric_limits<int>::max()))
         throw Error(path + ": PNG file is over 2 GiB");
+    bool emptyData = false;
+    if (std::string problem = pngProblem(bytes, emptyData); !problem.empty())
+        throw Error(path + ": not a readable PNG (" + problem + ")");
+    std::vector<unsigned char> stripped;
+    if (emptyData) stripped = withoutEmptyData(bytes);
+    const std::vector<unsigned char>& input = emptyData ? stripped : bytes;
     int width = 0, height = 0, n = 0;
-    unsigned char* pixels = stbi_load_from_memory(bytes.data(), int(bytes.size()), &width, &height, &n, 3);
+    unsigned char* pixels = stbi_load_from_memory(input.data(), int(input.size()), &width, &height, &n, 3);
     if (!pixels) {
         const char* reason = stbi_failure_reason();
         throw Error(path + ": not a readable PNG (" + (reason && *reason ? reason : "truncated or corrupt") +
@@ -126,80 +232,46 @@ Image readPng(const std::string& path, const std::vector<unsigned char>& bytes) 
 
 } // namespace
 
-// stb_image 2.27 (Debian 12's) builds a JPEG Huffman table from up to 16 x 255 code counts into room for 256
-// and reads as many symbol values after it, writing past both (the image fuzzer's find; stb 2.28 checks it).
-// So every DHT segment is checked first, wherever it lies: before the first scan or between scans.
-bool jpegHuffmanTablesFit(const std::vector<unsigned char>& b) {
-    size_t i = 2; // after SOI
-    bool entropy = false;
-    while (i + 1 < b.size()) {
-        if (b[i] != 0xFF) {
-            ++i;
-            continue;
-        }
-        const unsigned char m = b[i + 1];
-        if (m == 0xFF) { // fill byte
-            ++i;
-            continue;
-        }
-        if (m == 0x00 || (m >= 0xD0 && m <= 0xD7) || m == 0x01) { // stuffed byte, restart, TEM: no length
-            i += 2;
-            continue;
-        }
-        if (m == 0xD9) return true; // EOI
-        if (entropy && m != 0xC4 && m != 0xDA && m != 0xDD && m != 0xDB && (m < 0xE0 || m > 0xEF) &&
-            m != 0xFE && m != 0xDC)
-            return true;                    // a marker stb stops at
-        if (i + 3 >= b.size()) return true; // truncated: stb says so
-        const size_t length = size_t(b[i + 2]) << 8 | b[i + 3];
-        if (length < 2 || i + 2 + length > b.size()) return true;
-        if (m == 0xC4) {
-            size_t at = i + 4, end = i + 2 + length;
-            while (at + 17 <= end) {
-                size_t n = 0;
-                for (size_t k = 0; k < 16; ++k)
-                    n += b[at + 1 + k];
-                if (n > 256) return false;
-                at += 17 + n;
-            }
-        }
-        entropy = entropy || m == 0xDA;
-        i += 2 + length;
-    }
-    return true;
-}
-
-Rgba8Image decodeTexture(const std::string& name, const std::vector<unsigned char>& bytes) {
+TextureHeader readTextureHeader(const std::string& name, const std::vector<unsigned char>& bytes) {
     if (bytes.empty()) throw Error(name + ": the image is empty");
     if (bytes.size() > size_t(std::numeric_limits<int>::max()))
         throw Error(name + ": the image is over 2 GiB");
-    if (bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8 && !jpegHuffmanTablesFit(bytes))
-        throw Error(name + ": not a readable image (a JPEG Huffman table with more than 256 codes)");
-    int w = 0, h = 0, n = 0;
-    // A PNG's size is read from its IHDR first: stb_image refuses huge headers without saying why.
-    static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    if (bytes.size() >= 24 && std::memcmp(bytes.data(), signature, 8) == 0 &&
-        std::memcmp(&bytes[12], "IHDR", 4) == 0) {
-        auto be32 = [&](size_t at) {
-            return uint64_t(bytes[at]) << 24 | uint64_t(bytes[at + 1]) << 16 | uint64_t(bytes[at + 2]) << 8 |
-                   bytes[at + 3];
-        };
-        const uint64_t pw = be32(16), ph = be32(20);
-        if (pw == 0 || ph == 0 || pw * ph > kMaxTexturePixels)
-            throw Error(name + ": image size " + std::to_string(pw) + "x" + std::to_string(ph) +
-                        " is not in 1.." + std::to_string(kMaxTexturePixels) + " pixels");
+    TextureHeader header;
+    if (isJpeg(bytes)) {
+        if (std::string problem = jpegProblem(bytes); !problem.empty())
+            throw Error(name + ": not a readable image (" + problem + ")");
+    } else if (isPng(bytes)) {
+        if (std::string problem = pngProblem(bytes, header.emptyPngData); !problem.empty())
+            throw Error(name + ": not a readable image (" + problem + ")");
+        // The size from the IHDR first: stb_image refuses huge headers without saying why.
+        const uint64_t pw = be32(bytes, 16), ph = be32(bytes, 20);
+        if (pw == 0 || ph == 0 || pw > kMaxTextureSide || ph > kMaxTextureSide || pw * ph > kMaxTexturePixels)
+            throw Error(name + ": image size " + sizeText(pw, ph) + limitsText());
+    } else {
+        throw Error(name + ": not a PNG or JPEG image phonglab can read");
     }
+    int w = 0, h = 0, n = 0;
     if (!stbi_info_from_memory(bytes.data(), int(bytes.size()), &w, &h, &n))
         throw Error(name + ": not a PNG or JPEG image phonglab can read");
-    if (w <= 0 || h <= 0 || uint64_t(w) * uint64_t(h) > kMaxTexturePixels)
-        throw Error(name + ": image size " + std::to_string(w) + "x" + std::to_string(h) + " is not in 1.." +
-                    std::to_string(kMaxTexturePixels) + " pixels");
+    if (w <= 0 || h <= 0 || uint64_t(w) > kMaxTextureSide || uint64_t(h) > kMaxTextureSide ||
+        uint64_t(w) * uint64_t(h) > kMaxTexturePixels)
+        throw Error(name + ": image size " + sizeText(uint64_t(w), uint64_t(h)) + limitsText());
     // A PNG that claims more pixels than deflate can pack into its bytes is refused before decoding.
-    if (bytes.size() >= 8 && bytes[0] == 0x89 && bytes[1] == 'P' &&
-        uint64_t(w) * uint64_t(h) > 1032 * uint64_t(bytes.size()) + 65536)
-        throw Error(name + ": PNG size " + std::to_string(w) + "x" + std::to_string(h) +
-                    " is more than its " + std::to_string(bytes.size()) + " bytes can hold compressed");
-    unsigned char* pixels = stbi_load_from_memory(bytes.data(), int(bytes.size()), &w, &h, &n, 4);
+    if (isPng(bytes) && uint64_t(w) * uint64_t(h) > 1032 * uint64_t(bytes.size()) + 65536)
+        throw Error(name + ": PNG size " + sizeText(uint64_t(w), uint64_t(h)) + " is more than its " +
+                    std::to_string(bytes.size()) + " bytes can hold compressed");
+    header.width = uint32_t(w);
+    header.height = uint32_t(h);
+    return header;
+}
+
+Rgba8Image decodeTexture(const std::string& name, const std::vector<unsigned char>& bytes) {
+    const TextureHeader header = readTextureHeader(name, bytes);
+    std::vector<unsigned char> stripped;
+    if (header.emptyPngData) stripped = withoutEmptyData(bytes);
+    const std::vector<unsigned char>& input = header.emptyPngData ? stripped : bytes;
+    int w = 0, h = 0, n = 0;
+    unsigned char* pixels = stbi_load_from_memory(input.data(), int(input.size()), &w, &h, &n, 4);
     if (!pixels) {
         const char* reason = stbi_failure_reason();
         throw Error(name + ": not a readable image (" +

@@ -45,10 +45,21 @@ struct Rgba8Image {
     uint32_t width = 0, height = 0;
     std::vector<uint8_t> rgba;
 };
-// The largest texture phonglab decodes: 8192 x 8192 (256 MiB of RGBA with its mipmaps). Real models use 4096.
+// The largest texture phonglab decodes: 8192 x 8192 pixels (256 MiB of RGBA with its mipmaps), and at most
+// 16384 on a side, the largest 2D image lavapipe makes (docs/security.md, "Textures"). Real models use 4096.
 constexpr uint64_t kMaxTexturePixels = uint64_t(1) << 26;
-// A PNG or JPEG texture from its bytes, its size checked from the header before anything is decoded;
-// throws pl::Error("NAME: problem") for anything else, truncated or over the size.
+constexpr uint64_t kMaxTextureSide = 16384;
+
+// What a texture's header says, once its whole structure is checked: PNG chunks inside the file, JPEG
+// segments inside the file with every Huffman table whole (docs/security.md).
+struct TextureHeader {
+    uint32_t width = 0, height = 0;
+    bool emptyPngData = false; // an empty IDAT chunk, dropped before decoding
+};
+// Throws pl::Error("NAME: problem") for anything phonglab will not decode: not a PNG or JPEG, truncated,
+// malformed, or over the size limits above.
+TextureHeader readTextureHeader(const std::string& name, const std::vector<unsigned char>& bytes);
+// A PNG or JPEG texture from its bytes, its header read first (readTextureHeader).
 Rgba8Image decodeTexture(const std::string& name, const std::vector<unsigned char>& bytes);
 
 // Statistics over a set of pixels (all, or those where mask is non-zero).

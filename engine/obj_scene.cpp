@@ -4,9 +4,12 @@
 
 #include <tiny_obj_loader.h>
 
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <sstream>
+#include <streambuf>
+#include <string_view>
 #include <unordered_map>
 
 namespace pl {
@@ -73,31 +76,127 @@ Material material(const std::string& name, const tinyobj::material_t& m, std::ve
     return out;
 }
 
-// The text without its `vw` (skin weight) lines, which phonglab does not use and which tinyobjloader casts to
-// int without a range check (undefined behaviour for 2.4e24, the OBJ fuzzer's find). Lines end at \n or \r,
-// as tinyobjloader ends them (the fuzzer's second find); the separators are kept as they were.
-std::string withoutSkinWeights(const std::string& name, const std::vector<unsigned char>& bytes,
-                               std::vector<std::string>& warnings) {
+// A read-only stream over text that is already in memory, so that tinyobjloader reads it without a copy.
+struct TextStream : std::streambuf {
+    explicit TextStream(std::string& text) { setg(text.data(), text.data(), text.data() + text.size()); }
+};
+
+bool isBlank(unsigned char c) {
+    return c == ' ' || c == '\t';
+}
+
+// The statement a line starts with (`v`, `vn`, `f`, ...), after leading blanks.
+std::string_view keywordOf(const unsigned char* first, const unsigned char* end) {
+    const unsigned char* k = first;
+    while (k < end && !isBlank(*k))
+        ++k;
+    return std::string_view(reinterpret_cast<const char*>(first), size_t(k - first));
+}
+
+// What one pass over the lines finds before tinyobjloader sees them: how many vertices each kind has, so that
+// no face, count or index is one that tinyobjloader cannot take safely.
+struct ObjScan {
+    std::string name;
+    size_t line = 0;
+    size_t positions = 0, normals = 0, texCoords = 0;
+    size_t triangles = 0; // after triangulation: a face of n corners makes n - 2
+
+    [[noreturn]] void refuse(const std::string& problem) const {
+        throw Error(name + ": line " + std::to_string(line) + ": " + problem);
+    }
+    void countVertex(size_t& count, const char* keyword) {
+        if (++count > kMaxObjVertices)
+            refuse("more than " + std::to_string(kMaxObjVertices) + " " + keyword +
+                   " lines, phonglab's limit (three per triangle of its " +
+                   std::to_string(kMaxSceneTriangles) + ")");
+    }
+    // tinyobjloader reads indices with atoi, undefined past INT_MAX: such an index is refused with its
+    // digits as written, the range it had to be in beside them.
+    void checkIndex(std::string_view part, const char* what, size_t count) const {
+        size_t sign = !part.empty() && (part[0] == '-' || part[0] == '+') ? 1 : 0, end = sign;
+        while (end < part.size() && std::isdigit(static_cast<unsigned char>(part[end])))
+            ++end;
+        std::string_view magnitude = part.substr(sign, end - sign);
+        while (magnitude.size() > 1 && magnitude[0] == '0')
+            magnitude.remove_prefix(1);
+        if (magnitude.size() > 10 || (magnitude.size() == 10 && magnitude > "2147483647"))
+            refuse(std::string(what) + " index " + std::string(part.substr(0, end)) + " is out of range 1.." +
+                   std::to_string(count));
+    }
+    // An f, l or p statement: its corners counted and each index checked.
+    void checkElement(const unsigned char* at, const unsigned char* end, bool face) {
+        size_t corners = 0;
+        while (at < end) {
+            while (at < end && isBlank(*at))
+                ++at;
+            const unsigned char* token = at;
+            while (at < end && !isBlank(*at))
+                ++at;
+            if (token == at) break;
+            ++corners;
+            std::string_view t(reinterpret_cast<const char*>(token), size_t(at - token));
+            static const char* const what[3] = {"vertex", "texture coordinate", "normal"};
+            const size_t counts[3] = {positions, texCoords, normals};
+            for (int part = 0; part < 3 && !t.empty(); ++part) {
+                const size_t slash = t.find('/');
+                checkIndex(t.substr(0, slash), what[part], counts[part]);
+                t = slash == std::string_view::npos ? std::string_view() : t.substr(slash + 1);
+            }
+        }
+        if (!face) return;
+        if (corners > kMaxObjFaceCorners)
+            refuse("a face of " + std::to_string(corners) + " corners is over phonglab's limit of " +
+                   std::to_string(kMaxObjFaceCorners));
+        // tinyobjloader keeps every corner before phonglab sees one: a flood of faces is refused here.
+        triangles += corners > 2 ? corners - 2 : 0;
+        if (triangles > kMaxSceneTriangles)
+            refuse("brings the scene past " + std::to_string(kMaxSceneTriangles) +
+                   " triangles, phonglab's limit");
+    }
+};
+
+// The text tinyobjloader reads: the file without its `vw` (skin weight) lines, which phonglab does not use
+// and which tinyobjloader casts to int without a range check (undefined behaviour for 2.4e24, the OBJ
+// fuzzer's find), and without `t` (tag) lines, each of which may make it allocate 24,576 values. Lines end
+// at \n or \r, as tinyobjloader ends them (the fuzzer's second find); the separators are kept as they were.
+std::string readableText(const std::string& name, const std::vector<unsigned char>& bytes,
+                         std::vector<std::string>& warnings) {
     std::string text;
     text.reserve(bytes.size());
-    bool dropped = false;
+    bool droppedWeights = false, droppedTags = false;
+    ObjScan scan{name};
     for (size_t start = 0; start < bytes.size();) {
         size_t end = start;
         while (end < bytes.size() && bytes[end] != '\n' && bytes[end] != '\r')
             ++end;
+        ++scan.line;
         size_t first = start;
-        while (first < end && (bytes[first] == ' ' || bytes[first] == '\t'))
+        while (first < end && isBlank(bytes[first]))
             ++first;
-        bool skinWeight = end - first >= 3 && bytes[first] == 'v' && bytes[first + 1] == 'w' &&
-                          (bytes[first + 2] == ' ' || bytes[first + 2] == '\t');
-        if (skinWeight)
-            dropped = true;
-        else
-            text.append(reinterpret_cast<const char*>(bytes.data()) + start, end - start);
+        const unsigned char* lineEnd = bytes.data() + end;
+        const std::string_view keyword = keywordOf(bytes.data() + first, lineEnd);
+        const unsigned char* rest = bytes.data() + first + keyword.size();
+        bool keep = true;
+        if (keyword == "vw")
+            keep = false, droppedWeights = true;
+        else if (keyword == "t")
+            keep = false, droppedTags = true;
+        else if (keyword == "v")
+            scan.countVertex(scan.positions, "v");
+        else if (keyword == "vn")
+            scan.countVertex(scan.normals, "vn");
+        else if (keyword == "vt")
+            scan.countVertex(scan.texCoords, "vt");
+        else if (keyword == "f" || keyword == "l" || keyword == "p")
+            scan.checkElement(rest, lineEnd, keyword == "f");
+        if (keep) text.append(reinterpret_cast<const char*>(bytes.data()) + start, end - start);
         if (end < bytes.size()) text += char(bytes[end]);
+        // tinyobjloader ends a line at \r\n as one: so does the count of lines.
+        if (end + 1 < bytes.size() && bytes[end] == '\r' && bytes[end + 1] == '\n') text += '\n', ++end;
         start = end + 1;
     }
-    if (dropped) warnings.push_back(name + ": vw (skin weight) lines are ignored");
+    if (droppedWeights) warnings.push_back(name + ": vw (skin weight) lines are ignored");
+    if (droppedTags) warnings.push_back(name + ": t (tag) lines are ignored");
     return text;
 }
 
@@ -107,7 +206,7 @@ glm::dvec3 vec3At(const std::vector<tinyobj::real_t>& values, size_t i) {
 
 } // namespace
 
-Scene loadObj(const std::string& name, const std::vector<unsigned char>& bytes, const std::string& sceneDir,
+Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const std::string& sceneDir,
               const std::string& root) {
     Scene scene;
     scene.path = name;
@@ -121,10 +220,14 @@ Scene loadObj(const std::string& name, const std::vector<unsigned char>& bytes, 
     std::vector<tinyobj::shape_t> shapes;
     std::vector<tinyobj::material_t> materials;
     std::string warn, err;
-    std::istringstream text(withoutSkinWeights(name, bytes, scene.warnings));
+    std::string text = readableText(name, bytes, scene.warnings);
+    std::vector<unsigned char>().swap(bytes);
+    TextStream buffer(text);
+    std::istream stream(&buffer);
     bool ok =
-        tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &text, &reader, /*triangulate=*/true,
+        tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &stream, &reader, /*triangulate=*/true,
                          /*default_vcols_fallback=*/false);
+    std::string().swap(text);
     if (!reader.refused.empty()) throw Error(name + ": " + reader.refused);
     if (!ok || !err.empty()) {
         std::string first = err.substr(0, err.find('\n'));

@@ -322,7 +322,7 @@ ReferenceFrame renderReference(const Scene& scene, const FrameSettings& settings
     auto lodAt = [&](uint32_t t, uint32_t x, uint32_t y, const SceneTexture& tex) {
         const double x0 = double(x & ~1u) + 0.5, y0 = double(y & ~1u) + 0.5;
         const double px = x + 0.5, py = y + 0.5;
-        glm::dvec2 size(tex.image->levels[0].width, tex.image->levels[0].height);
+        glm::dvec2 size(tex.image->base->width, tex.image->base->height);
         glm::dvec2 dx = (uvAt(t, weightsAt(t, x0 + 1, py)) - uvAt(t, weightsAt(t, x0, py))) * size,
                    dy = (uvAt(t, weightsAt(t, px, y0 + 1)) - uvAt(t, weightsAt(t, px, y0))) * size;
         double rho = std::max(glm::length(dx), glm::length(dy));

@@ -21,6 +21,8 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <string_view>
+#include <unordered_map>
 
 namespace pl {
 namespace {
@@ -302,6 +304,91 @@ struct UvMapping {
 // Finds (or decodes, once per image and color space) the scene texture a glTF texture index stands for;
 // -1 where the file's texture cannot be used, with the reason among the warnings.
 using TextureLookup = std::function<int(int gltfTexture, bool srgb, const std::string& element)>;
+
+// The scene's textures, in two steps: while the materials are read, each glTF texture and color space used
+// becomes a scene texture whose image's header is read and charged to the scene's budget; once they are all
+// known, each distinct image is decoded once (four image entries naming one file are one decode) and each
+// of its color spaces gets its mip chain (docs/security.md, "Textures"). So a scene over the budget is
+// refused before anything is decoded.
+class SceneTextures {
+  public:
+    SceneTextures(const Checker& c, const tinygltf::Model& model, Scene& scene)
+        : c_(c), model_(model), scene_(scene) {}
+
+    // The scene texture for a glTF texture read as color (sRGB) or data; -1 past kMaxSceneTextures.
+    int use(int index, bool srgb, const std::string& element, const std::function<void()>& overCount) {
+        if (auto it = made_.find({index, srgb}); it != made_.end()) return it->second;
+        if (index < 0 || size_t(index) >= model_.textures.size())
+            c_.fail(element + ".index", "texture does not exist");
+        const tinygltf::Texture& t = model_.textures[size_t(index)];
+        if (t.source < 0 || size_t(t.source) >= model_.images.size())
+            c_.fail(indexed("textures", size_t(index)) + ".source", "image does not exist");
+        if (scene_.textures.size() >= kMaxSceneTextures) {
+            overCount();
+            return made_[{index, srgb}] = -1;
+        }
+        SceneTexture tex;
+        if (t.sampler >= 0) {
+            if (size_t(t.sampler) >= model_.samplers.size())
+                c_.fail(indexed("textures", size_t(index)) + ".sampler", "sampler does not exist");
+            const tinygltf::Sampler& s = model_.samplers[size_t(t.sampler)];
+            tex.sampler = samplerFromGltf(s.magFilter, s.minFilter, s.wrapS, s.wrapT);
+        }
+        chainFor(size_t(t.source), srgb).users.push_back(scene_.textures.size());
+        scene_.textures.push_back(tex);
+        return made_[{index, srgb}] = int(scene_.textures.size() - 1);
+    }
+
+    // Decodes every image used, once, and gives each scene texture its chain.
+    void decodeAll() {
+        std::map<const std::vector<unsigned char>*, std::shared_ptr<const Rgba8Image>> decoded;
+        for (Chain& chain : chains_) {
+            std::shared_ptr<const Rgba8Image>& image = decoded[chain.bytes];
+            if (!image) image = std::make_shared<const Rgba8Image>(decodeTexture(chain.name, *chain.bytes));
+            auto levels = std::make_shared<const TextureLevels>(buildMipChain(image, chain.srgb, chain.name));
+            for (size_t user : chain.users)
+                scene_.textures[user].image = levels;
+        }
+    }
+
+  private:
+    struct Chain {
+        const std::vector<unsigned char>* bytes; // the first image entry with these contents
+        bool srgb;
+        std::string name;
+        std::vector<size_t> users; // scene textures
+    };
+
+    Chain& chainFor(size_t source, bool srgb) {
+        const std::vector<unsigned char>& bytes = model_.images[source].image;
+        const size_t h = std::hash<std::string_view>{}(
+            std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+        const std::vector<unsigned char>* same = nullptr;
+        auto [first, last] = byContent_.equal_range(h);
+        for (auto it = first; it != last && !same; ++it)
+            if (*it->second == bytes) same = it->second;
+        if (!same) same = byContent_.emplace(h, &bytes)->second;
+        for (Chain& chain : chains_)
+            if (chain.bytes == same && chain.srgb == srgb) return chain;
+        const std::string name = c_.file + ": " + indexed("images", source);
+        const TextureHeader header = readTextureHeader(name, bytes);
+        texels_ += uint64_t(header.width) * header.height;
+        if (texels_ > kMaxSceneTextureTexels)
+            throw Error(name + ": the scene's textures would hold " + std::to_string(texels_) +
+                        " texels, over phonglab's budget of " + std::to_string(kMaxSceneTextureTexels) +
+                        " (" + std::to_string(kMaxSceneTextureTexels * 4 >> 20) + " MiB decoded)");
+        chains_.push_back({same, srgb, name, {}});
+        return chains_.back();
+    }
+
+    const Checker& c_;
+    const tinygltf::Model& model_;
+    Scene& scene_;
+    std::map<std::pair<int, bool>, int> made_; // (glTF texture, sRGB) -> scene texture
+    std::unordered_multimap<size_t, const std::vector<unsigned char>*> byContent_;
+    std::vector<Chain> chains_;
+    uint64_t texels_ = 0; // level 0 of every chain, against kMaxSceneTextureTexels
+};
 
 // Any of tinygltf's texture infos (base color and emissive, occlusion, normal): their texCoord and
 // extensions.
@@ -697,7 +784,9 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
 
 } // namespace
 
-void releaseVertices(Scene& scene) {
+void releaseUploaded(Scene& scene) {
+    for (SceneTexture& t : scene.textures)
+        t.image.reset();
     // Swapped with empty ones: `v = {}` assigns an empty list and keeps the capacity.
     std::vector<glm::dvec3>().swap(scene.positions);
     std::vector<glm::dvec3>().swap(scene.normals);
@@ -836,7 +925,7 @@ Scene loadScene(const std::string& path, const LoadOptions& options) {
     if (ext != ".obj") return loadSceneFromMemory(path, bytes.data(), bytes.size(), sceneDir, options);
     if (options.cameraIndex > 0)
         throw Error(path + ": --camera " + std::to_string(options.cameraIndex) + ": an OBJ has no cameras");
-    Scene scene = loadObj(path, bytes, sceneDir,
+    Scene scene = loadObj(path, std::move(bytes), sceneDir,
                           options.assetRoot.empty() ? sceneDir : confinementRoot(options.assetRoot));
     completeScene(scene, options);
     return scene;
@@ -879,43 +968,17 @@ Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadO
 
     scene.materials.reserve(model.materials.size() + 1);
     std::vector<std::pair<std::string, std::string>> materialWarnings; // (what is ignored, the line)
-    std::map<std::pair<int, bool>, int> texturesMade;                  // (glTF texture, sRGB) -> scene's
-    std::map<int, std::shared_ptr<Rgba8Image>> decoded;                // glTF image -> its pixels
-    std::map<std::pair<int, bool>, std::shared_ptr<const TextureLevels>> levels;
-    TextureLookup lookup = [&](int index, bool srgb, const std::string& element) -> int {
-        if (auto it = texturesMade.find({index, srgb}); it != texturesMade.end()) return it->second;
-        if (index < 0 || size_t(index) >= model.textures.size())
-            c.fail(element + ".index", "texture does not exist");
-        const tinygltf::Texture& t = model.textures[size_t(index)];
-        if (t.source < 0 || size_t(t.source) >= model.images.size())
-            c.fail(indexed("textures", size_t(index)) + ".source", "image does not exist");
-        if (scene.textures.size() >= kMaxSceneTextures) {
+    SceneTextures textures(c, model, scene);
+    TextureLookup lookup = [&](int index, bool srgb, const std::string& element) {
+        return textures.use(index, srgb, element, [&] {
             warnOnce("textureCount",
                      "more than " + std::to_string(kMaxSceneTextures) + " textures; the rest are not drawn");
-            return texturesMade[{index, srgb}] = -1;
-        }
-        std::shared_ptr<Rgba8Image>& image = decoded[t.source];
-        if (!image) {
-            const tinygltf::Image& gi = model.images[size_t(t.source)];
-            image = std::make_shared<Rgba8Image>(
-                decodeTexture(path + ": " + indexed("images", size_t(t.source)), gi.image));
-        }
-        auto& chain = levels[{t.source, srgb}];
-        if (!chain) chain = std::make_shared<const TextureLevels>(buildMipChain(*image, srgb));
-        SceneTexture tex;
-        tex.image = chain;
-        if (t.sampler >= 0) {
-            if (size_t(t.sampler) >= model.samplers.size())
-                c.fail(indexed("textures", size_t(index)) + ".sampler", "sampler does not exist");
-            const tinygltf::Sampler& s = model.samplers[size_t(t.sampler)];
-            tex.sampler = samplerFromGltf(s.magFilter, s.minFilter, s.wrapS, s.wrapT);
-        }
-        scene.textures.push_back(tex);
-        return texturesMade[{index, srgb}] = int(scene.textures.size() - 1);
+        });
     };
     std::vector<UvMapping> uvOf(model.materials.size());
     for (size_t i = 0; i < model.materials.size(); ++i)
         scene.materials.push_back(loadMaterial(c, model.materials[i], i, materialWarnings, lookup, uvOf[i]));
+    textures.decodeAll();
     for (const auto& [key, text] : materialWarnings)
         warnOnce(key, text);
     const uint32_t defaultMaterialIndex = uint32_t(scene.materials.size());

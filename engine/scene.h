@@ -121,10 +121,12 @@ Scene loadSceneFromMemory(const std::string& name, const unsigned char* data, si
 // rings (smooth normals), for measuring what tessellation costs and how much error it leaves.
 Scene withTessellatedSpheres(const Scene& scene, uint32_t segments);
 
-// Frees the vertex arrays (positions, normals, colors, texture coordinates, tangents, indices, face normals)
-// once a renderer holds them on the device: its frames need only the draws, materials, lights, camera and
-// textures, and on a 1M-triangle mesh the arrays are about 60 MB (docs/architecture.md, "Memory").
-void releaseVertices(Scene& scene);
+// Frees what a renderer holds on the device once it does: the vertex arrays (positions, normals, colors,
+// texture coordinates, tangents, indices, face normals) and the textures' texels (their names and samplers
+// stay). Its frames need only the draws, materials, lights, camera and texture samplers; on a 1M-triangle
+// mesh the arrays are about 60 MB, an 8192x8192 texture's levels 341 MiB (docs/architecture.md, "Memory").
+// The scene can then be neither uploaded again nor rendered by the reference.
+void releaseUploaded(Scene& scene);
 
 // F in the viewer, and the lab's two states: a point light becomes a spot with the cone it carries (the glTF
 // default, or extras.phong.spot), and a spot becomes a point light that keeps its cone for the next toggle.

@@ -39,7 +39,7 @@ glm::dvec4 texel(const Rgba8Image& level, bool srgb, long long x, long long y, c
 }
 
 glm::dvec4 sampleLevel(const SceneTexture& t, size_t levelIndex, glm::dvec2 uv, bool linear) {
-    const Rgba8Image& level = t.image->levels[levelIndex];
+    const Rgba8Image& level = t.image->level(levelIndex);
     const bool srgb = t.image->srgb;
     double u = uv.x * level.width, v = uv.y * level.height;
     if (!linear) return texel(level, srgb, (long long)std::floor(u), (long long)std::floor(v), t.sampler);
@@ -87,12 +87,13 @@ Sampler withFiltering(Sampler s, Filtering f) {
     return s;
 }
 
-TextureLevels buildMipChain(Rgba8Image base, bool srgb) {
+TextureLevels buildMipChain(std::shared_ptr<const Rgba8Image> base, bool srgb, const std::string& name) {
     TextureLevels t;
     t.srgb = srgb;
-    t.levels.push_back(std::move(base));
-    while (t.levels.back().width > 1 || t.levels.back().height > 1) {
-        const Rgba8Image& up = t.levels.back();
+    t.name = name;
+    t.base = std::move(base);
+    while (t.level(t.count() - 1).width > 1 || t.level(t.count() - 1).height > 1) {
+        const Rgba8Image& up = t.level(t.count() - 1);
         Rgba8Image down;
         down.width = std::max(1u, up.width / 2);
         down.height = std::max(1u, up.height / 2);
@@ -115,23 +116,23 @@ TextureLevels buildMipChain(Rgba8Image base, bool srgb) {
                     down.rgba[(size_t(y) * down.width + x) * 4 + size_t(k)] =
                         uint8_t(std::lround(std::clamp(mean, 0.0, 1.0) * 255.0));
                 }
-        t.levels.push_back(std::move(down));
+        t.mips.push_back(std::move(down));
     }
     return t;
 }
 
 glm::dvec4 sampleTexture(const SceneTexture& t, glm::dvec2 uv, double lod) {
-    if (!(lod > 0.0) || !t.sampler.mipmaps || t.image->levels.size() == 1) {
+    if (!(lod > 0.0) || !t.sampler.mipmaps || t.image->count() == 1) {
         bool linear = lod > 0.0 ? t.sampler.minLinear : t.sampler.magLinear;
         return sampleLevel(t, 0, uv, linear);
     }
-    const double top = double(t.image->levels.size() - 1);
+    const double top = double(t.image->count() - 1);
     const double d = std::min(lod, top);
     if (!t.sampler.mipLinear) {
         size_t level = size_t(std::max(0.0, std::ceil(d + 0.5) - 1.0)); // Vulkan's nearest level
-        return sampleLevel(t, std::min(level, t.image->levels.size() - 1), uv, t.sampler.minLinear);
+        return sampleLevel(t, std::min(level, t.image->count() - 1), uv, t.sampler.minLinear);
     }
-    size_t lo = size_t(std::floor(d)), hi = std::min(lo + 1, t.image->levels.size() - 1);
+    size_t lo = size_t(std::floor(d)), hi = std::min(lo + 1, t.image->count() - 1);
     double f = d - std::floor(d);
     return (1 - f) * sampleLevel(t, lo, uv, t.sampler.minLinear) +
            f * sampleLevel(t, hi, uv, t.sampler.minLinear);

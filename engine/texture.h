@@ -31,11 +31,21 @@ Sampler samplerFromGltf(int magFilter, int minFilter, int wrapS, int wrapT);
 
 // Level 0 is the image; each next level halves each side (at least 1), every texel the mean of the 2x2 (or
 // fewer, at an odd edge) texels under it, averaged in linear light where the texture is sRGB, down to 1x1.
+// Level 0 is the decoded image itself, shared by the color and the data chain of an image used as both.
 struct TextureLevels {
-    std::vector<Rgba8Image> levels;
-    bool srgb = true; // base color and emissive; false for data such as occlusion
+    std::shared_ptr<const Rgba8Image> base;
+    std::vector<Rgba8Image> mips; // levels 1, 2, ... down to 1x1
+    bool srgb = true;             // base color and emissive; false for data such as occlusion
+    std::string name;             // the image as errors name it: "FILE: images[N]"
+
+    size_t count() const { return 1 + mips.size(); }
+    const Rgba8Image& level(size_t i) const { return i == 0 ? *base : mips[i - 1]; }
 };
-TextureLevels buildMipChain(Rgba8Image base, bool srgb);
+TextureLevels buildMipChain(std::shared_ptr<const Rgba8Image> base, bool srgb, const std::string& name);
+
+// The most texels a scene's textures may hold at level 0, every mip chain counted (a texture read both as
+// color and as data is two): 512 MiB decoded, checked from each image's header before it is decoded.
+constexpr uint64_t kMaxSceneTextureTexels = uint64_t(1) << 27;
 
 struct SceneTexture {
     std::shared_ptr<const TextureLevels> image;

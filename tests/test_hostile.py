@@ -133,6 +133,106 @@ def legal_obj(tmp):
               status == 0 and want in err, err)
 
 
+def legal_textures(tmp):
+    name = "texture_png_empty_idat.gltf"
+    status, _, err, _, _ = run(frame_command(name, tmp) + (["--validation"] if GPU else []), HOSTILE)
+    check("a PNG with an empty IDAT chunk is drawn", status == 0 and "images[0]" not in err, err)
+
+
+def obj_made_here(tmp):
+    """OBJ files too large to commit: a face of 160,000 corners, floods of tags, faces and vertices."""
+    tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
+    out_dir = tmp / "out"
+    out_dir.mkdir()
+    polygon = tmp / "polygon.obj"
+    polygon.write_text(tri + "f " + " ".join(str(1 + i % 3) for i in range(160000)) + "\n")
+    expect_error("a face of 160,000 corners is refused at once", frame_command(str(polygon), out_dir), tmp,
+                 str(polygon) + ": line 4: a face of 160000 corners is over phonglab's limit of 4096", out_dir)
+    tags = tmp / "tags.obj"
+    tags.write_text(tri + "f 1 2 3\n" + "t crease 8192/8192/8192\n" * 20000)
+    status, err, rss, seconds = run_measured(frame_command(str(tags), tmp), tmp)
+    check("20,000 tag lines of 8192 values each are dropped with a warning (%.2f s, %.0f MiB)" % (seconds, rss),
+          status == 0 and ("phonglab: warning: %s: t (tag) lines are ignored" % tags) in err and
+          (SANITIZED or rss < MAX_RSS_MIB), err)
+    if SANITIZED:
+        return  # the floods below are about memory, which AddressSanitizer's shadow hides
+    faces = tmp / "faces.obj"
+    corners = " ".join(str(1 + i % 3) for i in range(4096))
+    faces.write_text(tri + ("f " + corners + "\n") * 2050)
+    expect_error("a flood of faces is refused before tinyobjloader keeps them", frame_command(str(faces), out_dir), tmp,
+                 str(faces) + ": line 2053: brings the scene past 8388608 triangles, phonglab's limit", out_dir)
+    vertices = tmp / "vertices.obj"
+    with open(vertices, "w") as f:
+        for _ in range(25):
+            f.write("v 0\n" * 1006633)
+    size_mib = vertices.stat().st_size / 2**20
+    status, err, rss, seconds = run_measured(frame_command(str(vertices), out_dir), tmp)
+    want = ("phonglab: %s: line 25165825: more than 25165824 v lines, phonglab's limit (three per triangle of its "
+            "8388608)\n" % vertices)
+    check("a flood of %.0f MiB of vertices is refused in %.1f s and %.0f MiB" % (size_mib, seconds, rss),
+          status == 1 and err == want and rss < 3 * size_mib, "status %s, stderr %r" % (status, err))
+    vertices.unlink()
+
+
+def big_png(path, variant=0):
+    """An 8192x8192 black RGBA PNG of about 260 KB (pixel 0 set to `variant`), written a row at a time."""
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+    z = zlib.compressobj(9)
+    row = b"\x00" * (1 + 4 * 8192)
+    data = z.compress(b"\x00" + bytes([variant]) + row[2:])
+    for _ in range(8191):
+        data += z.compress(row)
+    data += z.flush()
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 8192, 8192, 8, 6, 0, 0, 0)) +
+                     chunk(b"IDAT", data) + chunk(b"IEND", b""))
+
+
+def texture_bombs(tmp):
+    """An 8192x8192 texture of 260 KB used once, as four maps, by four and by 32 image entries: each image is
+    decoded once and the whole fits 1.5 GiB; three different ones are over the scene's texture budget."""
+    import json
+    template = json.loads((HOSTILE / "texture_png_empty_idat.gltf").read_text())
+    for i in range(3):
+        big_png(tmp / ("big%d.png" % i), i)
+
+    def scene(name, images, uses):
+        doc = dict(template)
+        doc["images"] = [{"uri": uri} for uri in images]
+        doc["textures"] = [{"source": i} for i in range(len(images))]
+        slots = [("baseColorTexture", 0), ("emissiveTexture", 1), ("occlusionTexture", 2), ("normalTexture", 3)]
+        material = {"pbrMetallicRoughness": {}}
+        for slot, k in slots[:uses]:
+            info = {"index": k % len(images)}
+            (material["pbrMetallicRoughness"] if slot == "baseColorTexture" else material)[slot] = info
+        doc["materials"] = [material] + [{"pbrMetallicRoughness": {"baseColorTexture": {"index": i}}}
+                                         for i in range(1, len(images))]
+        prim = doc["meshes"][0]["primitives"][0]
+        doc["meshes"] = [{"primitives": [dict(prim, material=i) for i in range(max(1, len(images)))]}]
+        (tmp / name).write_text(json.dumps(doc))
+        return name
+
+    cases = [("used once", scene("once.gltf", ["big0.png"], 1)),
+             ("as base color, emissive, occlusion and normal map", scene("four_maps.gltf", ["big0.png"], 4)),
+             ("by four image entries", scene("four_entries.gltf", ["big0.png"] * 4, 4)),
+             ("by 32 image entries", scene("entries32.gltf", ["big0.png"] * 32, 1))]
+    for what, name in cases:
+        status, err, rss, seconds = run_measured(frame_command(name, tmp), tmp, timeout=120)
+        check("an 8192x8192 texture %s: drawn in %.1f s and %.0f MiB" % (what, seconds, rss),
+              status == 0 and rss < 1536 and seconds < 30, "status %s, stderr %r" % (status, err))
+    out_dir = tmp / "out"
+    out_dir.mkdir()
+    name = scene("three.gltf", ["big0.png", "big1.png", "big2.png"], 1)
+    status, err, rss, seconds = run_measured(frame_command(name, out_dir), tmp)
+    want = ("phonglab: three.gltf: images[2]: the scene's textures would hold 201326592 texels, over phonglab's "
+            "budget of 134217728 (512 MiB decoded)\n")
+    check("three different ones are over the scene's budget, refused before the third is decoded (%.1f s)" % seconds,
+          status == 1 and err == want and rss < MAX_RSS_MIB, "status %s, stderr %r" % (status, err))
+
+
 def escapes_made_here(tmp):
     """The cases whose files depend on where the test runs: absolute paths, links, the current folder."""
     outside = tmp / "outside"
@@ -197,7 +297,7 @@ def hostile_images(tmp):
          bytes.fromhex("0802000000") + b"\0" * 64,
          "PNG size 16000x16000 needs 768016000 bytes of pixels, more than its 93 bytes can hold compressed"),
         ("truncated.png", bytes.fromhex("89504e470d0a1a0a0000000d49484452") + (64).to_bytes(4, "big") * 2 +
-         bytes.fromhex("0802000000"), "not a readable PNG (truncated or corrupt)"),
+         bytes.fromhex("0802000000"), "not a readable PNG (a PNG chunk runs past the end of the file)"),
     ]:
         (tmp / name).write_bytes(data)
         expect_error("diff " + name, ["diff", str(tmp / name), str(good)], tmp, str(tmp / name) + ": " + want, out_dir)
@@ -265,8 +365,8 @@ def device_limits(tmp):
 def main():
     with tempfile.TemporaryDirectory(prefix="phonglab-hostile-") as t:
         tmp = Path(t)
-        for part in [hostile_files, deep_hierarchy, legal_obj, escapes_made_here, hostile_images] + \
-                ([concurrent_writers, pipeline_cache, device_limits] if GPU else []):
+        for part in [hostile_files, deep_hierarchy, legal_obj, legal_textures, obj_made_here, escapes_made_here,
+                     hostile_images] + ([concurrent_writers, pipeline_cache, device_limits, texture_bombs] if GPU else []):
             sub = tmp / part.__name__
             sub.mkdir()
             part(sub)

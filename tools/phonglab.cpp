@@ -323,7 +323,7 @@ int renderMany(int argc, char** argv) {
         try {
             pl::Scene scene = loadWarned(path, lo);
             pl::createRenderer(renderer, ctx, scene, ro);
-            pl::releaseVertices(scene);
+            pl::releaseUploaded(scene);
             pl::GpuFrame frame = pl::renderFrame(renderer, scene, settings);
             pl::destroyRenderer(renderer);
             const std::string stem = (dir / std::filesystem::path(path).stem()).string();
@@ -370,7 +370,7 @@ int cmdRender(int argc, char** argv) {
     pl::Scene scene = loadFor(a);
 
     pl::GpuFrame frame = withRenderer(a, scene, [&](pl::Renderer& r) {
-        pl::releaseVertices(scene); // on the device now: a big scene's frame needs the memory
+        pl::releaseUploaded(scene); // on the device now: a big scene's frame needs the memory
         return pl::renderFrame(r, scene, settings);
     });
 

@@ -149,10 +149,39 @@ OVERFULL_DHT = (b"\xff\xd8" + b"\xff\xc4" + struct.pack(">H", 2 + 17) + b"\x00" 
                 b"\xff\xc0" + struct.pack(">HBHHB", 11, 8, 16, 16, 1) + b"\x01\x11\x00" + b"\xff\xd9")
 case("texture_jpeg_huffman_overflow.gltf", textured(data_uri("image/jpeg", OVERFULL_DHT)),
      "{f}: images[0]: not a readable image (a JPEG Huffman table with more than 256 codes)")
+LIMITS = " is outside phonglab's limits (1 to 16384 a side, at most 67108864 pixels)"
 case("texture_png_100000.gltf", textured(data_uri("image/png", png_header(100000, 100000))),
-     "{f}: images[0]: image size 100000x100000 is not in 1..67108864 pixels")
+     "{f}: images[0]: image size 100000x100000" + LIMITS)
+
+
+def png(width, height, empty_data=False):
+    """A whole PNG of width x height black RGBA pixels; optionally an empty IDAT chunk before the data."""
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+    rows = (b"\x00" + b"\x00" * (4 * width)) * height
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0)) +
+            (chunk(b"IDAT", b"") if empty_data else b"") + chunk(b"IDAT", zlib.compress(rows, 9)) +
+            chunk(b"IEND", b""))
+
+
+# Third round: a 1-pixel-high texture wider than any device's image (lavapipe crashed on it), and the other way.
+case("texture_png_65536x1.gltf", textured(data_uri("image/png", png(65536, 1))),
+     "{f}: images[0]: image size 65536x1" + LIMITS)
+case("texture_png_1x65536.gltf", textured(data_uri("image/png", png(1, 65536))),
+     "{f}: images[0]: image size 1x65536" + LIMITS)
 case("texture_png_more_than_its_bytes.gltf", textured(data_uri("image/png", png_header(8000, 8000))),
      "{f}: images[0]: PNG size 8000x8000 is more than its 69 bytes can hold compressed")
+# A DHT segment with one byte left after its table: stb_image 2.27 reads the next table's counts from the
+# following segment, unchecked (UBSan: index 257 out of bounds).
+ONE_TABLE = b"\x00" + b"\x01" + b"\x00" * 15 + b"\x05"
+DHT_CUT_SHORT = (b"\xff\xd8" + b"\xff\xc4" + struct.pack(">H", 2 + len(ONE_TABLE) + 1) + ONE_TABLE + b"\x11" +
+                 b"\xff\xdb" + struct.pack(">H", 67) + b"\x00" + b"\xff" * 64 + b"\xff\xd9")
+case("texture_jpeg_dht_cut_short.gltf", textured(data_uri("image/jpeg", DHT_CUT_SHORT)),
+     "{f}: images[0]: not a readable image (a JPEG Huffman table is cut off by the end of its segment)")
+# A DHT segment that claims more bytes than the file has: its counts were never checked.
+DHT_PAST_END = b"\xff\xd8" + b"\xff\xc4" + struct.pack(">H", 0xffff) + b"\x00" + b"\xff" * 16
+case("texture_jpeg_segment_past_end.gltf", textured(data_uri("image/jpeg", DHT_PAST_END)),
+     "{f}: images[0]: not a readable image (a JPEG segment runs past the end of the file)")
 case("texture_jpeg_truncated.gltf", textured(data_uri("image/jpeg", TRUNCATED_JPEG)),
      "{f}: images[0]: not a readable image (expected marker)")
 case("texture_not_an_image.gltf", textured(data_uri("image/gif", b"GIF89a" + b"\x00" * 32)),
@@ -206,6 +235,11 @@ case("escape/obj_mtl_absolute.obj", "mtllib /etc/hostname\n" + TRI_OBJ + "f 1 2 
      "{f}: mtllib '/etc/hostname' is an absolute path")
 case("obj_negative_kd.obj", "mtllib negative_kd.mtl\nusemtl m\n" + TRI_OBJ + "f 1 2 3\n",
      "{f}: material 'm' Kd: component 1 is negative or not finite")
+# Indices past INT_MAX, which tinyobjloader reads with atoi: quoted as written, not wrapped.
+case("obj_index_past_int_max.obj", TRI_OBJ + "f 1 2 99999999999\n",
+     "{f}: line 4: vertex index 99999999999 is out of range 1..3")
+case("obj_normal_index_past_int_max.obj", TRI_OBJ + "vn 0 0 1\nf 1//1 2//1 3//-99999999999\n",
+     "{f}: line 5: normal index -99999999999 is out of range 1..1")
 EXTRA_FILES = {"negative_kd.mtl": b"newmtl m\nKd 0.5 -1 0.5\n", "secret.mtl": b"newmtl m\nKd 1 0 0\n"}
 
 
@@ -226,7 +260,9 @@ def deep_chain(depth):
 # and again behind a carriage return, which tinyobjloader also ends a line at.
 LEGAL = [("deep_chain_10000.gltf", deep_chain(10000)),
          ("obj_vw_huge.obj", TRI_OBJ + "vw 1 2.4e24 1\nf 1 2 3\n"),
-         ("obj_vw_after_cr.obj", TRI_OBJ.replace("\n", "\r") + "vw 1e980\rf 1 2 3\r\n")]
+         ("obj_vw_after_cr.obj", TRI_OBJ.replace("\n", "\r") + "vw 1e980\rf 1 2 3\r\n"),
+         # an empty IDAT chunk is legal PNG (stb_image handed memcpy a null pointer for it: UBSan)
+         ("texture_png_empty_idat.gltf", textured(data_uri("image/png", png(2, 2, empty_data=True))))]
 
 
 def render(doc):
