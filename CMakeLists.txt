@@ -83,6 +83,7 @@ add_library(phonglab_engine STATIC
   engine/tinygltf_impl.cpp
   engine/tinyobjloader_impl.cpp
   engine/untrusted_file.cpp
+  engine/untrusted_text.cpp
   engine/vk_context.cpp
   engine/vk_resources.cpp
   engine/vk_swapchain.cpp

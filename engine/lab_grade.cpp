@@ -4,7 +4,9 @@
 #include "scene_defaults.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 namespace pl {
@@ -113,6 +115,7 @@ void createLabGrader(LabGrader& grader, Context& ctx, const Scene& scene, uint32
                      double frameTimeoutSeconds) {
     grader.width = width;
     grader.height = height;
+    grader.folderTimeoutSeconds = frameTimeoutSeconds;
     const double aspect = double(width) / double(height);
     auto add = [&](Scene stageScene, std::vector<LabState> states) {
         auto stage = std::make_unique<LabGrader::Stage>();
@@ -165,12 +168,35 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
     std::vector<Drawn> drawn;
     std::vector<std::vector<LabDifference>> difference;
     std::vector<std::vector<Image>> references;
+    size_t stateCount = 0;
+    for (auto& stage : grader.stages)
+        stateCount += stage->states.size();
+    // A folder's frames together are bounded too: a shader that loops just under the frame limit is stopped
+    // as soon as its frames so far, and as many again as are left at the slowest one's pace, would pass it.
+    double framesSeconds = 0, slowest = 0;
     for (auto& stage : grader.stages)
         for (const LabState& state : stage->states) {
             LabStateGrade g;
             g.state = state.name;
             g.diagnostic = state.diagnostic;
+            const auto start = std::chrono::steady_clock::now();
             g.frame = renderLabFrame(stage->renderer, state.frame, grader.width, grader.height);
+            const double seconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            framesSeconds += seconds;
+            slowest = std::max(slowest, seconds);
+            const size_t left = stateCount - drawn.size() - 1;
+            if (framesSeconds + slowest * double(left) > grader.folderTimeoutSeconds) {
+                char text[160];
+                std::snprintf(text, sizeof text,
+                              ": its %zu frames would take about %.1f s together, over the --timeout of %g s "
+                              "(the slowest took %.2f s)\n",
+                              stateCount, framesSeconds + slowest * double(left), grader.folderTimeoutSeconds,
+                              slowest);
+                grade.errors = program.dir + text;
+                grade.states.clear();
+                return grade;
+            }
             g.nonFinite = countNonFinite(g.frame);
             references.emplace_back();
             difference.emplace_back();

@@ -65,6 +65,7 @@ struct LabGrader {
     };
     std::vector<std::unique_ptr<Stage>> stages; // the renderers hold their own addresses' worth of state
     uint32_t width = 0, height = 0;
+    double folderTimeoutSeconds = 30; // a solution's frames together, as each one's (--timeout)
 };
 void createLabGrader(LabGrader& grader, Context& ctx, const Scene& scene, uint32_t width, uint32_t height,
                      double frameTimeoutSeconds = 30);

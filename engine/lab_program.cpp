@@ -14,6 +14,9 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <fcntl.h>
+#include <map>
+#include <new>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -26,6 +29,12 @@ namespace pl {
 namespace {
 
 constexpr uint64_t kMaxShaderBytes = uint64_t(1) << 20;
+// The compile child's address space: a lab shader compiles in a few MiB, a macro bomb grows by gigabytes.
+constexpr uint64_t kCompileMemoryBytes = uint64_t(1) << 30;
+constexpr int kOutOfMemoryStatus = 3;
+// What a shader's own variables may take per invocation: the driver allocates that for every lane it runs,
+// so a student's `vec4 a[268435455]` took lavapipe to 6 GiB.
+constexpr uint64_t kMaxPrivateBytes = uint64_t(1) << 20;
 
 // The one uniform block the relaxed rules gather the loose uniforms into.
 constexpr const char* kDefaultBlock = "gl_DefaultUniformBlock";
@@ -35,18 +44,20 @@ struct Stage {
     std::unique_ptr<glslang::TShader> shader;
 };
 
-bool readStage(Stage& s, std::string& errors) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(s.path, ec)) {
-        errors += s.path + ": no such file (a lab solution folder holds " + kLabVertexFile + " and " +
-                  kLabFragmentFile + ")\n";
-        return false;
-    }
+// A stage's file, confined to the solution's folder as a scene's files are to theirs: a link out of it, a
+// FIFO or a device is refused with what it is (docs/security.md, "Students' folders").
+bool readStage(Stage& s, const std::string& dir, const char* file, std::string& errors) {
     try {
-        std::vector<unsigned char> bytes = readUntrustedFile(s.path, kMaxShaderBytes);
+        std::vector<unsigned char> bytes = readFileInFolder(dir, file, kMaxShaderBytes);
         s.text.assign(bytes.begin(), bytes.end());
     } catch (const std::exception& e) {
-        errors += std::string(e.what()) + "\n";
+        std::string what = e.what();
+        const std::string missing = "does not exist in its folder";
+        if (what.size() > missing.size() &&
+            what.compare(what.size() - missing.size(), missing.size(), missing) == 0)
+            what += std::string(" (a lab solution folder holds ") + kLabVertexFile + " and " +
+                    kLabFragmentFile + ")";
+        errors += what + "\n";
         return false;
     }
     if (s.text.find('\0') != std::string::npos) {
@@ -77,6 +88,65 @@ void parseStage(Stage& s, EShLanguage lang, std::string& errors) {
     if (!s.shader->parse(GetDefaultResources(), 330, ECoreProfile, false, false,
                          EShMessages(EShMsgSpvRules | EShMsgVulkanRules), noIncludes))
         errors += tidyCompilerLog(s.shader->getInfoLog());
+}
+
+// The bytes a module's Function and Private variables take per invocation, from its types and constants
+// (saturating: a sum past 2^64 stays at the maximum). SPIR-V declares every type before its use, so one pass
+// over the instructions sizes them.
+uint64_t privateBytes(const std::vector<uint32_t>& spirv) {
+    std::map<uint32_t, uint64_t> typeBytes, constants, pointee;
+    auto times = [](uint64_t a, uint64_t b) {
+        uint64_t out;
+        return mulFits(a, b, out) ? out : UINT64_MAX;
+    };
+    auto plus = [](uint64_t a, uint64_t b) {
+        uint64_t out;
+        return addFits(a, b, out) ? out : UINT64_MAX;
+    };
+    uint64_t total = 0;
+    for (size_t at = 5; at < spirv.size();) {
+        const uint32_t count = spirv[at] >> 16, op = spirv[at] & 0xFFFF;
+        if (count == 0 || at + count > spirv.size()) break;
+        const uint32_t* w = &spirv[at];
+        switch (op) {
+        case 20: // OpTypeBool
+            typeBytes[w[1]] = 4;
+            break;
+        case 21: // OpTypeInt
+        case 22: // OpTypeFloat
+            if (count >= 3) typeBytes[w[1]] = w[2] / 8;
+            break;
+        case 23: // OpTypeVector
+        case 24: // OpTypeMatrix
+            if (count >= 4) typeBytes[w[1]] = times(typeBytes[w[2]], w[3]);
+            break;
+        case 28: // OpTypeArray
+            if (count >= 4) typeBytes[w[1]] = times(typeBytes[w[2]], constants[w[3]]);
+            break;
+        case 30: { // OpTypeStruct
+            uint64_t sum = 0;
+            for (uint32_t m = 2; m < count; ++m)
+                sum = plus(sum, typeBytes[w[m]]);
+            typeBytes[w[1]] = sum;
+            break;
+        }
+        case 32: // OpTypePointer
+            if (count >= 4) pointee[w[1]] = w[3];
+            break;
+        case 43: // OpConstant
+        case 50: // OpSpecConstant
+            if (count >= 4) constants[w[2]] = count >= 5 ? uint64_t(w[4]) << 32 | w[3] : w[3];
+            break;
+        case 59:                                        // OpVariable
+            if (count >= 4 && (w[3] == 6 || w[3] == 7)) // Private, Function
+                total = plus(total, typeBytes[uint32_t(pointee[w[1]])]);
+            break;
+        default:
+            break;
+        }
+        at += count;
+    }
+    return total;
 }
 
 // What phonglab can feed: loose uniforms of plain types, vertex inputs it has data for (lab_renderer.h), and
@@ -249,13 +319,20 @@ LabProgram compileLabProgramIsolated(const std::string& dir, double timeoutSecon
     }
     if (child == 0) {
         close(fds[0]);
+        // Whatever the compiler or the C++ runtime would print is the parent's to say, in one line.
+        if (int devnull = open("/dev/null", O_WRONLY); devnull >= 0) dup2(devnull, 2);
 #if !defined(__SANITIZE_ADDRESS__)
         // A macro that doubles forty times grows by gigabytes a second: bounded, it fails here alone. (ASan
         // reserves terabytes of address space for its shadow, so its builds go without.)
-        const rlimit memory{rlim_t(4) << 30, rlim_t(4) << 30};
+        const rlimit memory{rlim_t(kCompileMemoryBytes), rlim_t(kCompileMemoryBytes)};
         setrlimit(RLIMIT_AS, &memory);
 #endif
-        const std::string bytes = serialize(compileLabProgram(dir));
+        std::string bytes;
+        try {
+            bytes = serialize(compileLabProgram(dir));
+        } catch (const std::bad_alloc&) {
+            _exit(kOutOfMemoryStatus);
+        }
         for (size_t at = 0; at < bytes.size();) {
             ssize_t n = write(fds[1], bytes.data() + at, bytes.size() - at);
             if (n <= 0) _exit(1);
@@ -298,6 +375,11 @@ LabProgram compileLabProgramIsolated(const std::string& dir, double timeoutSecon
     if (WIFSIGNALED(status)) {
         failed.errors = dir + ": the shader compiler crashed on these files (signal " +
                         std::to_string(WTERMSIG(status)) + ")\n";
+        return failed;
+    }
+    if (WIFEXITED(status) && WEXITSTATUS(status) == kOutOfMemoryStatus) {
+        failed.errors = dir + ": the shader compiler ran out of its " +
+                        std::to_string(kCompileMemoryBytes >> 20) + " MiB on these files\n";
         return failed;
     }
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !deserialize(bytes, program)) {
@@ -350,8 +432,8 @@ LabProgram compileLabProgram(const std::string& dir) {
     }
     Stage vs{(std::filesystem::path(dir) / kLabVertexFile).string(), {}, nullptr};
     Stage fs{(std::filesystem::path(dir) / kLabFragmentFile).string(), {}, nullptr};
-    bool read = readStage(vs, out.errors);
-    read = readStage(fs, out.errors) && read;
+    bool read = readStage(vs, dir, kLabVertexFile, out.errors);
+    read = readStage(fs, dir, kLabFragmentFile, out.errors) && read;
     if (!read) return out;
     parseStage(vs, EShLangVertex, out.errors);
     parseStage(fs, EShLangFragment, out.errors);
@@ -385,6 +467,11 @@ LabProgram compileLabProgram(const std::string& dir) {
         const std::string logged = logger.getAllMessages();
         if (spirv->empty() || logged.find("error") != std::string::npos)
             out.errors += dir + ": SPIR-V generation failed: " + logged;
+        else if (const uint64_t bytes = privateBytes(*spirv); bytes > kMaxPrivateBytes)
+            out.errors += (lang == EShLangVertex ? vs.path : fs.path) + ": its variables take " +
+                          (bytes == UINT64_MAX ? std::string("over 2^64") : std::to_string(bytes)) +
+                          " bytes per invocation, over phonglab's limit of " +
+                          std::to_string(kMaxPrivateBytes >> 20) + " MiB\n";
     }
     return out;
 }

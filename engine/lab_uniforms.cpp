@@ -202,7 +202,8 @@ LabBindings frameworkBindings() {
 bool addLabBinding(LabBindings& bindings, const std::string& mapping, std::string& problem) {
     size_t eq = mapping.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == mapping.size()) {
-        problem = "a mapping is NAME=QUANTITY, not '" + mapping + "'";
+        problem = "a mapping is NAME=QUANTITY, not '" +
+                  (mapping.size() > 60 ? mapping.substr(0, 60) + "..." : mapping) + "'";
         return false;
     }
     std::string name = mapping.substr(0, eq), quantity = mapping.substr(eq + 1);
@@ -221,10 +222,10 @@ bool addLabBinding(LabBindings& bindings, const std::string& mapping, std::strin
 std::string addFolderLabBindings(LabBindings& bindings, const std::string& dir) {
     const std::string path = (std::filesystem::path(dir) / kLabUniformsFile).string();
     std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) return "";
+    if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec))) return "";
     std::string text, errors;
     try {
-        std::vector<unsigned char> bytes = readUntrustedFile(path, uint64_t(1) << 16);
+        std::vector<unsigned char> bytes = readFileInFolder(dir, kLabUniformsFile, uint64_t(1) << 16);
         text.assign(bytes.begin(), bytes.end());
     } catch (const std::exception& e) {
         return std::string(e.what()) + "\n";

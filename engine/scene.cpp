@@ -411,7 +411,16 @@ template <class Info> UvMapping uvMapping(const Checker& c, const Info& info, co
         pair("offset", offset);
         pair("scale", scale);
         if (const tinygltf::Value* v = member(t, "rotation")) rotation = number(c, *v, e + ".rotation");
-        if (const tinygltf::Value* v = member(t, "texCoord")) uv.set = int(number(c, *v, e + ".texCoord"));
+        if (const tinygltf::Value* v = member(t, "texCoord")) {
+            // Compared as a number before any conversion: 1e300 is quoted as written, never as a wrapped int.
+            const double set = number(c, *v, e + ".texCoord");
+            if (set != 0.0 && set != 1.0) {
+                char text[32];
+                std::snprintf(text, sizeof text, "%.15g", set);
+                c.fail(e + ".texCoord", "TEXCOORD_" + std::string(text) + " is not 0 or 1");
+            }
+            uv.set = int(set);
+        }
         // uv' = T R S uv, rotation counter-clockwise as the extension's own GLSL writes it.
         const double cs = std::cos(rotation), sn = std::sin(rotation);
         glm::dmat3 T(1, 0, 0, 0, 1, 0, offset.x, offset.y, 1), R(cs, sn, 0, -sn, cs, 0, 0, 0, 1),

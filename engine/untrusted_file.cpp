@@ -11,8 +11,11 @@
 namespace pl {
 namespace {
 
-std::string mib(uint64_t bytes) {
-    return std::to_string(bytes >> 20) + " MiB";
+// A size as people read it: in MiB or KiB where it is a whole number of them, else in bytes.
+std::string sizeText(uint64_t bytes) {
+    if (bytes >= (1u << 20) && bytes % (1u << 20) == 0) return std::to_string(bytes >> 20) + " MiB";
+    if (bytes >= (1u << 10) && bytes % (1u << 10) == 0) return std::to_string(bytes >> 10) + " KiB";
+    return std::to_string(bytes) + " bytes";
 }
 
 // True when `path` is `root` or lies below it; both absolute and lexically normal.
@@ -40,7 +43,8 @@ std::vector<unsigned char> readUntrustedFile(const std::string& path, uint64_t m
     if (S_ISDIR(st.st_mode)) throw Error(path + ": is a folder, not a file");
     if (!S_ISREG(st.st_mode)) throw Error(path + ": is not a regular file");
     if (uint64_t(st.st_size) > maxBytes)
-        throw Error(path + ": is " + mib(uint64_t(st.st_size)) + ", over the limit of " + mib(maxBytes));
+        throw Error(path + ": is " + sizeText(uint64_t(st.st_size)) + ", over the limit of " +
+                    sizeText(maxBytes));
     std::vector<unsigned char> bytes(size_t(st.st_size));
     size_t done = 0;
     while (done < bytes.size()) {
@@ -52,6 +56,26 @@ std::vector<unsigned char> readUntrustedFile(const std::string& path, uint64_t m
     }
     bytes.resize(done);
     return bytes;
+}
+
+std::vector<unsigned char> readFileInFolder(const std::string& dir, const std::string& name,
+                                            uint64_t maxBytes) {
+    const std::string shown = (std::filesystem::path(dir) / name).string();
+    std::error_code ec;
+    const std::filesystem::path root = std::filesystem::canonical(dir, ec);
+    if (ec) throw Error(dir + ": the folder does not exist");
+    if (!std::filesystem::is_directory(root, ec)) throw Error(dir + ": is not a folder");
+    std::string problem;
+    const std::string path = resolveInside(root.string(), root.string(), name, problem, "its folder");
+    if (!problem.empty()) throw Error(shown + ": " + problem);
+    try {
+        return readUntrustedFile(path, maxBytes);
+    } catch (const Error& e) {
+        // The message names the resolved path; the user knows the file by the name in its folder.
+        std::string what = e.what();
+        if (what.rfind(path, 0) == 0) what = shown + what.substr(path.size());
+        throw Error(what);
+    }
 }
 
 std::string confinementRoot(const std::string& root) {
@@ -86,7 +110,7 @@ bool percentDecode(const std::string& in, std::string& out) {
 }
 
 std::string resolveInside(const std::string& root, const std::string& sceneDir, const std::string& reference,
-                          std::string& problem) {
+                          std::string& problem, const char* folder) {
     namespace fs = std::filesystem;
     problem.clear();
     if (reference.empty()) {
@@ -114,17 +138,17 @@ std::string resolveInside(const std::string& root, const std::string& sceneDir, 
     const fs::path rootPath(root);
     fs::path lexical = (fs::path(sceneDir) / reference).lexically_normal();
     if (!isWithin(lexical, rootPath)) {
-        problem = "leaves the scene's folder";
+        problem = std::string("leaves ") + folder;
         return {};
     }
     std::error_code ec;
     fs::path real = fs::canonical(lexical, ec);
     if (ec) {
-        problem = "does not exist in the scene's folder";
+        problem = std::string("does not exist in ") + folder;
         return {};
     }
     if (!isWithin(real, rootPath)) {
-        problem = "is a link that leaves the scene's folder";
+        problem = std::string("is a link that leaves ") + folder;
         return {};
     }
     if (fs::is_directory(real, ec)) {

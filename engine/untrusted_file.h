@@ -23,8 +23,15 @@ std::string confinementRoot(const std::string& root);
 // Resolves `reference` (already percent-decoded), as written in a scene that lies in `sceneDir`, to a path
 // inside `root`. Returns the resolved path, or sets `problem` to why it is refused: an absolute path, a URI
 // scheme such as `file:`, a `..` that leaves the root, a link that points out of it, a missing file.
+// `folder` names the root in those reasons.
 std::string resolveInside(const std::string& root, const std::string& sceneDir, const std::string& reference,
-                          std::string& problem);
+                          std::string& problem, const char* folder = "the scene's folder");
+
+// The bytes of the file `name` in a folder someone else filled (a student's solution): confined to the
+// folder as a scene's files are (no link out of it, no folder, FIFO or device), at most maxBytes. Throws
+// pl::Error("DIR/NAME: problem"), the problem saying what the file really is.
+std::vector<unsigned char> readFileInFolder(const std::string& dir, const std::string& name,
+                                            uint64_t maxBytes);
 
 // Percent-decoding of a URI reference; false for a malformed escape or an encoded NUL.
 bool percentDecode(const std::string& in, std::string& out);

@@ -50,6 +50,10 @@ endif()
 add_test(NAME lab_grade COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_grade.py
                                 $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR})
 set_tests_properties(lab_grade PROPERTIES TIMEOUT 600)
+# Students' folders that reach outside, inject into terminals and reports, or exhaust the teacher's machine.
+add_test(NAME lab_grade_hostile COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_grade_hostile.py
+                                        $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR})
+set_tests_properties(lab_grade_hostile PROPERTIES TIMEOUT 300)
 
 # The committed scenes are what the generator writes.
 add_test(NAME scenes_reproducible COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/make_scenes.py --check)

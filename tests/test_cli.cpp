@@ -108,6 +108,24 @@ TEST(Cli, RenderOutDirWritesEverySceneAndFailsTheBadOneAlone) {
     EXPECT_EQ(twice.status, 2) << twice.err;
 }
 
+// --out-dir makes its folder, parents too, as --out makes its file; a file in its place stays an error.
+TEST(Cli, RenderOutDirMakesAMissingFolder) {
+    auto dir = test::tempDir("cli-out-dir-new");
+    auto out = dir / "new" / "frames";
+    std::string lab = q(test::sourcePath("scenes/lab08.gltf"));
+    auto r = test::runPhonglab("render " + lab + " --size 64x48 --out-dir " + q(out), dir);
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(std::filesystem::exists(out / "lab08.png"));
+    auto single = dir / "single.png";
+    ASSERT_EQ(test::runPhonglab("render " + lab + " --size 64x48 --out " + q(single), dir).status, 0);
+    EXPECT_EQ(test::readFile(single), test::readFile(out / "lab08.png"));
+    test::writeFile(dir / "a-file", "x");
+    auto clash = test::runPhonglab("render " + lab + " --size 64x48 --out-dir " + q(dir / "a-file"), dir);
+    EXPECT_EQ(clash.status, 1);
+    EXPECT_EQ(clash.err, "phonglab: " + (dir / "a-file").string() +
+                             ": --out-dir names something that is not a folder\n");
+}
+
 TEST(Cli, EveryRejectedSceneFailsWithOneLineAndWritesNothing) {
     auto dir = test::tempDir("cli-reject");
     for (const test::BadScene& bad : test::badScenes()) {

@@ -90,7 +90,8 @@ def main():
     bad = work / "bad"
     (bad / "empty").mkdir(parents=True)
     status, out, err = grade(bad / "empty")
-    check(status == 1 and "VertexShader.glsl: no such file" in err, f"a folder without the shaders: {err.strip()}")
+    check(status == 1 and "VertexShader.glsl: does not exist in its folder (a lab solution folder holds" in err,
+          f"a folder without the shaders: {err.strip()}")
     status, out, err = grade(bad / "missing")
     check(status == 1 and "not a folder" in err, f"a folder that is not there: {err.strip()}")
     syntax = bad / "syntax"
@@ -114,7 +115,7 @@ def main():
     (loop / "VertexShader.glsl").write_text((lab / "VertexShader.glsl").read_text())
     (loop / "FragmentShader.glsl").write_text(fragment.replace(
         "    out_color = vec4(object_color * (ambient_light + light), 1.0);",
-        "    float x = d;\n    for (int i = 0; i < 2000000000; ++i) { x = sin(x) + light; if (x > 1e30) break; }\n"
+        "    float x = d;\n    for (int i = 0; i < 2000000000; ++i) { x = sin(x) + 0.5; }\n"
         "    out_color = vec4(object_color * (ambient_light + light) + x * 1e-30, 1.0);"))
     status, _, err = grade(loop, "--timeout", "2")
     check(status == 1 and "took over 2 s to draw" in err and err.count("\n") == 1,

@@ -4,7 +4,9 @@
 #include "image.h"
 #include "lab_grade.h"
 #include "output_files.h"
+#include "untrusted_text.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -27,6 +29,13 @@ std::string slug(const std::string& name) {
     while (out.find("--") != std::string::npos)
         out.erase(out.find("--"), 1);
     return out;
+}
+
+// Why a folder was not graded, in a phrase: its first error without the folder's name before it.
+std::string firstErrorReason(const LabGrade& g) {
+    std::string line = g.errors.substr(0, g.errors.find('\n'));
+    if (line.rfind(g.dir + ": ", 0) == 0) line.erase(0, g.dir.size() + 2);
+    return line;
 }
 
 // Where the frame is off, over the reference dimmed to gray: red where a channel is just past the tolerance,
@@ -110,15 +119,22 @@ size_t passedStates(const LabGrade& g) {
 void writeReport(const std::filesystem::path& dir, const GradeOptions& options, const LabGrade& g) {
     std::filesystem::create_directories(dir);
     std::ostringstream md;
-    md << "# phonglab grade: " << g.dir << "\n\n";
-    md << "Scene `" << options.scenePath << "`, " << options.width << "x" << options.height << ". ";
+    // The folder's name and the errors are the student's text: shown as written, never as markup.
+    md << "# phonglab grade: " << markdownText(g.dir) << "\n\n";
+    md << "Scene " << markdownText(options.scenePath) << ", " << options.width << "x" << options.height
+       << ". ";
     if (!g.errors.empty()) {
-        // The errors quote the student's text: no fence of theirs may close ours, no control character
-        // reaches a terminal that shows the file.
+        // In a fence: no backtick of theirs may close it, no control character reaches a terminal that
+        // shows the file.
         std::string quoted;
-        for (char ch : g.errors)
-            if (ch == '\n' || static_cast<unsigned char>(ch) >= 0x20) quoted += ch == '`' ? '\'' : ch;
-        md << "**Not graded**: the shaders did not build.\n\n```\n" << quoted << "```\n";
+        for (size_t at = 0; at < g.errors.size();) {
+            size_t end = std::min(g.errors.find('\n', at), g.errors.size());
+            std::string line = printable(std::string_view(g.errors).substr(at, end - at));
+            std::replace(line.begin(), line.end(), '`', '\'');
+            quoted += line + "\n";
+            at = end + 1;
+        }
+        md << "**Not graded**: " << markdownText(firstErrorReason(g)) << "\n\n```\n" << quoted << "```\n";
     } else {
         md << (g.pass ? "**PASS**, matching " : "**FAIL**; nearest interpretation: ")
            << describe(g.interpretation) << ".\n\n";
@@ -165,10 +181,6 @@ std::string summary(const LabGrade& g) {
            " states pass; likeliest cause: " + overallCause(g);
 }
 
-std::string firstLine(const std::string& text) {
-    return text.substr(0, text.find('\n'));
-}
-
 struct SummaryRow {
     std::string dir;
     bool pass;
@@ -179,12 +191,12 @@ struct SummaryRow {
 void writeSummary(const std::filesystem::path& dir, const GradeOptions& options,
                   const std::vector<SummaryRow>& rows, size_t passed) {
     std::ostringstream md;
-    md << "# phonglab grade: " << passed << " of " << rows.size() << " solutions pass\n\nScene `"
-       << options.scenePath << "`, " << options.width << "x" << options.height
+    md << "# phonglab grade: " << passed << " of " << rows.size() << " solutions pass\n\nScene "
+       << markdownText(options.scenePath) << ", " << options.width << "x" << options.height
        << ".\n\n| solution | result | verdict |\n|---|---|---|\n";
     for (size_t i = 0; i < rows.size(); ++i)
-        md << "| [" << rows[i].dir << "](" << reportFolder(rows[i].dir, i) << "/report.md) | "
-           << (rows[i].pass ? "PASS" : "FAIL") << " | " << rows[i].verdict << " |\n";
+        md << "| [" << markdownText(rows[i].dir) << "](" << reportFolder(rows[i].dir, i) << "/report.md) | "
+           << (rows[i].pass ? "PASS" : "FAIL") << " | " << markdownText(rows[i].verdict) << " |\n";
     const std::string text = md.str();
     writeFilesAtomically(
         {{(dir / "summary.md").string(), std::vector<unsigned char>(text.begin(), text.end())}});
@@ -193,6 +205,10 @@ void writeSummary(const std::filesystem::path& dir, const GradeOptions& options,
 } // namespace
 
 int runGrade(const GradeOptions& options) {
+    std::error_code ec;
+    if (!options.reportDir.empty() && std::filesystem::exists(options.reportDir, ec) &&
+        !std::filesystem::is_directory(options.reportDir, ec))
+        throw Error(options.reportDir + ": --out is a folder for the reports, and this is not a folder");
     Scene scene = loadScene(options.scenePath, options.load);
     for (const std::string& w : scene.warnings)
         warn(w);
@@ -216,25 +232,28 @@ int runGrade(const GradeOptions& options) {
             LabProgram& program = programs[i];
             if (!bindingErrors.empty()) program.errors = bindingErrors + program.errors;
             LabGrade g = gradeLabProgram(grader, program, bindings);
+            // The folder's name and everything quoted from it reach the terminal escaped (untrusted_text.h).
+            const std::string shown = printable(dir);
             if (!g.unfilled.empty()) {
                 std::string list;
                 for (const std::string& u : g.unfilled)
                     list += (list.empty() ? "" : ", ") + u;
-                warn(dir + ": uniforms left at 0: " + list);
+                warn(printable(dir + ": uniforms left at 0: " + list));
             }
             if (!g.errors.empty()) {
-                std::fprintf(stderr, "%s", g.errors.c_str());
-                std::printf("FAIL  %s: not graded: %s\n", dir.c_str(), firstLine(g.errors).c_str());
+                printErrorLines(g.errors, dir);
+                std::printf("FAIL  %s: not graded: %s\n", shown.c_str(),
+                            printable(firstErrorReason(g)).c_str());
             } else if (many) {
-                std::printf("%s  %s: %s\n", g.pass ? "PASS" : "FAIL", dir.c_str(), summary(g).c_str());
+                std::printf("%s  %s: %s\n", g.pass ? "PASS" : "FAIL", shown.c_str(), summary(g).c_str());
             } else {
                 printStates(g);
                 std::printf(
-                    "%s  %s: %s %s\n", g.pass ? "PASS" : "FAIL", dir.c_str(),
+                    "%s  %s: %s %s\n", g.pass ? "PASS" : "FAIL", shown.c_str(),
                     g.pass ? "matches" : "nearest interpretation:", describe(g.interpretation).c_str());
             }
             rows.push_back(
-                {dir, g.pass, g.errors.empty() ? summary(g) : "not graded: the shaders do not build"});
+                {dir, g.pass, g.errors.empty() ? summary(g) : "not graded: " + firstErrorReason(g)});
             if (!options.reportDir.empty()) {
                 std::filesystem::path out = options.reportDir;
                 if (many) out /= reportFolder(dir, grades.size());

@@ -298,8 +298,10 @@ int renderMany(int argc, char** argv) {
     Args a = parse(argc, argv, valued, flags);
     if (a.positional.empty()) throw Usage("--out-dir needs at least one SCENE");
     const std::filesystem::path dir = a.get("--out-dir");
+    // Made when missing, as --out makes its file; a path that is something else stays an error.
     std::error_code ec;
-    if (!std::filesystem::is_directory(dir, ec)) throw pl::Error(dir.string() + ": is not a folder");
+    if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+        throw pl::Error(dir.string() + ": --out-dir names something that is not a folder");
     std::map<std::string, std::string> named; // output name -> the scene that took it
     for (const std::string& path : a.positional) {
         std::string stem = std::filesystem::path(path).stem().string();
@@ -311,6 +313,8 @@ int renderMany(int argc, char** argv) {
     pl::LoadOptions lo = loadOptions(a);
     pl::RendererOptions ro;
     ro.noperspective = noperspectivePath(a);
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw pl::Error(dir.string() + ": the folder cannot be made (" + ec.message() + ")");
     pl::Context ctx;
     pl::createContext(ctx, contextOptions(a));
     // The layouts, pipeline cache and pipelines, built once and shared by every scene's renderer.

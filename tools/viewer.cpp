@@ -10,6 +10,7 @@
 #include "lab_renderer.h"
 #include "renderer.h"
 #include "scene_defaults.h"
+#include "untrusted_text.h"
 #include "vk_swapchain.h"
 
 #define GLFW_INCLUDE_VULKAN
@@ -206,11 +207,9 @@ bool loadLabShaders(Viewer& v) {
             errors = std::string(e.what()) + "\n";
         }
     v.shaderError = errors;
-    if (v.lab.pipeline)
-        std::fprintf(stderr, "phonglab: view: lab shaders failed, keeping the previous pipeline:\n%s",
-                     errors.c_str());
-    else
-        std::fprintf(stderr, "%s", errors.c_str()); // at the start: the caller's one line follows
+    // A student's text: each line escaped and prefixed (untrusted_text.h).
+    if (v.lab.pipeline) warn("view: lab shaders failed, keeping the previous pipeline");
+    printErrorLines(errors, v.options.labShaderDir); // at the start: the caller's one line follows
     return false;
 }
 

@@ -182,6 +182,13 @@ case("texture_jpeg_dht_cut_short.gltf", textured(data_uri("image/jpeg", DHT_CUT_
 DHT_PAST_END = b"\xff\xd8" + b"\xff\xc4" + struct.pack(">H", 0xffff) + b"\x00" + b"\xff" * 16
 case("texture_jpeg_segment_past_end.gltf", textured(data_uri("image/jpeg", DHT_PAST_END)),
      "{f}: images[0]: not a readable image (a JPEG segment runs past the end of the file)")
+# A texCoord of 1e300 was quoted as TEXCOORD_-2147483648 (an undefined float-to-int conversion).
+TRANSFORM_1E300 = textured(data_uri("image/png", png(2, 2)))
+TRANSFORM_1E300["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {
+    "index": 0, "extensions": {"KHR_texture_transform": {"texCoord": 1e300}}}}}]
+case("texture_transform_texcoord_1e300.gltf", TRANSFORM_1E300,
+     "{f}: materials[0].pbrMetallicRoughness.baseColorTexture.extensions.KHR_texture_transform.texCoord: "
+     "TEXCOORD_1e+300 is not 0 or 1")
 case("texture_jpeg_truncated.gltf", textured(data_uri("image/jpeg", TRUNCATED_JPEG)),
      "{f}: images[0]: not a readable image (expected marker)")
 case("texture_not_an_image.gltf", textured(data_uri("image/gif", b"GIF89a" + b"\x00" * 32)),
