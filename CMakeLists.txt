@@ -19,6 +19,13 @@ if(PHONGLAB_SANITIZE)
   add_link_options(-fsanitize=${PHONGLAB_SANITIZE})
 endif()
 
+# ccache where present (tools/setup.sh installs it): tools/test.sh builds two presets from a fresh clone, and
+# with CCACHE_BASEDIR set to the clone, a second clone reuses the first one's objects (docs/testing.md).
+find_program(PHONGLAB_CCACHE ccache)
+if(PHONGLAB_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${PHONGLAB_CCACHE})
+endif()
+
 find_package(Threads REQUIRED)
 find_package(Vulkan REQUIRED)
 find_package(glslang CONFIG REQUIRED)
@@ -31,6 +38,11 @@ function(phonglab_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Wno-missing-field-initializers
     # GCC 12 reports false -Wrestrict positives inside std::string at -O3 (GCC bug 105329).
     -Wno-restrict)
+  if(PHONGLAB_SANITIZE)
+    # At -O1 the sanitizers' instrumentation gives GCC 12 false maybe-uninitialized reports inside
+    # libstdc++'s std::regex and std::function.
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
   if(PHONGLAB_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
@@ -75,6 +87,7 @@ add_library(phonglab_engine STATIC
   engine/output_files.cpp
   engine/scene.cpp
   engine/scene_defaults.cpp
+  engine/scene_textures.cpp
   engine/sanitizer_support.cpp
   engine/text.cpp
   engine/texture.cpp
@@ -90,16 +103,24 @@ add_library(phonglab_engine STATIC
   ${PHONGLAB_EMBEDDED_SPIRV})
 target_include_directories(phonglab_engine PUBLIC engine)
 target_link_libraries(phonglab_engine PUBLIC phonglab_shaderc Vulkan::Vulkan glm::glm)
+if(PHONGLAB_SANITIZE)
+  # The double-precision references and texture sampling, optimized in the sanitizer build (still
+  # instrumented): at -O0 they took the grader's test from 35 s to over 6 minutes (docs/testing.md).
+  set_source_files_properties(engine/reference.cpp engine/lab_reference.cpp engine/lab_grade.cpp engine/texture.cpp
+                              PROPERTIES COMPILE_OPTIONS -O1)
+endif()
 # Every file that includes tiny_gltf.h must see the same configuration (engine/tinygltf_impl.cpp says why).
 set(PHONGLAB_TINYGLTF_DEFINITIONS TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE TINYGLTF_NO_EXTERNAL_IMAGE)
 target_compile_definitions(phonglab_engine PUBLIC ${PHONGLAB_TINYGLTF_DEFINITIONS})
 phonglab_warnings(phonglab_engine)
 
-add_executable(phonglab tools/phonglab.cpp tools/viewer.cpp tools/bench.cpp tools/bench_plot.cpp tools/grade.cpp)
+add_executable(phonglab tools/phonglab.cpp tools/viewer.cpp tools/bench.cpp tools/bench_plot.cpp tools/grade.cpp
+                        tools/data_paths.cpp)
 target_link_libraries(phonglab PRIVATE phonglab_engine glfw PkgConfig::IMGUI)
 target_include_directories(phonglab PRIVATE /usr/include/imgui/backends)
-target_compile_definitions(phonglab PRIVATE PHONGLAB_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders"
-                                           PHONGLAB_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+# On this one file: the others then compile alike in every clone (ccache).
+set_source_files_properties(tools/data_paths.cpp PROPERTIES COMPILE_DEFINITIONS
+  "PHONGLAB_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";PHONGLAB_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 phonglab_warnings(phonglab)
 
 # The minimal hand-written Vulkan program that phonglab bench compares its frame time with.
@@ -108,6 +129,15 @@ target_link_libraries(phonglab-raw PRIVATE phonglab_shaderc Vulkan::Vulkan)
 target_compile_definitions(phonglab-raw PRIVATE PHONGLAB_RAW_SHADER_DIR="${CMAKE_SOURCE_DIR}/tools/raw")
 phonglab_warnings(phonglab-raw)
 add_dependencies(phonglab phonglab-raw)
+
+# cmake --install BUILD --prefix DIR: DIR/bin/phonglab and phonglab-raw, and in DIR/share/phonglab the files
+# they read (tools/data_paths.h): the lab's scenes, the shader sources (F5 and the lab solution), the raw
+# program's shaders.
+include(GNUInstallDirs)
+install(TARGETS phonglab phonglab-raw RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/phonglab/shaders)
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/phonglab/scenes)
+install(DIRECTORY tools/raw/ DESTINATION ${CMAKE_INSTALL_DATADIR}/phonglab/raw)
 
 if(PHONGLAB_FUZZ)
   # The parsers alone, instrumented: phonglab's loaders and tinygltf's own implementation (engine/tinygltf_impl.cpp)
@@ -121,13 +151,13 @@ if(PHONGLAB_FUZZ)
     target_compile_options(${name} PRIVATE ${PHONGLAB_FUZZ_FLAGS})
     target_link_options(${name} PRIVATE ${PHONGLAB_FUZZ_FLAGS})
   endfunction()
-  set(PHONGLAB_LOADER_SOURCES engine/scene.cpp engine/scene_defaults.cpp engine/gltf_source.cpp engine/obj_scene.cpp
+  set(PHONGLAB_LOADER_SOURCES engine/scene.cpp engine/scene_defaults.cpp engine/scene_textures.cpp engine/gltf_source.cpp engine/obj_scene.cpp
                               engine/tinygltf_impl.cpp engine/tinyobjloader_impl.cpp engine/untrusted_file.cpp
-                              engine/texture.cpp engine/image.cpp engine/output_files.cpp)
+                              engine/untrusted_text.cpp engine/texture.cpp engine/image.cpp engine/output_files.cpp)
   phonglab_fuzz_target(phonglab_fuzz_scene tests/fuzz/scene_loader.cpp ${PHONGLAB_LOADER_SOURCES})
   phonglab_fuzz_target(phonglab_fuzz_obj tests/fuzz/obj_loader.cpp ${PHONGLAB_LOADER_SOURCES})
   phonglab_fuzz_target(phonglab_fuzz_image tests/fuzz/image_reader.cpp engine/image.cpp engine/untrusted_file.cpp
-                       engine/output_files.cpp)
+                       engine/untrusted_text.cpp engine/output_files.cpp)
 endif()
 
 if(PHONGLAB_TESTS)

@@ -9,8 +9,7 @@ struct Error : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-// A problem that does not stop the command, as one line on stderr.
-inline void warn(const std::string& text) {
-    std::fprintf(stderr, "phonglab: warning: %s\n", text.c_str());
-}
+// A problem that does not stop the command, as one line on stderr, escaped (untrusted_text.h): warnings
+// quote the files they are about.
+void warn(const std::string& text);
 } // namespace pl

@@ -68,7 +68,10 @@ std::string limitsText() {
 // and no segment may run past the end of the file. Returns the problem, or "" when stb may see the stream.
 std::string jpegProblem(const std::vector<unsigned char>& b) {
     size_t i = 2; // after SOI
-    bool entropy = false;
+    bool entropy = false, progressive = false;
+    // The Huffman tables defined so far, [class: DC, AC][id]: stb_image 2.27 decodes a scan with a table
+    // never defined from uninitialised memory, and reads past its values with it.
+    bool defined[2][4] = {};
     while (i + 1 < b.size()) {
         if (b[i] != 0xFF) {
             ++i;
@@ -91,21 +94,38 @@ std::string jpegProblem(const std::vector<unsigned char>& b) {
         const size_t length = size_t(b[i + 2]) << 8 | b[i + 3];
         if (length < 2) return "a JPEG segment declares a length under 2";
         if (i + 2 + length > b.size()) return "a JPEG segment runs past the end of the file";
+        const size_t end = i + 2 + length;
+        if (m == 0xC2) progressive = true;
         if (m == 0xC4) {
-            size_t at = i + 4;
-            const size_t end = i + 2 + length;
-            while (at < end) {
+            for (size_t at = i + 4; at < end;) {
                 if (at + 17 > end) return "a JPEG Huffman table is cut off by the end of its segment";
                 size_t n = 0;
                 for (size_t k = 0; k < 16; ++k)
                     n += b[at + 1 + k];
                 if (n > 256) return "a JPEG Huffman table with more than 256 codes";
                 if (at + 17 + n > end) return "a JPEG Huffman table's codes run past the end of its segment";
+                const unsigned tableClass = b[at] >> 4, id = b[at] & 15;
+                if (tableClass > 1 || id > 3)
+                    return "a JPEG Huffman table of a class or id that does not exist";
+                defined[tableClass][id] = true;
                 at += 17 + n;
             }
         }
+        if (m == 0xDA) {
+            // The scan's components name their tables: each one the scan decodes with must be defined.
+            const size_t count = i + 4 < end ? b[i + 4] : 0;
+            if (i + 5 + 2 * count + 3 > end) return "a JPEG scan header is cut short";
+            const unsigned start = b[i + 5 + 2 * count], approximationHigh = b[i + 7 + 2 * count] >> 4;
+            const bool needsDc = !progressive || (start == 0 && approximationHigh == 0);
+            const bool needsAc = !progressive || start > 0;
+            for (size_t k = 0; k < count; ++k) {
+                const unsigned tables = b[i + 6 + 2 * k], dc = tables >> 4, ac = tables & 15;
+                if ((needsDc && (dc > 3 || !defined[0][dc])) || (needsAc && (ac > 3 || !defined[1][ac])))
+                    return "a JPEG scan uses a Huffman table that is not defined";
+            }
+        }
         entropy = entropy || m == 0xDA;
-        i += 2 + length;
+        i = end;
     }
     return "";
 }
@@ -130,14 +150,17 @@ std::string pngProblem(const std::vector<unsigned char>& b, bool& emptyData) {
     return first ? "a PNG without its IHDR chunk" : "";
 }
 
-// The same PNG without its empty IDAT chunks, which carry no data.
+// The same PNG, up to its IEND, without its empty IDAT chunks, which carry no data; chunks as pngProblem
+// checked them.
 std::vector<unsigned char> withoutEmptyData(const std::vector<unsigned char>& b) {
     std::vector<unsigned char> out(b.begin(), b.begin() + 8);
     out.reserve(b.size());
     for (size_t at = 8; at + 12 <= b.size();) {
         const size_t length = be32(b, at);
+        if (length > b.size() - at - 12) break;
         if (!(length == 0 && std::memcmp(&b[at + 4], "IDAT", 4) == 0))
             out.insert(out.end(), b.begin() + long(at), b.begin() + long(at + 12 + length));
+        if (std::memcmp(&b[at + 4], "IEND", 4) == 0) break;
         at += 12 + length;
     }
     return out;

@@ -184,7 +184,8 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
             const double seconds =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             framesSeconds += seconds;
-            slowest = std::max(slowest, seconds);
+            // A stage's first frame pays for the driver's compile of the shader: not a pace to project.
+            if (&state != &stage->states.front()) slowest = std::max(slowest, seconds);
             const size_t left = stateCount - drawn.size() - 1;
             if (framesSeconds + slowest * double(left) > grader.folderTimeoutSeconds) {
                 char text[160];

@@ -120,9 +120,13 @@ uint64_t privateBytes(const std::vector<uint32_t>& spirv) {
         case 24: // OpTypeMatrix
             if (count >= 4) typeBytes[w[1]] = times(typeBytes[w[2]], w[3]);
             break;
-        case 28: // OpTypeArray
-            if (count >= 4) typeBytes[w[1]] = times(typeBytes[w[2]], constants[w[3]]);
+        case 28: { // OpTypeArray: a length that is no plain constant (a spec constant's expression) is
+                   // unbounded
+            if (count < 4) break;
+            auto length = constants.find(w[3]);
+            typeBytes[w[1]] = length == constants.end() ? UINT64_MAX : times(typeBytes[w[2]], length->second);
             break;
+        }
         case 30: { // OpTypeStruct
             uint64_t sum = 0;
             for (uint32_t m = 2; m < count; ++m)

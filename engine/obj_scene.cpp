@@ -1,12 +1,16 @@
 #include "obj_scene.h"
 #include "error.h"
+#include "scene_textures.h"
 #include "untrusted_file.h"
 
 #include <tiny_obj_loader.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <streambuf>
 #include <string_view>
@@ -54,7 +58,98 @@ glm::dvec3 color(const std::string& name, const tinyobj::real_t* rgb, const std:
     return c;
 }
 
-Material material(const std::string& name, const tinyobj::material_t& m, std::vector<std::string>& warnings) {
+// The texture maps of an MTL (docs/scenes.md, "OBJ and MTL"): their files found inside the scene's folder,
+// each read once, and given to the scene's textures.
+class ObjTextures {
+  public:
+    ObjTextures(const std::string& name, const std::string& sceneDir, const std::string& root, Scene& scene)
+        : name_(name), sceneDir_(sceneDir), root_(root), maker_(scene), scene_(scene) {}
+
+    // The scene texture of `file` as an MTL writes it (backslashes as Windows exporters write them; a name
+    // whose letter case differs from the file's is found, with a warning), or -1 with a warning when the
+    // file is missing.
+    int use(const std::string& element, const std::string& file, const tinyobj::texture_option_t& options,
+            bool srgb) {
+        if (scene_.textures.size() >= kMaxSceneTextures) {
+            warn(element + " '" + file + "': more than " + std::to_string(kMaxSceneTextures) +
+                 " textures; the rest are not drawn");
+            return -1;
+        }
+        std::string reference = file;
+        std::replace(reference.begin(), reference.end(), '\\', '/');
+        std::string problem;
+        std::string path = resolveInside(root_, sceneDir_, reference, problem);
+        if (problem == "does not exist in the scene's folder") {
+            const std::string found = withFoldedCase(reference);
+            if (!found.empty()) {
+                path = resolveInside(root_, sceneDir_, found, problem);
+                if (problem.empty())
+                    warn(element + " '" + file + "' is found as '" + found + "' (the letter case differs)");
+            }
+        }
+        if (problem == "does not exist in the scene's folder") {
+            warn(element + " '" + file + "' " + problem + "; it is not drawn");
+            return -1;
+        }
+        if (!problem.empty()) throw Error(name_ + ": " + element + " '" + file + "' " + problem);
+        auto [it, added] = files_.try_emplace(path);
+        if (added) it->second = std::make_unique<std::vector<unsigned char>>(readUntrustedFile(path));
+        Sampler sampler;
+        if (options.clamp) sampler.wrapS = sampler.wrapT = Wrap::ClampToEdge;
+        return maker_.add(*it->second, name_ + ": " + element + " '" + file + "'", srgb, sampler);
+    }
+    void decodeAll() { maker_.decodeAll(); }
+
+  private:
+    void warn(const std::string& text) { scene_.warnings.push_back(name_ + ": " + text); }
+
+    // The reference with each component matched to an entry of its folder regardless of letter case
+    // (OBJ files made on Windows), or "" when some component has no such entry.
+    std::string withFoldedCase(const std::string& reference) const {
+        auto lower = [](std::string t) {
+            for (char& ch : t)
+                ch = char(std::tolower(static_cast<unsigned char>(ch)));
+            return t;
+        };
+        std::filesystem::path at = sceneDir_, out;
+        for (const auto& part : std::filesystem::path(reference)) {
+            std::error_code ec;
+            if (part == "." || part == "..") {
+                at /= part;
+                out /= part;
+                continue;
+            }
+            std::string match;
+            for (auto it = std::filesystem::directory_iterator(at, ec);
+                 !ec && it != std::filesystem::directory_iterator(); it.increment(ec))
+                if (lower(it->path().filename().string()) == lower(part.string())) {
+                    match = it->path().filename().string();
+                    break;
+                }
+            if (match.empty()) return "";
+            at /= match;
+            out /= match;
+        }
+        return out.string();
+    }
+
+    std::string name_, sceneDir_, root_;
+    SceneTextureMaker maker_;
+    Scene& scene_;
+    std::map<std::string, std::unique_ptr<std::vector<unsigned char>>> files_; // resolved path -> its bytes
+};
+
+// OBJ's texture options -o and -s as the coordinates' transform, in the MTL's own space (v up), then v
+// flipped as the lab framework does: phonglab's v runs down its images.
+glm::dmat3 objUvTransform(const tinyobj::texture_option_t& o) {
+    glm::dmat3 flip(1, 0, 0, 0, -1, 0, 0, 1, 1),
+        offset(1, 0, 0, 0, 1, 0, o.origin_offset[0], o.origin_offset[1], 1),
+        scale(o.scale[0], 0, 0, 0, o.scale[1], 0, 0, 0, 1);
+    return flip * offset * scale;
+}
+
+Material material(const std::string& name, const tinyobj::material_t& m, ObjTextures& textures,
+                  glm::dmat3& uvTransform, std::vector<std::string>& warnings) {
     const std::string element = "material '" + m.name + "'";
     Material out;
     out.name = m.name;
@@ -65,14 +160,34 @@ Material material(const std::string& name, const tinyobj::material_t& m, std::ve
     out.shininess = m.shininess;
     if (!std::isfinite(out.shininess) || out.shininess < 0)
         fail(name, element + " Ns", "is negative or not finite");
+    for (const double v : {m.diffuse_texopt.origin_offset[0], m.diffuse_texopt.origin_offset[1],
+                           m.diffuse_texopt.scale[0], m.diffuse_texopt.scale[1]})
+        if (!std::isfinite(v)) fail(name, element + " map_Kd", "a -o or -s option is not finite");
+    // One coordinate transform per material, as for glTF: map_Kd's options (docs/scenes.md).
+    uvTransform = objUvTransform(m.diffuse_texopt);
     if (!m.diffuse_texname.empty())
-        warnings.push_back(name + ": " + element + ": map_Kd '" + m.diffuse_texname +
-                           "' is not drawn (textures are not supported yet); Kd alone is used");
+        out.baseColorTexture = textures.use(element + " map_Kd", m.diffuse_texname, m.diffuse_texopt, true);
+    if (!m.emissive_texname.empty())
+        out.emissiveTexture = textures.use(element + " map_Ke", m.emissive_texname, m.emissive_texopt, true);
+    if (!m.normal_texname.empty())
+        out.normalTexture = textures.use(element + " norm", m.normal_texname, m.normal_texopt, false);
+    const std::pair<const std::string*, const char*> notDrawn[] = {{&m.ambient_texname, "map_Ka"},
+                                                                   {&m.specular_texname, "map_Ks"},
+                                                                   {&m.specular_highlight_texname, "map_Ns"},
+                                                                   {&m.alpha_texname, "map_d"},
+                                                                   {&m.bump_texname, "bump"},
+                                                                   {&m.displacement_texname, "disp"},
+                                                                   {&m.reflection_texname, "refl"}};
+    for (const auto& [file, what] : notDrawn)
+        if (!file->empty())
+            warnings.push_back(name + ": " + element + ": " + what + " '" + *file + "' is not drawn yet");
     if (!std::isfinite(m.dissolve) || m.dissolve < 0 || m.dissolve > 1)
         fail(name, element + " d", "is not in [0, 1]");
-    if (m.dissolve < 1)
-        warnings.push_back(name + ": " + element + ": d " + std::to_string(m.dissolve) +
-                           " (transparency) is not drawn; the material is opaque");
+    // d (or Tr, its complement) below 1: the material is blended, as glTF's alphaMode BLEND.
+    if (m.dissolve < 1) {
+        out.alpha = m.dissolve;
+        out.alphaMode = AlphaMode::Blend;
+    }
     return out;
 }
 
@@ -113,7 +228,11 @@ struct ObjScan {
     // tinyobjloader reads indices with atoi, undefined past INT_MAX: such an index is refused with its
     // digits as written, the range it had to be in beside them.
     void checkIndex(std::string_view part, const char* what, size_t count) const {
-        size_t sign = !part.empty() && (part[0] == '-' || part[0] == '+') ? 1 : 0, end = sign;
+        if (part.empty()) return; // "1//3": no texture coordinate
+        // atoi also skips \v and \f, which the split above does not: an index must start as a number.
+        if (!(std::isdigit(static_cast<unsigned char>(part[0])) || part[0] == '-' || part[0] == '+'))
+            refuse(std::string(what) + " index '" + std::string(part) + "' is not a number");
+        size_t sign = part[0] == '-' || part[0] == '+' ? 1 : 0, end = sign;
         while (end < part.size() && std::isdigit(static_cast<unsigned char>(part[end])))
             ++end;
         std::string_view magnitude = part.substr(sign, end - sign);
@@ -123,8 +242,19 @@ struct ObjScan {
             refuse(std::string(what) + " index " + std::string(part.substr(0, end)) + " is out of range 1.." +
                    std::to_string(count));
     }
-    // An f, l or p statement: its corners counted and each index checked.
-    void checkElement(const unsigned char* at, const unsigned char* end, bool face) {
+    // An s statement: "off", or a group number that atoi can read.
+    void checkSmoothingGroup(const unsigned char* at, const unsigned char* end) const {
+        while (at < end && isBlank(*at))
+            ++at;
+        const unsigned char* token = at;
+        while (at < end && !isBlank(*at))
+            ++at;
+        const std::string_view group(reinterpret_cast<const char*>(token), size_t(at - token));
+        if (group.empty() || group == "off") return;
+        checkIndex(group, "smoothing group", INT32_MAX);
+    }
+    // An f statement: its corners counted and each index checked.
+    void checkFace(const unsigned char* at, const unsigned char* end) {
         size_t corners = 0;
         while (at < end) {
             while (at < end && isBlank(*at))
@@ -143,7 +273,6 @@ struct ObjScan {
                 t = slash == std::string_view::npos ? std::string_view() : t.substr(slash + 1);
             }
         }
-        if (!face) return;
         if (corners > kMaxObjFaceCorners)
             refuse("a face of " + std::to_string(corners) + " corners is over phonglab's limit of " +
                    std::to_string(kMaxObjFaceCorners));
@@ -163,7 +292,7 @@ std::string readableText(const std::string& name, const std::vector<unsigned cha
                          std::vector<std::string>& warnings) {
     std::string text;
     text.reserve(bytes.size());
-    bool droppedWeights = false, droppedTags = false;
+    bool droppedWeights = false, droppedTags = false, droppedLines = false;
     ObjScan scan{name};
     for (size_t start = 0; start < bytes.size();) {
         size_t end = start;
@@ -181,14 +310,18 @@ std::string readableText(const std::string& name, const std::vector<unsigned cha
             keep = false, droppedWeights = true;
         else if (keyword == "t")
             keep = false, droppedTags = true;
+        else if (keyword == "l" || keyword == "p")
+            keep = false, droppedLines = true; // not drawn, and tinyobjloader keeps a record per corner
+        else if (keyword == "s")
+            scan.checkSmoothingGroup(rest, lineEnd);
         else if (keyword == "v")
             scan.countVertex(scan.positions, "v");
         else if (keyword == "vn")
             scan.countVertex(scan.normals, "vn");
         else if (keyword == "vt")
             scan.countVertex(scan.texCoords, "vt");
-        else if (keyword == "f" || keyword == "l" || keyword == "p")
-            scan.checkElement(rest, lineEnd, keyword == "f");
+        else if (keyword == "f")
+            scan.checkFace(rest, lineEnd);
         if (keep) text.append(reinterpret_cast<const char*>(bytes.data()) + start, end - start);
         if (end < bytes.size()) text += char(bytes[end]);
         // tinyobjloader ends a line at \r\n as one: so does the count of lines.
@@ -197,11 +330,123 @@ std::string readableText(const std::string& name, const std::vector<unsigned cha
     }
     if (droppedWeights) warnings.push_back(name + ": vw (skin weight) lines are ignored");
     if (droppedTags) warnings.push_back(name + ": t (tag) lines are ignored");
+    if (droppedLines) warnings.push_back(name + ": lines and points are not drawn; they are skipped");
     return text;
 }
 
 glm::dvec3 vec3At(const std::vector<tinyobj::real_t>& values, size_t i) {
     return glm::dvec3(values[3 * i], values[3 * i + 1], values[3 * i + 2]);
+}
+
+// Normals for the corners an OBJ gives none (docs/scenes.md, "OBJ and MTL"). Where the file has smoothing
+// groups, a corner in group g gets the angle-weighted mean of the normals of group g's faces around its
+// vertex, and a face in no group (`s off`) its own; a file with neither normals nor groups (the Utah teapot)
+// is smoothed across edges whose faces meet at under kCreaseDegrees, so that a box keeps its edges. Each
+// vertex's faces join the first of its clusters whose first face is within the crease, at most
+// kMaxClusters of them: bounded work for a vertex that a million faces share.
+constexpr double kCreaseDegrees = 60.0;
+constexpr size_t kMaxClusters = 8;
+constexpr uint32_t kFlat = UINT32_MAX;
+
+struct GeneratedNormals {
+    std::vector<glm::dvec3> sums;                     // per cluster: face normals times their angle there
+    std::vector<std::vector<uint32_t>> cornerCluster; // per shape, per corner: its cluster, or kFlat
+    glm::dvec3 at(size_t shape, size_t corner) const {
+        const uint32_t k = cornerCluster[shape][corner];
+        if (k == kFlat) return glm::dvec3(0.0);
+        const double len = glm::length(sums[k]);
+        return len > 0 && std::isfinite(len) ? sums[k] / len : glm::dvec3(0.0);
+    }
+};
+
+GeneratedNormals generateNormals(const tinyobj::attrib_t& attrib,
+                                 const std::vector<tinyobj::shape_t>& shapes) {
+    GeneratedNormals g;
+    bool grouped = false, anyMissing = false;
+    for (const tinyobj::shape_t& shape : shapes) {
+        for (unsigned id : shape.mesh.smoothing_group_ids)
+            grouped = grouped || id != 0;
+        for (const tinyobj::index_t& ix : shape.mesh.indices)
+            anyMissing = anyMissing || ix.normal_index < 0;
+    }
+    const bool autoSmooth = !grouped && attrib.normals.empty();
+    g.cornerCluster.resize(shapes.size());
+    if (!anyMissing || (!grouped && !autoSmooth)) {
+        for (size_t si = 0; si < shapes.size(); ++si)
+            g.cornerCluster[si].assign(shapes[si].mesh.indices.size(), kFlat);
+        return g;
+    }
+    const double creaseCos = std::cos(kCreaseDegrees * 3.14159265358979323846 / 180.0);
+    std::vector<glm::dvec3> seeds;     // per cluster: its first face's unit normal
+    std::vector<uint32_t> nextCluster; // per cluster: the vertex's next one
+    std::vector<uint32_t> firstCluster(attrib.vertices.size() / 3, kFlat); // auto: per vertex
+    std::unordered_map<uint64_t, uint32_t> byGroup; // grouped: (vertex, group) -> cluster
+    for (size_t si = 0; si < shapes.size(); ++si) {
+        const tinyobj::mesh_t& mesh = shapes[si].mesh;
+        std::vector<uint32_t>& clusters = g.cornerCluster[si];
+        clusters.assign(mesh.indices.size(), kFlat);
+        for (size_t f = 0; 3 * f + 2 < mesh.indices.size(); ++f) {
+            const unsigned group = f < mesh.smoothing_group_ids.size() ? mesh.smoothing_group_ids[f] : 0;
+            if (grouped && group == 0) continue;
+            glm::dvec3 p[3];
+            bool inRange = true;
+            for (int k = 0; k < 3; ++k) {
+                const int v = mesh.indices[3 * f + size_t(k)].vertex_index;
+                inRange = inRange && v >= 0 && size_t(v) < firstCluster.size();
+                if (inRange)
+                    p[k] = glm::dvec3(attrib.vertices[3 * size_t(v)], attrib.vertices[3 * size_t(v) + 1],
+                                      attrib.vertices[3 * size_t(v) + 2]);
+            }
+            if (!inRange) continue; // the loader reports the index
+            const glm::dvec3 cross = glm::cross(p[1] - p[0], p[2] - p[0]);
+            const double len = glm::length(cross);
+            if (!(len > 0) || !std::isfinite(len)) continue; // a degenerate face adds nothing and stays flat
+            const glm::dvec3 unit = cross / len;
+            for (int k = 0; k < 3; ++k) {
+                const tinyobj::index_t& ix = mesh.indices[3 * f + size_t(k)];
+                if (ix.normal_index >= 0) continue;
+                // Weighted by the face's angle at the corner: how a polygon is split into triangles then
+                // does not matter.
+                const glm::dvec3 e1 = p[(k + 1) % 3] - p[k], e2 = p[(k + 2) % 3] - p[k];
+                const double angle =
+                    std::acos(std::clamp(glm::dot(e1, e2) / (glm::length(e1) * glm::length(e2)), -1.0, 1.0));
+                const glm::dvec3 weighted = unit * (std::isfinite(angle) ? angle : 0.0);
+                const uint32_t v = uint32_t(ix.vertex_index);
+                uint32_t cluster = kFlat;
+                if (grouped) {
+                    auto [it, added] =
+                        byGroup.try_emplace(uint64_t(v) << 32 | group, uint32_t(g.sums.size()));
+                    if (added)
+                        g.sums.push_back(glm::dvec3(0.0)), seeds.push_back(unit),
+                            nextCluster.push_back(kFlat);
+                    cluster = it->second;
+                } else {
+                    uint32_t* link = &firstCluster[v];
+                    size_t count = 0;
+                    uint32_t best = kFlat;
+                    double bestCos = -2;
+                    for (uint32_t c = *link; c != kFlat; link = &nextCluster[c], c = *link, ++count) {
+                        const double cosine = glm::dot(seeds[c], unit);
+                        if (cosine > bestCos) bestCos = cosine, best = c;
+                        if (cosine >= creaseCos) {
+                            cluster = c;
+                            break;
+                        }
+                    }
+                    if (cluster == kFlat && count >= kMaxClusters) cluster = best;
+                    if (cluster == kFlat) {
+                        cluster = *link = uint32_t(g.sums.size());
+                        g.sums.push_back(glm::dvec3(0.0));
+                        seeds.push_back(unit);
+                        nextCluster.push_back(kFlat);
+                    }
+                }
+                g.sums[cluster] += weighted;
+                clusters[3 * f + size_t(k)] = cluster;
+            }
+        }
+    }
+    return g;
 }
 
 } // namespace
@@ -244,24 +489,52 @@ Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const s
         if (!std::isfinite(attrib.colors[i]) || attrib.colors[i] < 0)
             fail(name, "v " + std::to_string(i / 3 + 1), "color is negative or not finite");
 
-    for (const tinyobj::material_t& m : materials)
-        scene.materials.push_back(material(name, m, scene.warnings));
+    ObjTextures textures(name, sceneDir, root, scene);
+    std::vector<glm::dmat3> uvOf(materials.size() + 1, glm::dmat3(1.0)); // per material, the default's last
+    for (size_t i = 0; i < materials.size(); ++i)
+        scene.materials.push_back(material(name, materials[i], textures, uvOf[i], scene.warnings));
+    textures.decodeAll();
     const uint32_t defaultIndex = uint32_t(scene.materials.size());
     scene.materials.push_back(defaultMaterial());
+    bool textured = false;
+    for (const Material& m : scene.materials)
+        textured = textured || m.baseColorTexture >= 0 || m.emissiveTexture >= 0 || m.normalTexture >= 0;
+    const size_t texCoordCount = attrib.texcoords.size() / 2;
+    for (size_t i = 0; i < attrib.texcoords.size(); ++i)
+        if (!std::isfinite(attrib.texcoords[i]))
+            fail(name, "vt " + std::to_string(i / 2 + 1), "is not finite");
+    const bool keepTexCoords = textured && texCoordCount > 0;
 
-    // A corner with a normal shares the scene vertex of every corner with the same v and vn; one without
-    // takes its face's normal, so it is its own vertex.
-    std::unordered_map<uint64_t, uint32_t> sharedVertex;
-    auto addVertex = [&](const glm::dvec3& p, const glm::dvec3& n, const glm::dvec3& c) {
+    // A corner shares the scene vertex of every corner with the same v, normal (the file's vn or a
+    // generated one), vt and material; one that takes its face's normal is its own vertex.
+    struct CornerKey {
+        uint32_t v, material;
+        int64_t normal; // vn, or -2 - the generated normal's cluster
+        int32_t texCoord;
+        bool operator==(const CornerKey& o) const {
+            return v == o.v && material == o.material && normal == o.normal && texCoord == o.texCoord;
+        }
+    };
+    struct CornerHash {
+        size_t operator()(const CornerKey& k) const {
+            return std::hash<uint64_t>{}((uint64_t(k.v) << 32 | k.material) ^
+                                         (uint64_t(k.normal) * 0x9E3779B97F4A7C15ull) ^
+                                         (uint64_t(uint32_t(k.texCoord)) << 17));
+        }
+    };
+    std::unordered_map<CornerKey, uint32_t, CornerHash> sharedVertex;
+    auto addVertex = [&](const glm::dvec3& p, const glm::dvec3& n, const glm::dvec3& c,
+                         const glm::dvec2& uv) {
         scene.positions.push_back(p);
         scene.normals.push_back(n);
         scene.colors.push_back(c);
+        if (keepTexCoords) scene.texCoords.push_back(uv);
         return uint32_t(scene.positions.size() - 1);
     };
-    bool skippedLines = false;
-    for (const tinyobj::shape_t& shape : shapes) {
+    const GeneratedNormals generated = generateNormals(attrib, shapes);
+    for (size_t shapeIndex = 0; shapeIndex < shapes.size(); ++shapeIndex) {
+        const tinyobj::shape_t& shape = shapes[shapeIndex];
         const std::string element = "group '" + shape.name + "'";
-        skippedLines |= !shape.lines.indices.empty() || !shape.points.indices.empty();
         const tinyobj::mesh_t& mesh = shape.mesh;
         if (mesh.indices.size() != mesh.num_face_vertices.size() * 3)
             fail(name, element, "has a face tinyobjloader could not triangulate");
@@ -281,21 +554,32 @@ Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const s
                    (f < mesh.material_ids.size() ? mesh.material_ids[f] : -1) == id;
                  ++f) {
                 glm::dvec3 p[3], n[3], c[3];
+                glm::dvec2 uv[3];
                 for (int k = 0; k < 3; ++k) {
                     const tinyobj::index_t& ix = mesh.indices[3 * f + size_t(k)];
-                    if (ix.vertex_index < 0 || size_t(ix.vertex_index) >= vertexCount)
+                    auto outOfRange = [&](const char* what, int index, size_t count) {
                         fail(name, element + " face " + std::to_string(f + 1),
-                             "vertex index " + std::to_string(ix.vertex_index + 1) + " is out of range 1.." +
-                                 std::to_string(vertexCount));
+                             std::string(what) + " index " + std::to_string(int64_t(index) + 1) +
+                                 " is out of range 1.." + std::to_string(count));
+                    };
+                    if (ix.vertex_index < 0 || size_t(ix.vertex_index) >= vertexCount)
+                        outOfRange("vertex", ix.vertex_index, vertexCount);
                     if (ix.normal_index < -1 ||
                         (ix.normal_index >= 0 && size_t(ix.normal_index) >= normalCount))
-                        fail(name, element + " face " + std::to_string(f + 1),
-                             "normal index " + std::to_string(ix.normal_index + 1) + " is out of range 1.." +
-                                 std::to_string(normalCount));
+                        outOfRange("normal", ix.normal_index, normalCount);
+                    if (ix.texcoord_index < -1 ||
+                        (ix.texcoord_index >= 0 && size_t(ix.texcoord_index) >= texCoordCount))
+                        outOfRange("texture coordinate", ix.texcoord_index, texCoordCount);
                     p[k] = vec3At(attrib.vertices, size_t(ix.vertex_index));
                     n[k] = ix.normal_index >= 0 ? vec3At(attrib.normals, size_t(ix.normal_index))
                                                 : glm::dvec3(0.0);
                     c[k] = colored ? vec3At(attrib.colors, size_t(ix.vertex_index)) : glm::dvec3(1.0);
+                    const size_t t = size_t(ix.texcoord_index);
+                    uv[k] =
+                        ix.texcoord_index >= 0
+                            ? glm::dvec2(uvOf[materialIndex] * glm::dvec3(attrib.texcoords[2 * t],
+                                                                          attrib.texcoords[2 * t + 1], 1.0))
+                            : glm::dvec2(0.0);
                 }
                 glm::dvec3 face = glm::cross(p[1] - p[0], p[2] - p[0]);
                 double faceLen = glm::length(face);
@@ -303,17 +587,23 @@ Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const s
                 scene.faceNormals.push_back(face);
                 for (int k = 0; k < 3; ++k) {
                     const tinyobj::index_t& ix = mesh.indices[3 * f + size_t(k)];
-                    if (ix.normal_index < 0) { // as glTF does without NORMAL
-                        scene.indices.push_back(addVertex(p[k], face, c[k]));
-                        continue;
-                    }
-                    const uint64_t key =
-                        uint64_t(uint32_t(ix.vertex_index)) << 32 | uint32_t(ix.normal_index);
-                    auto [it, added] = sharedVertex.try_emplace(key, 0);
-                    if (added) {
+                    CornerKey key{uint32_t(ix.vertex_index), materialIndex, ix.normal_index,
+                                  ix.texcoord_index};
+                    glm::dvec3 normal;
+                    if (ix.normal_index >= 0) {
                         const double len = glm::length(n[k]);
-                        it->second = addVertex(p[k], len > 1e-12 ? n[k] / len : glm::dvec3(0.0), c[k]);
+                        normal = len > 1e-12 ? n[k] / len : glm::dvec3(0.0);
+                    } else {
+                        const uint32_t cluster = generated.cornerCluster[shapeIndex][3 * f + size_t(k)];
+                        if (cluster == kFlat) { // as glTF does without NORMAL
+                            scene.indices.push_back(addVertex(p[k], face, c[k], uv[k]));
+                            continue;
+                        }
+                        key.normal = -2 - int64_t(cluster);
+                        normal = generated.at(shapeIndex, 3 * f + size_t(k));
                     }
+                    auto [it, added] = sharedVertex.try_emplace(key, 0);
+                    if (added) it->second = addVertex(p[k], normal, c[k], uv[k]);
                     scene.indices.push_back(it->second);
                 }
             }
@@ -321,7 +611,6 @@ Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const s
             if (draw.indexCount > 0) scene.draws.push_back(draw);
         }
     }
-    if (skippedLines) scene.warnings.push_back(name + ": lines and points are not drawn; they are skipped");
     if (!warn.empty()) {
         std::string first = warn.substr(0, warn.find('\n'));
         if (first.rfind("Material file", 0) != 0) scene.warnings.push_back(name + ": " + first);

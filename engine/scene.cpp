@@ -5,6 +5,7 @@
 #include "gltf_source.h"
 #include "obj_scene.h"
 #include "scene_defaults.h"
+#include "scene_textures.h"
 #include "untrusted_file.h"
 
 #include <glm/gtc/matrix_inverse.hpp>
@@ -305,15 +306,12 @@ struct UvMapping {
 // -1 where the file's texture cannot be used, with the reason among the warnings.
 using TextureLookup = std::function<int(int gltfTexture, bool srgb, const std::string& element)>;
 
-// The scene's textures, in two steps: while the materials are read, each glTF texture and color space used
-// becomes a scene texture whose image's header is read and charged to the scene's budget; once they are all
-// known, each distinct image is decoded once (four image entries naming one file are one decode) and each
-// of its color spaces gets its mip chain (docs/security.md, "Textures"). So a scene over the budget is
-// refused before anything is decoded.
-class SceneTextures {
+// The glTF side of the scene's textures (scene_textures.h): a glTF texture index and color space to its scene
+// texture, each pair made once.
+class GltfTextures {
   public:
-    SceneTextures(const Checker& c, const tinygltf::Model& model, Scene& scene)
-        : c_(c), model_(model), scene_(scene) {}
+    GltfTextures(const Checker& c, const tinygltf::Model& model, Scene& scene)
+        : c_(c), model_(model), maker_(scene), scene_(scene) {}
 
     // The scene texture for a glTF texture read as color (sRGB) or data; -1 past kMaxSceneTextures.
     int use(int index, bool srgb, const std::string& element, const std::function<void()>& overCount) {
@@ -327,68 +325,45 @@ class SceneTextures {
             overCount();
             return made_[{index, srgb}] = -1;
         }
-        SceneTexture tex;
+        Sampler sampler;
         if (t.sampler >= 0) {
             if (size_t(t.sampler) >= model_.samplers.size())
                 c_.fail(indexed("textures", size_t(index)) + ".sampler", "sampler does not exist");
             const tinygltf::Sampler& s = model_.samplers[size_t(t.sampler)];
-            tex.sampler = samplerFromGltf(s.magFilter, s.minFilter, s.wrapS, s.wrapT);
+            sampler = samplerFromGltf(s.magFilter, s.minFilter, s.wrapS, s.wrapT);
         }
-        chainFor(size_t(t.source), srgb).users.push_back(scene_.textures.size());
-        scene_.textures.push_back(tex);
-        return made_[{index, srgb}] = int(scene_.textures.size() - 1);
+        return made_[{index, srgb}] =
+                   maker_.add(model_.images[size_t(t.source)].image,
+                              c_.file + ": " + indexed("images", size_t(t.source)), srgb, sampler);
     }
-
-    // Decodes every image used, once, and gives each scene texture its chain.
-    void decodeAll() {
-        std::map<const std::vector<unsigned char>*, std::shared_ptr<const Rgba8Image>> decoded;
-        for (Chain& chain : chains_) {
-            std::shared_ptr<const Rgba8Image>& image = decoded[chain.bytes];
-            if (!image) image = std::make_shared<const Rgba8Image>(decodeTexture(chain.name, *chain.bytes));
-            auto levels = std::make_shared<const TextureLevels>(buildMipChain(image, chain.srgb, chain.name));
-            for (size_t user : chain.users)
-                scene_.textures[user].image = levels;
-        }
-    }
+    void decodeAll() { maker_.decodeAll(); }
 
   private:
-    struct Chain {
-        const std::vector<unsigned char>* bytes; // the first image entry with these contents
-        bool srgb;
-        std::string name;
-        std::vector<size_t> users; // scene textures
-    };
-
-    Chain& chainFor(size_t source, bool srgb) {
-        const std::vector<unsigned char>& bytes = model_.images[source].image;
-        const size_t h = std::hash<std::string_view>{}(
-            std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-        const std::vector<unsigned char>* same = nullptr;
-        auto [first, last] = byContent_.equal_range(h);
-        for (auto it = first; it != last && !same; ++it)
-            if (*it->second == bytes) same = it->second;
-        if (!same) same = byContent_.emplace(h, &bytes)->second;
-        for (Chain& chain : chains_)
-            if (chain.bytes == same && chain.srgb == srgb) return chain;
-        const std::string name = c_.file + ": " + indexed("images", source);
-        const TextureHeader header = readTextureHeader(name, bytes);
-        texels_ += uint64_t(header.width) * header.height;
-        if (texels_ > kMaxSceneTextureTexels)
-            throw Error(name + ": the scene's textures would hold " + std::to_string(texels_) +
-                        " texels, over phonglab's budget of " + std::to_string(kMaxSceneTextureTexels) +
-                        " (" + std::to_string(kMaxSceneTextureTexels * 4 >> 20) + " MiB decoded)");
-        chains_.push_back({same, srgb, name, {}});
-        return chains_.back();
-    }
-
     const Checker& c_;
     const tinygltf::Model& model_;
+    SceneTextureMaker maker_;
     Scene& scene_;
     std::map<std::pair<int, bool>, int> made_; // (glTF texture, sRGB) -> scene texture
-    std::unordered_multimap<size_t, const std::vector<unsigned char>*> byContent_;
-    std::vector<Chain> chains_;
-    uint64_t texels_ = 0; // level 0 of every chain, against kMaxSceneTextureTexels
 };
+
+// A file's tangent frame turned along with its texture coordinates by a texture transform (docs/scenes.md,
+// "Textures"): with u = A^-1 u' for the transform's linear part A, the new tangent is dP/du' = T du/du0' +
+// B dv/du0', and the new bitangent's side follows from dP/dv'. B is the file's, sign(w) N x T. Unchanged
+// where A is the identity, singular, or the normal is zero.
+glm::dvec4 turnedTangent(const glm::dvec4& tangent, const glm::dvec3& normal, const glm::dmat3& transform) {
+    const glm::dmat2 a(transform);
+    if (a == glm::dmat2(1.0) || glm::length(normal) < 1e-12) return tangent;
+    const double det = glm::determinant(a);
+    if (!(std::abs(det) > 1e-300)) return tangent;
+    const glm::dmat2 inv = glm::inverse(a); // inv[column][row]
+    const glm::dvec3 t(tangent), b = glm::cross(normal, t) * (tangent.w < 0 ? -1.0 : 1.0);
+    const glm::dvec3 du = t * inv[0][0] + b * inv[0][1], dv = t * inv[1][0] + b * inv[1][1];
+    const glm::dvec3 projected = du - normal * glm::dot(normal, du);
+    const double len = glm::length(projected);
+    if (!(len > 1e-12)) return tangent;
+    const glm::dvec3 turned = projected / len;
+    return glm::dvec4(turned, glm::dot(glm::cross(normal, turned), dv) < 0 ? -1.0 : 1.0);
+}
 
 // Any of tinygltf's texture infos (base color and emissive, occlusion, normal): their texCoord and
 // extensions.
@@ -421,9 +396,11 @@ template <class Info> UvMapping uvMapping(const Checker& c, const Info& info, co
             }
             uv.set = int(set);
         }
-        // uv' = T R S uv, rotation counter-clockwise as the extension's own GLSL writes it.
+        // uv' = T R S uv with R = [cos sin; -sin cos] (rows): the rotation the conformance model
+        // TextureTransformTest, Blender, Babylon.js and three.js use. The extension's README prints its
+        // transpose (KhronosGroup/glTF issue 1563), which turns textures the other way (docs/scenes.md).
         const double cs = std::cos(rotation), sn = std::sin(rotation);
-        glm::dmat3 T(1, 0, 0, 0, 1, 0, offset.x, offset.y, 1), R(cs, sn, 0, -sn, cs, 0, 0, 0, 1),
+        glm::dmat3 T(1, 0, 0, 0, 1, 0, offset.x, offset.y, 1), R(cs, -sn, 0, sn, cs, 0, 0, 0, 1),
             S(scale.x, 0, 0, 0, scale.y, 0, 0, 0, 1);
         uv.transform = T * R * S;
     }
@@ -747,8 +724,9 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
                 glm::dvec3 wt = m3 * glm::dvec3(tg[4 * v], tg[4 * v + 1], tg[4 * v + 2]);
                 double len = glm::length(wt);
                 if (len > 1e-12)
-                    tangent =
-                        glm::dvec4(wt / len, (tg[4 * v + 3] < 0 ? -1.0 : 1.0) * (mirrored ? -1.0 : 1.0));
+                    tangent = turnedTangent(
+                        glm::dvec4(wt / len, (tg[4 * v + 3] < 0 ? -1.0 : 1.0) * (mirrored ? -1.0 : 1.0)),
+                        normal, uv.transform);
             }
             scene.tangents.push_back(tangent);
         }
@@ -956,8 +934,7 @@ namespace {
 
 Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadOptions& options) {
     Checker c{path};
-    // KHR_texture_transform only moves textures, which are not drawn yet: a file that requires it still
-    // draws.
+    // The extensions phonglab draws as the profile says (docs/scenes.md); a file that requires another fails.
     static const std::set<std::string> supported = {"KHR_lights_punctual", "KHR_materials_unlit",
                                                     "KHR_materials_emissive_strength",
                                                     "KHR_texture_transform"};
@@ -977,7 +954,7 @@ Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadO
 
     scene.materials.reserve(model.materials.size() + 1);
     std::vector<std::pair<std::string, std::string>> materialWarnings; // (what is ignored, the line)
-    SceneTextures textures(c, model, scene);
+    GltfTextures textures(c, model, scene);
     TextureLookup lookup = [&](int index, bool srgb, const std::string& element) {
         return textures.use(index, srgb, element, [&] {
             warnOnce("textureCount",

@@ -30,9 +30,9 @@ bool isWithin(const std::filesystem::path& path, const std::filesystem::path& ro
 
 } // namespace
 
-std::vector<unsigned char> readUntrustedFile(const std::string& path, uint64_t maxBytes) {
+std::vector<unsigned char> readUntrustedFile(const std::string& path, uint64_t maxBytes, bool noFollow) {
     // O_NONBLOCK: opening a FIFO must not wait for a writer; the type check below then refuses it.
-    int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | (noFollow ? O_NOFOLLOW : 0));
     if (fd < 0) throw Error(path + ": cannot be opened (" + std::strerror(errno) + ")");
     struct Closer {
         int fd;
@@ -69,7 +69,7 @@ std::vector<unsigned char> readFileInFolder(const std::string& dir, const std::s
     const std::string path = resolveInside(root.string(), root.string(), name, problem, "its folder");
     if (!problem.empty()) throw Error(shown + ": " + problem);
     try {
-        return readUntrustedFile(path, maxBytes);
+        return readUntrustedFile(path, maxBytes, true);
     } catch (const Error& e) {
         // The message names the resolved path; the user knows the file by the name in its folder.
         std::string what = e.what();

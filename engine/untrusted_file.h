@@ -14,7 +14,10 @@ constexpr uint64_t kMaxInputFileBytes = uint64_t(1) << 30;
 
 // The bytes of a regular file of at most maxBytes. Throws pl::Error("PATH: problem") for a folder, a device,
 // a FIFO, a file over the limit or one that cannot be read; never blocks on a FIFO.
-std::vector<unsigned char> readUntrustedFile(const std::string& path, uint64_t maxBytes = kMaxInputFileBytes);
+// With noFollow, a path whose last component is a link is refused (it was resolved without one: a link put
+// there since is someone changing the folder under us).
+std::vector<unsigned char> readUntrustedFile(const std::string& path, uint64_t maxBytes = kMaxInputFileBytes,
+                                             bool noFollow = false);
 
 // The folder that files named by a scene must lie in: `root` made absolute and with its links resolved.
 // Throws pl::Error when it does not exist.

@@ -1,9 +1,33 @@
 #include "untrusted_text.h"
+#include "error.h"
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 
 namespace pl {
+
+// The length of the well-formed UTF-8 sequence at text[i] and its code point, or 0 where it is not one.
+size_t utf8At(std::string_view text, size_t i, uint32_t& code) {
+    const auto byte = [&](size_t k) { return static_cast<unsigned char>(text[k]); };
+    const unsigned char lead = byte(i);
+    const size_t n = lead < 0x80         ? 1
+                     : (lead >> 5) == 6  ? 2
+                     : (lead >> 4) == 14 ? 3
+                     : (lead >> 3) == 30 ? 4
+                                         : 0;
+    if (n == 0 || i + n > text.size()) return 0;
+    code = n == 1 ? lead : lead & (0x7F >> n);
+    for (size_t k = 1; k < n; ++k) {
+        if ((byte(i + k) & 0xC0) != 0x80) return 0;
+        code = code << 6 | (byte(i + k) & 0x3F);
+    }
+    static const uint32_t smallest[5] = {0, 0, 0x80, 0x800, 0x10000};
+    if (code < smallest[n] || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF))
+        return 0; // overlong, surrogate
+    return n;
+}
 
 std::string printable(std::string_view text) {
     std::string out;
@@ -13,16 +37,18 @@ std::string printable(std::string_view text) {
         std::snprintf(code, sizeof code, "\\x%02x", c);
         out += code;
     };
-    for (size_t i = 0; i < text.size(); ++i) {
-        const auto c = static_cast<unsigned char>(text[i]);
-        if (c < 0x20 || c == 0x7F) {
-            hex(c);
-        } else if (c == 0xC2 && i + 1 < text.size() && static_cast<unsigned char>(text[i + 1]) >= 0x80 &&
-                   static_cast<unsigned char>(text[i + 1]) <= 0x9F) {
-            hex(c); // U+0080..U+009F: C1 controls, CSI among them
-            hex(static_cast<unsigned char>(text[++i]));
+    for (size_t i = 0; i < text.size();) {
+        uint32_t code = 0;
+        const size_t n = utf8At(text, i, code);
+        // Controls (C0, DEL, C1 such as CSI) and bytes that are no UTF-8, which a terminal in another
+        // encoding would read as C1 controls: shown escaped.
+        if (n == 0 || code < 0x20 || code == 0x7F || (code >= 0x80 && code <= 0x9F)) {
+            for (size_t k = 0; k < std::max<size_t>(n, 1); ++k)
+                hex(static_cast<unsigned char>(text[i + k]));
+            i += std::max<size_t>(n, 1);
         } else {
-            out += char(c);
+            out.append(text.substr(i, n));
+            i += n;
         }
     }
     return out;
@@ -54,6 +80,10 @@ void printErrorLines(const std::string& lines, const std::string& context) {
         if (end > at) std::fprintf(stderr, "phonglab: %s\n", printable(line).c_str());
         at = end + 1;
     }
+}
+
+void warn(const std::string& text) {
+    std::fprintf(stderr, "phonglab: warning: %s\n", printable(text).c_str());
 }
 
 } // namespace pl

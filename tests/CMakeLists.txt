@@ -2,20 +2,23 @@ find_package(GTest REQUIRED)
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 
 # Unit tests: no Vulkan device needed.
+# The build's paths are defined on paths.cpp alone (tests/helpers.h says why), compiled once per test binary.
+add_library(phonglab_unit_test_paths OBJECT paths.cpp)
+target_compile_definitions(phonglab_unit_test_paths PRIVATE PHONGLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_executable(phonglab_unit_tests test_layout.cpp test_scene.cpp test_reference.cpp test_image.cpp test_shader_compiler.cpp
-                                   test_lab.cpp)
+                                   test_lab.cpp $<TARGET_OBJECTS:phonglab_unit_test_paths>)
 target_link_libraries(phonglab_unit_tests PRIVATE phonglab_engine GTest::gtest_main)
-target_compile_definitions(phonglab_unit_tests PRIVATE PHONGLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 phonglab_warnings(phonglab_unit_tests)
 
 # GPU tests: render on the Vulkan device (lavapipe in CI) with the validation layer on, checked against the
 # CPU reference; and the command line as a user runs it.
+add_library(phonglab_gpu_test_paths OBJECT paths.cpp)
+target_compile_definitions(phonglab_gpu_test_paths PRIVATE PHONGLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                           PHONGLAB_EXE="$<TARGET_FILE:phonglab>"
+                                                           PHONGLAB_RAW_EXE="$<TARGET_FILE:phonglab-raw>")
 add_executable(phonglab_gpu_tests test_gpu.cpp test_variants.cpp test_specialization.cpp test_hard.cpp test_cli.cpp
-                                  test_raw.cpp test_search.cpp)
+                                  test_raw.cpp test_search.cpp $<TARGET_OBJECTS:phonglab_gpu_test_paths>)
 target_link_libraries(phonglab_gpu_tests PRIVATE phonglab_engine GTest::gtest_main)
-target_compile_definitions(phonglab_gpu_tests PRIVATE PHONGLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-                                                      PHONGLAB_EXE="$<TARGET_FILE:phonglab>"
-                                                      PHONGLAB_RAW_EXE="$<TARGET_FILE:phonglab-raw>")
 add_dependencies(phonglab_gpu_tests phonglab phonglab-raw)
 phonglab_warnings(phonglab_gpu_tests)
 
@@ -54,6 +57,10 @@ set_tests_properties(lab_grade PROPERTIES TIMEOUT 600)
 add_test(NAME lab_grade_hostile COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_grade_hostile.py
                                         $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR})
 set_tests_properties(lab_grade_hostile PROPERTIES TIMEOUT 300)
+
+# An installed phonglab renders, grades and opens the viewer from outside the source tree.
+add_test(NAME installed COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_install.py ${CMAKE_BINARY_DIR})
+set_tests_properties(installed PROPERTIES TIMEOUT 300)
 
 # The committed scenes are what the generator writes.
 add_test(NAME scenes_reproducible COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/make_scenes.py --check)

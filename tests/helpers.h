@@ -45,8 +45,14 @@ inline std::string testName(std::string s) {
     return s;
 }
 
+// Where the build put things, defined in tests/paths.cpp alone: the other test files then compile the same in
+// every clone, which lets ccache reuse them (docs/testing.md, "The test cycle").
+extern const char* const kSourceDir;
+extern const char* const kPhonglabExe; // "" in the unit tests
+extern const char* const kPhonglabRawExe;
+
 inline std::string sourcePath(const std::string& relative) {
-    return std::string(PHONGLAB_SOURCE_DIR) + "/" + relative;
+    return std::string(kSourceDir) + "/" + relative;
 }
 
 // A fresh folder per test under the system temp dir.
@@ -72,11 +78,10 @@ struct RunResult {
     std::string out, err;
 };
 
-#ifdef PHONGLAB_EXE
 // Runs `phonglab ARGS` through the shell; stdout and stderr are captured to files beside it.
 inline RunResult runPhonglab(const std::string& args, const std::filesystem::path& dir) {
     auto outPath = dir / "stdout.txt", errPath = dir / "stderr.txt";
-    std::string cmd = std::string("'") + PHONGLAB_EXE + "' " + args + " >'" + outPath.string() + "' 2>'" +
+    std::string cmd = std::string("'") + kPhonglabExe + "' " + args + " >'" + outPath.string() + "' 2>'" +
                       errPath.string() + "'";
     int raw = std::system(cmd.c_str());
     RunResult r;
@@ -85,6 +90,5 @@ inline RunResult runPhonglab(const std::string& args, const std::filesystem::pat
     r.err = readFile(errPath);
     return r;
 }
-#endif
 
 } // namespace test

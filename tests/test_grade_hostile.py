@@ -39,7 +39,9 @@ def solution(folder, fragment=None):
 
 
 def raw_controls(text):
-    return any(ord(c) < 0x20 and c not in "\n" or ord(c) == 0x7F for c in text)
+    """C0 controls but newline, DEL, C1 controls, and bytes that are no UTF-8 (surrogate-escaped on reading)."""
+    return any(ord(c) < 0x20 and c not in "\n" or 0x7F <= ord(c) <= 0x9F or 0xDC80 <= ord(c) <= 0xDCFF
+               for c in text)
 
 
 def one_line_errors(err):
@@ -85,7 +87,7 @@ def confinement(work):
 
 def injection(work):
     escapes = solution(work / "escapes")
-    (escapes / "phonglab-uniforms.txt").write_text("\x1b]0;owned\x07\n\x1b[2J\x1b[31mred\n")
+    (escapes / "phonglab-uniforms.txt").write_bytes(b"\x1b]0;owned\x07\n\x1b[2J\x1b[31mred\n\x9b2J raw C1\n")
     status, out, err, _ = grade(escapes, *UNIFORMS, "--out", work / "report-escapes")
     report = (work / "report-escapes" / "report.md").read_text()
     check(not raw_controls(out + err + report) and "\\x1b" in err,
@@ -122,12 +124,21 @@ def bounds(work):
     check(status == 1 and "bytes per invocation, over phonglab's limit of 1 MiB" in err and seconds < 20 and
           one_line_errors(err), f"a 4 GiB local array is refused in {seconds:.1f} s: {err.strip()}")
 
+    spec = solution(work / "spec-constant-array", fragment=lab_fragment.replace(
+        "void main()\n{", "layout(constant_id = 0) const int N = 1000;\nvoid main()\n{\n    vec4 big[N * 100000];\n"
+        "    big[int(gl_FragCoord.x)] = vec4(1.0);").replace(
+        "(ambient_light + light), 1.0)", "(ambient_light + light), 1.0) + 1e-30 * big[int(gl_FragCoord.y)]"))
+    status, out, err, seconds = grade(spec, *UNIFORMS)
+    check(status == 1 and "bytes per invocation, over phonglab's limit" in err and one_line_errors(err),
+          f"an array sized by a spec constant's expression is refused: {err.strip()}")
+
     macro = solution(work / "macro", fragment=(
         "#version 330\n#define X0 1.0\n" + "".join(f"#define X{i} (X{i - 1} + X{i - 1})\n" for i in range(1, 40)) +
         "out vec4 c;\nvoid main() { c = vec4(X39); }\n"))
-    status, out, err, seconds = grade(macro, "--timeout", "20")
+    # Out of memory in about 5 s; in the ASan build, which has no address-space limit, out of time at 8 s.
+    status, out, err, seconds = grade(macro, "--timeout", "8")
     check(status == 1 and err.count("\n") == 1 and one_line_errors(err) and "shader compiler" in err and
-          seconds < 25, f"a macro bomb ends its folder with one line in {seconds:.1f} s: {err!r}")
+          seconds < 15, f"a macro bomb ends its folder with one line in {seconds:.1f} s: {err!r}")
 
     # A loop that keeps each frame under the frame limit: the folder's frames together are bounded too.
     slow = solution(work / "slow", fragment=lab_fragment.replace(

@@ -134,9 +134,9 @@ def legal_obj(tmp):
 
 
 def legal_textures(tmp):
-    name = "texture_png_empty_idat.gltf"
-    status, _, err, _, _ = run(frame_command(name, tmp) + (["--validation"] if GPU else []), HOSTILE)
-    check("a PNG with an empty IDAT chunk is drawn", status == 0 and "images[0]" not in err, err)
+    for name in ["texture_png_empty_idat.gltf", "texture_png_empty_idat_junk_after_end.gltf"]:
+        status, _, err, _, _ = run(frame_command(name, tmp) + (["--validation"] if GPU else []), HOSTILE)
+        check("a PNG with an empty IDAT chunk is drawn: " + name, status == 0 and "images[0]" not in err, err)
 
 
 def obj_made_here(tmp):
@@ -154,6 +154,12 @@ def obj_made_here(tmp):
     check("20,000 tag lines of 8192 values each are dropped with a warning (%.2f s, %.0f MiB)" % (seconds, rss),
           status == 0 and ("phonglab: warning: %s: t (tag) lines are ignored" % tags) in err and
           (SANITIZED or rss < MAX_RSS_MIB), err)
+    points = tmp / "points.obj"
+    points.write_text(tri + "f 1 2 3\n" + "p 1 2 3\nl 1 2 3\n" * 100000)
+    status, err, rss, seconds = run_measured(frame_command(str(points), tmp), tmp)
+    check("200,000 point and line statements are skipped before tinyobjloader keeps them (%.2f s, %.0f MiB)" %
+          (seconds, rss), status == 0 and "lines and points are not drawn" in err and (SANITIZED or rss < MAX_RSS_MIB),
+          err)
     if SANITIZED:
         return  # the floods below are about memory, which AddressSanitizer's shadow hides
     faces = tmp / "faces.obj"

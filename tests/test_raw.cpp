@@ -17,7 +17,7 @@ TEST_F(RawProgram, DrawsWhatPhonglabDraws) {
     const uint32_t W = 320, H = 180;
     auto dir = test::tempDir("raw-same-draw");
     auto ppm = dir / "raw.ppm";
-    std::string cmd = std::string("'") + PHONGLAB_RAW_EXE + "' " + std::to_string(W) + " " +
+    std::string cmd = std::string("'") + test::kPhonglabRawExe + "' " + std::to_string(W) + " " +
                       std::to_string(H) + " 1 '" + ppm.string() + "' >/dev/null";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
     std::string data = test::readFile(ppm);

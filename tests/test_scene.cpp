@@ -1,6 +1,8 @@
 #include "bad_scenes.h"
 #include "error.h"
 #include "helpers.h"
+#include "image.h"
+#include "obj_scene.h"
 #include "scene.h"
 
 #include <gtest/gtest.h>
@@ -247,3 +249,180 @@ TEST(Scene, KhronosSampleModelsLoad) {
 }
 
 } // namespace
+
+namespace {
+
+// The valid triangle with texture coordinates (0,0), (1,0), (0,1), a file tangent +X, normal +Z, and a base
+// color texture under `transform` (KHR_texture_transform's members).
+pl::Scene transformedTriangle(const nlohmann::json& transform) {
+    nlohmann::json d = test::validGltf();
+    const std::vector<float> floats = {-1, -1, 0, 1, -1, 0, 0, 1, 0,          // POSITION
+                                       0,  0,  1, 0, 0,  1, 0, 0, 1,          // NORMAL
+                                       1,  0,  0, 1, 1,  0, 0, 1, 1, 0, 0, 1, // TANGENT
+                                       0,  0,  1, 0, 0,  1};                  // TEXCOORD_0
+    d["buffers"][0] = {{"byteLength", floats.size() * 4}, {"uri", test::bufferUri(floats)}};
+    d["bufferViews"] = {{{"buffer", 0}, {"byteLength", 36}},
+                        {{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 36}},
+                        {{"buffer", 0}, {"byteOffset", 72}, {"byteLength", 48}},
+                        {{"buffer", 0}, {"byteOffset", 120}, {"byteLength", 24}}};
+    d["accessors"] = {{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}},
+                      {{"bufferView", 1}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}},
+                      {{"bufferView", 2}, {"componentType", 5126}, {"count", 3}, {"type", "VEC4"}},
+                      {{"bufferView", 3}, {"componentType", 5126}, {"count", 3}, {"type", "VEC2"}}};
+    d["meshes"][0]["primitives"][0]["attributes"] = {
+        {"POSITION", 0}, {"NORMAL", 1}, {"TANGENT", 2}, {"TEXCOORD_0", 3}};
+    // A 2x2 black PNG: the texture's contents do not matter here.
+    const std::vector<unsigned char> png = pl::encodePng(pl::Image(2, 2));
+    d["images"] = {{{"uri", "data:image/png;base64," + test::base64(png)}}};
+    d["textures"] = {{{"source", 0}}};
+    d["materials"][0]["pbrMetallicRoughness"] = {
+        {"baseColorTexture", {{"index", 0}, {"extensions", {{"KHR_texture_transform", transform}}}}}};
+    d["materials"][0]["normalTexture"] = {{"index", 0}};
+    const std::string text = d.dump();
+    return pl::loadSceneFromMemory("transform.gltf", reinterpret_cast<const unsigned char*>(text.data()),
+                                   text.size(), ".");
+}
+
+glm::dvec2 uvOfCorner(const pl::Scene& s, size_t corner) {
+    return s.texCoords[s.indices[corner]];
+}
+
+} // namespace
+
+// uv' = T R S uv with R = [cos sin; -sin cos], from hand-derived numbers: offset (0.1, 0.2), rotation pi/2,
+// scale (2, 3) take (1, 0) to (0.1, -1.8) and (0, 1) to (3.1, 0.2).
+TEST(TextureTransform, OffsetRotationAndScaleFromHandDerivedNumbers) {
+    pl::Scene s = transformedTriangle({{"offset", {0.1, 0.2}}, {"rotation", kPi / 2}, {"scale", {2, 3}}});
+    ASSERT_EQ(s.texCoords.size(), s.positions.size());
+    const glm::dvec2 want[3] = {{0.1, 0.2}, {0.1, -1.8}, {3.1, 0.2}};
+    for (size_t c = 0; c < 3; ++c) {
+        EXPECT_NEAR(uvOfCorner(s, c).x, want[c].x, 1e-6) << "corner " << c;
+        EXPECT_NEAR(uvOfCorner(s, c).y, want[c].y, 1e-6) << "corner " << c;
+    }
+}
+
+// A rotation turns a file's tangent along: rotated by pi/2, the new dP/du' of the triangle is +Y (the old
+// bitangent), its bitangent on the same side.
+TEST(TextureTransform, RotationTurnsTheFilesTangents) {
+    pl::Scene s = transformedTriangle({{"rotation", kPi / 2}});
+    ASSERT_EQ(s.tangents.size(), s.positions.size());
+    for (size_t c = 0; c < 3; ++c) {
+        const glm::dvec4 t = s.tangents[s.indices[c]];
+        EXPECT_NEAR(glm::distance(glm::dvec3(t), glm::dvec3(0, 1, 0)), 0.0, 1e-9) << "corner " << c;
+        EXPECT_EQ(t.w, 1.0);
+    }
+    pl::Scene plain = transformedTriangle({{"offset", {0.5, 0.5}}});
+    EXPECT_EQ(plain.tangents[plain.indices[0]], glm::dvec4(1, 0, 0, 1)) << "an offset turns nothing";
+}
+
+// Khronos' conformance model: each transformed quad has its markers where the arrow of Arrow.png must point.
+// The coordinates the loader gives a green ("Correct") marker's position lie on the arrow's axis past its tip
+// (u = v, beyond 0.69); a red ("Error") marker's do not. Positions are the file's node translations, read
+// here independently of the loader.
+TEST(TextureTransform, ConformanceModelsArrowsPointAtTheirGreenMarkers) {
+    std::filesystem::path file =
+        test::sourcePath("../shared/real-models/TextureTransformTest/TextureTransformTest.gltf");
+    if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " is absent";
+    const nlohmann::json doc = nlohmann::json::parse(test::readFile(file));
+    pl::Scene s = loadScene(file.string());
+    // The coordinates at world point (x, y) of the draw with material `name`, from its first triangle's
+    // affine map (the quads are planar, at z = 0).
+    auto uvAt = [&](const std::string& name, double x, double y) {
+        for (const pl::Draw& d : s.draws) {
+            if (s.materials[d.material].name != name) continue;
+            const glm::dvec3 a = s.positions[s.indices[d.firstIndex]],
+                             b = s.positions[s.indices[d.firstIndex + 1]],
+                             c = s.positions[s.indices[d.firstIndex + 2]];
+            const double det = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+            const double wb = ((x - a.x) * (c.y - a.y) - (c.x - a.x) * (y - a.y)) / det;
+            const double wc = ((b.x - a.x) * (y - a.y) - (x - a.x) * (b.y - a.y)) / det;
+            return (1 - wb - wc) * uvOfCorner(s, d.firstIndex) + wb * uvOfCorner(s, d.firstIndex + 1) +
+                   wc * uvOfCorner(s, d.firstIndex + 2);
+        }
+        ADD_FAILURE() << "no draw with material " << name;
+        return glm::dvec2(0.0);
+    };
+    auto marker = [&](const std::string& quad, const std::string& name) {
+        glm::dvec2 at(0.0);
+        for (const auto& node : doc["nodes"])
+            if (node["name"] == quad || node["name"] == name)
+                at += glm::dvec2(node["translation"][0].get<double>(), node["translation"][1].get<double>());
+        return at;
+    };
+    auto onArrow = [](glm::dvec2 uv) { return std::abs(uv.x - uv.y) < 0.05 && uv.x > 0.69 && uv.x < 0.85; };
+    int checked = 0;
+    for (const char* quad : {"Rotation", "Scale", "All"}) {
+        const glm::dvec2 p = marker(quad, std::string(quad) + " - Correct");
+        const glm::dvec2 uv = uvAt(quad, p.x, p.y);
+        EXPECT_TRUE(onArrow(uv)) << quad << ": the green marker is at uv (" << uv.x << ", " << uv.y << ")";
+        ++checked;
+    }
+    const glm::dvec2 error = marker("Rotation", "Rotation - Error");
+    const glm::dvec2 uv = uvAt("Rotation", error.x, error.y);
+    EXPECT_FALSE(onArrow(uv)) << "the arrow points at the red marker: the rotation turns the wrong way";
+    EXPECT_EQ(checked, 3);
+}
+
+namespace {
+
+pl::Scene objFromText(const std::string& text) {
+    return pl::loadObj("test.obj", std::vector<unsigned char>(text.begin(), text.end()), ".", ".");
+}
+
+// A unit cube without normals: six quads, in OBJ's order.
+const char* kCubeObj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+                       "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+
+// Every corner's normal, as the triangles see it.
+std::vector<glm::dvec3> cornerNormals(const pl::Scene& s) {
+    std::vector<glm::dvec3> out;
+    for (uint32_t i : s.indices)
+        out.push_back(s.normals[i]);
+    return out;
+}
+
+} // namespace
+
+// An OBJ without normals or smoothing groups is smoothed across edges under 60 degrees: a box keeps its
+// edges (every corner has its face's normal), an octagonal prism's sides (45 degrees apart) are smooth.
+TEST(ObjNormals, WithoutNormalsOrGroupsSmoothUnderTheCreaseAngle) {
+    pl::Scene cube = objFromText(kCubeObj);
+    ASSERT_EQ(cube.triangleCount(), 12u);
+    const std::vector<glm::dvec3> n = cornerNormals(cube);
+    for (size_t c = 0; c < n.size(); ++c)
+        EXPECT_NEAR(glm::distance(n[c], cube.faceNormals[c / 3]), 0.0, 1e-12) << "corner " << c;
+    std::string prism;
+    for (int i = 0; i < 8; ++i) {
+        const double a = 2 * kPi * i / 8;
+        prism += "v " + std::to_string(std::cos(a)) + " " + std::to_string(std::sin(a)) + " 0\n";
+        prism += "v " + std::to_string(std::cos(a)) + " " + std::to_string(std::sin(a)) + " 1\n";
+    }
+    for (int i = 0; i < 8; ++i) {
+        const int a = 2 * i + 1, b = 2 * ((i + 1) % 8) + 1;
+        prism += "f " + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(b + 1) + " " +
+                 std::to_string(a + 1) + "\n";
+    }
+    pl::Scene smooth = objFromText(prism);
+    for (size_t c = 0; c < smooth.indices.size(); ++c) {
+        const glm::dvec3 p = smooth.positions[smooth.indices[c]], normal = smooth.normals[smooth.indices[c]];
+        // The smooth normal at a side vertex is the radial direction.
+        EXPECT_NEAR(glm::distance(normal, glm::normalize(glm::dvec3(p.x, p.y, 0))), 0.0, 1e-6)
+            << "corner " << c;
+    }
+}
+
+// Smoothing groups are followed: faces in one group share their normals, `s off` faces keep their own.
+TEST(ObjNormals, SmoothingGroupsAreFollowed) {
+    const std::string corner = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n";
+    pl::Scene grouped = objFromText(corner + "s 1\nf 1 2 3\nf 1 4 2\n");
+    const glm::dvec3 shared = glm::normalize(glm::dvec3(0, 1, 1)); // mean of +Z and +Y, equal areas
+    for (size_t c : {0u, 1u, 3u, 5u}) // the corners on v1 and v2, shared by both faces
+        EXPECT_NEAR(glm::distance(grouped.normals[grouped.indices[c]], shared), 0.0, 1e-12) << "corner " << c;
+    pl::Scene off = objFromText(corner + "s 1\nf 1 2 3\ns off\nf 1 4 2\n");
+    const std::vector<glm::dvec3> n = cornerNormals(off);
+    for (size_t c = 3; c < 6; ++c)
+        EXPECT_NEAR(glm::distance(n[c], off.faceNormals[1]), 0.0, 1e-12)
+            << "an s off face is flat: corner " << c;
+    pl::Scene filed = objFromText(corner + "vn 1 0 0\nf 1//1 2//1 3//1\n");
+    EXPECT_EQ(filed.normals[filed.indices[0]], glm::dvec3(1, 0, 0)) << "a file's normals stay the file's";
+}

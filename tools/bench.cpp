@@ -2,6 +2,7 @@
 // accuracy axes it times frames on the device (timestamp queries, pipeline statistics) and measures the error
 // against the CPU reference, then writes report.json, report.md and pareto.svg.
 #include "bench.h"
+#include "data_paths.h"
 #include "bench_plot.h"
 
 #include "error.h"
@@ -322,7 +323,7 @@ json deviceReport(const Context& ctx) {
             {"type", deviceTypeName(ctx.properties.deviceType)},
             {"lp_num_threads", threads ? threads : "unset"},
             {"cpu_cores", std::thread::hardware_concurrency()},
-            {"build_type", PHONGLAB_BUILD_TYPE},
+            {"build_type", buildType()},
             {"pipeline_executable_properties", ctx.pipelineExecutableProperties},
             {"features", ctx.featuresUsed}};
 }
@@ -499,9 +500,8 @@ std::string reportMarkdown(const json& report, const BenchOptions& o) {
     md << "# phonglab bench\n\n"
        << report["device"]["name"].get<std::string>() << " (" << report["device"]["driver"].get<std::string>()
        << "), LP_NUM_THREADS=" << report["device"]["lp_num_threads"].get<std::string>() << ", "
-       << std::thread::hardware_concurrency() << " CPU cores, " << PHONGLAB_BUILD_TYPE << " build; "
-       << o.width << "x" << o.height << ", median of " << o.frames << " frames after " << o.warmup
-       << " warm-up frames.\n\n";
+       << std::thread::hardware_concurrency() << " CPU cores, " << buildType() << " build; " << o.width << "x"
+       << o.height << ", median of " << o.frames << " frames after " << o.warmup << " warm-up frames.\n\n";
     md << "| scene | axis | variant | triangles | GPU ms (median) | p10..p90 | CPU ms | fragment invocations "
           "| mean abs "
           "error | max abs error | PSNR dB | > 1/255 |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";

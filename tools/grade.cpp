@@ -238,7 +238,7 @@ int runGrade(const GradeOptions& options) {
                 std::string list;
                 for (const std::string& u : g.unfilled)
                     list += (list.empty() ? "" : ", ") + u;
-                warn(printable(dir + ": uniforms left at 0: " + list));
+                warn(dir + ": uniforms left at 0: " + list);
             }
             if (!g.errors.empty()) {
                 printErrorLines(g.errors, dir);
@@ -264,7 +264,7 @@ int runGrade(const GradeOptions& options) {
         }
     } catch (const LabFrameTimeout& e) {
         // The device is still drawing the endless frame: it can be neither waited on nor destroyed.
-        std::fprintf(stderr, "phonglab: %s; grading stops here\n", e.what());
+        std::fprintf(stderr, "phonglab: %s; grading stops here\n", printable(e.what()).c_str());
         std::fflush(nullptr);
         std::_Exit(1);
     } catch (...) {

@@ -1,6 +1,7 @@
 // phonglab: the command line (README.md, "Using it"). Each subcommand is a function of the parsed arguments.
 #include "bench.h"
 #include "compare.h"
+#include "data_paths.h"
 #include "effects.h"
 #include "error.h"
 #include "exposure.h"
@@ -10,6 +11,7 @@
 #include "reference.h"
 #include "renderer.h"
 #include "scene.h"
+#include "untrusted_text.h"
 #include "viewer.h"
 
 #include <cstdio>
@@ -336,11 +338,11 @@ int renderMany(int argc, char** argv) {
             std::printf("%s.png\n", stem.c_str());
         } catch (const pl::Error& e) {
             pl::destroyRenderer(renderer);
-            std::fprintf(stderr, "phonglab: %s\n", e.what());
+            std::fprintf(stderr, "phonglab: %s\n", pl::printable(e.what()).c_str());
             ++failed;
         } catch (const std::bad_alloc&) {
             pl::destroyRenderer(renderer);
-            std::fprintf(stderr, "phonglab: %s: out of memory\n", path.c_str());
+            std::fprintf(stderr, "phonglab: %s: out of memory\n", pl::printable(path).c_str());
             ++failed;
         }
     }
@@ -559,9 +561,7 @@ int cmdBench(int argc, char** argv) {
     o.warmup = int(countOption(a, "--warmup", o.warmup, 0));
     o.uber = frameSettings(a).uber;
     o.scenes = a.positional;
-    o.sceneDir = std::filesystem::exists("scenes/lab08.gltf")
-                     ? "scenes"
-                     : std::string(PHONGLAB_SHADER_DIR) + "/../scenes";
+    o.sceneDir = std::filesystem::exists("scenes/lab08.gltf") ? "scenes" : pl::dataPath("scenes");
     o.outDir = a.get("--out");
     o.rawExe = (std::filesystem::canonical("/proc/self/exe").parent_path() / "phonglab-raw").string();
     o.context = contextOptions(a);
@@ -624,13 +624,13 @@ int cmdView(int argc, char** argv) {
     if (a.positional.size() > 1) throw Usage("expects at most one SCENE");
     o.scenePath = a.positional.empty() ? "scenes/lab08.gltf" : a.positional[0];
     if (a.positional.empty() && !std::filesystem::exists(o.scenePath)) // started outside the source tree
-        o.scenePath = std::string(PHONGLAB_SHADER_DIR) + "/../scenes/lab08.gltf";
+        o.scenePath = pl::dataPath("scenes/lab08.gltf");
     o.load = loadOptions(a);
     o.vsync = !a.flag("--no-vsync");
     o.frames = int(countOption(a, "--frames", 0, 1));
     o.screenshot = a.get("--screenshot");
     o.screenshotDir = a.get("--screenshot-dir", ".");
-    o.shaderDir = a.get("--shaders", PHONGLAB_SHADER_DIR);
+    o.shaderDir = a.get("--shaders", pl::dataPath("shaders"));
     o.labShaderDir = a.get("--lab-shaders");
     if (a.has("--uniform") && o.labShaderDir.empty()) throw Usage("--uniform needs --lab-shaders");
     o.labBindings = labBindings(a);
@@ -688,7 +688,7 @@ int cmdGrade(int argc, char** argv) {
     o.bindings = labBindings(a);
     o.scenePath = a.get("--scene", "scenes/lab08.gltf");
     if (!a.has("--scene") && !std::filesystem::exists(o.scenePath)) // started outside the source tree
-        o.scenePath = std::string(PHONGLAB_SHADER_DIR) + "/../scenes/lab08.gltf";
+        o.scenePath = pl::dataPath("scenes/lab08.gltf");
     if (a.has("--size")) parseSize(a.get("--size"), o.width, o.height);
     o.load = loadOptions(a);
     o.load.defaultLights = true;
@@ -720,11 +720,11 @@ int main(int argc, char** argv) {
     try {
         return it->second(argc - 2, argv + 2);
     } catch (const Usage& e) {
-        std::fprintf(stderr, "phonglab: %s: %s (see phonglab %s --help)\n", command.c_str(), e.what(),
-                     command.c_str());
+        std::fprintf(stderr, "phonglab: %s: %s (see phonglab %s --help)\n", command.c_str(),
+                     pl::printable(e.what()).c_str(), command.c_str());
         return 2;
     } catch (const pl::Error& e) {
-        std::fprintf(stderr, "phonglab: %s\n", e.what());
+        std::fprintf(stderr, "phonglab: %s\n", pl::printable(e.what()).c_str());
         return 1;
     } catch (const std::bad_alloc&) {
         // Every size a file declares is checked before it is allocated; this is the machine's own limit.

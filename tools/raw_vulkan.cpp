@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <cstdlib>
 #include <cstring>
 #include <vector>
@@ -97,8 +98,16 @@ Target image(VkDevice device, uint32_t w, uint32_t h, VkFormat format, VkImageUs
     return t;
 }
 
+// Installed: PREFIX/share/phonglab/raw beside PREFIX/bin; else the source tree it was built from.
+std::string shaderDir() {
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::canonical("/proc/self/exe", ec);
+    const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "phonglab" / "raw";
+    return !ec && std::filesystem::is_directory(installed, ec) ? installed.string() : PHONGLAB_RAW_SHADER_DIR;
+}
+
 VkShaderModule shader(VkDevice device, const char* file, pl::ShaderStage stage) {
-    pl::CompiledShader c = pl::compileShader({std::string(PHONGLAB_RAW_SHADER_DIR) + "/" + file, stage, ""});
+    pl::CompiledShader c = pl::compileShader({shaderDir() + "/" + file, stage, ""});
     if (!c.ok()) {
         std::fprintf(stderr, "%s", c.errors.c_str());
         std::exit(1);

@@ -4,8 +4,8 @@
 set -euo pipefail
 
 packages=(
-  # build
-  cmake ninja-build g++ pkg-config python3
+  # build (ccache: the test command's second build, and every build after the first, reuse objects)
+  cmake ninja-build g++ pkg-config python3 ccache
   # Vulkan: loader and headers, lavapipe (Mesa's CPU driver), the Khronos validation layer
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
   # shaders: glslang as a library, plus the command-line tools the tests use

@@ -189,6 +189,14 @@ TRANSFORM_1E300["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {
 case("texture_transform_texcoord_1e300.gltf", TRANSFORM_1E300,
      "{f}: materials[0].pbrMetallicRoughness.baseColorTexture.extensions.KHR_texture_transform.texCoord: "
      "TEXCOORD_1e+300 is not 0 or 1")
+# A baseline scan whose component names Huffman tables 1, where only tables 0 are defined: stb_image 2.27
+# decodes it with uninitialised tables and reads past their values.
+SOF = b"\xff\xc0" + struct.pack(">HBHHB", 11, 8, 8, 8, 1) + b"\x01\x11\x00"
+DHT_DC0_AC0 = (b"\xff\xc4" + struct.pack(">H", 2 + 2 * len(ONE_TABLE)) + ONE_TABLE + b"\x10" + ONE_TABLE[1:])
+SOS_TABLES_1 = b"\xff\xda" + struct.pack(">HB", 8, 1) + b"\x01\x11" + b"\x00\x3f\x00"
+UNDEFINED_TABLE = b"\xff\xd8" + SOF + DHT_DC0_AC0 + SOS_TABLES_1 + b"\x00" * 16 + b"\xff\xd9"
+case("texture_jpeg_undefined_table.gltf", textured(data_uri("image/jpeg", UNDEFINED_TABLE)),
+     "{f}: images[0]: not a readable image (a JPEG scan uses a Huffman table that is not defined)")
 case("texture_jpeg_truncated.gltf", textured(data_uri("image/jpeg", TRUNCATED_JPEG)),
      "{f}: images[0]: not a readable image (expected marker)")
 case("texture_not_an_image.gltf", textured(data_uri("image/gif", b"GIF89a" + b"\x00" * 32)),
@@ -247,6 +255,9 @@ case("obj_index_past_int_max.obj", TRI_OBJ + "f 1 2 99999999999\n",
      "{f}: line 4: vertex index 99999999999 is out of range 1..3")
 case("obj_normal_index_past_int_max.obj", TRI_OBJ + "vn 0 0 1\nf 1//1 2//1 3//-99999999999\n",
      "{f}: line 5: normal index -99999999999 is out of range 1..1")
+# atoi skips a vertical tab that the scan's split does not: an index must start as a number.
+case("obj_index_after_vertical_tab.obj", TRI_OBJ + "f \v4294967297 2 3\n",
+     "{f}: line 4: vertex index '\\x0b4294967297' is not a number")
 EXTRA_FILES = {"negative_kd.mtl": b"newmtl m\nKd 0.5 -1 0.5\n", "secret.mtl": b"newmtl m\nKd 1 0 0\n"}
 
 
@@ -269,7 +280,10 @@ LEGAL = [("deep_chain_10000.gltf", deep_chain(10000)),
          ("obj_vw_huge.obj", TRI_OBJ + "vw 1 2.4e24 1\nf 1 2 3\n"),
          ("obj_vw_after_cr.obj", TRI_OBJ.replace("\n", "\r") + "vw 1e980\rf 1 2 3\r\n"),
          # an empty IDAT chunk is legal PNG (stb_image handed memcpy a null pointer for it: UBSan)
-         ("texture_png_empty_idat.gltf", textured(data_uri("image/png", png(2, 2, empty_data=True))))]
+         ("texture_png_empty_idat.gltf", textured(data_uri("image/png", png(2, 2, empty_data=True)))),
+         # the same with junk after IEND that claims a 2 GiB chunk: the copy without empty IDATs stops at IEND
+         ("texture_png_empty_idat_junk_after_end.gltf",
+          textured(data_uri("image/png", png(2, 2, empty_data=True) + b"\x7f\xff\xff\xff" + b"junk" * 2)))]
 
 
 def render(doc):
