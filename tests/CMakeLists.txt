@@ -46,7 +46,7 @@ add_test(NAME hostile_files_reproducible COMMAND ${Python3_EXECUTABLE} ${CMAKE_C
 if(NOT PHONGLAB_SANITIZE)
   add_test(NAME real_models COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_real_models.py
                                     $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR})
-  set_tests_properties(real_models PROPERTIES TIMEOUT 600)
+  set_tests_properties(real_models PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
 
 # phonglab grade over phonglab's own lab solution, its interpretations and a copy per known mistake.
@@ -57,6 +57,10 @@ set_tests_properties(lab_grade PROPERTIES TIMEOUT 600)
 add_test(NAME lab_grade_hostile COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_grade_hostile.py
                                         $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR})
 set_tests_properties(lab_grade_hostile PROPERTIES TIMEOUT 300)
+
+# Textured OBJ/MTL as users write them, against the reference.
+add_test(NAME obj_textures COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_obj_textures.py
+                                   $<TARGET_FILE:phonglab>)
 
 # An installed phonglab renders, grades and opens the viewer from outside the source tree.
 add_test(NAME installed COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_install.py ${CMAKE_BINARY_DIR})

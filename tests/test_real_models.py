@@ -7,6 +7,7 @@ one flat colour inside its silhouette). Skips when ../shared is absent. docs/sce
 usage: test_real_models.py PHONGLAB SOURCE_DIR
 """
 import json
+import os
 import shutil
 import struct
 import subprocess
@@ -68,7 +69,33 @@ TEXTURED = {
     "DamagedHelmet.glb": ("is textured, not white", lambda rows, px: max(mean_colour(rows, px)) < 0.6),
     "Fox.glb": ("is orange (its texture)",
                 lambda rows, px: (lambda m: m[0] > 1.5 * m[2])(mean_colour(rows, px))),
+    # map_Kd on five materials, written .\\name.jpg: brown-grey texels, not five flat colours
+    "spider.obj": ("shows its map_Kd textures (hundreds of colours, warm)",
+                   lambda rows, px: len({tuple(round(v * 255) for v in rows[y][3 * x:3 * x + 3]) for x, y in px}) > 300
+                   and (lambda m: m[0] > m[2])(mean_colour(rows, px))),
+    "MixedLightingExample.gltf": ("is lit, not black, at its exposure",
+                                  lambda rows, px: max(mean_colour(rows, px)) > 0.05),
 }
+REFERENCE_SIZE = (160, 120)
+
+
+def compare_with_reference(model, t):
+    """The GPU frame against `phonglab reference` (the double-precision oracle) at a low resolution: at most
+    1% of the pixels may differ by more than 0.02 in a channel (silhouettes and texture filtering at edges)."""
+    w, h = REFERENCE_SIZE
+    gpu, ref = Path(t) / (model.stem + "-small.pfm"), Path(t) / (model.stem + "-ref.pfm")
+    common = ["--size", "%dx%d" % (w, h), "--background", ",".join(map(str, BACKGROUND))] + OPTIONS.get(model.name, [])
+    a = subprocess.run([EXE, "render", str(model), "--float", str(gpu)] + common, capture_output=True, text=True,
+                       timeout=300)
+    b = subprocess.run([EXE, "reference", str(model), "--float", str(ref)] + common, capture_output=True, text=True,
+                       timeout=600)
+    if a.returncode or b.returncode:
+        check(model.name + " renders on the GPU and in the reference", False, a.stderr + b.stderr)
+        return
+    c = subprocess.run([EXE, "diff", str(gpu), str(ref), "--max-diff", "0.02", "--max-pixels", str(w * h // 100)],
+                       capture_output=True, text=True, timeout=60)
+    check("%s matches the reference: %s" % (model.name, c.stdout.strip() or c.stderr.strip()), c.returncode == 0,
+          c.stdout + c.stderr)
 
 
 def without_masks(model, workdir):
@@ -96,11 +123,18 @@ def covered_pixels(pfm):
 
 def main():
     if not SHARED.is_dir():
+        if os.environ.get("CI"):
+            print("FAIL: ../shared is absent, and CI (CI is set) expects its models")
+            print("0 passed, 1 failed")
+            return 1
+        # ctest counts it as skipped, not passed (SKIP_RETURN_CODE 77 in tests/CMakeLists.txt).
         print("SKIP: ../shared is absent")
         print("0 passed, 0 failed, 1 skipped")
-        return 0
+        return 77
     models = sorted(list((SHARED / "real-models").glob("*/*.gl*")) + list((SHARED / "real-models").glob("*/*.obj")) +
                     list((SHARED / "gltf-samples").glob("*/*.gltf")))
+    if len(models) < 20:
+        check("../shared holds the models this test expects (at least 20, found %d)" % len(models), False)
     with tempfile.TemporaryDirectory() as t:
         for model in models:
             pfm = Path(t) / (model.stem + ".pfm")
@@ -138,6 +172,7 @@ def main():
                 holes = len(geometry) - len(covered)
                 check("01_alpha_mask.gltf has holes where its alpha is under the cutoff (%d pixels)" % holes,
                       holes > len(geometry) // 4, "")
+            compare_with_reference(model, t)
             if not has_lights:
                 shades = {tuple(round(v * 255) for v in rows[y][3 * x:3 * x + 3]) for x, y in covered}
                 check("%s is shaded: %d distinct colours inside its silhouette" % (model.name, len(shades)),

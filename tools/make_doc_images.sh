@@ -26,3 +26,8 @@ for part in solution reference heat; do
   cp "$lab/report/02-spot-on-$part.png" "$out/grade-spot-on-$part.png"
 done
 rm -rf "$lab"
+# docs/scenes.md: Khronos' KHR_texture_transform conformance model, every arrow on its green marker.
+if [[ -f ../shared/real-models/TextureTransformTest/TextureTransformTest.gltf ]]; then
+  "$exe" render ../shared/real-models/TextureTransformTest/TextureTransformTest.gltf --size 640x360 --srgb \
+    --out "$out/texture-transform-test.png" --validation
+fi

@@ -1,0 +1,116 @@
+#!/usr/bin/env python3
+"""Textured OBJ/MTL as users write them (docs/scenes.md, "OBJ and MTL"), made here: map_Kd (with -o, -s and
+-clamp), map_Ke, norm, d, a path written with a backslash and one in another letter case. Each frame must match
+`phonglab reference` (the double-precision oracle, which shares the loader: the texels are checked against
+values computed here), show the texture where it should be, and warn only for what is not drawn.
+
+    tests/test_obj_textures.py PHONGLAB_EXE
+"""
+import subprocess
+import sys
+import tempfile
+import zlib
+import struct
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from checks import FAILURES, check  # noqa: E402
+
+EXE = str(Path(sys.argv[1]).resolve())
+
+
+def png(width, height, pixel):
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+    rows = b"".join(b"\x00" + b"".join(bytes(pixel(x, y)) for x in range(width)) for y in range(height))
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b""))
+
+
+def run(args, cwd):
+    proc = subprocess.run([EXE] + [str(a) for a in args], cwd=cwd, capture_output=True, text=True, timeout=300)
+    return proc.returncode, proc.stdout, proc.stderr
+
+
+def read_pfm(path):
+    data = Path(path).read_bytes()
+    header = data.split(b"\n", 3)
+    w, h = map(int, header[1].split())
+    floats = struct.unpack("<%df" % (w * h * 3), header[3][: w * h * 12])
+    return w, h, lambda x, y: floats[((h - 1 - y) * w + x) * 3:((h - 1 - y) * w + x) * 3 + 3]
+
+
+# A unit quad facing the camera, v up as OBJ writes it; the camera framing it from +Z.
+QUAD = "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n"
+
+
+def main():
+    with tempfile.TemporaryDirectory(prefix="phonglab-obj-textures-") as t:
+        work = Path(t)
+        # Left half red, right half blue; the top row (v = 1 in OBJ, row 0 of the image) green.
+        (work / "halves.png").write_bytes(png(8, 8, lambda x, y: (0, 255, 0, 255) if y == 0 else
+                                              (255, 0, 0, 255) if x < 4 else (0, 0, 255, 255)))
+        (work / "Glow.PNG").write_bytes(png(4, 4, lambda x, y: (255, 255, 255, 255)))
+        (work / "flat_normal.png").write_bytes(png(4, 4, lambda x, y: (128, 128, 255, 255)))
+        cases = [
+            ("map_Kd", "newmtl m\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nmap_Kd halves.png\n", []),
+            ("map_Kd with a backslash", "newmtl m\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nmap_Kd .\\halves.png\n", []),
+            ("map_Kd -s 2 2 -clamp on", "newmtl m\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nmap_Kd -s 2 2 1 -clamp on halves.png\n", []),
+            ("map_Kd -o 0.5 0", "newmtl m\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nmap_Kd -o 0.5 0 0 halves.png\n", []),
+            ("map_Ke in another letter case", "newmtl m\nKa 0 0 0\nKd 0 0 0\nKs 0 0 0\nKe 0.5 0.25 0\nmap_Ke glow.png\n",
+             ["is found as 'Glow.PNG'"]),
+            ("norm", "newmtl m\nKa 0.1 0.1 0.1\nKd 0.8 0.8 0.8\nKs 0.5 0.5 0.5\nNs 20\nmap_Kd halves.png\nnorm flat_normal.png\n", []),
+            ("d 0.5 over a floor", "newmtl m\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nd 0.5\nmap_Kd halves.png\n", []),
+        ]
+        frames = {}
+        for name, mtl, warnings in cases:
+            folder = work / name.replace(" ", "_").replace("\\", "")
+            folder.mkdir()
+            for f in ["halves.png", "Glow.PNG", "flat_normal.png"]:
+                (folder / f).write_bytes((work / f).read_bytes())
+            extra, faces = "", "usemtl m\nf 1/1/1 2/2/1 3/3/1 4/4/1\n"
+            if name.startswith("d 0.5"):  # a green floor behind the blended quad
+                extra = "v -3 -3 -1\nv 3 -3 -1\nv 3 3 -1\nv -3 3 -1\n"
+                faces = "usemtl floor\nf 5//1 6//1 7//1 8//1\n" + faces
+                mtl += "newmtl floor\nKa 0 0 0\nKd 0 1 0\nKs 0 0 0\n"
+            (folder / "quad.mtl").write_text(mtl)
+            obj = folder / "quad.obj"
+            obj.write_text("mtllib quad.mtl\n" + QUAD + extra + faces)
+            gpu, ref = folder / "gpu.pfm", folder / "ref.pfm"
+            common = ["--size", "96x96", "--no-default-lights"] if "Ke" in name else ["--size", "96x96"]
+            status, _, err = run(["render", obj, "--float", gpu, "--validation"] + common, folder)
+            unexpected = [l for l in err.splitlines() if "warning" in l and "default key and fill" not in l
+                          and not any(w in l for w in warnings)]
+            check(status == 0 and not unexpected and all(w in err for w in warnings),
+                  f"{name}: renders, warning only for what it must: {err.strip()}")
+            status2, _, err2 = run(["reference", obj, "--float", ref] + common, folder)
+            status3, out3, err3 = run(["diff", gpu, ref, "--max-diff", "0.01", "--max-pixels", "40"], folder)
+            check(status == 0 and status2 == 0 and status3 == 0, f"{name}: matches the reference: {out3.strip()} {err3.strip()}")
+            if status == 0:
+                frames[name] = read_pfm(gpu)
+
+        def at(name, x, y):
+            return frames[name][2](x, y) if name in frames else (0, 0, 0)
+
+        # The quad fills the frame's middle; the framing camera looks down -Z with +Y up.
+        red, blue = at("map_Kd", 35, 55), at("map_Kd", 60, 55)
+        check(red[0] > 3 * red[2] and blue[2] > 3 * blue[0], f"map_Kd: red on the left, blue on the right: {red} {blue}")
+        # The framing camera looks at the quad from above its front: its top edge is near row 12.
+        top = at("map_Kd", 48, 13)
+        check(top[1] > 3 * max(top[0], top[2]), f"map_Kd: OBJ's v runs up: the image's top row is at the quad's top: {top}")
+        check(at("map_Kd with a backslash", 35, 55) == red, "a path written .\\name.png reads the same file")
+        scaled = at("map_Kd -s 2 2 -clamp on", 60, 55)
+        check(scaled[2] > 3 * scaled[0], f"-s 2 2 -clamp on: the right side clamps to the image's right edge: {scaled}")
+        offset = at("map_Kd -o 0.5 0", 35, 55)
+        check(offset[2] > 3 * offset[0], f"-o 0.5 0: the left side shows the image's right half: {offset}")
+        glow = at("map_Ke in another letter case", 48, 55)
+        check(abs(glow[0] - 0.5) < 0.02 and abs(glow[1] - 0.25) < 0.02 and glow[2] < 0.02,
+              f"map_Ke times Ke is the emission, unlit: {glow}")
+        blended = at("d 0.5 over a floor", 35, 55)
+        check(blended[0] > 0.05 and blended[1] > 0.05, f"d 0.5: the red quad is blended over the green floor: {blended}")
+    print(f"{len(FAILURES)} failures")
+    return 1 if FAILURES else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
