@@ -14,6 +14,47 @@ double linearToSrgb(double c) {
     return c <= 0.0031308 ? c * 12.92 : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
 }
 
+} // namespace
+
+uint8_t srgbByteByFormula(double linear) {
+    return uint8_t(std::lround(std::clamp(linearToSrgb(linear), 0.0, 1.0) * 255.0));
+}
+
+namespace {
+
+// Mip levels by table (docs/scenes.md, "Textures"): the 256 sRGB bytes decoded once, exactly as
+// srgbToLinear(b / 255.0), and the way back by thresholds: kBackToByte[b] is the smallest double that
+// lround(clamp(linearToSrgb(x)) * 255) takes to b + 1, found by bisection on that very expression, so the
+// byte of x is the count of thresholds at or below it: the formula's byte wherever the formula does not
+// decrease (tests/test_image.cpp checks the means of a ramp's levels and of every pair of bytes).
+struct SrgbTables {
+    double toLinear[256];
+    double backToByte[255];
+    SrgbTables() {
+        for (int b = 0; b < 256; ++b)
+            toLinear[b] = srgbToLinear(b / 255.0);
+        for (int b = 0; b < 255; ++b) {
+            double lo = 0.0, hi = 1.0; // byteOf(lo) <= b < byteOf(hi)
+            while (true) {
+                const double mid = lo + (hi - lo) / 2;
+                if (mid == lo || mid == hi) break;
+                (srgbByteByFormula(mid) > b ? hi : lo) = mid;
+            }
+            backToByte[b] = hi;
+        }
+    }
+};
+
+const SrgbTables& srgbTables() {
+    static const SrgbTables tables;
+    return tables;
+}
+
+uint8_t srgbByte(double linear) {
+    const double* t = srgbTables().backToByte;
+    return uint8_t(std::upper_bound(t, t + 255, linear) - t);
+}
+
 // A texel index wrapped into [0, size) by the sampler's mode.
 int wrapIndex(long long i, int size, Wrap mode) {
     switch (mode) {
@@ -87,6 +128,29 @@ Sampler withFiltering(Sampler s, Filtering f) {
     return s;
 }
 
+// One level from the one above it: each texel the mean of the 2x2 (or fewer, at an odd edge) below it, in
+// linear light where the texture is sRGB; rows [y0, y1) of it.
+void downsampleRows(const Rgba8Image& up, Rgba8Image& down, bool srgb, uint32_t y0, uint32_t y1) {
+    const SrgbTables& tables = srgbTables();
+    for (uint32_t y = y0; y < y1; ++y)
+        for (uint32_t x = 0; x < down.width; ++x)
+            for (int k = 0; k < 4; ++k) {
+                double sum = 0;
+                int n = 0;
+                for (uint32_t dy = 0; dy < 2; ++dy)
+                    for (uint32_t dx = 0; dx < 2; ++dx) {
+                        uint32_t sx = std::min(2 * x + dx, up.width - 1),
+                                 sy = std::min(2 * y + dy, up.height - 1);
+                        const uint8_t byte = up.rgba[(size_t(sy) * up.width + sx) * 4 + size_t(k)];
+                        sum += srgb && k < 3 ? tables.toLinear[byte] : byte / 255.0;
+                        ++n;
+                    }
+                const double mean = sum / n;
+                down.rgba[(size_t(y) * down.width + x) * 4 + size_t(k)] =
+                    srgb && k < 3 ? srgbByte(mean) : uint8_t(std::lround(std::clamp(mean, 0.0, 1.0) * 255.0));
+            }
+}
+
 TextureLevels buildMipChain(std::shared_ptr<const Rgba8Image> base, bool srgb, const std::string& name) {
     TextureLevels t;
     t.srgb = srgb;
@@ -98,24 +162,7 @@ TextureLevels buildMipChain(std::shared_ptr<const Rgba8Image> base, bool srgb, c
         down.width = std::max(1u, up.width / 2);
         down.height = std::max(1u, up.height / 2);
         down.rgba.resize(size_t(down.width) * down.height * 4);
-        for (uint32_t y = 0; y < down.height; ++y)
-            for (uint32_t x = 0; x < down.width; ++x)
-                for (int k = 0; k < 4; ++k) {
-                    double sum = 0;
-                    int n = 0;
-                    for (uint32_t dy = 0; dy < 2; ++dy)
-                        for (uint32_t dx = 0; dx < 2; ++dx) {
-                            uint32_t sx = std::min(2 * x + dx, up.width - 1),
-                                     sy = std::min(2 * y + dy, up.height - 1);
-                            double c = up.rgba[(size_t(sy) * up.width + sx) * 4 + size_t(k)] / 255.0;
-                            sum += srgb && k < 3 ? srgbToLinear(c) : c;
-                            ++n;
-                        }
-                    double mean = sum / n;
-                    if (srgb && k < 3) mean = linearToSrgb(mean);
-                    down.rgba[(size_t(y) * down.width + x) * 4 + size_t(k)] =
-                        uint8_t(std::lround(std::clamp(mean, 0.0, 1.0) * 255.0));
-                }
+        downsampleRows(up, down, srgb, 0, down.height);
         t.mips.push_back(std::move(down));
     }
     return t;

@@ -43,6 +43,10 @@ struct TextureLevels {
 };
 TextureLevels buildMipChain(std::shared_ptr<const Rgba8Image> base, bool srgb, const std::string& name);
 
+// The sRGB byte of a linear value, round(clamp(encode(c), 0, 1) * 255), by the formula: what buildMipChain's
+// table gives for every value (tests/test_image.cpp).
+uint8_t srgbByteByFormula(double linear);
+
 // The most texels a scene's textures may hold at level 0, every mip chain counted (a texture read both as
 // color and as data is two): 512 MiB decoded, checked from each image's header before it is decoded.
 constexpr uint64_t kMaxSceneTextureTexels = uint64_t(1) << 27;

@@ -154,6 +154,7 @@ std::vector<DeviceInfo> listDevices() {
         vkGetPhysicalDeviceProperties(pd, &p);
         out.push_back({p.deviceName, p.deviceType, p.apiVersion, driverOf(pd)});
     }
+    keepDriverResident(); // ASan builds only: every driver this instance loaded keeps its name to exit
     vkDestroyInstance(instance, nullptr);
     return out;
 }

@@ -1,10 +1,13 @@
 #include "error.h"
 #include "helpers.h"
 #include "image.h"
+#include "texture.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <memory>
 
 namespace {
 
@@ -67,3 +70,47 @@ TEST(Image, UnwritablePathLeavesNothing) {
 }
 
 } // namespace
+
+// The mip chain's way back from linear light to sRGB bytes is a table of thresholds: it must give the
+// formula's byte for every mean a level holds: every level of a ramp image, and the mean of every pair of
+// bytes (a 2x1 image's level 1), each summed in the chain's own order.
+TEST(Texture, MipChainsSrgbTableIsTheFormula) {
+    auto linear = [](int b) {
+        const double c = b / 255.0;
+        return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+    };
+    Rgba8Image ramp;
+    ramp.width = 256;
+    ramp.height = 256;
+    ramp.rgba.resize(256 * 256 * 4);
+    for (int y = 0; y < 256; ++y)
+        for (int x = 0; x < 256; ++x)
+            for (int k = 0; k < 4; ++k)
+                ramp.rgba[(size_t(y) * 256 + size_t(x)) * 4 + size_t(k)] =
+                    uint8_t((x * 7 + y * 13 + k * 5) % 256);
+    TextureLevels chain = buildMipChain(std::make_shared<const Rgba8Image>(ramp), true, "ramp");
+    ASSERT_EQ(chain.count(), 9u);
+    for (size_t l = 1; l < chain.count(); ++l) {
+        const Rgba8Image& up = chain.level(l - 1);
+        const Rgba8Image& down = chain.level(l);
+        for (uint32_t y = 0; y < down.height; ++y)
+            for (uint32_t x = 0; x < down.width; ++x) {
+                double sum = 0;
+                for (uint32_t dy = 0; dy < 2; ++dy)
+                    for (uint32_t dx = 0; dx < 2; ++dx)
+                        sum += linear(up.rgba[(size_t(2 * y + dy) * up.width + 2 * x + dx) * 4]);
+                ASSERT_EQ(down.rgba[(size_t(y) * down.width + x) * 4], srgbByteByFormula(sum / 4))
+                    << "level " << l << " texel " << x << "," << y;
+            }
+    }
+    for (int a = 0; a < 256; ++a) {
+        // A chain of a 2x1 image holds the mean of a pair; of a 1x1, the texel itself.
+        for (int b = 0; b < 256; ++b) {
+            Rgba8Image pair{2, 1, {uint8_t(a), 0, 0, 255, uint8_t(b), 0, 0, 255}};
+            TextureLevels c = buildMipChain(std::make_shared<const Rgba8Image>(pair), true, "pair");
+            ASSERT_EQ(c.level(1).rgba[0],
+                      srgbByteByFormula((linear(a) + linear(b) + linear(a) + linear(b)) / 4))
+                << a << "," << b;
+        }
+    }
+}
