@@ -36,7 +36,7 @@ VkSampler createSampler(Context& ctx, const Sampler& s, uint32_t levels) {
 
 // The staging buffer's size: textures go up in batches of at most this many bytes, a big level in bands of
 // rows, so that uploading never holds a second copy of the scene's textures (docs/security.md, "Textures").
-constexpr VkDeviceSize kStagingBytes = VkDeviceSize(32) << 20;
+constexpr VkDeviceSize kStagingBytes = VkDeviceSize(8) << 20;
 
 struct PendingImage {
     Texture texture;

@@ -29,10 +29,13 @@ namespace {
 // decrease (tests/test_image.cpp checks the means of a ramp's levels and of every pair of bytes).
 struct SrgbTables {
     double toLinear[256];
+    double unit[256]; // b / 255.0, for data channels
     double backToByte[255];
     SrgbTables() {
-        for (int b = 0; b < 256; ++b)
+        for (int b = 0; b < 256; ++b) {
             toLinear[b] = srgbToLinear(b / 255.0);
+            unit[b] = b / 255.0;
+        }
         for (int b = 0; b < 255; ++b) {
             double lo = 0.0, hi = 1.0; // byteOf(lo) <= b < byteOf(hi)
             while (true) {
@@ -42,7 +45,13 @@ struct SrgbTables {
             }
             backToByte[b] = hi;
         }
+        for (size_t i = 0; i <= kBuckets; ++i)
+            startByte[i] =
+                uint8_t(std::upper_bound(backToByte, backToByte + 255, double(i) / kBuckets) - backToByte);
     }
+    // The byte at the start of each of kBuckets equal steps of [0, 1]: where the thresholds' count is found.
+    static constexpr size_t kBuckets = 4096;
+    uint8_t startByte[kBuckets + 1];
 };
 
 const SrgbTables& srgbTables() {
@@ -51,8 +60,14 @@ const SrgbTables& srgbTables() {
 }
 
 uint8_t srgbByte(double linear) {
-    const double* t = srgbTables().backToByte;
-    return uint8_t(std::upper_bound(t, t + 255, linear) - t);
+    const SrgbTables& tables = srgbTables();
+    if (!(linear > 0.0)) return 0;
+    if (linear >= 1.0) return 255;
+    // x * 4096 is exact, so the bucket starts at or below x; a bucket spans at most two thresholds.
+    unsigned b = tables.startByte[size_t(linear * SrgbTables::kBuckets)];
+    while (b < 255 && linear >= tables.backToByte[b])
+        ++b;
+    return uint8_t(b);
 }
 
 // A texel index wrapped into [0, size) by the sampler's mode.
@@ -132,23 +147,24 @@ Sampler withFiltering(Sampler s, Filtering f) {
 // linear light where the texture is sRGB; rows [y0, y1) of it.
 void downsampleRows(const Rgba8Image& up, Rgba8Image& down, bool srgb, uint32_t y0, uint32_t y1) {
     const SrgbTables& tables = srgbTables();
-    for (uint32_t y = y0; y < y1; ++y)
-        for (uint32_t x = 0; x < down.width; ++x)
-            for (int k = 0; k < 4; ++k) {
-                double sum = 0;
-                int n = 0;
-                for (uint32_t dy = 0; dy < 2; ++dy)
-                    for (uint32_t dx = 0; dx < 2; ++dx) {
-                        uint32_t sx = std::min(2 * x + dx, up.width - 1),
-                                 sy = std::min(2 * y + dy, up.height - 1);
-                        const uint8_t byte = up.rgba[(size_t(sy) * up.width + sx) * 4 + size_t(k)];
-                        sum += srgb && k < 3 ? tables.toLinear[byte] : byte / 255.0;
-                        ++n;
-                    }
-                const double mean = sum / n;
-                down.rgba[(size_t(y) * down.width + x) * 4 + size_t(k)] =
+    const size_t rowBytes = size_t(up.width) * 4;
+    for (uint32_t y = y0; y < y1; ++y) {
+        const uint8_t* row0 = &up.rgba[size_t(2 * y) * rowBytes];
+        const uint8_t* row1 = &up.rgba[size_t(std::min(2 * y + 1, up.height - 1)) * rowBytes];
+        uint8_t* out = &down.rgba[size_t(y) * down.width * 4];
+        for (uint32_t x = 0; x < down.width; ++x, out += 4) {
+            const size_t x0 = size_t(2 * x) * 4, x1 = size_t(std::min(2 * x + 1, up.width - 1)) * 4;
+            for (size_t k = 0; k < 4; ++k) {
+                const double* value = srgb && k < 3 ? tables.toLinear : tables.unit;
+                // Summed in the order (0,0), (1,0), (0,1), (1,1), as the reference's levels always were.
+                const double mean =
+                    (value[row0[x0 + k]] + value[row0[x1 + k]] + value[row1[x0 + k]] + value[row1[x1 + k]]) /
+                    4;
+                out[k] =
                     srgb && k < 3 ? srgbByte(mean) : uint8_t(std::lround(std::clamp(mean, 0.0, 1.0) * 255.0));
             }
+        }
+    }
 }
 
 TextureLevels buildMipChain(std::shared_ptr<const Rgba8Image> base, bool srgb, const std::string& name) {
