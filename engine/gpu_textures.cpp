@@ -43,17 +43,6 @@ struct PendingImage {
     const TextureLevels* levels = nullptr;
 };
 
-// The device's own limits, checked before anything is made for the texture: the loader's limits
-// (image.h) are Vulkan-independent, a device may allow less.
-void requireFits(const Context& ctx, const TextureLevels& t) {
-    const Rgba8Image& base = *t.base;
-    const uint32_t side = ctx.properties.limits.maxImageDimension2D;
-    if (base.width > side || base.height > side)
-        throw Error(t.name + ": texture " + std::to_string(base.width) + "x" + std::to_string(base.height) +
-                    " is larger than " + ctx.properties.deviceName + " allows (maxImageDimension2D " +
-                    std::to_string(side) + ")");
-}
-
 PendingImage createLevels(Context& ctx, const TextureLevels& t) {
     const VkFormat format = t.srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM;
     const Rgba8Image& base = *t.base;
@@ -145,8 +134,7 @@ GpuTextures uploadTextures(Context& ctx, const Scene& scene) {
     TextureLevels white;
     white.base = std::make_shared<const Rgba8Image>(Rgba8Image{1, 1, {255, 255, 255, 255}});
     white.name = "the white texture";
-    for (const SceneTexture& t : scene.textures)
-        requireFits(ctx, *t.image);
+    requireTexturesFit(scene, ctx.properties.limits.maxImageDimension2D, ctx.properties.deviceName);
     try {
         pending.push_back(createLevels(ctx, white));
         g.white = pending.back().texture;
@@ -185,6 +173,16 @@ VkDescriptorImageInfo textureDescriptor(const GpuTextures& g, int index) {
         return {g.samplers[size_t(index)], g.images[g.imageOf[size_t(index)]].view,
                 VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     return {g.whiteSampler, g.white.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+}
+
+void requireTexturesFit(const Scene& scene, uint32_t maxImageDimension2D, const std::string& deviceName) {
+    for (const SceneTexture& t : scene.textures) {
+        const Rgba8Image& base = *t.image->base;
+        if (base.width > maxImageDimension2D || base.height > maxImageDimension2D)
+            throw Error(t.image->name + ": texture " + std::to_string(base.width) + "x" +
+                        std::to_string(base.height) + " is larger than " + deviceName +
+                        " allows (maxImageDimension2D " + std::to_string(maxImageDimension2D) + ")");
+    }
 }
 
 } // namespace pl

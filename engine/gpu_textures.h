@@ -18,6 +18,11 @@ struct GpuTextures {
 };
 
 GpuTextures uploadTextures(Context& ctx, const Scene& scene);
+
+// Throws pl::Error("FILE: images[N]: texture WxH is larger than DEVICE allows (maxImageDimension2D M)") for
+// the first texture past the device's limit: checked before any Vulkan object is made for them (the
+// loader's own limits, image.h, are the device-independent ones; a device may allow less).
+void requireTexturesFit(const Scene& scene, uint32_t maxImageDimension2D, const std::string& deviceName);
 void destroyTextures(Context& ctx, GpuTextures& textures);
 
 // The descriptor of the scene's texture `index`, or of white for -1.

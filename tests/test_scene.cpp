@@ -1,5 +1,6 @@
 #include "bad_scenes.h"
 #include "error.h"
+#include "gpu_textures.h"
 #include "helpers.h"
 #include "image.h"
 #include "obj_scene.h"
@@ -425,4 +426,69 @@ TEST(ObjNormals, SmoothingGroupsAreFollowed) {
             << "an s off face is flat: corner " << c;
     pl::Scene filed = objFromText(corner + "vn 1 0 0\nf 1//1 2//1 3//1\n");
     EXPECT_EQ(filed.normals[filed.indices[0]], glm::dvec3(1, 0, 0)) << "a file's normals stay the file's";
+}
+
+// The host-side values both renderers inherit from the loader, from numbers derived by hand (the reference
+// cannot see them: it reads the same loader). docs/testing.md, "Loader tests".
+TEST(LoaderValues, SpotDirectionIsTheNodesMinusZTurnedScaledAndMadeUnit) {
+    nlohmann::json d = test::validGltf();
+    // TRS: scale (2, 3, 0.5) then 90 degrees about +X: -Z becomes (0, 0, -0.5), then (0, 0.5, 0); made unit.
+    d["nodes"][1]["rotation"] = {std::sin(kPi / 4), 0, 0, std::cos(kPi / 4)};
+    d["nodes"][1]["scale"] = {2, 3, 0.5};
+    d["extensions"]["KHR_lights_punctual"]["lights"][0]["color"] = {0.5, 0.25, 1};
+    d["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = 4;
+    const std::string text = d.dump();
+    pl::Scene s = pl::loadSceneFromMemory("light.gltf", reinterpret_cast<const unsigned char*>(text.data()),
+                                          text.size(), ".");
+    ASSERT_EQ(s.lights.size(), 1u);
+    EXPECT_NEAR(glm::distance(s.lights[0].direction, glm::dvec3(0, 1, 0)), 0.0, 1e-12);
+    EXPECT_NEAR(glm::length(s.lights[0].direction), 1.0, 1e-15);
+    EXPECT_EQ(s.lights[0].intensity, glm::dvec3(2, 1, 4)) << "intensity is the color times the intensity";
+}
+
+TEST(LoaderValues, EmissiveStrengthMultipliesTheEmissiveFactor) {
+    nlohmann::json d = test::validGltf();
+    d["materials"][0]["emissiveFactor"] = {0.5, 0.25, 0.125};
+    d["materials"][0]["extensions"] = {{"KHR_materials_emissive_strength", {{"emissiveStrength", 4}}}};
+    d["extensionsUsed"].push_back("KHR_materials_emissive_strength");
+    const std::string text = d.dump();
+    pl::Scene s = pl::loadSceneFromMemory(
+        "emissive.gltf", reinterpret_cast<const unsigned char*>(text.data()), text.size(), ".");
+    EXPECT_EQ(s.materials[0].emissive, glm::dvec3(2, 1, 0.5));
+}
+
+// Color maps are sRGB, data maps linear; a texture's row 0 is its image's top row, at v = 0.
+TEST(LoaderValues, ColorMapsAreSrgbDataMapsLinearAndRowZeroIsTheTop) {
+    pl::Scene s = transformedTriangle({{"offset", {0, 0}}});
+    const pl::Material& m = s.materials[0];
+    ASSERT_GE(m.baseColorTexture, 0);
+    ASSERT_GE(m.normalTexture, 0);
+    EXPECT_TRUE(s.textures[size_t(m.baseColorTexture)].image->srgb);
+    EXPECT_FALSE(s.textures[size_t(m.normalTexture)].image->srgb);
+    pl::Image picture(2, 2);
+    picture.at(0, 0)[0] = 1.0f; // top-left red, the rest black
+    const std::vector<unsigned char> png = pl::encodePng(picture);
+    pl::Rgba8Image decoded = pl::decodeTexture("corner.png", png);
+    EXPECT_EQ(decoded.rgba[0], 255) << "row 0 first";
+    EXPECT_EQ(decoded.rgba[4 * 2], 0);
+    pl::SceneTexture tex;
+    tex.image = std::make_shared<const pl::TextureLevels>(
+        pl::buildMipChain(std::make_shared<const pl::Rgba8Image>(decoded), true, "corner.png"));
+    tex.sampler.magLinear = false;
+    EXPECT_NEAR(pl::sampleTexture(tex, glm::dvec2(0.25, 0.25), 0.0).r, 1.0, 1e-12) << "v = 0 is the top";
+    EXPECT_NEAR(pl::sampleTexture(tex, glm::dvec2(0.25, 0.75), 0.0).r, 0.0, 1e-12);
+}
+
+// A device whose images are smaller than a scene's texture refuses the scene with one line, before any
+// Vulkan object is made (lavapipe allows 16384, the loader's own limit, so the check is driven here).
+TEST(LoaderValues, ATexturePastTheDevicesImageLimitIsRefusedByName) {
+    pl::Scene s = transformedTriangle({{"offset", {0, 0}}});
+    EXPECT_NO_THROW(pl::requireTexturesFit(s, 16384, "lavapipe"));
+    try {
+        pl::requireTexturesFit(s, 1, "a small device");
+        ADD_FAILURE() << "a 2x2 texture fits a device of 1x1 images";
+    } catch (const pl::Error& e) {
+        EXPECT_STREQ(e.what(), "transform.gltf: images[0]: texture 2x2 is larger than a small device allows "
+                               "(maxImageDimension2D 1)");
+    }
 }
