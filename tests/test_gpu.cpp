@@ -2,11 +2,13 @@
 #include "gpu_fixture.h"
 #include "helpers.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace {
 
 using namespace pl;
+constexpr double kPi = 3.14159265358979323846;
 
 constexpr double kTolerance =
     2e-3; // max abs error in linear float on pixels both cover with the same triangle
@@ -75,6 +77,27 @@ TEST_F(GpuRender, LabSpotLightsTheFloorUnderItAndNotOutsideTheCone) {
     EXPECT_GT(center, 0.5 * 0.5 + 0.25 * 0.5 - 1e-3);
     // Far outside the 30 degree cone (tan 30 * 1 = 0.58 units), only ambient: 0.25 * 0.5.
     EXPECT_NEAR(f.color.at(2, 2)[0], 0.125, 1e-4);
+    // Off the cone's centre, where the falloff's shape matters: the lab's formula written out by hand for the
+    // floor point each pixel's centre sees (Ka Ia + f_att spot I (Kd N.L + Ks (N.H)^30), spot =
+    // ((cos a - cos 30) / (1 - cos 30))^2; the floor's Ka = Kd = Ks = 0.5, Ia = 0.25).
+    const double t = std::tan(scene.camera.yfov / 2);
+    const glm::dvec3 light(0, 1, 1), eye = scene.camera.position;
+    int checked = 0;
+    for (int px = 51; px < 101; ++px) {
+        const double x = ((px + 0.5) / 101 * 2 - 1) * t, y = (1 - (50 + 0.5) / 101 * 2) * t;
+        const glm::dvec3 dir = glm::dvec3(1, 0, 0) * x + glm::dvec3(0, 0, -1) * y - glm::dvec3(0, 1, 0);
+        const glm::dvec3 p = eye + dir * (eye.y / -dir.y), n(0, 1, 0);
+        const glm::dvec3 toLight = light - p, l = glm::normalize(toLight), v = glm::normalize(eye - p);
+        const double cosA = glm::dot(-l, glm::dvec3(0, -1, 0)), cos30 = std::cos(30 * kPi / 180);
+        const double s = std::clamp((cosA - cos30) / (1 - cos30), 0.0, 1.0);
+        if (s < 0.15 || s > 0.85) continue;
+        const double att = 1 / (1 + glm::dot(toLight, toLight));
+        const double spec = std::pow(std::max(glm::dot(n, glm::normalize(l + v)), 0.0), 30.0);
+        const double want = 0.5 * 0.25 + att * s * s * (0.5 * glm::dot(n, l) + 0.5 * spec);
+        EXPECT_NEAR(f.color.at(uint32_t(px), 50)[0], want, 2e-3) << "pixel " << px << ", falloff " << s;
+        ++checked;
+    }
+    EXPECT_GT(checked, 5) << "too few pixels on the falloff's slope";
 }
 
 TEST_F(GpuRender, TriangleIdsAreGlobalAcrossDraws) {

@@ -279,6 +279,7 @@ pl::Scene transformedTriangle(const nlohmann::json& transform) {
     d["materials"][0]["pbrMetallicRoughness"] = {
         {"baseColorTexture", {{"index", 0}, {"extensions", {{"KHR_texture_transform", transform}}}}}};
     d["materials"][0]["normalTexture"] = {{"index", 0}};
+    d["materials"][0]["occlusionTexture"] = {{"index", 0}};
     const std::string text = d.dump();
     return pl::loadSceneFromMemory("transform.gltf", reinterpret_cast<const unsigned char*>(text.data()),
                                    text.size(), ".");
@@ -463,8 +464,10 @@ TEST(LoaderValues, ColorMapsAreSrgbDataMapsLinearAndRowZeroIsTheTop) {
     const pl::Material& m = s.materials[0];
     ASSERT_GE(m.baseColorTexture, 0);
     ASSERT_GE(m.normalTexture, 0);
+    ASSERT_GE(m.occlusionTexture, 0);
     EXPECT_TRUE(s.textures[size_t(m.baseColorTexture)].image->srgb);
     EXPECT_FALSE(s.textures[size_t(m.normalTexture)].image->srgb);
+    EXPECT_FALSE(s.textures[size_t(m.occlusionTexture)].image->srgb);
     pl::Image picture(2, 2);
     picture.at(0, 0)[0] = 1.0f; // top-left red, the rest black
     const std::vector<unsigned char> png = pl::encodePng(picture);

@@ -33,6 +33,9 @@ TEST_P(EveryVariant, MatchesTheReferenceOnCoveredPixels) {
     ReferenceFrame ref = renderReference(scene, settings);
     test::Agreement a = test::agreement(gpu, ref);
     DiffStats s = diffImages(test::beyondAllowance(gpu.color, ref), ref.color, kTolerance, &a.mask);
+    // As EveryScene: the two renderers cover the same pixels but along edges, so that a variant's raster or
+    // cull bug cannot drop pixels out of the comparison.
+    EXPECT_GT(double(a.sameCoverage) / double(a.total), 0.97);
     EXPECT_GT(double(a.covered) / double(a.total), 0.1);
     EXPECT_LE(s.maxAbs, kTolerance) << s.over << " of " << s.compared << " pixels over";
 }

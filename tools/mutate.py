@@ -8,6 +8,7 @@ minute a mutation on two cores. The list and its last result are in docs/testing
 Builds in build/mutate (release); the sources are restored after each mutation, also on failure or Ctrl-C.
 """
 import os
+import re
 import subprocess
 import sys
 import time
@@ -76,7 +77,7 @@ def main():
                 print(f"KILLED {name}: it does not build")
                 continue
             tested = run(["ctest", "--test-dir", str(BUILD), "-j2", "-R", tests], timeout=900)
-            ran = [l for l in tested.stdout.splitlines() if " Test " in l and "sec" in l]
+            ran = [l for l in tested.stdout.splitlines() if re.search(r"Test +#\d+: ", l)]
             failed = [l for l in ran if "Failed" in l or "***" in l]
             if not ran:
                 print(f"STALE  {name}: no test matches '{tests}'")
