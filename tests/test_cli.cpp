@@ -77,7 +77,17 @@ TEST(Cli, AFrameWithNaNIsAnErrorAndNothingIsWritten) {
     EXPECT_FALSE(std::filesystem::exists(png));
     auto fine = test::runPhonglab("render " + lab + args, dir);
     EXPECT_EQ(fine.status, 0) << fine.err;
-    EXPECT_TRUE(std::filesystem::exists(png));
+    ASSERT_TRUE(std::filesystem::exists(png));
+    // And the frame it writes is the lab's frame in that variant: the reference's, to an RGBA8 step.
+    auto ref = test::runPhonglab("reference " + lab +
+                                     " --size 320x240 --interp noperspective --lighting vertex "
+                                     "--float " +
+                                     q(dir / "ref.pfm"),
+                                 dir);
+    ASSERT_EQ(ref.status, 0) << ref.err;
+    auto d = test::runPhonglab(
+        "diff " + q(png) + " " + q(dir / "ref.pfm") + " --max-diff 0.003 --max-pixels 300", dir);
+    EXPECT_EQ(d.status, 0) << d.out << d.err;
 }
 
 // Many scenes in one process: each written as DIR/<scene>.png (and .pfm), equal to its own `render`; a bad

@@ -338,6 +338,8 @@ def pipeline_cache(tmp):
     cache = cache_home / "phonglab" / "pipelines.bin"
     env = dict(os.environ, XDG_CACHE_HOME=str(cache_home))
     lab = str(SRC / "scenes" / "lab08.gltf")
+    plain = tmp / "plain.png"
+    run(["render", lab, "--size", "32x24", "--out", str(plain)], tmp, dict(os.environ, XDG_CACHE_HOME=str(tmp / "none")))
     for name, make, warning in [
         ("a FIFO", lambda: os.mkfifo(cache), "is not a regular file; the pipeline cache is ignored"),
         ("/dev/zero", lambda: cache.symlink_to("/dev/zero"), "is not a regular file; the pipeline cache is ignored"),
@@ -352,8 +354,11 @@ def pipeline_cache(tmp):
         status, _, err, _, seconds = run(["render", lab, "--size", "32x24", "--out", str(tmp / "c.png")], tmp, env,
                                          timeout=60)
         want = "phonglab: warning: %s: %s\n" % (cache, warning)
-        check("pipeline cache that is %s: a warning, then the frame (%.1f s)" % (name, seconds),
-              status == 0 and err == want, "status %s, stderr %r, want %r" % (status, err, want))
+        same = (tmp / "c.png").is_file() and (tmp / "c.png").read_bytes() == plain.read_bytes()
+        check("pipeline cache that is %s: a warning, then the frame, as without a cache (%.1f s)" % (name, seconds),
+              status == 0 and err == want and same, "status %s, stderr %r, want %r, same frame %s" %
+              (status, err, want, same))
+        (tmp / "c.png").unlink(missing_ok=True)
 
 
 def device_limits(tmp):
