@@ -105,8 +105,9 @@ target_include_directories(phonglab_engine PUBLIC engine)
 target_link_libraries(phonglab_engine PUBLIC phonglab_shaderc Vulkan::Vulkan glm::glm)
 if(PHONGLAB_SANITIZE)
   # The double-precision references and texture sampling, optimized in the sanitizer build (still
-  # instrumented): at -O0 they took the grader's test from 35 s to over 6 minutes (docs/testing.md).
+  # instrumented), and the images' encoders: at -O0 they took the grader's test from 35 s to over 6 minutes.
   set_source_files_properties(engine/reference.cpp engine/lab_reference.cpp engine/lab_grade.cpp engine/texture.cpp
+                              engine/image.cpp
                               PROPERTIES COMPILE_OPTIONS -O1)
 endif()
 # Every file that includes tiny_gltf.h must see the same configuration (engine/tinygltf_impl.cpp says why).
