@@ -449,45 +449,81 @@ GeneratedNormals generateNormals(const tinyobj::attrib_t& attrib,
     return g;
 }
 
-} // namespace
+// What tinyobjloader reads of a file, every number checked finite.
+struct ParsedObj {
+    tinyobj::attrib_t attrib;
+    std::vector<tinyobj::shape_t> shapes;
+    std::vector<tinyobj::material_t> materials;
+    std::string warn;
+    bool colored = false; // v x y z r g b
+};
 
-Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const std::string& sceneDir,
-              const std::string& root) {
-    Scene scene;
-    scene.path = name;
+ParsedObj parseObj(const std::string& name, std::vector<unsigned char> bytes, const std::string& sceneDir,
+                   const std::string& root, std::vector<std::string>& warnings) {
     ConfinedMaterials reader;
     reader.name = name;
     reader.sceneDir = sceneDir;
     reader.root = root;
-    reader.warnings = &scene.warnings;
-
-    tinyobj::attrib_t attrib;
-    std::vector<tinyobj::shape_t> shapes;
-    std::vector<tinyobj::material_t> materials;
-    std::string warn, err;
-    std::string text = readableText(name, bytes, scene.warnings);
+    reader.warnings = &warnings;
+    ParsedObj obj;
+    std::string err;
+    std::string text = readableText(name, bytes, warnings);
     std::vector<unsigned char>().swap(bytes);
     TextStream buffer(text);
     std::istream stream(&buffer);
-    bool ok =
-        tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &stream, &reader, /*triangulate=*/true,
-                         /*default_vcols_fallback=*/false);
+    bool ok = tinyobj::LoadObj(&obj.attrib, &obj.shapes, &obj.materials, &obj.warn, &err, &stream, &reader,
+                               /*triangulate=*/true, /*default_vcols_fallback=*/false);
     std::string().swap(text);
     if (!reader.refused.empty()) throw Error(name + ": " + reader.refused);
     if (!ok || !err.empty()) {
         std::string first = err.substr(0, err.find('\n'));
         throw Error(name + ": " + (first.empty() ? "cannot be read as OBJ" : first));
     }
-
-    const size_t vertexCount = attrib.vertices.size() / 3, normalCount = attrib.normals.size() / 3;
+    const tinyobj::attrib_t& attrib = obj.attrib;
     for (size_t i = 0; i < attrib.vertices.size(); ++i)
         if (!std::isfinite(attrib.vertices[i])) fail(name, "v " + std::to_string(i / 3 + 1), "is not finite");
     for (size_t i = 0; i < attrib.normals.size(); ++i)
         if (!std::isfinite(attrib.normals[i])) fail(name, "vn " + std::to_string(i / 3 + 1), "is not finite");
-    const bool colored = attrib.colors.size() == attrib.vertices.size();
-    for (size_t i = 0; colored && i < attrib.colors.size(); ++i)
+    for (size_t i = 0; i < attrib.texcoords.size(); ++i)
+        if (!std::isfinite(attrib.texcoords[i]))
+            fail(name, "vt " + std::to_string(i / 2 + 1), "is not finite");
+    obj.colored = attrib.colors.size() == attrib.vertices.size();
+    for (size_t i = 0; obj.colored && i < attrib.colors.size(); ++i)
         if (!std::isfinite(attrib.colors[i]) || attrib.colors[i] < 0)
             fail(name, "v " + std::to_string(i / 3 + 1), "color is negative or not finite");
+    return obj;
+}
+
+// A corner shares the scene vertex of every corner with the same v, normal (the file's vn or a generated
+// one), vt and material; one that takes its face's normal is its own vertex.
+struct CornerKey {
+    uint32_t v, material;
+    int64_t normal; // vn, or -2 - the generated normal's cluster
+    int32_t texCoord;
+    bool operator==(const CornerKey& o) const {
+        return v == o.v && material == o.material && normal == o.normal && texCoord == o.texCoord;
+    }
+};
+struct CornerHash {
+    size_t operator()(const CornerKey& k) const {
+        return std::hash<uint64_t>{}((uint64_t(k.v) << 32 | k.material) ^
+                                     (uint64_t(k.normal) * 0x9E3779B97F4A7C15ull) ^
+                                     (uint64_t(uint32_t(k.texCoord)) << 17));
+    }
+};
+
+} // namespace
+
+Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const std::string& sceneDir,
+              const std::string& root) {
+    Scene scene;
+    scene.path = name;
+    ParsedObj obj = parseObj(name, std::move(bytes), sceneDir, root, scene.warnings);
+    const tinyobj::attrib_t& attrib = obj.attrib;
+    const std::vector<tinyobj::shape_t>& shapes = obj.shapes;
+    const std::vector<tinyobj::material_t>& materials = obj.materials;
+    const bool colored = obj.colored;
+    const size_t vertexCount = attrib.vertices.size() / 3, normalCount = attrib.normals.size() / 3;
 
     ObjTextures textures(name, sceneDir, root, scene);
     std::vector<glm::dmat3> uvOf(materials.size() + 1, glm::dmat3(1.0)); // per material, the default's last
@@ -500,28 +536,8 @@ Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const s
     for (const Material& m : scene.materials)
         textured = textured || m.baseColorTexture >= 0 || m.emissiveTexture >= 0 || m.normalTexture >= 0;
     const size_t texCoordCount = attrib.texcoords.size() / 2;
-    for (size_t i = 0; i < attrib.texcoords.size(); ++i)
-        if (!std::isfinite(attrib.texcoords[i]))
-            fail(name, "vt " + std::to_string(i / 2 + 1), "is not finite");
     const bool keepTexCoords = textured && texCoordCount > 0;
 
-    // A corner shares the scene vertex of every corner with the same v, normal (the file's vn or a
-    // generated one), vt and material; one that takes its face's normal is its own vertex.
-    struct CornerKey {
-        uint32_t v, material;
-        int64_t normal; // vn, or -2 - the generated normal's cluster
-        int32_t texCoord;
-        bool operator==(const CornerKey& o) const {
-            return v == o.v && material == o.material && normal == o.normal && texCoord == o.texCoord;
-        }
-    };
-    struct CornerHash {
-        size_t operator()(const CornerKey& k) const {
-            return std::hash<uint64_t>{}((uint64_t(k.v) << 32 | k.material) ^
-                                         (uint64_t(k.normal) * 0x9E3779B97F4A7C15ull) ^
-                                         (uint64_t(uint32_t(k.texCoord)) << 17));
-        }
-    };
     std::unordered_map<CornerKey, uint32_t, CornerHash> sharedVertex;
     auto addVertex = [&](const glm::dvec3& p, const glm::dvec3& n, const glm::dvec3& c,
                          const glm::dvec2& uv) {
@@ -611,8 +627,8 @@ Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const s
             if (draw.indexCount > 0) scene.draws.push_back(draw);
         }
     }
-    if (!warn.empty()) {
-        std::string first = warn.substr(0, warn.find('\n'));
+    if (!obj.warn.empty()) {
+        std::string first = obj.warn.substr(0, obj.warn.find('\n'));
         if (first.rfind("Material file", 0) != 0) scene.warnings.push_back(name + ": " + first);
     }
     return scene;
