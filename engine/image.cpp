@@ -166,6 +166,29 @@ std::vector<unsigned char> withoutEmptyData(const std::vector<unsigned char>& b)
     return out;
 }
 
+// stb_image's decode of a stream the walkers above passed, without its empty IDAT chunks; the pixels are
+// freed with the object. Throws pl::Error("NAME: not a readable KIND (stb's reason)").
+struct StbPixels {
+    unsigned char* data = nullptr;
+    int width = 0, height = 0;
+    StbPixels(const std::string& name, const char* kind, const std::vector<unsigned char>& bytes,
+              bool emptyPngData, int channels) {
+        std::vector<unsigned char> stripped;
+        if (emptyPngData) stripped = withoutEmptyData(bytes);
+        const std::vector<unsigned char>& input = emptyPngData ? stripped : bytes;
+        int n = 0;
+        data = stbi_load_from_memory(input.data(), int(input.size()), &width, &height, &n, channels);
+        if (!data) {
+            const char* reason = stbi_failure_reason();
+            throw Error(name + ": not a readable " + kind + " (" +
+                        (reason && *reason ? reason : "truncated or corrupt") + ")");
+        }
+    }
+    ~StbPixels() { stbi_image_free(data); }
+    StbPixels(const StbPixels&) = delete;
+    StbPixels& operator=(const StbPixels&) = delete;
+};
+
 double srgbEncode(double c) {
     return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
 }
@@ -236,20 +259,10 @@ Image readPng(const std::string& path, const std::vector<unsigned char>& bytes) 
     bool emptyData = false;
     if (std::string problem = pngProblem(bytes, emptyData); !problem.empty())
         throw Error(path + ": not a readable PNG (" + problem + ")");
-    std::vector<unsigned char> stripped;
-    if (emptyData) stripped = withoutEmptyData(bytes);
-    const std::vector<unsigned char>& input = emptyData ? stripped : bytes;
-    int width = 0, height = 0, n = 0;
-    unsigned char* pixels = stbi_load_from_memory(input.data(), int(input.size()), &width, &height, &n, 3);
-    if (!pixels) {
-        const char* reason = stbi_failure_reason();
-        throw Error(path + ": not a readable PNG (" + (reason && *reason ? reason : "truncated or corrupt") +
-                    ")");
-    }
-    Image img{uint32_t(width), uint32_t(height)};
+    const StbPixels pixels(path, "PNG", bytes, emptyData, 3);
+    Image img{uint32_t(pixels.width), uint32_t(pixels.height)};
     for (size_t i = 0; i < img.rgb.size(); ++i)
-        img.rgb[i] = float(pixels[i] / 255.0);
-    stbi_image_free(pixels);
+        img.rgb[i] = float(pixels.data[i] / 255.0);
     return img;
 }
 
@@ -290,21 +303,11 @@ TextureHeader readTextureHeader(const std::string& name, const std::vector<unsig
 
 Rgba8Image decodeTexture(const std::string& name, const std::vector<unsigned char>& bytes) {
     const TextureHeader header = readTextureHeader(name, bytes);
-    std::vector<unsigned char> stripped;
-    if (header.emptyPngData) stripped = withoutEmptyData(bytes);
-    const std::vector<unsigned char>& input = header.emptyPngData ? stripped : bytes;
-    int w = 0, h = 0, n = 0;
-    unsigned char* pixels = stbi_load_from_memory(input.data(), int(input.size()), &w, &h, &n, 4);
-    if (!pixels) {
-        const char* reason = stbi_failure_reason();
-        throw Error(name + ": not a readable image (" +
-                    (reason && *reason ? reason : "truncated or corrupt") + ")");
-    }
+    const StbPixels pixels(name, "image", bytes, header.emptyPngData, 4);
     Rgba8Image img;
-    img.width = uint32_t(w);
-    img.height = uint32_t(h);
-    img.rgba.assign(pixels, pixels + size_t(w) * size_t(h) * 4);
-    stbi_image_free(pixels);
+    img.width = uint32_t(pixels.width);
+    img.height = uint32_t(pixels.height);
+    img.rgba.assign(pixels.data, pixels.data + size_t(pixels.width) * size_t(pixels.height) * 4);
     return img;
 }
 
