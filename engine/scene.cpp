@@ -22,8 +22,6 @@
 #include <map>
 #include <memory>
 #include <set>
-#include <string_view>
-#include <unordered_map>
 
 namespace pl {
 namespace {
