@@ -25,7 +25,7 @@ SECRET = "TEACHERS-SECRET-LINE"
 
 def grade(*args, timeout=120):
     start = time.monotonic()
-    proc = subprocess.run([EXE, "grade", *map(str, args)], capture_output=True, text=True, timeout=timeout,
+    proc = subprocess.run([EXE, "grade", *map(str, args), "--validation"], capture_output=True, text=True, timeout=timeout,
                           stdin=subprocess.DEVNULL, errors="surrogateescape")
     return proc.returncode, proc.stdout, proc.stderr, time.monotonic() - start
 

@@ -85,7 +85,7 @@ def compare_with_reference(model, t):
     w, h = REFERENCE_SIZE
     gpu, ref = Path(t) / (model.stem + "-small.pfm"), Path(t) / (model.stem + "-ref.pfm")
     common = ["--size", "%dx%d" % (w, h), "--background", ",".join(map(str, BACKGROUND))] + OPTIONS.get(model.name, [])
-    a = subprocess.run([EXE, "render", str(model), "--float", str(gpu)] + common, capture_output=True, text=True,
+    a = subprocess.run([EXE, "render", str(model), "--float", str(gpu), "--validation"] + common, capture_output=True, text=True,
                        timeout=300)
     b = subprocess.run([EXE, "reference", str(model), "--float", str(ref)] + common, capture_output=True, text=True,
                        timeout=600)
