@@ -49,7 +49,7 @@ function(phonglab_warnings target)
 endfunction()
 
 # --- shader compiler: the one GLSL -> SPIR-V path, used at build time and for hot reload -----------------------
-add_library(phonglab_shaderc STATIC engine/shader_compiler.cpp engine/shader_variants.cpp engine/shading.cpp)
+add_library(phonglab_shaderc STATIC engine/shaderc/shader_compiler.cpp engine/shaderc/shader_variants.cpp engine/core/shading.cpp)
 target_include_directories(phonglab_shaderc PUBLIC engine)
 target_link_libraries(phonglab_shaderc PUBLIC glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits glm::glm)
 phonglab_warnings(phonglab_shaderc)
@@ -70,47 +70,57 @@ add_custom_command(
 
 # --- the engine library ------------------------------------------------------------------------------------------
 add_library(phonglab_engine STATIC
-  engine/compare.cpp
-  engine/effects.cpp
-  engine/exposure.cpp
-  engine/image.cpp
-  engine/lab_program.cpp
-  engine/lab_uniforms.cpp
-  engine/lab_renderer.cpp
-  engine/lab_reference.cpp
-  engine/lab_grade.cpp
-  engine/reference.cpp
-  engine/renderer.cpp
-  engine/pipelines.cpp
-  engine/gltf_source.cpp
-  engine/obj_scene.cpp
-  engine/output_files.cpp
-  engine/scene.cpp
-  engine/scene_defaults.cpp
-  engine/scene_textures.cpp
-  engine/sanitizer_support.cpp
-  engine/text.cpp
-  engine/texture.cpp
-  engine/gpu_textures.cpp
-  engine/graphics_pipeline.cpp
-  engine/tinygltf_impl.cpp
-  engine/tinyobjloader_impl.cpp
-  engine/untrusted_file.cpp
-  engine/untrusted_text.cpp
-  engine/vk_context.cpp
-  engine/vk_resources.cpp
-  engine/vk_swapchain.cpp
+  # core/: errors, images, text, output files, untrusted files
+  engine/core/exposure.cpp
+  engine/core/image.cpp
+  engine/core/output_files.cpp
+  engine/core/text.cpp
+  engine/core/untrusted_file.cpp
+  engine/core/untrusted_text.cpp
+  # vulkan/: device, resources, swapchain, pipeline state
+  engine/vulkan/graphics_pipeline.cpp
+  engine/vulkan/sanitizer_support.cpp
+  engine/vulkan/vk_context.cpp
+  engine/vulkan/vk_resources.cpp
+  engine/vulkan/vk_swapchain.cpp
+  # scene/: the scene and its loaders
+  engine/scene/gltf_scene.cpp
+  engine/scene/gltf_source.cpp
+  engine/scene/load_scene.cpp
+  engine/scene/obj_scene.cpp
+  engine/scene/scene.cpp
+  engine/scene/scene_defaults.cpp
+  engine/scene/scene_textures.cpp
+  engine/scene/texture.cpp
+  engine/scene/tinygltf_impl.cpp
+  engine/scene/tinyobjloader_impl.cpp
+  # render/: the GPU renderer
+  engine/render/camera_matrices.cpp
+  engine/render/compare.cpp
+  engine/render/effects.cpp
+  engine/render/gpu_textures.cpp
+  engine/render/pipelines.cpp
+  engine/render/renderer.cpp
+  engine/render/targets.cpp
+  # reference/: the CPU oracle
+  engine/reference/reference.cpp
+  # lab/: lab-shader compiling, running and grading
+  engine/lab/lab_grade.cpp
+  engine/lab/lab_program.cpp
+  engine/lab/lab_reference.cpp
+  engine/lab/lab_renderer.cpp
+  engine/lab/lab_uniforms.cpp
   ${PHONGLAB_EMBEDDED_SPIRV})
 target_include_directories(phonglab_engine PUBLIC engine)
 target_link_libraries(phonglab_engine PUBLIC phonglab_shaderc Vulkan::Vulkan glm::glm)
 if(PHONGLAB_SANITIZE)
   # The double-precision references and texture sampling, optimized in the sanitizer build (still
   # instrumented), and the images' encoders: at -O0 they took the grader's test from 35 s to over 6 minutes.
-  set_source_files_properties(engine/reference.cpp engine/lab_reference.cpp engine/lab_grade.cpp engine/texture.cpp
-                              engine/image.cpp
+  set_source_files_properties(engine/reference/reference.cpp engine/lab/lab_reference.cpp engine/lab/lab_grade.cpp engine/scene/texture.cpp
+                              engine/core/image.cpp
                               PROPERTIES COMPILE_OPTIONS -O1)
 endif()
-# Every file that includes tiny_gltf.h must see the same configuration (engine/tinygltf_impl.cpp says why).
+# Every file that includes tiny_gltf.h must see the same configuration (engine/scene/tinygltf_impl.cpp says why).
 set(PHONGLAB_TINYGLTF_DEFINITIONS TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE TINYGLTF_NO_EXTERNAL_IMAGE)
 target_compile_definitions(phonglab_engine PUBLIC ${PHONGLAB_TINYGLTF_DEFINITIONS})
 phonglab_warnings(phonglab_engine)
@@ -125,7 +135,7 @@ set_source_files_properties(tools/data_paths.cpp PROPERTIES COMPILE_DEFINITIONS
 phonglab_warnings(phonglab)
 
 # The minimal hand-written Vulkan program that phonglab bench compares its frame time with.
-add_executable(phonglab-raw tools/raw_vulkan.cpp engine/sanitizer_support.cpp)
+add_executable(phonglab-raw tools/raw_vulkan.cpp engine/vulkan/sanitizer_support.cpp)
 target_link_libraries(phonglab-raw PRIVATE phonglab_shaderc Vulkan::Vulkan)
 target_compile_definitions(phonglab-raw PRIVATE PHONGLAB_RAW_SHADER_DIR="${CMAKE_SOURCE_DIR}/tools/raw")
 phonglab_warnings(phonglab-raw)
@@ -141,7 +151,7 @@ install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/phonglab/scenes)
 install(DIRECTORY tools/raw/ DESTINATION ${CMAKE_INSTALL_DATADIR}/phonglab/raw)
 
 if(PHONGLAB_FUZZ)
-  # The parsers alone, instrumented: phonglab's loaders and tinygltf's own implementation (engine/tinygltf_impl.cpp)
+  # The parsers alone, instrumented: phonglab's loaders and tinygltf's own implementation (engine/scene/tinygltf_impl.cpp)
   # are compiled into each target with the fuzzer's coverage, so the fuzzer sees inside the JSON and glTF parser.
   set(PHONGLAB_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   function(phonglab_fuzz_target name)
@@ -152,13 +162,13 @@ if(PHONGLAB_FUZZ)
     target_compile_options(${name} PRIVATE ${PHONGLAB_FUZZ_FLAGS})
     target_link_options(${name} PRIVATE ${PHONGLAB_FUZZ_FLAGS})
   endfunction()
-  set(PHONGLAB_LOADER_SOURCES engine/scene.cpp engine/scene_defaults.cpp engine/scene_textures.cpp engine/gltf_source.cpp engine/obj_scene.cpp
-                              engine/tinygltf_impl.cpp engine/tinyobjloader_impl.cpp engine/untrusted_file.cpp
-                              engine/untrusted_text.cpp engine/texture.cpp engine/image.cpp engine/output_files.cpp)
+  set(PHONGLAB_LOADER_SOURCES engine/scene/scene.cpp engine/scene/gltf_scene.cpp engine/scene/load_scene.cpp engine/scene/scene_defaults.cpp engine/scene/scene_textures.cpp engine/scene/gltf_source.cpp engine/scene/obj_scene.cpp
+                              engine/scene/tinygltf_impl.cpp engine/scene/tinyobjloader_impl.cpp engine/core/untrusted_file.cpp
+                              engine/core/untrusted_text.cpp engine/scene/texture.cpp engine/core/image.cpp engine/core/output_files.cpp)
   phonglab_fuzz_target(phonglab_fuzz_scene tests/fuzz/scene_loader.cpp ${PHONGLAB_LOADER_SOURCES})
   phonglab_fuzz_target(phonglab_fuzz_obj tests/fuzz/obj_loader.cpp ${PHONGLAB_LOADER_SOURCES})
-  phonglab_fuzz_target(phonglab_fuzz_image tests/fuzz/image_reader.cpp engine/image.cpp engine/untrusted_file.cpp
-                       engine/untrusted_text.cpp engine/output_files.cpp)
+  phonglab_fuzz_target(phonglab_fuzz_image tests/fuzz/image_reader.cpp engine/core/image.cpp engine/core/untrusted_file.cpp
+                       engine/core/untrusted_text.cpp engine/core/output_files.cpp)
 endif()
 
 if(PHONGLAB_TESTS)

@@ -66,6 +66,9 @@ add_test(NAME obj_textures COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_
 add_test(NAME installed COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_install.py ${CMAKE_BINARY_DIR})
 set_tests_properties(installed PROPERTIES TIMEOUT 300)
 
+# engine/'s folders are its layers: includes point down, no two modules need each other (docs/architecture.md).
+add_test(NAME engine_layers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_layers.py ${CMAKE_SOURCE_DIR})
+
 # The committed scenes are what the generator writes.
 add_test(NAME scenes_reproducible COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/make_scenes.py --check)
 

@@ -1,7 +1,7 @@
 #pragma once
 // GPU tests render on the Vulkan device with the Khronos validation layer on; any message it reports fails.
-#include "reference.h"
-#include "renderer.h"
+#include "reference/reference.h"
+#include "render/renderer.h"
 
 #include <gtest/gtest.h>
 

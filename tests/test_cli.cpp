@@ -1,7 +1,7 @@
 // The phonglab command as a user runs it: exit codes, one-line errors, and nothing half-written.
 #include "bad_scenes.h"
 #include "helpers.h"
-#include "image.h"
+#include "core/image.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,7 @@
-#include "error.h"
+#include "core/error.h"
 #include "gpu_fixture.h"
 #include "helpers.h"
+#include "scene/load_scene.h"
 
 #include <algorithm>
 #include <cmath>

@@ -4,6 +4,7 @@
 // scene sits.
 #include "gpu_fixture.h"
 #include "helpers.h"
+#include "scene/load_scene.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
-#include "error.h"
+#include "core/error.h"
 #include "helpers.h"
-#include "image.h"
-#include "texture.h"
+#include "core/image.h"
+#include "scene/texture.h"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
 // Lab shaders (docs/lab-shaders.md): the relaxed compile, its interface checks, and the uniforms written in
 // the types a student declares. Grading itself is tests/test_grade.py, as a teacher runs it.
-#include "lab_program.h"
-#include "lab_reference.h"
-#include "lab_uniforms.h"
+#include "lab/lab_program.h"
+#include "lab/lab_reference.h"
+#include "lab/lab_uniforms.h"
 
 #include <gtest/gtest.h>
 

@@ -1,10 +1,10 @@
 // The host structs in shaders/shared_types.h must match the GLSL blocks byte for byte. This asks the compiler
 // (glslang's reflection of the real shaders) for every member's offset, rather than trusting static_assert.
 #include "helpers.h"
-#include "pipelines.h"
-#include "renderer.h"
-#include "shader_variants.h"
-#include "vertex_format.h"
+#include "render/pipelines.h"
+#include "render/renderer.h"
+#include "shaderc/shader_variants.h"
+#include "render/vertex_format.h"
 
 #include <gtest/gtest.h>
 
@@ -110,8 +110,8 @@ TEST(Layout, DescriptorBindingsMatchTheShadersByReflection) {
     }
 }
 
-// The vertex format is described once (engine/vertex_format.h); the vertex shader reads each attribute at
-// that location, with that type.
+// The vertex format is described once (engine/render/vertex_format.h); the vertex shader reads each attribute
+// at that location, with that type.
 TEST(Layout, VertexInputsMatchTheVertexFormatByReflection) {
     ReflectedInterface in = reflectInterface(
         shaderSource(test::sourcePath("shaders"), {ShaderStage::Vertex, Interp::Smooth, Lighting::Fragment}));

@@ -2,7 +2,8 @@
 // same sphere and floor, under the same light, to the same pixels. Otherwise its time is no floor for ours.
 #include "gpu_fixture.h"
 #include "helpers.h"
-#include "image.h"
+#include "core/image.h"
+#include "scene/load_scene.h"
 
 #include <algorithm>
 #include <cstdio>

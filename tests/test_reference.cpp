@@ -1,5 +1,5 @@
 // The reference's lighting formula against hand-computed values of docs/lighting.md.
-#include "reference.h"
+#include "reference/reference.h"
 
 #include <gtest/gtest.h>
 

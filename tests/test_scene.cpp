@@ -1,10 +1,11 @@
 #include "bad_scenes.h"
-#include "error.h"
-#include "gpu_textures.h"
+#include "core/error.h"
+#include "render/gpu_textures.h"
 #include "helpers.h"
-#include "image.h"
-#include "obj_scene.h"
-#include "scene.h"
+#include "core/image.h"
+#include "scene/obj_scene.h"
+#include "scene/scene.h"
+#include "scene/load_scene.h"
 
 #include <gtest/gtest.h>
 

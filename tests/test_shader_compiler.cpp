@@ -1,5 +1,5 @@
 #include "helpers.h"
-#include "shader_variants.h"
+#include "shaderc/shader_variants.h"
 
 #include <gtest/gtest.h>
 

@@ -1,11 +1,12 @@
 // Specialized pipelines compile out what a scene does not use; they must draw exactly what the uber pipeline
 // does.
-#include "effects.h"
+#include "render/effects.h"
 #include "gpu_fixture.h"
-#include "renderer.h"
+#include "render/renderer.h"
 #include "helpers.h"
 
 #include "../shaders/shared_types.h"
+#include "scene/load_scene.h"
 
 #include <array>
 #include <cstring>

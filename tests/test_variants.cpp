@@ -1,8 +1,9 @@
 // The shading variants of docs/interpolation.md on lavapipe with validation: each against the reference, and
 // the properties that define the qualifiers, measured on purpose-built geometry rather than golden images.
-#include "error.h"
+#include "core/error.h"
 #include "gpu_fixture.h"
 #include "helpers.h"
+#include "scene/load_scene.h"
 
 #include <glm/gtc/matrix_transform.hpp>
 

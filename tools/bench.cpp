@@ -5,9 +5,10 @@
 #include "data_paths.h"
 #include "bench_plot.h"
 
-#include "error.h"
-#include "reference.h"
-#include "renderer.h"
+#include "core/error.h"
+#include "reference/reference.h"
+#include "render/renderer.h"
+#include "scene/load_scene.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,6 +1,6 @@
 #pragma once
 // phonglab bench: options and entry point (docs/bench.md).
-#include "vk_context.h"
+#include "vulkan/vk_context.h"
 
 #include <string>
 #include <vector>

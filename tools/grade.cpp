@@ -1,10 +1,11 @@
 #include "grade.h"
 
-#include "error.h"
-#include "image.h"
-#include "lab_grade.h"
-#include "output_files.h"
-#include "untrusted_text.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "lab/lab_grade.h"
+#include "core/output_files.h"
+#include "core/untrusted_text.h"
+#include "scene/load_scene.h"
 
 #include <algorithm>
 #include <cstdio>

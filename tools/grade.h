@@ -1,8 +1,8 @@
 #pragma once
 // phonglab grade: options and entry point (docs/lab-shaders.md, "Grading").
-#include "lab_uniforms.h"
-#include "scene.h"
-#include "vk_context.h"
+#include "lab/lab_uniforms.h"
+#include "scene/scene.h"
+#include "vulkan/vk_context.h"
 
 #include <string>
 #include <vector>

@@ -1,18 +1,19 @@
 // phonglab: the command line (README.md, "Using it"). Each subcommand is a function of the parsed arguments.
 #include "bench.h"
-#include "compare.h"
+#include "render/compare.h"
 #include "data_paths.h"
-#include "effects.h"
-#include "error.h"
-#include "exposure.h"
+#include "render/effects.h"
+#include "core/error.h"
+#include "core/exposure.h"
 #include "grade.h"
-#include "image.h"
-#include "output_files.h"
-#include "reference.h"
-#include "renderer.h"
-#include "scene.h"
-#include "untrusted_text.h"
+#include "core/image.h"
+#include "core/output_files.h"
+#include "reference/reference.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
+#include "core/untrusted_text.h"
 #include "viewer.h"
+#include "scene/load_scene.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -320,8 +321,8 @@ int renderMany(int argc, char** argv) {
     pl::Context ctx;
     pl::createContext(ctx, contextOptions(a));
     // The layouts, pipeline cache and pipelines, built once and shared by every scene's renderer.
-    pl::Renderer library;
-    pl::createRenderer(library, ctx, pl::Scene{}, ro);
+    pl::PipelineLibrary library;
+    pl::createPipelineLibrary(library, ctx, ro.pipelineCachePath, ro.noperspective);
     ro.library = &library;
     int failed = 0;
     for (const std::string& path : a.positional) {
@@ -346,7 +347,7 @@ int renderMany(int argc, char** argv) {
             ++failed;
         }
     }
-    pl::destroyRenderer(library);
+    pl::destroyPipelineLibrary(library);
     pl::destroyContext(ctx);
     pl::checkValidation(ctx);
     return failed ? 1 : 0;

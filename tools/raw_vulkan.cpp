@@ -5,8 +5,8 @@
 //   phonglab-raw [WIDTH HEIGHT FRAMES [OUT.ppm]]   prints: gpu_ms_median=... wall_ms_median=...
 //   phonglab-raw WIDTH HEIGHT --serve              reads frame counts from stdin, prints a line for each
 // With OUT.ppm it also writes the frame, which tests compare with phonglab's to prove it is the same draw.
-#include "sanitizer_support.h"
-#include "shader_compiler.h"
+#include "vulkan/sanitizer_support.h"
+#include "shaderc/shader_compiler.h"
 
 #include <vulkan/vulkan.h>
 

@@ -10,7 +10,7 @@ cmake --build --preset ci
 ctest --preset ci -j "$(nproc)"
 # Again under AddressSanitizer and UndefinedBehaviorSanitizer: every test of host code, and of each GPU matrix
 # one combination per scene (docs/testing.md, "Under ASan"); the Vulkan driver's own leaks are told apart
-# (engine/sanitizer_support.cpp). Not the window test, whose timing ASan slows.
+# (engine/vulkan/sanitizer_support.cpp). Not the window test, whose timing ASan slows.
 cmake --preset asan >/dev/null
 cmake --build --preset asan
 ctest --preset asan -j "$(nproc)"

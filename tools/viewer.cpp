@@ -4,14 +4,16 @@
 // submit, present.
 #include "viewer.h"
 
-#include "error.h"
-#include "exposure.h"
-#include "image.h"
-#include "lab_renderer.h"
-#include "renderer.h"
-#include "scene_defaults.h"
-#include "untrusted_text.h"
-#include "vk_swapchain.h"
+#include "core/error.h"
+#include "core/exposure.h"
+#include "core/image.h"
+#include "lab/lab_renderer.h"
+#include "render/renderer.h"
+#include "scene/scene_defaults.h"
+#include "core/untrusted_text.h"
+#include "vulkan/vk_swapchain.h"
+#include "scene/load_scene.h"
+#include "core/constants.h"
 
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
@@ -33,8 +35,6 @@ namespace pl {
 namespace {
 
 constexpr uint32_t kFramesInFlight = 2;
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegree = kPi / 180.0;
 
 struct FrameSlot {
     CommandSlot commands; // its fence: the frame's submission is done
@@ -237,8 +237,8 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
     case GLFW_KEY_MINUS:
         if (!v->scene.lights.empty()) {
             Light& l = v->scene.lights[v->selected];
-            double step = key == GLFW_KEY_EQUAL ? kDegree : -kDegree;
-            l.outerCone = std::clamp(l.outerCone + step, 0.5 * kDegree, 90 * kDegree);
+            double step = key == GLFW_KEY_EQUAL ? kRadiansPerDegree : -kRadiansPerDegree;
+            l.outerCone = std::clamp(l.outerCone + step, 0.5 * kRadiansPerDegree, 90 * kRadiansPerDegree);
             l.innerCone = std::min(l.innerCone, l.outerCone);
         }
         break;
@@ -285,22 +285,22 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
         // Recompile every pipeline in use from the GLSL on disk; on any error keep the ones we have. The
         // renderer reads from disk during the attempt, so that shaderKey gives the modules from-disk shaders
         // get.
-        const std::string previousDir = std::exchange(v->renderer.shaderDir, v->options.shaderDir);
+        const std::string previousDir = std::exchange(v->renderer.library->shaderDir, v->options.shaderDir);
         std::vector<std::pair<Renderer::PipelineKey, VkPipeline>> rebuilt;
         std::string errors;
-        for (const auto& [key2, old] : v->renderer.pipelines) {
-            CompiledShader vs = compileShader(
-                shaderSource(v->options.shaderDir, shaderKey(v->renderer, key2, ShaderStage::Vertex)));
-            CompiledShader fs = compileShader(
-                shaderSource(v->options.shaderDir, shaderKey(v->renderer, key2, ShaderStage::Fragment)));
+        for (const auto& [key2, old] : v->renderer.library->pipelines) {
+            CompiledShader vs = compileShader(shaderSource(
+                v->options.shaderDir, shaderKey(*v->renderer.library, key2, ShaderStage::Vertex)));
+            CompiledShader fs = compileShader(shaderSource(
+                v->options.shaderDir, shaderKey(*v->renderer.library, key2, ShaderStage::Fragment)));
             errors += vs.errors + fs.errors;
             if (errors.empty())
-                rebuilt.push_back({key2, buildPipeline(v->renderer, vs.spirv, fs.spirv, key2)});
+                rebuilt.push_back({key2, buildPipeline(*v->renderer.library, vs.spirv, fs.spirv, key2)});
         }
         if (!errors.empty()) {
             for (auto& [k, p] : rebuilt)
                 vkDestroyPipeline(v->ctx.device, p, nullptr);
-            v->renderer.shaderDir = previousDir;
+            v->renderer.library->shaderDir = previousDir;
             v->shaderError = errors;
             std::fprintf(stderr, "phonglab: view: shader reload failed, keeping the previous pipelines:\n%s",
                          errors.c_str());
@@ -308,10 +308,10 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
         }
         vkDeviceWaitIdle(v->ctx.device);
         for (auto& [k, p] : rebuilt) {
-            vkDestroyPipeline(v->ctx.device, v->renderer.pipelines[k], nullptr);
-            v->renderer.pipelines[k] = p;
+            vkDestroyPipeline(v->ctx.device, v->renderer.library->pipelines[k], nullptr);
+            v->renderer.library->pipelines[k] = p;
         }
-        // v->renderer.shaderDir stays: variants built later come from disk too.
+        // v->renderer.library->shaderDir stays: variants built later come from disk too.
         v->shaderError.clear();
         std::fprintf(stderr, "phonglab: view: shaders reloaded from %s\n", v->options.shaderDir.c_str());
         break;
@@ -338,7 +338,7 @@ void applyHeldKeys(Viewer& v, double dt) {
         v.camera.position += v.camera.rotation * move * (speed * dt);
     } else if (!v.scene.lights.empty()) {
         v.scene.lights[v.selected].position += move * (speed * dt);
-        const double turn = 60 * kDegree; // per second
+        const double turn = 60 * kRadiansPerDegree; // per second
         Aim& aim = v.aims[v.selected];
         aim.pitch =
             std::clamp(aim.pitch + (held(GLFW_KEY_UP) - held(GLFW_KEY_DOWN)) * turn * dt, -kPi / 2, kPi / 2);
@@ -442,7 +442,7 @@ void initImgui(Viewer& v) {
     info.Device = v.ctx.device;
     info.QueueFamily = v.ctx.queueFamily;
     info.Queue = v.ctx.queue;
-    info.PipelineCache = v.renderer.pipelineCache;
+    info.PipelineCache = v.renderer.library->pipelineCache;
     info.DescriptorPool = v.imguiPool;
     info.MinImageCount = uint32_t(v.swapchain.images.size());
     info.ImageCount = uint32_t(v.swapchain.images.size());
@@ -529,7 +529,7 @@ void drawOverlay(Viewer& v) {
             }
         }
         if (v.compare || v.variant.interp == Interp::NoPerspective)
-            ImGui::Text("noperspective: %s", v.renderer.noperspectiveBySmooth
+            ImGui::Text("noperspective: %s", v.renderer.library->noperspectiveBySmooth
                                                  ? "carried by smooth (q*w, w): this driver clips it wrongly"
                                                  : "the qualifier itself");
         float ev = float(v.exposureEv);
@@ -546,17 +546,17 @@ void drawOverlay(Viewer& v) {
             glm::vec3 pos(l.position);
             if (ImGui::DragFloat3("position", &pos.x, 0.01f)) l.position = glm::dvec3(pos);
             Aim& aim = v.aims[v.selected];
-            float angles[2] = {float(aim.yaw / kDegree), float(aim.pitch / kDegree)};
+            float angles[2] = {float(aim.yaw / kRadiansPerDegree), float(aim.pitch / kRadiansPerDegree)};
             if (ImGui::DragFloat2("yaw, pitch", angles, 0.5f)) {
-                aim.yaw = angles[0] * kDegree;
-                aim.pitch = std::clamp(double(angles[1]), -90.0, 90.0) * kDegree;
+                aim.yaw = angles[0] * kRadiansPerDegree;
+                aim.pitch = std::clamp(double(angles[1]), -90.0, 90.0) * kRadiansPerDegree;
                 if (l.type != LightType::Point) l.direction = aim.direction();
             }
             glm::dvec3 d = l.direction;
             ImGui::Text("direction %.3f %.3f %.3f", d.x, d.y, d.z);
-            float cutoff = float(l.outerCone / kDegree);
+            float cutoff = float(l.outerCone / kRadiansPerDegree);
             if (ImGui::SliderFloat("cut-off (deg)", &cutoff, 0.5f, 90.0f)) {
-                l.outerCone = cutoff * kDegree;
+                l.outerCone = cutoff * kRadiansPerDegree;
                 l.innerCone = std::min(l.innerCone, l.outerCone);
             }
             glm::vec3 intensity(l.intensity);
@@ -690,13 +690,13 @@ void readPreviousFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex) {
 // For a variant that fails to build from the files on disk after F5: a pipeline already made for the same
 // targets (the last good shaders), else the built-in shaders' (embedded SPIR-V), kept until F5 succeeds.
 VkPipeline fallbackPipeline(Renderer& r, const Renderer::PipelineKey& key) {
-    for (const auto& [k, pipeline] : r.pipelines)
+    for (const auto& [k, pipeline] : r.library->pipelines)
         if (k.display == key.display && k.displayFormat == key.displayFormat && k.samples == key.samples &&
             k.blend == key.blend)
             return pipeline;
-    const std::string shaderDir = std::exchange(r.shaderDir, std::string());
+    const std::string shaderDir = std::exchange(r.library->shaderDir, std::string());
     VkPipeline builtIn = pipelineFor(r, key);
-    r.shaderDir = shaderDir;
+    r.library->shaderDir = shaderDir;
     return builtIn;
 }
 

@@ -1,10 +1,10 @@
 #pragma once
 // phonglab view: options and entry point.
-#include "exposure.h"
-#include "lab_uniforms.h"
-#include "scene.h"
-#include "shading.h"
-#include "vk_context.h"
+#include "core/exposure.h"
+#include "lab/lab_uniforms.h"
+#include "scene/scene.h"
+#include "core/shading.h"
+#include "vulkan/vk_context.h"
 
 #include <string>
 

@@ -1,8 +1,8 @@
 // libFuzzer target for the PNG and PFM readers of `phonglab diff` and the PNG and JPEG texture decoder of the
 // scene loaders: any bytes in, an image or a pl::Error out.
 // Built by the `fuzz` preset (clang); run with tools/fuzz.sh image.
-#include "error.h"
-#include "image.h"
+#include "core/error.h"
+#include "core/image.h"
 
 #include <cstddef>
 #include <cstdint>

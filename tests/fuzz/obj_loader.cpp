@@ -1,8 +1,8 @@
 // libFuzzer target for the OBJ loader (tinyobjloader compiled in, instrumented): any bytes in, a scene or a
 // pl::Error out. Built by the `fuzz` preset (clang); run with tools/fuzz.sh obj.
-#include "error.h"
+#include "core/error.h"
 #include "touch_scene.h"
-#include "obj_scene.h"
+#include "scene/obj_scene.h"
 
 #include <cstddef>
 #include <cstdint>

@@ -1,7 +1,7 @@
 #pragma once
 // What the fuzz targets do with a scene that loaded: read what the renderers read, so that bad data cannot
 // hide behind an unused field.
-#include "scene.h"
+#include "scene/scene.h"
 
 inline void touchScene(const pl::Scene& scene) {
     volatile double sink = 0;

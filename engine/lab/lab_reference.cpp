@@ -1,0 +1,202 @@
+#include "lab/lab_reference.h"
+
+#include "reference/reference.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <thread>
+
+namespace pl {
+namespace {
+
+using glm::dvec3;
+
+double powz(double x, double n) {
+    if (n == 0) return 1.0;
+    return x <= 0 ? 0.0 : std::pow(x, n);
+}
+
+// The lab's formula at one point (docs/lab-shaders.md) in the parts the interpretations combine
+// differently: the point's terms are computed once, and each interpretation's color from them.
+struct LabTerms {
+    double distance = 0, diffuse = 0, blinn = 0, phong = 0, spot = 1;
+};
+
+LabTerms labTerms(const dvec3& P, const dvec3& N, const LabFrameState& f, const LabMaterial& m,
+                  LabMistake mistake) {
+    const Light& light = f.light;
+    const double shininess = f.shininess.value_or(m.shininess);
+    LabTerms t;
+    dvec3 toLight = light.position - P;
+    t.distance = glm::length(toLight);
+    dvec3 L = toLight / std::max(t.distance, 1e-6);
+    if (mistake == LabMistake::LightToSurface) L = -L;
+    dvec3 toEye = f.eye - P;
+    dvec3 V = toEye / std::max(glm::length(toEye), 1e-12);
+    const double nDotL = glm::dot(N, L);
+    t.diffuse = m.kd * std::max(nDotL, 0.0);
+    if (nDotL > 1e-5 || mistake == LabMistake::NoLumGate) {
+        dvec3 H = L + V;
+        double h = glm::length(H);
+        t.blinn = h < 1e-6 ? 0.0 : m.ks * powz(std::max(glm::dot(N, H / h), 0.0), shininess);
+        dvec3 R = 2.0 * glm::dot(N, L) * N - L; // reflect(-L, N)
+        t.phong = m.ks * powz(std::max(glm::dot(R, V), 0.0), shininess);
+    }
+    if (light.type == LightType::Spot) {
+        const double s = glm::dot(-L, light.direction);
+        const double cutoff = mistake == LabMistake::DegreesToCos ? light.outerCone * 180.0 / std::numbers::pi
+                                                                  : light.outerCone;
+        const double c = std::cos(cutoff);
+        const double x = (s - c) / std::max(1.0 - c, 1e-4);
+        const bool inside = mistake == LabMistake::ConeInverted ? s < c : s > c;
+        t.spot = !inside ? 0.0 : mistake == LabMistake::LinearFalloff ? x : x * x;
+    }
+    return t;
+}
+
+dvec3 labColor(const LabTerms& t, const LabFrameState& f, const LabMaterial& m, const LabInterpretation& in,
+               LabMistake mistake) {
+    const Light& light = f.light;
+    const double d = t.distance;
+    double attenuation = 1.0;
+    const dvec3& k = light.attenuation;
+    if (in.attenuation == LabAttenuation::InverseSquare) attenuation = 1.0 / std::max(d * d, 1e-4);
+    if (in.attenuation == LabAttenuation::Scene)
+        attenuation = 1.0 / std::max(k.x + k.y * d + k.z * d * d, 1e-4);
+    const double specular = in.specular == Specular::Blinn ? t.blinn : t.phong;
+    const double lit = mistake == LabMistake::AttenuationAdded
+                           ? t.spot * (attenuation + t.diffuse + specular)
+                           : attenuation * t.spot * (t.diffuse + specular);
+    const dvec3 ambient = f.ambient * (in.ambient == LabAmbient::KdObjectColor ? m.kd : 1.0);
+    return m.objectColor * (ambient + (in.whiteLight ? dvec3(1.0) : light.intensity) * lit);
+}
+
+} // namespace
+
+std::vector<LabInterpretation> labInterpretations(const Light& light) {
+    std::vector<LabInterpretation> out;
+    for (bool white : {false, true}) {
+        if (white && light.intensity == glm::dvec3(1.0)) break;
+        for (Specular s : {Specular::Blinn, Specular::Phong})
+            for (LabAttenuation a :
+                 {LabAttenuation::Scene, LabAttenuation::InverseSquare, LabAttenuation::None})
+                for (LabAmbient am : {LabAmbient::ObjectColor, LabAmbient::KdObjectColor})
+                    out.push_back({am, a, s, white});
+    }
+    return out;
+}
+
+std::string describe(const LabInterpretation& in) {
+    std::string s = in.specular == Specular::Blinn ? "Blinn" : "Phong";
+    s += in.attenuation == LabAttenuation::Scene           ? ", attenuation 1/(kc + kl d + kq d^2)"
+         : in.attenuation == LabAttenuation::InverseSquare ? ", attenuation 1/d^2"
+                                                           : ", no attenuation";
+    s += in.ambient == LabAmbient::ObjectColor ? ", ambient 0.25 object_color"
+                                               : ", ambient 0.25 kd object_color";
+    if (in.whiteLight) s += ", the lab's white light (not the scene's light color)";
+    return s;
+}
+
+const std::vector<LabMistakeInfo>& labMistakes() {
+    static const std::vector<LabMistakeInfo> all = {
+        {LabMistake::NoLumGate, "no lum gate",
+         "specular is added where the light is behind the surface (no lum gate)"},
+        {LabMistake::LinearFalloff, "linear falloff", "the spot's falloff is linear, not quadratic"},
+        {LabMistake::DegreesToCos, "degrees to cos", "cos() is given the cut-off in degrees"},
+        {LabMistake::ConeInverted, "cone inverted", "the cone test is inverted: lit outside the cone"},
+        {LabMistake::UnnormalizedNormal, "N not normalized", "N is not normalized per fragment"},
+        {LabMistake::PerVertex, "per vertex", "the lighting is computed per vertex, not per fragment"},
+        {LabMistake::LightToSurface, "L from the light", "L points from the light to the surface"},
+        {LabMistake::AttenuationAdded, "attenuation added", "the attenuation is added instead of multiplied"},
+    };
+    return all;
+}
+
+LabGeometry labGeometry(const Scene& scene, uint32_t width, uint32_t height) {
+    FrameSettings settings;
+    settings.width = width;
+    settings.height = height;
+    ReferenceOptions options;
+    options.hits = true;
+    // Visibility only: the lighting it computes is phonglab's and is dropped.
+    ReferenceFrame frame = renderReference(scene, settings, options);
+    LabGeometry g;
+    g.width = width;
+    g.height = height;
+    g.ids = std::move(frame.ids);
+    g.hits = std::move(frame.hits);
+    g.drawOf.assign(scene.triangleCount(), 0);
+    for (uint32_t d = 0; d < scene.draws.size(); ++d)
+        for (uint32_t c = scene.draws[d].firstIndex;
+             c < scene.draws[d].firstIndex + scene.draws[d].indexCount; c += 3)
+            g.drawOf[c / 3] = d;
+    return g;
+}
+
+std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& g, const LabFrameState& frame,
+                                       const std::vector<LabInterpretation>& interpretations,
+                                       LabMistake mistake) {
+    std::vector<Image> out(interpretations.size(), Image(g.width, g.height));
+    std::vector<LabMaterial> materials;
+    for (const Material& m : scene.materials)
+        materials.push_back(labMaterial(m));
+    auto cornerNormal = [&](size_t c) {
+        const dvec3& n = scene.normals[scene.indices[c]];
+        return glm::length(n) < 1e-6 ? scene.faceNormals[c / 3] : n;
+    };
+    auto shadeRows = [&](uint32_t firstRow, uint32_t rowStep) {
+        for (uint32_t y = firstRow; y < g.height; y += rowStep)
+            for (size_t pixel = size_t(y) * g.width; pixel < size_t(y + 1) * g.width; ++pixel) {
+                if (g.ids[pixel] == kBackgroundId) continue;
+                const uint32_t t = g.ids[pixel] - 1;
+                const LabMaterial& m = materials[scene.draws[g.drawOf[t]].material];
+                const glm::dvec2 uv = g.hits[pixel];
+                const dvec3 w(1.0 - uv.x - uv.y, uv.x, uv.y);
+                if (mistake == LabMistake::PerVertex) {
+                    // Each interpretation's color at the three vertices, interpolated.
+                    LabTerms corner[3];
+                    for (int k = 0; k < 3; ++k) {
+                        const size_t c = 3 * size_t(t) + size_t(k);
+                        corner[k] = labTerms(scene.positions[scene.indices[c]], cornerNormal(c), frame, m,
+                                             LabMistake::None);
+                    }
+                    for (size_t i = 0; i < interpretations.size(); ++i) {
+                        dvec3 color(0.0);
+                        for (int k = 0; k < 3; ++k)
+                            color +=
+                                w[k] * labColor(corner[k], frame, m, interpretations[i], LabMistake::None);
+                        for (int c = 0; c < 3; ++c)
+                            out[i].rgb[pixel * 3 + size_t(c)] = float(color[c]);
+                    }
+                    continue;
+                }
+                dvec3 P(0.0), n(0.0);
+                for (int k = 0; k < 3; ++k) {
+                    const size_t c = 3 * size_t(t) + size_t(k);
+                    P += w[k] * scene.positions[scene.indices[c]];
+                    n += w[k] * cornerNormal(c);
+                }
+                const double len = glm::length(n);
+                const dvec3 N = mistake == LabMistake::UnnormalizedNormal ? n
+                                : len > 1e-12                             ? n / len
+                                                                          : scene.faceNormals[t];
+                const LabTerms terms = labTerms(P, N, frame, m, mistake);
+                for (size_t i = 0; i < interpretations.size(); ++i) {
+                    const dvec3 color = labColor(terms, frame, m, interpretations[i], mistake);
+                    for (int c = 0; c < 3; ++c)
+                        out[i].rgb[pixel * 3 + size_t(c)] = float(color[c]);
+                }
+            }
+    };
+    const unsigned threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+    std::vector<std::thread> pool;
+    for (unsigned i = 1; i < threads; ++i)
+        pool.emplace_back(shadeRows, i, threads);
+    shadeRows(0, threads);
+    for (std::thread& th : pool)
+        th.join();
+    return out;
+}
+
+} // namespace pl

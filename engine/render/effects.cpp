@@ -1,0 +1,138 @@
+#include "render/effects.h"
+
+#include "../../shaders/shared_types.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pl {
+
+uint32_t geometryEffects(const Scene& scene) {
+    uint32_t switches = 0;
+    // An interpolated normal a = sum w_i n_i (w_i >= 0, sum 1) of unit normals whose pairwise dots are at
+    // least -1/4 has |a|^2 >= (1 + 2 (-1/4)) / 3 = 1/6: it cannot come near the 1e-6 where the shader falls
+    // back to the face normal. Zero or non-unit normals (a scene built in memory may hold them; the loader
+    // normalizes), or normals that nearly oppose, need the fallback.
+    auto unit = [](const glm::dvec3& n) { return std::abs(glm::length(n) - 1.0) < 1e-3; };
+    for (size_t t = 0; t < scene.triangleCount(); ++t) {
+        const glm::dvec3 n[3] = {scene.normals[scene.indices[3 * t]], scene.normals[scene.indices[3 * t + 1]],
+                                 scene.normals[scene.indices[3 * t + 2]]};
+        bool spread =
+            glm::dot(n[0], n[1]) < -0.25 || glm::dot(n[1], n[2]) < -0.25 || glm::dot(n[0], n[2]) < -0.25;
+        if (!unit(n[0]) || !unit(n[1]) || !unit(n[2]) || spread) {
+            switches |= PL_EFFECT_NORMAL_FALLBACK;
+            break;
+        }
+    }
+    // From the colors themselves, so that scenes built in memory are judged as loaded ones are.
+    for (const glm::dvec3& c : scene.colors)
+        if (c != glm::dvec3(1.0)) {
+            switches |= PL_EFFECT_VERTEX_COLOR;
+            break;
+        }
+    return switches;
+}
+
+Effects effectsOf(const Scene& scene) {
+    return effectsOf(scene, drawBounds(scene), geometryEffects(scene));
+}
+
+Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds, uint32_t forced) {
+    Effects e;
+    e.lightCount = uint32_t(scene.lights.size());
+    for (const Light& l : scene.lights) {
+        if (l.type == LightType::Point) e.switches |= PL_EFFECT_POINT;
+        if (l.type == LightType::Spot) e.switches |= PL_EFFECT_SPOT;
+        if (l.type == LightType::Directional) e.switches |= PL_EFFECT_DIRECTIONAL;
+        if (l.type != LightType::Directional && l.range > 0) e.switches |= PL_EFFECT_RANGE;
+        // Without this switch f_att is exactly 1, which only [1, 0, 0] gives.
+        if (l.type != LightType::Directional && l.attenuation != glm::dvec3(1, 0, 0))
+            e.switches |= PL_EFFECT_ATTENUATION;
+        // Without this switch kc + kl d + kq d^2 is 0 + 0 + kq d^2: exactly kq d^2, however a*b+c is fused.
+        if (l.type != LightType::Directional && (l.attenuation.x != 0 || l.attenuation.y != 0))
+            e.switches |= PL_EFFECT_ATTENUATION_KC_KL;
+    }
+    for (size_t i = 0; i < scene.draws.size(); ++i) {
+        const Material& m = scene.materials[scene.draws[i].material];
+        if (m.doubleSided) e.switches |= PL_EFFECT_DOUBLE_SIDED;
+        if (scene.lights.size() >= kLightListMinimum)
+            for (const Light& l : scene.lights)
+                if (!lightCanReach(l, bounds.at(i))) e.switches |= PL_EFFECT_LIGHT_LISTS;
+        if (m.baseColorTexture >= 0 || (m.emissiveTexture >= 0 && !m.unlit)) e.switches |= PL_EFFECT_TEXTURES;
+        if (m.alphaMode == AlphaMode::Mask) e.switches |= PL_EFFECT_ALPHA_MASK;
+        if (m.occlusionTexture >= 0 && !m.unlit) e.switches |= PL_EFFECT_OCCLUSION_MAP;
+        if (m.normalTexture >= 0 && !m.unlit) e.switches |= PL_EFFECT_NORMAL_MAP;
+        if (m.unlit) {
+            e.switches |= PL_EFFECT_UNLIT;
+            continue;
+        }
+        if (m.specular != glm::dvec3(0)) e.switches |= PL_EFFECT_SPECULAR;
+        if (m.emissive != glm::dvec3(0)) e.switches |= PL_EFFECT_EMISSIVE;
+        if (m.ambient != glm::dvec3(0) && scene.ambient != glm::dvec3(0)) e.switches |= PL_EFFECT_AMBIENT;
+    }
+    e.switches |= forced;
+    return e;
+}
+
+std::vector<Bounds> drawBounds(const Scene& scene) {
+    std::vector<Bounds> out;
+    for (const Draw& d : scene.draws) {
+        glm::dvec3 lo(INFINITY), hi(-INFINITY);
+        for (uint32_t c = d.firstIndex; c < d.firstIndex + d.indexCount; ++c) {
+            lo = glm::min(lo, scene.positions[scene.indices[c]]);
+            hi = glm::max(hi, scene.positions[scene.indices[c]]);
+        }
+        Bounds b;
+        b.center = (lo + hi) * 0.5;
+        for (uint32_t c = d.firstIndex; c < d.firstIndex + d.indexCount; ++c)
+            b.radius = std::max(b.radius, glm::distance(b.center, scene.positions[scene.indices[c]]));
+        out.push_back(b);
+    }
+    return out;
+}
+
+bool lightCanReach(const Light& l, const Bounds& b) {
+    if (l.type == LightType::Directional) return true;
+    glm::dvec3 toCenter = b.center - l.position;
+    double dist = glm::length(toCenter);
+    if (dist <= b.radius * 1.001 + 1e-6) return true; // the light is inside (or on) the bounds
+    // The range window clamp(1 - (d/range)^4, 0, 1) is exactly 0 from d >= range on; keep 0.1% for float d.
+    if (l.range > 0 && dist - b.radius >= l.range * 1.001 + 1e-6) return false;
+    if (l.type == LightType::Spot) {
+        // Outside the cone, the spot factor is exactly 0; the sphere spans an angle asin(r / dist) around its
+        // center.
+        double theta = std::acos(std::clamp(glm::dot(toCenter / dist, l.direction), -1.0, 1.0));
+        double spread = std::asin(std::min(1.0, b.radius / dist));
+        if (theta - spread > l.outerCone + 1e-3) return false;
+    }
+    return true;
+}
+
+std::string describe(const Effects& e) {
+    auto on = [&](uint32_t bit) { return (e.switches & bit) ? "yes" : "no"; };
+    std::string s;
+    s += "  lights: " + std::to_string(e.lightCount) + "\n";
+    s += std::string("  point lights: ") + on(PL_EFFECT_POINT) + "\n";
+    s += std::string("  spot lights (cones): ") + on(PL_EFFECT_SPOT) + "\n";
+    s += std::string("  directional lights: ") + on(PL_EFFECT_DIRECTIONAL) + "\n";
+    s += std::string("  finite range: ") + on(PL_EFFECT_RANGE) + "\n";
+    s += std::string("  distance attenuation other than [1,0,0]: ") + on(PL_EFFECT_ATTENUATION) + "\n";
+    s += std::string("  constant or linear attenuation (kc or kl not 0): ") +
+         on(PL_EFFECT_ATTENUATION_KC_KL) + "\n";
+    s += std::string("  specular: ") + on(PL_EFFECT_SPECULAR) + "\n";
+    s += std::string("  emissive: ") + on(PL_EFFECT_EMISSIVE) + "\n";
+    s += std::string("  ambient: ") + on(PL_EFFECT_AMBIENT) + "\n";
+    s += std::string("  vertex colors: ") + on(PL_EFFECT_VERTEX_COLOR) + "\n";
+    s += std::string("  double-sided faces: ") + on(PL_EFFECT_DOUBLE_SIDED) + "\n";
+    s += std::string("  unlit materials: ") + on(PL_EFFECT_UNLIT) + "\n";
+    s += std::string("  light lists (a light out of some draw's reach): ") + on(PL_EFFECT_LIGHT_LISTS) + "\n";
+    s += std::string("  textures (base color, emissive): ") + on(PL_EFFECT_TEXTURES) + "\n";
+    s += std::string("  alpha mask: ") + on(PL_EFFECT_ALPHA_MASK) + "\n";
+    s += std::string("  occlusion map: ") + on(PL_EFFECT_OCCLUSION_MAP) + "\n";
+    s += std::string("  normal map: ") + on(PL_EFFECT_NORMAL_MAP) + "\n";
+    s += std::string("  normals that can vanish (face normal fallback): ") + on(PL_EFFECT_NORMAL_FALLBACK) +
+         "\n";
+    return s;
+}
+
+} // namespace pl

@@ -1,0 +1,342 @@
+#include "render/renderer.h"
+#include "core/error.h"
+#include "render/pipelines.h"
+#include "render/vertex_format.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unordered_map>
+
+namespace pl {
+namespace {
+
+gpu::vec4 v4(const glm::dvec3& v, double w = 0.0) {
+    return gpu::vec4(float(v.x), float(v.y), float(v.z), float(w));
+}
+
+} // namespace
+
+void updateMaterials(Renderer& r, const Scene& scene) {
+    r.draws.clear();
+    for (const Draw& d : scene.draws) {
+        const Material& m = scene.materials[d.material];
+        gpu::MaterialPush push{};
+        push.emissive = v4(m.emissive, m.alphaCutoff);
+        push.ambient = v4(m.ambient);
+        push.diffuse = v4(m.diffuse, m.alpha);
+        push.specular = v4(m.specular, m.shininess);
+        push.maps = gpu::vec4(m.occlusionTexture >= 0 ? float(m.occlusionStrength) : 0.0f,
+                              float(m.normalScale), m.normalTexture >= 0 ? 1.0f : 0.0f, 0.0f);
+        const bool blend = m.alphaMode == AlphaMode::Blend;
+        push.flags = gpu::ivec4(
+            (m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0) |
+                (m.alphaMode == AlphaMode::Mask ? PL_MATERIAL_MASK : 0) | (blend ? PL_MATERIAL_BLEND : 0),
+            int(r.draws.size() * r.lightListStride), m.baseColorTexture, m.emissiveTexture);
+        push.draw = gpu::ivec4(int(d.firstIndex / 3), 0, 0, 0);
+        r.draws.push_back({d.firstIndex, d.indexCount, push,
+                           VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT), blend,
+                           d.material});
+    }
+}
+
+// The scene vertex behind the device's vertex n: the same one, or, where the scene is drawn de-indexed, the
+// vertex at corner n (device vertex 3t + k is corner k of triangle t).
+static uint32_t vertexAt(const Renderer& r, const Scene& scene, size_t n) {
+    return r.deindexed ? scene.indices[n] : uint32_t(n);
+}
+
+// A vertex normal that vanishes needs its triangle's face normal in the vertex stage (Gouraud), which only
+// a vertex of its own triangle can find, by gl_VertexIndex / 3: such scenes are drawn de-indexed. 1e-5, so
+// that no normal the shader's float test (< 1e-6) could catch is drawn indexed.
+static bool needsDeindexed(const Scene& scene) {
+    return std::any_of(scene.normals.begin(), scene.normals.end(),
+                       [](const glm::dvec3& n) { return glm::length(n) < 1e-5; });
+}
+
+// The vertex streams relative to the origin in float, the index buffer, and the face normals, written
+// straight into the mapped buffers: a copy beside them would be the largest allocation of a big scene.
+static void uploadGeometry(Renderer& r, const Scene& scene, bool deindexed) {
+    Context& ctx = *r.ctx;
+    r.deindexed = deindexed || needsDeindexed(scene);
+    const size_t count = r.deindexed ? scene.indices.size() : scene.positions.size();
+    r.vertices = createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * count, sizeof(Vertex)),
+                                  VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    auto* vertices = static_cast<Vertex*>(r.vertices.mapped);
+    for (size_t i = 0; i < count; ++i) {
+        const uint32_t v = vertexAt(r, scene, i);
+        const glm::dvec3 p = scene.positions[v] - r.origin, &n = scene.normals[v];
+        vertices[i] = {{float(p.x), float(p.y), float(p.z)}, {float(n.x), float(n.y), float(n.z)}};
+    }
+    r.perVertexColor = !scene.colors.empty();
+    const size_t colorCount = r.perVertexColor ? count : 1;
+    r.colors = createHostBuffer(ctx, sizeof(ColorVertex) * colorCount, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    auto* colors = static_cast<ColorVertex*>(r.colors.mapped);
+    for (size_t i = 0; i < colorCount; ++i) {
+        const glm::dvec3 c = r.perVertexColor ? scene.colors[vertexAt(r, scene, i)] : glm::dvec3(1.0);
+        colors[i] = {{float(c.x), float(c.y), float(c.z)}};
+    }
+    r.perVertexSurface = !scene.texCoords.empty();
+    const size_t surfaceCount = r.perVertexSurface ? count : 1;
+    r.surface =
+        createHostBuffer(ctx, sizeof(SurfaceVertex) * surfaceCount, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    auto* surface = static_cast<SurfaceVertex*>(r.surface.mapped);
+    surface[0] = SurfaceVertex{};
+    for (size_t i = 0; r.perVertexSurface && i < count; ++i) {
+        const uint32_t v = vertexAt(r, scene, i);
+        const glm::dvec2 uv = scene.texCoords[v];
+        const glm::dvec4 t = scene.tangents.empty() ? glm::dvec4(0.0) : scene.tangents[v];
+        surface[i] = {{float(uv.x), float(uv.y)}, {float(t.x), float(t.y), float(t.z), float(t.w)}};
+    }
+    if (!r.deindexed) {
+        r.indices = createHostBuffer(ctx, std::max<VkDeviceSize>(4 * scene.indices.size(), 4),
+                                     VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+        if (!scene.indices.empty())
+            std::memcpy(r.indices.mapped, scene.indices.data(), 4 * scene.indices.size());
+    }
+    const size_t triangles = scene.faceNormals.size();
+    r.faceNormals =
+        createHostBuffer(ctx, std::max<VkDeviceSize>(12 * triangles, 12), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    auto* faces = static_cast<float*>(r.faceNormals.mapped);
+    for (size_t t = 0; t < triangles; ++t)
+        for (int k = 0; k < 3; ++k)
+            faces[3 * t + size_t(k)] = float(scene.faceNormals[t][k]);
+}
+
+// Opaque and masked draws in scene order, then blended ones from the farthest to the nearest center, so that
+// each is blended over what lies behind it (per draw, not per triangle: docs/scenes.md).
+static void orderDraws(Renderer& r, const glm::dvec3& eye) {
+    std::vector<uint32_t> opaque, blended;
+    for (uint32_t i = 0; i < r.draws.size(); ++i)
+        (r.draws[i].blend ? blended : opaque).push_back(i);
+    auto distance = [&](uint32_t i) { return glm::length(r.bounds.at(i).center - eye); };
+    std::stable_sort(blended.begin(), blended.end(),
+                     [&](uint32_t a, uint32_t b) { return distance(a) > distance(b); });
+    opaque.insert(opaque.end(), blended.begin(), blended.end());
+    r.drawOrder = std::move(opaque);
+}
+
+// Set 1 of each material: its base color and emissive textures, white where it has none.
+static void createMaterialSets(Renderer& r, const Scene& scene) {
+    for (const Material& m : scene.materials) {
+        VkDescriptorSet set = allocateSet(*r.ctx, r.descriptorPool, r.library->materialSetLayout);
+        writeImageBinding(*r.ctx, set, PL_BINDING_BASE_COLOR_TEXTURE,
+                          textureDescriptor(r.textures, m.baseColorTexture));
+        writeImageBinding(*r.ctx, set, PL_BINDING_EMISSIVE_TEXTURE,
+                          textureDescriptor(r.textures, m.emissiveTexture));
+        writeImageBinding(*r.ctx, set, PL_BINDING_OCCLUSION_TEXTURE,
+                          textureDescriptor(r.textures, m.occlusionTexture));
+        writeImageBinding(*r.ctx, set, PL_BINDING_NORMAL_TEXTURE,
+                          textureDescriptor(r.textures, m.normalTexture));
+        r.materialSets.push_back(set);
+    }
+}
+
+// The switches a renderer turns on whatever the lights and materials: its meshes' (taken once) and, when made
+// with everyEffect, every effect but vertex colors (RendererOptions says why).
+static uint32_t forcedSwitches(const Renderer& r) {
+    return r.geometryEffects | (r.everyEffect ? PL_EFFECT_ALL & ~uint32_t(PL_EFFECT_VERTEX_COLOR) : 0u);
+}
+
+Effects effectsOf(const Renderer& r, const Scene& scene) {
+    Effects e = effectsOf(scene, r.bounds, forcedSwitches(r));
+    if (!r.lightLists) e.switches &= ~uint32_t(PL_EFFECT_LIGHT_LISTS);
+    return e;
+}
+
+VkPipeline pipelineFor(Renderer& r, const PipelineKey& key) {
+    return pipelineFor(*r.library, key,
+                       std::any_of(r.draws.begin(), r.draws.end(), [](const auto& d) { return d.blend; }));
+}
+
+void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const RendererOptions& options) {
+    r.ctx = &ctx;
+    r.origin = scene.camera.position;
+
+    uploadGeometry(r, scene, options.deindexed);
+    r.bounds = drawBounds(scene);
+    r.geometryEffects = geometryEffects(scene);
+    r.lightLists = options.lightLists;
+    r.everyEffect = options.everyEffect;
+    r.lightListStride = uint32_t(scene.lights.size()) + 1;
+    updateMaterials(r, scene);
+
+    r.textures = uploadTextures(ctx, scene);
+    r.library = options.library;
+    if (!r.library) {
+        r.ownLibrary = std::make_unique<PipelineLibrary>();
+        createPipelineLibrary(*r.ownLibrary, ctx, options.pipelineCachePath, options.noperspective);
+        r.library = r.ownLibrary.get();
+    }
+    const uint32_t frames = std::max(1u, options.framesInFlight);
+    r.descriptorPool = createDescriptorPool(ctx, frames, uint32_t(scene.materials.size()));
+    createMaterialSets(r, scene);
+    const VkDeviceSize listBytes = VkDeviceSize(r.lightListStride) * std::max<size_t>(1, r.draws.size()) * 4;
+    r.perFrame.resize(frames);
+    for (Renderer::FrameUniforms& f : r.perFrame) {
+        f.frame = createHostBuffer(ctx, sizeof(gpu::FrameData), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+        f.lights =
+            createHostBuffer(ctx, sizeof(gpu::LightData) * PL_MAX_LIGHTS, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+        std::memset(f.lights.mapped, 0, sizeof(gpu::LightData) * PL_MAX_LIGHTS);
+        f.lightLists = createHostBuffer(ctx, listBytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+        std::memset(f.lightLists.mapped, 0, listBytes);
+        f.diagnostics =
+            createHostBuffer(ctx, sizeof(gpu::DiagnosticsData), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+        std::memset(f.diagnostics.mapped, 0, sizeof(gpu::DiagnosticsData));
+        f.set = allocateSet(ctx, r.descriptorPool, r.library->setLayout);
+        writeBufferBinding(ctx, f.set, PL_BINDING_FRAME, f.frame, sizeof(gpu::FrameData));
+        writeBufferBinding(ctx, f.set, PL_BINDING_LIGHTS, f.lights, sizeof(gpu::LightData) * PL_MAX_LIGHTS);
+        writeBufferBinding(ctx, f.set, PL_BINDING_LIGHT_LISTS, f.lightLists, listBytes);
+        writeBufferBinding(ctx, f.set, PL_BINDING_DIAGNOSTICS, f.diagnostics, sizeof(gpu::DiagnosticsData));
+        writeBufferBinding(ctx, f.set, PL_BINDING_FACE_NORMALS, r.faceNormals, r.faceNormals.size);
+    }
+}
+
+void destroyRenderer(Renderer& r) {
+    if (!r.ctx) return;
+    Context& ctx = *r.ctx;
+    vkDeviceWaitIdle(ctx.device);
+    if (r.descriptorPool) vkDestroyDescriptorPool(ctx.device, r.descriptorPool, nullptr);
+    if (r.ownLibrary) destroyPipelineLibrary(*r.ownLibrary); // a borrowed library stays its owner's
+    destroyBuffer(ctx, r.vertices);
+    destroyBuffer(ctx, r.surface);
+    destroyBuffer(ctx, r.colors);
+    destroyBuffer(ctx, r.indices);
+    destroyBuffer(ctx, r.faceNormals);
+    for (Renderer::FrameUniforms& f : r.perFrame) {
+        destroyBuffer(ctx, f.frame);
+        destroyBuffer(ctx, f.lights);
+        destroyBuffer(ctx, f.lightLists);
+        destroyBuffer(ctx, f.diagnostics);
+    }
+    destroyTextures(ctx, r.textures);
+    r = Renderer{};
+}
+
+void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, const Camera& camera,
+                    const FrameSettings& settings, uint32_t frameIndex) {
+    Renderer::FrameUniforms& target = r.perFrame.at(frameIndex);
+    gpu::FrameData frame{};
+    frame.viewProj =
+        gpu::mat4(viewProjection(camera, r.origin, double(settings.width) / double(settings.height)));
+    frame.camera = v4(camera.position - r.origin, settings.display ? settings.displayScale : 1.0);
+    frame.ambient = v4(scene.ambient);
+    frame.options =
+        gpu::ivec4(int(scene.lights.size()),
+                   settings.variant.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN,
+                   int(switchesFor(effects, settings)), 0);
+    std::memcpy(target.frame.mapped, &frame, sizeof frame);
+    std::memset(target.diagnostics.mapped, 0, sizeof(gpu::DiagnosticsData)); // counted afresh each frame
+    orderDraws(r, camera.position);
+    auto* lights = static_cast<gpu::LightData*>(target.lights.mapped);
+    for (size_t i = 0; i < scene.lights.size() && i < PL_MAX_LIGHTS; ++i) {
+        const Light& l = scene.lights[i];
+        int type = l.type == LightType::Spot          ? PL_LIGHT_SPOT
+                   : l.type == LightType::Directional ? PL_LIGHT_DIRECTIONAL
+                                                      : PL_LIGHT_POINT;
+        lights[i].position = v4(l.position - r.origin, type);
+        lights[i].direction = v4(l.direction, l.range);
+        lights[i].intensity = v4(l.intensity, std::cos(l.outerCone));
+        // Per light, in double, once: the spot's falloff scale (a narrow cone's cosines differ in their last
+        // float digits) instead of a subtraction and a division per fragment.
+        double coneWidth = std::max(std::cos(l.innerCone) - std::cos(l.outerCone), 1e-4);
+        lights[i].attenuation = v4(l.attenuation, 1.0 / coneWidth);
+    }
+    // Light lists, again each frame: lights move in the viewer.
+    auto* lists = static_cast<uint32_t*>(target.lightLists.mapped);
+    for (size_t d = 0; d < r.bounds.size(); ++d) {
+        uint32_t* list = lists + d * r.lightListStride;
+        uint32_t count = 0;
+        for (uint32_t i = 0; i < scene.lights.size() && i < PL_MAX_LIGHTS; ++i)
+            if (!r.lightLists || lightCanReach(scene.lights[i], r.bounds[d])) list[1 + count++] = i;
+        list[0] = count;
+    }
+}
+
+void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const FrameSettings& settings,
+                 VkPipeline pipeline, uint32_t frameIndex) {
+    beginScenePass(cmd, t, settings.background, t.display ? 1 : 2);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.library->pipelineLayout, 0, 1,
+                            &r.perFrame.at(frameIndex).set, 0, nullptr);
+    const VkBuffer buffers[3] = {r.vertices.buffer, r.surface.buffer, r.colors.buffer};
+    const VkDeviceSize offsets[3] = {0, 0, 0};
+    const VkDeviceSize strides[3] = {sizeof(Vertex), r.perVertexSurface ? sizeof(SurfaceVertex) : 0,
+                                     r.perVertexColor ? sizeof(ColorVertex) : 0};
+    vkCmdBindVertexBuffers2(cmd, 0, 3, buffers, offsets, nullptr, strides);
+    if (!r.deindexed) vkCmdBindIndexBuffer(cmd, r.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+    if (r.drawOrder.size() != r.draws.size()) orderDraws(r, r.origin);
+    uint32_t boundMaterial = UINT32_MAX;
+    for (uint32_t index : r.drawOrder) {
+        const Renderer::DrawCall& d = r.draws[index];
+        if (d.blend) {
+            const auto& twins = r.library->blendTwin;
+            auto twin = twins.find(pipeline);
+            if (twin != twins.end() && twin->second != pipeline) {
+                pipeline = twin->second; // the blended draws come last: switched once
+                vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+            }
+        }
+        if (d.materialIndex != boundMaterial) {
+            vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.library->pipelineLayout, 1, 1,
+                                    &r.materialSets.at(d.materialIndex), 0, nullptr);
+            boundMaterial = d.materialIndex;
+        }
+        vkCmdSetCullMode(cmd, d.cull);
+        vkCmdPushConstants(cmd, r.library->pipelineLayout,
+                           VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof d.material,
+                           &d.material);
+        if (r.deindexed)
+            vkCmdDraw(cmd, d.indexCount, 1, d.firstIndex, 0); // firstIndex keeps gl_VertexIndex / 3 global
+        else
+            vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, 0);
+    }
+    endScenePass(cmd, t);
+    // The fragment stage's count of non-finite colors, for the host to read once the frame's fence signals.
+    memoryBarrier(cmd, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                  VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+}
+
+GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& settings) {
+    Context& ctx = *r.ctx;
+    const uint32_t W = settings.width, H = settings.height;
+    Effects effects = effectsOf(r, scene);
+    VkPipeline pipeline = pipelineFor(r, pipelineKey(settings, effects, settings.variant.interp));
+    updateUniforms(r, scene, effects, scene.camera, settings);
+    if (settings.display)
+        throw Error("renderFrame reads back float color and ids: it needs analysis targets");
+    RenderTargets t = createTargets(ctx, settings);
+    try {
+        submitOnce(ctx, [&](VkCommandBuffer cmd) {
+            recordScene(r, cmd, t, settings, pipeline);
+            recordReadback(cmd, t, true);
+        });
+    } catch (...) {
+        destroyTargets(ctx, t);
+        throw;
+    }
+    GpuFrame frame;
+    frame.color = Image(W, H);
+    frame.ids.resize(size_t(W) * H);
+    const float* rgba = static_cast<const float*>(t.readback.mapped);
+    for (size_t i = 0; i < size_t(W) * H; ++i)
+        for (int k = 0; k < 3; ++k)
+            frame.color.rgb[i * 3 + size_t(k)] = rgba[i * 4 + size_t(k)];
+    std::memcpy(frame.ids.data(), static_cast<const char*>(t.readback.mapped) + size_t(W) * H * 16,
+                size_t(W) * H * 4);
+    destroyTargets(ctx, t);
+    return frame;
+}
+
+uint32_t nonFiniteFragments(const Renderer& r, uint32_t frameIndex) {
+    return uint32_t(
+        static_cast<const gpu::DiagnosticsData*>(r.perFrame.at(frameIndex).diagnostics.mapped)->counts.x);
+}
+
+} // namespace pl

@@ -1,0 +1,198 @@
+#include "scene/gltf_source.h"
+#include "core/error.h"
+#include "core/untrusted_file.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <set>
+
+namespace pl {
+namespace {
+
+[[noreturn]] void fail(const GltfInput& in, const std::string& element, const std::string& problem) {
+    throw Error(in.name + ": " + element + ": " + problem);
+}
+
+uint32_t le32(const unsigned char* p) {
+    return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+
+// The JSON chunk of a GLB container, after checking that the header's sizes fit the bytes present.
+std::pair<const char*, size_t> glbJson(const GltfInput& in, const unsigned char* data, size_t size) {
+    if (size < 20)
+        fail(in, "GLB header", "the file is " + std::to_string(size) + " bytes, shorter than a header");
+    uint32_t version = le32(data + 4), length = le32(data + 8), jsonLength = le32(data + 12);
+    if (version != 2) fail(in, "GLB header", "version " + std::to_string(version) + " is not 2");
+    if (length > size)
+        fail(in, "GLB header",
+             "declares " + std::to_string(length) + " bytes, the file has " + std::to_string(size));
+    if (le32(data + 16) != 0x4E4F534A) fail(in, "GLB chunk 0", "is not the JSON chunk");
+    if (uint64_t(jsonLength) + 20 > length)
+        fail(in, "GLB chunk 0",
+             "declares " + std::to_string(jsonLength) + " bytes, past the end of the file");
+    return {reinterpret_cast<const char*>(data + 20), jsonLength};
+}
+
+// External files a scene names, resolved before tinygltf sees them; tinygltf's file callbacks then open these
+// and nothing else, so its own look-ups (including its fallback to the current folder) find nothing more.
+struct AllowedFiles {
+    std::set<std::string> paths;
+    std::map<size_t, std::string> images; // image index -> its resolved file, for images in files
+};
+
+bool isDataUri(const std::string& uri) {
+    return uri.rfind("data:", 0) == 0;
+}
+
+void resolveExternalFiles(const GltfInput& in, const char* text, size_t size, AllowedFiles& allowed) {
+    using nlohmann::json;
+    // Keep only the top level's "buffers" and "images": the URIs are all this pass needs.
+    json::parser_callback_t keep = [](int depth, json::parse_event_t event, json& parsed) {
+        if (depth == 1 && event == json::parse_event_t::key) return parsed == "buffers" || parsed == "images";
+        return true;
+    };
+    json doc;
+    try {
+        doc = json::parse(text, text + size, keep);
+    } catch (const json::parse_error& e) {
+        fail(in, "JSON", "is not valid JSON (syntax error at byte " + std::to_string(e.byte) + ")");
+    } catch (
+        const json::exception&) { // out_of_range: a number past a double's range (the fuzzer's first find)
+        fail(in, "JSON", "holds a number outside the range of a double");
+    }
+    if (!doc.is_object()) fail(in, "JSON", "the top level is not an object");
+    for (const char* kind : {"buffers", "images"}) {
+        auto list = doc.find(kind);
+        if (list == doc.end() || !list->is_array()) continue;
+        for (size_t i = 0; i < list->size(); ++i) {
+            const json& item = (*list)[i];
+            if (!item.is_object()) continue;
+            auto uri = item.find("uri");
+            if (uri == item.end() || !uri->is_string()) continue;
+            const std::string& written = uri->get_ref<const std::string&>();
+            if (isDataUri(written)) continue;
+            std::string element = std::string(kind) + "[" + std::to_string(i) + "].uri";
+            std::string decoded, problem;
+            if (!percentDecode(written, decoded))
+                fail(in, element, "'" + written + "' has a malformed percent escape");
+            std::string path = resolveInside(in.root, in.sceneDir, decoded, problem);
+            if (!problem.empty()) fail(in, element, "'" + written + "' " + problem);
+            allowed.paths.insert(path);
+            if (std::string(kind) == "images") allowed.images[i] = path;
+        }
+    }
+}
+
+std::string canonicalOrEmpty(const std::string& path) {
+    std::error_code ec;
+    std::filesystem::path p = std::filesystem::canonical(path, ec);
+    return ec ? std::string() : p.string();
+}
+
+bool fileExists(const std::string& path, void* user) {
+    return static_cast<AllowedFiles*>(user)->paths.count(canonicalOrEmpty(path)) > 0;
+}
+
+std::string expandFilePath(const std::string& path, void*) {
+    return path; // never the shell's word expansion that tinygltf would otherwise run
+}
+
+bool readWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+    std::string real = canonicalOrEmpty(path);
+    if (!static_cast<AllowedFiles*>(user)->paths.count(real)) {
+        if (err) *err += "not an allowed file";
+        return false;
+    }
+    try {
+        *out = readUntrustedFile(real);
+        return true;
+    } catch (const Error& e) {
+        if (err) *err += e.what();
+        return false;
+    }
+}
+
+bool writeWholeFile(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+    if (err) *err += "phonglab never writes glTF";
+    return false;
+}
+
+// Embedded images (data URIs, buffer views) are kept encoded, as their bytes: phonglab decodes them itself,
+// with its own checks (engine/scene/texture.cpp). tinygltf's own decoder is compiled out.
+bool keepImageEncoded(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                      const unsigned char* bytes, int size, void*) {
+    if (size < 0) return false;
+    image->image.assign(bytes, bytes + size);
+    image->width = image->height = -1; // encoded
+    return true;
+}
+
+[[noreturn]] void parseFailure(const GltfInput& in, const std::string& err) {
+    std::string first = err.substr(0, err.find('\n'));
+    while (!first.empty() && (first.back() == '\r' || first.back() == ' '))
+        first.pop_back();
+    throw Error(in.name + ": " + (first.empty() ? "cannot be read as glTF" : first));
+}
+
+} // namespace
+
+int jsonDepth(const char* text, size_t size, int limit) {
+    int depth = 0, deepest = 0;
+    bool inString = false;
+    for (size_t i = 0; i < size; ++i) {
+        char c = text[i];
+        if (inString) {
+            if (c == '\\')
+                ++i; // the escaped character cannot end the string
+            else if (c == '"')
+                inString = false;
+        } else if (c == '"') {
+            inString = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > deepest && (deepest = depth) > limit) return deepest;
+        } else if (c == ']' || c == '}') {
+            --depth;
+        }
+    }
+    return deepest;
+}
+
+tinygltf::Model parseGltf(const GltfInput& in, const unsigned char* data, size_t size) {
+    if (size > kMaxInputFileBytes) fail(in, "file", "is over the limit of 1 GiB");
+    const bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
+    auto [json, jsonSize] = binary
+                                ? glbJson(in, data, size)
+                                : std::pair<const char*, size_t>{reinterpret_cast<const char*>(data), size};
+    if (jsonDepth(json, jsonSize, kMaxJsonDepth) > kMaxJsonDepth)
+        fail(in, "JSON", "nests arrays and objects deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+
+    AllowedFiles allowed;
+    resolveExternalFiles(in, json, jsonSize, allowed);
+
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(keepImageEncoded, nullptr);
+    tinygltf::FsCallbacks fs{fileExists, expandFilePath, readWholeFile, writeWholeFile, &allowed};
+    loader.SetFsCallbacks(fs);
+    tinygltf::Model model;
+    std::string err, warn;
+    bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, unsigned(size), in.sceneDir)
+                     : loader.LoadASCIIFromString(&model, &err, &warn, json, unsigned(jsonSize), in.sceneDir);
+    if (!ok) parseFailure(in, err);
+    // Images in files, which tinygltf does not open (TINYGLTF_NO_EXTERNAL_IMAGE): their bytes, from the file
+    // the first pass resolved inside the allowed folder.
+    for (auto& [index, path] : allowed.images)
+        if (index < model.images.size() && model.images[index].image.empty()) {
+            try {
+                model.images[index].image = readUntrustedFile(path);
+            } catch (const Error& e) {
+                fail(in, "images[" + std::to_string(index) + "].uri", e.what());
+            }
+            model.images[index].width = model.images[index].height = -1;
+        }
+    return model;
+}
+
+} // namespace pl

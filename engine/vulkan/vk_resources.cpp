@@ -1,0 +1,148 @@
+#include "vulkan/vk_resources.h"
+#include "core/error.h"
+
+namespace pl {
+namespace {
+
+uint32_t memoryType(const Context& ctx, uint32_t typeBits, VkMemoryPropertyFlags wanted) {
+    for (uint32_t i = 0; i < ctx.memory.memoryTypeCount; ++i)
+        if ((typeBits & (1u << i)) && (ctx.memory.memoryTypes[i].propertyFlags & wanted) == wanted) return i;
+    throw Error("no suitable Vulkan memory type");
+}
+
+VkDeviceMemory allocate(Context& ctx, VkMemoryRequirements req, VkMemoryPropertyFlags wanted) {
+    VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    info.allocationSize = req.size;
+    info.memoryTypeIndex = memoryType(ctx, req.memoryTypeBits, wanted);
+    VkDeviceMemory memory;
+    PL_VK(vkAllocateMemory(ctx.device, &info, nullptr, &memory));
+    return memory;
+}
+
+} // namespace
+
+Buffer createHostBuffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage) {
+    Buffer b;
+    b.size = size;
+    try {
+        VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+        info.size = size;
+        info.usage = usage;
+        info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+        PL_VK(vkCreateBuffer(ctx.device, &info, nullptr, &b.buffer));
+        VkMemoryRequirements req;
+        vkGetBufferMemoryRequirements(ctx.device, b.buffer, &req);
+        b.memory =
+            allocate(ctx, req, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+        PL_VK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));
+        PL_VK(vkMapMemory(ctx.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
+    } catch (...) {
+        destroyBuffer(ctx, b); // nothing half-made outlives a failed call
+        throw;
+    }
+    return b;
+}
+
+void destroyBuffer(Context& ctx, Buffer& b) {
+    if (b.buffer) vkDestroyBuffer(ctx.device, b.buffer, nullptr);
+    if (b.memory) vkFreeMemory(ctx.device, b.memory, nullptr);
+    b = {};
+}
+
+namespace {
+
+VkImageCreateInfo textureInfo(uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
+                              VkSampleCountFlagBits samples, uint32_t mipLevels = 1) {
+    VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    info.imageType = VK_IMAGE_TYPE_2D;
+    info.format = format;
+    info.extent = {width, height, 1};
+    info.mipLevels = mipLevels;
+    info.arrayLayers = 1;
+    info.samples = samples;
+    info.tiling = VK_IMAGE_TILING_OPTIMAL;
+    info.usage = usage;
+    info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    return info;
+}
+
+} // namespace
+
+VkDeviceSize textureBytes(Context& ctx, uint32_t width, uint32_t height, VkFormat format,
+                          VkImageUsageFlags usage, VkSampleCountFlagBits samples) {
+    VkImageCreateInfo info = textureInfo(width, height, format, usage, samples);
+    VkDeviceImageMemoryRequirements query{VK_STRUCTURE_TYPE_DEVICE_IMAGE_MEMORY_REQUIREMENTS};
+    query.pCreateInfo = &info;
+    VkMemoryRequirements2 req{VK_STRUCTURE_TYPE_MEMORY_REQUIREMENTS_2};
+    vkGetDeviceImageMemoryRequirements(ctx.device, &query, &req);
+    return req.memoryRequirements.size;
+}
+
+Texture createTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
+                      VkImageAspectFlags aspect, VkSampleCountFlagBits samples, uint32_t mipLevels) {
+    Texture t;
+    t.format = format;
+    t.width = width;
+    t.height = height;
+    t.mipLevels = mipLevels;
+    try {
+        VkImageCreateInfo info = textureInfo(width, height, format, usage, samples, mipLevels);
+        PL_VK(vkCreateImage(ctx.device, &info, nullptr, &t.image));
+        VkMemoryRequirements req;
+        vkGetImageMemoryRequirements(ctx.device, t.image, &req);
+        t.memory = allocate(ctx, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+        PL_VK(vkBindImageMemory(ctx.device, t.image, t.memory, 0));
+        VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+        view.image = t.image;
+        view.viewType = VK_IMAGE_VIEW_TYPE_2D;
+        view.format = format;
+        view.subresourceRange = {aspect, 0, mipLevels, 0, 1};
+        PL_VK(vkCreateImageView(ctx.device, &view, nullptr, &t.view));
+    } catch (...) {
+        destroyTexture(ctx, t);
+        throw;
+    }
+    return t;
+}
+
+void destroyTexture(Context& ctx, Texture& t) {
+    if (t.view) vkDestroyImageView(ctx.device, t.view, nullptr);
+    if (t.image) vkDestroyImage(ctx.device, t.image, nullptr);
+    if (t.memory) vkFreeMemory(ctx.device, t.memory, nullptr);
+    t = {};
+}
+
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,
+                  VkImageLayout to, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
+                  VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess, uint32_t mipLevels) {
+    VkImageMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+    barrier.srcStageMask = srcStage;
+    barrier.srcAccessMask = srcAccess;
+    barrier.dstStageMask = dstStage;
+    barrier.dstAccessMask = dstAccess;
+    barrier.oldLayout = from;
+    barrier.newLayout = to;
+    barrier.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    barrier.image = image;
+    barrier.subresourceRange = {aspect, 0, mipLevels, 0, 1};
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.imageMemoryBarrierCount = 1;
+    dep.pImageMemoryBarriers = &barrier;
+    vkCmdPipelineBarrier2(cmd, &dep);
+}
+
+void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
+                   VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess) {
+    VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    barrier.srcStageMask = srcStage;
+    barrier.srcAccessMask = srcAccess;
+    barrier.dstStageMask = dstStage;
+    barrier.dstAccessMask = dstAccess;
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.memoryBarrierCount = 1;
+    dep.pMemoryBarriers = &barrier;
+    vkCmdPipelineBarrier2(cmd, &dep);
+}
+
+} // namespace pl

@@ -1,0 +1,45 @@
+#pragma once
+// Buffers, images and the barriers between their uses: plain structs and free functions.
+#include "vulkan/vk_context.h"
+
+namespace pl {
+
+struct Buffer {
+    VkBuffer buffer = VK_NULL_HANDLE;
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    VkDeviceSize size = 0;
+    void* mapped = nullptr; // host-visible buffers stay mapped for their whole life
+};
+
+struct Texture {
+    VkImage image = VK_NULL_HANDLE;
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    VkImageView view = VK_NULL_HANDLE;
+    VkFormat format = VK_FORMAT_UNDEFINED;
+    uint32_t width = 0, height = 0;
+    uint32_t mipLevels = 1;
+};
+
+// Host-visible and coherent: simple and fast enough on lavapipe and integrated GPUs, where all memory is
+// shared. Creation either succeeds whole or releases what it made before it throws.
+Buffer createHostBuffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage);
+void destroyBuffer(Context& ctx, Buffer& buffer);
+
+Texture createTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
+                      VkImageAspectFlags aspect, VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT,
+                      uint32_t mipLevels = 1);
+void destroyTexture(Context& ctx, Texture& texture);
+// The device memory such a texture would take, asked before creating it.
+VkDeviceSize textureBytes(Context& ctx, uint32_t width, uint32_t height, VkFormat format,
+                          VkImageUsageFlags usage, VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT);
+
+// One image layout transition with synchronization2 stage and access masks.
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,
+                  VkImageLayout to, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
+                  VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess, uint32_t mipLevels = 1);
+
+// A global memory dependency, e.g. transfer writes -> host reads before mapping a readback buffer.
+void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
+                   VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess);
+
+} // namespace pl

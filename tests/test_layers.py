@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+"""The layering of docs/architecture.md, checked from the sources: every include in engine/ points to its own
+folder or one below it (core < shaderc < vulkan < scene < render, reference < lab), engine/ never includes
+tools/, and no two modules (a .h and its .cpp) need each other, directly or around a longer cycle.
+
+usage: test_layers.py SOURCE_DIR
+"""
+import re
+import sys
+from pathlib import Path
+
+ROOT = Path(sys.argv[1]).resolve()
+ENGINE = ROOT / "engine"
+# A folder may include its own files and those of any folder of a lower level; two folders of one level
+# do not include each other.
+LEVEL = {"core": 0, "shaderc": 1, "vulkan": 2, "scene": 3, "render": 4, "reference": 4, "lab": 5}
+INCLUDE = re.compile(r'^\s*#include "([^"]+)"', re.M)
+
+
+def includes(path):
+    return INCLUDE.findall(path.read_text())
+
+
+def main():
+    problems = []
+    folders = {p.name for p in ENGINE.iterdir() if p.is_dir()}
+    for name in sorted(folders - set(LEVEL)):
+        problems.append(f"engine/{name}/ has no level in test_layers.py (docs/architecture.md names each)")
+    loose = sorted(p.name for p in ENGINE.iterdir() if p.is_file())
+    if loose:
+        problems.append(f"files directly in engine/, not in a layer's folder: {', '.join(loose)}")
+
+    graph = {}  # module "folder/stem" -> modules it includes
+    for path in sorted(ENGINE.rglob("*")):
+        if path.suffix not in (".h", ".cpp"):
+            continue
+        folder = path.parent.name
+        module = f"{folder}/{path.stem}"
+        graph.setdefault(module, set())
+        for target in includes(path):
+            if target.startswith("../../shaders/"):
+                continue  # the C++/GLSL shared structs: the layer below engine/
+            parts = target.split("/")
+            if len(parts) != 2 or parts[0] not in LEVEL:
+                problems.append(f"{path.relative_to(ROOT)}: #include \"{target}\" is not an engine folder's")
+                continue
+            other = parts[0]
+            if other != folder and LEVEL.get(other, 99) >= LEVEL.get(folder, -1):
+                problems.append(f"{path.relative_to(ROOT)}: includes {target}, which is not below {folder}/")
+            target_module = f"{other}/{Path(parts[1]).stem}"
+            if target_module != module:
+                graph[module].add(target_module)
+
+    # Cycles between modules: a depth-first search that reports each back edge's cycle once.
+    state, stack, cycles = {}, [], set()
+
+    def visit(m):
+        state[m] = "open"
+        stack.append(m)
+        for n in sorted(graph.get(m, ())):
+            if state.get(n) == "open":
+                cycle = stack[stack.index(n):]
+                cycles.add(" -> ".join(cycle + [n]))
+            elif n not in state:
+                visit(n)
+        stack.pop()
+        state[m] = "done"
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m)
+    problems += [f"modules need each other: {c}" for c in sorted(cycles)]
+
+    for p in problems:
+        print("FAIL " + p)
+    print(f"{len(graph)} modules in {len(folders)} folders: {len(problems)} problem(s)")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
