@@ -103,7 +103,10 @@ add_library(phonglab_engine STATIC
   engine/render/renderer.cpp
   engine/render/targets.cpp
   # reference/: the CPU oracle
+  engine/reference/bvh.cpp
+  engine/reference/formula.cpp
   engine/reference/reference.cpp
+  engine/reference/tracer.cpp
   # lab/: lab-shader compiling, running and grading
   engine/lab/lab_grade.cpp
   engine/lab/lab_program.cpp
@@ -116,7 +119,7 @@ target_link_libraries(phonglab_engine PUBLIC phonglab_shaderc Vulkan::Vulkan glm
 if(PHONGLAB_SANITIZE)
   # The double-precision references and texture sampling, optimized in the sanitizer build (still
   # instrumented), and the images' encoders: at -O0 they took the grader's test from 35 s to over 6 minutes.
-  set_source_files_properties(engine/reference/reference.cpp engine/lab/lab_reference.cpp engine/lab/lab_grade.cpp engine/scene/texture.cpp
+  set_source_files_properties(engine/reference/bvh.cpp engine/reference/formula.cpp engine/reference/tracer.cpp engine/lab/lab_reference.cpp engine/lab/lab_grade.cpp engine/scene/texture.cpp
                               engine/core/image.cpp
                               PROPERTIES COMPILE_OPTIONS -O1)
 endif()

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Behaviour unchanged, proven: every committed scene and every model in ../shared/real-models/ and
 ../shared/gltf-samples/ rendered by two builds of phonglab (GPU frame as PNG and PFM, and the CPU reference
-as PFM at a smaller size), then compared byte for byte. Prints one line per difference and a summary;
+as PFM at a smaller size, in four variants), then compared byte for byte. Prints one line per difference and a summary;
 exits 1 if any output differs or one build fails where the other does not.
 
     tools/compare_builds.py BEFORE_EXE AFTER_EXE [--size 320x240] [--reference-size 96x72] [--keep DIR]
@@ -19,6 +19,11 @@ ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared"
 
 
+# The reference in each interpolation and lighting path: the tracer's every branch.
+VARIANTS = {"smooth": [], "flat": ["--interp", "flat"], "noperspective": ["--interp", "noperspective"],
+            "vertex-phong": ["--lighting", "vertex", "--specular", "phong"]}
+
+
 def inputs():
     files = sorted(p for p in (ROOT / "scenes").rglob("*") if p.suffix in (".gltf", ".glb", ".obj"))
     for folder in ("real-models", "gltf-samples"):
@@ -34,9 +39,10 @@ def outputs(exe, scene, folder, size, reference_size):
     runs = {
         "render": [exe, "render", str(scene), "--size", size, "--out", str(folder / "gpu.png"),
                    "--float", str(folder / "gpu.pfm")],
-        "reference": [exe, "reference", str(scene), "--size", reference_size,
-                      "--float", str(folder / "reference.pfm")],
     }
+    for variant, options in VARIANTS.items():
+        runs["reference-" + variant] = [exe, "reference", str(scene), "--size", reference_size,
+                                        "--float", str(folder / f"reference-{variant}.pfm")] + options
     status = {}
     for name, command in runs.items():
         result = subprocess.run(command, capture_output=True, text=True, timeout=600)
@@ -66,12 +72,12 @@ def main():
                 print(f"DIFFERS {scene.relative_to(ROOT.parent)}: exit statuses {status['before']} -> "
                       f"{status['after']}")
                 continue
-            for file in ("gpu.png", "gpu.pfm", "reference.pfm"):
+            for file in ["gpu.png", "gpu.pfm"] + [f"reference-{v}.pfm" for v in VARIANTS]:
                 a, b = out / "before" / name / file, out / "after" / name / file
                 if a.exists() != b.exists() or (a.exists() and a.read_bytes() != b.read_bytes()):
                     differences += 1
                     print(f"DIFFERS {scene.relative_to(ROOT.parent)}: {file}")
-    print(f"{len(scenes)} scenes and models, 3 outputs each: {differences} difference(s)")
+    print(f"{len(scenes)} scenes and models, {2 + len(VARIANTS)} outputs each: {differences} difference(s)")
     return 1 if differences else 0
 
 
