@@ -66,6 +66,14 @@ add_test(NAME obj_textures COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_
 add_test(NAME installed COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_install.py ${CMAKE_BINARY_DIR})
 set_tests_properties(installed PROPERTIES TIMEOUT 300)
 
+# phonglab explain: the terms add up to the reference's pixel, gpu is render --float's, cone and lum shown right.
+if(PHONGLAB_SANITIZE)
+  set(PHONGLAB_EXPLAIN_MODE --quick)
+endif()
+add_test(NAME explain_pixel COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_explain.py
+                                    $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR} ${PHONGLAB_EXPLAIN_MODE})
+set_tests_properties(explain_pixel PROPERTIES TIMEOUT 300 ENVIRONMENT "PHONGLAB_VALIDATION=1")
+
 # engine/'s folders are its layers: includes point down, no two modules need each other (docs/architecture.md).
 add_test(NAME engine_layers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_layers.py ${CMAKE_SOURCE_DIR})
 

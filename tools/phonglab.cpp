@@ -2,6 +2,7 @@
 #include "bench.h"
 #include "render/compare.h"
 #include "data_paths.h"
+#include "explain.h"
 #include "render/effects.h"
 #include "core/error.h"
 #include "core/exposure.h"
@@ -37,6 +38,7 @@ commands:
   view [SCENE]                                the desktop viewer (default scenes/lab08.gltf)
   compare SCENE --out F.png                   flat, smooth and noperspective side by side, with differences
   reference SCENE --float F.pfm [--out F.png] the CPU reference renderer, double precision
+  explain SCENE --pixel X,Y [--json]          one pixel's color taken apart in the lab's terms
   bench [SCENE...] --out DIR [--quick]       what accuracy costs in time: report.json, report.md, pareto.svg
   diff A B [--max-diff N] [--max-pixels N]    fuzzy image comparison (PNG or PFM)
   info                                        Vulkan devices, the one chosen, the features used
@@ -414,6 +416,71 @@ int cmdReference(int argc, char** argv) {
     return 0;
 }
 
+// "X,Y": whole non-negative numbers, X from the left, Y from the top, as in the PNG.
+bool parsePixel(const std::string& text, uint32_t& x, uint32_t& y) {
+    unsigned long long px = 0, py = 0;
+    int used = 0;
+    if (std::sscanf(text.c_str(), "%llu,%llu%n", &px, &py, &used) != 2 || size_t(used) != text.size() ||
+        text[0] == '-' || text.find(",-") != std::string::npos || px > UINT32_MAX || py > UINT32_MAX)
+        return false;
+    x = uint32_t(px);
+    y = uint32_t(py);
+    return true;
+}
+
+int cmdExplain(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::printf(
+            "usage: phonglab explain SCENE --pixel X,Y [--json] [options]\n\n"
+            "Takes the color of one pixel apart in the lab's terms (docs/lighting.md, \"Explaining a\n"
+            "pixel\"): the surface the ray through its center hits, the emissive and ambient terms, and per\n"
+            "light N.L, lum, N.H (or R.V), the attenuation, the spot's cone test and falloff, its diffuse "
+            "and\n"
+            "specular; then the reference's value, the GPU's (the float frame render --float writes) and\n"
+            "their difference. For flat, noperspective and per-vertex variants, also what smooth would have\n"
+            "interpolated there.\n\n"
+            "  --pixel X,Y                X from the left, Y from the top, as in the PNG\n"
+            "  --json                     one JSON object instead of the text\n%s%s",
+            kFrameOptions, kDeviceOptions);
+        return 0;
+    }
+    std::vector<std::string> valued = kFrameValued;
+    valued.push_back("--pixel");
+    std::vector<std::string> flags = kFrameFlags;
+    flags.push_back("--json");
+    Args a = parse(argc, argv, valued, flags);
+    if (a.has("--out") || a.has("--float")) throw Usage("writes no files: --out and --float are render's");
+    if (!a.has("--pixel")) throw Usage("needs --pixel X,Y");
+    uint32_t x = 0, y = 0;
+    if (!parsePixel(a.get("--pixel"), x, y))
+        throw Usage("--pixel: '" + a.get("--pixel") + "' is not X,Y (two whole numbers, from the top left)");
+    pl::FrameSettings settings = frameSettings(a);
+    if (x >= settings.width || y >= settings.height)
+        throw Usage("--pixel " + a.get("--pixel") + " is outside the " + std::to_string(settings.width) +
+                    "x" + std::to_string(settings.height) + " frame");
+    pl::Scene scene = loadFor(a);
+    pl::PixelReport report;
+    report.scenePath = a.positional[0];
+    report.scene = &scene;
+    report.settings = settings;
+    report.reference = pl::explainReferencePixel(scene, settings, x, y);
+    pl::GpuFrame frame =
+        withRenderer(a, scene, [&](pl::Renderer& r) { return pl::renderFrame(r, scene, settings); });
+    pl::requireFinite(frame.color, report.scenePath);
+    const double scale =
+        pl::exposureScale({settings.autoExposure, settings.exposureEv}, frame.color, frame.ids);
+    pl::exposeImage(frame.color, frame.ids, scale);
+    const float* gpu = frame.color.at(x, y);
+    report.gpu = glm::dvec3(gpu[0], gpu[1], gpu[2]);
+    // The scale the frame's covered pixels get; the background keeps its color (exposeImage).
+    report.exposureScale = report.reference.id != pl::kBackgroundId ? scale : 1.0;
+    if (a.flag("--json"))
+        std::printf("%s\n", pl::explainJson(report).dump(2).c_str());
+    else
+        std::printf("%s", pl::explainText(report).c_str());
+    return 0;
+}
+
 int cmdDiff(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
         std::printf(
@@ -709,8 +776,9 @@ int main(int argc, char** argv) {
         return argc < 2 ? 2 : 0;
     }
     static const std::map<std::string, int (*)(int, char**)> commands = {
-        {"render", cmdRender},   {"reference", cmdReference}, {"diff", cmdDiff},   {"info", cmdInfo},
-        {"compare", cmdCompare}, {"view", cmdView},           {"bench", cmdBench}, {"grade", cmdGrade},
+        {"render", cmdRender},   {"reference", cmdReference}, {"diff", cmdDiff},
+        {"info", cmdInfo},       {"compare", cmdCompare},     {"view", cmdView},
+        {"explain", cmdExplain}, {"bench", cmdBench},         {"grade", cmdGrade},
     };
     std::string command = argv[1];
     auto it = commands.find(command);

@@ -1,0 +1,25 @@
+#pragma once
+// phonglab explain: one pixel's color taken apart in the lab's terms (docs/lighting.md, "Explaining a
+// pixel"), as text for a student or as one JSON object for tools and tests.
+#include "reference/reference.h"
+
+#include <glm/glm.hpp>
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace pl {
+
+struct PixelReport {
+    std::string scenePath;
+    const Scene* scene = nullptr;
+    FrameSettings settings;
+    PixelExplanation reference;
+    glm::dvec3 gpu{0.0};        // the GPU's float frame at the pixel, as render --float writes it
+    double exposureScale = 1.0; // applied to the reference's terms as to the GPU's frame
+};
+
+nlohmann::json explainJson(const PixelReport& report);
+std::string explainText(const PixelReport& report);
+
+} // namespace pl
