@@ -588,54 +588,59 @@ Camera loadCamera(const Checker& c, const tinygltf::Camera& gc, size_t index, co
     return cam;
 }
 
-void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Primitive& prim,
-                  const std::string& element, const glm::dmat4& world, uint32_t material, const UvMapping& uv,
-                  Scene& scene) {
+// One vertex attribute of a primitive, `components` numbers per vertex, which must be one per POSITION; empty
+// where the primitive has none.
+std::vector<double> readAttribute(const Checker& c, const tinygltf::Model& m, const tinygltf::Primitive& prim,
+                                  const std::string& name, int components, size_t vertexCount,
+                                  const std::string& element) {
+    auto it = prim.attributes.find(name);
+    if (it == prim.attributes.end()) return {};
+    const std::string where = element + ".attributes." + name;
+    std::vector<double> values = readAccessor(c, m, it->second, components, where);
+    if (values.size() / size_t(components) != vertexCount) c.fail(where, "count differs from POSITION");
+    return values;
+}
+
+void requireFinite(const Checker& c, const std::vector<double>& values, const std::string& where) {
+    for (double v : values)
+        if (!std::isfinite(v)) c.fail(where, "holds a value that is not finite");
+}
+
+// A primitive's attributes as the file gives them, checked; texture coordinates and tangents only where its
+// material has textures.
+struct PrimitiveAttributes {
+    std::vector<double> positions, normals, colors, texCoords, tangents;
+    size_t vertexCount = 0;
+};
+
+PrimitiveAttributes readAttributes(const Checker& c, const tinygltf::Model& m,
+                                   const tinygltf::Primitive& prim, const std::string& element,
+                                   const UvMapping& uv) {
+    PrimitiveAttributes a;
     auto pos = prim.attributes.find("POSITION");
     if (pos == prim.attributes.end()) c.fail(element + ".attributes", "has no POSITION");
-    std::vector<double> p = readAccessor(c, m, pos->second, 3, element + ".attributes.POSITION");
-    size_t vertexCount = p.size() / 3;
-    std::vector<double> n, col;
-    if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
-        n = readAccessor(c, m, it->second, 3, element + ".attributes.NORMAL");
-        if (n.size() / 3 != vertexCount)
-            c.fail(element + ".attributes.NORMAL", "count differs from POSITION");
-    }
-    if (auto it = prim.attributes.find("COLOR_0"); it != prim.attributes.end()) {
-        col = readAccessor(c, m, it->second, 3, element + ".attributes.COLOR_0");
-        if (col.size() / 3 != vertexCount)
-            c.fail(element + ".attributes.COLOR_0", "count differs from POSITION");
-        for (double v : col)
-            if (v < 0) c.fail(element + ".attributes.COLOR_0", "holds a negative value");
-    }
-    std::vector<double> tc;
+    a.positions = readAccessor(c, m, pos->second, 3, element + ".attributes.POSITION");
+    a.vertexCount = a.positions.size() / 3;
+    a.normals = readAttribute(c, m, prim, "NORMAL", 3, a.vertexCount, element);
+    a.colors = readAttribute(c, m, prim, "COLOR_0", 3, a.vertexCount, element);
+    for (double v : a.colors)
+        if (v < 0) c.fail(element + ".attributes.COLOR_0", "holds a negative value");
     if (uv.set >= 0) {
-        std::string name = "TEXCOORD_" + std::to_string(uv.set);
-        auto it = prim.attributes.find(name);
-        if (it == prim.attributes.end())
+        const std::string name = "TEXCOORD_" + std::to_string(uv.set);
+        if (!prim.attributes.count(name))
             c.fail(element + ".attributes", "has no " + name + " for its material's textures");
-        tc = readAccessor(c, m, it->second, 2, element + ".attributes." + name);
-        if (tc.size() / 2 != vertexCount)
-            c.fail(element + ".attributes." + name, "count differs from POSITION");
-        for (double& v : tc)
-            if (!std::isfinite(v))
-                c.fail(element + ".attributes." + name, "holds a value that is not finite");
-        if (scene.texCoords.size() < scene.positions.size()) scene.texCoords.resize(scene.positions.size());
+        a.texCoords = readAttribute(c, m, prim, name, 2, a.vertexCount, element);
+        requireFinite(c, a.texCoords, element + ".attributes." + name);
+        a.tangents = readAttribute(c, m, prim, "TANGENT", 4, a.vertexCount, element);
+        requireFinite(c, a.tangents, element + ".attributes.TANGENT");
     }
-    // Scene::texCoords holds one per vertex once any draw has textures (zeros for the draws without).
-    const bool keepTexCoords = uv.set >= 0 || !scene.texCoords.empty();
-    std::vector<double> tg;
-    if (auto it = prim.attributes.find("TANGENT"); it != prim.attributes.end() && uv.set >= 0) {
-        tg = readAccessor(c, m, it->second, 4, element + ".attributes.TANGENT");
-        if (tg.size() / 4 != vertexCount)
-            c.fail(element + ".attributes.TANGENT", "count differs from POSITION");
-        for (double v : tg)
-            if (!std::isfinite(v))
-                c.fail(element + ".attributes.TANGENT", "holds a value that is not finite");
-        if (scene.tangents.size() < scene.positions.size()) scene.tangents.resize(scene.positions.size());
-    }
-    const bool keepTangents = !tg.empty() || !scene.tangents.empty();
-    // The budget is checked from the accessors' counts, before any triangle is made.
+    return a;
+}
+
+// The primitive's corners as indices into its vertices (0, 1, 2, ... without an index accessor), after the
+// scene's triangle budget is checked from the accessor's count.
+std::vector<uint32_t> readIndices(const Checker& c, const tinygltf::Model& m, const tinygltf::Primitive& prim,
+                                  const std::string& element, size_t vertexCount, const Scene& scene) {
     const size_t corners = prim.indices >= 0 && size_t(prim.indices) < m.accessors.size()
                                ? m.accessors[size_t(prim.indices)].count
                                : vertexCount;
@@ -643,29 +648,46 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
         c.fail(element, "brings the scene past " + std::to_string(kMaxSceneTriangles) +
                             " triangles, phonglab's limit");
     std::vector<uint32_t> indices;
-    if (prim.indices >= 0) {
-        if (size_t(prim.indices) < m.accessors.size()) {
-            int type = m.accessors[size_t(prim.indices)].componentType;
-            if (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-                type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-                type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-                c.fail(element + ".indices", "must be unsigned 8, 16 or 32-bit integers");
-        }
-        const std::vector<double> idx = readAccessor(c, m, prim.indices, 1, element + ".indices");
-        indices.reserve(idx.size());
-        for (double v : idx) {
-            if (!(v >= 0 && v < double(vertexCount))) {
-                char text[64];
-                std::snprintf(text, sizeof text, "index %.0f is out of range", v);
-                c.fail(element + ".indices", text);
-            }
-            indices.push_back(uint32_t(v));
-        }
-    } else {
+    if (prim.indices < 0) {
         indices.resize(vertexCount);
         for (uint32_t i = 0; i < vertexCount; ++i)
             indices[i] = i;
+        return indices;
     }
+    if (size_t(prim.indices) < m.accessors.size()) {
+        int type = m.accessors[size_t(prim.indices)].componentType;
+        if (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+            type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+            c.fail(element + ".indices", "must be unsigned 8, 16 or 32-bit integers");
+    }
+    const std::vector<double> idx = readAccessor(c, m, prim.indices, 1, element + ".indices");
+    indices.reserve(idx.size());
+    for (double v : idx) {
+        if (!(v >= 0 && v < double(vertexCount))) {
+            char text[64];
+            std::snprintf(text, sizeof text, "index %.0f is out of range", v);
+            c.fail(element + ".indices", text);
+        }
+        indices.push_back(uint32_t(v));
+    }
+    return indices;
+}
+
+void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Primitive& prim,
+                  const std::string& element, const glm::dmat4& world, uint32_t material, const UvMapping& uv,
+                  Scene& scene) {
+    const PrimitiveAttributes a = readAttributes(c, m, prim, element, uv);
+    const size_t vertexCount = a.vertexCount;
+    const std::vector<double>&p = a.positions, &n = a.normals, &col = a.colors, &tc = a.texCoords,
+          &tg = a.tangents;
+    if (uv.set >= 0 && scene.texCoords.size() < scene.positions.size())
+        scene.texCoords.resize(scene.positions.size());
+    if (!tg.empty() && scene.tangents.size() < scene.positions.size())
+        scene.tangents.resize(scene.positions.size());
+    // Scene::texCoords holds one per vertex once any draw has textures (zeros for the draws without).
+    const bool keepTexCoords = uv.set >= 0 || !scene.texCoords.empty();
+    const bool keepTangents = !tg.empty() || !scene.tangents.empty();
+    const std::vector<uint32_t> indices = readIndices(c, m, prim, element, vertexCount, scene);
     const size_t triangles = indices.size() / 3;
     // With normals the file's vertices are shared among its triangles; without, each corner is its own vertex
     // whose normal is its triangle's face normal.
@@ -761,6 +783,93 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
 
 namespace {
 
+// glTF requires a tree: every node has at most one parent and a scene's roots have none. Checked before the
+// walk, so that it visits each node once: no file can make it exponential or recursive.
+void checkTree(const Checker& c, const tinygltf::Model& model, const tinygltf::Scene& gs, size_t sceneIndex) {
+    std::vector<int> parent(model.nodes.size(), -1);
+    for (size_t ni = 0; ni < model.nodes.size(); ++ni)
+        for (int child : model.nodes[ni].children) {
+            if (child < 0 || size_t(child) >= model.nodes.size())
+                c.fail(indexed("nodes", ni) + ".children",
+                       "node " + std::to_string(child) + " does not exist");
+            if (parent[size_t(child)] == int(ni))
+                c.fail(indexed("nodes", size_t(child)),
+                       "is listed twice among the children of " + indexed("nodes", ni));
+            if (parent[size_t(child)] >= 0)
+                c.fail(indexed("nodes", size_t(child)), "is the child of more than one parent (" +
+                                                            indexed("nodes", size_t(parent[size_t(child)])) +
+                                                            " and " + indexed("nodes", ni) +
+                                                            "); glTF requires a tree");
+            parent[size_t(child)] = int(ni);
+        }
+    std::vector<bool> isRoot(model.nodes.size(), false);
+    for (int root : gs.nodes) {
+        if (root < 0 || size_t(root) >= model.nodes.size())
+            c.fail(indexed("scenes", sceneIndex) + ".nodes",
+                   "node " + std::to_string(root) + " does not exist");
+        if (isRoot[size_t(root)])
+            c.fail(indexed("nodes", size_t(root)), "is listed twice as a root of the scene");
+        isRoot[size_t(root)] = true;
+        if (parent[size_t(root)] >= 0) {
+            // Walking up from a node with one parent each either ends at a parentless node or loops.
+            size_t up = size_t(root);
+            for (size_t steps = 0; steps <= model.nodes.size() && parent[up] >= 0; ++steps) {
+                up = size_t(parent[up]);
+                if (up == size_t(root)) c.fail(indexed("nodes", up), "is its own ancestor (a cycle)");
+            }
+            c.fail(indexed("nodes", size_t(root)), "is a root of the scene but the child of " +
+                                                       indexed("nodes", size_t(parent[size_t(root)])));
+        }
+    }
+}
+
+// extras.phong.analytic.sphere of a mesh node: the true sphere its first draw approximates (--analytic).
+void addAnalyticSphere(const Checker& c, const tinygltf::Node& node, size_t ni, const glm::dmat4& world,
+                       uint32_t firstDraw, Scene& scene) {
+    const tinygltf::Value* phong = phongExtras(node.extras);
+    const tinygltf::Value* analytic = phong ? member(*phong, "analytic") : nullptr;
+    const tinygltf::Value* sphere = analytic ? member(*analytic, "sphere") : nullptr;
+    if (!sphere) return;
+    std::string e = indexed("nodes", ni) + ".extras.phong.analytic.sphere";
+    const auto* center = member(*sphere, "center");
+    const auto* radius = member(*sphere, "radius");
+    if (!center || !radius) c.fail(e, "needs center and radius");
+    AnalyticSphere s;
+    s.center = glm::dvec3(world * glm::dvec4(vec3Value(c, *center, e + ".center"), 1.0));
+    double scale = std::cbrt(std::abs(glm::determinant(glm::dmat3(world))));
+    s.radius = number(c, *radius, e + ".radius") * scale;
+    if (s.radius <= 0) c.fail(e + ".radius", "must be positive");
+    if (scene.draws.size() > firstDraw) {
+        s.draw = firstDraw;
+        scene.spheres.push_back(s);
+    }
+}
+
+// Every node of the scene with its world matrix, depth first in the file's order, with an explicit stack: a
+// legal hierarchy may be as deep as it has nodes (checkTree made sure it is one).
+void walkNodes(const Checker& c, const tinygltf::Model& model, const tinygltf::Scene& gs,
+               const std::function<void(size_t node, const glm::dmat4& world)>& visit) {
+    struct Pending {
+        size_t node;
+        glm::dmat4 parentWorld;
+    };
+    std::vector<Pending> stack;
+    for (auto root = gs.nodes.rbegin(); root != gs.nodes.rend(); ++root)
+        stack.push_back({size_t(*root), glm::dmat4(1.0)});
+    while (!stack.empty()) {
+        Pending p = stack.back();
+        stack.pop_back();
+        glm::dmat4 world = p.parentWorld * localMatrix(c, model.nodes[p.node], p.node);
+        for (int k = 0; k < 16; ++k)
+            if (!std::isfinite(world[k / 4][k % 4]))
+                c.fail(indexed("nodes", p.node), "world transform is not finite");
+        visit(p.node, world);
+        const std::vector<int>& children = model.nodes[p.node].children;
+        for (auto child = children.rbegin(); child != children.rend(); ++child)
+            stack.push_back({size_t(*child), world});
+    }
+}
+
 // The profile, applied to a parsed model. `path` names the file in errors.
 Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadOptions& options) {
     Checker c{path};
@@ -808,43 +917,7 @@ Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadO
         if (const auto* v = member(*phong, "ambient"))
             scene.ambient = nonNegativeVec3(c, *v, indexed("scenes", sceneIndex) + ".extras.phong.ambient");
 
-    // glTF requires a tree: every node has at most one parent and a scene's roots have none. Checked first,
-    // so that the walk below visits each node once: no file can make it exponential or recursive.
-    std::vector<int> parent(model.nodes.size(), -1);
-    for (size_t ni = 0; ni < model.nodes.size(); ++ni)
-        for (int child : model.nodes[ni].children) {
-            if (child < 0 || size_t(child) >= model.nodes.size())
-                c.fail(indexed("nodes", ni) + ".children",
-                       "node " + std::to_string(child) + " does not exist");
-            if (parent[size_t(child)] == int(ni))
-                c.fail(indexed("nodes", size_t(child)),
-                       "is listed twice among the children of " + indexed("nodes", ni));
-            if (parent[size_t(child)] >= 0)
-                c.fail(indexed("nodes", size_t(child)), "is the child of more than one parent (" +
-                                                            indexed("nodes", size_t(parent[size_t(child)])) +
-                                                            " and " + indexed("nodes", ni) +
-                                                            "); glTF requires a tree");
-            parent[size_t(child)] = int(ni);
-        }
-    std::vector<bool> isRoot(model.nodes.size(), false);
-    for (int root : gs.nodes) {
-        if (root < 0 || size_t(root) >= model.nodes.size())
-            c.fail(indexed("scenes", sceneIndex) + ".nodes",
-                   "node " + std::to_string(root) + " does not exist");
-        if (isRoot[size_t(root)])
-            c.fail(indexed("nodes", size_t(root)), "is listed twice as a root of the scene");
-        isRoot[size_t(root)] = true;
-        if (parent[size_t(root)] >= 0) {
-            // Walking up from a node with one parent each either ends at a parentless node or loops.
-            size_t up = size_t(root);
-            for (size_t steps = 0; steps <= model.nodes.size() && parent[up] >= 0; ++steps) {
-                up = size_t(parent[up]);
-                if (up == size_t(root)) c.fail(indexed("nodes", up), "is its own ancestor (a cycle)");
-            }
-            c.fail(indexed("nodes", size_t(root)), "is a root of the scene but the child of " +
-                                                       indexed("nodes", size_t(parent[size_t(root)])));
-        }
-    }
+    checkTree(c, model, gs, sceneIndex);
 
     int camerasSeen = 0;
     auto visit = [&](size_t ni, const glm::dmat4& world) {
@@ -869,23 +942,7 @@ Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadO
                 const UvMapping uv = prim.material >= 0 ? uvOf[size_t(prim.material)] : UvMapping{};
                 addPrimitive(c, model, prim, element, world, material, uv, scene);
             }
-            if (const tinygltf::Value* phong = phongExtras(node.extras))
-                if (const auto* analytic = member(*phong, "analytic"))
-                    if (const auto* sphere = member(*analytic, "sphere")) {
-                        std::string e = indexed("nodes", ni) + ".extras.phong.analytic.sphere";
-                        const auto* center = member(*sphere, "center");
-                        const auto* radius = member(*sphere, "radius");
-                        if (!center || !radius) c.fail(e, "needs center and radius");
-                        AnalyticSphere s;
-                        s.center = glm::dvec3(world * glm::dvec4(vec3Value(c, *center, e + ".center"), 1.0));
-                        double scale = std::cbrt(std::abs(glm::determinant(glm::dmat3(world))));
-                        s.radius = number(c, *radius, e + ".radius") * scale;
-                        if (s.radius <= 0) c.fail(e + ".radius", "must be positive");
-                        if (scene.draws.size() > firstDraw) {
-                            s.draw = firstDraw;
-                            scene.spheres.push_back(s);
-                        }
-                    }
+            addAnalyticSphere(c, node, ni, world, firstDraw, scene);
         }
         if (node.camera >= 0) {
             if (size_t(node.camera) >= model.cameras.size())
@@ -910,27 +967,7 @@ Scene flatten(const std::string& path, const tinygltf::Model& model, const LoadO
     // Validate every light of the file, used or not, so a bad value never hides behind a missing node.
     for (size_t i = 0; i < model.lights.size(); ++i)
         loadLight(c, model.lights[i], i, glm::dmat4(1.0), "");
-    // Depth first, in the file's order, with an explicit stack: a legal hierarchy may be as deep as it has
-    // nodes.
-    struct Pending {
-        size_t node;
-        glm::dmat4 parentWorld;
-    };
-    std::vector<Pending> stack;
-    for (auto root = gs.nodes.rbegin(); root != gs.nodes.rend(); ++root)
-        stack.push_back({size_t(*root), glm::dmat4(1.0)});
-    while (!stack.empty()) {
-        Pending p = stack.back();
-        stack.pop_back();
-        glm::dmat4 world = p.parentWorld * localMatrix(c, model.nodes[p.node], p.node);
-        for (int k = 0; k < 16; ++k)
-            if (!std::isfinite(world[k / 4][k % 4]))
-                c.fail(indexed("nodes", p.node), "world transform is not finite");
-        visit(p.node, world);
-        const std::vector<int>& children = model.nodes[p.node].children;
-        for (auto child = children.rbegin(); child != children.rend(); ++child)
-            stack.push_back({size_t(*child), world});
-    }
+    walkNodes(c, model, gs, visit);
     if (scene.lights.size() > PL_MAX_LIGHTS)
         c.fail("extensions.KHR_lights_punctual", std::to_string(scene.lights.size()) + " lights; at most " +
                                                      std::to_string(PL_MAX_LIGHTS) + " are supported");
