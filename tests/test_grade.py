@@ -8,6 +8,7 @@ The validation layer is on throughout: any message fails.
 """
 import re
 import subprocess
+import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -78,11 +79,29 @@ def main():
     check(summary.is_file() and summary.read_text().count("| FAIL |") == len(lab_solutions.MISTAKES),
           "summary.md has a row per folder")
 
+    # Each failed state's worst pixel explained in the report, with the term the mistake changes.
+    reports = {p.parent.name.split("-", 1)[1]: p.read_text() for p in (work / "class").glob("*/report.md")}
+    for name in lab_solutions.MISTAKES:
+        text = reports.get(name, "")
+        failed_states = text.count(": FAIL\n")
+        check(failed_states > 0 and text.count("Worst pixel ") == failed_states and "| specular |" in text,
+              f"{name}: each of its {failed_states} failed states has its worst pixel explained")
+    for name in lab_solutions.INTERPRETATIONS:
+        check("Worst pixel" not in reports.get(name, "Worst pixel"), f"{name} passes: no worst pixel in its report")
+    check("is the change of the specular term that no lum gate makes: 0 becomes" in reports.get("no-lum-gate", "")
+          and "< 0)" in reports.get("no-lum-gate", ""),
+          "no-lum-gate: its worst pixel's difference is the specular term added where N.L < 0")
+    check("is the change of the diffuse term that linear falloff makes" in reports.get("linear-falloff", ""),
+          "linear-falloff: its worst pixel's difference is the diffuse term the falloff changes")
+
     # One failing solution, state by state: the cause in words on the failed states only.
     status, out, _ = grade(solutions["cone-inverted"][0])
     failed = [l for l in out.splitlines() if l.startswith("FAIL  ") and "(diagnostic)" not in l and ":" not in l[:8]]
     check(status == 1 and any("spot on" in l and "the cone test is inverted" in l for l in out.splitlines()),
           "a failed state says its likeliest cause")
+    check(any(l.startswith("      worst pixel ") and "is the change of the light's diffuse and specular terms "
+              "together that cone inverted makes" in l for l in out.splitlines()),
+          "a failed state's worst pixel is named under it, with the term that accounts for it")
     check(any(l.startswith("PASS") and "point light " in l for l in out.splitlines()),
           "the states the mistake does not touch still pass")
 
@@ -160,6 +179,8 @@ def main():
           f"a scene with a directional light only is graded under the default key light: {err.strip()} {out[-200:]}")
 
     print(f"{len(FAILURES)} failures")
+    if not FAILURES:
+        shutil.rmtree(work, ignore_errors=True)  # kept on failure, to look at
     return 1 if FAILURES else 0
 
 

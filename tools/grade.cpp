@@ -8,6 +8,7 @@
 #include "scene/load_scene.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -77,6 +78,40 @@ std::string causeText(const LabStateGrade& s) {
     return "cause not recognized";
 }
 
+std::string rgb(const glm::dvec3& v) {
+    char text[96];
+    std::snprintf(text, sizeof text, "(%.3g, %.3g, %.3g)", v.x, v.y, v.z);
+    return text;
+}
+
+std::string worstPixelLine(const LabWorstPixel& w) {
+    return "worst pixel " + std::to_string(w.x) + "," + std::to_string(w.y) + ": yours " + rgb(w.solution) +
+           ", the reference's " + rgb(w.reference) + (w.accountedBy.empty() ? "" : "; " + w.accountedBy);
+}
+
+// A failed state's worst pixel in the report: the reference's terms there beside the solution's value.
+void writeWorstPixel(std::ostringstream& md, const LabWorstPixel& w) {
+    const LabPixelTerms& t = w.terms;
+    md << "Worst pixel " << w.x << "," << w.y << " (from the top left): yours " << rgb(w.solution)
+       << ", the reference's " << rgb(w.reference) << ".";
+    if (!w.accountedBy.empty())
+        md << " " << char(std::toupper(static_cast<unsigned char>(w.accountedBy[0])))
+           << w.accountedBy.substr(1) << ".";
+    md << "\n\n";
+    if (!t.hit) {
+        md << "The reference sees the background there.\n\n";
+        return;
+    }
+    md << "| term | the reference's value |\n|---|---|\n";
+    md << "| N.L | " << t.nDotL << (t.lum ? "" : " (lum = 0: no specular)") << " |\n";
+    md << "| distance, attenuation | " << t.distance << ", " << t.attenuation << " |\n";
+    md << "| spot factor | " << t.spot << " |\n";
+    md << "| ambient | " << rgb(t.ambient) << " |\n";
+    md << "| diffuse | " << rgb(t.diffuse) << " |\n";
+    md << "| specular | " << rgb(t.specular) << " |\n";
+    md << "| total | " << rgb(t.total()) << " |\n\n";
+}
+
 // One line per state, then the verdict.
 void printStates(const LabGrade& g) {
     for (const LabStateGrade& s : g.states) {
@@ -85,6 +120,7 @@ void printStates(const LabGrade& g) {
                     percent(s.difference.shareOff).c_str());
         if (!s.pass) std::printf("   %s", causeText(s).c_str());
         std::printf("\n");
+        if (!s.pass && s.worst) std::printf("      %s\n", worstPixelLine(*s.worst).c_str());
     }
 }
 
@@ -167,6 +203,7 @@ void writeReport(const std::filesystem::path& dir, const GradeOptions& options, 
             md << "### " << s.state << ": " << (s.pass ? "PASS" : "FAIL") << "\n\n![solution](" << base
                << "-solution.png) ![reference](" << base << "-reference.png) ![difference](" << base
                << "-heat.png)\n\n";
+            if (!s.pass && s.worst) writeWorstPixel(md, *s.worst);
         }
         writeFilesAtomically(files);
     }

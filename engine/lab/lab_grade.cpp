@@ -143,6 +143,113 @@ void destroyLabGrader(LabGrader& grader) {
     grader.stages.clear();
 }
 
+namespace {
+
+std::string number(double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g", v);
+    return text;
+}
+
+// The channel where a and b differ most, and by how much (signed: b - a).
+double largestChange(const glm::dvec3& a, const glm::dvec3& b) {
+    glm::dvec3 d = b - a;
+    int k = std::abs(d.x) >= std::abs(d.y) ? (std::abs(d.x) >= std::abs(d.z) ? 0 : 2)
+                                           : (std::abs(d.y) >= std::abs(d.z) ? 1 : 2);
+    return d[k];
+}
+
+// Which term of the reference's formula accounts for the solution's difference at the pixel: the term the
+// likeliest mistake changes, when that change is the difference; else a term the solution left out or
+// counted twice.
+std::string accountFor(const LabWorstPixel& w, const LabPixelTerms* mistaken, const char* mistakeName) {
+    const double difference = largestChange(w.reference, w.solution);
+    const bool near = std::abs(difference) > 0;
+    auto matches = [&](double change) {
+        return std::abs(change - difference) <= 0.1 * std::abs(difference) + kLabAbsolute;
+    };
+    struct Term {
+        const char* name;
+        glm::dvec3 LabPixelTerms::*value;
+    };
+    const Term terms[] = {{"ambient", &LabPixelTerms::ambient},
+                          {"diffuse", &LabPixelTerms::diffuse},
+                          {"specular", &LabPixelTerms::specular}};
+    const std::string where = w.terms.lum ? "" : " (here N.L = " + number(w.terms.nDotL) + " < 0)";
+    if (mistaken && near)
+        for (const Term& t : terms) {
+            const double change = largestChange(w.terms.*t.value, (*mistaken).*t.value);
+            if (std::abs(change) > kLabAbsolute && matches(change))
+                return "the difference " + number(difference) + " is the change of the " + t.name +
+                       " term that " + mistakeName +
+                       " makes: " + number(largestChange({}, w.terms.*t.value)) + " becomes " +
+                       number(largestChange({}, (*mistaken).*t.value)) + where;
+        }
+    if (mistaken && near) {
+        const double change =
+            largestChange(w.terms.diffuse + w.terms.specular, mistaken->diffuse + mistaken->specular);
+        if (std::abs(change) > kLabAbsolute && matches(change))
+            return "the difference " + number(difference) +
+                   " is the change of the light's diffuse and specular "
+                   "terms together that " +
+                   mistakeName + " makes: " + number(largestChange({}, w.terms.diffuse + w.terms.specular)) +
+                   " becomes " + number(largestChange({}, mistaken->diffuse + mistaken->specular)) + where;
+    }
+    for (const Term& t : terms) {
+        const double value = largestChange({}, w.terms.*t.value);
+        if (std::abs(value) <= kLabAbsolute) continue;
+        if (matches(-value))
+            return "the difference " + number(difference) + " is the " + t.name + " term (" + number(value) +
+                   ") left out" + where;
+        if (matches(value))
+            return "the difference " + number(difference) + " is the " + t.name + " term (" + number(value) +
+                   ") counted twice" + where;
+    }
+    return "";
+}
+
+// Whether the pixel shows a surface whose four neighbours show the same triangle: away from silhouettes and
+// edges, where the rasterizer and the reference's ray may see different triangles.
+bool interior(const LabGeometry& g, uint32_t x, uint32_t y) {
+    if (x == 0 || y == 0 || x + 1 >= g.width || y + 1 >= g.height) return false;
+    const size_t p = size_t(y) * g.width + x;
+    const uint32_t id = g.ids[p];
+    return id != kBackgroundId && g.ids[p - 1] == id && g.ids[p + 1] == id && g.ids[p - g.width] == id &&
+           g.ids[p + g.width] == id;
+}
+
+// The pixel inside a surface furthest from the reference (a non-finite value is the furthest of all),
+// explained.
+std::optional<LabWorstPixel> worstPixel(const LabStateGrade& g, const LabGrader::Stage& stage,
+                                        const LabFrameState& frame, const LabInterpretation& interpretation) {
+    double furthest = -1;
+    LabWorstPixel w;
+    for (uint32_t y = 0; y < g.frame.height; ++y)
+        for (uint32_t x = 0; x < g.frame.width; ++x)
+            for (int k = 0; k < 3 && interior(stage.geometry, x, y); ++k) {
+                const double a = g.frame.at(x, y)[k], b = g.reference.at(x, y)[k];
+                const double e = std::isfinite(a) ? std::abs(a - b) : INFINITY;
+                if (e > furthest) {
+                    furthest = e;
+                    w.x = x;
+                    w.y = y;
+                }
+            }
+    if (furthest <= 0) return std::nullopt;
+    for (int k = 0; k < 3; ++k) {
+        w.solution[k] = g.frame.at(w.x, w.y)[k];
+        w.reference[k] = g.reference.at(w.x, w.y)[k];
+    }
+    w.terms = labPixelTerms(stage.scene, stage.geometry, frame, interpretation, w.x, w.y);
+    std::optional<LabPixelTerms> mistaken;
+    if (g.cause)
+        mistaken = labPixelTerms(stage.scene, stage.geometry, frame, interpretation, w.x, w.y, *g.cause);
+    w.accountedBy = accountFor(w, mistaken ? &*mistaken : nullptr, g.cause ? info(*g.cause).name : "");
+    return w;
+}
+
+} // namespace
+
 LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const LabBindings& bindings) {
     LabGrade grade;
     grade.dir = program.dir;
@@ -244,6 +351,7 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
                     g.cause = m.mistake;
                 }
             }
+        g.worst = worstPixel(g, *drawn[s].stage, drawn[s].state->frame, grade.interpretation);
     }
     return grade;
 }

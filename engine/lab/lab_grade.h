@@ -34,6 +34,15 @@ inline bool labPasses(const LabDifference& d) {
     return d.shareOff <= kLabShareOff;
 }
 
+// A failed state's pixel furthest from the reference, taken apart: the reference's terms there, the
+// solution's value, and which term accounts for the difference (docs/lab-shaders.md, "Asking a pixel why").
+struct LabWorstPixel {
+    uint32_t x = 0, y = 0; // from the top left, as in the report's PNGs
+    glm::dvec3 solution{0.0}, reference{0.0};
+    LabPixelTerms terms;
+    std::string accountedBy; // one sentence; empty where no term accounts for it
+};
+
 struct LabStateGrade {
     std::string state;
     bool diagnostic = false;
@@ -41,6 +50,7 @@ struct LabStateGrade {
     LabDifference difference;        // against the matched (or nearest) interpretation
     size_t nonFinite = 0;            // channel values the solution wrote as NaN or infinity
     std::optional<LabMistake> cause; // the mistake whose reference it matches, where one does
+    std::optional<LabWorstPixel> worst;
     Image frame, reference;
 };
 struct LabGrade {

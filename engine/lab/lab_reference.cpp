@@ -55,21 +55,41 @@ LabTerms labTerms(const dvec3& P, const dvec3& N, const LabFrameState& f, const 
     return t;
 }
 
+double labAttenuation(const LabInterpretation& in, const Light& light, double d) {
+    const dvec3& k = light.attenuation;
+    if (in.attenuation == LabAttenuation::InverseSquare) return 1.0 / std::max(d * d, 1e-4);
+    if (in.attenuation == LabAttenuation::Scene) return 1.0 / std::max(k.x + k.y * d + k.z * d * d, 1e-4);
+    return 1.0;
+}
+
 dvec3 labColor(const LabTerms& t, const LabFrameState& f, const LabMaterial& m, const LabInterpretation& in,
                LabMistake mistake) {
     const Light& light = f.light;
-    const double d = t.distance;
-    double attenuation = 1.0;
-    const dvec3& k = light.attenuation;
-    if (in.attenuation == LabAttenuation::InverseSquare) attenuation = 1.0 / std::max(d * d, 1e-4);
-    if (in.attenuation == LabAttenuation::Scene)
-        attenuation = 1.0 / std::max(k.x + k.y * d + k.z * d * d, 1e-4);
+    const double attenuation = labAttenuation(in, light, t.distance);
     const double specular = in.specular == Specular::Blinn ? t.blinn : t.phong;
     const double lit = mistake == LabMistake::AttenuationAdded
                            ? t.spot * (attenuation + t.diffuse + specular)
                            : attenuation * t.spot * (t.diffuse + specular);
     const dvec3 ambient = f.ambient * (in.ambient == LabAmbient::KdObjectColor ? m.kd : 1.0);
     return m.objectColor * (ambient + (in.whiteLight ? dvec3(1.0) : light.intensity) * lit);
+}
+
+// labColor in its three terms (their sum equals it up to rounding).
+LabPixelTerms labColorTerms(const LabTerms& t, const LabFrameState& f, const LabMaterial& m,
+                            const LabInterpretation& in, LabMistake mistake) {
+    LabPixelTerms out;
+    out.attenuation = labAttenuation(in, f.light, t.distance);
+    out.spot = t.spot;
+    out.distance = t.distance;
+    const double specular = in.specular == Specular::Blinn ? t.blinn : t.phong;
+    const dvec3 light = (in.whiteLight ? dvec3(1.0) : f.light.intensity) * m.objectColor;
+    const double diffuse =
+        mistake == LabMistake::AttenuationAdded ? out.attenuation + t.diffuse : out.attenuation * t.diffuse;
+    out.diffuse = light * (t.spot * diffuse);
+    out.specular =
+        light * (t.spot * (mistake == LabMistake::AttenuationAdded ? specular : out.attenuation * specular));
+    out.ambient = m.objectColor * f.ambient * (in.ambient == LabAmbient::KdObjectColor ? m.kd : 1.0);
+    return out;
 }
 
 } // namespace
@@ -196,6 +216,56 @@ std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& g,
     shadeRows(0, threads);
     for (std::thread& th : pool)
         th.join();
+    return out;
+}
+
+LabPixelTerms labPixelTerms(const Scene& scene, const LabGeometry& g, const LabFrameState& frame,
+                            const LabInterpretation& in, uint32_t x, uint32_t y, LabMistake mistake) {
+    LabPixelTerms out;
+    const size_t pixel = size_t(y) * g.width + x;
+    if (x >= g.width || y >= g.height || g.ids[pixel] == kBackgroundId) return out;
+    const uint32_t t = g.ids[pixel] - 1;
+    const LabMaterial m = labMaterial(scene.materials[scene.draws[g.drawOf[t]].material]);
+    const dvec3 w(1.0 - g.hits[pixel].x - g.hits[pixel].y, g.hits[pixel].x, g.hits[pixel].y);
+    auto cornerNormal = [&](size_t c) {
+        const dvec3& n = scene.normals[scene.indices[c]];
+        return glm::length(n) < 1e-6 ? scene.faceNormals[c / 3] : n;
+    };
+    dvec3 P(0.0), n(0.0);
+    for (int k = 0; k < 3; ++k) {
+        const size_t c = 3 * size_t(t) + size_t(k);
+        P += w[k] * scene.positions[scene.indices[c]];
+        n += w[k] * cornerNormal(c);
+    }
+    const double len = glm::length(n);
+    const dvec3 N = mistake == LabMistake::UnnormalizedNormal ? n
+                    : len > 1e-12                             ? n / len
+                                                              : scene.faceNormals[t];
+    if (mistake == LabMistake::PerVertex) {
+        for (int k = 0; k < 3; ++k) {
+            const size_t c = 3 * size_t(t) + size_t(k);
+            const LabTerms terms =
+                labTerms(scene.positions[scene.indices[c]], cornerNormal(c), frame, m, LabMistake::None);
+            const LabPixelTerms corner = labColorTerms(terms, frame, m, in, LabMistake::None);
+            out.ambient += w[k] * corner.ambient;
+            out.diffuse += w[k] * corner.diffuse;
+            out.specular += w[k] * corner.specular;
+        }
+    } else {
+        const LabPixelTerms terms = labColorTerms(labTerms(P, N, frame, m, mistake), frame, m, in, mistake);
+        out.ambient = terms.ambient;
+        out.diffuse = terms.diffuse;
+        out.specular = terms.specular;
+        out.attenuation = terms.attenuation;
+        out.spot = terms.spot;
+    }
+    out.hit = true;
+    out.position = P;
+    out.normal = N;
+    const dvec3 toLight = frame.light.position - P;
+    out.distance = glm::length(toLight);
+    out.nDotL = glm::dot(N, toLight / std::max(out.distance, 1e-6));
+    out.lum = out.nDotL > 1e-5;
     return out;
 }
 

@@ -63,4 +63,19 @@ std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& ge
                                        const std::vector<LabInterpretation>& interpretations,
                                        LabMistake mistake = LabMistake::None);
 
+// The lab's formula at one pixel term by term, for a report's worst pixel (docs/lab-shaders.md, "Asking a
+// pixel why"): ambient, diffuse and specular, each with object_color and the light's intensity in it, so that
+// they add up to the pixel's reference. Under LabMistake::PerVertex, the corners' terms interpolated.
+struct LabPixelTerms {
+    bool hit = false;
+    glm::dvec3 position{0.0}, normal{0.0};
+    double nDotL = 0, distance = 0, attenuation = 1, spot = 1;
+    bool lum = false;
+    glm::dvec3 ambient{0.0}, diffuse{0.0}, specular{0.0};
+    glm::dvec3 total() const { return ambient + diffuse + specular; }
+};
+LabPixelTerms labPixelTerms(const Scene& scene, const LabGeometry& geometry, const LabFrameState& frame,
+                            const LabInterpretation& interpretation, uint32_t x, uint32_t y,
+                            LabMistake mistake = LabMistake::None);
+
 } // namespace pl
