@@ -74,7 +74,8 @@ add_test(NAME explain_pixel COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE
                                     $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR} ${PHONGLAB_EXPLAIN_MODE})
 set_tests_properties(explain_pixel PROPERTIES TIMEOUT 300 ENVIRONMENT "PHONGLAB_VALIDATION=1")
 
-# engine/'s folders are its layers: includes point down, no two modules need each other (docs/architecture.md).
+# engine/'s folders are its layers: includes point down, no two modules need each other, no function over 120
+# lines (docs/architecture.md).
 add_test(NAME engine_layers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_layers.py ${CMAKE_SOURCE_DIR})
 
 # The committed scenes are what the generator writes.

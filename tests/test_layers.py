@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """The layering of docs/architecture.md, checked from the sources: every include in engine/ points to its own
 folder or one below it (core < shaderc < vulkan < scene < render, reference < lab), engine/ never includes
-tools/, and no two modules (a .h and its .cpp) need each other, directly or around a longer cycle.
+tools/, and no two modules (a .h and its .cpp) need each other, directly or around a longer cycle. And no
+function in engine/ or tools/ is longer than 120 lines (tools/raw_vulkan.cpp aside: the standalone floor the
+benchmarks compare with is one main on purpose).
 
 usage: test_layers.py SOURCE_DIR
 """
@@ -19,6 +21,40 @@ INCLUDE = re.compile(r'^\s*#include "([^"]+)"', re.M)
 
 def includes(path):
     return INCLUDE.findall(path.read_text())
+
+
+MAX_FUNCTION_LINES = 120
+SIGNATURE = re.compile(r"^[A-Za-z]")
+NOT_A_FUNCTION = ("namespace", "struct", "class", "enum", "using", "template <class", "#", "//", "constexpr",
+                  "const ", "static const", "extern")
+
+
+def long_functions():
+    """Functions longer than MAX_FUNCTION_LINES, from their signature (which starts in column 0, as
+    clang-format leaves every function outside a class) to the closing brace in column 0."""
+    found = []
+    files = sorted(ENGINE.rglob("*.cpp")) + sorted(ENGINE.rglob("*.h")) + sorted((ROOT / "tools").rglob("*.cpp"))
+    for path in files:
+        if path.name == "raw_vulkan.cpp":
+            continue
+        lines = path.read_text().split("\n")
+        start = candidate = None
+        for i, line in enumerate(lines):
+            if start is None:
+                if candidate is None and SIGNATURE.match(line) and "(" in line and not line.startswith(NOT_A_FUNCTION):
+                    candidate = i
+                if candidate is not None:
+                    if line.endswith("{"):
+                        start, candidate = candidate, None
+                    elif line.endswith(";") or line.endswith("}"):
+                        candidate = None
+            elif line in ("}", "};"):
+                length = i - start + 1
+                if length > MAX_FUNCTION_LINES:
+                    found.append(f"{path.relative_to(ROOT)}:{start + 1}: {lines[start][:60]}... is {length} lines, "
+                                 f"over {MAX_FUNCTION_LINES}")
+                start = None
+    return found
 
 
 def main():
@@ -70,6 +106,8 @@ def main():
         if m not in state:
             visit(m)
     problems += [f"modules need each other: {c}" for c in sorted(cycles)]
+
+    problems += long_functions()
 
     for p in problems:
         print("FAIL " + p)

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <sstream>
 
@@ -19,6 +20,65 @@ std::string escape(const std::string& s) {
     return out;
 }
 
+struct PlotPoint {
+    double t, e;
+    std::string label;
+    bool front = false;
+};
+
+// The points' labels: points within a few pixels of each other merge into one label, the front's placed
+// first, and a label that would overlap another (or leave the panel) is left out.
+void drawLabels(std::ostringstream& svg, const std::vector<PlotPoint>& pts,
+                const std::function<double(double)>& X, const std::function<double(double)>& Y, double left,
+                double right, double top, double bottom) {
+    struct Label {
+        double x, y;
+        std::string text;
+        bool front;
+    };
+    std::vector<Label> labels;
+    for (const PlotPoint& p : pts) {
+        auto near = std::find_if(labels.begin(), labels.end(), [&](const Label& l) {
+            return std::abs(l.x - X(p.t)) < 8 && std::abs(l.y - Y(p.e)) < 6;
+        });
+        if (near == labels.end()) {
+            labels.push_back({X(p.t), Y(p.e), p.label, p.front});
+        } else {
+            const bool full = near->text.size() >= 48;
+            if (!full)
+                near->text += ", " + p.label;
+            else if (near->text.back() != '.')
+                near->text += ", ...";
+            near->front = near->front || p.front;
+        }
+    }
+    std::stable_sort(labels.begin(), labels.end(),
+                     [](const Label& a, const Label& b) { return a.front && !b.front; });
+    struct Box {
+        double x0, y0, x1, y1;
+    };
+    std::vector<Box> taken;
+    for (const Label& l : labels)
+        taken.push_back({l.x - 5, l.y - 5, l.x + 5, l.y + 5});
+    for (const Label& l : labels) {
+        const double w = 6.2 * double(l.text.size()), h = 12;
+        // Right of the point above or below it, then left of it.
+        const double dx[] = {7, 7, -7 - w, -7 - w}, dy[] = {-3, 11, -3, 11};
+        for (int k = 0; k < 4; ++k) {
+            Box b{l.x + dx[k], l.y + dy[k] - h + 2, l.x + dx[k] + w, l.y + dy[k] + 2};
+            if (b.x0 < left || b.x1 > right || b.y0 < top || b.y1 > bottom) continue;
+            if (std::any_of(taken.begin(), taken.end(), [&](const Box& o) {
+                    return b.x0 < o.x1 && o.x0 < b.x1 && b.y0 < o.y1 && o.y0 < b.y1;
+                }))
+                continue;
+            taken.push_back(b);
+            svg << "<text x='" << b.x0 << "' y='" << l.y + dy[k] << "' fill='#333'>" << escape(l.text)
+                << "</text>\n";
+            break;
+        }
+    }
+}
+
 } // namespace
 
 // Error against time, one panel per scene (cases of different scenes are not alternatives to each other),
@@ -28,11 +88,6 @@ std::string escape(const std::string& s) {
 // close by chance); a label that would overlap another is left out, front labels first, and report.md has
 // every number.
 std::string paretoSvg(const json& cases, const std::string& device) {
-    struct P {
-        double t, e;
-        std::string label;
-        bool front = false;
-    };
     std::vector<std::string> scenes;
     for (const json& c : cases)
         if (std::find(scenes.begin(), scenes.end(), c["scene"].get<std::string>()) == scenes.end())
@@ -96,7 +151,7 @@ std::string paretoSvg(const json& cases, const std::string& device) {
                         << "</text>\n";
             }
 
-        std::vector<P> pts;
+        std::vector<PlotPoint> pts;
         for (const json& c : cases)
             if (c["scene"] == scenes[si]) {
                 std::string variant = c["variant"];
@@ -104,67 +159,22 @@ std::string paretoSvg(const json& cases, const std::string& device) {
                 pts.push_back({std::max(c["gpu_ms"]["median"].get<double>(), 1e-3),
                                std::max(c["error"]["mean_abs"].get<double>(), 1e-9), variant});
             }
-        std::sort(pts.begin(), pts.end(),
-                  [](const P& a, const P& b) { return a.t < b.t || (a.t == b.t && a.e < b.e); });
+        std::sort(pts.begin(), pts.end(), [](const PlotPoint& a, const PlotPoint& b) {
+            return a.t < b.t || (a.t == b.t && a.e < b.e);
+        });
         double best = 1e30;
         svg << "<polyline fill='none' stroke='" << color << "' stroke-width='2' points='";
-        for (P& p : pts)
+        for (PlotPoint& p : pts)
             if (p.e < best) {
                 p.front = true, best = p.e;
                 svg << X(p.t) << "," << Y(p.e) << " ";
             }
         svg << "'/>\n";
-        for (const P& p : pts)
+        for (const PlotPoint& p : pts)
             svg << "<circle cx='" << X(p.t) << "' cy='" << Y(p.e) << "' r='" << (p.front ? 5 : 3.5)
                 << "' fill='" << (p.front ? color : "white") << "' stroke='" << color << "'/>\n";
 
-        // Labels: points within a few pixels of each other merge into one label.
-        struct Label {
-            double x, y;
-            std::string text;
-            bool front;
-        };
-        std::vector<Label> labels;
-        for (const P& p : pts) {
-            auto near = std::find_if(labels.begin(), labels.end(), [&](const Label& l) {
-                return std::abs(l.x - X(p.t)) < 8 && std::abs(l.y - Y(p.e)) < 6;
-            });
-            if (near == labels.end()) {
-                labels.push_back({X(p.t), Y(p.e), p.label, p.front});
-            } else {
-                const bool full = near->text.size() >= 48;
-                if (!full)
-                    near->text += ", " + p.label;
-                else if (near->text.back() != '.')
-                    near->text += ", ...";
-                near->front = near->front || p.front;
-            }
-        }
-        std::stable_sort(labels.begin(), labels.end(),
-                         [](const Label& a, const Label& b) { return a.front && !b.front; });
-        struct Box {
-            double x0, y0, x1, y1;
-        };
-        std::vector<Box> taken;
-        for (const Label& l : labels)
-            taken.push_back({l.x - 5, l.y - 5, l.x + 5, l.y + 5});
-        for (const Label& l : labels) {
-            const double w = 6.2 * double(l.text.size()), h = 12;
-            // Right of the point above or below it, then left of it.
-            const double dx[] = {7, 7, -7 - w, -7 - w}, dy[] = {-3, 11, -3, 11};
-            for (int k = 0; k < 4; ++k) {
-                Box b{l.x + dx[k], l.y + dy[k] - h + 2, l.x + dx[k] + w, l.y + dy[k] + 2};
-                if (b.x0 < L || b.x1 > W - R || b.y0 < top || b.y1 > bottom) continue;
-                if (std::any_of(taken.begin(), taken.end(), [&](const Box& o) {
-                        return b.x0 < o.x1 && o.x0 < b.x1 && b.y0 < o.y1 && o.y0 < b.y1;
-                    }))
-                    continue;
-                taken.push_back(b);
-                svg << "<text x='" << b.x0 << "' y='" << l.y + dy[k] << "' fill='#333'>" << escape(l.text)
-                    << "</text>\n";
-                break;
-            }
-        }
+        drawLabels(svg, pts, X, Y, L, W - R, top, bottom);
     }
     svg << "</svg>\n";
     return svg.str();

@@ -1,0 +1,162 @@
+// The overlay: the lights as markers, the status panel, the light list.
+#include "viewer/state.h"
+#include "core/constants.h"
+#include "core/untrusted_text.h"
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_vulkan.h>
+#include <algorithm>
+#include <cstdio>
+
+namespace pl::view {
+namespace {
+
+void drawMarkers(Viewer& v) {
+    // Each light as a small unlit marker at its position; a spot's marker shows its direction.
+    VkExtent2D e = v.swapchain.extent;
+    double aspect = double(e.width) / double(e.height);
+    glm::dmat4 vp = viewProjection(v.camera, v.renderer.origin, aspect);
+    auto toScreen = [&](glm::dvec3 p, ImVec2& out) {
+        glm::dvec4 c = vp * glm::dvec4(p - v.renderer.origin, 1.0);
+        if (c.w <= 1e-6) return false;
+        out = ImVec2(float((c.x / c.w * 0.5 + 0.5) * e.width), float((0.5 - c.y / c.w * 0.5) * e.height));
+        return true;
+    };
+    ImDrawList* draw = ImGui::GetBackgroundDrawList();
+    for (size_t i = 0; i < v.scene.lights.size(); ++i) {
+        const Light& l = v.scene.lights[i];
+        if (l.type == LightType::Directional) continue;
+        ImVec2 p, tip;
+        if (!toScreen(l.position, p)) continue;
+        glm::dvec3 c =
+            glm::clamp(l.intensity / std::max({l.intensity.x, l.intensity.y, l.intensity.z, 1e-9}), 0.0, 1.0);
+        ImU32 color = IM_COL32(int(c.x * 255), int(c.y * 255), int(c.z * 255), 255);
+        draw->AddCircleFilled(p, 5.0f, color);
+        if (i == v.selected) draw->AddCircle(p, 9.0f, IM_COL32(255, 255, 255, 255), 0, 1.5f);
+        if (l.type == LightType::Spot && toScreen(l.position + l.direction * 0.35, tip))
+            draw->AddLine(p, tip, color, 2.0f);
+    }
+}
+
+const char* typeName(LightType t) {
+    return t == LightType::Spot ? "spot" : t == LightType::Point ? "point" : "directional";
+}
+
+// Every light by name and type (the first 16), the selected one highlighted; a click selects it, as Tab does.
+void drawLightList(Viewer& v) {
+    const size_t shown = std::min<size_t>(v.scene.lights.size(), 16);
+    for (size_t i = 0; i < shown; ++i) {
+        const Light& l = v.scene.lights[i];
+        std::string label = std::to_string(i + 1) + ". " + (l.name.empty() ? "(unnamed)" : l.name) + " (" +
+                            typeName(l.type) + ")##light" + std::to_string(i);
+        if (ImGui::Selectable(label.c_str(), i == v.selected)) v.selected = i;
+    }
+    if (v.scene.lights.size() > shown)
+        ImGui::TextDisabled("... and %zu more (Tab)", v.scene.lights.size() - shown);
+}
+
+} // namespace
+
+void drawOverlay(Viewer& v) {
+    ImGui_ImplVulkan_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    drawMarkers(v);
+    if (v.overlay) {
+        ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+        ImGui::SetNextWindowBgAlpha(0.8f);
+        ImGui::Begin("phonglab", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+        ImGui::Text("%s", v.ctx.properties.deviceName);
+        ImGui::Text("CPU %.2f ms  GPU %.2f ms  %.1f fps", v.cpuMs, v.gpuMs, v.fps);
+        ImGui::Text("GPU scene %.2f blit %.2f overlay %.2f | CPU wait %.2f acquire %.2f present %.2f | "
+                    "frame %.2f ms",
+                    v.times.scene, v.times.blit, v.times.overlay, v.times.wait, v.times.acquire,
+                    v.times.present, v.times.frame);
+        ImGui::Text("interp %s%s | lighting %s | specular %s | %s pipeline", name(v.variant.interp),
+                    v.compare ? " (compare)" : "", name(v.variant.lighting), name(v.variant.specular),
+                    v.options.uber ? "uber" : "specialized");
+        if (!v.options.labShaderDir.empty()) {
+            ImGui::Text("lab shaders: %s (the variant keys and exposure do not apply)",
+                        v.options.labShaderDir.c_str());
+            if (!v.labUnfilled.empty()) {
+                ImGui::TextColored(ImVec4(1, 0.75f, 0.3f, 1),
+                                   "uniforms left at 0 (--uniform NAME=QUANTITY):");
+                for (const std::string& u : v.labUnfilled)
+                    ImGui::BulletText("%s", u.c_str());
+            }
+        }
+        if (v.compare || v.variant.interp == Interp::NoPerspective)
+            ImGui::Text("noperspective: %s", v.renderer.library->noperspectiveBySmooth
+                                                 ? "carried by smooth (q*w, w): this driver clips it wrongly"
+                                                 : "the qualifier itself");
+        float ev = float(v.exposureEv);
+        if (ImGui::SliderFloat("exposure (EV)", &ev, -10.0f, 10.0f, "%.1f")) v.exposureEv = ev;
+        if (!v.scene.lights.empty()) {
+            ImGui::Separator();
+            if (v.scene.defaultLights)
+                ImGui::TextColored(ImVec4(1, 0.8f, 0.4f, 1),
+                                   "the file has no lights: phonglab's default key and fill");
+            drawLightList(v);
+            Light& l = v.scene.lights[v.selected];
+            ImGui::Text("light %zu of %zu: %s (%s)", v.selected + 1, v.scene.lights.size(), l.name.c_str(),
+                        typeName(l.type));
+            glm::vec3 pos(l.position);
+            if (ImGui::DragFloat3("position", &pos.x, 0.01f)) l.position = glm::dvec3(pos);
+            Aim& aim = v.aims[v.selected];
+            float angles[2] = {float(aim.yaw / kRadiansPerDegree), float(aim.pitch / kRadiansPerDegree)};
+            if (ImGui::DragFloat2("yaw, pitch", angles, 0.5f)) {
+                aim.yaw = angles[0] * kRadiansPerDegree;
+                aim.pitch = std::clamp(double(angles[1]), -90.0, 90.0) * kRadiansPerDegree;
+                if (l.type != LightType::Point) l.direction = aim.direction();
+            }
+            glm::dvec3 d = l.direction;
+            ImGui::Text("direction %.3f %.3f %.3f", d.x, d.y, d.z);
+            float cutoff = float(l.outerCone / kRadiansPerDegree);
+            if (ImGui::SliderFloat("cut-off (deg)", &cutoff, 0.5f, 90.0f)) {
+                l.outerCone = cutoff * kRadiansPerDegree;
+                l.innerCone = std::min(l.innerCone, l.outerCone);
+            }
+            glm::vec3 intensity(l.intensity);
+            if (ImGui::DragFloat3("intensity", &intensity.x, 0.01f, 0.0f, 1e4f))
+                l.intensity = glm::max(glm::dvec3(intensity), glm::dvec3(0.0));
+        }
+        if (!v.scene.draws.empty()) {
+            ImGui::Separator();
+            uint32_t mi = v.scene.draws[0].material;
+            Material& m = v.scene.materials[mi];
+            ImGui::Text("material of the first object: %s", m.name.c_str());
+            bool changed = false;
+            glm::vec3 ke(m.emissive), ka(m.ambient), kd(m.diffuse), ks(m.specular);
+            float n = float(m.shininess);
+            changed |= ImGui::ColorEdit3("Ke", &ke.x, ImGuiColorEditFlags_Float);
+            changed |= ImGui::ColorEdit3("Ka", &ka.x, ImGuiColorEditFlags_Float);
+            changed |= ImGui::ColorEdit3("Kd", &kd.x, ImGuiColorEditFlags_Float);
+            changed |= ImGui::ColorEdit3("Ks", &ks.x, ImGuiColorEditFlags_Float);
+            changed |= ImGui::DragFloat("shininess", &n, 0.5f, 0.0f, 10000.0f);
+            if (changed) {
+                m.emissive = glm::max(glm::dvec3(ke), 0.0);
+                m.ambient = glm::max(glm::dvec3(ka), 0.0);
+                m.diffuse = glm::max(glm::dvec3(kd), 0.0);
+                m.specular = glm::max(glm::dvec3(ks), 0.0);
+                m.shininess = std::max(0.0, double(n));
+                updateMaterials(v.renderer, v.scene);
+            }
+        }
+        if (v.nonFiniteFragments)
+            ImGui::TextColored(ImVec4(1, 0.35f, 0.3f, 1), "%u fragments with a NaN or infinite color",
+                               v.nonFiniteFragments);
+        if (!v.shaderError.empty()) {
+            ImGui::Separator();
+            ImGui::TextColored(ImVec4(1, 0.35f, 0.3f, 1), "shader error (previous pipelines kept):");
+            ImGui::TextWrapped("%s", v.shaderError.c_str());
+        }
+        ImGui::Separator();
+        ImGui::TextDisabled("F spot  arrows aim  =/- cut-off  Tab light  WASDQE move (RMB: fly)\n"
+                            "LMB drag orbit  wheel zoom  Home frame  End file's camera  [ ] exposure\n"
+                            "1 2 3 interp  C compare  G Gouraud  B Blinn/Phong  F5 reload  F12 shot  H help");
+        ImGui::End();
+    }
+    ImGui::Render();
+}
+
+} // namespace pl::view

@@ -1,0 +1,111 @@
+#pragma once
+// The viewer's state, shared by its stages (docs/viewer.md): input.cpp (keys and mouse), window.cpp (the
+// window's Vulkan objects), overlay.cpp, frame.cpp (one frame) and viewer.cpp (start, loop, end).
+#include "../viewer.h"
+
+#include "lab/lab_renderer.h"
+#include "render/renderer.h"
+#include "scene/scene_defaults.h"
+#include "vulkan/vk_swapchain.h"
+
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+
+#include <glm/glm.hpp>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace pl::view {
+
+constexpr uint32_t kFramesInFlight = 2;
+
+struct FrameSlot {
+    CommandSlot commands; // its fence: the frame's submission is done
+    VkSemaphore imageAvailable = VK_NULL_HANDLE;
+    VkQueryPool timestamps = VK_NULL_HANDLE;
+    bool timestampsWritten = false;
+    std::array<RenderTargets, 3> targets; // one, or three panels in comparison mode
+    std::array<VkExtent2D, 3> extents{};
+};
+
+// Spot direction as angles, so that the arrows rotate it predictably (up/down: pitch, left/right: yaw).
+struct Aim {
+    double yaw = 0, pitch = -1.5707963267948966; // straight down
+    static Aim of(const glm::dvec3& d) {
+        return {std::atan2(d.x, -d.z), std::asin(std::clamp(d.y, -1.0, 1.0))};
+    }
+    glm::dvec3 direction() const {
+        return {std::cos(pitch) * std::sin(yaw), std::sin(pitch), -std::cos(pitch) * std::cos(yaw)};
+    }
+};
+
+struct Viewer {
+    ViewerOptions options;
+    Scene scene;
+    Camera camera;
+    double cameraYaw = 0, cameraPitch = 0;
+    SceneBounds bounds;    // what Home frames and the orbit turns around
+    bool orbiting = false; // the left button is held: the camera turns around bounds.center
+    double orbitDistance = 0;
+    double exposureEv = 0;           // [ and ] step it by half a stop
+    uint32_t nonFiniteFragments = 0; // in the last frame read back (reportNonFinite)
+    std::vector<Aim> aims;
+    size_t selected = 0;
+    ShadingVariant variant;
+    bool compare = false, overlay = true;
+    std::string shaderError;
+    int screenshotCounter = 0;
+    bool screenshotRequested = false;
+    std::string screenshotPath;
+
+    GLFWwindow* window = nullptr;
+    Context ctx;
+    VkSurfaceKHR surface = VK_NULL_HANDLE;
+    Swapchain swapchain;
+    Renderer renderer;
+    LabRenderer lab;                      // --lab-shaders: draws the scene in place of renderer's pipelines
+    std::vector<std::string> labUnfilled; // its uniforms that no quantity fills, listed in the overlay
+    std::array<FrameSlot, kFramesInFlight> slots;
+    VkRenderPass overlayPass = VK_NULL_HANDLE;
+    std::vector<VkFramebuffer> framebuffers;
+    VkDescriptorPool imguiPool = VK_NULL_HANDLE;
+    bool imguiReady = false;
+    bool framebufferResized = false;
+    double cpuMs = 0, gpuMs = 0, fps = 0;
+    // Where a frame's time goes (docs/viewer.md, "Frame pacing"): on the device, the scene pass, the blit to
+    // the swapchain image and the overlay pass (timestamps of the slot's previous frame); on the host, the
+    // wait for the slot's fence, the acquire, recording and submitting (cpuMs), and the present call.
+    struct Breakdown {
+        double scene = 0, blit = 0, overlay = 0, wait = 0, acquire = 0, present = 0;
+        double frame = 0; // from the start of the previous frame to this one's: what the eye sees
+    } times;
+    std::chrono::steady_clock::time_point frameStart = std::chrono::steady_clock::now();
+    double lastCursorX = 0, lastCursorY = 0;
+};
+
+// input.cpp
+void setCamera(Viewer& v, const Camera& camera);
+bool loadLabShaders(Viewer& v);
+void onMouseButton(GLFWwindow* window, int button, int action, int mods);
+void onCursor(GLFWwindow* window, double x, double y);
+void onScroll(GLFWwindow* window, double xoffset, double yoffset);
+void onKey(GLFWwindow* window, int key, int scancode, int action, int mods);
+void onResize(GLFWwindow* window, int width, int height);
+void applyHeldKeys(Viewer& v, double dt);
+
+// window.cpp
+VkExtent2D framebufferExtent(GLFWwindow* window);
+bool recreateSwapchain(Viewer& v);
+void initImgui(Viewer& v);
+
+// overlay.cpp
+void drawOverlay(Viewer& v);
+
+// frame.cpp
+bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame);
+
+} // namespace pl::view
