@@ -4,8 +4,10 @@ checked as pictures, and the validation layer on throughout (any message fails).
 
     tests/test_viewer.py PHONGLAB_EXE SOURCE_DIR
 """
+import json
 import os
 import re
+import select
 import shutil
 import subprocess
 import sys
@@ -117,6 +119,47 @@ def hot_reload(v, source, before, old, new, prefix):
     return reloaded
 
 
+def pinned(v):
+    """The breakdown the viewer prints when a pixel is pinned: the overlay's, as phonglab explain --json."""
+    ready, _, _ = select.select([v.proc.stdout], [], [], 20)
+    line = v.proc.stdout.readline().strip() if ready else ""
+    check(line.startswith("pinned {"), f"pinning prints the pixel's breakdown: {line[:80]!r}")
+    return json.loads(line[len("pinned "):]) if line.startswith("pinned {") else {}
+
+
+def explained(x, y, *options):
+    out = subprocess.run([EXE, "explain", str(SOURCE / "scenes/lab08.gltf"), "--pixel", f"{x},{y}", "--size",
+                          "320x240", "--json", *options], check=True, capture_output=True, text=True).stdout
+    return json.loads(out)
+
+
+def same_terms(a, b):
+    """The overlay's terms against explain's: the same trace, so the same numbers."""
+    keys = ("pixel", "reference", "ambient", "emissive", "position", "normal")
+    light_keys = ("type", "n_dot_l", "lum", "n_dot_h", "attenuation", "spot", "diffuse", "specular")
+    return (all(a.get(k) == b.get(k) for k in keys) and len(a.get("lights", [])) == len(b.get("lights", [])) and
+            all(la.get(k) == lb.get(k) for la, lb in zip(a["lights"], b["lights"]) for k in light_keys))
+
+
+def pinned_pixel(v):
+    """A click on the floor pins its pixel, and the overlay's numbers are phonglab explain's; F turns the light
+    into the spot and P on the same pixel shows the cone cutting it off; X lets it go."""
+    v.keys("h")  # the overlay's panel covers most of a 320x240 window: a click there is the panel's
+    v.xdo("mousemove", "--window", v.window, "160", "200")
+    time.sleep(0.1)
+    v.xdo("click", "1")
+    point = pinned(v)
+    check(same_terms(point, explained(160, 200)) and point["lights"][0]["type"] == "point" and
+          min(point["lights"][0]["diffuse"]) > 0,
+          f"a click pins the pixel under the mouse: its breakdown is explain's ({point.get('reference')})")
+    v.keys("f", "p")
+    spot = pinned(v)
+    check(same_terms(spot, explained(160, 200, "--toggle-spot")) and spot["lights"][0]["type"] == "spot" and
+          spot["reference"] != point["reference"],
+          f"F, then P: the spot's terms at the same pixel, as explain --toggle-spot ({spot.get('lights')})")
+    v.keys("f", "x", "h")
+
+
 def lab_shaders(display, work):
     """A lab solution folder in the viewer (docs/lab-shaders.md): it draws what `phonglab grade` grades, the
     lab's keys drive its uniforms, F5 reloads it and keeps the last good pipeline."""
@@ -177,6 +220,8 @@ def main():
         subprocess.run([EXE, "render", str(SOURCE / "scenes/lab08.gltf"), "--size", "320x240", "--out",
                         str(headless)], check=True, capture_output=True)
         check(read_png(headless)[2] == start[2], "the window's frame equals `phonglab render` at the same size")
+
+        pinned_pixel(v)
 
         outside = (10, 150, 60, 200)  # floor far outside the cone, lower left
         spot_keys(v, start, "")

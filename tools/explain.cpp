@@ -117,8 +117,8 @@ json explainJson(const PixelReport& r) {
               {"specular", name(r.settings.variant.specular)},
               {"hit", !e.surfaces.empty()},
               {"reference", vec(reference)},
-              {"gpu", vec(r.gpu)},
-              {"difference", vec(r.gpu - reference)},
+              {"gpu", r.gpu ? vec(*r.gpu) : json(nullptr)},
+              {"difference", r.gpu ? vec(*r.gpu - reference) : json(nullptr)},
               {"exposure_scale", r.exposureScale}};
     if (e.surfaces.empty()) return j;
     const SurfaceExplanation& front = e.surfaces.front();
@@ -219,8 +219,10 @@ std::string explainText(const PixelReport& r) {
             out += "\nbackground behind = " + rgb(r.exposureScale * e.background) + "\n";
     }
     out += "\nreference (double, exact)  " + rgb(reference) + "\n";
-    out += "gpu (" + std::string(name(fs.variant.precision)) + " frame)        " + rgb(r.gpu) + "\n";
-    out += "difference gpu - reference " + rgb(r.gpu - reference) + "\n";
+    if (r.gpu) {
+        out += "gpu (" + std::string(name(fs.variant.precision)) + " frame)        " + rgb(*r.gpu) + "\n";
+        out += "difference gpu - reference " + rgb(*r.gpu - reference) + "\n";
+    }
     return out;
 }
 

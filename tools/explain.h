@@ -6,6 +6,7 @@
 #include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 
+#include <optional>
 #include <string>
 
 namespace pl {
@@ -15,7 +16,7 @@ struct PixelReport {
     const Scene* scene = nullptr;
     FrameSettings settings;
     PixelExplanation reference;
-    glm::dvec3 gpu{0.0};        // the GPU's float frame at the pixel, as render --float writes it
+    std::optional<glm::dvec3> gpu; // the GPU's float frame at the pixel, as render --float writes it
     double exposureScale = 1.0; // applied to the reference's terms as to the GPU's frame
 };
 

@@ -295,6 +295,7 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
 
     bool screenshot = v.screenshotRequested || (lastFrame && !v.options.screenshot.empty());
     const FramePlan plan = planFrame(v, slot, slotIndex, screenshot);
+    updatePin(v);
     drawOverlay(v);
     if (lastFrame && !v.options.screenshot.empty()) v.screenshotPath = v.options.screenshot;
     recordFrame(v, slot, slotIndex, plan, imageIndex, screenshot);

@@ -58,7 +58,13 @@ void onMouseButton(GLFWwindow* window, int button, int action, int) {
     if (action == GLFW_PRESS && !overOverlay && !flying) {
         v->orbiting = true;
         v->orbitDistance = glm::length(v->camera.position - v->bounds.center);
+        v->pressX = v->lastCursorX;
+        v->pressY = v->lastCursorY;
     } else if (action == GLFW_RELEASE) {
+        double x = 0, y = 0;
+        glfwGetCursorPos(window, &x, &y);
+        // A click that did not drag (the orbit did not turn): pin the pixel.
+        if (v->orbiting && std::abs(x - v->pressX) < 3 && std::abs(y - v->pressY) < 3) pinUnderCursor(*v);
         v->orbiting = false;
     }
 }
@@ -153,6 +159,12 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
         break;
     case GLFW_KEY_F:
         toggleSelectedSpot(*v);
+        break;
+    case GLFW_KEY_P:
+        pinUnderCursor(*v);
+        break;
+    case GLFW_KEY_X:
+        unpin(*v);
         break;
     case GLFW_KEY_TAB:
         if (!v->scene.lights.empty()) v->selected = (v->selected + 1) % v->scene.lights.size();

@@ -62,6 +62,7 @@ void drawOverlay(Viewer& v) {
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
     drawMarkers(v);
+    drawPin(v);
     if (v.overlay) {
         ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
         ImGui::SetNextWindowBgAlpha(0.8f);
@@ -153,7 +154,8 @@ void drawOverlay(Viewer& v) {
         ImGui::Separator();
         ImGui::TextDisabled("F spot  arrows aim  =/- cut-off  Tab light  WASDQE move (RMB: fly)\n"
                             "LMB drag orbit  wheel zoom  Home frame  End file's camera  [ ] exposure\n"
-                            "1 2 3 interp  C compare  G Gouraud  B Blinn/Phong  F5 reload  F12 shot  H help");
+                            "1 2 3 interp  C compare  G Gouraud  B Blinn/Phong  F5 reload  F12 shot  H help\n"
+                            "P or click: explain the pixel under the mouse  X: unpin");
         ImGui::End();
     }
     ImGui::Render();

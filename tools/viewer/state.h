@@ -85,6 +85,16 @@ struct Viewer {
     } times;
     std::chrono::steady_clock::time_point frameStart = std::chrono::steady_clock::now();
     double lastCursorX = 0, lastCursorY = 0;
+    double pressX = 0, pressY = 0; // where the left button went down: a click that does not drag pins
+    // The pinned pixel (pin.cpp): its terms, taken again as the lights, the camera or the variant change.
+    struct Pin {
+        bool on = false;
+        uint32_t x = 0, y = 0; // in the framebuffer, from the top left
+        std::string text;      // the breakdown as the overlay shows it
+        std::string why;       // why there is none (compare mode, lab shaders)
+        bool announce = false; // print it on stdout once taken (P or a click)
+        std::chrono::steady_clock::time_point taken;
+    } pin;
 };
 
 // input.cpp
@@ -104,6 +114,12 @@ void initImgui(Viewer& v);
 
 // overlay.cpp
 void drawOverlay(Viewer& v);
+
+// pin.cpp
+void pinUnderCursor(Viewer& v);
+void unpin(Viewer& v);
+void updatePin(Viewer& v);
+void drawPin(Viewer& v);
 
 // frame.cpp
 bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame);
