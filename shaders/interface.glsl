@@ -25,12 +25,12 @@ layout(std430, set = 0, binding = PL_BINDING_DIAGNOSTICS) buffer DiagnosticsBloc
 // every switch that is off and unrolls the light loop. The uber pipeline keeps the defaults and reads the same
 // switches and the light count from the frame block at run time.
 layout(constant_id = PL_CONSTANT_SPECIALIZED) const bool PL_SPECIALIZED = false;
-layout(constant_id = PL_CONSTANT_LIGHT_COUNT) const int PL_SPEC_LIGHT_COUNT = 0;
-layout(constant_id = PL_CONSTANT_EFFECTS) const int PL_SPEC_EFFECTS = PL_EFFECT_ALL;
+layout(constant_id = PL_CONSTANT_LIGHT_COUNT) const int PL_SPECIALIZED_LIGHT_COUNT = 0;
+layout(constant_id = PL_CONSTANT_EFFECTS) const int PL_SPECIALIZED_EFFECTS = PL_EFFECT_ALL;
 // Analysis targets (headless, tests) carry a triangle-id attachment; display targets (viewer, timing) do not.
 layout(constant_id = PL_CONSTANT_WRITE_IDS) const bool PL_WRITE_IDS = true;
 // The specular model (PL_SPECULAR_*) of a specialized pipeline; the uber pipeline reads frame.options.y.
-layout(constant_id = PL_CONSTANT_SPECULAR) const int PL_SPEC_SPECULAR = PL_SPECULAR_BLINN;
+layout(constant_id = PL_CONSTANT_SPECULAR) const int PL_SPECIALIZED_SPECULAR_MODEL = PL_SPECULAR_BLINN;
 
 #ifdef PL_VERTEX_STAGE
 #define PL_VARYING out

@@ -24,7 +24,7 @@
 #endif
 
 // Is an effect of the formula in play? A constant in specialized pipelines, a uniform in the uber one.
-bool effect(int bit) { return ((PL_SPECIALIZED ? PL_SPEC_EFFECTS : frame.options.z) & bit) != 0; }
+bool effect(int bit) { return ((PL_SPECIALIZED ? PL_SPECIALIZED_EFFECTS : frame.options.z) & bit) != 0; }
 
 // x^n with 0^0 = 1, and no pow() result of a negative base or of 0^0 (both undefined in GLSL) ever used.
 // Selects rather than branches: a SIMD rasterizer such as lavapipe runs both sides of a branch anyway.
@@ -34,7 +34,7 @@ real powz(real x, real n) { return n == real(0.0) ? real(1.0) : x <= real(0.0) ?
 // f_att w spot I Kd max(N.L, 0) to `diffuse` and f_att w spot I Ks lum spec to `specular`.
 void shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks, real shininess, inout rvec3 diffuse,
                 inout rvec3 specular) {
-    int type = int(light.position.w);
+    int type = int(PL_LIGHT_TYPE(light));
     bool positional = effect(PL_EFFECT_POINT) || effect(PL_EFFECT_SPOT);
     rvec3 S = rvec3(light.direction.xyz);
     rvec3 L;
@@ -50,7 +50,7 @@ void shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks, 
             real kqd2 = k.z * d * d; // the inverse-square law, glTF's default, needs nothing more
             attenuation = real(1.0) / max(effect(PL_EFFECT_ATTENUATION_KC_KL) ? k.x + k.y * d + kqd2 : kqd2, real(1e-4));
         }
-        real range = real(light.direction.w);
+        real range = real(PL_LIGHT_RANGE(light));
         if (effect(PL_EFFECT_RANGE) && range > real(0.0)) {
             real r = d / range;
             window = clamp(real(1.0) - (r * r) * (r * r), real(0.0), real(1.0));
@@ -58,7 +58,7 @@ void shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks, 
         if (effect(PL_EFFECT_SPOT) && (type == PL_LIGHT_SPOT || !effect(PL_EFFECT_POINT))) {
             // (cos - cos(outer)) / max(cos(inner) - cos(outer), 1e-4), the scale computed on the host; inner = 0
             // makes this the lab's ((cos - cos(cutoff)) / (1 - cos(cutoff)))^2
-            real cosOuter = real(light.intensity.w), falloffScale = real(light.attenuation.w);
+            real cosOuter = real(PL_LIGHT_COS_OUTER(light)), falloffScale = real(PL_LIGHT_FALLOFF_SCALE(light));
             real s = clamp((dot(-L, S) - cosOuter) * falloffScale, real(0.0), real(1.0));
             spot = s * s;
         }
@@ -66,7 +66,7 @@ void shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks, 
     real nDotL = dot(N, L);
     real spec = real(0.0);
     if (effect(PL_EFFECT_SPECULAR)) {
-        if ((PL_SPECIALIZED ? PL_SPEC_SPECULAR : frame.options.y) == PL_SPECULAR_BLINN) {
+        if ((PL_SPECIALIZED ? PL_SPECIALIZED_SPECULAR_MODEL : frame.options.y) == PL_SPECULAR_BLINN) {
             rvec3 H = L + V;
             real h = length(H);
             real blinn = powz(max(dot(N, H) * (real(1.0) / h), real(0.0)), shininess);
@@ -95,7 +95,7 @@ void shadeParts(vec3 position, vec3 normal, vec3 vertexColor, out vec3 ambientPa
     rvec3 Kd = rvec3(material.diffuse.rgb * vertexColor);
     specularPart = vec3(0.0);
     ambientPart = vec3(0.0);
-    if (effect(PL_EFFECT_UNLIT) && (material.flags.x & PL_MATERIAL_UNLIT) != 0) {
+    if (effect(PL_EFFECT_UNLIT) && (PL_MATERIAL_FLAGS(material) & PL_MATERIAL_UNLIT) != 0) {
         lit = vec3(Kd);
         return;
     }
@@ -109,11 +109,11 @@ void shadeParts(vec3 position, vec3 normal, vec3 vertexColor, out vec3 ambientPa
     // The scene's light count bounds (and in specialized pipelines unrolls) the loop. A draw's light list skips
     // only lights whose every term is exactly zero for it. Without lists (few lights, or every light reaching
     // every draw) the lights are read in order, at indices the compiler knows.
-    int lightCount = PL_SPECIALIZED ? PL_SPEC_LIGHT_COUNT : frame.options.x;
+    int lightCount = PL_SPECIALIZED ? PL_SPECIALIZED_LIGHT_COUNT : frame.options.x;
     rvec3 Ks = rvec3(material.specular.rgb);
-    real shininess = real(material.specular.w);
+    real shininess = real(PL_MATERIAL_SHININESS(material));
     if (effect(PL_EFFECT_LIGHT_LISTS)) {
-        int list = material.flags.y, listed = int(lightList[list]);
+        int list = PL_MATERIAL_LIGHT_LIST(material), listed = int(lightList[list]);
         for (int i = 0; i < lightCount && i < listed; ++i)
             shadeLight(lights[lightList[list + 1 + i]], P, N, V, Kd, Ks, shininess, diffuse, specular);
     } else {
@@ -126,6 +126,6 @@ void shadeParts(vec3 position, vec3 normal, vec3 vertexColor, out vec3 ambientPa
 
 // Ke, which an emissive texel multiplies; none for unlit materials (KHR_materials_unlit: the base color only).
 vec3 emission() {
-    bool unlit = effect(PL_EFFECT_UNLIT) && (material.flags.x & PL_MATERIAL_UNLIT) != 0;
+    bool unlit = effect(PL_EFFECT_UNLIT) && (PL_MATERIAL_FLAGS(material) & PL_MATERIAL_UNLIT) != 0;
     return effect(PL_EFFECT_EMISSIVE) && !unlit ? material.emissive.rgb : vec3(0.0);
 }

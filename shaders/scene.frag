@@ -10,7 +10,7 @@ layout(location = 1) out uint outId; // triangle + 1; 0 is the background
 // not, and the draw says where its first one is. Display frames that neither write ids nor may fall back to
 // the face normal never ask, and their variant leaves gl_PrimitiveID out (ShaderKey::primitiveId).
 #if PL_PRIMITIVE_ID
-uint triangle() { return uint(material.draw.x) + uint(gl_PrimitiveID); }
+uint triangle() { return uint(PL_MATERIAL_FIRST_TRIANGLE(material)) + uint(gl_PrimitiveID); }
 #else
 uint triangle() { return 0u; }
 #endif
@@ -42,7 +42,7 @@ vec3 mappedNormal(vec3 N, NormalMapInput m, vec4 tangent) {
         T = normalize(T);
         B = cross(N, T);
     }
-    vec3 t = vec3(m.texel.xy * material.maps.y, m.texel.z);
+    vec3 t = vec3(m.texel.xy * PL_MATERIAL_NORMAL_SCALE(material), m.texel.z);
     vec3 mapped = T * t.x + B * t.y + N * t.z;
     float len = length(mapped);
     return len > 1e-6 ? mapped / len : N;
@@ -56,20 +56,20 @@ void main() {
     float occlusion = 1.0;
     vec2 uv = PL_RECEIVE(vTexCoord);
     if (effect(PL_EFFECT_TEXTURES)) {
-        if (material.flags.z >= 0) base = texture(baseColorTexture, uv);
-        if (material.flags.w >= 0) emissiveTexel = texture(emissiveTexture, uv).rgb;
+        if (PL_MATERIAL_BASE_COLOR_TEXTURE(material) >= 0) base = texture(baseColorTexture, uv);
+        if (PL_MATERIAL_EMISSIVE_TEXTURE(material) >= 0) emissiveTexel = texture(emissiveTexture, uv).rgb;
     }
-    if (effect(PL_EFFECT_OCCLUSION_MAP) && material.maps.x > 0.0)
-        occlusion = 1.0 + material.maps.x * (texture(occlusionTexture, uv).r - 1.0);
+    if (effect(PL_EFFECT_OCCLUSION_MAP) && PL_MATERIAL_OCCLUSION_STRENGTH(material) > 0.0)
+        occlusion = 1.0 + PL_MATERIAL_OCCLUSION_STRENGTH(material) * (texture(occlusionTexture, uv).r - 1.0);
 #if !PL_VERTEX_LIGHTING
     vec3 position = PL_RECEIVE(vPosition);
     NormalMapInput normalMap;
-    if (effect(PL_EFFECT_NORMAL_MAP) && material.maps.z > 0.0)
+    if (effect(PL_EFFECT_NORMAL_MAP) && PL_MATERIAL_HAS_NORMAL_MAP(material) > 0.0)
         normalMap = NormalMapInput(dFdx(position), dFdy(position), dFdx(uv), dFdy(uv),
                                    texture(normalTexture, uv).xyz * 2.0 - 1.0);
 #endif
-    float alpha = material.diffuse.w * base.a;
-    if (effect(PL_EFFECT_ALPHA_MASK) && (material.flags.x & PL_MATERIAL_MASK) != 0 && alpha < material.emissive.w)
+    float alpha = PL_MATERIAL_ALPHA(material) * base.a;
+    if (effect(PL_EFFECT_ALPHA_MASK) && (PL_MATERIAL_FLAGS(material) & PL_MATERIAL_MASK) != 0 && alpha < PL_MATERIAL_ALPHA_CUTOFF(material))
         discard;
     vec3 ambient, lit, specular;
 #if PL_VERTEX_LIGHTING
@@ -85,7 +85,7 @@ void main() {
     vec3 N = effect(PL_EFFECT_NORMAL_FALLBACK) && len < 1e-6 ? faceNormal(triangle()) : normal * (1.0 / len);
     // Only double-sided materials reach here: single-sided back faces are culled.
     if (effect(PL_EFFECT_DOUBLE_SIDED) && !gl_FrontFacing) N = -N;
-    if (effect(PL_EFFECT_NORMAL_MAP) && material.maps.z > 0.0) N = mappedNormal(N, normalMap, PL_RECEIVE(vTangent));
+    if (effect(PL_EFFECT_NORMAL_MAP) && PL_MATERIAL_HAS_NORMAL_MAP(material) > 0.0) N = mappedNormal(N, normalMap, PL_RECEIVE(vTangent));
     shadeParts(position, N, PL_RECEIVE(vColor), ambient, lit, specular);
 #endif
     // precise: no fused multiply-add here, so that pipelines that fold a switched-off term (emission 0, texel 1)
@@ -93,7 +93,7 @@ void main() {
     precise vec3 color = emission() * emissiveTexel + base.rgb * (occlusion * ambient + lit) + specular;
     if (any(isnan(color)) || any(isinf(color))) atomicAdd(diagnostics.counts.x, 1);
     // Blended materials (drawn by the blend pipeline) carry their alpha; everything else is opaque.
-    float coverage = (material.flags.x & PL_MATERIAL_BLEND) != 0 ? alpha : 1.0;
+    float coverage = (PL_MATERIAL_FLAGS(material) & PL_MATERIAL_BLEND) != 0 ? alpha : 1.0;
     outColor = vec4(color * frame.camera.w, coverage); // w: the viewer's exposure; exactly 1 otherwise
     if (PL_WRITE_IDS) outId = triangle() + 1u;
 }

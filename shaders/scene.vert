@@ -27,7 +27,7 @@ void main() {
     vAmbient = PL_SEND(ambient);
     vLitFront = PL_SEND(lit);
     vSpecularFront = PL_SEND(specular);
-    bool twoSided = effect(PL_EFFECT_DOUBLE_SIDED) && (material.flags.x & PL_MATERIAL_DOUBLE_SIDED) != 0;
+    bool twoSided = effect(PL_EFFECT_DOUBLE_SIDED) && (PL_MATERIAL_FLAGS(material) & PL_MATERIAL_DOUBLE_SIDED) != 0;
     if (twoSided) shadeParts(inPosition, -N, inColor, ambient, lit, specular);
     vLitBack = PL_SEND(lit);
     vSpecularBack = PL_SEND(specular);

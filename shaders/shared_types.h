@@ -70,7 +70,8 @@ using mat4 = glm::mat4;
 #define PL_EFFECT_ALPHA_MASK 32768       // some material is alphaMode MASK: fragments below the cutoff go
 #define PL_EFFECT_OCCLUSION_MAP 65536    // some material has an occlusionTexture (it scales the ambient term)
 #define PL_EFFECT_NORMAL_MAP 131072      // some material has a normalTexture (per-fragment lighting only)
-#define PL_EFFECT_ALL 262143
+#define PL_EFFECT_LAST PL_EFFECT_NORMAL_MAP // the highest bit: a new switch goes above it, and becomes the last
+#define PL_EFFECT_ALL (2 * PL_EFFECT_LAST - 1)
 
 // Material flags (MaterialPush.flags.x).
 #define PL_MATERIAL_UNLIT 1
@@ -108,6 +109,23 @@ struct MaterialPush {
     vec4 maps;      // x: occlusion strength (0: no occlusion map), y: normal scale, z: 1 with a normal map
     ivec4 draw;     // x: the draw's first triangle, from which gl_PrimitiveID counts; yzw: 0
 };
+
+// The packed members by name, the same in both languages: written and read through these, not by .w or .z.
+#define PL_MATERIAL_ALPHA_CUTOFF(m) (m).emissive.w
+#define PL_MATERIAL_ALPHA(m) (m).diffuse.w
+#define PL_MATERIAL_SHININESS(m) (m).specular.w
+#define PL_MATERIAL_FLAGS(m) (m).flags.x
+#define PL_MATERIAL_LIGHT_LIST(m) (m).flags.y
+#define PL_MATERIAL_BASE_COLOR_TEXTURE(m) (m).flags.z
+#define PL_MATERIAL_EMISSIVE_TEXTURE(m) (m).flags.w
+#define PL_MATERIAL_OCCLUSION_STRENGTH(m) (m).maps.x
+#define PL_MATERIAL_NORMAL_SCALE(m) (m).maps.y
+#define PL_MATERIAL_HAS_NORMAL_MAP(m) (m).maps.z
+#define PL_MATERIAL_FIRST_TRIANGLE(m) (m).draw.x
+#define PL_LIGHT_TYPE(l) (l).position.w
+#define PL_LIGHT_RANGE(l) (l).direction.w
+#define PL_LIGHT_COS_OUTER(l) (l).intensity.w
+#define PL_LIGHT_FALLOFF_SCALE(l) (l).attenuation.w
 
 #ifdef __cplusplus
 } // namespace pl::gpu

@@ -1,6 +1,8 @@
 // The host structs in shaders/shared_types.h must match the GLSL blocks byte for byte. This asks the compiler
 // (glslang's reflection of the real shaders) for every member's offset, rather than trusting static_assert.
 #include "helpers.h"
+#include "render/effects.h"
+#include "render/material_textures.h"
 #include "render/pipelines.h"
 #include "render/renderer.h"
 #include "shaderc/shader_variants.h"
@@ -11,6 +13,7 @@
 #include <cstddef>
 #include <fstream>
 #include <map>
+#include <set>
 #include <regex>
 #include <sstream>
 
@@ -74,10 +77,9 @@ TEST(Layout, DescriptorBindingsMatchTheShadersByReflection) {
                                                     {"LightListBlock", PL_BINDING_LIGHT_LISTS},
                                                     {"DiagnosticsBlock", PL_BINDING_DIAGNOSTICS},
                                                     {"FaceNormalBlock", PL_BINDING_FACE_NORMALS}};
-    const std::map<std::string, uint32_t> samplers = {{"baseColorTexture", PL_BINDING_BASE_COLOR_TEXTURE},
-                                                      {"emissiveTexture", PL_BINDING_EMISSIVE_TEXTURE},
-                                                      {"occlusionTexture", PL_BINDING_OCCLUSION_TEXTURE},
-                                                      {"normalTexture", PL_BINDING_NORMAL_TEXTURE}};
+    std::map<std::string, uint32_t> samplers; // set 1: the material textures' table
+    for (const MaterialTexture& t : kMaterialTextures)
+        samplers[t.sampler] = t.binding;
     for (auto [stage, lighting] : {std::pair{ShaderStage::Vertex, Lighting::Vertex},
                                    std::pair{ShaderStage::Fragment, Lighting::Fragment}}) {
         ReflectedInterface in =
@@ -86,7 +88,7 @@ TEST(Layout, DescriptorBindingsMatchTheShadersByReflection) {
         for (const ReflectedBinding& b : in.bindings) {
             if (b.block == "MaterialBlock") continue; // push constants
             if (b.sampler) {                          // set 1, per material
-                ASSERT_TRUE(samplers.count(b.block)) << b.block << " is not in kMaterialSetBindings";
+                ASSERT_TRUE(samplers.count(b.block)) << b.block << " is not in kMaterialTextures";
                 EXPECT_EQ(b.set, 1) << b.block;
                 uint32_t binding = samplers.at(b.block);
                 ASSERT_LT(binding, kMaterialSetBindings.size());
@@ -165,3 +167,23 @@ TEST(Layout, SpecializationEntriesMatchTheConstantIds) {
 }
 
 } // namespace
+
+// PL_EFFECT_ALL is every switch up to PL_EFFECT_LAST, and each has one name for `info` (effects.cpp).
+TEST(Layout, EveryEffectSwitchIsNamedOnce) {
+    uint32_t named = 0;
+    for (const EffectName& n : effectNames()) {
+        EXPECT_EQ(n.bit & (n.bit - 1), 0u) << n.name << " is not one bit";
+        EXPECT_EQ(named & n.bit, 0u) << n.name << " is named twice";
+        named |= n.bit;
+    }
+    EXPECT_EQ(named, uint32_t(PL_EFFECT_ALL));
+}
+
+// Every material texture of the table has a binding of its own in set 1 and a Material field of its own.
+TEST(Layout, MaterialTexturesHaveABindingEach) {
+    std::set<uint32_t> bindings;
+    for (const MaterialTexture& t : kMaterialTextures)
+        EXPECT_TRUE(bindings.insert(t.binding).second) << t.sampler;
+    EXPECT_EQ(bindings.size(), kMaterialSetBindings.size());
+    EXPECT_EQ(*bindings.rbegin() + 1, kMaterialSetBindings.size()) << "set 1's bindings are 0, 1, 2, ...";
+}

@@ -1,4 +1,5 @@
 #include "render/effects.h"
+#include "render/material_textures.h"
 
 #include "../../shaders/shared_types.h"
 
@@ -58,10 +59,9 @@ Effects effectsOf(const Scene& scene, const std::vector<Bounds>& bounds, uint32_
         if (scene.lights.size() >= kLightListMinimum)
             for (const Light& l : scene.lights)
                 if (!lightCanReach(l, bounds.at(i))) e.switches |= PL_EFFECT_LIGHT_LISTS;
-        if (m.baseColorTexture >= 0 || (m.emissiveTexture >= 0 && !m.unlit)) e.switches |= PL_EFFECT_TEXTURES;
+        for (const MaterialTexture& t : kMaterialTextures)
+            if (m.*t.index >= 0 && (t.unlitToo || !m.unlit)) e.switches |= t.effect;
         if (m.alphaMode == AlphaMode::Mask) e.switches |= PL_EFFECT_ALPHA_MASK;
-        if (m.occlusionTexture >= 0 && !m.unlit) e.switches |= PL_EFFECT_OCCLUSION_MAP;
-        if (m.normalTexture >= 0 && !m.unlit) e.switches |= PL_EFFECT_NORMAL_MAP;
         if (m.unlit) {
             e.switches |= PL_EFFECT_UNLIT;
             continue;
@@ -108,30 +108,35 @@ bool lightCanReach(const Light& l, const Bounds& b) {
     return true;
 }
 
+const std::vector<EffectName>& effectNames() {
+    // In the order `info` prints them.
+    static const std::vector<EffectName> names = {
+        {PL_EFFECT_POINT, "point lights"},
+        {PL_EFFECT_SPOT, "spot lights (cones)"},
+        {PL_EFFECT_DIRECTIONAL, "directional lights"},
+        {PL_EFFECT_RANGE, "finite range"},
+        {PL_EFFECT_ATTENUATION, "distance attenuation other than [1,0,0]"},
+        {PL_EFFECT_ATTENUATION_KC_KL, "constant or linear attenuation (kc or kl not 0)"},
+        {PL_EFFECT_SPECULAR, "specular"},
+        {PL_EFFECT_EMISSIVE, "emissive"},
+        {PL_EFFECT_AMBIENT, "ambient"},
+        {PL_EFFECT_VERTEX_COLOR, "vertex colors"},
+        {PL_EFFECT_DOUBLE_SIDED, "double-sided faces"},
+        {PL_EFFECT_UNLIT, "unlit materials"},
+        {PL_EFFECT_LIGHT_LISTS, "light lists (a light out of some draw's reach)"},
+        {PL_EFFECT_TEXTURES, "textures (base color, emissive)"},
+        {PL_EFFECT_ALPHA_MASK, "alpha mask"},
+        {PL_EFFECT_OCCLUSION_MAP, "occlusion map"},
+        {PL_EFFECT_NORMAL_MAP, "normal map"},
+        {PL_EFFECT_NORMAL_FALLBACK, "normals that can vanish (face normal fallback)"},
+    };
+    return names;
+}
+
 std::string describe(const Effects& e) {
-    auto on = [&](uint32_t bit) { return (e.switches & bit) ? "yes" : "no"; };
-    std::string s;
-    s += "  lights: " + std::to_string(e.lightCount) + "\n";
-    s += std::string("  point lights: ") + on(PL_EFFECT_POINT) + "\n";
-    s += std::string("  spot lights (cones): ") + on(PL_EFFECT_SPOT) + "\n";
-    s += std::string("  directional lights: ") + on(PL_EFFECT_DIRECTIONAL) + "\n";
-    s += std::string("  finite range: ") + on(PL_EFFECT_RANGE) + "\n";
-    s += std::string("  distance attenuation other than [1,0,0]: ") + on(PL_EFFECT_ATTENUATION) + "\n";
-    s += std::string("  constant or linear attenuation (kc or kl not 0): ") +
-         on(PL_EFFECT_ATTENUATION_KC_KL) + "\n";
-    s += std::string("  specular: ") + on(PL_EFFECT_SPECULAR) + "\n";
-    s += std::string("  emissive: ") + on(PL_EFFECT_EMISSIVE) + "\n";
-    s += std::string("  ambient: ") + on(PL_EFFECT_AMBIENT) + "\n";
-    s += std::string("  vertex colors: ") + on(PL_EFFECT_VERTEX_COLOR) + "\n";
-    s += std::string("  double-sided faces: ") + on(PL_EFFECT_DOUBLE_SIDED) + "\n";
-    s += std::string("  unlit materials: ") + on(PL_EFFECT_UNLIT) + "\n";
-    s += std::string("  light lists (a light out of some draw's reach): ") + on(PL_EFFECT_LIGHT_LISTS) + "\n";
-    s += std::string("  textures (base color, emissive): ") + on(PL_EFFECT_TEXTURES) + "\n";
-    s += std::string("  alpha mask: ") + on(PL_EFFECT_ALPHA_MASK) + "\n";
-    s += std::string("  occlusion map: ") + on(PL_EFFECT_OCCLUSION_MAP) + "\n";
-    s += std::string("  normal map: ") + on(PL_EFFECT_NORMAL_MAP) + "\n";
-    s += std::string("  normals that can vanish (face normal fallback): ") + on(PL_EFFECT_NORMAL_FALLBACK) +
-         "\n";
+    std::string s = "  lights: " + std::to_string(e.lightCount) + "\n";
+    for (const EffectName& n : effectNames())
+        s += std::string("  ") + n.name + ": " + ((e.switches & n.bit) ? "yes" : "no") + "\n";
     return s;
 }
 

@@ -38,6 +38,13 @@ std::vector<Bounds> drawBounds(const Scene& scene);
 // on the draw's bounding sphere (beyond a finite range, or outside a spot's cone), with a margin for float
 // rounding.
 bool lightCanReach(const Light& light, const Bounds& bounds);
+// Every PL_EFFECT_* switch by name, once: `info`'s lines, and the test that every bit of PL_EFFECT_ALL has
+// one.
+struct EffectName {
+    uint32_t bit;
+    const char* name;
+};
+const std::vector<EffectName>& effectNames();
 std::string describe(const Effects& effects); // one line per effect, for `phonglab info SCENE`
 
 } // namespace pl

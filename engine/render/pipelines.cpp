@@ -3,6 +3,7 @@
 #include "vulkan/graphics_pipeline.h"
 #include "core/error.h"
 #include "core/untrusted_file.h"
+#include "render/material_textures.h"
 #include "render/vertex_format.h"
 #include "../../shaders/shared_types.h"
 
@@ -24,12 +25,15 @@ const std::vector<SetBinding> kSetBindings = {
     {PL_BINDING_FACE_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
 };
 
-const std::vector<SetBinding> kMaterialSetBindings = {
-    {PL_BINDING_BASE_COLOR_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1},
-    {PL_BINDING_EMISSIVE_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1},
-    {PL_BINDING_OCCLUSION_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1},
-    {PL_BINDING_NORMAL_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1},
-};
+// Set 1, from the material textures' table: one combined image sampler each.
+const std::vector<SetBinding> kMaterialSetBindings = [] {
+    std::vector<SetBinding> bindings;
+    for (const MaterialTexture& t : kMaterialTextures)
+        bindings.push_back({t.binding, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1});
+    std::sort(bindings.begin(), bindings.end(),
+              [](const SetBinding& a, const SetBinding& b) { return a.binding < b.binding; });
+    return bindings;
+}();
 
 // One entry per constant_id of shaders/interface.glsl, in id order, each at its member of
 // SpecializationConstants; tests/test_layout.cpp checks the ids and types against the GLSL.

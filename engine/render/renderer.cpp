@@ -1,5 +1,6 @@
 #include "render/renderer.h"
 #include "core/error.h"
+#include "render/material_textures.h"
 #include "render/pipelines.h"
 #include "render/vertex_format.h"
 
@@ -28,18 +29,24 @@ void updateMaterials(Renderer& r, const Scene& scene) {
     for (const Draw& d : scene.draws) {
         const Material& m = scene.materials[d.material];
         gpu::MaterialPush push{};
-        push.emissive = v4(m.emissive, m.alphaCutoff);
+        push.emissive = v4(m.emissive);
         push.ambient = v4(m.ambient);
-        push.diffuse = v4(m.diffuse, m.alpha);
-        push.specular = v4(m.specular, m.shininess);
-        push.maps = gpu::vec4(m.occlusionTexture >= 0 ? float(m.occlusionStrength) : 0.0f,
-                              float(m.normalScale), m.normalTexture >= 0 ? 1.0f : 0.0f, 0.0f);
+        push.diffuse = v4(m.diffuse);
+        push.specular = v4(m.specular);
+        PL_MATERIAL_ALPHA_CUTOFF(push) = float(m.alphaCutoff);
+        PL_MATERIAL_ALPHA(push) = float(m.alpha);
+        PL_MATERIAL_SHININESS(push) = float(m.shininess);
+        PL_MATERIAL_OCCLUSION_STRENGTH(push) = m.occlusionTexture >= 0 ? float(m.occlusionStrength) : 0.0f;
+        PL_MATERIAL_NORMAL_SCALE(push) = float(m.normalScale);
+        PL_MATERIAL_HAS_NORMAL_MAP(push) = m.normalTexture >= 0 ? 1.0f : 0.0f;
         const bool blend = m.alphaMode == AlphaMode::Blend;
-        push.flags = gpu::ivec4(
+        PL_MATERIAL_FLAGS(push) =
             (m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0) |
-                (m.alphaMode == AlphaMode::Mask ? PL_MATERIAL_MASK : 0) | (blend ? PL_MATERIAL_BLEND : 0),
-            int(r.draws.size() * r.lightListStride), m.baseColorTexture, m.emissiveTexture);
-        push.draw = gpu::ivec4(int(d.firstIndex / 3), 0, 0, 0);
+            (m.alphaMode == AlphaMode::Mask ? PL_MATERIAL_MASK : 0) | (blend ? PL_MATERIAL_BLEND : 0);
+        PL_MATERIAL_LIGHT_LIST(push) = int(r.draws.size() * r.lightListStride);
+        PL_MATERIAL_BASE_COLOR_TEXTURE(push) = m.baseColorTexture;
+        PL_MATERIAL_EMISSIVE_TEXTURE(push) = m.emissiveTexture;
+        PL_MATERIAL_FIRST_TRIANGLE(push) = int(d.firstIndex / 3);
         r.draws.push_back({d.firstIndex, d.indexCount, push,
                            VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT), blend,
                            d.material});
@@ -122,18 +129,12 @@ static void orderDraws(Renderer& r, const glm::dvec3& eye) {
     r.drawOrder = std::move(opaque);
 }
 
-// Set 1 of each material: its base color and emissive textures, white where it has none.
+// Set 1 of each material: its textures (material_textures.h), white where it has none.
 static void createMaterialSets(Renderer& r, const Scene& scene) {
     for (const Material& m : scene.materials) {
         VkDescriptorSet set = allocateSet(*r.ctx, r.descriptorPool, r.library->materialSetLayout);
-        writeImageBinding(*r.ctx, set, PL_BINDING_BASE_COLOR_TEXTURE,
-                          textureDescriptor(r.textures, m.baseColorTexture));
-        writeImageBinding(*r.ctx, set, PL_BINDING_EMISSIVE_TEXTURE,
-                          textureDescriptor(r.textures, m.emissiveTexture));
-        writeImageBinding(*r.ctx, set, PL_BINDING_OCCLUSION_TEXTURE,
-                          textureDescriptor(r.textures, m.occlusionTexture));
-        writeImageBinding(*r.ctx, set, PL_BINDING_NORMAL_TEXTURE,
-                          textureDescriptor(r.textures, m.normalTexture));
+        for (const MaterialTexture& t : kMaterialTextures)
+            writeImageBinding(*r.ctx, set, t.binding, textureDescriptor(r.textures, m.*t.index));
         r.materialSets.push_back(set);
     }
 }
@@ -240,13 +241,17 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
         int type = l.type == LightType::Spot          ? PL_LIGHT_SPOT
                    : l.type == LightType::Directional ? PL_LIGHT_DIRECTIONAL
                                                       : PL_LIGHT_POINT;
-        lights[i].position = v4(l.position - r.origin, type);
-        lights[i].direction = v4(l.direction, l.range);
-        lights[i].intensity = v4(l.intensity, std::cos(l.outerCone));
+        lights[i].position = v4(l.position - r.origin);
+        lights[i].direction = v4(l.direction);
+        lights[i].intensity = v4(l.intensity);
+        PL_LIGHT_TYPE(lights[i]) = float(type);
+        PL_LIGHT_RANGE(lights[i]) = float(l.range);
+        PL_LIGHT_COS_OUTER(lights[i]) = float(std::cos(l.outerCone));
         // Per light, in double, once: the spot's falloff scale (a narrow cone's cosines differ in their last
         // float digits) instead of a subtraction and a division per fragment.
         double coneWidth = std::max(std::cos(l.innerCone) - std::cos(l.outerCone), 1e-4);
-        lights[i].attenuation = v4(l.attenuation, 1.0 / coneWidth);
+        lights[i].attenuation = v4(l.attenuation);
+        PL_LIGHT_FALLOFF_SCALE(lights[i]) = float(1.0 / coneWidth);
     }
     // Light lists, again each frame: lights move in the viewer.
     auto* lists = static_cast<uint32_t*>(target.lightLists.mapped);
