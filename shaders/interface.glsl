@@ -74,4 +74,5 @@ layout(set = 1, binding = PL_BINDING_BASE_COLOR_TEXTURE) uniform sampler2D baseC
 layout(set = 1, binding = PL_BINDING_EMISSIVE_TEXTURE) uniform sampler2D emissiveTexture;
 layout(set = 1, binding = PL_BINDING_OCCLUSION_TEXTURE) uniform sampler2D occlusionTexture;
 layout(set = 1, binding = PL_BINDING_NORMAL_TEXTURE) uniform sampler2D normalTexture;
+layout(set = 1, binding = PL_BINDING_SPECULAR_TEXTURE) uniform sampler2D specularTexture;
 #endif

@@ -50,7 +50,8 @@ vec3 mappedNormal(vec3 N, NormalMapInput m, vec4 tangent) {
 
 void main() {
     // The material's textures (docs/scenes.md): the base color texel multiplies Kd and Ka as COLOR_0 does and
-    // its alpha the material's; the emissive texel multiplies Ke; the occlusion texel's red scales Ia Ka.
+    // its alpha the material's; the emissive texel multiplies Ke; the occlusion texel's red scales Ia Ka; the
+    // specular texel multiplies Ks.
     vec4 base = vec4(1.0);
     vec3 emissiveTexel = vec3(1.0);
     float occlusion = 1.0;
@@ -59,6 +60,9 @@ void main() {
         if (PL_MATERIAL_BASE_COLOR_TEXTURE(material) >= 0) base = texture(baseColorTexture, uv);
         if (PL_MATERIAL_EMISSIVE_TEXTURE(material) >= 0) emissiveTexel = texture(emissiveTexture, uv).rgb;
     }
+    vec3 specularTexel = vec3(1.0);
+    if (effect(PL_EFFECT_SPECULAR_MAP) && PL_MATERIAL_HAS_SPECULAR_MAP(material) > 0.0)
+        specularTexel = texture(specularTexture, uv).rgb;
     if (effect(PL_EFFECT_OCCLUSION_MAP) && PL_MATERIAL_OCCLUSION_STRENGTH(material) > 0.0)
         occlusion = 1.0 + PL_MATERIAL_OCCLUSION_STRENGTH(material) * (texture(occlusionTexture, uv).r - 1.0);
 #if !PL_VERTEX_LIGHTING
@@ -90,7 +94,7 @@ void main() {
 #endif
     // precise: no fused multiply-add here, so that pipelines that fold a switched-off term (emission 0, texel 1)
     // and the uber pipeline round this sum alike (tests/test_specialization.cpp).
-    precise vec3 color = emission() * emissiveTexel + base.rgb * (occlusion * ambient + lit) + specular;
+    precise vec3 color = emission() * emissiveTexel + base.rgb * (occlusion * ambient + lit) + specularTexel * specular;
     if (any(isnan(color)) || any(isinf(color))) atomicAdd(diagnostics.counts.x, 1);
     // Blended materials (drawn by the blend pipeline) carry their alpha; everything else is opaque.
     float coverage = (PL_MATERIAL_FLAGS(material) & PL_MATERIAL_BLEND) != 0 ? alpha : 1.0;

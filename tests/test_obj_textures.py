@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Textured OBJ/MTL as users write them (docs/scenes.md, "OBJ and MTL"), made here: map_Kd (with -o, -s and
--clamp), map_Ke, norm, d, a path written with a backslash and one in another letter case. Each frame must match
+-clamp), map_Ke, map_Ks, norm, d, a path written with a backslash and one in another letter case. Each frame must match
 `phonglab reference` (the double-precision oracle, which shares the loader: the texels are checked against
 values computed here), show the texture where it should be, and warn only for what is not drawn.
 
@@ -61,6 +61,9 @@ def main():
              ["is found as 'Glow.PNG'"]),
             ("norm", "newmtl m\nKa 0.1 0.1 0.1\nKd 0.8 0.8 0.8\nKs 0.5 0.5 0.5\nNs 20\nmap_Kd halves.png\nnorm flat_normal.png\n", []),
             ("d 0.5 over a floor", "newmtl m\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nd 0.5\nmap_Kd halves.png\n", []),
+            # A broad highlight (Ns 1) everywhere on the quad, colored by the map: red on the left, blue on the right.
+            ("map_Ks", "newmtl m\nKa 0 0 0\nKd 0.2 0.2 0.2\nKs 1 1 1\nNs 1\nmap_Ks halves.png\n", []),
+            ("Ks without a map", "newmtl m\nKa 0 0 0\nKd 0.2 0.2 0.2\nKs 1 1 1\nNs 1\n", []),
         ]
         frames = {}
         for name, mtl, warnings in cases:
@@ -106,6 +109,11 @@ def main():
         glow = at("map_Ke in another letter case", 48, 55)
         check(abs(glow[0] - 0.5) < 0.02 and abs(glow[1] - 0.25) < 0.02 and glow[2] < 0.02,
               f"map_Ke times Ke is the emission, unlit: {glow}")
+        for x, kept, taken in ((35, 0, 2), (60, 2, 0)):
+            mapped, plain = at("map_Ks", x, 55), at("Ks without a map", x, 55)
+            check(abs(mapped[kept] - plain[kept]) < 2e-3 and plain[taken] - mapped[taken] > 0.02,
+                  f"map_Ks multiplies Ks: at x {x} the specular keeps channel {kept} and loses {taken}: "
+                  f"{mapped} against {plain} without the map")
         blended = at("d 0.5 over a floor", 35, 55)
         check(blended[0] > 0.05 and blended[1] > 0.05, f"d 0.5: the red quad is blended over the green floor: {blended}")
     print(f"{len(FAILURES)} failures")

@@ -253,8 +253,8 @@ Tracer::Layer Tracer::shadeHit(const Hit& hit, const dvec3& dir, uint32_t x, uin
     const bool back = glm::dot(scene.faceNormals[t], dir) > 0;
     const dvec3 smooth(1.0 - hit.u - hit.v, hit.u, hit.v);
     const dvec3 w = variant.interp == Interp::Smooth ? smooth : weightsAt(t, x + 0.5, y + 0.5);
-    glm::dvec4 base(1.0), baseSpread(0.0), emissiveSpread(0.0), occlusionSpread(0.0);
-    dvec3 emissiveTexel(1.0);
+    glm::dvec4 base(1.0), baseSpread(0.0), emissiveSpread(0.0), occlusionSpread(0.0), specularSpread(0.0);
+    dvec3 emissiveTexel(1.0), specularTexel(1.0);
     double occlusion = 1.0;
     glm::dvec3 normalTexel(0.0, 0.0, 1.0);
     const bool normalMapped = m.normalTexture >= 0 && variant.lighting == Lighting::Fragment && !m.unlit;
@@ -277,6 +277,10 @@ Tracer::Layer Tracer::shadeHit(const Hit& hit, const dvec3& dir, uint32_t x, uin
         if (m.emissiveTexture >= 0) {
             const SceneTexture& tex = scene.textures[size_t(m.emissiveTexture)];
             emissiveTexel = dvec3(sampleWithSpread(tex, uv, lodAt(t, x, y, tex), emissiveSpread));
+        }
+        if (m.specularTexture >= 0 && !m.unlit) {
+            const SceneTexture& tex = scene.textures[size_t(m.specularTexture)];
+            specularTexel = dvec3(sampleWithSpread(tex, uv, lodAt(t, x, y, tex), specularSpread));
         }
     }
     auto mix3 = [&](const dvec3& weights, auto get) { // get(corner)
@@ -311,8 +315,9 @@ Tracer::Layer Tracer::shadeHit(const Hit& hit, const dvec3& dir, uint32_t x, uin
     Layer layer;
     layer.alpha = m.alpha * base.a;
     layer.allowance = parts.emission * dvec3(emissiveSpread) + dvec3(baseSpread) * glm::abs(shaded) +
-                      dvec3(base) * occlusionSpread.r * parts.ambient;
-    layer.color = parts.emission * emissiveTexel + dvec3(base) * shaded + parts.specular;
+                      dvec3(base) * occlusionSpread.r * parts.ambient +
+                      dvec3(specularSpread) * parts.specular;
+    layer.color = parts.emission * emissiveTexel + dvec3(base) * shaded + specularTexel * parts.specular;
     if (!explanation) return layer;
 
     SurfaceExplanation& e = *explanation;
@@ -353,8 +358,10 @@ Tracer::Layer Tracer::shadeHit(const Hit& hit, const dvec3& dir, uint32_t x, uin
         for (size_t i = 0; i < scene.lights.size(); ++i)
             terms.push_back(interpolated(e.cornerLights, i, w));
     }
-    for (LightTerm& term : terms)
-        term.diffuse *= dvec3(base); // a base color texel multiplies the lit part
+    for (LightTerm& term : terms) {
+        term.diffuse *= dvec3(base);    // a base color texel multiplies the lit part
+        term.specular *= specularTexel; // a specular texel, Ks
+    }
     e.lights = std::move(terms);
     return layer;
 }

@@ -128,6 +128,7 @@ const std::vector<EffectName>& effectNames() {
         {PL_EFFECT_ALPHA_MASK, "alpha mask"},
         {PL_EFFECT_OCCLUSION_MAP, "occlusion map"},
         {PL_EFFECT_NORMAL_MAP, "normal map"},
+        {PL_EFFECT_SPECULAR_MAP, "specular map"},
         {PL_EFFECT_NORMAL_FALLBACK, "normals that can vanish (face normal fallback)"},
     };
     return names;

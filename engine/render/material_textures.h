@@ -26,6 +26,8 @@ inline constexpr MaterialTexture kMaterialTextures[] = {
     {"occlusionTexture", PL_BINDING_OCCLUSION_TEXTURE, &Material::occlusionTexture, PL_EFFECT_OCCLUSION_MAP,
      false},
     {"normalTexture", PL_BINDING_NORMAL_TEXTURE, &Material::normalTexture, PL_EFFECT_NORMAL_MAP, false},
+    {"specularTexture", PL_BINDING_SPECULAR_TEXTURE, &Material::specularTexture, PL_EFFECT_SPECULAR_MAP,
+     false},
 };
 
 } // namespace pl

@@ -172,13 +172,12 @@ Material material(const std::string& name, const tinyobj::material_t& m, ObjText
         out.emissiveTexture = textures.use(element + " map_Ke", m.emissive_texname, m.emissive_texopt, true);
     if (!m.normal_texname.empty())
         out.normalTexture = textures.use(element + " norm", m.normal_texname, m.normal_texopt, false);
-    const std::pair<const std::string*, const char*> notDrawn[] = {{&m.ambient_texname, "map_Ka"},
-                                                                   {&m.specular_texname, "map_Ks"},
-                                                                   {&m.specular_highlight_texname, "map_Ns"},
-                                                                   {&m.alpha_texname, "map_d"},
-                                                                   {&m.bump_texname, "bump"},
-                                                                   {&m.displacement_texname, "disp"},
-                                                                   {&m.reflection_texname, "refl"}};
+    if (!m.specular_texname.empty())
+        out.specularTexture = textures.use(element + " map_Ks", m.specular_texname, m.specular_texopt, true);
+    const std::pair<const std::string*, const char*> notDrawn[] = {
+        {&m.ambient_texname, "map_Ka"},    {&m.specular_highlight_texname, "map_Ns"},
+        {&m.alpha_texname, "map_d"},       {&m.bump_texname, "bump"},
+        {&m.displacement_texname, "disp"}, {&m.reflection_texname, "refl"}};
     for (const auto& [file, what] : notDrawn)
         if (!file->empty())
             warnings.push_back(name + ": " + element + ": " + what + " '" + *file + "' is not drawn yet");
@@ -535,7 +534,8 @@ Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const s
     scene.materials.push_back(defaultMaterial());
     bool textured = false;
     for (const Material& m : scene.materials)
-        textured = textured || m.baseColorTexture >= 0 || m.emissiveTexture >= 0 || m.normalTexture >= 0;
+        textured = textured || m.baseColorTexture >= 0 || m.emissiveTexture >= 0 || m.normalTexture >= 0 ||
+                   m.specularTexture >= 0;
     const size_t texCoordCount = attrib.texcoords.size() / 2;
     const bool keepTexCoords = textured && texCoordCount > 0;
 

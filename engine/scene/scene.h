@@ -28,6 +28,7 @@ struct Material {
     // occlusionTexture (linear; its red channel scales Ia Ka by 1 + strength (ao - 1)) and normalTexture
     // (linear; tangent-space normals, xy times scale, per-fragment lighting only), at the same coordinates.
     int occlusionTexture = -1, normalTexture = -1;
+    int specularTexture = -1; // multiplies Ks (OBJ map_Ks), an sRGB color map
     double occlusionStrength = 1.0, normalScale = 1.0;
     double alpha = 1.0; // baseColorFactor.a, times the base color texel's alpha
     AlphaMode alphaMode = AlphaMode::Opaque;
