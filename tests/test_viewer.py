@@ -144,8 +144,7 @@ def same_terms(a, b):
 def pinned_pixel(v):
     """A click on the floor pins its pixel, and the overlay's numbers are phonglab explain's; F turns the light
     into the spot and P on the same pixel shows the cone cutting it off; X lets it go."""
-    v.keys("h")  # the overlay's panel covers most of a 320x240 window: a click there is the panel's
-    v.xdo("mousemove", "--window", v.window, "160", "200")
+    v.xdo("mousemove", "--window", v.window, "160", "200")  # the compact panel takes no clicks
     time.sleep(0.1)
     v.xdo("click", "1")
     point = pinned(v)
@@ -157,7 +156,7 @@ def pinned_pixel(v):
     check(same_terms(spot, explained(160, 200, "--toggle-spot")) and spot["lights"][0]["type"] == "spot" and
           spot["reference"] != point["reference"],
           f"F, then P: the spot's terms at the same pixel, as explain --toggle-spot ({spot.get('lights')})")
-    v.keys("f", "x", "h")
+    v.keys("f", "x")
 
 
 def lab_shaders(display, work):

@@ -200,6 +200,9 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
     case GLFW_KEY_H:
         v->overlay = !v->overlay;
         break;
+    case GLFW_KEY_O:
+        v->fullOverlay = !v->fullOverlay;
+        break;
     case GLFW_KEY_HOME:
         setCamera(*v, framingCamera(v->scene));
         break;

@@ -55,15 +55,9 @@ void drawLightList(Viewer& v) {
         ImGui::TextDisabled("... and %zu more (Tab)", v.scene.lights.size() - shown);
 }
 
-} // namespace
-
-void drawOverlay(Viewer& v) {
-    ImGui_ImplVulkan_NewFrame();
-    ImGui_ImplGlfw_NewFrame();
-    ImGui::NewFrame();
-    drawMarkers(v);
-    drawPin(v);
-    if (v.overlay) {
+// Everything: timings, the variant, exposure, the light list with its editors, the material editor, errors.
+void drawFullPanel(Viewer& v) {
+    {
         ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
         ImGui::SetNextWindowBgAlpha(0.8f);
         ImGui::Begin("phonglab", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
@@ -155,9 +149,45 @@ void drawOverlay(Viewer& v) {
         ImGui::TextDisabled("F spot  arrows aim  =/- cut-off  Tab light  WASDQE move (RMB: fly)\n"
                             "LMB drag orbit  wheel zoom  Home frame  End file's camera  [ ] exposure\n"
                             "1 2 3 interp  C compare  G Gouraud  B Blinn/Phong  F5 reload  F12 shot  H help\n"
-                            "P or click: explain the pixel under the mouse  X: unpin");
+                            "P or click: explain the pixel under the mouse  X: unpin  O: compact panel");
         ImGui::End();
     }
+}
+
+// A few lines in a corner, so that the scene stays in view (the lab's left box too): the frame's time, the
+// variant, the selected light, and what needs attention; O opens the full panel.
+void drawCompactPanel(Viewer& v) {
+    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_Always);
+    ImGui::SetNextWindowBgAlpha(0.6f);
+    ImGui::Begin("phonglab (compact)", nullptr,
+                 ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoInputs);
+    ImGui::Text("%.1f fps  frame %.2f ms  scene %.2f ms", v.fps, v.times.frame, v.times.scene);
+    ImGui::Text("%s%s | %s | %s", name(v.variant.interp), v.compare ? " (compare)" : "",
+                name(v.variant.lighting), name(v.variant.specular));
+    if (!v.scene.lights.empty()) {
+        const Light& l = v.scene.lights[v.selected];
+        ImGui::Text(
+            "light %zu of %zu (%s)%s", v.selected + 1, v.scene.lights.size(), typeName(l.type),
+            l.type == LightType::Spot
+                ? (", cut-off " + std::to_string(int(std::lround(l.outerCone / kRadiansPerDegree))) + " deg")
+                      .c_str()
+                : "");
+    }
+    if (!v.shaderError.empty()) ImGui::TextColored(ImVec4(1, 0.35f, 0.3f, 1), "shader error: O shows it");
+    if (v.nonFiniteFragments) ImGui::TextColored(ImVec4(1, 0.35f, 0.3f, 1), "NaN or infinite colors: O");
+    ImGui::TextDisabled("O: full panel  H: hide  P: explain a pixel");
+    ImGui::End();
+}
+
+} // namespace
+
+void drawOverlay(Viewer& v) {
+    ImGui_ImplVulkan_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    drawMarkers(v);
+    drawPin(v);
+    if (v.overlay) (v.fullOverlay ? drawFullPanel : drawCompactPanel)(v);
     ImGui::Render();
 }
 

@@ -57,6 +57,7 @@ struct Viewer {
     size_t selected = 0;
     ShadingVariant variant;
     bool compare = false, overlay = true;
+    bool fullOverlay = false; // O: the full panel; else the compact one (overlay.cpp)
     std::string shaderError;
     int screenshotCounter = 0;
     bool screenshotRequested = false;
