@@ -3,6 +3,7 @@
 #include "core/error.h"
 #include "gpu_fixture.h"
 #include "helpers.h"
+#include "reference/tracer.h"
 #include "scene/load_scene.h"
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -100,6 +101,51 @@ TEST_F(Precisions, EachAgainstTheReferenceInTheOrderOfItsBits) {
             sharpest = std::max(sharpest, m.shininess);
         EXPECT_LT(worst[0], sharpest * std::ldexp(1.0, -10)) << "float16 beyond what its 11 bits explain";
     }
+}
+
+// float16 pixel by pixel, against a bound from that pixel's own terms (docs/testing.md): a few of float16's
+// 2^-11 roundings of everything summed, n times that on the specular terms (x^n carries n times x's relative
+// error), and one rounding of a varying. An error that is not rounding, such as a term dropped, exceeds it.
+TEST_F(Precisions, Float16WithinEachPixelsOwnTerms) {
+    test::Gpu& gpu = *this;
+    if (!gpu.ctx.shaderFloat16) GTEST_SKIP() << "no float16 shader arithmetic on this device";
+    Scene scene = loadScene(test::sourcePath("scenes/materials.gltf"));
+    FrameSettings settings;
+    settings.width = 160;
+    settings.height = 120;
+    ReferenceFrame ref = renderReference(scene, settings);
+    settings.variant.precision = Precision::Float16;
+    GpuFrame f = gpu.render(scene, settings);
+    test::Agreement a = test::agreement(f, ref);
+    const Tracer tracer(scene, settings, {});
+    std::vector<uint32_t> stack;
+    size_t checked = 0;
+    double worstRatio = 0;
+    for (uint32_t y = 0; y < settings.height; ++y)
+        for (uint32_t x = 0; x < settings.width; ++x) {
+            if (!a.mask[size_t(y) * settings.width + x]) continue;
+            PixelExplanation e;
+            tracer.trace(x, y, stack, &e);
+            if (e.surfaces.size() != 1) continue;
+            const SurfaceExplanation& s = e.surfaces.front();
+            glm::dvec3 sum = glm::abs(s.emissive) + glm::abs(s.ambient) + glm::abs(s.unlit), specular(0.0);
+            for (const LightTerm& t : s.lights) {
+                sum += glm::abs(t.diffuse);
+                specular += glm::abs(t.specular);
+            }
+            const double n = scene.materials[s.material].shininess;
+            for (int k = 0; k < 3; ++k) {
+                const double bound = std::ldexp(sum[k] + specular[k], -8) + n * std::ldexp(specular[k], -9) +
+                                     std::ldexp(1.0, -11);
+                const double error = std::abs(double(f.color.at(x, y)[k]) - double(ref.color.at(x, y)[k]));
+                worstRatio = std::max(worstRatio, error / bound);
+                EXPECT_LE(error, bound) << "pixel " << x << "," << y << " channel " << k << ": terms "
+                                        << sum[k] << " + specular " << specular[k] << " at shininess " << n;
+            }
+            ++checked;
+        }
+    std::printf("float16: %zu pixels, the worst at %.2f of its own bound\n", checked, worstRatio);
+    EXPECT_GT(checked, a.covered / 2);
 }
 
 // ---- purpose-built scenes
