@@ -78,6 +78,7 @@ void main() {
     pl::LabDrawState draw;
     draw.model[3] = glm::dvec4(7.0, 8.0, 9.0, 1.0);
     draw.material = {glm::dvec3(1.0), 0.25, 0.5, 30.0};
+    draw.material.kdColor = {0.1, 0.2, 0.3};
     std::vector<unsigned char> block(program.blockSize, 0xAB);
     pl::writeLabUniforms(program, bindings, frame, draw, block);
 
@@ -85,9 +86,10 @@ void main() {
     EXPECT_EQ(read<uint32_t>(block, find(program, "count")->offset), 30u);
     EXPECT_EQ(read<uint32_t>(block, find(program, "spot_on")->offset), 1u);
     EXPECT_FLOAT_EQ(read<float>(block, find(program, "cut")->offset), 30.0f);
-    const uint32_t kd = find(program, "material_kd")->offset; // a number broadcast to a vec3
+    const uint32_t kd =
+        find(program, "material_kd")->offset; // declared a vec3: the bonus's Kd, not the scalar
     for (int i = 0; i < 3; ++i)
-        EXPECT_FLOAT_EQ(read<float>(block, kd + 4 * uint32_t(i)), 0.25f);
+        EXPECT_FLOAT_EQ(read<float>(block, kd + 4 * uint32_t(i)), 0.1f * float(i + 1));
     const uint32_t light = find(program, "light_position")->offset; // a point: w = 1
     EXPECT_FLOAT_EQ(read<float>(block, light + 8), 3.0f);
     EXPECT_FLOAT_EQ(read<float>(block, light + 12), 1.0f);
@@ -95,6 +97,55 @@ void main() {
     EXPECT_FLOAT_EQ(read<float>(block, model + 48), 7.0f);
     EXPECT_FLOAT_EQ(read<float>(block, model + 56), 9.0f);
     EXPECT_FLOAT_EQ(read<float>(block, find(program, "View")->offset + 56), -5.0f);
+}
+
+// The bonus's full RGB model (docs/lab-shaders.md, "The bonus"): material_ke, material_ka, material_kd and
+// material_ks declared vec3 get the material's colors, light_intensity and ambient_intensity their RGB values
+// by their very names, and a scalar material_ks keeps the lab's scalar.
+TEST(LabShaders, TheBonusRgbConstantsAreFilledByName) {
+    auto dir = labFolder("bonus", R"(#version 330
+in vec3 world_position;
+uniform vec3 material_ke;
+uniform vec3 material_ka;
+uniform vec3 material_kd;
+uniform float material_ks;
+uniform vec3 ks;
+uniform vec3 light_intensity;
+uniform vec3 ambient_intensity;
+layout(location = 0) out vec4 out_color;
+void main() {
+    out_color = vec4(material_ke + material_ka * ambient_intensity + material_kd * light_intensity +
+                     ks * material_ks, 1.0);
+}
+)");
+    pl::LabProgram program = pl::compileLabProgram(dir.string());
+    ASSERT_TRUE(program.ok()) << program.errors;
+    const pl::LabBindings bindings = pl::frameworkBindings();
+    EXPECT_TRUE(pl::unfilledLabUniforms(program, bindings).empty());
+    pl::Material m;
+    m.emissive = {0.05, 0.0, 0.02};
+    m.ambient = {0.2, 0.1, 0.05};
+    m.diffuse = {0.8, 0.3, 0.2};
+    m.specular = {1.0, 1.0, 1.0};
+    pl::LabDrawState draw;
+    draw.material = pl::labMaterial(m);
+    pl::LabFrameState frame;
+    frame.light.intensity = {1.0, 0.9, 0.7};
+    frame.ambient = {0.3, 0.25, 0.2};
+    std::vector<unsigned char> block(program.blockSize, 0xAB);
+    pl::writeLabUniforms(program, bindings, frame, draw, block);
+    auto vec3At = [&](const char* name) {
+        const uint32_t at = find(program, name)->offset;
+        return glm::dvec3(read<float>(block, at), read<float>(block, at + 4), read<float>(block, at + 8));
+    };
+    auto near = [](const glm::dvec3& a, const glm::dvec3& b) { return glm::length(a - b) < 1e-6; };
+    EXPECT_TRUE(near(vec3At("material_ke"), m.emissive));
+    EXPECT_TRUE(near(vec3At("material_ka"), m.ambient));
+    EXPECT_TRUE(near(vec3At("material_kd"), m.diffuse));
+    EXPECT_TRUE(near(vec3At("ks"), m.specular));
+    EXPECT_TRUE(near(vec3At("light_intensity"), frame.light.intensity));
+    EXPECT_TRUE(near(vec3At("ambient_intensity"), frame.ambient));
+    EXPECT_FLOAT_EQ(read<float>(block, find(program, "material_ks")->offset), 1.0f); // the lab's scalar ks
 }
 
 TEST(LabShaders, UniformsNoQuantityFillsAreListed) {

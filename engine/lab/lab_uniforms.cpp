@@ -78,7 +78,18 @@ Value valueOf(LabQuantity q, const LabFrameState& f, const LabDrawState& d) {
     case LabQuantity::LightColor:
         return vector(l.intensity);
     case LabQuantity::Ambient:
+    case LabQuantity::AmbientIntensity:
         return vector(f.ambient);
+    case LabQuantity::Ke:
+        return vector(d.material.ke);
+    case LabQuantity::Ka:
+        return vector(d.material.ka);
+    case LabQuantity::Kd:
+        return vector(d.material.kdColor);
+    case LabQuantity::Ks:
+        return vector(d.material.ksColor);
+    case LabQuantity::LightIntensity:
+        return vector(l.intensity);
     }
     return {};
 }
@@ -178,6 +189,14 @@ const std::vector<LabQuantityInfo>& labQuantities() {
         {LabQuantity::Attenuation, "attenuation", "vec3: (kc, kl, kq) of 1 / (kc + kl d + kq d^2)"},
         {LabQuantity::LightColor, "light_color", "vec3: the light's color times its intensity"},
         {LabQuantity::Ambient, "ambient", "vec3: the scene's ambient intensity (0.25 in the lab)"},
+        {LabQuantity::Ke, "ke", "vec3: the draw's emissive color K_e (the bonus)"},
+        {LabQuantity::Ka, "ka", "vec3: the draw's ambient color K_a (the bonus)"},
+        {LabQuantity::Kd, "kd", "vec3: the draw's diffuse color K_d (the bonus)"},
+        {LabQuantity::Ks, "ks", "vec3: the draw's specular color K_s (the bonus)"},
+        {LabQuantity::LightIntensity, "light_intensity",
+         "vec3: the light's color times its intensity (the bonus)"},
+        {LabQuantity::AmbientIntensity, "ambient_intensity",
+         "vec3: the ambient light's intensity I_a (the bonus)"},
     };
     return list;
 }
@@ -189,8 +208,11 @@ std::optional<LabQuantity> parseLabQuantity(const std::string& name) {
 }
 
 LabBindings frameworkBindings() {
-    LabBindings b = {
-        {"Model", LabQuantity::Model}, {"View", LabQuantity::View}, {"Projection", LabQuantity::Projection}};
+    LabBindings b = {{"Model", LabQuantity::Model},
+                     {"View", LabQuantity::View},
+                     {"Projection", LabQuantity::Projection},
+                     {"material_ke", LabQuantity::Ke},
+                     {"material_ka", LabQuantity::Ka}};
     for (LabQuantity q : {LabQuantity::LightPosition, LabQuantity::LightDirection, LabQuantity::EyePosition,
                           LabQuantity::MaterialKd, LabQuantity::MaterialKs, LabQuantity::MaterialShininess,
                           LabQuantity::ObjectColor})
@@ -249,19 +271,38 @@ LabMaterial labMaterial(const Material& m) {
     out.objectColor = out.kd > 0 ? m.diffuse / out.kd : glm::dvec3(0.0);
     out.ks = std::max({m.specular.x, m.specular.y, m.specular.z});
     out.shininess = m.shininess;
+    out.ke = m.emissive;
+    out.ka = m.ambient;
+    out.kdColor = m.diffuse;
+    out.ksColor = m.specular;
     return out;
 }
+
+namespace {
+
+// The quantity a uniform is filled with: its binding, else the quantity of its very name; the lab's scalar
+// kd and ks become the bonus's colors where the uniform is declared a vector.
+std::optional<LabQuantity> quantityOf(const LabUniform& u, const LabBindings& bindings) {
+    auto b = bindings.find(u.name);
+    std::optional<LabQuantity> q = b != bindings.end() ? std::optional(b->second) : parseLabQuantity(u.name);
+    std::optional<GlType> t = glType(u.glType);
+    const bool vector = t && t->scalar == Scalar::Float && (t->components == 3 || t->components == 4);
+    if (q == LabQuantity::MaterialKd && vector) return LabQuantity::Kd;
+    if (q == LabQuantity::MaterialKs && vector) return LabQuantity::Ks;
+    return q;
+}
+
+} // namespace
 
 std::vector<std::string> unfilledLabUniforms(const LabProgram& program, const LabBindings& bindings) {
     std::vector<std::string> out;
     for (const LabUniform& u : program.uniforms) {
-        auto b = bindings.find(u.name);
+        std::optional<LabQuantity> q = quantityOf(u, bindings);
         std::optional<GlType> t = glType(u.glType);
-        if (b == bindings.end()) {
+        if (!q) {
             out.push_back(u.name + " (no quantity: map it with --uniform " + u.name + "=QUANTITY)");
-        } else if (!t || !holds(*t, countOf(b->second))) {
-            out.push_back(u.name + " (" + glTypeName(u.glType) + " cannot hold " +
-                          kindOf(countOf(b->second)) + ")");
+        } else if (!t || !holds(*t, countOf(*q))) {
+            out.push_back(u.name + " (" + glTypeName(u.glType) + " cannot hold " + kindOf(countOf(*q)) + ")");
         } else if (u.arraySize != 1) {
             out.push_back(u.name + " (an array)");
         }
@@ -273,10 +314,10 @@ void writeLabUniforms(const LabProgram& program, const LabBindings& bindings, co
                       const LabDrawState& draw, std::span<unsigned char> block) {
     std::fill(block.begin(), block.end(), 0);
     for (const LabUniform& u : program.uniforms) {
-        auto b = bindings.find(u.name);
+        std::optional<LabQuantity> q = quantityOf(u, bindings);
         std::optional<GlType> t = glType(u.glType);
-        if (b == bindings.end() || !t || u.arraySize != 1) continue;
-        const Value value = valueOf(b->second, frame, draw);
+        if (!q || !t || u.arraySize != 1) continue;
+        const Value value = valueOf(*q, frame, draw);
         if (!holds(*t, value.count)) continue;
         // std140, as the relaxed rules lay out the default block: a matrix is columns 16 bytes apart.
         const size_t bytes = t->components == 9 ? 44 : t->components == 16 ? 64 : 4 * size_t(t->components);

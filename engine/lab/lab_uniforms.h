@@ -32,6 +32,14 @@ enum class LabQuantity {
     Attenuation, // (kc, kl, kq)
     LightColor,  // color * intensity
     Ambient,     // the scene's ambient intensity, 0.25 in the lab
+    // The bonus's full RGB model (docs/lab-shaders.md, "The bonus"): the material's four colors and the two
+    // intensities. A uniform declared vec3 named material_kd or material_ks gets Kd or Ks, not the scalar.
+    Ke,
+    Ka,
+    Kd,
+    Ks,
+    LightIntensity,   // color * intensity
+    AmbientIntensity, // the scene's ambient intensity I_a
 };
 
 struct LabQuantityInfo {
@@ -42,7 +50,8 @@ struct LabQuantityInfo {
 const std::vector<LabQuantityInfo>& labQuantities();
 std::optional<LabQuantity> parseLabQuantity(const std::string& name);
 
-// Uniform name -> quantity: the framework's names (Model, View, ..., object_color) and the user's mappings.
+// Uniform name -> quantity: the framework's names (Model, View, ..., object_color, material_ke, material_ka)
+// and the user's mappings. A uniform no binding names but named exactly as a quantity gets that quantity.
 using LabBindings = std::map<std::string, LabQuantity>;
 LabBindings frameworkBindings();
 // "NAME=QUANTITY" into bindings; false with `problem` set for a malformed one or an unknown quantity.
@@ -60,6 +69,8 @@ std::string addFolderLabBindings(LabBindings& bindings, const std::string& dir);
 struct LabMaterial {
     glm::dvec3 objectColor{1.0};
     double kd = 0.5, ks = 0.5, shininess = 30.0;
+    // The bonus's RGB constants: phonglab's own Ke, Ka, Kd and Ks.
+    glm::dvec3 ke{0.0}, ka{0.5}, kdColor{0.5}, ksColor{0.5};
 };
 LabMaterial labMaterial(const Material& material);
 
