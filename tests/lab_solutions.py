@@ -45,6 +45,39 @@ MISTAKES = {
 }
 
 
+# The lab's bonus, the full RGB model (docs/lab-shaders.md, "The bonus"): K_e, K_a, K_d and K_s as vec3, the
+# source's and the ambient light's intensities as vec3, object_color gone; made from phonglab's solution too.
+TO_BONUS = [
+    ("uniform float material_kd;", "uniform vec3 material_ke;\nuniform vec3 material_ka;\nuniform vec3 material_kd;"),
+    ("uniform float material_ks;", "uniform vec3 material_ks;"),
+    ("uniform vec3 object_color;", "uniform vec3 light_intensity;\nuniform vec3 ambient_intensity;"),
+    ("float ambient_light = 0.25;", "vec3 ambient_light = material_ka * ambient_intensity;"),
+    ("float diffuse_light = material_kd * max(dot(N, L), 0.0);", "vec3 diffuse_light = material_kd * max(dot(N, L), 0.0);"),
+    ("float specular_light = 0.0;", "vec3 specular_light = vec3(0.0);"),
+    ("if (diffuse_light > 0.0)", "if (dot(N, L) > 0.0)"),
+    ("float light = 0.0;", "vec3 light = vec3(0.0);"),
+    ("out_color = vec4(object_color * (ambient_light + light), 1.0);",
+     "out_color = vec4(material_ke + ambient_light + light_intensity * light, 1.0);"),
+]
+BONUS_OUT = "out_color = vec4(material_ke + ambient_light + light_intensity * light, 1.0);"
+BONUS_AMBIENT = "vec3 ambient_light = material_ka * ambient_intensity;"
+BONUS = {
+    "bonus": ([], "the bonus's full RGB model, Blinn, attenuation 1/(kc + kl d + kq d^2)", []),
+}
+BONUS_MISTAKES = {
+    "bonus-emissive-left-out": ([(BONUS_OUT, "out_color = vec4(ambient_light + light_intensity * light, 1.0);")],
+                                "emissive left out", []),
+    "bonus-ambient-from-source": ([(BONUS_AMBIENT, "vec3 ambient_light = material_ka * light_intensity;")],
+                                  "ambient from the source", []),
+    "bonus-ka-is-kd": ([(BONUS_AMBIENT, "vec3 ambient_light = material_kd * ambient_intensity;")],
+                       "K_a replaced by K_d", []),
+    "bonus-object-color-kept": ([("uniform vec3 light_intensity;", "uniform vec3 object_color;\nuniform vec3 light_intensity;"),
+                                 (BONUS_OUT, "out_color = vec4(object_color * (material_ke + ambient_light + "
+                                             "light_intensity * light), 1.0);")],
+                                "object_color kept", []),
+}
+
+
 def edited(text, edits, name):
     for old, new in edits:
         if old not in text:
@@ -72,12 +105,13 @@ def per_vertex(vertex, fragment):
 def write_all(source, out):
     lab = Path(source) / "shaders" / "lab08"
     vertex, fragment = (lab / "VertexShader.glsl").read_text(), (lab / "FragmentShader.glsl").read_text()
+    bonus = edited(fragment, TO_BONUS, "bonus")
     made = {}
-    for group in (INTERPRETATIONS, MISTAKES):
+    for group, base in ((INTERPRETATIONS, fragment), (MISTAKES, fragment), (BONUS, bonus), (BONUS_MISTAKES, bonus)):
         for name, (edits, expect, uniforms) in group.items():
             folder = Path(out) / name
             folder.mkdir(parents=True, exist_ok=True)
-            vs, fs = per_vertex(vertex, fragment) if edits is None else (vertex, edited(fragment, edits, name))
+            vs, fs = per_vertex(vertex, fragment) if edits is None else (vertex, edited(base, edits, name))
             (folder / "VertexShader.glsl").write_text(vs)
             (folder / "FragmentShader.glsl").write_text(fs)
             mapped = {u.split("=")[0]: u for u in UNIFORMS}

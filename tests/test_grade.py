@@ -74,10 +74,20 @@ def main():
         expect = solutions[name][1]
         check(verdict[0] == "FAIL" and verdict[1].endswith("likeliest cause: " + expect),
               f"{name} fails with '{expect}': {verdict}")
-    check(f"{len(lab_solutions.INTERPRETATIONS)} of {len(solutions)} solutions pass" in out, "the summary line")
+    # The bonus (the full RGB model): judged against it, passing, and each of its typical mistakes named.
+    for name in lab_solutions.BONUS:
+        verdict = by_folder.get(name, ("missing", ""))
+        check(verdict[0] == "PASS" and verdict[1] == solutions[name][1], f"{name} passes as '{solutions[name][1]}': {verdict}")
+    for name in lab_solutions.BONUS_MISTAKES:
+        verdict = by_folder.get(name, ("missing", ""))
+        expect = solutions[name][1]
+        check(verdict[0] == "FAIL" and verdict[1].endswith("likeliest cause: " + expect),
+              f"{name} fails with '{expect}': {verdict}")
+    passing = len(lab_solutions.INTERPRETATIONS) + len(lab_solutions.BONUS)
+    check(f"{passing} of {len(solutions)} solutions pass" in out, "the summary line")
     summary = (work / "class" / "summary.md")
-    check(summary.is_file() and summary.read_text().count("| FAIL |") == len(lab_solutions.MISTAKES),
-          "summary.md has a row per folder")
+    failing = len(lab_solutions.MISTAKES) + len(lab_solutions.BONUS_MISTAKES)
+    check(summary.is_file() and summary.read_text().count("| FAIL |") == failing, "summary.md has a row per folder")
 
     # Each failed state's worst pixel explained in the report, with the term the mistake changes.
     reports = {p.parent.name.split("-", 1)[1]: p.read_text() for p in (work / "class").glob("*/report.md")}
@@ -93,6 +103,12 @@ def main():
           "no-lum-gate: its worst pixel's difference is the specular term added where N.L < 0")
     check("is the change of the diffuse term that linear falloff makes" in reports.get("linear-falloff", ""),
           "linear-falloff: its worst pixel's difference is the diffuse term the falloff changes")
+    check("is the change of the ambient term that K_a replaced by K_d makes" in reports.get("bonus-ka-is-kd", "") and
+          "bonus: point light: FAIL" in reports.get("bonus-ka-is-kd", "") and
+          "point light: PASS" in reports.get("bonus-ka-is-kd", ""),
+          "bonus-ka-is-kd: lab08's states pass (its Ka is its Kd); the bonus's states fail on the ambient term")
+    check("is the change of the emissive term that emissive left out makes" in reports.get("bonus-emissive-left-out", ""),
+          "bonus-emissive-left-out: its worst pixel's difference is the emissive term")
 
     # One failing solution, state by state: the cause in words on the failed states only.
     status, out, _ = grade(solutions["cone-inverted"][0])

@@ -135,6 +135,25 @@ void createLabGrader(LabGrader& grader, Context& ctx, const Scene& scene, uint32
     }
     add(scene, std::move(states));
     std::rotate(grader.stages.begin(), grader.stages.end() - 1, grader.stages.end()); // the lab's first
+    // The bonus's scene: the same geometry with constants and intensities that differ per channel, as the
+    // lab's example has them (a reddish diffuse against a white specular), so that each RGB term shows apart.
+    Scene rgb = scene;
+    for (Material& m : rgb.materials) {
+        m.emissive = {0.06, 0.02, 0.0};
+        m.ambient = {0.3, 0.15, 0.1};
+        m.diffuse = {0.8, 0.3, 0.2};
+        m.specular = {1.0, 1.0, 1.0};
+    }
+    std::vector<LabState> bonus;
+    for (LabState s : labStates(rgb, aspect))
+        if (s.name == "point light" || s.name == "spot on") {
+            s.name = "bonus: " + s.name;
+            s.frame.light.intensity = {1.0, 0.85, 0.7};
+            s.frame.ambient = {0.3, 0.25, 0.35};
+            bonus.push_back(s);
+        }
+    add(std::move(rgb), std::move(bonus));
+    grader.stages.back()->bonus = true;
 }
 
 void destroyLabGrader(LabGrader& grader) {
@@ -172,7 +191,8 @@ std::string accountFor(const LabWorstPixel& w, const LabPixelTerms* mistaken, co
         const char* name;
         glm::dvec3 LabPixelTerms::*value;
     };
-    const Term terms[] = {{"ambient", &LabPixelTerms::ambient},
+    const Term terms[] = {{"emissive", &LabPixelTerms::emissive},
+                          {"ambient", &LabPixelTerms::ambient},
                           {"diffuse", &LabPixelTerms::diffuse},
                           {"specular", &LabPixelTerms::specular}};
     const std::string where = w.terms.lum ? "" : " (here N.L = " + number(w.terms.nDotL) + " < 0)";
@@ -221,7 +241,8 @@ bool interior(const LabGeometry& g, uint32_t x, uint32_t y) {
 // The pixel inside a surface furthest from the reference (a non-finite value is the furthest of all),
 // explained.
 std::optional<LabWorstPixel> worstPixel(const LabStateGrade& g, const LabGrader::Stage& stage,
-                                        const LabFrameState& frame, const LabInterpretation& interpretation) {
+                                        const LabFrameState& frame, const LabInterpretation& interpretation,
+                                        bool rgb) {
     double furthest = -1;
     LabWorstPixel w;
     for (uint32_t y = 0; y < g.frame.height; ++y)
@@ -240,10 +261,11 @@ std::optional<LabWorstPixel> worstPixel(const LabStateGrade& g, const LabGrader:
         w.solution[k] = g.frame.at(w.x, w.y)[k];
         w.reference[k] = g.reference.at(w.x, w.y)[k];
     }
-    w.terms = labPixelTerms(stage.scene, stage.geometry, frame, interpretation, w.x, w.y);
+    w.terms =
+        labPixelTerms(stage.scene, stage.geometry, frame, interpretation, w.x, w.y, LabMistake::None, rgb);
     std::optional<LabPixelTerms> mistaken;
     if (g.cause)
-        mistaken = labPixelTerms(stage.scene, stage.geometry, frame, interpretation, w.x, w.y, *g.cause);
+        mistaken = labPixelTerms(stage.scene, stage.geometry, frame, interpretation, w.x, w.y, *g.cause, rgb);
     w.accountedBy = accountFor(w, mistaken ? &*mistaken : nullptr, g.cause ? info(*g.cause).name : "");
     return w;
 }
@@ -258,9 +280,11 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
         return grade;
     }
     grade.unfilled = unfilledLabUniforms(program, bindings);
+    grade.bonus = declaresLabBonus(program, bindings);
+    auto graded = [&](const LabGrader::Stage& stage) { return grade.bonus || !stage.bonus; };
     try {
         for (auto& stage : grader.stages)
-            setLabProgram(stage->renderer, program, bindings);
+            if (graded(*stage)) setLabProgram(stage->renderer, program, bindings);
     } catch (const Error& e) {
         grade.errors = std::string(e.what()) + "\n";
         return grade;
@@ -277,11 +301,12 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
     std::vector<std::vector<Image>> references;
     size_t stateCount = 0;
     for (auto& stage : grader.stages)
-        stateCount += stage->states.size();
+        if (graded(*stage)) stateCount += stage->states.size();
     // A folder's frames together are bounded too: a shader that loops just under the frame limit is stopped
     // as soon as its frames so far, and as many again as are left at the slowest one's pace, would pass it.
     double framesSeconds = 0, slowest = 0;
-    for (auto& stage : grader.stages)
+    for (auto& stage : grader.stages) {
+        if (!graded(*stage)) continue;
         for (const LabState& state : stage->states) {
             LabStateGrade g;
             g.state = state.name;
@@ -308,13 +333,14 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
             g.nonFinite = countNonFinite(g.frame);
             references.emplace_back();
             difference.emplace_back();
-            references.back() =
-                renderLabReferences(stage->scene, stage->geometry, state.frame, interpretations);
+            references.back() = renderLabReferences(stage->scene, stage->geometry, state.frame,
+                                                    interpretations, LabMistake::None, grade.bonus);
             for (const Image& reference : references.back())
                 difference.back().push_back(labDifference(g.frame, reference));
             drawn.push_back({stage.get(), &state});
             grade.states.push_back(std::move(g));
         }
+    }
     const size_t states = drawn.size();
     // The interpretation that passes the most states; ties to the smaller total share off.
     size_t best = 0;
@@ -343,15 +369,17 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
         double nearest = g.difference.shareOff;
         for (const LabMistakeInfo& m : labMistakes())
             for (const Image& reference :
-                 renderLabReferences(drawn[s].stage->scene, drawn[s].stage->geometry, drawn[s].state->frame,
-                                     interpretations, m.mistake)) {
+                 m.bonus && !grade.bonus
+                     ? std::vector<Image>{}
+                     : renderLabReferences(drawn[s].stage->scene, drawn[s].stage->geometry,
+                                           drawn[s].state->frame, interpretations, m.mistake, grade.bonus)) {
                 LabDifference d = labDifference(g.frame, reference);
                 if (d.shareOff < nearest && (labPasses(d) || 3 * d.shareOff < g.difference.shareOff)) {
                     nearest = d.shareOff;
                     g.cause = m.mistake;
                 }
             }
-        g.worst = worstPixel(g, *drawn[s].stage, drawn[s].state->frame, grade.interpretation);
+        g.worst = worstPixel(g, *drawn[s].stage, drawn[s].state->frame, grade.interpretation, grade.bonus);
     }
     return grade;
 }

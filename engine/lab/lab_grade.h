@@ -59,6 +59,7 @@ struct LabGrade {
     std::vector<std::string> unfilled;
     bool pass = false;
     LabInterpretation interpretation; // the one matched in every state, or else the nearest
+    bool bonus = false;               // judged against the bonus's full RGB model (declaresLabBonus)
     std::vector<LabStateGrade> states;
 };
 
@@ -72,6 +73,7 @@ struct LabGrader {
         LabGeometry geometry;
         LabRenderer renderer;
         std::vector<LabState> states;
+        bool bonus = false; // drawn only for solutions that declare the bonus's RGB constants
     };
     std::vector<std::unique_ptr<Stage>> stages; // the renderers hold their own addresses' worth of state
     uint32_t width = 0, height = 0;

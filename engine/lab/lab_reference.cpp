@@ -21,6 +21,7 @@ double powz(double x, double n) {
 // differently: the point's terms are computed once, and each interpretation's color from them.
 struct LabTerms {
     double distance = 0, diffuse = 0, blinn = 0, phong = 0, spot = 1;
+    double lambert = 0, blinnPower = 0, phongPower = 0; // the same before kd and ks, for the bonus's colors
 };
 
 LabTerms labTerms(const dvec3& P, const dvec3& N, const LabFrameState& f, const LabMaterial& m,
@@ -35,13 +36,16 @@ LabTerms labTerms(const dvec3& P, const dvec3& N, const LabFrameState& f, const 
     dvec3 toEye = f.eye - P;
     dvec3 V = toEye / std::max(glm::length(toEye), 1e-12);
     const double nDotL = glm::dot(N, L);
-    t.diffuse = m.kd * std::max(nDotL, 0.0);
+    t.lambert = std::max(nDotL, 0.0);
+    t.diffuse = m.kd * t.lambert;
     if (nDotL > 1e-5 || mistake == LabMistake::NoLumGate) {
         dvec3 H = L + V;
         double h = glm::length(H);
-        t.blinn = h < 1e-6 ? 0.0 : m.ks * powz(std::max(glm::dot(N, H / h), 0.0), shininess);
+        t.blinnPower = h < 1e-6 ? 0.0 : powz(std::max(glm::dot(N, H / h), 0.0), shininess);
+        t.blinn = h < 1e-6 ? 0.0 : m.ks * t.blinnPower;
         dvec3 R = 2.0 * glm::dot(N, L) * N - L; // reflect(-L, N)
-        t.phong = m.ks * powz(std::max(glm::dot(R, V), 0.0), shininess);
+        t.phongPower = powz(std::max(glm::dot(R, V), 0.0), shininess);
+        t.phong = m.ks * t.phongPower;
     }
     if (light.type == LightType::Spot) {
         const double s = glm::dot(-L, light.direction);
@@ -72,6 +76,38 @@ dvec3 labColor(const LabTerms& t, const LabFrameState& f, const LabMaterial& m, 
                            : attenuation * t.spot * (t.diffuse + specular);
     const dvec3 ambient = f.ambient * (in.ambient == LabAmbient::KdObjectColor ? m.kd : 1.0);
     return m.objectColor * (ambient + (in.whiteLight ? dvec3(1.0) : light.intensity) * lit);
+}
+
+bool isBonusMistake(LabMistake m) {
+    return m == LabMistake::EmissiveLeftOut || m == LabMistake::AmbientFromSource ||
+           m == LabMistake::KaReplacedByKd || m == LabMistake::ObjectColorKept;
+}
+
+// The bonus's full RGB model at a point, in its terms (docs/lab-shaders.md, "The bonus").
+LabPixelTerms labRgbTerms(const LabTerms& t, const LabFrameState& f, const LabMaterial& m,
+                          const LabInterpretation& in, LabMistake mistake) {
+    LabPixelTerms out;
+    out.attenuation = labAttenuation(in, f.light, t.distance);
+    out.spot = t.spot;
+    out.distance = t.distance;
+    const dvec3 I = in.whiteLight ? dvec3(1.0) : f.light.intensity;
+    const double power = in.specular == Specular::Blinn ? t.blinnPower : t.phongPower;
+    const double scale = mistake == LabMistake::AttenuationAdded ? t.spot : out.attenuation * t.spot;
+    out.diffuse = I * m.kdColor *
+                  (mistake == LabMistake::AttenuationAdded ? t.spot * (out.attenuation + t.lambert)
+                                                           : scale * t.lambert);
+    out.specular = I * m.ksColor * (scale * power);
+    out.emissive = mistake == LabMistake::EmissiveLeftOut ? dvec3(0.0) : m.ke;
+    out.ambient = mistake == LabMistake::AmbientFromSource ? m.ka * I
+                  : mistake == LabMistake::KaReplacedByKd  ? m.kdColor * f.ambient
+                                                           : m.ka * f.ambient;
+    if (mistake == LabMistake::ObjectColorKept) {
+        out.emissive *= m.objectColor;
+        out.ambient *= m.objectColor;
+        out.diffuse *= m.objectColor;
+        out.specular *= m.objectColor;
+    }
+    return out;
 }
 
 // labColor in its three terms (their sum equals it up to rounding).
@@ -129,6 +165,11 @@ const std::vector<LabMistakeInfo>& labMistakes() {
         {LabMistake::PerVertex, "per vertex", "the lighting is computed per vertex, not per fragment"},
         {LabMistake::LightToSurface, "L from the light", "L points from the light to the surface"},
         {LabMistake::AttenuationAdded, "attenuation added", "the attenuation is added instead of multiplied"},
+        {LabMistake::EmissiveLeftOut, "emissive left out", "the emissive term K_e is left out", true},
+        {LabMistake::AmbientFromSource, "ambient from the source",
+         "the ambient term is lit by the source (K_a I) instead of the ambient light (K_a I_a)", true},
+        {LabMistake::KaReplacedByKd, "K_a replaced by K_d", "the ambient term uses K_d instead of K_a", true},
+        {LabMistake::ObjectColorKept, "object_color kept", "object_color is still multiplied in", true},
     };
     return all;
 }
@@ -156,7 +197,12 @@ LabGeometry labGeometry(const Scene& scene, uint32_t width, uint32_t height) {
 
 std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& g, const LabFrameState& frame,
                                        const std::vector<LabInterpretation>& interpretations,
-                                       LabMistake mistake) {
+                                       LabMistake mistake, bool rgb) {
+    auto colorOf = [&](const LabTerms& t, const LabMaterial& m, const LabInterpretation& in, LabMistake mk) {
+        return rgb ? labRgbTerms(t, frame, m, in, mk).total() : labColor(t, frame, m, in, mk);
+    };
+    // The lab's own mistakes are of the shading; the bonus's of the colors, with the terms as they should be.
+    const LabMistake termsMistake = isBonusMistake(mistake) ? LabMistake::None : mistake;
     std::vector<Image> out(interpretations.size(), Image(g.width, g.height));
     std::vector<LabMaterial> materials;
     for (const Material& m : scene.materials)
@@ -184,8 +230,7 @@ std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& g,
                     for (size_t i = 0; i < interpretations.size(); ++i) {
                         dvec3 color(0.0);
                         for (int k = 0; k < 3; ++k)
-                            color +=
-                                w[k] * labColor(corner[k], frame, m, interpretations[i], LabMistake::None);
+                            color += w[k] * colorOf(corner[k], m, interpretations[i], LabMistake::None);
                         for (int c = 0; c < 3; ++c)
                             out[i].rgb[pixel * 3 + size_t(c)] = float(color[c]);
                     }
@@ -201,9 +246,9 @@ std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& g,
                 const dvec3 N = mistake == LabMistake::UnnormalizedNormal ? n
                                 : len > 1e-12                             ? n / len
                                                                           : scene.faceNormals[t];
-                const LabTerms terms = labTerms(P, N, frame, m, mistake);
+                const LabTerms terms = labTerms(P, N, frame, m, termsMistake);
                 for (size_t i = 0; i < interpretations.size(); ++i) {
-                    const dvec3 color = labColor(terms, frame, m, interpretations[i], mistake);
+                    const dvec3 color = colorOf(terms, m, interpretations[i], mistake);
                     for (int c = 0; c < 3; ++c)
                         out[i].rgb[pixel * 3 + size_t(c)] = float(color[c]);
                 }
@@ -220,7 +265,12 @@ std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& g,
 }
 
 LabPixelTerms labPixelTerms(const Scene& scene, const LabGeometry& g, const LabFrameState& frame,
-                            const LabInterpretation& in, uint32_t x, uint32_t y, LabMistake mistake) {
+                            const LabInterpretation& in, uint32_t x, uint32_t y, LabMistake mistake,
+                            bool rgb) {
+    auto termsOf = [&](const LabTerms& t, const LabMaterial& m, LabMistake mk) {
+        return rgb ? labRgbTerms(t, frame, m, in, mk) : labColorTerms(t, frame, m, in, mk);
+    };
+    const LabMistake termsMistake = isBonusMistake(mistake) ? LabMistake::None : mistake;
     LabPixelTerms out;
     const size_t pixel = size_t(y) * g.width + x;
     if (x >= g.width || y >= g.height || g.ids[pixel] == kBackgroundId) return out;
@@ -246,13 +296,15 @@ LabPixelTerms labPixelTerms(const Scene& scene, const LabGeometry& g, const LabF
             const size_t c = 3 * size_t(t) + size_t(k);
             const LabTerms terms =
                 labTerms(scene.positions[scene.indices[c]], cornerNormal(c), frame, m, LabMistake::None);
-            const LabPixelTerms corner = labColorTerms(terms, frame, m, in, LabMistake::None);
+            const LabPixelTerms corner = termsOf(terms, m, LabMistake::None);
+            out.emissive += w[k] * corner.emissive;
             out.ambient += w[k] * corner.ambient;
             out.diffuse += w[k] * corner.diffuse;
             out.specular += w[k] * corner.specular;
         }
     } else {
-        const LabPixelTerms terms = labColorTerms(labTerms(P, N, frame, m, mistake), frame, m, in, mistake);
+        const LabPixelTerms terms = termsOf(labTerms(P, N, frame, m, termsMistake), m, mistake);
+        out.emissive = terms.emissive;
         out.ambient = terms.ambient;
         out.diffuse = terms.diffuse;
         out.specular = terms.specular;

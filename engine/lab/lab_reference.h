@@ -39,11 +39,17 @@ enum class LabMistake {
     PerVertex,          // the formula evaluated per vertex and interpolated (Gouraud)
     LightToSurface,     // L pointing from the light to the surface
     AttenuationAdded,   // attenuation added to the light instead of multiplying it
+    // The bonus's (the full RGB model), judged only for solutions that declare its constants:
+    EmissiveLeftOut,   // no K_e
+    AmbientFromSource, // the ambient term lit by the source: K_a I instead of K_a I_a
+    KaReplacedByKd,    // K_d where K_a belongs: K_d I_a
+    ObjectColorKept,   // object_color still multiplied in
 };
 struct LabMistakeInfo {
     LabMistake mistake;
-    const char* name;  // short, for tables
-    const char* cause; // the sentence a report gives
+    const char* name;   // short, for tables
+    const char* cause;  // the sentence a report gives
+    bool bonus = false; // a mistake of the bonus's RGB model only
 };
 const std::vector<LabMistakeInfo>& labMistakes(); // every mistake but None
 
@@ -57,11 +63,13 @@ struct LabGeometry {
 LabGeometry labGeometry(const Scene& scene, uint32_t width, uint32_t height);
 
 // One frame of the lab's formula per interpretation, background black as the GPU's clear: one pass over the
-// pixels, the point's terms shared by the interpretations.
+// pixels, the point's terms shared by the interpretations. With `rgb`, the bonus's full RGB model instead:
+// K_e + K_a I_a + f_att f_spot I (K_d max(N.L, 0) + K_s spec), with no object_color (the interpretations'
+// attenuation, specular model and white light still apply; their ambient reading does not).
 std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& geometry,
                                        const LabFrameState& frame,
                                        const std::vector<LabInterpretation>& interpretations,
-                                       LabMistake mistake = LabMistake::None);
+                                       LabMistake mistake = LabMistake::None, bool rgb = false);
 
 // The lab's formula at one pixel term by term, for a report's worst pixel (docs/lab-shaders.md, "Asking a
 // pixel why"): ambient, diffuse and specular, each with object_color and the light's intensity in it, so that
@@ -71,11 +79,11 @@ struct LabPixelTerms {
     glm::dvec3 position{0.0}, normal{0.0};
     double nDotL = 0, distance = 0, attenuation = 1, spot = 1;
     bool lum = false;
-    glm::dvec3 ambient{0.0}, diffuse{0.0}, specular{0.0};
-    glm::dvec3 total() const { return ambient + diffuse + specular; }
+    glm::dvec3 emissive{0.0}, ambient{0.0}, diffuse{0.0}, specular{0.0};
+    glm::dvec3 total() const { return emissive + ambient + diffuse + specular; }
 };
 LabPixelTerms labPixelTerms(const Scene& scene, const LabGeometry& geometry, const LabFrameState& frame,
                             const LabInterpretation& interpretation, uint32_t x, uint32_t y,
-                            LabMistake mistake = LabMistake::None);
+                            LabMistake mistake = LabMistake::None, bool rgb = false);
 
 } // namespace pl

@@ -294,6 +294,15 @@ std::optional<LabQuantity> quantityOf(const LabUniform& u, const LabBindings& bi
 
 } // namespace
 
+bool declaresLabBonus(const LabProgram& program, const LabBindings& bindings) {
+    for (const LabUniform& u : program.uniforms) {
+        std::optional<LabQuantity> q = quantityOf(u, bindings);
+        if (q == LabQuantity::Ke || q == LabQuantity::Ka || q == LabQuantity::Kd || q == LabQuantity::Ks)
+            return true;
+    }
+    return false;
+}
+
 std::vector<std::string> unfilledLabUniforms(const LabProgram& program, const LabBindings& bindings) {
     std::vector<std::string> out;
     for (const LabUniform& u : program.uniforms) {

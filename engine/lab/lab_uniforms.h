@@ -89,6 +89,10 @@ struct LabDrawState {
     LabMaterial material;
 };
 
+// Whether the program declares the bonus's RGB constants (docs/lab-shaders.md, "The bonus"): a uniform filled
+// with Ke, Ka, Kd or Ks as a vector.
+bool declaresLabBonus(const LabProgram& program, const LabBindings& bindings);
+
 // The program's uniforms that no binding names, or whose type cannot hold its quantity ("NAME (why)").
 std::vector<std::string> unfilledLabUniforms(const LabProgram& program, const LabBindings& bindings);
 
