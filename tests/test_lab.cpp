@@ -252,7 +252,11 @@ TEST(LabShaders, TheLabsGrayIsWhiteAtHalfKdAndKs) {
     EXPECT_EQ(pl::labInterpretations(light).size(), 12u);
     light.intensity = glm::dvec3(0.6);
     EXPECT_EQ(pl::labInterpretations(light).size(), 24u);
-    EXPECT_EQ(pl::labMistakes().size(), 8u);
+    size_t bonus = 0;
+    for (const pl::LabMistakeInfo& info : pl::labMistakes())
+        bonus += info.bonus;
+    EXPECT_EQ(pl::labMistakes().size() - bonus, 8u); // the lab's eight
+    EXPECT_EQ(bonus, 4u);                            // and the bonus's four
 }
 
 } // namespace
