@@ -54,37 +54,4 @@ Bvh buildBvh(const Scene& scene, const std::vector<bool>& skip) {
     return bvh;
 }
 
-bool hitsBox(const Box& b, const dvec3& origin, const dvec3& invDir, double tMax) {
-    double t0 = 0.0, t1 = tMax;
-    for (int a = 0; a < 3; ++a) {
-        double n = (b.lo[a] - origin[a]) * invDir[a];
-        double f = (b.hi[a] - origin[a]) * invDir[a];
-        if (std::isnan(n) || std::isnan(f)) { // ray parallel to and on a slab plane
-            if (origin[a] < b.lo[a] || origin[a] > b.hi[a]) return false;
-            continue;
-        }
-        if (n > f) std::swap(n, f);
-        t0 = std::max(t0, n);
-        t1 = std::min(t1, f);
-        if (t0 > t1) return false;
-    }
-    return true;
-}
-
-bool rayTriangle(const dvec3& origin, const dvec3& dir, const dvec3& p0, const dvec3& p1, const dvec3& p2,
-                 bool inside, PlaneHit& hit) {
-    const dvec3 e1 = p1 - p0, e2 = p2 - p0;
-    const dvec3 pv = glm::cross(dir, e2);
-    const double det = glm::dot(e1, pv);
-    if (det == 0.0) return false;
-    const dvec3 tv = origin - p0;
-    hit.u = glm::dot(tv, pv) / det;
-    if (inside && (hit.u < 0 || hit.u > 1)) return false;
-    const dvec3 qv = glm::cross(tv, e1);
-    hit.v = glm::dot(dir, qv) / det;
-    if (inside && (hit.v < 0 || hit.u + hit.v > 1)) return false;
-    hit.t = glm::dot(e2, qv) / det;
-    return true;
-}
-
 } // namespace pl

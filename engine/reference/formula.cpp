@@ -15,8 +15,9 @@ double powz(double x, double n) {
     return std::pow(x, n);
 }
 
-// Everything of one light at the point but the material's colors.
-LightTerm lightAt(const Light& light, const ShadePoint& p, const dvec3& V, Specular specular,
+// Everything of one light at the point but the material's colors; the highlight only under lum unless
+// `explained` (explain shows N.H where lum cuts it off too).
+LightTerm lightAt(const Light& light, const ShadePoint& p, const dvec3& V, Specular specular, bool explained,
                   bool& noHighlight) {
     LightTerm term;
     term.type = light.type;
@@ -44,6 +45,7 @@ LightTerm lightAt(const Light& light, const ShadePoint& p, const dvec3& V, Specu
     const dvec3& N = p.normal;
     term.nDotL = glm::dot(N, L);
     term.lum = term.nDotL > 1e-5; // lum: no specular where there is no diffuse, gated above rounding
+    if (!term.lum && !explained) return term;
     if (specular == Specular::Blinn) {
         dvec3 H = L + V;
         double h = glm::length(H);
@@ -80,7 +82,7 @@ ShadeParts shadeReferenceParts(const Scene& scene, const Material& m, const Shad
     for (size_t i = 0; i < scene.lights.size(); ++i) {
         const Light& light = scene.lights[i];
         bool noHighlight = false;
-        LightTerm term = lightAt(light, p, V, specular, noHighlight);
+        LightTerm term = lightAt(light, p, V, specular, terms != nullptr, noHighlight);
         const double spec = term.lum && !noHighlight ? powz(term.highlight, m.shininess) : 0.0;
         const dvec3 scale = term.attenuation * term.window * term.spot * light.intensity;
         term.diffuse = scale * kd * std::max(term.nDotL, 0.0);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace pl {
 
@@ -430,8 +431,9 @@ Tracer::Pixel Tracer::trace(uint32_t x, uint32_t y, std::vector<uint32_t>& stack
     Hit hit = first;
     for (int layerIndex = 0; layerIndex < 256 && hit.triangle != UINT32_MAX; ++layerIndex) {
         const Material& m = materialOf(hit.triangle);
-        SurfaceExplanation e;
-        Layer layer = shadeHit(hit, dir, x, y, explanation ? &e : nullptr);
+        std::optional<SurfaceExplanation> e; // only when explaining: the tracer's every pixel does without
+        if (explanation) e.emplace();
+        Layer layer = shadeHit(hit, dir, x, y, e ? &*e : nullptr);
         if (m.alphaMode == AlphaMode::Mask && layer.alpha < m.alphaCutoff) {
             hit = nearestHit(origin, dir, hit, stack);
             continue;
@@ -441,8 +443,8 @@ Tracer::Pixel Tracer::trace(uint32_t x, uint32_t y, std::vector<uint32_t>& stack
         pixel.color += weight * layer.color;
         pixel.allowance += weight * layer.allowance;
         if (explanation) {
-            e.weight = weight;
-            explanation->surfaces.push_back(std::move(e));
+            e->weight = weight;
+            explanation->surfaces.push_back(std::move(*e));
         }
         if (blend) {
             through *= 1.0 - layer.alpha;
