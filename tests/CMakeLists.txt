@@ -32,6 +32,11 @@ find_program(SPIRV_VAL spirv-val REQUIRED)
 add_test(NAME spirv_val COMMAND sh -c
   "n=0; for f in '${PHONGLAB_SPV_DIR}'/*.spv; do '${SPIRV_VAL}' --target-env vulkan1.3 \"$f\" || exit 1; n=$((n+1)); done; echo \"$n modules valid\"; [ $n -ge 72 ]")
 
+# The sanitizer build runs the slowest scripts in their quick mode: fewer cases, the same host paths.
+if(PHONGLAB_SANITIZE)
+  set(PHONGLAB_QUICK_MODE --quick)
+endif()
+
 # Hostile input as a user meets it (tests/test_hostile.py, docs/security.md); the sanitizer build runs the
 # load-only part, without the Vulkan driver, which is not instrumented.
 if(PHONGLAB_SANITIZE)
@@ -51,7 +56,7 @@ endif()
 
 # phonglab grade over phonglab's own lab solution, its interpretations and a copy per known mistake.
 add_test(NAME lab_grade COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_grade.py
-                                $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR})
+                                $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR} ${PHONGLAB_QUICK_MODE})
 set_tests_properties(lab_grade PROPERTIES TIMEOUT 600)
 # Students' folders that reach outside, inject into terminals and reports, or exhaust the teacher's machine.
 add_test(NAME lab_grade_hostile COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_grade_hostile.py
@@ -67,11 +72,8 @@ add_test(NAME installed COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR
 set_tests_properties(installed PROPERTIES TIMEOUT 300)
 
 # phonglab explain: the terms add up to the reference's pixel, gpu is render --float's, cone and lum shown right.
-if(PHONGLAB_SANITIZE)
-  set(PHONGLAB_EXPLAIN_MODE --quick)
-endif()
 add_test(NAME explain_pixel COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_explain.py
-                                    $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR} ${PHONGLAB_EXPLAIN_MODE})
+                                    $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR} ${PHONGLAB_QUICK_MODE})
 set_tests_properties(explain_pixel PROPERTIES TIMEOUT 300 ENVIRONMENT "PHONGLAB_VALIDATION=1")
 
 # engine/'s folders are its layers: includes point down, no two modules need each other, no function over 120

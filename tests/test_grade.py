@@ -4,7 +4,7 @@ a copy in each interpretation the lab allows passes and is named; a copy with ea
 that mistake named; a class of folders grades in one call; bad input gets one line and the right exit status.
 The validation layer is on throughout: any message fails.
 
-    tests/test_grade.py PHONGLAB_EXE SOURCE_DIR
+    tests/test_grade.py PHONGLAB_EXE SOURCE_DIR [--quick]
 """
 import re
 import subprocess
@@ -18,6 +18,15 @@ import lab_solutions  # noqa: E402
 from checks import FAILURES, check, read_png  # noqa: E402
 
 EXE, SOURCE = sys.argv[1], Path(sys.argv[2])
+# --quick (the sanitizer build): fewer folders of each kind. Every folder that fails is held against every
+# mistake's reference and every folder against every interpretation, so a few of each still run all of the
+# grader's host paths; the ci build grades them all.
+if "--quick" in sys.argv[3:]:
+    for group, kept in ((lab_solutions.INTERPRETATIONS, {"correct", "cos-cutoff"}),
+                        (lab_solutions.MISTAKES, {"no-lum-gate", "linear-falloff", "cone-inverted", "per-vertex"}),
+                        (lab_solutions.BONUS_MISTAKES, {"bonus-ka-is-kd", "bonus-emissive-left-out"})):
+        for name in [n for n in group if n not in kept]:
+            del group[name]
 
 
 def grade(*args):

@@ -117,10 +117,11 @@ void createLabGrader(LabGrader& grader, Context& ctx, const Scene& scene, uint32
     grader.height = height;
     grader.folderTimeoutSeconds = frameTimeoutSeconds;
     const double aspect = double(width) / double(height);
-    auto add = [&](Scene stageScene, std::vector<LabState> states) {
+    auto add = [&](Scene stageScene, std::vector<LabState> states,
+                   const LabGeometry* sameGeometry = nullptr) {
         auto stage = std::make_unique<LabGrader::Stage>();
         stage->scene = std::move(stageScene);
-        stage->geometry = labGeometry(stage->scene, width, height);
+        stage->geometry = sameGeometry ? *sameGeometry : labGeometry(stage->scene, width, height);
         stage->states = std::move(states);
         createLabRenderer(stage->renderer, ctx, stage->scene, kColorFormat);
         stage->renderer.frameTimeoutSeconds = frameTimeoutSeconds;
@@ -152,7 +153,7 @@ void createLabGrader(LabGrader& grader, Context& ctx, const Scene& scene, uint32
             s.frame.ambient = {0.3, 0.25, 0.35};
             bonus.push_back(s);
         }
-    add(std::move(rgb), std::move(bonus));
+    add(std::move(rgb), std::move(bonus), &grader.stages.front()->geometry); // lab08's triangles and camera
     grader.stages.back()->bonus = true;
 }
 
