@@ -172,7 +172,7 @@ def main():
     variants = (["--toggle-spot"], ["--interp", "flat"], ["--interp", "noperspective"], ["--lighting", "vertex"],
                 ["--specular", "phong", "--toggle-spot"])
     if QUICK:
-        scenes, variants = [lab, ROOT / "scenes" / "textured.gltf"], (["--lighting", "vertex"],)
+        scenes, variants = [ROOT / "scenes" / "textured.gltf"], (["--lighting", "vertex"],)
     with tempfile.TemporaryDirectory() as temp:
         for scene in scenes:
             check_scene(scene, [], Path(temp))

@@ -23,7 +23,7 @@ EXE, SOURCE = sys.argv[1], Path(sys.argv[2])
 # grader's host paths; the ci build grades them all.
 if "--quick" in sys.argv[3:]:
     for group, kept in ((lab_solutions.INTERPRETATIONS, {"correct", "cos-cutoff"}),
-                        (lab_solutions.MISTAKES, {"no-lum-gate", "linear-falloff", "cone-inverted", "per-vertex"}),
+                        (lab_solutions.MISTAKES, {"no-lum-gate", "linear-falloff", "cone-inverted"}),
                         (lab_solutions.BONUS_MISTAKES, {"bonus-ka-is-kd", "bonus-emissive-left-out"})):
         for name in [n for n in group if n not in kept]:
             del group[name]

@@ -101,6 +101,9 @@ TEST_F(Precisions, EachAgainstTheReferenceInTheOrderOfItsBits) {
             sharpest = std::max(sharpest, m.shininess);
         EXPECT_LT(worst[0], sharpest * std::ldexp(1.0, -10)) << "float16 beyond what its 11 bits explain";
     }
+    // What the device lacks was not tested: said so, as ctest's "Skipped", not passed (float32 was checked).
+    if (!gpu.ctx.shaderFloat16 || !gpu.ctx.shaderFloat64)
+        GTEST_SKIP() << "the device lacks float16 or float64 shader arithmetic: only float32 was compared";
 }
 
 // float16 pixel by pixel, against a bound from that pixel's own terms (docs/testing.md): a few of float16's
