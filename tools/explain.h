@@ -13,11 +13,10 @@ namespace pl {
 
 struct PixelReport {
     std::string scenePath;
-    const Scene* scene = nullptr;
     FrameSettings settings;
     PixelExplanation reference;
     std::optional<glm::dvec3> gpu; // the GPU's float frame at the pixel, as render --float writes it
-    double exposureScale = 1.0; // applied to the reference's terms as to the GPU's frame
+    double exposureScale = 1.0;    // applied to the reference's terms as to the GPU's frame
 };
 
 nlohmann::json explainJson(const PixelReport& report);

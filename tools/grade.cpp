@@ -72,14 +72,6 @@ Image finiteCopy(Image image) {
     return image;
 }
 
-// The interpretation a grade matched; for the bonus, the RGB model with its attenuation and specular reading
-// (its ambient is K_a I_a, not one of the lab's readings).
-std::string interpretationText(const LabGrade& g) {
-    if (!g.bonus) return describe(g.interpretation);
-    std::string d = describe(g.interpretation);
-    return "the bonus's full RGB model, " + d.substr(0, d.find(", ambient"));
-}
-
 std::string causeText(const LabStateGrade& s) {
     if (s.nonFinite) return "the shader writes NaN or infinity (" + std::to_string(s.nonFinite) + " values)";
     if (s.cause) return "likeliest cause: " + std::string(info(*s.cause).cause);
@@ -181,8 +173,8 @@ void writeReport(const std::filesystem::path& dir, const GradeOptions& options, 
         }
         md << "**Not graded**: " << markdownText(firstErrorReason(g)) << "\n\n```\n" << quoted << "```\n";
     } else {
-        md << (g.pass ? "**PASS**, matching " : "**FAIL**; nearest interpretation: ") << interpretationText(g)
-           << ".\n\n";
+        md << (g.pass ? "**PASS**, matching " : "**FAIL**; nearest interpretation: ")
+           << describe(g.interpretation, g.bonus) << ".\n\n";
         if (!g.unfilled.empty()) {
             md << "Uniforms phonglab could not fill (they stay 0):\n\n";
             for (const std::string& u : g.unfilled)
@@ -222,7 +214,7 @@ void writeReport(const std::filesystem::path& dir, const GradeOptions& options, 
 
 // A folder's verdict in one phrase: its interpretation, or how many states pass and the likeliest cause.
 std::string summary(const LabGrade& g) {
-    if (g.pass) return interpretationText(g);
+    if (g.pass) return describe(g.interpretation, g.bonus);
     return std::to_string(passedStates(g)) + " of " + std::to_string(g.states.size()) +
            " states pass; likeliest cause: " + overallCause(g);
 }
@@ -295,7 +287,8 @@ int runGrade(const GradeOptions& options) {
             } else {
                 printStates(g);
                 std::printf("%s  %s: %s %s\n", g.pass ? "PASS" : "FAIL", shown.c_str(),
-                            g.pass ? "matches" : "nearest interpretation:", interpretationText(g).c_str());
+                            g.pass ? "matches" : "nearest interpretation:",
+                            describe(g.interpretation, g.bonus).c_str());
             }
             rows.push_back(
                 {dir, g.pass, g.errors.empty() ? summary(g) : "not graded: " + firstErrorReason(g)});

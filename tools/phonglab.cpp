@@ -461,7 +461,6 @@ int cmdExplain(int argc, char** argv) {
     pl::Scene scene = loadFor(a);
     pl::PixelReport report;
     report.scenePath = a.positional[0];
-    report.scene = &scene;
     report.settings = settings;
     report.reference = pl::explainReferencePixel(scene, settings, x, y);
     pl::GpuFrame frame =

@@ -128,6 +128,44 @@ LabPixelTerms labColorTerms(const LabTerms& t, const LabFrameState& f, const Lab
     return out;
 }
 
+// A vertex normal as the lab's vertices carry it: the face's where it vanishes.
+dvec3 labCornerNormal(const Scene& scene, size_t corner) {
+    const dvec3& n = scene.normals[scene.indices[corner]];
+    return glm::length(n) < 1e-6 ? scene.faceNormals[corner / 3] : n;
+}
+
+// Where a pixel's ray meets its triangle, as the lab's fragment shader sees it: the corners' weights, the
+// interpolated position, and the normal normalized per fragment (unless the mistake leaves it as
+// interpolated).
+struct LabSurface {
+    uint32_t triangle;
+    dvec3 weights, position, normal;
+};
+LabSurface labSurface(const Scene& scene, const LabGeometry& g, size_t pixel, LabMistake mistake) {
+    LabSurface s;
+    s.triangle = g.ids[pixel] - 1;
+    s.weights = dvec3(1.0 - g.hits[pixel].x - g.hits[pixel].y, g.hits[pixel].x, g.hits[pixel].y);
+    dvec3 P(0.0), n(0.0);
+    for (int k = 0; k < 3; ++k) {
+        const size_t c = 3 * size_t(s.triangle) + size_t(k);
+        P += s.weights[k] * scene.positions[scene.indices[c]];
+        n += s.weights[k] * labCornerNormal(scene, c);
+    }
+    const double len = glm::length(n);
+    s.position = P;
+    s.normal = mistake == LabMistake::UnnormalizedNormal ? n
+               : len > 1e-12                             ? n / len
+                                                         : scene.faceNormals[s.triangle];
+    return s;
+}
+
+// The lab's terms at one corner of the triangle, for per-vertex lighting.
+LabTerms labCornerTerms(const Scene& scene, uint32_t triangle, int k, const LabFrameState& frame,
+                        const LabMaterial& m) {
+    const size_t c = 3 * size_t(triangle) + size_t(k);
+    return labTerms(scene.positions[scene.indices[c]], labCornerNormal(scene, c), frame, m, LabMistake::None);
+}
+
 } // namespace
 
 std::vector<LabInterpretation> labInterpretations(const Light& light) {
@@ -143,13 +181,15 @@ std::vector<LabInterpretation> labInterpretations(const Light& light) {
     return out;
 }
 
-std::string describe(const LabInterpretation& in) {
-    std::string s = in.specular == Specular::Blinn ? "Blinn" : "Phong";
+std::string describe(const LabInterpretation& in, bool rgb) {
+    std::string s = rgb ? "the bonus's full RGB model, " : "";
+    s += in.specular == Specular::Blinn ? "Blinn" : "Phong";
     s += in.attenuation == LabAttenuation::Scene           ? ", attenuation 1/(kc + kl d + kq d^2)"
          : in.attenuation == LabAttenuation::InverseSquare ? ", attenuation 1/d^2"
                                                            : ", no attenuation";
-    s += in.ambient == LabAmbient::ObjectColor ? ", ambient 0.25 object_color"
-                                               : ", ambient 0.25 kd object_color";
+    if (!rgb)
+        s += in.ambient == LabAmbient::ObjectColor ? ", ambient 0.25 object_color"
+                                                   : ", ambient 0.25 kd object_color";
     if (in.whiteLight) s += ", the lab's white light (not the scene's light color)";
     return s;
 }
@@ -207,26 +247,19 @@ std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& g,
     std::vector<LabMaterial> materials;
     for (const Material& m : scene.materials)
         materials.push_back(labMaterial(m));
-    auto cornerNormal = [&](size_t c) {
-        const dvec3& n = scene.normals[scene.indices[c]];
-        return glm::length(n) < 1e-6 ? scene.faceNormals[c / 3] : n;
-    };
     auto shadeRows = [&](uint32_t firstRow, uint32_t rowStep) {
         for (uint32_t y = firstRow; y < g.height; y += rowStep)
             for (size_t pixel = size_t(y) * g.width; pixel < size_t(y + 1) * g.width; ++pixel) {
                 if (g.ids[pixel] == kBackgroundId) continue;
-                const uint32_t t = g.ids[pixel] - 1;
+                const LabSurface surface = labSurface(scene, g, pixel, mistake);
+                const uint32_t t = surface.triangle;
                 const LabMaterial& m = materials[scene.draws[g.drawOf[t]].material];
-                const glm::dvec2 uv = g.hits[pixel];
-                const dvec3 w(1.0 - uv.x - uv.y, uv.x, uv.y);
+                const dvec3& w = surface.weights;
                 if (mistake == LabMistake::PerVertex) {
                     // Each interpretation's color at the three vertices, interpolated.
                     LabTerms corner[3];
-                    for (int k = 0; k < 3; ++k) {
-                        const size_t c = 3 * size_t(t) + size_t(k);
-                        corner[k] = labTerms(scene.positions[scene.indices[c]], cornerNormal(c), frame, m,
-                                             LabMistake::None);
-                    }
+                    for (int k = 0; k < 3; ++k)
+                        corner[k] = labCornerTerms(scene, t, k, frame, m);
                     for (size_t i = 0; i < interpretations.size(); ++i) {
                         dvec3 color(0.0);
                         for (int k = 0; k < 3; ++k)
@@ -236,17 +269,7 @@ std::vector<Image> renderLabReferences(const Scene& scene, const LabGeometry& g,
                     }
                     continue;
                 }
-                dvec3 P(0.0), n(0.0);
-                for (int k = 0; k < 3; ++k) {
-                    const size_t c = 3 * size_t(t) + size_t(k);
-                    P += w[k] * scene.positions[scene.indices[c]];
-                    n += w[k] * cornerNormal(c);
-                }
-                const double len = glm::length(n);
-                const dvec3 N = mistake == LabMistake::UnnormalizedNormal ? n
-                                : len > 1e-12                             ? n / len
-                                                                          : scene.faceNormals[t];
-                const LabTerms terms = labTerms(P, N, frame, m, termsMistake);
+                const LabTerms terms = labTerms(surface.position, surface.normal, frame, m, termsMistake);
                 for (size_t i = 0; i < interpretations.size(); ++i) {
                     const dvec3 color = colorOf(terms, m, interpretations[i], mistake);
                     for (int c = 0; c < 3; ++c)
@@ -274,29 +297,13 @@ LabPixelTerms labPixelTerms(const Scene& scene, const LabGeometry& g, const LabF
     LabPixelTerms out;
     const size_t pixel = size_t(y) * g.width + x;
     if (x >= g.width || y >= g.height || g.ids[pixel] == kBackgroundId) return out;
-    const uint32_t t = g.ids[pixel] - 1;
+    const LabSurface surface = labSurface(scene, g, pixel, mistake);
+    const uint32_t t = surface.triangle;
     const LabMaterial m = labMaterial(scene.materials[scene.draws[g.drawOf[t]].material]);
-    const dvec3 w(1.0 - g.hits[pixel].x - g.hits[pixel].y, g.hits[pixel].x, g.hits[pixel].y);
-    auto cornerNormal = [&](size_t c) {
-        const dvec3& n = scene.normals[scene.indices[c]];
-        return glm::length(n) < 1e-6 ? scene.faceNormals[c / 3] : n;
-    };
-    dvec3 P(0.0), n(0.0);
-    for (int k = 0; k < 3; ++k) {
-        const size_t c = 3 * size_t(t) + size_t(k);
-        P += w[k] * scene.positions[scene.indices[c]];
-        n += w[k] * cornerNormal(c);
-    }
-    const double len = glm::length(n);
-    const dvec3 N = mistake == LabMistake::UnnormalizedNormal ? n
-                    : len > 1e-12                             ? n / len
-                                                              : scene.faceNormals[t];
+    const dvec3 &w = surface.weights, &P = surface.position, &N = surface.normal;
     if (mistake == LabMistake::PerVertex) {
         for (int k = 0; k < 3; ++k) {
-            const size_t c = 3 * size_t(t) + size_t(k);
-            const LabTerms terms =
-                labTerms(scene.positions[scene.indices[c]], cornerNormal(c), frame, m, LabMistake::None);
-            const LabPixelTerms corner = termsOf(terms, m, LabMistake::None);
+            const LabPixelTerms corner = termsOf(labCornerTerms(scene, t, k, frame, m), m, LabMistake::None);
             out.emissive += w[k] * corner.emissive;
             out.ambient += w[k] * corner.ambient;
             out.diffuse += w[k] * corner.diffuse;

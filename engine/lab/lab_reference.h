@@ -27,7 +27,9 @@ struct LabInterpretation {
 };
 // The twelve, and where `light` is not white at 1, the twelve again with the lab's white light.
 std::vector<LabInterpretation> labInterpretations(const Light& light);
-std::string describe(const LabInterpretation& interpretation);
+// In words; with `rgb`, as the bonus's full RGB model reads it (its ambient is K_a I_a, none of the lab's
+// readings).
+std::string describe(const LabInterpretation& interpretation, bool rgb = false);
 
 enum class LabMistake {
     None,

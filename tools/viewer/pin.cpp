@@ -68,7 +68,6 @@ void updatePin(Viewer& v) {
     if (v.pin.x >= e.width || v.pin.y >= e.height) return unpin(v); // the window shrank past it
     PixelReport report;
     report.scenePath = v.options.scenePath;
-    report.scene = &v.scene;
     report.settings.width = e.width;
     report.settings.height = e.height;
     report.settings.variant = v.variant;
