@@ -4,11 +4,11 @@
 
 namespace pl {
 
-glm::dmat4 cameraView(const Camera& camera, const glm::dvec3& origin) {
-    // The inverse of the camera's rigid frame, taken about the origin-relative camera position.
+glm::dmat4 cameraView(const Camera& camera, const glm::dvec3& worldOffset) {
+    // The inverse of the camera's rigid frame, taken about the offset camera position.
     glm::dmat3 rt = glm::transpose(camera.rotation);
     glm::dmat4 view(rt);
-    view[3] = glm::dvec4(-(rt * (camera.position - origin)), 1.0);
+    view[3] = glm::dvec4(-(rt * (camera.position - worldOffset)), 1.0);
     return view;
 }
 
@@ -38,8 +38,8 @@ glm::dmat4 cameraProjection(const Camera& camera, double aspect) {
     return proj;
 }
 
-glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double aspect) {
-    return cameraProjection(camera, aspect) * cameraView(camera, origin);
+glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& worldOffset, double aspect) {
+    return cameraProjection(camera, aspect) * cameraView(camera, worldOffset);
 }
 
 } // namespace pl

@@ -6,12 +6,12 @@
 
 namespace pl {
 
-// Clip-space matrix of the camera (docs/scenes.md), reverse-Z, for an origin-relative world. Double
+// Clip-space matrix of the camera (docs/scenes.md), reverse-Z, for a world less the renderer's worldOffset. Double
 // precision.
-glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& origin, double aspect);
-// Its two factors: world (less origin) to camera, and camera to clip space. Lab shaders take them apart, as
+glm::dmat4 viewProjection(const Camera& camera, const glm::dvec3& worldOffset, double aspect);
+// Its two factors: world (less worldOffset) to camera, and camera to clip space. Lab shaders take them apart, as
 // the framework's View and Projection.
-glm::dmat4 cameraView(const Camera& camera, const glm::dvec3& origin);
+glm::dmat4 cameraView(const Camera& camera, const glm::dvec3& worldOffset);
 glm::dmat4 cameraProjection(const Camera& camera, double aspect);
 
 } // namespace pl

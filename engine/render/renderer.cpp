@@ -68,7 +68,7 @@ static bool needsDeindexed(const Scene& scene) {
                        [](const glm::dvec3& n) { return glm::length(n) < 1e-5; });
 }
 
-// The vertex streams relative to the origin in float, the index buffer, and the face normals, written
+// The vertex streams less the world offset in float, the index buffer, and the face normals, written
 // straight into the mapped buffers: a copy beside them would be the largest allocation of a big scene.
 static void uploadGeometry(Renderer& r, const Scene& scene, bool deindexed) {
     Context& ctx = *r.ctx;
@@ -79,7 +79,7 @@ static void uploadGeometry(Renderer& r, const Scene& scene, bool deindexed) {
     auto* vertices = static_cast<Vertex*>(r.vertices.mapped);
     for (size_t i = 0; i < count; ++i) {
         const uint32_t v = vertexAt(r, scene, i);
-        const glm::dvec3 p = scene.positions[v] - r.origin, &n = scene.normals[v];
+        const glm::dvec3 p = scene.positions[v] - r.worldOffset, &n = scene.normals[v];
         vertices[i] = {{float(p.x), float(p.y), float(p.z)}, {float(n.x), float(n.y), float(n.z)}};
     }
     r.perVertexColor = !scene.colors.empty();
@@ -159,7 +159,7 @@ VkPipeline pipelineFor(Renderer& r, const PipelineKey& key) {
 
 void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const RendererOptions& options) {
     r.ctx = &ctx;
-    r.origin = scene.camera.position;
+    r.worldOffset = scene.camera.position;
 
     uploadGeometry(r, scene, options.deindexed);
     r.bounds = drawBounds(scene);
@@ -226,8 +226,8 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
     Renderer::FrameUniforms& target = r.perFrame.at(frameIndex);
     gpu::FrameData frame{};
     frame.viewProj =
-        gpu::mat4(viewProjection(camera, r.origin, double(settings.width) / double(settings.height)));
-    frame.camera = v4(camera.position - r.origin, settings.display ? settings.displayScale : 1.0);
+        gpu::mat4(viewProjection(camera, r.worldOffset, double(settings.width) / double(settings.height)));
+    frame.camera = v4(camera.position - r.worldOffset, settings.display ? settings.displayScale : 1.0);
     frame.ambient = v4(scene.ambient);
     frame.options =
         gpu::ivec4(int(scene.lights.size()),
@@ -242,7 +242,7 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
         int type = l.type == LightType::Spot          ? PL_LIGHT_SPOT
                    : l.type == LightType::Directional ? PL_LIGHT_DIRECTIONAL
                                                       : PL_LIGHT_POINT;
-        lights[i].position = v4(l.position - r.origin);
+        lights[i].position = v4(l.position - r.worldOffset);
         lights[i].direction = v4(l.direction);
         lights[i].intensity = v4(l.intensity);
         PL_LIGHT_TYPE(lights[i]) = float(type);
@@ -277,7 +277,7 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
                                      r.perVertexColor ? sizeof(ColorVertex) : 0};
     vkCmdBindVertexBuffers2(cmd, 0, 3, buffers, offsets, nullptr, strides);
     if (!r.deindexed) vkCmdBindIndexBuffer(cmd, r.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
-    if (r.drawOrder.size() != r.draws.size()) orderDraws(r, r.origin);
+    if (r.drawOrder.size() != r.draws.size()) orderDraws(r, r.worldOffset);
     uint32_t boundMaterial = UINT32_MAX;
     for (uint32_t index : r.drawOrder) {
         const Renderer::DrawCall& d = r.draws[index];

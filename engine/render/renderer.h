@@ -87,8 +87,9 @@ struct Renderer {
     bool lightLists = true;
     bool everyEffect = false;
     uint32_t lightListStride = 1; // 1 + light count words per draw: [count, indices...]
-    // World offset subtracted in double on the host, so lighting runs on small camera-relative numbers.
-    glm::dvec3 origin{0.0};
+    // Subtracted from every world position in double on the host (the camera's position at load), so that
+    // the float vertex streams and the lighting run on small camera-relative numbers.
+    glm::dvec3 worldOffset{0.0};
 };
 
 void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const RendererOptions& options = {});

@@ -14,7 +14,7 @@ namespace pl {
 // Binding 0, every scene: the geometry. Each triangle's face normal is not here but in a storage buffer read
 // by gl_PrimitiveID (shaders/interface.glsl), so that vertices can be shared among triangles.
 struct Vertex {
-    float position[3]; // world, relative to the renderer's origin
+    float position[3]; // world, less the renderer's worldOffset
     float normal[3];   // world; zero where the file's normal was zero
 };
 

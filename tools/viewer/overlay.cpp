@@ -15,9 +15,9 @@ void drawMarkers(Viewer& v) {
     // Each light as a small unlit marker at its position; a spot's marker shows its direction.
     VkExtent2D e = v.swapchain.extent;
     double aspect = double(e.width) / double(e.height);
-    glm::dmat4 vp = viewProjection(v.camera, v.renderer.origin, aspect);
+    glm::dmat4 vp = viewProjection(v.camera, v.renderer.worldOffset, aspect);
     auto toScreen = [&](glm::dvec3 p, ImVec2& out) {
-        glm::dvec4 c = vp * glm::dvec4(p - v.renderer.origin, 1.0);
+        glm::dvec4 c = vp * glm::dvec4(p - v.renderer.worldOffset, 1.0);
         if (c.w <= 1e-6) return false;
         out = ImVec2(float((c.x / c.w * 0.5 + 0.5) * e.width), float((0.5 - c.y / c.w * 0.5) * e.height));
         return true;

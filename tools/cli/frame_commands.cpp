@@ -1,0 +1,246 @@
+// render, reference, compare and explain: one frame of a scene, drawn on the device or the CPU, or taken
+// apart.
+#include "cli/commands.h"
+#include "cli/options.h"
+#include "core/error.h"
+#include "core/exposure.h"
+#include "core/untrusted_text.h"
+#include "explain.h"
+#include "reference/reference.h"
+#include "render/compare.h"
+#include "render/pipelines.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+namespace pl::cli {
+
+namespace {
+
+void writeFrameOutputs(const Args& a, const FrameSettings& settings, Image color,
+                       const std::vector<uint32_t>& ids) {
+    cli::writeFrameOutputs(a.positional[0], settings, std::move(color), ids, a.get("--out"), a.get("--float"),
+                           a.flag("--srgb"));
+}
+
+// Each scene's output stem in DIR; two scenes that would write the same file are bad usage.
+void checkDistinctNames(const std::vector<std::string>& scenes) {
+    std::map<std::string, std::string> named; // output name -> the scene that took it
+    for (const std::string& path : scenes) {
+        std::string stem = std::filesystem::path(path).stem().string();
+        if (named.count(stem))
+            throw Usage("'" + path + "' and '" + named[stem] + "' would both write " + stem + ".png");
+        named[stem] = path;
+    }
+}
+
+// Made when missing, as --out makes its file; a path that is something else stays an error.
+void makeOutputFolder(const std::filesystem::path& dir) {
+    std::error_code ec;
+    if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+        throw Error(dir.string() + ": --out-dir names something that is not a folder");
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw Error(dir.string() + ": the folder cannot be made (" + ec.message() + ")");
+}
+
+// One scene of render --out-dir: loaded, drawn and written on its own; false (its line printed) if it failed.
+bool renderOneOfMany(Context& ctx, const RendererOptions& ro, const Args& a, const std::string& path,
+                     const FrameSettings& settings, const LoadOptions& lo, const std::filesystem::path& dir) {
+    Renderer renderer;
+    try {
+        Scene scene = loadWarned(path, lo);
+        createRenderer(renderer, ctx, scene, ro);
+        releaseUploaded(scene);
+        GpuFrame frame = renderFrame(renderer, scene, settings);
+        destroyRenderer(renderer);
+        const std::string stem = (dir / std::filesystem::path(path).stem()).string();
+        cli::writeFrameOutputs(path, settings, std::move(frame.color), frame.ids, stem + ".png",
+                               a.flag("--float") ? stem + ".pfm" : "", a.flag("--srgb"));
+        std::printf("%s.png\n", stem.c_str());
+        return true;
+    } catch (const Error& e) {
+        destroyRenderer(renderer);
+        std::fprintf(stderr, "phonglab: %s\n", printable(e.what()).c_str());
+    } catch (const std::bad_alloc&) {
+        destroyRenderer(renderer);
+        std::fprintf(stderr, "phonglab: %s: out of memory\n", printable(path).c_str());
+    }
+    return false;
+}
+
+// render SCENE... --out-dir DIR [--float]: one Vulkan start for many scenes; one that fails prints its one
+// line and the rest go on; exit 1 at the end if any failed.
+int renderMany(int argc, char** argv) {
+    std::vector<std::string> valued, flags = kFrameFlags;
+    for (const std::string& v : kFrameValued)
+        if (v != "--float" && v != "--out") valued.push_back(v);
+    valued.push_back("--out-dir");
+    flags.push_back("--float"); // a flag here: DIR/<scene>.pfm beside each PNG
+    Args a = parse(argc, argv, valued, flags);
+    if (a.positional.empty()) throw Usage("--out-dir needs at least one SCENE");
+    checkDistinctNames(a.positional);
+    const std::filesystem::path dir = a.get("--out-dir");
+    const FrameSettings settings = frameSettings(a);
+    const LoadOptions lo = loadOptions(a);
+    RendererOptions ro;
+    ro.noperspective = noperspectivePath(a);
+    makeOutputFolder(dir);
+    Context ctx;
+    createContext(ctx, contextOptions(a));
+    // The layouts, pipeline cache and pipelines, built once and shared by every scene's renderer.
+    PipelineLibrary library;
+    createPipelineLibrary(library, ctx, ro.pipelineCachePath, ro.noperspective);
+    ro.library = &library;
+    int failed = 0;
+    for (const std::string& path : a.positional)
+        failed += !renderOneOfMany(ctx, ro, a, path, settings, lo, dir);
+    destroyPipelineLibrary(library);
+    destroyContext(ctx);
+    checkValidation(ctx);
+    return failed ? 1 : 0;
+}
+
+// "X,Y": whole non-negative numbers, X from the left, Y from the top, as in the PNG.
+bool parsePixel(const std::string& text, uint32_t& x, uint32_t& y) {
+    unsigned long long px = 0, py = 0;
+    int used = 0;
+    if (std::sscanf(text.c_str(), "%llu,%llu%n", &px, &py, &used) != 2 || size_t(used) != text.size() ||
+        text[0] == '-' || text.find(",-") != std::string::npos || px > UINT32_MAX || py > UINT32_MAX)
+        return false;
+    x = uint32_t(px);
+    y = uint32_t(py);
+    return true;
+}
+
+} // namespace
+
+int render(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::printf(
+            "usage: phonglab render SCENE --out F.png [--float F.pfm] [options]\n"
+            "       phonglab render SCENE... --out-dir DIR [--float] [options]\n\n"
+            "Renders SCENE headless on a Vulkan device and writes the frame. With --out-dir, renders\n"
+            "every SCENE in one process (one Vulkan start) into DIR/<scene name>.png (and .pfm with\n"
+            "--float); a scene that fails prints its error and the others are still written; the exit\n"
+            "status is 1 if any failed.\n\n"
+            "  --out F.png                8-bit RGBA, round(clamp(c,0,1)*255)\n"
+            "  --float F.pfm              the unclamped linear color, little-endian PFM\n"
+            "  --out-dir DIR              many scenes, one file each, named after the scene\n%s%s",
+            kFrameOptionsHelp, kDeviceOptionsHelp);
+        return 0;
+    }
+    for (int i = 0; i < argc; ++i)
+        if (std::string(argv[i]) == "--out-dir" || std::string(argv[i]).rfind("--out-dir=", 0) == 0)
+            return renderMany(argc, argv);
+    Args a = parse(argc, argv, kFrameValued, kFrameFlags);
+    if (!a.has("--out") && !a.has("--float")) throw Usage("needs --out F.png or --float F.pfm");
+    FrameSettings settings = frameSettings(a);
+    Scene scene = loadFor(a);
+    GpuFrame frame = withRenderer(a, scene, [&](Renderer& r) {
+        releaseUploaded(scene); // on the device now: a big scene's frame needs the memory
+        return renderFrame(r, scene, settings);
+    });
+    writeFrameOutputs(a, settings, std::move(frame.color), frame.ids);
+    std::printf("%s\n", a.has("--out") ? a.get("--out").c_str() : a.get("--float").c_str());
+    return 0;
+}
+
+int reference(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::printf(
+            "usage: phonglab reference SCENE --float F.pfm [--out F.png] [options]\n\n"
+            "Renders SCENE on the CPU in double precision: a ray through each pixel center, the nearest\n"
+            "hit, and the lighting formula evaluated apart from the shaders. The oracle for tests.\n\n"
+            "  --float F.pfm              the linear color, little-endian PFM\n"
+            "  --out F.png                also an 8-bit PNG\n"
+            "  --analytic                 intersect the true spheres named by extras.phong.analytic\n"
+            "  --threads N                worker threads (default: one per core)\n%s",
+            kFrameOptionsHelp);
+        return 0;
+    }
+    std::vector<std::string> valued = kFrameValued;
+    valued.push_back("--threads");
+    Args a = parse(argc, argv, valued, {"--analytic", "--srgb", "--no-default-lights", "--toggle-spot"});
+    if (!a.has("--out") && !a.has("--float")) throw Usage("needs --float F.pfm or --out F.png");
+    FrameSettings settings = frameSettings(a);
+    Scene scene = loadFor(a);
+    ReferenceOptions ro;
+    ro.analytic = a.flag("--analytic");
+    ro.threads = unsigned(countOption(a, "--threads", 0, 1));
+    ReferenceFrame frame = renderReference(scene, settings, ro);
+    writeFrameOutputs(a, settings, std::move(frame.color), frame.ids);
+    std::printf("%s\n", a.has("--float") ? a.get("--float").c_str() : a.get("--out").c_str());
+    return 0;
+}
+
+int compare(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::printf(
+            "usage: phonglab compare SCENE --out F.png [options]\n\n"
+            "Renders SCENE with the flat, smooth and noperspective qualifiers side by side, each labelled,\n"
+            "and below them |flat - smooth| and |noperspective - smooth| as heat maps with their scale.\n"
+            "--size is the size of one panel (default 640x360).\n%s%s",
+            kFrameOptionsHelp, kDeviceOptionsHelp);
+        return 0;
+    }
+    Args a = parse(argc, argv, kFrameValued, kFrameFlags);
+    if (!a.has("--out")) throw Usage("needs --out F.png");
+    if (a.has("--interp")) throw Usage("--interp does not apply: compare shows all three");
+    FrameSettings settings = frameSettings(a);
+    if (!a.has("--size")) settings.width = 640, settings.height = 360;
+    Scene scene = loadFor(a);
+    Image sheet = withRenderer(a, scene, [&](Renderer& r) { return compareSheet(r, scene, settings); });
+    writePng(a.get("--out"), sheet, a.flag("--srgb"));
+    std::printf("%s\n", a.get("--out").c_str());
+    return 0;
+}
+
+int explain(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::printf(
+            "usage: phonglab explain SCENE --pixel X,Y [--json] [options]\n\n"
+            "Takes the color of one pixel apart in the lab's terms (docs/lighting.md, \"Explaining a\n"
+            "pixel\"): the surface the ray through its center hits, the emissive and ambient terms, and per\n"
+            "light N.L, lum, N.H (or R.V), the attenuation, the spot's cone test and falloff, its diffuse "
+            "and\n"
+            "specular; then the reference's value, the GPU's (the float frame render --float writes) and\n"
+            "their difference. For flat, noperspective and per-vertex variants, also what smooth would have\n"
+            "interpolated there.\n\n"
+            "  --pixel X,Y                X from the left, Y from the top, as in the PNG\n"
+            "  --json                     one JSON object instead of the text\n%s%s",
+            kFrameOptionsHelp, kDeviceOptionsHelp);
+        return 0;
+    }
+    std::vector<std::string> valued = kFrameValued, flags = kFrameFlags;
+    valued.push_back("--pixel");
+    flags.push_back("--json");
+    Args a = parse(argc, argv, valued, flags);
+    if (a.has("--out") || a.has("--float")) throw Usage("writes no files: --out and --float are render's");
+    if (!a.has("--pixel")) throw Usage("needs --pixel X,Y");
+    uint32_t x = 0, y = 0;
+    if (!parsePixel(a.get("--pixel"), x, y))
+        throw Usage("--pixel: '" + a.get("--pixel") + "' is not X,Y (two whole numbers, from the top left)");
+    FrameSettings settings = frameSettings(a);
+    if (x >= settings.width || y >= settings.height)
+        throw Usage("--pixel " + a.get("--pixel") + " is outside the " + std::to_string(settings.width) +
+                    "x" + std::to_string(settings.height) + " frame");
+    Scene scene = loadFor(a);
+    PixelReport report;
+    report.scenePath = a.positional[0];
+    report.settings = settings;
+    report.reference = explainReferencePixel(scene, settings, x, y);
+    GpuFrame frame = withRenderer(a, scene, [&](Renderer& r) { return renderFrame(r, scene, settings); });
+    requireFinite(frame.color, report.scenePath);
+    const double scale = exposureScale({settings.autoExposure, settings.exposureEv}, frame.color, frame.ids);
+    exposeImage(frame.color, frame.ids, scale);
+    const float* gpu = frame.color.at(x, y);
+    report.gpu = glm::dvec3(gpu[0], gpu[1], gpu[2]);
+    // The scale the frame's covered pixels get; the background keeps its color (exposeImage).
+    report.exposureScale = report.reference.id != kBackgroundId ? scale : 1.0;
+    const std::string out = a.flag("--json") ? explainJson(report).dump(2) + "\n" : explainText(report);
+    std::fputs(out.c_str(), stdout);
+    return 0;
+}
+
+} // namespace pl::cli
