@@ -84,6 +84,7 @@ add_library(phonglab_engine STATIC
   engine/vulkan/vk_resources.cpp
   engine/vulkan/vk_swapchain.cpp
   # scene/: the scene and its loaders
+  engine/scene/derived_textures.cpp
   engine/scene/gltf_scene.cpp
   engine/scene/gltf_source.cpp
   engine/scene/load_scene.cpp

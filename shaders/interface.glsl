@@ -75,4 +75,5 @@ layout(set = 1, binding = PL_BINDING_EMISSIVE_TEXTURE) uniform sampler2D emissiv
 layout(set = 1, binding = PL_BINDING_OCCLUSION_TEXTURE) uniform sampler2D occlusionTexture;
 layout(set = 1, binding = PL_BINDING_NORMAL_TEXTURE) uniform sampler2D normalTexture;
 layout(set = 1, binding = PL_BINDING_SPECULAR_TEXTURE) uniform sampler2D specularTexture;
+layout(set = 1, binding = PL_BINDING_AMBIENT_TEXTURE) uniform sampler2D ambientTexture;
 #endif

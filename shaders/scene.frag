@@ -51,7 +51,8 @@ vec3 mappedNormal(vec3 N, NormalMapInput m, vec4 tangent) {
 void main() {
     // The material's textures (docs/scenes.md): the base color texel multiplies Kd and Ka as COLOR_0 does and
     // its alpha the material's; the emissive texel multiplies Ke; the occlusion texel's red scales Ia Ka; the
-    // specular texel multiplies Ks.
+    // specular texel multiplies Ks; an ambient texel, where the material has a map of its own for Ka, takes
+    // the base color's place in the ambient term.
     vec4 base = vec4(1.0);
     vec3 emissiveTexel = vec3(1.0);
     float occlusion = 1.0;
@@ -61,14 +62,16 @@ void main() {
         if (PL_MATERIAL_EMISSIVE_TEXTURE(material) >= 0) emissiveTexel = texture(emissiveTexture, uv).rgb;
     }
     vec3 specularTexel = vec3(1.0);
-    if (effect(PL_EFFECT_SPECULAR_MAP) && PL_MATERIAL_HAS_SPECULAR_MAP(material) > 0.0)
+    if (effect(PL_EFFECT_SPECULAR_MAP) && PL_MATERIAL_HAS_MAP(material, PL_BINDING_SPECULAR_TEXTURE))
         specularTexel = texture(specularTexture, uv).rgb;
+    bool ambientMapped = effect(PL_EFFECT_AMBIENT_MAP) && PL_MATERIAL_HAS_MAP(material, PL_BINDING_AMBIENT_TEXTURE);
+    vec3 ambientTexel = ambientMapped ? texture(ambientTexture, uv).rgb : vec3(1.0);
     if (effect(PL_EFFECT_OCCLUSION_MAP) && PL_MATERIAL_OCCLUSION_STRENGTH(material) > 0.0)
         occlusion = 1.0 + PL_MATERIAL_OCCLUSION_STRENGTH(material) * (texture(occlusionTexture, uv).r - 1.0);
 #if !PL_VERTEX_LIGHTING
     vec3 position = PL_RECEIVE(vPosition);
     NormalMapInput normalMap;
-    if (effect(PL_EFFECT_NORMAL_MAP) && PL_MATERIAL_HAS_NORMAL_MAP(material) > 0.0)
+    if (effect(PL_EFFECT_NORMAL_MAP) && PL_MATERIAL_HAS_MAP(material, PL_BINDING_NORMAL_TEXTURE))
         normalMap = NormalMapInput(dFdx(position), dFdy(position), dFdx(uv), dFdy(uv),
                                    texture(normalTexture, uv).xyz * 2.0 - 1.0);
 #endif
@@ -89,12 +92,14 @@ void main() {
     vec3 N = effect(PL_EFFECT_NORMAL_FALLBACK) && len < 1e-6 ? faceNormal(triangle()) : normal * (1.0 / len);
     // Only double-sided materials reach here: single-sided back faces are culled.
     if (effect(PL_EFFECT_DOUBLE_SIDED) && !gl_FrontFacing) N = -N;
-    if (effect(PL_EFFECT_NORMAL_MAP) && PL_MATERIAL_HAS_NORMAL_MAP(material) > 0.0) N = mappedNormal(N, normalMap, PL_RECEIVE(vTangent));
+    if (effect(PL_EFFECT_NORMAL_MAP) && PL_MATERIAL_HAS_MAP(material, PL_BINDING_NORMAL_TEXTURE)) N = mappedNormal(N, normalMap, PL_RECEIVE(vTangent));
     shadeParts(position, N, PL_RECEIVE(vColor), ambient, lit, specular);
 #endif
     // precise: no fused multiply-add here, so that pipelines that fold a switched-off term (emission 0, texel 1)
     // and the uber pipeline round this sum alike (tests/test_specialization.cpp).
-    precise vec3 color = emission() * emissiveTexel + base.rgb * (occlusion * ambient + lit) + specularTexel * specular;
+    precise vec3 color = ambientMapped
+        ? emission() * emissiveTexel + ambientTexel * (occlusion * ambient) + base.rgb * lit + specularTexel * specular
+        : emission() * emissiveTexel + base.rgb * (occlusion * ambient + lit) + specularTexel * specular;
     if (any(isnan(color)) || any(isinf(color))) atomicAdd(diagnostics.counts.x, 1);
     // Blended materials (drawn by the blend pipeline) carry their alpha; everything else is opaque.
     float coverage = (PL_MATERIAL_FLAGS(material) & PL_MATERIAL_BLEND) != 0 ? alpha : 1.0;

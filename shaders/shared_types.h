@@ -37,6 +37,7 @@ using mat4 = glm::mat4;
 #define PL_BINDING_OCCLUSION_TEXTURE 2
 #define PL_BINDING_NORMAL_TEXTURE 3
 #define PL_BINDING_SPECULAR_TEXTURE 4
+#define PL_BINDING_AMBIENT_TEXTURE 5
 
 // Specialization constant ids, in the order of the host's specialization list (engine/pipelines.cpp).
 #define PL_CONSTANT_SPECIALIZED 0
@@ -72,7 +73,8 @@ using mat4 = glm::mat4;
 #define PL_EFFECT_OCCLUSION_MAP 65536    // some material has an occlusionTexture (it scales the ambient term)
 #define PL_EFFECT_NORMAL_MAP 131072      // some material has a normalTexture (per-fragment lighting only)
 #define PL_EFFECT_SPECULAR_MAP 262144  // some material has a specular color map (OBJ map_Ks): it multiplies Ks
-#define PL_EFFECT_LAST PL_EFFECT_SPECULAR_MAP // the highest bit: a new switch goes above it, and becomes the last
+#define PL_EFFECT_AMBIENT_MAP 524288  // some material has an ambient color map of its own (OBJ map_Ka): it multiplies Ka
+#define PL_EFFECT_LAST PL_EFFECT_AMBIENT_MAP // the highest bit: a new switch goes above it, and becomes the last
 #define PL_EFFECT_ALL (2 * PL_EFFECT_LAST - 1)
 
 // Material flags (MaterialPush.flags.x).
@@ -108,9 +110,9 @@ struct MaterialPush {
     vec4 specular;  // rgb: Ks; w: shininess n
     ivec4 flags;    // x: PL_MATERIAL_* bits, y: where this draw's light list starts in LightListBlock,
                     // z: base color texture, w: emissive texture (the scene's index, -1: none; set 1 binds it)
-    vec4 maps;      // x: occlusion strength (0: no occlusion map), y: normal scale, z: 1 with a normal map,
-                    // w: 1 with a specular map
-    ivec4 draw;     // x: the draw's first triangle, from which gl_PrimitiveID counts; yzw: 0
+    vec4 maps;      // x: occlusion strength (0: no occlusion map), y: normal scale; zw: 0
+    ivec4 draw;     // x: the draw's first triangle, from which gl_PrimitiveID counts; y: the material's maps,
+                    // bit 1 << PL_BINDING_*_TEXTURE for each texture it has; zw: 0
 };
 
 // The packed members by name, the same in both languages: written and read through these, not by .w or .z.
@@ -123,9 +125,9 @@ struct MaterialPush {
 #define PL_MATERIAL_EMISSIVE_TEXTURE(m) (m).flags.w
 #define PL_MATERIAL_OCCLUSION_STRENGTH(m) (m).maps.x
 #define PL_MATERIAL_NORMAL_SCALE(m) (m).maps.y
-#define PL_MATERIAL_HAS_NORMAL_MAP(m) (m).maps.z
-#define PL_MATERIAL_HAS_SPECULAR_MAP(m) (m).maps.w
 #define PL_MATERIAL_FIRST_TRIANGLE(m) (m).draw.x
+#define PL_MATERIAL_MAPS(m) (m).draw.y
+#define PL_MATERIAL_HAS_MAP(m, binding) ((PL_MATERIAL_MAPS(m) & (1 << (binding))) != 0)
 #define PL_LIGHT_TYPE(l) (l).position.w
 #define PL_LIGHT_RANGE(l) (l).direction.w
 #define PL_LIGHT_COS_OUTER(l) (l).intensity.w

@@ -1,11 +1,14 @@
 #include "core/error.h"
 #include "helpers.h"
 #include "core/image.h"
+#include "scene/derived_textures.h"
 #include "scene/texture.h"
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <functional>
 #include <cstring>
 #include <memory>
 
@@ -113,4 +116,93 @@ TEST(Texture, MipChainsSrgbTableIsTheFormula) {
                 << a << "," << b;
         }
     }
+}
+
+namespace {
+
+pl::Rgba8Image imageOf(uint32_t w, uint32_t h,
+                       const std::function<std::array<uint8_t, 4>(uint32_t, uint32_t)>& f) {
+    pl::Rgba8Image image{w, h, std::vector<uint8_t>(size_t(w) * h * 4)};
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const auto t = f(x, y);
+            std::memcpy(&image.rgba[(size_t(y) * w + x) * 4], t.data(), 4);
+        }
+    return image;
+}
+
+const uint8_t* texel(const pl::Rgba8Image& image, uint32_t x, uint32_t y) {
+    return &image.rgba[(size_t(y) * image.width + x) * 4];
+}
+
+} // namespace
+
+TEST(DerivedTexture, LevelHeightsAreTheUnperturbedNormal) {
+    const pl::Rgba8Image flat =
+        pl::normalsFromHeights(imageOf(5, 3,
+                                       [](uint32_t, uint32_t) {
+                                           return std::array<uint8_t, 4>{90, 90, 90, 255};
+                                       }),
+                               pl::Channel::Luminance, 1.0, false);
+    for (size_t i = 0; i < flat.rgba.size(); i += 4)
+        ASSERT_TRUE(flat.rgba[i] == 128 && flat.rgba[i + 1] == 128 && flat.rgba[i + 2] == 255) << i;
+}
+
+TEST(DerivedTexture, HeightsRisingRightTiltTheNormalLeftByTheirSlope) {
+    // 8 texels, each 32/255 above the last, over one unit of u: dH/du = 8 * 32/255; clamped, so no wrap at
+    // the edges.
+    const pl::Rgba8Image ramp = imageOf(8, 4, [](uint32_t x, uint32_t) {
+        return std::array<uint8_t, 4>{uint8_t(32 * x), uint8_t(32 * x), uint8_t(32 * x), 255};
+    });
+    const double strength = 3.0, slope = strength * pl::kBumpHeightPerUnit * 8 * 32 / 255.0;
+    const pl::Rgba8Image n = pl::normalsFromHeights(ramp, pl::Channel::Red, strength, true);
+    const uint8_t* t = texel(n, 4, 2);
+    const double nx = t[0] / 127.5 - 1, nz = t[2] / 127.5 - 1;
+    EXPECT_NEAR(nx / nz, -slope, 2.0 / 255) << int(t[0]) << " " << int(t[2]);
+    EXPECT_EQ(t[1], 128);
+    // Wrapping, the left edge sees the right edge's height beside it: a cliff the other way.
+    const pl::Rgba8Image wrapped = pl::normalsFromHeights(ramp, pl::Channel::Red, strength, false);
+    EXPECT_GT(texel(wrapped, 0, 0)[0], 128);
+    EXPECT_EQ(texel(wrapped, 4, 2)[0], t[0]);
+}
+
+TEST(DerivedTexture, NormalMapsAreToldFromHeightMaps) {
+    EXPECT_TRUE(pl::looksLikeNormalMap(imageOf(4, 4, [](uint32_t x, uint32_t) {
+        return std::array<uint8_t, 4>{uint8_t(110 + 8 * x), 128, 250, 255};
+    })));
+    EXPECT_FALSE(pl::looksLikeNormalMap(imageOf(4, 4, [](uint32_t x, uint32_t) {
+        return std::array<uint8_t, 4>{uint8_t(60 * x), uint8_t(60 * x), uint8_t(60 * x), 255};
+    })));
+    EXPECT_FALSE(pl::looksLikeNormalMap( // a blue picture is not a normal map unless its blue dominates
+        imageOf(4, 4, [](uint32_t, uint32_t) {
+            return std::array<uint8_t, 4>{120, 140, 170, 255};
+        })));
+}
+
+TEST(DerivedTexture, AlphaComesFromTheMapsChannelResampledOntoTheColor) {
+    const pl::Rgba8Image color = imageOf(4, 2, [](uint32_t x, uint32_t) {
+        return std::array<uint8_t, 4>{uint8_t(x), 7, 9, 255};
+    });
+    // Opaque grey: the grey is the alpha (Matte, map_d's default); the left texel 0, the right 255.
+    const pl::Rgba8Image grey = imageOf(2, 1, [](uint32_t x, uint32_t) {
+        return x ? std::array<uint8_t, 4>{255, 255, 255, 255} : std::array<uint8_t, 4>{0, 0, 0, 255};
+    });
+    const pl::Rgba8Image out = pl::withAlphaFrom(&color, grey, pl::Channel::Matte);
+    ASSERT_EQ(out.width, 4u);
+    ASSERT_EQ(out.height, 2u);
+    // Output texel centers 0.5, 1.5, 2.5, 3.5 of 4 fall at -0.25, 0.25, 0.75, 1.25 of the map's 2 texels.
+    const uint8_t expected[4] = {0, 64, 191, 255};
+    for (uint32_t x = 0; x < 4; ++x) {
+        EXPECT_EQ(texel(out, x, 1)[3], expected[x]) << x;
+        EXPECT_EQ(texel(out, x, 1)[0], x); // the color's own texels stay
+    }
+    // A map with an alpha channel of its own gives that alpha; without a color the base is white.
+    const pl::Rgba8Image holes = imageOf(2, 2, [](uint32_t x, uint32_t) {
+        return std::array<uint8_t, 4>{0, 0, 0, uint8_t(x ? 200 : 0)};
+    });
+    const pl::Rgba8Image white = pl::withAlphaFrom(nullptr, holes, pl::Channel::Matte);
+    EXPECT_EQ(texel(white, 1, 0)[3], 200);
+    EXPECT_EQ(texel(white, 0, 0)[3], 0);
+    EXPECT_EQ(texel(white, 0, 0)[0], 255);
+    EXPECT_EQ(pl::withAlphaFrom(nullptr, holes, pl::Channel::Red).rgba[3], 0);
 }

@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
 """Textured OBJ/MTL as users write them (docs/scenes.md, "OBJ and MTL"), made here: map_Kd (with -o, -s and
--clamp), map_Ke, map_Ks, norm, d, a path written with a backslash and one in another letter case. Each frame must match
+-clamp), map_Ka, map_Ke, map_Ks, map_d, norm, bump (heights, -bm, and a normal map written as bump), d, a path
+written with a backslash and one in another letter case. Each frame must match
 `phonglab reference` (the double-precision oracle, which shares the loader: the texels are checked against
 values computed here), show the texture where it should be, and warn only for what is not drawn.
 
     tests/test_obj_textures.py PHONGLAB_EXE
 """
+import json
 import subprocess
 import sys
 import tempfile
@@ -52,6 +54,16 @@ def main():
                                               (255, 0, 0, 255) if x < 4 else (0, 0, 255, 255)))
         (work / "Glow.PNG").write_bytes(png(4, 4, lambda x, y: (255, 255, 255, 255)))
         (work / "flat_normal.png").write_bytes(png(4, 4, lambda x, y: (128, 128, 255, 255)))
+        (work / "green.png").write_bytes(png(4, 4, lambda x, y: (0, 255, 0, 255)))
+        # An opaque greyscale cut-out (map_d's value is its grey): the left half gone, the right half kept. Half
+        # the size of halves.png, so that it is resampled onto it.
+        (work / "holes.png").write_bytes(png(4, 4, lambda x, y: (0, 0, 0, 255) if x < 2 else (255, 255, 255, 255)))
+        # Heights rising to the right, and rising up the image; a normal map tilted right, written as bump.
+        (work / "ramp_right.png").write_bytes(png(8, 8, lambda x, y: (x * 36,) * 3 + (255,)))
+        (work / "ramp_up.png").write_bytes(png(8, 8, lambda x, y: ((7 - y) * 36,) * 3 + (255,)))
+        (work / "tilted_normal.png").write_bytes(png(4, 4, lambda x, y: (200, 128, 240, 255)))
+        lit = "newmtl m\nKa 0.1 0.1 0.1\nKd 0.8 0.8 0.8\nKs 0.5 0.5 0.5\nNs 20\n"
+        floor = "newmtl floor\nKa 0 0 0\nKd 0 1 0\nKs 0 0 0\n"
         cases = [
             ("map_Kd", "newmtl m\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nmap_Kd halves.png\n", []),
             ("map_Kd with a backslash", "newmtl m\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nmap_Kd .\\halves.png\n", []),
@@ -64,18 +76,30 @@ def main():
             # A broad highlight (Ns 1) everywhere on the quad, colored by the map: red on the left, blue on the right.
             ("map_Ks", "newmtl m\nKa 0 0 0\nKd 0.2 0.2 0.2\nKs 1 1 1\nNs 1\nmap_Ks halves.png\n", []),
             ("Ks without a map", "newmtl m\nKa 0 0 0\nKd 0.2 0.2 0.2\nKs 1 1 1\nNs 1\n", []),
+            # The ambient term alone (Kd and Ks 0): map_Kd multiplies Ka, and a map_Ka of another image replaces it.
+            ("map_Kd in the ambient", "newmtl m\nKa 1 1 1\nKd 0 0 0\nKs 0 0 0\nmap_Kd halves.png\n", []),
+            ("map_Ka the same as map_Kd", "newmtl m\nKa 1 1 1\nKd 0 0 0\nKs 0 0 0\nmap_Kd halves.png\n"
+             "map_Ka halves.png\n", []),
+            ("map_Ka of its own", "newmtl m\nKa 1 1 1\nKd 0.5 0.5 0.5\nKs 0 0 0\nmap_Kd halves.png\nmap_Ka green.png\n", []),
+            ("map_d over a floor", "newmtl m\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nmap_Kd halves.png\nmap_d holes.png\n" + floor, []),
+            ("map_d alone over a floor", "newmtl m\nKa 0 0 0\nKd 1 0 0\nKs 0 0 0\nmap_d holes.png\n" + floor, []),
+            ("bump rising right", lit + "bump ramp_right.png\n", []),
+            ("bump -bm 4 rising right", lit + "bump -bm 4 ramp_right.png\n", []),
+            ("map_Bump rising up", lit + "map_Bump ramp_up.png\n", []),
+            ("bump that is a normal map", lit + "map_Bump tilted_normal.png\n", ["drawn as a normal map"]),
         ]
-        frames = {}
+        frames, normals = {}, {}
         for name, mtl, warnings in cases:
             folder = work / name.replace(" ", "_").replace("\\", "")
             folder.mkdir()
-            for f in ["halves.png", "Glow.PNG", "flat_normal.png"]:
-                (folder / f).write_bytes((work / f).read_bytes())
+            for f in [p for p in work.iterdir() if p.is_file()]:
+                (folder / f.name).write_bytes(f.read_bytes())
             extra, faces = "", "usemtl m\nf 1/1/1 2/2/1 3/3/1 4/4/1\n"
             if name.startswith("d 0.5"):  # a green floor behind the blended quad
+                mtl += floor
+            if "over a floor" in name:
                 extra = "v -3 -3 -1\nv 3 -3 -1\nv 3 3 -1\nv -3 3 -1\n"
                 faces = "usemtl floor\nf 5//1 6//1 7//1 8//1\n" + faces
-                mtl += "newmtl floor\nKa 0 0 0\nKd 0 1 0\nKs 0 0 0\n"
             (folder / "quad.mtl").write_text(mtl)
             obj = folder / "quad.obj"
             obj.write_text("mtllib quad.mtl\n" + QUAD + extra + faces)
@@ -91,6 +115,9 @@ def main():
             check(status == 0 and status2 == 0 and status3 == 0, f"{name}: matches the reference: {out3.strip()} {err3.strip()}")
             if status == 0:
                 frames[name] = read_pfm(gpu)
+            if "bump" in name.lower():  # the mapped normal at the quad's center, as explain reports it
+                status4, out4, _ = run(["explain", obj, "--pixel", "48,55", "--json"] + common, folder)
+                normals[name] = json.loads(out4)["normal"] if status4 == 0 else [0, 0, 0]
 
         def at(name, x, y):
             return frames[name][2](x, y) if name in frames else (0, 0, 0)
@@ -116,6 +143,31 @@ def main():
                   f"{mapped} against {plain} without the map")
         blended = at("d 0.5 over a floor", 35, 55)
         check(blended[0] > 0.05 and blended[1] > 0.05, f"d 0.5: the red quad is blended over the green floor: {blended}")
+        check(at("map_Ka the same as map_Kd", 35, 55) == at("map_Kd in the ambient", 35, 55),
+              "map_Ka naming map_Kd's image draws as map_Kd alone")
+        for x in (35, 60):
+            own = at("map_Ka of its own", x, 55)
+            check(own[1] > 0.02 and own[1] > own[2] and own[1] > own[0] - 0.3,
+                  f"map_Ka of its own: its green is the ambient term's at x {x}: {own}")
+        # Framed with the floor, the quad spans columns 36 to 55 of row 52.
+        cut, kept = at("map_d over a floor", 40, 52), at("map_d over a floor", 50, 52)
+        check(cut[1] > 3 * max(cut[0], cut[2]) and kept[2] > 3 * max(kept[0], kept[1]),
+              f"map_d: the floor shows where its alpha is 0, map_Kd's blue where it is 1: {cut} {kept}")
+        cut, kept = at("map_d alone over a floor", 40, 52), at("map_d alone over a floor", 50, 52)
+        check(cut[1] > 3 * cut[0] and kept[0] > 3 * kept[1],
+              f"map_d without map_Kd: the floor, then Kd's red: {cut} {kept}")
+        right, steep, up = (normals.get(n, [0, 0, 0]) for n in
+                            ("bump rising right", "bump -bm 4 rising right", "map_Bump rising up"))
+        # 8 texels rising 36/255 each over one unit: dH/du = 36/255 * 8, the relief 1/64 of a unit at -bm 1.
+        # A normal map's bytes step by 2/255 (and 0 is stored as 128, 1/255 off): that much either way.
+        slope, step = 36 / 255 * 8 / 64, 1.5 / 255
+        check(abs(right[0] + slope) < step and abs(right[1]) < step,
+              f"bump: heights rising right tilt the normal left by their slope {slope:.4f}: {right}")
+        check(abs(steep[0] / max(steep[2], 1e-9) + 4 * slope) < step, f"bump -bm 4: four times the slope: {steep}")
+        check(abs(up[1] + slope) < step and abs(up[0]) < step,
+              f"map_Bump: heights rising up the image tilt the normal down: {up}")
+        tilted = normals.get("bump that is a normal map", [0, 0, 0])
+        check(tilted[0] > 0.3, f"a normal map written as map_Bump is read as one (tilted right): {tilted}")
     print(f"{len(FAILURES)} failures")
     return 1 if FAILURES else 0
 

@@ -254,8 +254,10 @@ Tracer::Layer Tracer::shadeHit(const Hit& hit, const dvec3& dir, uint32_t x, uin
     const bool back = glm::dot(scene.faceNormals[t], dir) > 0;
     const dvec3 smooth(1.0 - hit.u - hit.v, hit.u, hit.v);
     const dvec3 w = variant.interp == Interp::Smooth ? smooth : weightsAt(t, x + 0.5, y + 0.5);
-    glm::dvec4 base(1.0), baseSpread(0.0), emissiveSpread(0.0), occlusionSpread(0.0), specularSpread(0.0);
-    dvec3 emissiveTexel(1.0), specularTexel(1.0);
+    glm::dvec4 base(1.0), baseSpread(0.0), emissiveSpread(0.0), occlusionSpread(0.0), specularSpread(0.0),
+        ambientSpread(0.0);
+    dvec3 emissiveTexel(1.0), specularTexel(1.0), ambientTexel(1.0);
+    const bool ambientMapped = m.ambientTexture >= 0 && !m.unlit && !scene.texCoords.empty();
     double occlusion = 1.0;
     glm::dvec3 normalTexel(0.0, 0.0, 1.0);
     const bool normalMapped = m.normalTexture >= 0 && variant.lighting == Lighting::Fragment && !m.unlit;
@@ -282,6 +284,10 @@ Tracer::Layer Tracer::shadeHit(const Hit& hit, const dvec3& dir, uint32_t x, uin
         if (m.specularTexture >= 0 && !m.unlit) {
             const SceneTexture& tex = scene.textures[size_t(m.specularTexture)];
             specularTexel = dvec3(sampleWithSpread(tex, uv, lodAt(t, x, y, tex), specularSpread));
+        }
+        if (ambientMapped) {
+            const SceneTexture& tex = scene.textures[size_t(m.ambientTexture)];
+            ambientTexel = dvec3(sampleWithSpread(tex, uv, lodAt(t, x, y, tex), ambientSpread));
         }
     }
     auto mix3 = [&](const dvec3& weights, auto get) { // get(corner)
@@ -312,13 +318,21 @@ Tracer::Layer Tracer::shadeHit(const Hit& hit, const dvec3& dir, uint32_t x, uin
         parts = shadeReferenceParts(scene, m, {P, N, scene.camera.position, mix3(w, colorOf)},
                                     variant.specular, keep);
     }
-    const dvec3 shaded = occlusion * parts.ambient + parts.lit;
     Layer layer;
     layer.alpha = m.alpha * base.a;
-    layer.allowance = parts.emission * dvec3(emissiveSpread) + dvec3(baseSpread) * glm::abs(shaded) +
-                      dvec3(base) * occlusionSpread.r * parts.ambient +
-                      dvec3(specularSpread) * parts.specular;
-    layer.color = parts.emission * emissiveTexel + dvec3(base) * shaded + specularTexel * parts.specular;
+    layer.allowance = parts.emission * dvec3(emissiveSpread) + dvec3(specularSpread) * parts.specular;
+    if (ambientMapped) { // the ambient term has its own texel in the base color's place (docs/scenes.md)
+        layer.allowance += dvec3(ambientSpread) * glm::abs(occlusion * parts.ambient) +
+                           ambientTexel * occlusionSpread.r * parts.ambient +
+                           dvec3(baseSpread) * glm::abs(parts.lit);
+        layer.color = parts.emission * emissiveTexel + ambientTexel * (occlusion * parts.ambient) +
+                      dvec3(base) * parts.lit + specularTexel * parts.specular;
+    } else {
+        const dvec3 shaded = occlusion * parts.ambient + parts.lit;
+        layer.allowance +=
+            dvec3(baseSpread) * glm::abs(shaded) + dvec3(base) * occlusionSpread.r * parts.ambient;
+        layer.color = parts.emission * emissiveTexel + dvec3(base) * shaded + specularTexel * parts.specular;
+    }
     if (!explanation) return layer;
 
     SurfaceExplanation& e = *explanation;
@@ -342,7 +356,7 @@ Tracer::Layer Tracer::shadeHit(const Hit& hit, const dvec3& dir, uint32_t x, uin
         return layer;
     }
     e.emissive = parts.emission * emissiveTexel;
-    e.ambient = dvec3(base) * occlusion * parts.ambient;
+    e.ambient = (ambientMapped ? ambientTexel : dvec3(base)) * occlusion * parts.ambient;
     if (variant.lighting == Lighting::Vertex) {
         // The corners' terms, as perCornerLighting shaded them.
         e.perVertex = true;

@@ -126,12 +126,15 @@ const std::vector<EffectName>& effectNames() {
         {PL_EFFECT_LIGHT_LISTS, "light lists (a light out of some draw's reach)"},
         {PL_EFFECT_TEXTURES, "textures (base color, emissive)"},
         {PL_EFFECT_ALPHA_MASK, "alpha mask"},
-        {PL_EFFECT_OCCLUSION_MAP, "occlusion map"},
-        {PL_EFFECT_NORMAL_MAP, "normal map"},
-        {PL_EFFECT_SPECULAR_MAP, "specular map"},
-        {PL_EFFECT_NORMAL_FALLBACK, "normals that can vanish (face normal fallback)"},
     };
-    return names;
+    static const std::vector<EffectName> all = [] {
+        std::vector<EffectName> out = names;
+        for (const MaterialTexture& t : kMaterialTextures) // the maps with a switch of their own
+            if (t.effectName) out.push_back({t.effect, t.effectName});
+        out.push_back({PL_EFFECT_NORMAL_FALLBACK, "normals that can vanish (face normal fallback)"});
+        return out;
+    }();
+    return all;
 }
 
 std::string describe(const Effects& e) {

@@ -38,8 +38,8 @@ void updateMaterials(Renderer& r, const Scene& scene) {
         PL_MATERIAL_SHININESS(push) = float(m.shininess);
         PL_MATERIAL_OCCLUSION_STRENGTH(push) = m.occlusionTexture >= 0 ? float(m.occlusionStrength) : 0.0f;
         PL_MATERIAL_NORMAL_SCALE(push) = float(m.normalScale);
-        PL_MATERIAL_HAS_NORMAL_MAP(push) = m.normalTexture >= 0 ? 1.0f : 0.0f;
-        PL_MATERIAL_HAS_SPECULAR_MAP(push) = m.specularTexture >= 0 ? 1.0f : 0.0f;
+        for (const MaterialTexture& t : kMaterialTextures)
+            if (m.*t.index >= 0) PL_MATERIAL_MAPS(push) |= 1 << t.binding;
         const bool blend = m.alphaMode == AlphaMode::Blend;
         PL_MATERIAL_FLAGS(push) =
             (m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0) |

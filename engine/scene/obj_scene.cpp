@@ -1,5 +1,6 @@
 #include "scene/obj_scene.h"
 #include "core/error.h"
+#include "scene/derived_textures.h"
 #include "scene/scene_textures.h"
 #include "core/untrusted_file.h"
 #include "core/constants.h"
@@ -66,15 +67,62 @@ class ObjTextures {
     ObjTextures(const std::string& name, const std::string& sceneDir, const std::string& root, Scene& scene)
         : name_(name), sceneDir_(sceneDir), root_(root), maker_(scene), scene_(scene) {}
 
-    // The scene texture of `file` as an MTL writes it (backslashes as Windows exporters write them; a name
-    // whose letter case differs from the file's is found, with a warning), or -1 with a warning when the
-    // file is missing.
+    // The scene texture of `file` as an MTL writes it, or -1 with a warning when the file is missing (find).
     int use(const std::string& element, const std::string& file, const tinyobj::texture_option_t& options,
             bool srgb) {
+        const std::vector<unsigned char>* bytes = find(element, file);
+        return bytes ? maker_.add(*bytes, label(element, file), srgb, samplerOf(options)) : -1;
+    }
+
+    // A bump map's heights as a normal map (derived_textures.h), or the map itself where it is one already
+    // (Blender writes its normal maps as map_Bump); -bm scales the relief.
+    int bump(const std::string& element, const std::string& file, const tinyobj::texture_option_t& options) {
+        const std::vector<unsigned char>* bytes = find(element, file);
+        if (!bytes) return -1;
+        const double strength = options.bump_multiplier;
+        const Channel channel = channelFromImfchan(options.imfchan);
+        const bool clamp = options.clamp;
+        std::string key =
+            "bump " + std::to_string(int(channel)) + " " + std::to_string(strength) + (clamp ? " clamp" : "");
+        return maker_.addDerived({bytes}, label(element, file), false, samplerOf(options), key,
+                                 [=](const std::vector<const Rgba8Image*>& in, std::string& note) {
+                                     if (!looksLikeNormalMap(*in[0]))
+                                         return normalsFromHeights(*in[0], channel, strength, clamp);
+                                     note =
+                                         "its colors are a normal map's, not heights: drawn as a normal map";
+                                     return strength == 1.0 ? *in[0] : scaledNormals(*in[0], strength);
+                                 });
+    }
+
+    // The base color texture with map_d's alpha: map_Kd's texels (white without one) and the alpha map's
+    // channel, resampled to map_Kd's size where the two differ. Without the alpha map's file: map_Kd alone.
+    int withAlpha(const std::string& colorElement, const std::string& colorFile,
+                  const tinyobj::texture_option_t& colorOptions, const std::string& alphaElement,
+                  const std::string& alphaFile, const tinyobj::texture_option_t& alphaOptions) {
+        const std::vector<unsigned char>* alpha = find(alphaElement, alphaFile);
+        const std::vector<unsigned char>* color = colorFile.empty() ? nullptr : find(colorElement, colorFile);
+        if (!alpha)
+            return color ? maker_.add(*color, label(colorElement, colorFile), true, samplerOf(colorOptions))
+                         : -1;
+        const Channel channel = channelFromImfchan(alphaOptions.imfchan);
+        std::vector<const std::vector<unsigned char>*> sources = {alpha};
+        if (color) sources.push_back(color);
+        return maker_.addDerived(sources, label(alphaElement, alphaFile), true,
+                                 samplerOf(color ? colorOptions : alphaOptions),
+                                 "alpha " + std::to_string(int(channel)),
+                                 [=](const std::vector<const Rgba8Image*>& in, std::string&) {
+                                     return withAlphaFrom(in.size() > 1 ? in[1] : nullptr, *in[0], channel);
+                                 });
+    }
+
+    // The bytes of `file` as an MTL writes it (backslashes as Windows exporters write them; a name whose
+    // letter case differs from the file's is found, with a warning), each file read once; null with a
+    // warning when the file is missing or the scene has all the textures it may.
+    const std::vector<unsigned char>* find(const std::string& element, const std::string& file) {
         if (scene_.textures.size() >= kMaxSceneTextures) {
             warn(element + " '" + file + "': more than " + std::to_string(kMaxSceneTextures) +
                  " textures; the rest are not drawn");
-            return -1;
+            return nullptr;
         }
         std::string reference = file;
         std::replace(reference.begin(), reference.end(), '\\', '/');
@@ -90,19 +138,25 @@ class ObjTextures {
         }
         if (problem == "does not exist in the scene's folder") {
             warn(element + " '" + file + "' " + problem + "; it is not drawn");
-            return -1;
+            return nullptr;
         }
         if (!problem.empty()) throw Error(name_ + ": " + element + " '" + file + "' " + problem);
         auto [it, added] = files_.try_emplace(path);
         if (added) it->second = std::make_unique<std::vector<unsigned char>>(readUntrustedFile(path));
-        Sampler sampler;
-        if (options.clamp) sampler.wrapS = sampler.wrapT = Wrap::ClampToEdge;
-        return maker_.add(*it->second, name_ + ": " + element + " '" + file + "'", srgb, sampler);
+        return it->second.get();
     }
     void decodeAll() { maker_.decodeAll(); }
 
   private:
     void warn(const std::string& text) { scene_.warnings.push_back(name_ + ": " + text); }
+    std::string label(const std::string& element, const std::string& file) const {
+        return name_ + ": " + element + " '" + file + "'";
+    }
+    static Sampler samplerOf(const tinyobj::texture_option_t& options) {
+        Sampler sampler;
+        if (options.clamp) sampler.wrapS = sampler.wrapT = Wrap::ClampToEdge;
+        return sampler;
+    }
 
     // The reference with each component matched to an entry of its folder regardless of letter case
     // (OBJ files made on Windows), or "" when some component has no such entry.
@@ -149,6 +203,46 @@ glm::dmat3 objUvTransform(const tinyobj::texture_option_t& o) {
     return flip * offset * scale;
 }
 
+// The MTL's texture maps as the material's textures (docs/scenes.md, "OBJ and MTL").
+void objMaps(const std::string& element, const tinyobj::material_t& m, ObjTextures& textures, Material& out,
+             std::vector<std::string>& warnings, const std::string& name) {
+    if (!m.alpha_texname.empty())
+        out.baseColorTexture = textures.withAlpha(element + " map_Kd", m.diffuse_texname, m.diffuse_texopt,
+                                                  element + " map_d", m.alpha_texname, m.alpha_texopt);
+    else if (!m.diffuse_texname.empty())
+        out.baseColorTexture = textures.use(element + " map_Kd", m.diffuse_texname, m.diffuse_texopt, true);
+    // map_Kd multiplies Ka too; a map_Ka of another image takes its place there.
+    if (!m.ambient_texname.empty()) {
+        const std::vector<unsigned char>* ambient = textures.find(element + " map_Ka", m.ambient_texname);
+        const std::vector<unsigned char>* diffuse =
+            m.diffuse_texname.empty() ? nullptr : textures.find(element + " map_Kd", m.diffuse_texname);
+        if (ambient && !(diffuse && *diffuse == *ambient))
+            out.ambientTexture = textures.use(element + " map_Ka", m.ambient_texname, m.ambient_texopt, true);
+    }
+    if (!m.emissive_texname.empty())
+        out.emissiveTexture = textures.use(element + " map_Ke", m.emissive_texname, m.emissive_texopt, true);
+    if (!m.normal_texname.empty())
+        out.normalTexture = textures.use(element + " norm", m.normal_texname, m.normal_texopt, false);
+    if (!m.bump_texname.empty()) {
+        // Past a slope of 1000 every normal lies flat on the surface; larger numbers only risk overflow.
+        if (!(std::abs(m.bump_texopt.bump_multiplier) <= 1000))
+            fail(name, element + " bump", "its -bm is not a number in [-1000, 1000]");
+        if (out.normalTexture >= 0)
+            warnings.push_back(name + ": " + element + ": bump '" + m.bump_texname +
+                               "' is not drawn: the material's norm map is");
+        else
+            out.normalTexture = textures.bump(element + " bump", m.bump_texname, m.bump_texopt);
+    }
+    if (!m.specular_texname.empty())
+        out.specularTexture = textures.use(element + " map_Ks", m.specular_texname, m.specular_texopt, true);
+    const std::pair<const std::string*, const char*> notDrawn[] = {{&m.specular_highlight_texname, "map_Ns"},
+                                                                   {&m.displacement_texname, "disp"},
+                                                                   {&m.reflection_texname, "refl"}};
+    for (const auto& [file, what] : notDrawn)
+        if (!file->empty())
+            warnings.push_back(name + ": " + element + ": " + what + " '" + *file + "' is not drawn yet");
+}
+
 Material material(const std::string& name, const tinyobj::material_t& m, ObjTextures& textures,
                   glm::dmat3& uvTransform, std::vector<std::string>& warnings) {
     const std::string element = "material '" + m.name + "'";
@@ -166,27 +260,17 @@ Material material(const std::string& name, const tinyobj::material_t& m, ObjText
         if (!std::isfinite(v)) fail(name, element + " map_Kd", "a -o or -s option is not finite");
     // One coordinate transform per material, as for glTF: map_Kd's options (docs/scenes.md).
     uvTransform = objUvTransform(m.diffuse_texopt);
-    if (!m.diffuse_texname.empty())
-        out.baseColorTexture = textures.use(element + " map_Kd", m.diffuse_texname, m.diffuse_texopt, true);
-    if (!m.emissive_texname.empty())
-        out.emissiveTexture = textures.use(element + " map_Ke", m.emissive_texname, m.emissive_texopt, true);
-    if (!m.normal_texname.empty())
-        out.normalTexture = textures.use(element + " norm", m.normal_texname, m.normal_texopt, false);
-    if (!m.specular_texname.empty())
-        out.specularTexture = textures.use(element + " map_Ks", m.specular_texname, m.specular_texopt, true);
-    const std::pair<const std::string*, const char*> notDrawn[] = {
-        {&m.ambient_texname, "map_Ka"},    {&m.specular_highlight_texname, "map_Ns"},
-        {&m.alpha_texname, "map_d"},       {&m.bump_texname, "bump"},
-        {&m.displacement_texname, "disp"}, {&m.reflection_texname, "refl"}};
-    for (const auto& [file, what] : notDrawn)
-        if (!file->empty())
-            warnings.push_back(name + ": " + element + ": " + what + " '" + *file + "' is not drawn yet");
+    objMaps(element, m, textures, out, warnings, name);
     if (!std::isfinite(m.dissolve) || m.dissolve < 0 || m.dissolve > 1)
         fail(name, element + " d", "is not in [0, 1]");
-    // d (or Tr, its complement) below 1: the material is blended, as glTF's alphaMode BLEND.
+    // d (or Tr, its complement) below 1: the material is blended, as glTF's alphaMode BLEND; a map_d alone
+    // cuts out where its alpha is under one half, as MASK.
     if (m.dissolve < 1) {
         out.alpha = m.dissolve;
         out.alphaMode = AlphaMode::Blend;
+    } else if (!m.alpha_texname.empty() && out.baseColorTexture >= 0) {
+        out.alphaMode = AlphaMode::Mask;
+        out.alphaCutoff = 0.5;
     }
     return out;
 }
@@ -535,7 +619,7 @@ Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const s
     bool textured = false;
     for (const Material& m : scene.materials)
         textured = textured || m.baseColorTexture >= 0 || m.emissiveTexture >= 0 || m.normalTexture >= 0 ||
-                   m.specularTexture >= 0;
+                   m.specularTexture >= 0 || m.ambientTexture >= 0;
     const size_t texCoordCount = attrib.texcoords.size() / 2;
     const bool keepTexCoords = textured && texCoordCount > 0;
 

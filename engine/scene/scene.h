@@ -29,6 +29,7 @@ struct Material {
     // (linear; tangent-space normals, xy times scale, per-fragment lighting only), at the same coordinates.
     int occlusionTexture = -1, normalTexture = -1;
     int specularTexture = -1; // multiplies Ks (OBJ map_Ks), an sRGB color map
+    int ambientTexture = -1;  // multiplies Ka in the base color's place (OBJ map_Ka other than map_Kd), sRGB
     double occlusionStrength = 1.0, normalScale = 1.0;
     double alpha = 1.0; // baseColorFactor.a, times the base color texel's alpha
     AlphaMode alphaMode = AlphaMode::Opaque;

@@ -1,6 +1,7 @@
 #include "scene/scene_textures.h"
 #include "core/error.h"
 
+#include <algorithm>
 #include <atomic>
 #include <exception>
 #include <functional>
@@ -10,34 +11,49 @@
 
 namespace pl {
 
-int SceneTextureMaker::add(const std::vector<unsigned char>& bytes, const std::string& name, bool srgb,
-                           const Sampler& sampler) {
-    SceneTexture tex;
-    tex.sampler = sampler;
-    chainFor(bytes, name, srgb).users.push_back(scene_.textures.size());
-    scene_.textures.push_back(tex);
-    return int(scene_.textures.size() - 1);
-}
-
-SceneTextureMaker::Chain& SceneTextureMaker::chainFor(const std::vector<unsigned char>& bytes,
-                                                      const std::string& name, bool srgb) {
+const std::vector<unsigned char>*
+SceneTextureMaker::firstWithContents(const std::vector<unsigned char>& bytes) {
     const size_t h = std::hash<std::string_view>{}(
         std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-    const std::vector<unsigned char>* same = nullptr;
     auto [first, last] = byContent_.equal_range(h);
-    for (auto it = first; it != last && !same; ++it)
-        if (*it->second == bytes) same = it->second;
-    if (!same) same = byContent_.emplace(h, &bytes)->second;
-    for (Chain& chain : chains_)
-        if (chain.bytes == same && chain.srgb == srgb) return chain;
-    const TextureHeader header = readTextureHeader(name, bytes);
-    texels_ += uint64_t(header.width) * header.height;
-    if (texels_ > kMaxSceneTextureTexels)
-        throw Error(name + ": the scene's textures would hold " + std::to_string(texels_) +
-                    " texels, over phonglab's budget of " + std::to_string(kMaxSceneTextureTexels) + " (" +
-                    std::to_string(kMaxSceneTextureTexels * 4 >> 20) + " MiB decoded)");
-    chains_.push_back({same, srgb, name, {}});
-    return chains_.back();
+    for (auto it = first; it != last; ++it)
+        if (*it->second == bytes) return it->second;
+    return byContent_.emplace(h, &bytes)->second;
+}
+
+int SceneTextureMaker::add(const std::vector<unsigned char>& bytes, const std::string& name, bool srgb,
+                           const Sampler& sampler) {
+    return addDerived({&bytes}, name, srgb, sampler, "", nullptr);
+}
+
+int SceneTextureMaker::addDerived(const std::vector<const std::vector<unsigned char>*>& sources,
+                                  const std::string& name, bool srgb, const Sampler& sampler,
+                                  const std::string& recipeKey, Recipe recipe) {
+    Chain chain{{}, srgb, name, {}, recipeKey, std::move(recipe)};
+    for (const std::vector<unsigned char>* bytes : sources)
+        chain.sources.push_back(firstWithContents(*bytes));
+    Chain* same = nullptr;
+    for (Chain& c : chains_)
+        if (c.sources == chain.sources && c.srgb == srgb && c.recipeKey == recipeKey) same = &c;
+    if (!same) { // only a new chain has its headers read and is charged to the budget
+        uint64_t texels = 0;
+        for (const std::vector<unsigned char>* bytes : sources) {
+            const TextureHeader header = readTextureHeader(name, *bytes);
+            texels = std::max(texels, uint64_t(header.width) * header.height);
+        }
+        texels_ += texels;
+        if (texels_ > kMaxSceneTextureTexels)
+            throw Error(name + ": the scene's textures would hold " + std::to_string(texels_) +
+                        " texels, over phonglab's budget of " + std::to_string(kMaxSceneTextureTexels) +
+                        " (" + std::to_string(kMaxSceneTextureTexels * 4 >> 20) + " MiB decoded)");
+        chains_.push_back(std::move(chain));
+        same = &chains_.back();
+    }
+    same->users.push_back(scene_.textures.size());
+    SceneTexture tex;
+    tex.sampler = sampler;
+    scene_.textures.push_back(tex);
+    return int(scene_.textures.size() - 1);
 }
 
 namespace {
@@ -69,27 +85,38 @@ void runParallel(size_t count, const std::function<void(size_t)>& job) {
 } // namespace
 
 void SceneTextureMaker::decodeAll() {
-    // Each distinct image decoded once, then each chain built from it, both across the cores.
+    // Each distinct image decoded once, then each chain made from its images, both across the cores.
     std::vector<const std::vector<unsigned char>*> images;
+    std::vector<std::string> names;
     std::map<const std::vector<unsigned char>*, size_t> imageOf;
     for (const Chain& chain : chains_)
-        if (imageOf.try_emplace(chain.bytes, images.size()).second) images.push_back(chain.bytes);
+        for (const std::vector<unsigned char>* source : chain.sources)
+            if (imageOf.try_emplace(source, images.size()).second) {
+                images.push_back(source);
+                names.push_back(chain.name);
+            }
     std::vector<std::shared_ptr<const Rgba8Image>> decoded(images.size());
-    std::vector<std::string> names(images.size());
-    for (const Chain& chain : chains_)
-        if (names[imageOf[chain.bytes]].empty()) names[imageOf[chain.bytes]] = chain.name;
     runParallel(images.size(), [&](size_t i) {
         decoded[i] = std::make_shared<const Rgba8Image>(decodeTexture(names[i], *images[i]));
     });
     std::vector<std::shared_ptr<const TextureLevels>> levels(chains_.size());
+    std::vector<std::string> notes(chains_.size());
     runParallel(chains_.size(), [&](size_t c) {
         const Chain& chain = chains_[c];
-        levels[c] = std::make_shared<const TextureLevels>(
-            buildMipChain(decoded[imageOf.at(chain.bytes)], chain.srgb, chain.name));
+        std::shared_ptr<const Rgba8Image> base = decoded[imageOf.at(chain.sources[0])];
+        if (chain.recipe) {
+            std::vector<const Rgba8Image*> inputs;
+            for (const std::vector<unsigned char>* source : chain.sources)
+                inputs.push_back(decoded[imageOf.at(source)].get());
+            base = std::make_shared<const Rgba8Image>(chain.recipe(inputs, notes[c]));
+        }
+        levels[c] = std::make_shared<const TextureLevels>(buildMipChain(base, chain.srgb, chain.name));
     });
-    for (size_t c = 0; c < chains_.size(); ++c)
+    for (size_t c = 0; c < chains_.size(); ++c) {
+        if (!notes[c].empty()) scene_.warnings.push_back(chains_[c].name + ": " + notes[c]);
         for (size_t user : chains_[c].users)
             scene_.textures[user].image = levels[c];
+    }
 }
 
 } // namespace pl

@@ -7,6 +7,7 @@
 // it.
 #include "scene/scene.h"
 
+#include <functional>
 #include <memory>
 #include <unordered_map>
 #include <vector>
@@ -23,17 +24,31 @@ class SceneTextureMaker {
     int add(const std::vector<unsigned char>& bytes, const std::string& name, bool srgb,
             const Sampler& sampler);
 
+    // What a texture made on the host computes from its sources, decoded (derived_textures.h). It may leave
+    // a note for the scene's warnings (what it found the image to be).
+    using Recipe =
+        std::function<Rgba8Image(const std::vector<const Rgba8Image*>& sources, std::string& note)>;
+
+    // A new scene texture that `recipe` makes from the images `sources` (each of which must outlive
+    // decodeAll), read as color or data; `recipeKey` names what the recipe computes with its parameters, so
+    // that two textures of the same sources and key are one. It is charged to the budget at its largest
+    // source's size, which is what the recipes make.
+    int addDerived(const std::vector<const std::vector<unsigned char>*>& sources, const std::string& name,
+                   bool srgb, const Sampler& sampler, const std::string& recipeKey, Recipe recipe);
+
     // Decodes every image added, once, and gives each scene texture its chain.
     void decodeAll();
 
   private:
     struct Chain {
-        const std::vector<unsigned char>* bytes; // the first image with these contents
+        std::vector<const std::vector<unsigned char>*> sources; // each the first image with its contents
         bool srgb;
         std::string name;
         std::vector<size_t> users; // scene textures
+        std::string recipeKey;     // empty: the chain is its one source's image
+        Recipe recipe;
     };
-    Chain& chainFor(const std::vector<unsigned char>& bytes, const std::string& name, bool srgb);
+    const std::vector<unsigned char>* firstWithContents(const std::vector<unsigned char>& bytes);
 
     Scene& scene_;
     std::unordered_multimap<size_t, const std::vector<unsigned char>*> byContent_;
