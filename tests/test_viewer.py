@@ -151,6 +151,11 @@ def pinned_pixel(v):
     check(same_terms(point, explained(160, 200)) and point["lights"][0]["type"] == "point" and
           min(point["lights"][0]["diffuse"]) > 0,
           f"a click pins the pixel under the mouse: its breakdown is explain's ({point.get('reference')})")
+    # What the window shows there is render --float's value as 8 bits: the window's frame is render's.
+    as_shown = [round(min(max(c, 0), 1) * 255) / 255 for c in explained(160, 200)["gpu"]]
+    check(point.get("gpu_is_window") and point.get("gpu") is not None and
+          all(abs(a - b) < 1e-9 for a, b in zip(point["gpu"], as_shown)),
+          f"the pinned pixel's gpu is what the window shows: {point.get('gpu')} against {as_shown}")
     v.keys("f", "p")
     spot = pinned(v)
     check(same_terms(spot, explained(160, 200, "--toggle-spot")) and spot["lights"][0]["type"] == "spot" and
@@ -176,6 +181,25 @@ def lab_shaders(display, work):
     check(worst <= 1, f"lab shaders: the window shows the frame `phonglab grade` grades (largest difference {worst})")
     # The lab's floor is white at kd 0.5: 64 in red under the ambient alone (phonglab's own: 32).
     spot_keys(v, start, "lab shaders: ", lit_level=100)
+
+    # A pinned pixel on the lit floor: the lab's terms, which add up to its reference, and the student's value
+    # beside it, within an 8-bit step for this correct solution. F turns the spot on: the same pixel, its terms now
+    # the cone's (lab08's spot leaves this floor pixel to the ambient).
+    v.xdo("mousemove", "--window", v.window, "160", "200")
+    time.sleep(0.1)
+    v.xdo("click", "1")
+    lab_point = pinned(v)
+    parts = [sum(lab_point.get(k, [0, 0, 0])[c] for k in ("emissive", "ambient", "diffuse", "specular")) for c in range(3)]
+    check(lab_point.get("lab") and lab_point.get("hit") and
+          all(abs(a - b) < 1e-9 for a, b in zip(parts, lab_point.get("reference", []))) and
+          max(abs(d) for d in lab_point.get("difference", [1])) <= 1.5 / 255 and min(lab_point["diffuse"]) > 0,
+          f"lab shaders: a pinned pixel shows the lab's terms and the student's value: {lab_point}")
+    v.keys("f", "p")
+    lab_spot = pinned(v)
+    check(lab_spot.get("reference") != lab_point.get("reference") and
+          max(abs(d) for d in lab_spot.get("difference", [1])) <= 1.5 / 255,
+          f"lab shaders: F, then P: the terms follow the light: {lab_spot.get('reference')} {lab_spot.get('gpu')}")
+    v.keys("f", "x")
 
     brighter = hot_reload(v, lab / "FragmentShader.glsl", start, "float ambient_light = 0.25;",
                           "float ambient_light = 0.5;", "lab shaders: ")

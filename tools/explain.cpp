@@ -106,9 +106,14 @@ std::string rgb(const dvec3& v) {
 
 } // namespace
 
+glm::dvec3 asWindowStores(const glm::dvec3& c) {
+    return glm::round(glm::clamp(c, 0.0, 1.0) * 255.0) / 255.0;
+}
+
 json explainJson(const PixelReport& r) {
     const PixelExplanation& e = r.reference;
     const dvec3 reference = r.exposureScale * e.color;
+    const dvec3 against = r.gpuIsWindow ? asWindowStores(reference) : reference;
     json j = {{"scene", r.scenePath},
               {"pixel", {e.x, e.y}},
               {"size", {r.settings.width, r.settings.height}},
@@ -118,8 +123,9 @@ json explainJson(const PixelReport& r) {
               {"hit", !e.surfaces.empty()},
               {"reference", vec(reference)},
               {"gpu", r.gpu ? vec(*r.gpu) : json(nullptr)},
-              {"difference", r.gpu ? vec(*r.gpu - reference) : json(nullptr)},
+              {"difference", r.gpu ? vec(*r.gpu - against) : json(nullptr)},
               {"exposure_scale", r.exposureScale}};
+    if (r.gpuIsWindow) j["gpu_is_window"] = true; // 8-bit, against the reference as the window stores it
     if (e.surfaces.empty()) return j;
     const SurfaceExplanation& front = e.surfaces.front();
     j["object"] = {{"triangle", front.triangle},
@@ -219,7 +225,11 @@ std::string explainText(const PixelReport& r) {
             out += "\nbackground behind = " + rgb(r.exposureScale * e.background) + "\n";
     }
     out += "\nreference (double, exact)  " + rgb(reference) + "\n";
-    if (r.gpu) {
+    if (r.gpu && r.gpuIsWindow) {
+        out += "reference in 8 bits         " + rgb(asWindowStores(reference)) + "\n";
+        out += "the window shows (8 bits)   " + rgb(*r.gpu) + "\n";
+        out += "difference                  " + rgb(*r.gpu - asWindowStores(reference)) + "\n";
+    } else if (r.gpu) {
         out += "gpu (" + std::string(name(fs.variant.precision)) + " frame)        " + rgb(*r.gpu) + "\n";
         out += "difference gpu - reference " + rgb(*r.gpu - reference) + "\n";
     }

@@ -17,7 +17,13 @@ struct PixelReport {
     PixelExplanation reference;
     std::optional<glm::dvec3> gpu; // the GPU's float frame at the pixel, as render --float writes it
     double exposureScale = 1.0;    // applied to the reference's terms as to the GPU's frame
+    // gpu is what a window shows (the viewer): 8 bits a channel, so it is held against the reference as the
+    // window would store it, round(clamp(c, 0, 1) * 255) / 255.
+    bool gpuIsWindow = false;
 };
+
+// A linear value as an 8-bit window stores it: round(clamp(c, 0, 1) * 255) / 255 per channel.
+glm::dvec3 asWindowStores(const glm::dvec3& c);
 
 nlohmann::json explainJson(const PixelReport& report);
 std::string explainText(const PixelReport& report);

@@ -293,21 +293,25 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     if (acquired != VK_SUBOPTIMAL_KHR) vkCheck(acquired, "vkAcquireNextImageKHR");
     PL_VK(vkResetFences(v.ctx.device, 1, &slot.commands.fence));
 
-    bool screenshot = v.screenshotRequested || (lastFrame && !v.options.screenshot.empty());
-    const FramePlan plan = planFrame(v, slot, slotIndex, screenshot);
-    updatePin(v);
+    const bool screenshot = v.screenshotRequested || (lastFrame && !v.options.screenshot.empty());
+    updatePin(v); // may ask this frame for the pinned pixel's value
+    const bool readback = screenshot || v.pin.readRequested;
+    const FramePlan plan = planFrame(v, slot, slotIndex, readback);
     drawOverlay(v);
     if (lastFrame && !v.options.screenshot.empty()) v.screenshotPath = v.options.screenshot;
-    recordFrame(v, slot, slotIndex, plan, imageIndex, screenshot);
+    recordFrame(v, slot, slotIndex, plan, imageIndex, readback);
     VkResult presented = submitAndPresent(v, slot, imageIndex);
     v.cpuMs = msSince(cpuStart) - v.times.present; // recording and submitting, not the present call
 
+    if (readback) PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.commands.fence, VK_TRUE, UINT64_MAX));
     if (screenshot) {
-        PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.commands.fence, VK_TRUE, UINT64_MAX));
         writeScreenshot(v, slot, plan);
         v.screenshotRequested = false;
         v.screenshotPath.clear();
     }
+    if (v.pin.readRequested)
+        readPinnedPixel(v, static_cast<const uint8_t*>(slot.targets[0].readback.mapped), plan.panel.width,
+                        plan.direct && v.swapchain.format == VK_FORMAT_B8G8R8A8_UNORM);
     if (presented == VK_ERROR_OUT_OF_DATE_KHR || presented == VK_SUBOPTIMAL_KHR || v.framebufferResized)
         recreateSwapchain(v);
     else

@@ -1,9 +1,10 @@
 // The pinned pixel (docs/viewer.md, "Asking a pixel why"): P, or a click that does not drag, pins the pixel
-// under the mouse; the overlay shows phonglab explain's breakdown of it, taken again as the lights move, the
-// spot turns, the cut-off, the camera or the variant change; X lets it go.
+// under the mouse; the overlay shows phonglab explain's breakdown of it (with --lab-shaders, the lab's
+// formula's), taken again as the lights move, the spot turns, the cut-off, the camera or the variant change,
+// beside what the window shows there; X lets it go.
 #include "viewer/state.h"
 
-#include "explain.h"
+#include "lab/lab_uniforms.h"
 #include "reference/reference.h"
 
 #include <imgui.h>
@@ -49,8 +50,122 @@ void unpin(Viewer& v) {
     v.pin = Viewer::Pin{};
 }
 
+namespace {
+
+std::string rgbText(const glm::dvec3& c) {
+    char text[96];
+    std::snprintf(text, sizeof text, "(%.4g, %.4g, %.4g)", c.x, c.y, c.z);
+    return text;
+}
+
+nlohmann::json rgbJson(const glm::dvec3& c) {
+    return {c.x, c.y, c.z};
+}
+
+// The lab's terms at the pixel for every reading of the lab text: the ray through the pixel's center finds
+// the surface (as the grader's geometry does for each pixel), and each reading shades it.
+void takeLabTerms(Viewer& v, const PixelExplanation& hit, uint32_t width, uint32_t height) {
+    LabPin& lab = v.pin.lab;
+    lab.terms.clear();
+    const Light light = v.scene.lights.empty() ? Light{} : v.scene.lights[v.selected];
+    lab.rgb = declaresLabBonus(v.lab.program, v.lab.bindings);
+    lab.readings = labInterpretations(light);
+    LabGeometry one; // the pinned pixel alone, as pixel 0,0
+    one.width = one.height = 1;
+    one.ids = {hit.id};
+    one.hits = {hit.surfaces.empty()
+                    ? glm::dvec2(0.0)
+                    : glm::dvec2(hit.surfaces.back().smoothWeights.y, hit.surfaces.back().smoothWeights.z)};
+    one.drawOf.assign(v.scene.triangleCount(), 0);
+    for (uint32_t d = 0; d < v.scene.draws.size(); ++d)
+        for (uint32_t c = v.scene.draws[d].firstIndex;
+             c < v.scene.draws[d].firstIndex + v.scene.draws[d].indexCount; c += 3)
+            one.drawOf[c / 3] = d;
+    const LabFrameState frame = labFrameState(v.scene, v.camera, light, double(width) / double(height));
+    for (const LabInterpretation& reading : lab.readings)
+        lab.terms.push_back(labPixelTerms(v.scene, one, frame, reading, 0, 0, LabMistake::None, lab.rgb));
+}
+
+// The reading whose total is nearest to what the window shows (the first before it is read).
+size_t nearestReading(const Viewer& v) {
+    size_t best = 0;
+    double bestDistance = INFINITY;
+    for (size_t i = 0; v.pin.window && i < v.pin.lab.terms.size(); ++i) {
+        const glm::dvec3 d = asWindowStores(v.pin.lab.terms[i].total()) - *v.pin.window;
+        if (glm::dot(d, d) < bestDistance) bestDistance = glm::dot(d, d), best = i;
+    }
+    return best;
+}
+
+// The lab's breakdown as the overlay shows it, and as the pinned line prints it.
+void composeLab(Viewer& v, nlohmann::json& j) {
+    const LabPin& lab = v.pin.lab;
+    const size_t i = nearestReading(v);
+    const LabPixelTerms& t = lab.terms[i];
+    const std::string reading = describe(lab.readings[i], lab.rgb);
+    std::string& out = v.pin.text;
+    out = "the lab's formula" + std::string(lab.rgb ? " (the bonus's RGB model)" : "") + ", read as:\n  " +
+          reading + "\n";
+    j = {{"pixel", {v.pin.x, v.pin.y}},
+         {"lab", true},
+         {"reading", reading},
+         {"hit", t.hit},
+         {"reference", rgbJson(t.total())}};
+    if (t.hit) {
+        out += "  position P  " + rgbText(t.position) + ", N " + rgbText(t.normal) + "\n";
+        out += "  N.L = " + std::to_string(t.nDotL) + ", lum = " + (t.lum ? "1" : "0 (no specular)") + "\n";
+        out += "  distance " + std::to_string(t.distance) + ", attenuation " + std::to_string(t.attenuation) +
+               ", spot " + std::to_string(t.spot) + "\n";
+        out += "  emissive " + rgbText(t.emissive) + "\n  ambient  " + rgbText(t.ambient) + "\n  diffuse  " +
+               rgbText(t.diffuse) + "\n  specular " + rgbText(t.specular) + "\n";
+        j.update({{"position", rgbJson(t.position)},
+                  {"normal", rgbJson(t.normal)},
+                  {"n_dot_l", t.nDotL},
+                  {"lum", t.lum ? 1 : 0},
+                  {"distance", t.distance},
+                  {"attenuation", t.attenuation},
+                  {"spot", t.spot},
+                  {"emissive", rgbJson(t.emissive)},
+                  {"ambient", rgbJson(t.ambient)},
+                  {"diffuse", rgbJson(t.diffuse)},
+                  {"specular", rgbJson(t.specular)}});
+    } else {
+        out += "  the ray hits nothing: the background\n";
+    }
+    out += "\nreference (double)          " + rgbText(t.total()) + "\n";
+    if (!v.pin.window) return;
+    const glm::dvec3 stored = asWindowStores(t.total());
+    out += "reference in 8 bits         " + rgbText(stored) + "\n";
+    out += "your shaders show (8 bits)  " + rgbText(*v.pin.window) + "\n";
+    out += "difference                  " + rgbText(*v.pin.window - stored) + "\n";
+    j["gpu"] = rgbJson(*v.pin.window);
+    j["difference"] = rgbJson(*v.pin.window - stored);
+}
+
+// The text (and the pinned line's object) from the terms last taken and the window's value.
+void composePin(Viewer& v) {
+    nlohmann::json j;
+    if (!v.options.labShaderDir.empty()) {
+        composeLab(v, j);
+    } else {
+        v.pin.report.gpu = v.pin.window;
+        v.pin.text = explainText(v.pin.report);
+        j = explainJson(v.pin.report);
+    }
+    if (v.pin.announce && v.pin.window) {
+        // For scripts and the window test: explain --json's object (the lab's terms with --lab-shaders), with
+        // the window's value as gpu, on one line.
+        std::printf("pinned %s\n", j.dump().c_str());
+        std::fflush(stdout);
+        v.pin.announce = false;
+    }
+}
+
+} // namespace
+
 // The breakdown at the viewer's state now: its camera, lights, variant, window size and exposure. The scene's
-// camera stands in for the viewer's for the trace (the tracer reads the scene's).
+// camera stands in for the viewer's for the trace (the tracer reads the scene's). The next frame reads the
+// window's value back.
 void updatePin(Viewer& v) {
     if (!v.pin.on) return;
     const auto now = std::chrono::steady_clock::now();
@@ -58,31 +173,36 @@ void updatePin(Viewer& v) {
         return;
     v.pin.taken = now;
     v.pin.why.clear();
-    if (v.compare || !v.options.labShaderDir.empty()) {
+    if (v.compare && v.options.labShaderDir.empty()) {
         v.pin.text.clear();
-        v.pin.why = v.compare ? "C: a pinned pixel is explained in the single view"
-                              : "with --lab-shaders, phonglab grade's report explains the lab's formula";
+        v.pin.why = "C: a pinned pixel is explained in the single view";
         return;
     }
     const VkExtent2D e = v.swapchain.extent;
     if (v.pin.x >= e.width || v.pin.y >= e.height) return unpin(v); // the window shrank past it
-    PixelReport report;
+    PixelReport& report = v.pin.report;
+    report = PixelReport{};
     report.scenePath = v.options.scenePath;
     report.settings.width = e.width;
     report.settings.height = e.height;
     report.settings.variant = v.variant;
+    report.gpuIsWindow = true;
     const Camera sceneCamera = v.scene.camera;
     v.scene.camera = v.camera;
     report.reference = explainReferencePixel(v.scene, report.settings, v.pin.x, v.pin.y);
+    if (!v.options.labShaderDir.empty()) takeLabTerms(v, report.reference, e.width, e.height);
     v.scene.camera = sceneCamera;
     report.exposureScale = report.reference.id != kBackgroundId ? std::exp2(v.exposureEv) : 1.0;
-    v.pin.text = explainText(report);
-    if (v.pin.announce) {
-        // For scripts and the window test: the same object as phonglab explain --json, on one line.
-        std::printf("pinned %s\n", explainJson(report).dump().c_str());
-        std::fflush(stdout);
-        v.pin.announce = false;
-    }
+    v.pin.readRequested = true;
+    composePin(v);
+}
+
+void readPinnedPixel(Viewer& v, const uint8_t* pixels, uint32_t rowLength, bool bgra) {
+    v.pin.readRequested = false;
+    if (!v.pin.on) return;
+    const uint8_t* t = pixels + (size_t(v.pin.y) * rowLength + v.pin.x) * 4;
+    v.pin.window = glm::dvec3(t[bgra ? 2 : 0], t[1], t[bgra ? 0 : 2]) / 255.0;
+    composePin(v);
 }
 
 void drawPin(Viewer& v) {

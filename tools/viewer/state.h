@@ -3,6 +3,8 @@
 // window's Vulkan objects), overlay.cpp, frame.cpp (one frame) and viewer.cpp (start, loop, end).
 #include "../viewer.h"
 
+#include "explain.h"
+#include "lab/lab_reference.h"
 #include "lab/lab_renderer.h"
 #include "render/renderer.h"
 #include "scene/scene_defaults.h"
@@ -16,6 +18,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +44,14 @@ struct Aim {
     glm::dvec3 direction() const {
         return {std::cos(pitch) * std::sin(yaw), std::sin(pitch), -std::cos(pitch) * std::cos(yaw)};
     }
+};
+
+// With --lab-shaders, a pinned pixel is explained by the lab's formula (lab_reference.h), in the reading of
+// the lab text nearest to what the window shows there.
+struct LabPin {
+    bool rgb = false; // the solution declares the bonus's constants: the full RGB model
+    std::vector<LabInterpretation> readings;
+    std::vector<LabPixelTerms> terms; // per reading
 };
 
 struct Viewer {
@@ -92,9 +103,15 @@ struct Viewer {
         bool on = false;
         uint32_t x = 0, y = 0; // in the framebuffer, from the top left
         std::string text;      // the breakdown as the overlay shows it
-        std::string why;       // why there is none (compare mode, lab shaders)
-        bool announce = false; // print it on stdout once taken (P or a click)
+        std::string why;       // why there is none (compare mode)
+        bool announce = false; // print it on stdout once taken (P or a click) and the window's value read
         std::chrono::steady_clock::time_point taken;
+        // The terms as last taken (phonglab's formula, or the lab's with --lab-shaders), composed into text
+        // with what the window showed there, which the next frame reads back (readPinnedPixel).
+        PixelReport report;
+        LabPin lab;
+        bool readRequested = false;
+        std::optional<glm::dvec3> window; // 8 bits a channel, as shown
     } pin;
 };
 
@@ -121,6 +138,9 @@ void pinUnderCursor(Viewer& v);
 void unpin(Viewer& v);
 void updatePin(Viewer& v);
 void drawPin(Viewer& v);
+// After the frame that readRequested read back: the window's value at the pixel from `pixels` (RGBA8, or
+// BGRA8 where `bgra`, `rowLength` texels a row), and the breakdown composed with it.
+void readPinnedPixel(Viewer& v, const uint8_t* pixels, uint32_t rowLength, bool bgra);
 
 // frame.cpp
 bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame);
