@@ -244,6 +244,43 @@ LightTerm interpolated(const std::vector<std::vector<LightTerm>>& corners, size_
 
 } // namespace
 
+Tracer::Texels Tracer::sampleMaterial(const Material& m, uint32_t t, const dvec3& w, uint32_t x,
+                                      uint32_t y) const {
+    Texels tx;
+    tx.normalMapped = m.normalTexture >= 0 && settings.variant.lighting == Lighting::Fragment && !m.unlit;
+    tx.ambientMapped = m.ambientTexture >= 0 && !m.unlit && !scene.texCoords.empty();
+    if (scene.texCoords.empty()) return tx;
+    const glm::dvec2 uv = uvAt(t, w);
+    auto map = [&](int index) -> const SceneTexture& { return scene.textures[size_t(index)]; };
+    if (m.occlusionTexture >= 0 && !m.unlit) {
+        const SceneTexture& tex = map(m.occlusionTexture);
+        double ao = sampleWithSpread(tex, uv, lodAt(t, x, y, tex), tx.occlusionSpread).r;
+        tx.occlusion = 1.0 + m.occlusionStrength * (ao - 1.0);
+        tx.occlusionSpread *= m.occlusionStrength;
+    }
+    if (tx.normalMapped) {
+        const SceneTexture& tex = map(m.normalTexture);
+        tx.normal = dvec3(sampleTexture(tex, uv, lodAt(t, x, y, tex))) * 2.0 - 1.0;
+    }
+    if (m.baseColorTexture >= 0) {
+        const SceneTexture& tex = map(m.baseColorTexture);
+        tx.base = sampleWithSpread(tex, uv, lodAt(t, x, y, tex), tx.baseSpread);
+    }
+    if (m.emissiveTexture >= 0) {
+        const SceneTexture& tex = map(m.emissiveTexture);
+        tx.emissive = dvec3(sampleWithSpread(tex, uv, lodAt(t, x, y, tex), tx.emissiveSpread));
+    }
+    if (m.specularTexture >= 0 && !m.unlit) {
+        const SceneTexture& tex = map(m.specularTexture);
+        tx.specular = dvec3(sampleWithSpread(tex, uv, lodAt(t, x, y, tex), tx.specularSpread));
+    }
+    if (tx.ambientMapped) {
+        const SceneTexture& tex = map(m.ambientTexture);
+        tx.ambient = dvec3(sampleWithSpread(tex, uv, lodAt(t, x, y, tex), tx.ambientSpread));
+    }
+    return tx;
+}
+
 // One surface's color and alpha at a pixel: the weights of the variant, the textures, the lighting; and the
 // color's allowance for the level of detail (ReferenceFrame::allowance).
 Tracer::Layer Tracer::shadeHit(const Hit& hit, const dvec3& dir, uint32_t x, uint32_t y,
@@ -254,42 +291,7 @@ Tracer::Layer Tracer::shadeHit(const Hit& hit, const dvec3& dir, uint32_t x, uin
     const bool back = glm::dot(scene.faceNormals[t], dir) > 0;
     const dvec3 smooth(1.0 - hit.u - hit.v, hit.u, hit.v);
     const dvec3 w = variant.interp == Interp::Smooth ? smooth : weightsAt(t, x + 0.5, y + 0.5);
-    glm::dvec4 base(1.0), baseSpread(0.0), emissiveSpread(0.0), occlusionSpread(0.0), specularSpread(0.0),
-        ambientSpread(0.0);
-    dvec3 emissiveTexel(1.0), specularTexel(1.0), ambientTexel(1.0);
-    const bool ambientMapped = m.ambientTexture >= 0 && !m.unlit && !scene.texCoords.empty();
-    double occlusion = 1.0;
-    glm::dvec3 normalTexel(0.0, 0.0, 1.0);
-    const bool normalMapped = m.normalTexture >= 0 && variant.lighting == Lighting::Fragment && !m.unlit;
-    if (!scene.texCoords.empty()) {
-        const glm::dvec2 uv = uvAt(t, w);
-        if (m.occlusionTexture >= 0 && !m.unlit) {
-            const SceneTexture& tex = scene.textures[size_t(m.occlusionTexture)];
-            double ao = sampleWithSpread(tex, uv, lodAt(t, x, y, tex), occlusionSpread).r;
-            occlusion = 1.0 + m.occlusionStrength * (ao - 1.0);
-            occlusionSpread *= m.occlusionStrength;
-        }
-        if (normalMapped) {
-            const SceneTexture& tex = scene.textures[size_t(m.normalTexture)];
-            normalTexel = dvec3(sampleTexture(tex, uv, lodAt(t, x, y, tex))) * 2.0 - 1.0;
-        }
-        if (m.baseColorTexture >= 0) {
-            const SceneTexture& tex = scene.textures[size_t(m.baseColorTexture)];
-            base = sampleWithSpread(tex, uv, lodAt(t, x, y, tex), baseSpread);
-        }
-        if (m.emissiveTexture >= 0) {
-            const SceneTexture& tex = scene.textures[size_t(m.emissiveTexture)];
-            emissiveTexel = dvec3(sampleWithSpread(tex, uv, lodAt(t, x, y, tex), emissiveSpread));
-        }
-        if (m.specularTexture >= 0 && !m.unlit) {
-            const SceneTexture& tex = scene.textures[size_t(m.specularTexture)];
-            specularTexel = dvec3(sampleWithSpread(tex, uv, lodAt(t, x, y, tex), specularSpread));
-        }
-        if (ambientMapped) {
-            const SceneTexture& tex = scene.textures[size_t(m.ambientTexture)];
-            ambientTexel = dvec3(sampleWithSpread(tex, uv, lodAt(t, x, y, tex), ambientSpread));
-        }
-    }
+    const Texels tx = sampleMaterial(m, t, w, x, y);
     auto mix3 = [&](const dvec3& weights, auto get) { // get(corner)
         return weights[0] * get(3 * t) + weights[1] * get(3 * t + 1) + weights[2] * get(3 * t + 2);
     };
@@ -314,24 +316,24 @@ Tracer::Layer Tracer::shadeHit(const Hit& hit, const dvec3& dir, uint32_t x, uin
                                        : w[0] * scene.tangents[scene.indices[3 * t]] +
                                              w[1] * scene.tangents[scene.indices[3 * t + 1]] +
                                              w[2] * scene.tangents[scene.indices[3 * t + 2]];
-        if (normalMapped) N = mappedNormal(t, x, y, N, normalTexel, m.normalScale, tangent);
+        if (tx.normalMapped) N = mappedNormal(t, x, y, N, tx.normal, m.normalScale, tangent);
         parts = shadeReferenceParts(scene, m, {P, N, scene.camera.position, mix3(w, colorOf)},
                                     variant.specular, keep);
     }
     Layer layer;
-    layer.alpha = m.alpha * base.a;
-    layer.allowance = parts.emission * dvec3(emissiveSpread) + dvec3(specularSpread) * parts.specular;
-    if (ambientMapped) { // the ambient term has its own texel in the base color's place (docs/scenes.md)
-        layer.allowance += dvec3(ambientSpread) * glm::abs(occlusion * parts.ambient) +
-                           ambientTexel * occlusionSpread.r * parts.ambient +
-                           dvec3(baseSpread) * glm::abs(parts.lit);
-        layer.color = parts.emission * emissiveTexel + ambientTexel * (occlusion * parts.ambient) +
-                      dvec3(base) * parts.lit + specularTexel * parts.specular;
+    layer.alpha = m.alpha * tx.base.a;
+    layer.allowance = parts.emission * dvec3(tx.emissiveSpread) + dvec3(tx.specularSpread) * parts.specular;
+    if (tx.ambientMapped) { // the ambient term has its own texel in the base color's place (docs/scenes.md)
+        layer.allowance += dvec3(tx.ambientSpread) * glm::abs(tx.occlusion * parts.ambient) +
+                           tx.ambient * tx.occlusionSpread.r * parts.ambient +
+                           dvec3(tx.baseSpread) * glm::abs(parts.lit);
+        layer.color = parts.emission * tx.emissive + tx.ambient * (tx.occlusion * parts.ambient) +
+                      dvec3(tx.base) * parts.lit + tx.specular * parts.specular;
     } else {
-        const dvec3 shaded = occlusion * parts.ambient + parts.lit;
+        const dvec3 shaded = tx.occlusion * parts.ambient + parts.lit;
         layer.allowance +=
-            dvec3(baseSpread) * glm::abs(shaded) + dvec3(base) * occlusionSpread.r * parts.ambient;
-        layer.color = parts.emission * emissiveTexel + dvec3(base) * shaded + specularTexel * parts.specular;
+            dvec3(tx.baseSpread) * glm::abs(shaded) + dvec3(tx.base) * tx.occlusionSpread.r * parts.ambient;
+        layer.color = parts.emission * tx.emissive + dvec3(tx.base) * shaded + tx.specular * parts.specular;
     }
     if (!explanation) return layer;
 
@@ -352,11 +354,11 @@ Tracer::Layer Tracer::shadeHit(const Hit& hit, const dvec3& dir, uint32_t x, uin
     const dvec3 toEye = scene.camera.position - P;
     e.view = glm::length(toEye) > 0 ? toEye / glm::length(toEye) : N;
     if (m.unlit) {
-        e.unlit = dvec3(base) * parts.lit;
+        e.unlit = dvec3(tx.base) * parts.lit;
         return layer;
     }
-    e.emissive = parts.emission * emissiveTexel;
-    e.ambient = (ambientMapped ? ambientTexel : dvec3(base)) * occlusion * parts.ambient;
+    e.emissive = parts.emission * tx.emissive;
+    e.ambient = (tx.ambientMapped ? tx.ambient : dvec3(tx.base)) * tx.occlusion * parts.ambient;
     if (variant.lighting == Lighting::Vertex) {
         // The corners' terms, as perCornerLighting shaded them.
         e.perVertex = true;
@@ -374,8 +376,8 @@ Tracer::Layer Tracer::shadeHit(const Hit& hit, const dvec3& dir, uint32_t x, uin
             terms.push_back(interpolated(e.cornerLights, i, w));
     }
     for (LightTerm& term : terms) {
-        term.diffuse *= dvec3(base);    // a base color texel multiplies the lit part
-        term.specular *= specularTexel; // a specular texel, Ks
+        term.diffuse *= dvec3(tx.base); // a base color texel multiplies the lit part
+        term.specular *= tx.specular;   // a specular texel, Ks
     }
     e.lights = std::move(terms);
     return layer;

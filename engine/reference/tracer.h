@@ -76,6 +76,16 @@ class Tracer {
         glm::dvec3 color, allowance;
         double alpha;
     };
+    // A material's texels at a hit (1 where it has no such map), each color's spread over the pixel's
+    // footprint beside it (the allowance).
+    struct Texels {
+        glm::dvec4 base{1.0}, baseSpread{0.0}, emissiveSpread{0.0}, occlusionSpread{0.0}, specularSpread{0.0},
+            ambientSpread{0.0};
+        glm::dvec3 emissive{1.0}, specular{1.0}, ambient{1.0};
+        double occlusion = 1.0;
+        glm::dvec3 normal{0.0, 0.0, 1.0};
+        bool ambientMapped = false, normalMapped = false;
+    };
 
     const Material& materialOf(uint32_t triangle) const;
     const glm::dvec3& corner(uint32_t triangle, int k) const;
@@ -88,6 +98,8 @@ class Tracer {
                    std::vector<uint32_t>& stack) const;
     glm::dvec3 mappedNormal(uint32_t triangle, uint32_t x, uint32_t y, glm::dvec3 N, glm::dvec3 texel,
                             double scale, const glm::dvec4& tangent) const;
+    Texels sampleMaterial(const Material& m, uint32_t triangle, const glm::dvec3& weights, uint32_t x,
+                          uint32_t y) const;
     Layer shadeHit(const Hit& hit, const glm::dvec3& dir, uint32_t x, uint32_t y,
                    SurfaceExplanation* explanation) const;
     const AnalyticSphere* nearestSphere(const glm::dvec3& origin, const glm::dvec3& dir, double& t) const;

@@ -43,7 +43,8 @@ void pinUnderCursor(Viewer& v) {
     v.pin.x = x;
     v.pin.y = y;
     v.pin.announce = true;
-    v.pin.taken = {}; // now
+    v.pin.window.reset(); // another pixel's, or the state's before the keys
+    v.pin.taken = {};     // now
 }
 
 void unpin(Viewer& v) {
@@ -142,8 +143,9 @@ void composeLab(Viewer& v, nlohmann::json& j) {
     j["difference"] = rgbJson(*v.pin.window - stored);
 }
 
-// The text (and the pinned line's object) from the terms last taken and the window's value.
-void composePin(Viewer& v) {
+// The text (and the pinned line's object) from the terms last taken and the window's value. The line is
+// printed once the window's value of the same frame as the terms is in (`read`), not a value read before.
+void composePin(Viewer& v, bool read) {
     nlohmann::json j;
     if (!v.options.labShaderDir.empty()) {
         composeLab(v, j);
@@ -152,7 +154,7 @@ void composePin(Viewer& v) {
         v.pin.text = explainText(v.pin.report);
         j = explainJson(v.pin.report);
     }
-    if (v.pin.announce && v.pin.window) {
+    if (v.pin.announce && read) {
         // For scripts and the window test: explain --json's object (the lab's terms with --lab-shaders), with
         // the window's value as gpu, on one line.
         std::printf("pinned %s\n", j.dump().c_str());
@@ -194,7 +196,7 @@ void updatePin(Viewer& v) {
     v.scene.camera = sceneCamera;
     report.exposureScale = report.reference.id != kBackgroundId ? std::exp2(v.exposureEv) : 1.0;
     v.pin.readRequested = true;
-    composePin(v);
+    composePin(v, false);
 }
 
 void readPinnedPixel(Viewer& v, const uint8_t* pixels, uint32_t rowLength, bool bgra) {
@@ -202,7 +204,7 @@ void readPinnedPixel(Viewer& v, const uint8_t* pixels, uint32_t rowLength, bool 
     if (!v.pin.on) return;
     const uint8_t* t = pixels + (size_t(v.pin.y) * rowLength + v.pin.x) * 4;
     v.pin.window = glm::dvec3(t[bgra ? 2 : 0], t[1], t[bgra ? 0 : 2]) / 255.0;
-    composePin(v);
+    composePin(v, true);
 }
 
 void drawPin(Viewer& v) {
