@@ -31,6 +31,7 @@ find_package(Vulkan REQUIRED)
 find_package(glslang CONFIG REQUIRED)
 find_package(glm CONFIG REQUIRED)
 find_package(glfw3 CONFIG REQUIRED)
+find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 
@@ -116,7 +117,7 @@ add_library(phonglab_engine STATIC
   engine/lab/lab_uniforms.cpp
   ${PHONGLAB_EMBEDDED_SPIRV})
 target_include_directories(phonglab_engine PUBLIC engine)
-target_link_libraries(phonglab_engine PUBLIC phonglab_shaderc Vulkan::Vulkan glm::glm)
+target_link_libraries(phonglab_engine PUBLIC phonglab_shaderc Vulkan::Vulkan glm::glm PRIVATE ZLIB::ZLIB)
 if(PHONGLAB_SANITIZE)
   # The double-precision references and texture sampling, optimized in the sanitizer build (still
   # instrumented), and the images' encoders: at -O0 they took the grader's test from 35 s to over 6 minutes.

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <glm/gtc/matrix_transform.hpp>
 
 namespace {
@@ -494,5 +496,73 @@ TEST(LoaderValues, ATexturePastTheDevicesImageLimitIsRefusedByName) {
     } catch (const pl::Error& e) {
         EXPECT_STREQ(e.what(), "transform.gltf: images[0]: texture 2x2 is larger than a small device allows "
                                "(maxImageDimension2D 1)");
+    }
+}
+
+namespace {
+
+pl::Scene loadText(const std::string& text) {
+    return pl::loadSceneFromMemory("embedded.gltf", reinterpret_cast<const unsigned char*>(text.data()),
+                                   text.size(), ".");
+}
+
+} // namespace
+
+// A buffer embedded as base64 is decoded by phonglab where the text is plain (docs/scenes.md), by tinygltf
+// where it is written otherwise: every spelling gives the same triangle, padded or not.
+TEST(Gltf, EmbeddedBuffersReadTheSameHoweverTheyAreWritten) {
+    const pl::Scene plain = loadText(test::validGltf().dump());
+    ASSERT_EQ(plain.positions.size(), 3u);
+    std::vector<std::string> spellings;
+    // "\/" in place of "/": the JSON string is the same, the text is not.
+    std::string escaped = test::validGltf().dump();
+    const size_t slash = escaped.find("application/octet-stream");
+    escaped.replace(slash + 11, 1, "\\/");
+    spellings.push_back(escaped);
+    nlohmann::json d = test::validGltf();
+    d["buffers"][0]["uri"] =
+        "data:application/gltf-buffer;base64," + d["buffers"][0]["uri"].get<std::string>().substr(
+                                                     std::strlen("data:application/octet-stream;base64,"));
+    spellings.push_back(d.dump());
+    // The same data twice (two buffers, one text): both left to tinygltf.
+    d = test::validGltf();
+    d["buffers"].push_back(d["buffers"][0]);
+    spellings.push_back(d.dump());
+    // One and two bytes of padding ("=" and "=="): 37 and 38 bytes, the triangle in the first 36.
+    for (int extra : {1, 2}) {
+        std::vector<unsigned char> bytes(36 + size_t(extra), 7);
+        const float corners[9] = {-1, -1, 0, 1, -1, 0, 0, 1, 0};
+        std::memcpy(bytes.data(), corners, 36);
+        d = test::validGltf();
+        d["buffers"][0] = {{"byteLength", 36 + extra},
+                           {"uri", "data:application/octet-stream;base64," + test::base64(bytes)}};
+        ASSERT_EQ(d["buffers"][0]["uri"].get<std::string>().back(), '=');
+        spellings.push_back(d.dump());
+    }
+    for (const std::string& text : spellings) {
+        const pl::Scene s = loadText(text);
+        EXPECT_EQ(s.positions, plain.positions) << text.substr(0, 120);
+    }
+}
+
+TEST(Gltf, EmbeddedBuffersThatAreWrongFailAsBefore) {
+    // A byteLength the data does not have, and a symbol that is not base64: tinygltf's errors, as before.
+    nlohmann::json d = test::validGltf();
+    d["buffers"][0]["byteLength"] = 40;
+    EXPECT_THROW(loadText(d.dump()), pl::Error);
+    d = test::validGltf();
+    std::string uri = d["buffers"][0]["uri"];
+    uri[uri.size() - 5] = '*';
+    d["buffers"][0]["uri"] = uri;
+    EXPECT_THROW(loadText(d.dump()), pl::Error);
+    // The name phonglab gives a decoded buffer cannot be written by a file: it is a URI with a scheme.
+    d = test::validGltf();
+    d["buffers"][0]["uri"] = "phonglab-embedded:0";
+    try {
+        loadText(d.dump());
+        ADD_FAILURE() << "a buffer named phonglab-embedded:0 loaded";
+    } catch (const pl::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("buffers[0].uri"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("scheme"), std::string::npos) << e.what();
     }
 }

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Behaviour unchanged, proven: every committed scene and every model in ../shared/real-models/ and
 ../shared/gltf-samples/ rendered by two builds of phonglab (GPU frame as PNG and PFM, and the CPU reference
-as PFM at a smaller size, in four variants), then compared byte for byte. Prints one line per difference and a summary;
-exits 1 if any output differs or one build fails where the other does not.
+as PFM at a smaller size, in four variants), then compared: PFMs byte for byte, PNGs pixel for pixel (their
+compressed bytes depend on the encoder's settings, the pixels do not). Prints one line per difference and a
+summary; exits 1 if any output differs or one build fails where the other does not.
 
     tools/compare_builds.py BEFORE_EXE AFTER_EXE [--size 320x240] [--reference-size 96x72] [--keep DIR]
 
@@ -17,6 +18,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared"
+sys.path.insert(0, str(ROOT / "tests"))
+from checks import read_png  # noqa: E402
 
 
 # The reference in each interpolation and lighting path: the tracer's every branch.
@@ -74,7 +77,9 @@ def main():
                 continue
             for file in ["gpu.png", "gpu.pfm"] + [f"reference-{v}.pfm" for v in VARIANTS]:
                 a, b = out / "before" / name / file, out / "after" / name / file
-                if a.exists() != b.exists() or (a.exists() and a.read_bytes() != b.read_bytes()):
+                same = a.exists() == b.exists() and (not a.exists() or a.read_bytes() == b.read_bytes() or
+                                                     (file.endswith(".png") and read_png(a) == read_png(b)))
+                if not same:
                     differences += 1
                     print(f"DIFFERS {scene.relative_to(ROOT.parent)}: {file}")
     print(f"{len(scenes)} scenes and models, {2 + len(VARIANTS)} outputs each: {differences} difference(s)")

@@ -12,6 +12,8 @@ packages=(
   glslang-dev glslang-tools spirv-tools
   # libraries
   libglfw3-dev libglm-dev libtinygltf-dev libtinyobjloader-dev nlohmann-json3-dev libstb-dev libimgui-dev libgtest-dev
+  # PNG's deflate: zlib, several times faster than stb_image_write's own
+  zlib1g-dev
   # labels on images
   fonts-dejavu-core
   # window tests: a virtual X server and real key events

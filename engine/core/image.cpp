@@ -11,6 +11,25 @@
 #include <fstream>
 #include <limits>
 
+#include <zlib.h>
+
+#include <cstdlib>
+
+namespace {
+// stb_image_write's PNG deflate, by zlib at its fastest level: about 5x faster at the same size (what
+// stbi_write_png_to_func frees, it gets from malloc).
+unsigned char* zlibCompress(unsigned char* data, int size, int* outSize, int) {
+    uLongf capacity = compressBound(uLong(size));
+    auto* out = static_cast<unsigned char*>(std::malloc(capacity));
+    if (out && compress2(out, &capacity, data, uLong(size), Z_BEST_SPEED) != Z_OK) {
+        std::free(out);
+        return nullptr;
+    }
+    *outSize = int(capacity);
+    return out;
+}
+} // namespace
+#define STBIW_ZLIB_COMPRESS zlibCompress
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #define STB_IMAGE_WRITE_STATIC
 #include <stb/stb_image_write.h>
@@ -316,6 +335,10 @@ uint8_t quantize(float linear, bool srgb) {
     if (srgb) c = srgbEncode(c);
     return uint8_t(std::lround(c * 255.0));
 }
+
+// One PNG filter for every row (Sub): stb's search for the best filter of each row took as long as the
+// compression, for files a tenth larger at most (docs/bench.md, "Start-up").
+const bool kPngFilterChosen = (stbi_write_force_png_filter = 1, true);
 
 std::vector<unsigned char> encodePng(const Image& image, bool srgb) {
     std::vector<uint8_t> rgba(size_t(image.width) * image.height * 4);

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <string_view>
 #include <fstream>
 #include <unistd.h>
 
@@ -129,6 +130,8 @@ void openPipelineCache(PipelineLibrary& lib, const std::string& path) {
     lib.pipelineCachePath = path.empty() ? defaultCachePath() : path;
     if (lib.pipelineCachePath == "-") lib.pipelineCachePath.clear();
     std::vector<unsigned char> cacheData = readPipelineCache(ctx, lib.pipelineCachePath);
+    lib.pipelineCacheRead = std::hash<std::string_view>{}(
+        std::string_view(reinterpret_cast<const char*>(cacheData.data()), cacheData.size()));
     VkPipelineCacheCreateInfo cacheInfo{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
     cacheInfo.initialDataSize = cacheData.size();
     cacheInfo.pInitialData = cacheData.data();
@@ -341,6 +344,8 @@ void savePipelineCache(PipelineLibrary& r) {
         return;
     std::string data(size, '\0');
     if (vkGetPipelineCacheData(r.ctx->device, r.pipelineCache, &size, data.data()) != VK_SUCCESS) return;
+    // What it read (lavapipe's cache holds its header alone): nothing to write.
+    if (std::hash<std::string_view>{}(std::string_view(data.data(), size)) == r.pipelineCacheRead) return;
     std::error_code ec;
     std::filesystem::path path(r.pipelineCachePath);
     std::filesystem::create_directories(path.parent_path(), ec);

@@ -39,6 +39,7 @@ struct PipelineLibrary {
     VkPipelineCache pipelineCache = VK_NULL_HANDLE;
     std::string pipelineCachePath;
     bool pipelineCacheDirty = false;
+    size_t pipelineCacheRead = 0; // a hash of the bytes read at start: the same bytes are not written back
     std::map<PipelineKey, VkPipeline> pipelines;
     // Each opaque pipeline's twin for blended draws (same variant, blending on, no depth or id writes).
     std::map<VkPipeline, VkPipeline> blendTwin;

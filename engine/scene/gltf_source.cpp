@@ -4,8 +4,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <cstring>
 #include <filesystem>
+#include <string_view>
 #include <map>
 #include <set>
 
@@ -41,13 +43,83 @@ std::pair<const char*, size_t> glbJson(const GltfInput& in, const unsigned char*
 struct AllowedFiles {
     std::set<std::string> paths;
     std::map<size_t, std::string> images; // image index -> its resolved file, for images in files
+    // Buffers embedded as base64, decoded here (embeddedBuffer) and handed to tinygltf as the file
+    // "phonglab-embedded:N", a name no file of the scene can have (a URI with a scheme is refused).
+    std::map<std::string, std::vector<unsigned char>> embedded;
 };
 
 bool isDataUri(const std::string& uri) {
     return uri.rfind("data:", 0) == 0;
 }
 
-void resolveExternalFiles(const GltfInput& in, const char* text, size_t size, AllowedFiles& allowed) {
+// The bytes of base64 text that is exactly that: groups of four of the 64 symbols, '=' padding only at
+// the end. False for anything else, which tinygltf then reads and judges as before.
+bool decodeBase64Strictly(std::string_view text, std::vector<unsigned char>& out) {
+    static const std::array<int8_t, 256> value = [] {
+        std::array<int8_t, 256> v{};
+        v.fill(-1);
+        const char* symbols = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+        for (int i = 0; i < 64; ++i)
+            v[static_cast<unsigned char>(symbols[i])] = int8_t(i);
+        return v;
+    }();
+    if (text.size() % 4 != 0) return false;
+    size_t padding = 0;
+    while (padding < 2 && padding < text.size() && text[text.size() - 1 - padding] == '=')
+        ++padding;
+    out.clear();
+    out.reserve(text.size() / 4 * 3);
+    for (size_t i = 0; i < text.size(); i += 4) {
+        uint32_t group = 0;
+        for (size_t k = 0; k < 4; ++k) {
+            const bool pad = i + k >= text.size() - padding;
+            const int8_t v = pad ? 0 : value[static_cast<unsigned char>(text[i + k])];
+            if (v < 0) return false;
+            group = group << 6 | uint32_t(v);
+        }
+        out.push_back(uint8_t(group >> 16));
+        if (i + 4 < text.size() || padding < 2) out.push_back(uint8_t(group >> 8));
+        if (i + 4 < text.size() || padding < 1) out.push_back(uint8_t(group));
+    }
+    return true;
+}
+
+// tinygltf decodes base64 one symbol at a time through a string search: lab08's 280 KB buffer took 9 ms of
+// its 22 ms load. A buffer whose data URI is plain base64 of exactly its byteLength, written in the text
+// without escapes, is decoded here instead, and the text tinygltf reads names it as an embedded file.
+void embedBuffer(const nlohmann::json& buffer, size_t index, const std::string& uri, std::string& text,
+                 AllowedFiles& allowed) {
+    static const char* const kPrefixes[] = {"data:application/octet-stream;base64,",
+                                            "data:application/gltf-buffer;base64,"};
+    auto length = buffer.find("byteLength");
+    if (length == buffer.end() || !length->is_number_unsigned()) return;
+    for (const char* prefix : kPrefixes) {
+        const size_t n = std::strlen(prefix);
+        if (uri.compare(0, n, prefix) != 0) continue;
+        std::vector<unsigned char> bytes;
+        if (!decodeBase64Strictly(std::string_view(uri).substr(n), bytes) ||
+            bytes.size() != length->get<uint64_t>())
+            return;
+        const std::string quoted = "\"" + uri + "\"";
+        const size_t at = text.find(quoted);
+        if (at == std::string::npos || text.find(quoted, at + 1) != std::string::npos) return;
+        const std::string name = "phonglab-embedded:" + std::to_string(index);
+        text.replace(at, quoted.size(), "\"" + name + "\"");
+        allowed.embedded[name] = std::move(bytes);
+        return;
+    }
+}
+
+// The embedded file tinygltf asks for by its path (the scene's folder, '/', the name), if it is one.
+std::vector<unsigned char>* embeddedFile(const std::string& path, AllowedFiles& allowed) {
+    const size_t slash = path.rfind('/');
+    auto it = allowed.embedded.find(slash == std::string::npos ? path : path.substr(slash + 1));
+    return it == allowed.embedded.end() ? nullptr : &it->second;
+}
+
+// `text` is what tinygltf will read: embedded buffers are taken out of it (embedBuffer) when `embed`.
+void resolveExternalFiles(const GltfInput& in, const char* text, size_t size, AllowedFiles& allowed,
+                          std::string* embed) {
     using nlohmann::json;
     // Keep only the top level's "buffers" and "images": the URIs are all this pass needs.
     json::parser_callback_t keep = [](int depth, json::parse_event_t event, json& parsed) {
@@ -73,7 +145,10 @@ void resolveExternalFiles(const GltfInput& in, const char* text, size_t size, Al
             auto uri = item.find("uri");
             if (uri == item.end() || !uri->is_string()) continue;
             const std::string& written = uri->get_ref<const std::string&>();
-            if (isDataUri(written)) continue;
+            if (isDataUri(written)) {
+                if (embed && std::string(kind) == "buffers") embedBuffer(item, i, written, *embed, allowed);
+                continue;
+            }
             std::string element = std::string(kind) + "[" + std::to_string(i) + "].uri";
             std::string decoded, problem;
             if (!percentDecode(written, decoded))
@@ -93,7 +168,8 @@ std::string canonicalOrEmpty(const std::string& path) {
 }
 
 bool fileExists(const std::string& path, void* user) {
-    return static_cast<AllowedFiles*>(user)->paths.count(canonicalOrEmpty(path)) > 0;
+    AllowedFiles& allowed = *static_cast<AllowedFiles*>(user);
+    return embeddedFile(path, allowed) || allowed.paths.count(canonicalOrEmpty(path)) > 0;
 }
 
 std::string expandFilePath(const std::string& path, void*) {
@@ -101,6 +177,10 @@ std::string expandFilePath(const std::string& path, void*) {
 }
 
 bool readWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+    if (std::vector<unsigned char>* bytes = embeddedFile(path, *static_cast<AllowedFiles*>(user))) {
+        *out = std::move(*bytes); // read once
+        return true;
+    }
     std::string real = canonicalOrEmpty(path);
     if (!static_cast<AllowedFiles*>(user)->paths.count(real)) {
         if (err) *err += "not an allowed file";
@@ -170,7 +250,9 @@ tinygltf::Model parseGltf(const GltfInput& in, const unsigned char* data, size_t
         fail(in, "JSON", "nests arrays and objects deeper than " + std::to_string(kMaxJsonDepth) + " levels");
 
     AllowedFiles allowed;
-    resolveExternalFiles(in, json, jsonSize, allowed);
+    // A .gltf's text without its embedded buffers; a GLB's JSON stays as it is (its buffer is its BIN chunk).
+    std::string text = binary ? std::string() : std::string(json, jsonSize);
+    resolveExternalFiles(in, json, jsonSize, allowed, binary ? nullptr : &text);
 
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(keepImageEncoded, nullptr);
@@ -179,7 +261,8 @@ tinygltf::Model parseGltf(const GltfInput& in, const unsigned char* data, size_t
     tinygltf::Model model;
     std::string err, warn;
     bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, unsigned(size), in.sceneDir)
-                     : loader.LoadASCIIFromString(&model, &err, &warn, json, unsigned(jsonSize), in.sceneDir);
+                     : loader.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()),
+                                                  in.sceneDir);
     if (!ok) parseFailure(in, err);
     // Images in files, which tinygltf does not open (TINYGLTF_NO_EXTERNAL_IMAGE): their bytes, from the file
     // the first pass resolved inside the allowed folder.

@@ -133,15 +133,25 @@ int render(int argc, char** argv) {
     for (int i = 0; i < argc; ++i)
         if (std::string(argv[i]) == "--out-dir" || std::string(argv[i]).rfind("--out-dir=", 0) == 0)
             return renderMany(argc, argv);
+    Phases phases;
     Args a = parse(argc, argv, kFrameValued, kFrameFlags);
     if (!a.has("--out") && !a.has("--float")) throw Usage("needs --out F.png or --float F.pfm");
     FrameSettings settings = frameSettings(a);
-    Scene scene = loadFor(a);
-    GpuFrame frame = withRenderer(a, scene, [&](Renderer& r) {
-        releaseUploaded(scene); // on the device now: a big scene's frame needs the memory
-        return renderFrame(r, scene, settings);
-    });
+    Context ctx;
+    Scene scene = loadWhileDeviceStarts(a, ctx);
+    phases.done("load and device");
+    GpuFrame frame = withRendererOn(
+        ctx, a, scene,
+        [&](Renderer& r) {
+            phases.done("renderer");
+            releaseUploaded(scene); // on the device now: a big scene's frame needs the memory
+            GpuFrame f = renderFrame(r, scene, settings);
+            phases.done("frame (pipelines, draw, readback)");
+            return f;
+        },
+        [&] { phases.done("teardown"); });
     writeFrameOutputs(a, settings, std::move(frame.color), frame.ids);
+    phases.done("write");
     std::printf("%s\n", a.has("--out") ? a.get("--out").c_str() : a.get("--float").c_str());
     return 0;
 }

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <optional>
 
 namespace pl::cli {
@@ -226,6 +227,41 @@ Scene loadWarned(const std::string& path, const LoadOptions& options) {
 Scene loadFor(const Args& a) {
     if (a.positional.size() != 1) throw Usage("expects exactly one SCENE");
     return loadWarned(a.positional[0], loadOptions(a));
+}
+
+Scene loadWhileDeviceStarts(const Args& a, Context& ctx) {
+    if (a.positional.size() != 1) throw Usage("expects exactly one SCENE");
+    std::future<Scene> loading = std::async(std::launch::async, [&a] { return loadFor(a); });
+    std::exception_ptr deviceFailed;
+    try {
+        createContext(ctx, contextOptions(a));
+    } catch (...) {
+        deviceFailed = std::current_exception();
+    }
+    try {
+        Scene scene = loading.get();
+        if (deviceFailed) std::rethrow_exception(deviceFailed);
+        return scene;
+    } catch (...) {
+        destroyContext(ctx);
+        throw;
+    }
+}
+
+Phases::Phases() : on_(std::getenv("PHONGLAB_PHASES") != nullptr), last_(std::chrono::steady_clock::now()) {}
+
+void Phases::done(const char* phase) {
+    if (!on_) return;
+    const auto now = std::chrono::steady_clock::now();
+    char text[64];
+    std::snprintf(text, sizeof text, "%s%s %.1f ms", line_.empty() ? "" : ", ", phase,
+                  std::chrono::duration<double, std::milli>(now - last_).count());
+    line_ += text;
+    last_ = now;
+}
+
+Phases::~Phases() {
+    if (on_ && !line_.empty()) std::fprintf(stderr, "phonglab: phases: %s\n", line_.c_str());
 }
 
 void writeFrameOutputs(const std::string& scene, const FrameSettings& settings, Image color,

@@ -7,6 +7,8 @@
 #include "scene/scene.h"
 #include "vulkan/vk_context.h"
 
+#include <chrono>
+#include <future>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -58,10 +60,11 @@ Scene loadWarned(const std::string& path, const LoadOptions& options);
 Scene loadFor(const Args& a); // the one positional SCENE
 
 // Runs `work` with a renderer for the scene on the chosen device, tears both down whatever happens, and fails
-// when the validation layer reported anything: the headless commands' one Vulkan lifecycle.
-template <class Work> auto withRenderer(const Args& a, const Scene& scene, Work work) {
-    Context ctx;
-    createContext(ctx, contextOptions(a));
+// when the validation layer reported anything: the headless commands' one Vulkan lifecycle. `tornDown` runs
+// once both are gone, before the validation check.
+template <class Work, class TornDown = void (*)()>
+auto withRendererOn(
+    Context& ctx, const Args& a, const Scene& scene, Work work, TornDown tornDown = [] {}) {
     Renderer renderer;
     try {
         RendererOptions ro;
@@ -70,6 +73,7 @@ template <class Work> auto withRenderer(const Args& a, const Scene& scene, Work 
         auto result = work(renderer);
         destroyRenderer(renderer);
         destroyContext(ctx);
+        tornDown();
         checkValidation(ctx);
         return result;
     } catch (...) {
@@ -78,6 +82,31 @@ template <class Work> auto withRenderer(const Args& a, const Scene& scene, Work 
         throw;
     }
 }
+
+template <class Work> auto withRenderer(const Args& a, const Scene& scene, Work work) {
+    Context ctx;
+    createContext(ctx, contextOptions(a));
+    return withRendererOn(ctx, a, scene, work);
+}
+
+// The one SCENE, loaded on a second thread while `ctx` starts the device on this one: neither needs the
+// other, and a small scene's load then costs no time of its own (docs/bench.md, "Start-up"). A scene that
+// fails is reported before a device that fails, as when they ran in turn; either way ctx is left empty.
+Scene loadWhileDeviceStarts(const Args& a, Context& ctx);
+
+// Where a command's time goes, phase by phase, for the start-up benchmark (tools/bench_start.py): with
+// PHONGLAB_PHASES set, one line on stderr at the end, "phonglab: phases: load 9.1 ms, device 55.0 ms, ...".
+class Phases {
+  public:
+    Phases();
+    void done(const char* phase); // the phase since the last one ended
+    ~Phases();
+
+  private:
+    bool on_;
+    std::chrono::steady_clock::time_point last_;
+    std::string line_;
+};
 
 // A frame's image outputs: checked for non-finite values, exposed (exposure.h), and all written or none
 // (output_files.h). An empty path writes no such file.
