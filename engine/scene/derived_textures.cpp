@@ -18,32 +18,30 @@ bool hasTranslucency(const Rgba8Image& image) {
     return false;
 }
 
-// Each texel's value of the channel, 0..1.
-std::vector<double> channelValues(const Rgba8Image& image, Channel channel) {
-    if (channel == Channel::Matte) channel = hasTranslucency(image) ? Channel::Matte : Channel::Luminance;
-    std::vector<double> out(size_t(image.width) * image.height);
-    for (size_t i = 0; i < out.size(); ++i) {
-        const uint8_t* t = &image.rgba[4 * i];
+// Each texel's value of a channel, 0..1, read from the bytes where it is needed (a copy in double would be
+// twice the image).
+struct ChannelReader {
+    const Rgba8Image& image;
+    Channel channel;
+    ChannelReader(const Rgba8Image& i, Channel c)
+        : image(i), channel(c == Channel::Matte && !hasTranslucency(i) ? Channel::Luminance : c) {}
+    double operator()(size_t texel) const {
+        const uint8_t* t = &image.rgba[4 * texel];
         switch (channel) {
         case Channel::Red:
-            out[i] = t[0] / 255.0;
-            break;
+            return t[0] / 255.0;
         case Channel::Green:
-            out[i] = t[1] / 255.0;
-            break;
+            return t[1] / 255.0;
         case Channel::Blue:
-            out[i] = t[2] / 255.0;
-            break;
+            return t[2] / 255.0;
         case Channel::Matte:
-            out[i] = t[3] / 255.0;
-            break;
+            return t[3] / 255.0;
         case Channel::Luminance:
-            out[i] = luminance(t);
             break;
         }
+        return luminance(t);
     }
-    return out;
-}
+};
 
 uint8_t unitByte(double v) {
     return uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255.0));
@@ -74,12 +72,12 @@ Channel channelFromImfchan(char imfchan) {
 }
 
 Rgba8Image normalsFromHeights(const Rgba8Image& heights, Channel channel, double strength, bool clamp) {
-    const std::vector<double> h = channelValues(heights, channel);
+    const ChannelReader h(heights, channel);
     const int64_t w = heights.width, rows = heights.height;
     auto at = [&](int64_t x, int64_t y) {
         x = clamp ? std::clamp<int64_t>(x, 0, w - 1) : (x + w) % w;
         y = clamp ? std::clamp<int64_t>(y, 0, rows - 1) : (y + rows) % rows;
-        return h[size_t(y * w + x)];
+        return h(size_t(y * w + x));
     };
     // dH/du over two texels is (right - left) * w / 2; up the image is toward row 0.
     const double rise = strength * kBumpHeightPerUnit;
@@ -115,7 +113,7 @@ Rgba8Image scaledNormals(const Rgba8Image& normals, double scale) {
 }
 
 Rgba8Image withAlphaFrom(const Rgba8Image* color, const Rgba8Image& alpha, Channel channel) {
-    const std::vector<double> a = channelValues(alpha, channel);
+    const ChannelReader a(alpha, channel);
     Rgba8Image out = color ? *color
                            : Rgba8Image{alpha.width, alpha.height,
                                         std::vector<uint8_t>(size_t(alpha.width) * alpha.height * 4, 255)};
@@ -123,13 +121,13 @@ Rgba8Image withAlphaFrom(const Rgba8Image* color, const Rgba8Image& alpha, Chann
     auto alphaAt = [&](int64_t x, int64_t y) {
         x = std::clamp<int64_t>(x, 0, int64_t(alpha.width) - 1);
         y = std::clamp<int64_t>(y, 0, int64_t(alpha.height) - 1);
-        return a[size_t(y) * alpha.width + size_t(x)];
+        return a(size_t(y) * alpha.width + size_t(x));
     };
     for (uint32_t y = 0; y < out.height; ++y)
         for (uint32_t x = 0; x < out.width; ++x) {
             double value = 0;
             if (sameSize) {
-                value = a[size_t(y) * out.width + x];
+                value = a(size_t(y) * out.width + x);
             } else { // the output texel's center in the alpha map's texels, between its four nearest
                 const double sx = (x + 0.5) * alpha.width / out.width - 0.5;
                 const double sy = (y + 0.5) * alpha.height / out.height - 0.5;

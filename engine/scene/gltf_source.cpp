@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <string_view>
+#include <unordered_map>
 #include <map>
 #include <set>
 
@@ -84,15 +85,38 @@ bool decodeBase64Strictly(std::string_view text, std::vector<unsigned char>& out
     return true;
 }
 
-// tinygltf decodes base64 one symbol at a time through a string search: lab08's 280 KB buffer took 9 ms of
-// its 22 ms load. A buffer whose data URI is plain base64 of exactly its byteLength, written in the text
-// without escapes, is decoded here instead, and the text tinygltf reads names it as an embedded file.
-void embedBuffer(const nlohmann::json& buffer, size_t index, const std::string& uri, std::string& text,
-                 AllowedFiles& allowed) {
+// The text's string tokens that start with "data: and hold no escape, by their contents, each with where its
+// opening quote lies (npos for contents that appear more than once): one pass, whatever the file holds.
+std::unordered_map<std::string_view, size_t> dataUriStrings(std::string_view text) {
+    std::unordered_map<std::string_view, size_t> out;
+    for (size_t i = 0; i < text.size(); ++i) {
+        if (text[i] != '"') continue;
+        const size_t open = i;
+        bool escaped = false;
+        for (++i; i < text.size() && text[i] != '"'; ++i)
+            if (text[i] == '\\') escaped = true, ++i; // the escaped character cannot end the string
+        if (i >= text.size()) break;
+        const std::string_view contents = text.substr(open + 1, i - open - 1);
+        if (escaped || contents.rfind("data:", 0) != 0) continue;
+        auto [it, added] = out.try_emplace(contents, open);
+        if (!added) it->second = std::string_view::npos;
+    }
+    return out;
+}
+
+// tinygltf decodes base64 one symbol at a time through a string search, and its parser copies the string
+// again: lab08's 280 KB buffer took 9 ms of its 22 ms load. A buffer whose data URI is plain base64 of
+// exactly its byteLength, written once in the text and without escapes, is decoded here instead; the text
+// tinygltf reads names it as the embedded file "phonglab-embedded:N" (`splices`: where, and how long).
+void embedBuffer(const nlohmann::json& buffer, size_t index, const std::string& uri,
+                 const std::unordered_map<std::string_view, size_t>& strings, AllowedFiles& allowed,
+                 std::map<size_t, std::pair<size_t, std::string>>& splices) {
     static const char* const kPrefixes[] = {"data:application/octet-stream;base64,",
                                             "data:application/gltf-buffer;base64,"};
     auto length = buffer.find("byteLength");
     if (length == buffer.end() || !length->is_number_unsigned()) return;
+    auto at = strings.find(uri);
+    if (at == strings.end() || at->second == std::string_view::npos) return;
     for (const char* prefix : kPrefixes) {
         const size_t n = std::strlen(prefix);
         if (uri.compare(0, n, prefix) != 0) continue;
@@ -100,11 +124,8 @@ void embedBuffer(const nlohmann::json& buffer, size_t index, const std::string& 
         if (!decodeBase64Strictly(std::string_view(uri).substr(n), bytes) ||
             bytes.size() != length->get<uint64_t>())
             return;
-        const std::string quoted = "\"" + uri + "\"";
-        const size_t at = text.find(quoted);
-        if (at == std::string::npos || text.find(quoted, at + 1) != std::string::npos) return;
         const std::string name = "phonglab-embedded:" + std::to_string(index);
-        text.replace(at, quoted.size(), "\"" + name + "\"");
+        splices[at->second] = {uri.size() + 2, "\"" + name + "\""};
         allowed.embedded[name] = std::move(bytes);
         return;
     }
@@ -117,9 +138,9 @@ std::vector<unsigned char>* embeddedFile(const std::string& path, AllowedFiles& 
     return it == allowed.embedded.end() ? nullptr : &it->second;
 }
 
-// `text` is what tinygltf will read: embedded buffers are taken out of it (embedBuffer) when `embed`.
+// With `splices`, the embedded buffers phonglab decodes itself (embedBuffer) and where the text names them.
 void resolveExternalFiles(const GltfInput& in, const char* text, size_t size, AllowedFiles& allowed,
-                          std::string* embed) {
+                          std::map<size_t, std::pair<size_t, std::string>>* splices) {
     using nlohmann::json;
     // Keep only the top level's "buffers" and "images": the URIs are all this pass needs.
     json::parser_callback_t keep = [](int depth, json::parse_event_t event, json& parsed) {
@@ -136,6 +157,7 @@ void resolveExternalFiles(const GltfInput& in, const char* text, size_t size, Al
         fail(in, "JSON", "holds a number outside the range of a double");
     }
     if (!doc.is_object()) fail(in, "JSON", "the top level is not an object");
+    std::unordered_map<std::string_view, size_t> strings; // found on the first data URI
     for (const char* kind : {"buffers", "images"}) {
         auto list = doc.find(kind);
         if (list == doc.end() || !list->is_array()) continue;
@@ -146,7 +168,10 @@ void resolveExternalFiles(const GltfInput& in, const char* text, size_t size, Al
             if (uri == item.end() || !uri->is_string()) continue;
             const std::string& written = uri->get_ref<const std::string&>();
             if (isDataUri(written)) {
-                if (embed && std::string(kind) == "buffers") embedBuffer(item, i, written, *embed, allowed);
+                if (splices && std::string(kind) == "buffers") {
+                    if (strings.empty()) strings = dataUriStrings(std::string_view(text, size));
+                    embedBuffer(item, i, written, strings, allowed, *splices);
+                }
                 continue;
             }
             std::string element = std::string(kind) + "[" + std::to_string(i) + "].uri";
@@ -250,9 +275,21 @@ tinygltf::Model parseGltf(const GltfInput& in, const unsigned char* data, size_t
         fail(in, "JSON", "nests arrays and objects deeper than " + std::to_string(kMaxJsonDepth) + " levels");
 
     AllowedFiles allowed;
-    // A .gltf's text without its embedded buffers; a GLB's JSON stays as it is (its buffer is its BIN chunk).
-    std::string text = binary ? std::string() : std::string(json, jsonSize);
-    resolveExternalFiles(in, json, jsonSize, allowed, binary ? nullptr : &text);
+    // A .gltf's embedded buffers out of the text tinygltf reads (a GLB's buffer is its BIN chunk); the text
+    // is copied only where there is one.
+    std::map<size_t, std::pair<size_t, std::string>> splices; // offset -> (length, replacement)
+    resolveExternalFiles(in, json, jsonSize, allowed, binary ? nullptr : &splices);
+    std::string spliced;
+    if (!splices.empty()) {
+        size_t from = 0;
+        for (const auto& [at, replacement] : splices) {
+            spliced.append(json + from, at - from).append(replacement.second);
+            from = at + replacement.first;
+        }
+        spliced.append(json + from, jsonSize - from);
+        json = spliced.data();
+        jsonSize = spliced.size();
+    }
 
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(keepImageEncoded, nullptr);
@@ -261,8 +298,7 @@ tinygltf::Model parseGltf(const GltfInput& in, const unsigned char* data, size_t
     tinygltf::Model model;
     std::string err, warn;
     bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, unsigned(size), in.sceneDir)
-                     : loader.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()),
-                                                  in.sceneDir);
+                     : loader.LoadASCIIFromString(&model, &err, &warn, json, unsigned(jsonSize), in.sceneDir);
     if (!ok) parseFailure(in, err);
     // Images in files, which tinygltf does not open (TINYGLTF_NO_EXTERNAL_IMAGE): their bytes, from the file
     // the first pass resolved inside the allowed folder.
