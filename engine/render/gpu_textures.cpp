@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <functional>
 #include <map>
 
 namespace pl {
@@ -75,8 +76,10 @@ void recordLayouts(VkCommandBuffer cmd, const std::vector<PendingImage>& images,
     }
 }
 
-// Every image's levels through one staging buffer, batch by batch, then to shader-read layout.
-void uploadAll(Context& ctx, const std::vector<PendingImage>& images) {
+// Every image's levels through one staging buffer, batch by batch, then to shader-read layout; `uploaded`
+// hears of each image as soon as the device holds it.
+void uploadAll(Context& ctx, const std::vector<PendingImage>& images,
+               const std::function<void(const TextureLevels&)>& uploaded) {
     VkDeviceSize largestRow = 4;
     for (const PendingImage& p : images)
         largestRow = std::max<VkDeviceSize>(largestRow, VkDeviceSize(p.levels->base->width) * 4);
@@ -98,7 +101,8 @@ void uploadAll(Context& ctx, const std::vector<PendingImage>& images) {
         used = 0;
     };
     try {
-        for (const PendingImage& p : images)
+        for (size_t i = 0; i < images.size(); ++i) {
+            const PendingImage& p = images[i];
             for (uint32_t level = 0; level < p.levels->count(); ++level) {
                 const Rgba8Image& l = p.levels->level(level);
                 const VkDeviceSize rowBytes = VkDeviceSize(l.width) * 4;
@@ -118,7 +122,10 @@ void uploadAll(Context& ctx, const std::vector<PendingImage>& images) {
                     row += rows;
                 }
             }
-        flush(true);
+            // Each image ends its batch, so that its host levels can go now rather than after the last.
+            if (uploaded || i + 1 == images.size()) flush(i + 1 == images.size());
+            if (uploaded) uploaded(*p.levels);
+        }
     } catch (...) {
         destroyBuffer(ctx, staging);
         throw;
@@ -128,7 +135,8 @@ void uploadAll(Context& ctx, const std::vector<PendingImage>& images) {
 
 } // namespace
 
-GpuTextures uploadTextures(Context& ctx, const Scene& scene) {
+GpuTextures uploadTextures(Context& ctx, const Scene& scene,
+                           const std::function<void(const TextureLevels&)>& uploaded) {
     GpuTextures g;
     std::vector<PendingImage> pending;
     TextureLevels white;
@@ -139,9 +147,9 @@ GpuTextures uploadTextures(Context& ctx, const Scene& scene) {
         pending.push_back(createLevels(ctx, white));
         g.white = pending.back().texture;
         g.whiteSampler = createSampler(ctx, Sampler{}, 1);
-        std::map<const TextureLevels*, uint32_t> uploaded;
+        std::map<const TextureLevels*, uint32_t> imageIndex;
         for (const SceneTexture& t : scene.textures) {
-            auto [it, added] = uploaded.try_emplace(t.image.get(), uint32_t(g.images.size()));
+            auto [it, added] = imageIndex.try_emplace(t.image.get(), uint32_t(g.images.size()));
             if (added) {
                 pending.push_back(createLevels(ctx, *t.image));
                 g.images.push_back(pending.back().texture);
@@ -149,7 +157,7 @@ GpuTextures uploadTextures(Context& ctx, const Scene& scene) {
             g.imageOf.push_back(it->second);
             g.samplers.push_back(createSampler(ctx, t.sampler, uint32_t(t.image->count())));
         }
-        uploadAll(ctx, pending);
+        uploadAll(ctx, pending, uploaded);
     } catch (...) {
         // The textures made so far are in g (white first), whether or not the upload ran.
         destroyTextures(ctx, g);

@@ -5,6 +5,7 @@
 #include "scene/scene.h"
 #include "vulkan/vk_resources.h"
 
+#include <functional>
 #include <vector>
 
 namespace pl {
@@ -17,7 +18,10 @@ struct GpuTextures {
     VkSampler whiteSampler = VK_NULL_HANDLE;
 };
 
-GpuTextures uploadTextures(Context& ctx, const Scene& scene);
+// `uploaded`, where given, is called with each image's levels once the device holds them (and never looks at
+// them again): render frees them on the host then, image by image (docs/architecture.md, "Memory").
+GpuTextures uploadTextures(Context& ctx, const Scene& scene,
+                           const std::function<void(const TextureLevels&)>& uploaded = {});
 
 // Throws pl::Error("FILE: images[N]: texture WxH is larger than DEVICE allows (maxImageDimension2D M)") for
 // the first texture past the device's limit: checked before any Vulkan object is made for them (the

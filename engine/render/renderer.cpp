@@ -169,7 +169,7 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     r.lightListStride = uint32_t(scene.lights.size()) + 1;
     updateMaterials(r, scene);
 
-    r.textures = uploadTextures(ctx, scene);
+    r.textures = uploadTextures(ctx, scene, options.textureUploaded);
     r.library = options.library;
     if (!r.library) {
         r.ownLibrary = std::make_unique<PipelineLibrary>();
@@ -327,6 +327,10 @@ GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& setti
         destroyTargets(ctx, t);
         throw;
     }
+    // The attachments are read back: gone before the frame's host copy is made, so that the two do not add
+    // up in a big frame's peak.
+    for (Texture* attachment : {&t.color, &t.ids, &t.colorMS, &t.idsMS, &t.depth})
+        destroyTexture(ctx, *attachment);
     GpuFrame frame;
     frame.color = Image(W, H);
     frame.ids.resize(size_t(W) * H);

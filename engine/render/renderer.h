@@ -17,6 +17,7 @@
 
 #include <map>
 #include <memory>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,8 @@ struct RendererOptions {
     // normal is drawn: for the test that proves both give the same pixels and ids.
     bool deindexed = false;
     NoPerspectivePath noperspective = NoPerspectivePath::Auto;
+    // Told of each texture image once the device holds it (gpu_textures.h): the caller may free it there.
+    std::function<void(const TextureLevels&)> textureUploaded;
     // Draw with this library's layouts, pipeline cache and pipelines (made with the same noperspective path,
     // and outliving the renderer) instead of its own: `render --out-dir` draws many scenes with the pipelines
     // built once.

@@ -1,6 +1,8 @@
 // The scene's own operations, whichever file it came from: the defaults every loader starts from, the
 // analytic spheres tessellated, the spot toggle, and what a renderer frees once it holds the scene.
 #include "scene/scene.h"
+
+#include <malloc.h>
 #include "core/constants.h"
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -19,6 +21,12 @@ Material defaultMaterial() {
     return m;
 }
 
+void releaseTexture(Scene& scene, const TextureLevels& uploaded) {
+    for (SceneTexture& t : scene.textures)
+        if (t.image.get() == &uploaded) t.image.reset();
+    malloc_trim(0); // see releaseUploaded
+}
+
 void releaseUploaded(Scene& scene) {
     for (SceneTexture& t : scene.textures)
         t.image.reset();
@@ -30,6 +38,9 @@ void releaseUploaded(Scene& scene) {
     std::vector<glm::dvec4>().swap(scene.tangents);
     std::vector<uint32_t>().swap(scene.indices);
     std::vector<glm::dvec3>().swap(scene.faceNormals);
+    // The allocator keeps what the loader's threads freed in their arenas; hand it back to the system, or
+    // the frame's own memory comes on top of it (DamagedHelmet: 40 MiB of its peak).
+    malloc_trim(0);
 }
 
 Scene withTessellatedSpheres(const Scene& scene, uint32_t segments) {

@@ -122,6 +122,9 @@ Scene withTessellatedSpheres(const Scene& scene, uint32_t segments);
 // mesh the arrays are about 60 MB, an 8192x8192 texture's levels 341 MiB (docs/architecture.md, "Memory").
 // The scene can then be neither uploaded again nor rendered by the reference.
 void releaseUploaded(Scene& scene);
+// One image's texels, once the device holds them (RendererOptions::textureUploaded): every scene texture of
+// those levels lets go of them, and the memory goes back to the system.
+void releaseTexture(Scene& scene, const TextureLevels& uploaded);
 
 // F in the viewer, and the lab's two states: a point light becomes a spot with the cone it carries (the glTF
 // default, or extras.phong.spot), and a spot becomes a point light that keeps its cone for the next toggle.

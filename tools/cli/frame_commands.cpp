@@ -140,8 +140,11 @@ int render(int argc, char** argv) {
     Context ctx;
     Scene scene = loadWhileDeviceStarts(a, ctx);
     phases.done("load and device");
+    RendererOptions ro = rendererOptions(a);
+    // Each texture image freed on the host once the device holds it: a big scene's peak holds one copy.
+    ro.textureUploaded = [&scene](const TextureLevels& uploaded) { releaseTexture(scene, uploaded); };
     GpuFrame frame = withRendererOn(
-        ctx, a, scene,
+        ctx, scene, ro,
         [&](Renderer& r) {
             phases.done("renderer");
             releaseUploaded(scene); // on the device now: a big scene's frame needs the memory

@@ -192,6 +192,12 @@ NoPerspectivePath noperspectivePath(const Args& a) {
     return *path;
 }
 
+RendererOptions rendererOptions(const Args& a) {
+    RendererOptions ro;
+    ro.noperspective = noperspectivePath(a);
+    return ro;
+}
+
 LoadOptions loadOptions(const Args& a) {
     LoadOptions o;
     o.cameraIndex = int(countOption(a, "--camera", -1, 0));

@@ -62,13 +62,13 @@ Scene loadFor(const Args& a); // the one positional SCENE
 // Runs `work` with a renderer for the scene on the chosen device, tears both down whatever happens, and fails
 // when the validation layer reported anything: the headless commands' one Vulkan lifecycle. `tornDown` runs
 // once both are gone, before the validation check.
+RendererOptions rendererOptions(const Args& a);
+
 template <class Work, class TornDown = void (*)()>
 auto withRendererOn(
-    Context& ctx, const Args& a, const Scene& scene, Work work, TornDown tornDown = [] {}) {
+    Context& ctx, const Scene& scene, const RendererOptions& ro, Work work, TornDown tornDown = [] {}) {
     Renderer renderer;
     try {
-        RendererOptions ro;
-        ro.noperspective = noperspectivePath(a);
         createRenderer(renderer, ctx, scene, ro);
         auto result = work(renderer);
         destroyRenderer(renderer);
@@ -86,7 +86,7 @@ auto withRendererOn(
 template <class Work> auto withRenderer(const Args& a, const Scene& scene, Work work) {
     Context ctx;
     createContext(ctx, contextOptions(a));
-    return withRendererOn(ctx, a, scene, work);
+    return withRendererOn(ctx, scene, rendererOptions(a), work);
 }
 
 // The one SCENE, loaded on a second thread while `ctx` starts the device on this one: neither needs the
