@@ -214,6 +214,19 @@ const std::vector<LabMistakeInfo>& labMistakes() {
     return all;
 }
 
+namespace {
+
+std::vector<uint32_t> drawOfTriangles(const Scene& scene) {
+    std::vector<uint32_t> drawOf(scene.triangleCount(), 0);
+    for (uint32_t d = 0; d < scene.draws.size(); ++d)
+        for (uint32_t c = scene.draws[d].firstIndex;
+             c < scene.draws[d].firstIndex + scene.draws[d].indexCount; c += 3)
+            drawOf[c / 3] = d;
+    return drawOf;
+}
+
+} // namespace
+
 LabGeometry labGeometry(const Scene& scene, uint32_t width, uint32_t height) {
     FrameSettings settings;
     settings.width = width;
@@ -227,11 +240,18 @@ LabGeometry labGeometry(const Scene& scene, uint32_t width, uint32_t height) {
     g.height = height;
     g.ids = std::move(frame.ids);
     g.hits = std::move(frame.hits);
-    g.drawOf.assign(scene.triangleCount(), 0);
-    for (uint32_t d = 0; d < scene.draws.size(); ++d)
-        for (uint32_t c = scene.draws[d].firstIndex;
-             c < scene.draws[d].firstIndex + scene.draws[d].indexCount; c += 3)
-            g.drawOf[c / 3] = d;
+    g.drawOf = drawOfTriangles(scene);
+    return g;
+}
+
+LabGeometry labGeometryOfPixel(const Scene& scene, const PixelExplanation& pixel) {
+    LabGeometry g;
+    g.width = g.height = 1;
+    g.ids = {pixel.id};
+    // The opaque hit's barycentrics of vertices 1 and 2, as ReferenceFrame::hits holds them.
+    const glm::dvec3 w = pixel.surfaces.empty() ? glm::dvec3(1, 0, 0) : pixel.surfaces.back().smoothWeights;
+    g.hits = {glm::dvec2(w.y, w.z)};
+    g.drawOf = drawOfTriangles(scene);
     return g;
 }
 

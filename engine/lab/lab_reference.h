@@ -6,6 +6,7 @@
 // like. Visibility comes from the reference renderer (reference.h), so only the shading is written here.
 #include "core/image.h"
 #include "lab/lab_uniforms.h"
+#include "reference/reference.h"
 #include "scene/scene.h"
 #include "core/shading.h"
 
@@ -63,6 +64,9 @@ struct LabGeometry {
     std::vector<uint32_t> drawOf; // per triangle: its draw
 };
 LabGeometry labGeometry(const Scene& scene, uint32_t width, uint32_t height);
+// The geometry of one pixel the reference traced (explainReferencePixel), as a 1x1 frame: its pixel 0,0 is
+// that pixel, for labPixelTerms (the viewer's pinned pixel).
+LabGeometry labGeometryOfPixel(const Scene& scene, const PixelExplanation& pixel);
 
 // One frame of the lab's formula per interpretation, background black as the GPU's clear: one pass over the
 // pixels, the point's terms shared by the interpretations. With `rgb`, the bonus's full RGB model instead:

@@ -71,17 +71,7 @@ void takeLabTerms(Viewer& v, const PixelExplanation& hit, uint32_t width, uint32
     const Light light = v.scene.lights.empty() ? Light{} : v.scene.lights[v.selected];
     lab.rgb = declaresLabBonus(v.lab.program, v.lab.bindings);
     lab.readings = labInterpretations(light);
-    LabGeometry one; // the pinned pixel alone, as pixel 0,0
-    one.width = one.height = 1;
-    one.ids = {hit.id};
-    one.hits = {hit.surfaces.empty()
-                    ? glm::dvec2(0.0)
-                    : glm::dvec2(hit.surfaces.back().smoothWeights.y, hit.surfaces.back().smoothWeights.z)};
-    one.drawOf.assign(v.scene.triangleCount(), 0);
-    for (uint32_t d = 0; d < v.scene.draws.size(); ++d)
-        for (uint32_t c = v.scene.draws[d].firstIndex;
-             c < v.scene.draws[d].firstIndex + v.scene.draws[d].indexCount; c += 3)
-            one.drawOf[c / 3] = d;
+    const LabGeometry one = labGeometryOfPixel(v.scene, hit);
     const LabFrameState frame = labFrameState(v.scene, v.camera, light, double(width) / double(height));
     for (const LabInterpretation& reading : lab.readings)
         lab.terms.push_back(labPixelTerms(v.scene, one, frame, reading, 0, 0, LabMistake::None, lab.rgb));
