@@ -80,6 +80,9 @@ def main():
             ("map_Kd in the ambient", "newmtl m\nKa 1 1 1\nKd 0 0 0\nKs 0 0 0\nmap_Kd halves.png\n", []),
             ("map_Ka the same as map_Kd", "newmtl m\nKa 1 1 1\nKd 0 0 0\nKs 0 0 0\nmap_Kd halves.png\n"
              "map_Ka halves.png\n", []),
+            # map_Kd found once whatever else reads it (map_Ka is compared with it): its warning said once.
+            ("map_Ka beside a map_Kd in another letter case", "newmtl m\nKa 1 1 1\nKd 0.5 0.5 0.5\nKs 0 0 0\n"
+             "map_Kd Halves.png\nmap_Ka green.png\n", ["is found as 'halves.png'"]),
             ("map_Ka of its own", "newmtl m\nKa 1 1 1\nKd 0.5 0.5 0.5\nKs 0 0 0\nmap_Kd halves.png\nmap_Ka green.png\n", []),
             ("map_d over a floor", "newmtl m\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nmap_Kd halves.png\nmap_d holes.png\n" + floor, []),
             ("map_d alone over a floor", "newmtl m\nKa 0 0 0\nKd 1 0 0\nKs 0 0 0\nmap_d holes.png\n" + floor, []),
@@ -108,8 +111,8 @@ def main():
             status, _, err = run(["render", obj, "--float", gpu, "--validation"] + common, folder)
             unexpected = [l for l in err.splitlines() if "warning" in l and "default key and fill" not in l
                           and not any(w in l for w in warnings)]
-            check(status == 0 and not unexpected and all(w in err for w in warnings),
-                  f"{name}: renders, warning only for what it must: {err.strip()}")
+            check(status == 0 and not unexpected and all(err.count(w) == 1 for w in warnings),
+                  f"{name}: renders, warning only for what it must, once: {err.strip()}")
             status2, _, err2 = run(["reference", obj, "--float", ref] + common, folder)
             status3, out3, err3 = run(["diff", gpu, ref, "--max-diff", "0.01", "--max-pixels", "40"], folder)
             check(status == 0 and status2 == 0 and status3 == 0, f"{name}: matches the reference: {out3.strip()} {err3.strip()}")

@@ -1,4 +1,5 @@
 #include "explain.h"
+#include "core/image.h"
 
 #include <cmath>
 #include <cstdio>
@@ -107,7 +108,8 @@ std::string rgb(const dvec3& v) {
 } // namespace
 
 glm::dvec3 asWindowStores(const glm::dvec3& c) {
-    return glm::round(glm::clamp(c, 0.0, 1.0) * 255.0) / 255.0;
+    return glm::dvec3(quantize(float(c.x), false), quantize(float(c.y), false), quantize(float(c.z), false)) /
+           255.0;
 }
 
 json explainJson(const PixelReport& r) {

@@ -22,7 +22,7 @@ struct PixelReport {
     bool gpuIsWindow = false;
 };
 
-// A linear value as an 8-bit window stores it: round(clamp(c, 0, 1) * 255) / 255 per channel.
+// A linear value as an 8-bit window stores it: quantize (image.h) per channel, over 255.
 glm::dvec3 asWindowStores(const glm::dvec3& c);
 
 nlohmann::json explainJson(const PixelReport& report);

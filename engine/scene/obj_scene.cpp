@@ -70,7 +70,11 @@ class ObjTextures {
     // The scene texture of `file` as an MTL writes it, or -1 with a warning when the file is missing (find).
     int use(const std::string& element, const std::string& file, const tinyobj::texture_option_t& options,
             bool srgb) {
-        const std::vector<unsigned char>* bytes = find(element, file);
+        return add(find(element, file), element, file, options, srgb);
+    }
+    // The scene texture of bytes `find` gave (-1 for none).
+    int add(const std::vector<unsigned char>* bytes, const std::string& element, const std::string& file,
+            const tinyobj::texture_option_t& options, bool srgb) {
         return bytes ? maker_.add(*bytes, label(element, file), srgb, samplerOf(options)) : -1;
     }
 
@@ -94,16 +98,14 @@ class ObjTextures {
                                  });
     }
 
-    // The base color texture with map_d's alpha: map_Kd's texels (white without one) and the alpha map's
-    // channel, resampled to map_Kd's size where the two differ. Without the alpha map's file: map_Kd alone.
-    int withAlpha(const std::string& colorElement, const std::string& colorFile,
-                  const tinyobj::texture_option_t& colorOptions, const std::string& alphaElement,
-                  const std::string& alphaFile, const tinyobj::texture_option_t& alphaOptions) {
+    // The base color texture with map_d's alpha: map_Kd's texels (`color`, the bytes find gave; white without
+    // them) and the alpha map's channel, resampled to map_Kd's size where the two differ; -1 without the
+    // alpha map's file, which `find` has warned of.
+    int withAlpha(const std::vector<unsigned char>* color, const tinyobj::texture_option_t& colorOptions,
+                  const std::string& alphaElement, const std::string& alphaFile,
+                  const tinyobj::texture_option_t& alphaOptions) {
         const std::vector<unsigned char>* alpha = find(alphaElement, alphaFile);
-        const std::vector<unsigned char>* color = colorFile.empty() ? nullptr : find(colorElement, colorFile);
-        if (!alpha)
-            return color ? maker_.add(*color, label(colorElement, colorFile), true, samplerOf(colorOptions))
-                         : -1;
+        if (!alpha) return -1;
         const Channel channel = channelFromImfchan(alphaOptions.imfchan);
         std::vector<const std::vector<unsigned char>*> sources = {alpha};
         if (color) sources.push_back(color);
@@ -206,18 +208,24 @@ glm::dmat3 objUvTransform(const tinyobj::texture_option_t& o) {
 // The MTL's texture maps as the material's textures (docs/scenes.md, "OBJ and MTL").
 void objMaps(const std::string& element, const tinyobj::material_t& m, ObjTextures& textures, Material& out,
              std::vector<std::string>& warnings, const std::string& name) {
-    if (!m.alpha_texname.empty())
-        out.baseColorTexture = textures.withAlpha(element + " map_Kd", m.diffuse_texname, m.diffuse_texopt,
-                                                  element + " map_d", m.alpha_texname, m.alpha_texopt);
-    else if (!m.diffuse_texname.empty())
-        out.baseColorTexture = textures.use(element + " map_Kd", m.diffuse_texname, m.diffuse_texopt, true);
+    // map_Kd's file looked up once: it may be drawn with map_d's alpha, and map_Ka is compared with it.
+    const std::vector<unsigned char>* diffuse =
+        m.diffuse_texname.empty() ? nullptr : textures.find(element + " map_Kd", m.diffuse_texname);
+    if (!m.alpha_texname.empty()) {
+        out.baseColorTexture = textures.withAlpha(diffuse, m.diffuse_texopt, element + " map_d",
+                                                  m.alpha_texname, m.alpha_texopt);
+        // A map_d cuts out where its alpha is under one half, as glTF's MASK (d below 1 blends instead).
+        if (out.baseColorTexture >= 0) out.alphaMode = AlphaMode::Mask, out.alphaCutoff = 0.5;
+    }
+    if (out.baseColorTexture < 0)
+        out.baseColorTexture =
+            textures.add(diffuse, element + " map_Kd", m.diffuse_texname, m.diffuse_texopt, true);
     // map_Kd multiplies Ka too; a map_Ka of another image takes its place there.
     if (!m.ambient_texname.empty()) {
         const std::vector<unsigned char>* ambient = textures.find(element + " map_Ka", m.ambient_texname);
-        const std::vector<unsigned char>* diffuse =
-            m.diffuse_texname.empty() ? nullptr : textures.find(element + " map_Kd", m.diffuse_texname);
         if (ambient && !(diffuse && *diffuse == *ambient))
-            out.ambientTexture = textures.use(element + " map_Ka", m.ambient_texname, m.ambient_texopt, true);
+            out.ambientTexture =
+                textures.add(ambient, element + " map_Ka", m.ambient_texname, m.ambient_texopt, true);
     }
     if (!m.emissive_texname.empty())
         out.emissiveTexture = textures.use(element + " map_Ke", m.emissive_texname, m.emissive_texopt, true);
@@ -263,14 +271,11 @@ Material material(const std::string& name, const tinyobj::material_t& m, ObjText
     objMaps(element, m, textures, out, warnings, name);
     if (!std::isfinite(m.dissolve) || m.dissolve < 0 || m.dissolve > 1)
         fail(name, element + " d", "is not in [0, 1]");
-    // d (or Tr, its complement) below 1: the material is blended, as glTF's alphaMode BLEND; a map_d alone
-    // cuts out where its alpha is under one half, as MASK.
+    // d (or Tr, its complement) below 1: the material is blended, as glTF's alphaMode BLEND (over map_d's
+    // MASK).
     if (m.dissolve < 1) {
         out.alpha = m.dissolve;
         out.alphaMode = AlphaMode::Blend;
-    } else if (!m.alpha_texname.empty() && out.baseColorTexture >= 0) {
-        out.alphaMode = AlphaMode::Mask;
-        out.alphaCutoff = 0.5;
     }
     return out;
 }

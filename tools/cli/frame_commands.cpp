@@ -44,13 +44,20 @@ void makeOutputFolder(const std::filesystem::path& dir) {
     if (ec) throw Error(dir.string() + ": the folder cannot be made (" + ec.message() + ")");
 }
 
+// `ro` with each texture image of `scene` freed on the host once the device holds it: a big scene's peak then
+// holds one copy of its textures (docs/architecture.md, "Memory").
+RendererOptions releasingTextures(RendererOptions ro, Scene& scene) {
+    ro.textureUploaded = [&scene](const TextureLevels& uploaded) { releaseTexture(scene, uploaded); };
+    return ro;
+}
+
 // One scene of render --out-dir: loaded, drawn and written on its own; false (its line printed) if it failed.
 bool renderOneOfMany(Context& ctx, const RendererOptions& ro, const Args& a, const std::string& path,
                      const FrameSettings& settings, const LoadOptions& lo, const std::filesystem::path& dir) {
     Renderer renderer;
     try {
         Scene scene = loadWarned(path, lo);
-        createRenderer(renderer, ctx, scene, ro);
+        createRenderer(renderer, ctx, scene, releasingTextures(ro, scene));
         releaseUploaded(scene);
         GpuFrame frame = renderFrame(renderer, scene, settings);
         destroyRenderer(renderer);
@@ -140,11 +147,8 @@ int render(int argc, char** argv) {
     Context ctx;
     Scene scene = loadWhileDeviceStarts(a, ctx);
     phases.done("load and device");
-    RendererOptions ro = rendererOptions(a);
-    // Each texture image freed on the host once the device holds it: a big scene's peak holds one copy.
-    ro.textureUploaded = [&scene](const TextureLevels& uploaded) { releaseTexture(scene, uploaded); };
     GpuFrame frame = withRendererOn(
-        ctx, scene, ro,
+        ctx, scene, releasingTextures(rendererOptions(a), scene),
         [&](Renderer& r) {
             phases.done("renderer");
             releaseUploaded(scene); // on the device now: a big scene's frame needs the memory
