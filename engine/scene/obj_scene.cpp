@@ -88,14 +88,16 @@ class ObjTextures {
         const bool clamp = options.clamp;
         std::string key =
             "bump " + std::to_string(int(channel)) + " " + std::to_string(strength) + (clamp ? " clamp" : "");
-        return maker_.addDerived({bytes}, label(element, file), false, samplerOf(options), key,
-                                 [=](const std::vector<const Rgba8Image*>& in, std::string& note) {
-                                     if (!looksLikeNormalMap(*in[0]))
-                                         return normalsFromHeights(*in[0], channel, strength, clamp);
-                                     note =
-                                         "its colors are a normal map's, not heights: drawn as a normal map";
-                                     return strength == 1.0 ? *in[0] : scaledNormals(*in[0], strength);
-                                 });
+        return maker_.addDerived(
+            {bytes}, label(element, file), false, samplerOf(options), key,
+            [=](const std::vector<SceneTextureMaker::Decoded>& in, std::string& note) {
+                if (!looksLikeNormalMap(*in[0]))
+                    return std::make_shared<const Rgba8Image>(
+                        normalsFromHeights(*in[0], channel, strength, clamp));
+                note = "its colors are a normal map's, not heights: drawn as a normal map";
+                return strength == 1.0 ? in[0]
+                                       : std::make_shared<const Rgba8Image>(scaledNormals(*in[0], strength));
+            });
     }
 
     // The base color texture with map_d's alpha: map_Kd's texels (`color`, the bytes find gave; white without
@@ -112,8 +114,9 @@ class ObjTextures {
         return maker_.addDerived(sources, label(alphaElement, alphaFile), true,
                                  samplerOf(color ? colorOptions : alphaOptions),
                                  "alpha " + std::to_string(int(channel)),
-                                 [=](const std::vector<const Rgba8Image*>& in, std::string&) {
-                                     return withAlphaFrom(in.size() > 1 ? in[1] : nullptr, *in[0], channel);
+                                 [=](const std::vector<SceneTextureMaker::Decoded>& in, std::string&) {
+                                     return std::make_shared<const Rgba8Image>(withAlphaFrom(
+                                         in.size() > 1 ? in[1].get() : nullptr, *in[0], channel));
                                  });
     }
 

@@ -105,10 +105,10 @@ void SceneTextureMaker::decodeAll() {
         const Chain& chain = chains_[c];
         std::shared_ptr<const Rgba8Image> base = decoded[imageOf.at(chain.sources[0])];
         if (chain.recipe) {
-            std::vector<const Rgba8Image*> inputs;
+            std::vector<std::shared_ptr<const Rgba8Image>> inputs;
             for (const std::vector<unsigned char>* source : chain.sources)
-                inputs.push_back(decoded[imageOf.at(source)].get());
-            base = std::make_shared<const Rgba8Image>(chain.recipe(inputs, notes[c]));
+                inputs.push_back(decoded[imageOf.at(source)]);
+            base = chain.recipe(inputs, notes[c]);
         }
         levels[c] = std::make_shared<const TextureLevels>(buildMipChain(base, chain.srgb, chain.name));
     });

@@ -26,8 +26,9 @@ class SceneTextureMaker {
 
     // What a texture made on the host computes from its sources, decoded (derived_textures.h). It may leave
     // a note for the scene's warnings (what it found the image to be).
-    using Recipe =
-        std::function<Rgba8Image(const std::vector<const Rgba8Image*>& sources, std::string& note)>;
+    // A recipe may hand back a source as it is (a "bump" map that is a normal map already): no copy is made.
+    using Decoded = std::shared_ptr<const Rgba8Image>;
+    using Recipe = std::function<Decoded(const std::vector<Decoded>& sources, std::string& note)>;
 
     // A new scene texture that `recipe` makes from the images `sources` (each of which must outlive
     // decodeAll), read as color or data; `recipeKey` names what the recipe computes with its parameters, so
