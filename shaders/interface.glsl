@@ -14,6 +14,12 @@ layout(std430, set = 0, binding = PL_BINDING_FACE_NORMALS) readonly buffer FaceN
 vec3 faceNormal(uint triangle) {
     return vec3(faceNormalData[3u * triangle], faceNormalData[3u * triangle + 1u], faceNormalData[3u * triangle + 2u]);
 }
+// The device draws a scene's triangles grouped by material where that merges draws (docs/architecture.md,
+// "Merged draws"); this names the scene's triangle behind each of the device's, for ids and face normals.
+layout(std430, set = 0, binding = PL_BINDING_SCENE_TRIANGLES) readonly buffer SceneTriangleBlock { uint sceneTriangleData[]; };
+uint sceneTriangle(uint deviceTriangle) {
+    return PL_MATERIAL_REORDERED(material) != 0 ? sceneTriangleData[deviceTriangle] : deviceTriangle;
+}
 // The last check on every frame, on the GPU: the viewer warns when a frame had non-finite colors.
 #ifdef PL_VERTEX_STAGE
 layout(std430, set = 0, binding = PL_BINDING_DIAGNOSTICS) readonly buffer DiagnosticsBlock { DiagnosticsData diagnostics; };

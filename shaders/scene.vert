@@ -20,8 +20,8 @@ void main() {
     vTexCoord = PL_SEND(inTexCoord);
 #if PL_VERTEX_LIGHTING
     // A vertex normal vanishes only in scenes the renderer draws de-indexed (engine/renderer.cpp), where vertex
-    // 3t + k is corner k of triangle t.
-    vec3 N = length(inNormal) < 1e-6 ? faceNormal(uint(gl_VertexIndex) / 3u) : normalize(inNormal);
+    // 3t + k is corner k of the device's triangle t.
+    vec3 N = length(inNormal) < 1e-6 ? faceNormal(sceneTriangle(uint(gl_VertexIndex) / 3u)) : normalize(inNormal);
     vec3 ambient, lit, specular;
     shadeParts(inPosition, N, inColor, ambient, lit, specular);
     vAmbient = PL_SEND(ambient);

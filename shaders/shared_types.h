@@ -29,6 +29,7 @@ using mat4 = glm::mat4;
 #define PL_BINDING_LIGHT_LISTS 2 // storage LightListBlock
 #define PL_BINDING_DIAGNOSTICS 3 // storage DiagnosticsBlock: what the last check on a frame counts
 #define PL_BINDING_FACE_NORMALS 4 // storage FaceNormalBlock: three floats per triangle
+#define PL_BINDING_SCENE_TRIANGLES 5 // storage SceneTriangleBlock: the scene's index of each device triangle
 
 // Descriptor set 1, one per material: its textures (a 1x1 white texture where it has none), bound per draw.
 // (An array indexed by the draw would need shaderSampledImageArrayDynamicIndexing, which lavapipe lacks.)
@@ -102,7 +103,8 @@ struct DiagnosticsData {
     ivec4 counts; // x: fragments whose color was NaN or infinite
 };
 
-// Per draw, in push constants (112 bytes, under the 128 every device offers).
+// Per recorded draw, in push constants (112 bytes, under the 128 every device offers). One recorded draw may
+// cover many scene draws of the same material (docs/architecture.md, "Merged draws").
 struct MaterialPush {
     vec4 emissive;  // rgb: Ke; w: alphaCutoff (MASK)
     vec4 ambient;   // rgb: Ka
@@ -111,8 +113,9 @@ struct MaterialPush {
     ivec4 flags;    // x: PL_MATERIAL_* bits, y: where this draw's light list starts in LightListBlock,
                     // z: base color texture, w: emissive texture (the scene's index, -1: none; set 1 binds it)
     vec4 maps;      // x: occlusion strength (0: no occlusion map), y: normal scale; zw: 0
-    ivec4 draw;     // x: the draw's first triangle, from which gl_PrimitiveID counts; y: the material's maps,
-                    // bit 1 << PL_BINDING_*_TEXTURE for each texture it has; zw: 0
+    ivec4 draw;     // x: the recorded draw's first triangle in the device's order, from which gl_PrimitiveID
+                    // counts; y: the material's maps, bit 1 << PL_BINDING_*_TEXTURE for each texture it has;
+                    // z: 1 where the device's triangles are in another order than the scene's; w: 0
 };
 
 // The packed members by name, the same in both languages: written and read through these, not by .w or .z.
@@ -127,6 +130,7 @@ struct MaterialPush {
 #define PL_MATERIAL_NORMAL_SCALE(m) (m).maps.y
 #define PL_MATERIAL_FIRST_TRIANGLE(m) (m).draw.x
 #define PL_MATERIAL_MAPS(m) (m).draw.y
+#define PL_MATERIAL_REORDERED(m) (m).draw.z
 #define PL_MATERIAL_HAS_MAP(m, binding) ((PL_MATERIAL_MAPS(m) & (1 << (binding))) != 0)
 #define PL_LIGHT_TYPE(l) (l).position.w
 #define PL_LIGHT_RANGE(l) (l).direction.w

@@ -17,6 +17,7 @@ target_compile_definitions(phonglab_gpu_test_paths PRIVATE PHONGLAB_SOURCE_DIR="
                                                            PHONGLAB_EXE="$<TARGET_FILE:phonglab>"
                                                            PHONGLAB_RAW_EXE="$<TARGET_FILE:phonglab-raw>")
 add_executable(phonglab_gpu_tests test_gpu.cpp test_variants.cpp test_specialization.cpp test_hard.cpp test_cli.cpp
+                                  test_merged_draws.cpp
                                   test_raw.cpp test_search.cpp $<TARGET_OBJECTS:phonglab_gpu_test_paths>)
 target_link_libraries(phonglab_gpu_tests PRIVATE phonglab_engine GTest::gtest_main)
 add_dependencies(phonglab_gpu_tests phonglab phonglab-raw)

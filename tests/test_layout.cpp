@@ -76,7 +76,8 @@ TEST(Layout, DescriptorBindingsMatchTheShadersByReflection) {
                                                     {"LightBlock", PL_BINDING_LIGHTS},
                                                     {"LightListBlock", PL_BINDING_LIGHT_LISTS},
                                                     {"DiagnosticsBlock", PL_BINDING_DIAGNOSTICS},
-                                                    {"FaceNormalBlock", PL_BINDING_FACE_NORMALS}};
+                                                    {"FaceNormalBlock", PL_BINDING_FACE_NORMALS},
+                                                    {"SceneTriangleBlock", PL_BINDING_SCENE_TRIANGLES}};
     std::map<std::string, uint32_t> samplers; // set 1: the material textures' table
     for (const MaterialTexture& t : kMaterialTextures)
         samplers[t.sampler] = t.binding;

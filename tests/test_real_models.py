@@ -2,7 +2,8 @@
 """Models nobody here wrote, as a user opens them: every model with geometry in ../shared/real-models/ and
 ../shared/gltf-samples/ renders with the validation layer on and no message; a file without a camera is framed
 (its screen bounds inside the frame, covering at least a sixth of it); a file without lights is shaded (not
-one flat colour inside its silhouette). Skips when ../shared is absent. docs/scenes.md has the rules.
+one flat colour inside its silhouette); its draws merged by material give the frame of one call per draw
+(--separate-draws). Skips when ../shared is absent. docs/scenes.md has the rules.
 
 usage: test_real_models.py PHONGLAB SOURCE_DIR
 """
@@ -146,6 +147,11 @@ def main():
                   proc.stderr)
             if proc.returncode != 0:
                 continue
+            separate = Path(t) / (model.stem + "-separate.pfm")
+            split = subprocess.run(args[:5] + ["--float", str(separate), "--separate-draws"] + args[7:],
+                                   capture_output=True, text=True, timeout=300)
+            check(model.name + " merged draws give the frame of one call per draw",
+                  split.returncode == 0 and separate.read_bytes() == pfm.read_bytes(), split.stderr)
             w, h, rows, covered = covered_pixels(pfm)
             has_camera, has_lights = describe(model)
             geometry = covered

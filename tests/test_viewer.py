@@ -25,6 +25,22 @@ EXE, SOURCE = sys.argv[1], Path(sys.argv[2])
 SPOT_LIT = 60
 
 
+def merged_draws(display, work):
+    """The --frames summary names the draw calls a scene pass records: a hall of 200 columns over 15 materials,
+    one `usemtl` run each, is drawn in 15 calls, and in 200 with --separate-draws."""
+    sys.path.insert(0, str(SOURCE / "tools"))
+    import many_materials  # noqa: E402
+    hall, _ = many_materials.write(work / "hall", columns=200, segments=6)
+    for option, calls in (([], 15), (["--separate-draws"], 200)):
+        run = subprocess.run([EXE, "view", str(hall), "--size", "160x120", "--frames", "2", "--validation",
+                              "--no-vsync", *option], env=dict(os.environ, DISPLAY=display), capture_output=True,
+                             text=True, timeout=120)
+        m = re.search(r"(\d+) draw calls a scene pass for the file's (\d+) draws", run.stderr)
+        check(run.returncode == 0 and m is not None and (int(m.group(1)), int(m.group(2))) == (calls, 200),
+              f"view {' '.join(option) or '(merged)'}: {calls} draw calls for 200 material runs "
+              f"({m.group(0) if m else run.stderr.strip()[-300:]})")
+
+
 def bright(img, threshold=120):
     """Pixels brighter than threshold in red."""
     _, _, rows = img
@@ -233,6 +249,7 @@ def main():
         red = window[2][120][5]
         check(worst <= 1 and red[0] > 2 * red[2],
               f"a colored scene: the window's frame is `phonglab render`'s, channels in order (largest difference {worst}, red sphere {red})")
+        merged_draws(display, work)
         v = Viewer(display, work, shaders)
         start = v.shot()
         check(start[0] == 320 and start[1] == 240, "the window renders at its framebuffer size (320x240)")

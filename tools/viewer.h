@@ -28,6 +28,7 @@ struct ViewerOptions {
     NoPerspectivePath noperspective = NoPerspectivePath::Auto;
     bool uber = false;      // the uber pipeline instead of specialized ones
     bool lightLists = true; // per-draw light lists
+    bool mergeDraws = true; // RendererOptions::mergeDraws
     ContextOptions context;
 };
 

@@ -24,6 +24,7 @@ const std::vector<SetBinding> kSetBindings = {
     {PL_BINDING_LIGHT_LISTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
     {PL_BINDING_DIAGNOSTICS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
     {PL_BINDING_FACE_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
+    {PL_BINDING_SCENE_TRIANGLES, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
 };
 
 // Set 1, from the material textures' table: one combined image sampler each.

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 #include <unordered_map>
 
@@ -47,17 +48,64 @@ void updateMaterials(Renderer& r, const Scene& scene) {
         PL_MATERIAL_LIGHT_LIST(push) = int(r.draws.size() * r.lightListStride);
         PL_MATERIAL_BASE_COLOR_TEXTURE(push) = m.baseColorTexture;
         PL_MATERIAL_EMISSIVE_TEXTURE(push) = m.emissiveTexture;
-        PL_MATERIAL_FIRST_TRIANGLE(push) = int(d.firstIndex / 3);
-        r.draws.push_back({d.firstIndex, d.indexCount, push,
+        PL_MATERIAL_REORDERED(push) = r.reordered ? 1 : 0; // the first triangle is the recorded draw's
+        r.draws.push_back({r.deviceFirstIndex.at(r.draws.size()), d.indexCount, push,
                            VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT), blend,
                            d.material});
     }
 }
 
+// The scene's draws in the order their triangles take on the device (Renderer::deviceFirstIndex): the
+// opaque ones grouped by material, in the scene's order within each, then the blended ones in the scene's
+// order. Unmerged, the scene's order.
+static std::vector<uint32_t> deviceDrawOrder(const Scene& scene, bool merge) {
+    std::vector<uint32_t> order(scene.draws.size());
+    std::iota(order.begin(), order.end(), 0u);
+    if (!merge) return order;
+    auto key = [&](uint32_t d) {
+        const uint32_t material = scene.draws[d].material;
+        const bool blended = scene.materials.at(material).alphaMode == AlphaMode::Blend;
+        return std::pair{blended, blended ? 0u : material};
+    };
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return key(a) < key(b); });
+    return order;
+}
+
+// The device's corners from the draws in deviceDrawOrder: where each draw starts, and where they are not the
+// scene's own, the scene corner behind each device corner.
+struct DeviceCorners {
+    size_t count = 0;
+    std::vector<uint32_t> sceneCorner; // empty: the device's corners are the scene's
+    uint32_t at(size_t n) const { return sceneCorner.empty() ? uint32_t(n) : sceneCorner[n]; }
+};
+
+static DeviceCorners layOutCorners(Renderer& r, const Scene& scene, bool merge) {
+    const std::vector<uint32_t> order = deviceDrawOrder(scene, merge);
+    r.deviceFirstIndex.assign(scene.draws.size(), 0);
+    uint64_t next = 0;
+    bool moved = false;
+    for (uint32_t d : order) {
+        r.deviceFirstIndex[d] = uint32_t(next);
+        moved = moved || next != scene.draws[d].firstIndex;
+        next += scene.draws[d].indexCount;
+        if (next > UINT32_MAX) throw Error(scene.path + ": the draws name more than 2^32 corners");
+    }
+    DeviceCorners corners;
+    corners.count = size_t(next);
+    r.reordered = moved || next != scene.indices.size();
+    if (r.reordered) {
+        corners.sceneCorner.reserve(corners.count);
+        for (uint32_t d : order)
+            for (uint32_t k = 0; k < scene.draws[d].indexCount; ++k)
+                corners.sceneCorner.push_back(scene.draws[d].firstIndex + k);
+    }
+    return corners;
+}
+
 // The scene vertex behind the device's vertex n: the same one, or, where the scene is drawn de-indexed, the
-// vertex at corner n (device vertex 3t + k is corner k of triangle t).
-static uint32_t vertexAt(const Renderer& r, const Scene& scene, size_t n) {
-    return r.deindexed ? scene.indices[n] : uint32_t(n);
+// vertex at device corner n (device vertex 3t + k is corner k of the device's triangle t).
+static uint32_t vertexAt(const Renderer& r, const Scene& scene, const DeviceCorners& corners, size_t n) {
+    return r.deindexed ? scene.indices[corners.at(n)] : uint32_t(n);
 }
 
 // A vertex normal that vanishes needs its triangle's face normal in the vertex stage (Gouraud), which only
@@ -70,15 +118,16 @@ static bool needsDeindexed(const Scene& scene) {
 
 // The vertex streams less the world offset in float, the index buffer, and the face normals, written
 // straight into the mapped buffers: a copy beside them would be the largest allocation of a big scene.
-static void uploadGeometry(Renderer& r, const Scene& scene, bool deindexed) {
+static void uploadGeometry(Renderer& r, const Scene& scene, bool deindexed, bool merge) {
     Context& ctx = *r.ctx;
     r.deindexed = deindexed || needsDeindexed(scene);
-    const size_t count = r.deindexed ? scene.indices.size() : scene.positions.size();
+    const DeviceCorners corners = layOutCorners(r, scene, merge);
+    const size_t count = r.deindexed ? corners.count : scene.positions.size();
     r.vertices = createHostBuffer(ctx, std::max<VkDeviceSize>(sizeof(Vertex) * count, sizeof(Vertex)),
                                   VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     auto* vertices = static_cast<Vertex*>(r.vertices.mapped);
     for (size_t i = 0; i < count; ++i) {
-        const uint32_t v = vertexAt(r, scene, i);
+        const uint32_t v = vertexAt(r, scene, corners, i);
         const glm::dvec3 p = scene.positions[v] - r.worldOffset, &n = scene.normals[v];
         vertices[i] = {{float(p.x), float(p.y), float(p.z)}, {float(n.x), float(n.y), float(n.z)}};
     }
@@ -87,7 +136,8 @@ static void uploadGeometry(Renderer& r, const Scene& scene, bool deindexed) {
     r.colors = createHostBuffer(ctx, sizeof(ColorVertex) * colorCount, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     auto* colors = static_cast<ColorVertex*>(r.colors.mapped);
     for (size_t i = 0; i < colorCount; ++i) {
-        const glm::dvec3 c = r.perVertexColor ? scene.colors[vertexAt(r, scene, i)] : glm::dvec3(1.0);
+        const glm::dvec3 c =
+            r.perVertexColor ? scene.colors[vertexAt(r, scene, corners, i)] : glm::dvec3(1.0);
         colors[i] = {{float(c.x), float(c.y), float(c.z)}};
     }
     r.perVertexSurface = !scene.texCoords.empty();
@@ -97,17 +147,26 @@ static void uploadGeometry(Renderer& r, const Scene& scene, bool deindexed) {
     auto* surface = static_cast<SurfaceVertex*>(r.surface.mapped);
     surface[0] = SurfaceVertex{};
     for (size_t i = 0; r.perVertexSurface && i < count; ++i) {
-        const uint32_t v = vertexAt(r, scene, i);
+        const uint32_t v = vertexAt(r, scene, corners, i);
         const glm::dvec2 uv = scene.texCoords[v];
         const glm::dvec4 t = scene.tangents.empty() ? glm::dvec4(0.0) : scene.tangents[v];
         surface[i] = {{float(uv.x), float(uv.y)}, {float(t.x), float(t.y), float(t.z), float(t.w)}};
     }
     if (!r.deindexed) {
-        r.indices = createHostBuffer(ctx, std::max<VkDeviceSize>(4 * scene.indices.size(), 4),
+        r.indices = createHostBuffer(ctx, std::max<VkDeviceSize>(4 * corners.count, 4),
                                      VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-        if (!scene.indices.empty())
-            std::memcpy(r.indices.mapped, scene.indices.data(), 4 * scene.indices.size());
+        auto* indices = static_cast<uint32_t*>(r.indices.mapped);
+        if (!r.reordered && corners.count > 0) std::memcpy(indices, scene.indices.data(), 4 * corners.count);
+        for (size_t n = 0; r.reordered && n < corners.count; ++n)
+            indices[n] = scene.indices[corners.at(n)];
     }
+    const size_t deviceTriangles = r.reordered ? corners.count / 3 : 1;
+    r.sceneTriangles =
+        createHostBuffer(ctx, 4 * std::max<size_t>(deviceTriangles, 1), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    auto* sceneTriangles = static_cast<uint32_t*>(r.sceneTriangles.mapped);
+    sceneTriangles[0] = 0;
+    for (size_t t = 0; r.reordered && t < deviceTriangles; ++t)
+        sceneTriangles[t] = corners.at(3 * t) / 3;
     const size_t triangles = scene.faceNormals.size();
     r.faceNormals =
         createHostBuffer(ctx, std::max<VkDeviceSize>(12 * triangles, 12), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
@@ -117,12 +176,37 @@ static void uploadGeometry(Renderer& r, const Scene& scene, bool deindexed) {
             faces[3 * t + size_t(k)] = float(scene.faceNormals[t][k]);
 }
 
-// Opaque and masked draws in scene order, then blended ones from the farthest to the nearest center, so that
-// each is blended over what lies behind it (per draw, not per triangle: docs/scenes.md).
+// Runs of draws that one call records (Renderer::recorded): next to each other in the frame's order and on
+// the device, with the same material and the same light list this frame (lights move in the viewer).
+static void planRecordedDraws(Renderer& r, const uint32_t* lists) {
+    auto sameList = [&](uint32_t a, uint32_t b) {
+        const uint32_t *la = lists + size_t(a) * r.lightListStride,
+                       *lb = lists + size_t(b) * r.lightListStride;
+        return la[0] == lb[0] && std::equal(la + 1, la + 1 + la[0], lb + 1);
+    };
+    r.recorded.clear();
+    for (uint32_t index : r.drawOrder) {
+        const Renderer::DrawCall& d = r.draws[index];
+        if (r.mergeDraws && !r.recorded.empty()) {
+            Renderer::RecordedDraw& run = r.recorded.back();
+            if (r.draws[run.draw].materialIndex == d.materialIndex &&
+                run.firstIndex + run.indexCount == d.firstIndex && sameList(run.draw, index)) {
+                run.indexCount += d.indexCount;
+                continue;
+            }
+        }
+        r.recorded.push_back({d.firstIndex, d.indexCount, index});
+    }
+}
+
+// Opaque and masked draws in the device's order, then blended ones from the farthest to the nearest center,
+// so that each is blended over what lies behind it (per draw, not per triangle: docs/scenes.md).
 static void orderDraws(Renderer& r, const glm::dvec3& eye) {
     std::vector<uint32_t> opaque, blended;
     for (uint32_t i = 0; i < r.draws.size(); ++i)
         (r.draws[i].blend ? blended : opaque).push_back(i);
+    std::sort(opaque.begin(), opaque.end(),
+              [&](uint32_t a, uint32_t b) { return r.draws[a].firstIndex < r.draws[b].firstIndex; });
     auto distance = [&](uint32_t i) { return glm::length(r.bounds.at(i).center - eye); };
     std::stable_sort(blended.begin(), blended.end(),
                      [&](uint32_t a, uint32_t b) { return distance(a) > distance(b); });
@@ -161,7 +245,8 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     r.ctx = &ctx;
     r.worldOffset = scene.camera.position;
 
-    uploadGeometry(r, scene, options.deindexed);
+    r.mergeDraws = options.mergeDraws;
+    uploadGeometry(r, scene, options.deindexed, options.mergeDraws);
     r.bounds = drawBounds(scene);
     r.geometryEffects = geometryEffects(scene);
     r.lightLists = options.lightLists;
@@ -197,6 +282,7 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
         writeBufferBinding(ctx, f.set, PL_BINDING_LIGHT_LISTS, f.lightLists, listBytes);
         writeBufferBinding(ctx, f.set, PL_BINDING_DIAGNOSTICS, f.diagnostics, sizeof(gpu::DiagnosticsData));
         writeBufferBinding(ctx, f.set, PL_BINDING_FACE_NORMALS, r.faceNormals, r.faceNormals.size);
+        writeBufferBinding(ctx, f.set, PL_BINDING_SCENE_TRIANGLES, r.sceneTriangles, r.sceneTriangles.size);
     }
 }
 
@@ -211,6 +297,7 @@ void destroyRenderer(Renderer& r) {
     destroyBuffer(ctx, r.colors);
     destroyBuffer(ctx, r.indices);
     destroyBuffer(ctx, r.faceNormals);
+    destroyBuffer(ctx, r.sceneTriangles);
     for (Renderer::FrameUniforms& f : r.perFrame) {
         destroyBuffer(ctx, f.frame);
         destroyBuffer(ctx, f.lights);
@@ -263,6 +350,7 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
             if (!r.lightLists || lightCanReach(scene.lights[i], r.bounds[d])) list[1 + count++] = i;
         list[0] = count;
     }
+    planRecordedDraws(r, lists);
 }
 
 void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const FrameSettings& settings,
@@ -277,10 +365,13 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
                                      r.perVertexColor ? sizeof(ColorVertex) : 0};
     vkCmdBindVertexBuffers2(cmd, 0, 3, buffers, offsets, nullptr, strides);
     if (!r.deindexed) vkCmdBindIndexBuffer(cmd, r.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
-    if (r.drawOrder.size() != r.draws.size()) orderDraws(r, r.worldOffset);
+    if (r.drawOrder.size() != r.draws.size()) {
+        orderDraws(r, r.worldOffset);
+        planRecordedDraws(r, static_cast<const uint32_t*>(r.perFrame.at(frameIndex).lightLists.mapped));
+    }
     uint32_t boundMaterial = UINT32_MAX;
-    for (uint32_t index : r.drawOrder) {
-        const Renderer::DrawCall& d = r.draws[index];
+    for (const Renderer::RecordedDraw& run : r.recorded) {
+        const Renderer::DrawCall& d = r.draws[run.draw];
         if (d.blend) {
             const auto& twins = r.library->blendTwin;
             auto twin = twins.find(pipeline);
@@ -292,16 +383,17 @@ void recordScene(Renderer& r, VkCommandBuffer cmd, const RenderTargets& t, const
         if (d.materialIndex != boundMaterial) {
             vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.library->pipelineLayout, 1, 1,
                                     &r.materialSets.at(d.materialIndex), 0, nullptr);
+            vkCmdSetCullMode(cmd, d.cull);
             boundMaterial = d.materialIndex;
         }
-        vkCmdSetCullMode(cmd, d.cull);
+        gpu::MaterialPush push = d.material;
+        PL_MATERIAL_FIRST_TRIANGLE(push) = int(run.firstIndex / 3);
         vkCmdPushConstants(cmd, r.library->pipelineLayout,
-                           VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof d.material,
-                           &d.material);
-        if (r.deindexed)
-            vkCmdDraw(cmd, d.indexCount, 1, d.firstIndex, 0); // firstIndex keeps gl_VertexIndex / 3 global
+                           VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
+        if (r.deindexed) // firstIndex keeps gl_VertexIndex / 3 the device's triangle
+            vkCmdDraw(cmd, run.indexCount, 1, run.firstIndex, 0);
         else
-            vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, 0, 0);
+            vkCmdDrawIndexed(cmd, run.indexCount, 1, run.firstIndex, 0, 0);
     }
     endScenePass(cmd, t);
     // The fragment stage's count of non-finite colors, for the host to read once the frame's fence signals.

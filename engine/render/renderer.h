@@ -39,6 +39,10 @@ struct RendererOptions {
     NoPerspectivePath noperspective = NoPerspectivePath::Auto;
     // Told of each texture image once the device holds it (gpu_textures.h): the caller may free it there.
     std::function<void(const TextureLevels&)> textureUploaded;
+    // One recorded draw per scene draw, in the scene's order, instead of merged ones (docs/architecture.md,
+    // "Merged draws"): for the test that proves both give the same frames, and `--separate-draws` to measure
+    // what merging saves.
+    bool mergeDraws = true;
     // Draw with this library's layouts, pipeline cache and pipelines (made with the same noperspective path,
     // and outliving the renderer) instead of its own: `render --out-dir` draws many scenes with the pipelines
     // built once.
@@ -64,6 +68,12 @@ struct Renderer {
     bool perVertexColor = false;
     // Each triangle's face normal, three floats (PL_BINDING_FACE_NORMALS), read by gl_PrimitiveID.
     Buffer faceNormals;
+    // The device's triangles: the opaque draws' grouped by material (in the scene's order within a material),
+    // then the blended draws' in the scene's order, so that one call can record a material's draws. Where
+    // that is another order than the scene's, sceneTriangles names each one's scene triangle.
+    std::vector<uint32_t> deviceFirstIndex; // per scene draw: where its corners start on the device
+    Buffer sceneTriangles;
+    bool reordered = false;
     // Uniforms per frame in flight, so that the host never writes a buffer the GPU may still read.
     struct FrameUniforms {
         Buffer frame, lights, lightLists, diagnostics; // diagnostics: DiagnosticsData, written by the GPU
@@ -71,16 +81,24 @@ struct Renderer {
     };
     std::vector<FrameUniforms> perFrame;
     struct DrawCall {
-        uint32_t firstIndex, indexCount; // the scene's Draw
+        uint32_t firstIndex, indexCount; // the scene's Draw, firstIndex in the device's order
         gpu::MaterialPush material;
         VkCullModeFlags cull;
         bool blend = false; // alphaMode BLEND: after the opaque draws, back to front, by the blend pipeline
         uint32_t materialIndex = 0; // the scene's, whose set 1 the draw binds
     };
-    std::vector<DrawCall> draws;
-    // The draws in the order a frame records them: opaque and masked ones first, then the blended ones,
-    // farthest first from the camera of the last updateUniforms.
+    std::vector<DrawCall> draws; // per scene draw
+    // The draws in the order a frame records them: opaque and masked ones first in the device's order, then
+    // the blended ones, farthest first from the camera of the last updateUniforms.
     std::vector<uint32_t> drawOrder;
+    // What a frame records: runs of draws next to each other in drawOrder and on the device, with the same
+    // material and the same light list, each one call (the first draw's push constants).
+    struct RecordedDraw {
+        uint32_t firstIndex, indexCount;
+        uint32_t draw; // the run's first, in draws
+    };
+    std::vector<RecordedDraw> recorded;
+    bool mergeDraws = true;
     GpuTextures textures;
     // The layouts, the pipeline cache and the pipelines: its own, or RendererOptions::library.
     PipelineLibrary* library = nullptr;

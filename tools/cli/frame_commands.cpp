@@ -90,8 +90,7 @@ int renderMany(int argc, char** argv) {
     const std::filesystem::path dir = a.get("--out-dir");
     const FrameSettings settings = frameSettings(a);
     const LoadOptions lo = loadOptions(a);
-    RendererOptions ro;
-    ro.noperspective = noperspectivePath(a);
+    RendererOptions ro = rendererOptions(a);
     makeOutputFolder(dir);
     Context ctx;
     createContext(ctx, contextOptions(a));

@@ -29,6 +29,8 @@ const char* const kFrameOptionsHelp = R"(  --size WxH                 output siz
   --background R,G,B         clear color in linear RGB (default 0,0,0)
   --exposure EV|auto         scale the color by 2^EV, or by a scale from the frame itself (default 0: none)
   --srgb                     encode the PNG with the sRGB transfer function (default: none, as the lab)
+  --separate-draws           one draw call per primitive or material run, as the file has them, not merged
+                             by material (the same frame; to measure what merging saves)
 )";
 
 const char* const kDeviceOptionsHelp =
@@ -40,7 +42,7 @@ const std::vector<std::string> kFrameValued = {
     "--size", "--interp", "--lighting", "--specular", "--camera",    "--asset-root", "--background",
     "--out",  "--float",  "--device",   "--pipeline", "--precision", "--exposure",   "--noperspective-path"};
 const std::vector<std::string> kFrameFlags = {"--validation", "--srgb", "--no-default-lights",
-                                              "--toggle-spot"};
+                                              "--toggle-spot", "--separate-draws"};
 
 std::vector<std::string> Args::all(const std::string& k) const {
     std::vector<std::string> out;
@@ -195,6 +197,7 @@ NoPerspectivePath noperspectivePath(const Args& a) {
 RendererOptions rendererOptions(const Args& a) {
     RendererOptions ro;
     ro.noperspective = noperspectivePath(a);
+    ro.mergeDraws = !a.flag("--separate-draws");
     return ro;
 }
 

@@ -32,18 +32,20 @@ int view(int argc, char** argv) {
             "  --uniform NAME=QUANTITY    with --lab-shaders: fill uniform NAME with QUANTITY (repeatable;\n"
             "                             phonglab grade --help lists them)\n"
             "  --no-light-lists           every object loops over every light (for benchmarks)\n"
+            "  --separate-draws           one draw call per primitive or material run, not merged (for "
+            "benchmarks)\n"
             "  --exposure EV|auto         the start exposure (auto: from the first frame, as render's)\n"
             "  --interp, --lighting, --specular, --camera, --no-default-lights, --toggle-spot,\n"
             "  --noperspective-path as for render\n%s",
             kDeviceOptionsHelp);
         return 0;
     }
-    Args a =
-        parse(argc, argv,
-              {"--size", "--interp", "--lighting", "--specular", "--camera", "--asset-root", "--device",
-               "--frames", "--screenshot", "--screenshot-dir", "--shaders", "--pipeline", "--exposure",
-               "--noperspective-path", "--lab-shaders", "--uniform"},
-              {"--validation", "--no-vsync", "--no-light-lists", "--no-default-lights", "--toggle-spot"});
+    Args a = parse(argc, argv,
+                   {"--size", "--interp", "--lighting", "--specular", "--camera", "--asset-root", "--device",
+                    "--frames", "--screenshot", "--screenshot-dir", "--shaders", "--pipeline", "--exposure",
+                    "--noperspective-path", "--lab-shaders", "--uniform"},
+                   {"--validation", "--no-vsync", "--no-light-lists", "--separate-draws",
+                    "--no-default-lights", "--toggle-spot"});
     ViewerOptions o;
     FrameSettings f = frameSettings(a);
     o.variant = f.variant;
@@ -51,6 +53,7 @@ int view(int argc, char** argv) {
     o.noperspective = noperspectivePath(a);
     o.uber = f.uber;
     o.lightLists = !a.flag("--no-light-lists");
+    o.mergeDraws = !a.flag("--separate-draws");
     if (a.has("--size")) o.width = f.width, o.height = f.height;
     if (a.positional.size() > 1) throw Usage("expects at most one SCENE");
     o.scenePath = a.positional.empty() ? "scenes/lab08.gltf" : a.positional[0];

@@ -62,7 +62,8 @@ void drawFullPanel(Viewer& v) {
         ImGui::SetNextWindowBgAlpha(0.8f);
         ImGui::Begin("phonglab", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
         ImGui::Text("%s", v.ctx.properties.deviceName);
-        ImGui::Text("CPU %.2f ms  GPU %.2f ms  %.1f fps", v.cpuMs, v.gpuMs, v.fps);
+        ImGui::Text("CPU %.2f ms  GPU %.2f ms  %.1f fps  %zu draw calls for the file's %zu draws", v.cpuMs,
+                    v.gpuMs, v.fps, drawCallsPerPass(v), v.scene.draws.size());
         ImGui::Text("GPU scene %.2f blit %.2f overlay %.2f | CPU wait %.2f acquire %.2f present %.2f | "
                     "frame %.2f ms",
                     v.times.scene, v.times.blit, v.times.overlay, v.times.wait, v.times.acquire,
@@ -161,7 +162,8 @@ void drawCompactPanel(Viewer& v) {
     ImGui::SetNextWindowBgAlpha(0.6f);
     ImGui::Begin("phonglab (compact)", nullptr,
                  ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoInputs);
-    ImGui::Text("%.1f fps  frame %.2f ms  scene %.2f ms", v.fps, v.times.frame, v.times.scene);
+    ImGui::Text("%.1f fps  frame %.2f ms  scene %.2f ms  %zu draws", v.fps, v.times.frame, v.times.scene,
+                drawCallsPerPass(v));
     ImGui::Text("%s%s | %s | %s", name(v.variant.interp), v.compare ? " (compare)" : "",
                 name(v.variant.lighting), name(v.variant.specular));
     if (!v.scene.lights.empty()) {

@@ -118,6 +118,11 @@ struct Viewer {
 // input.cpp
 void setCamera(Viewer& v, const Camera& camera);
 bool loadLabShaders(Viewer& v);
+// The draw calls one scene pass records: merged by material (docs/architecture.md, "Merged draws"), or the
+// lab shaders' one per draw.
+inline size_t drawCallsPerPass(const Viewer& v) {
+    return v.options.labShaderDir.empty() ? v.renderer.recorded.size() : v.lab.draws.size();
+}
 void onMouseButton(GLFWwindow* window, int button, int action, int mods);
 void onCursor(GLFWwindow* window, double x, double y);
 void onScroll(GLFWwindow* window, double xoffset, double yoffset);

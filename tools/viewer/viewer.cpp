@@ -94,6 +94,7 @@ void createDevice(Viewer& v, const ViewerOptions& options) {
     RendererOptions ro;
     ro.framesInFlight = kFramesInFlight;
     ro.lightLists = options.lightLists;
+    ro.mergeDraws = options.mergeDraws;
     ro.noperspective = options.noperspective;
     createRenderer(v.renderer, v.ctx, v.scene, ro);
     FrameSettings first;
@@ -156,11 +157,13 @@ double median(std::vector<double> x) {
 }
 
 void printFrameTimes(const Viewer& v, const FrameTimes& t) {
-    std::fprintf(
-        stderr,
-        "phonglab: view: %d frames at %ux%u in %.2f s: %.1f fps; CPU %.2f ms, GPU %.2f ms (medians)\n",
-        t.frames, v.swapchain.extent.width, v.swapchain.extent.height, t.seconds, t.frames / t.seconds,
-        median(t.cpu), median(t.gpu));
+    std::fprintf(stderr,
+                 "phonglab: view: %d frames at %ux%u in %.2f s: %.1f fps; CPU %.2f ms, GPU %.2f ms "
+                 "(medians); %zu draw "
+                 "calls a scene pass for the file's %zu draws\n",
+                 t.frames, v.swapchain.extent.width, v.swapchain.extent.height, t.seconds,
+                 t.frames / t.seconds, median(t.cpu), median(t.gpu), drawCallsPerPass(v),
+                 v.scene.draws.size());
     auto part = [&](double Viewer::Breakdown::*field) {
         std::vector<double> x;
         for (size_t i = kFramesInFlight; i < t.breakdowns.size(); ++i)
