@@ -41,6 +41,20 @@ def merged_draws(display, work):
               f"({m.group(0) if m else run.stderr.strip()[-300:]})")
 
 
+def present_floor(display):
+    """`view --present-floor`, the floor the viewer's frame is measured against: the scene pass presented alone,
+    validation-clean, with its summary; without --frames it is refused."""
+    env = dict(os.environ, DISPLAY=display)
+    run = subprocess.run([EXE, "view", str(SOURCE / "scenes/lab08.gltf"), "--size", "160x120", "--frames", "3",
+                          "--validation", "--no-vsync", "--present-floor"], env=env, capture_output=True, text=True,
+                         timeout=120)
+    check(run.returncode == 0 and "(present floor: the scene pass alone): 3 frames" in run.stderr,
+          "view --present-floor draws and presents its frames " + (run.stderr.strip()[-200:] if run.returncode else ""))
+    run = subprocess.run([EXE, "view", "--present-floor"], env=env, capture_output=True, text=True, timeout=60)
+    check(run.returncode == 2 and "--present-floor needs --frames" in run.stderr,
+          f"view --present-floor without --frames is refused (exit {run.returncode}: {run.stderr.strip()})")
+
+
 def bright(img, threshold=120):
     """Pixels brighter than threshold in red."""
     _, _, rows = img
@@ -250,6 +264,7 @@ def main():
         check(worst <= 1 and red[0] > 2 * red[2],
               f"a colored scene: the window's frame is `phonglab render`'s, channels in order (largest difference {worst}, red sphere {red})")
         merged_draws(display, work)
+        present_floor(display)
         v = Viewer(display, work, shaders)
         start = v.shot()
         check(start[0] == 320 and start[1] == 240, "the window renders at its framebuffer size (320x240)")

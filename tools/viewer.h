@@ -29,6 +29,9 @@ struct ViewerOptions {
     bool uber = false;      // the uber pipeline instead of specialized ones
     bool lightLists = true; // per-draw light lists
     bool mergeDraws = true; // RendererOptions::mergeDraws
+    // Draw the scene pass and present it, nothing else, for --frames: the floor the viewer's frame is
+    // measured against (docs/viewer.md, "Frame pacing").
+    bool presentFloor = false;
     ContextOptions context;
 };
 

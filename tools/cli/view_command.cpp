@@ -34,6 +34,8 @@ int view(int argc, char** argv) {
             "  --no-light-lists           every object loops over every light (for benchmarks)\n"
             "  --separate-draws           one draw call per primitive or material run, not merged (for "
             "benchmarks)\n"
+            "  --present-floor            with --frames: the scene pass presented, no overlay or timestamps\n"
+            "                             (the floor the viewer's frame is measured against)\n"
             "  --exposure EV|auto         the start exposure (auto: from the first frame, as render's)\n"
             "  --interp, --lighting, --specular, --camera, --no-default-lights, --toggle-spot,\n"
             "  --noperspective-path as for render\n%s",
@@ -45,7 +47,7 @@ int view(int argc, char** argv) {
                     "--frames", "--screenshot", "--screenshot-dir", "--shaders", "--pipeline", "--exposure",
                     "--noperspective-path", "--lab-shaders", "--uniform"},
                    {"--validation", "--no-vsync", "--no-light-lists", "--separate-draws",
-                    "--no-default-lights", "--toggle-spot"});
+                    "--no-default-lights", "--toggle-spot", "--present-floor"});
     ViewerOptions o;
     FrameSettings f = frameSettings(a);
     o.variant = f.variant;
@@ -54,6 +56,7 @@ int view(int argc, char** argv) {
     o.uber = f.uber;
     o.lightLists = !a.flag("--no-light-lists");
     o.mergeDraws = !a.flag("--separate-draws");
+    o.presentFloor = a.flag("--present-floor");
     if (a.has("--size")) o.width = f.width, o.height = f.height;
     if (a.positional.size() > 1) throw Usage("expects at most one SCENE");
     o.scenePath = a.positional.empty() ? "scenes/lab08.gltf" : a.positional[0];
@@ -66,6 +69,8 @@ int view(int argc, char** argv) {
     o.screenshotDir = a.get("--screenshot-dir", ".");
     o.shaderDir = a.get("--shaders", dataPath("shaders"));
     o.labShaderDir = a.get("--lab-shaders");
+    if (o.presentFloor && (o.frames == 0 || !o.labShaderDir.empty() || a.has("--screenshot")))
+        throw Usage("--present-floor needs --frames, and takes neither --lab-shaders nor --screenshot");
     if (a.has("--uniform") && o.labShaderDir.empty()) throw Usage("--uniform needs --lab-shaders");
     o.labBindings = labBindings(a);
     o.context = contextOptions(a);

@@ -232,7 +232,7 @@ void recordFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan
     VkRenderPassBeginInfo pass{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     pass.renderPass = v.overlayPass;
     pass.framebuffer = v.framebuffers[imageIndex];
-    pass.renderArea = {{0, 0}, v.swapchain.extent};
+    pass.renderArea = v.overlayArea; // what ImGui draws on (overlay.cpp), the rest as the scene left it
     vkCmdBeginRenderPass(cmd, &pass, VK_SUBPASS_CONTENTS_INLINE);
     ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
     vkCmdEndRenderPass(cmd);
@@ -270,21 +270,14 @@ VkResult submitAndPresent(Viewer& v, FrameSlot& slot, uint32_t imageIndex) {
     return presented;
 }
 
-} // namespace
-
-// One frame in the slot: wait for its previous frame, acquire, plan, record, submit, present. False when the
-// swapchain had to be recreated first and nothing was drawn.
-bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
-    FrameSlot& slot = v.slots[slotIndex];
+// The start of every frame: the interval since the last one, the wait for the slot's previous frame, and an
+// image acquired; false when the swapchain had to be recreated first.
+bool beginFrame(Viewer& v, FrameSlot& slot, uint32_t& imageIndex) {
     auto waitStart = Clock::now();
     v.times.frame = std::chrono::duration<double, std::milli>(waitStart - v.frameStart).count();
     v.frameStart = waitStart;
     PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.commands.fence, VK_TRUE, UINT64_MAX));
     v.times.wait = msSince(waitStart);
-    auto cpuStart = Clock::now();
-    readPreviousFrame(v, slot, slotIndex);
-
-    uint32_t imageIndex = 0;
     auto acquireStart = Clock::now();
     VkResult acquired = vkAcquireNextImageKHR(v.ctx.device, v.swapchain.swapchain, UINT64_MAX,
                                               slot.imageAvailable, VK_NULL_HANDLE, &imageIndex);
@@ -292,6 +285,26 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     if (acquired == VK_ERROR_OUT_OF_DATE_KHR) return recreateSwapchain(v), false;
     if (acquired != VK_SUBOPTIMAL_KHR) vkCheck(acquired, "vkAcquireNextImageKHR");
     PL_VK(vkResetFences(v.ctx.device, 1, &slot.commands.fence));
+    return true;
+}
+
+void recreateIfPresentAsked(Viewer& v, VkResult presented) {
+    if (presented == VK_ERROR_OUT_OF_DATE_KHR || presented == VK_SUBOPTIMAL_KHR || v.framebufferResized)
+        recreateSwapchain(v);
+    else
+        vkCheck(presented, "vkQueuePresentKHR");
+}
+
+} // namespace
+
+// One frame in the slot: wait for its previous frame, acquire, plan, record, submit, present. False when the
+// swapchain had to be recreated first and nothing was drawn.
+bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
+    FrameSlot& slot = v.slots[slotIndex];
+    uint32_t imageIndex = 0;
+    if (!beginFrame(v, slot, imageIndex)) return false;
+    auto cpuStart = Clock::now();
+    readPreviousFrame(v, slot, slotIndex);
 
     const bool screenshot = v.screenshotRequested || (lastFrame && !v.options.screenshot.empty());
     updatePin(v); // may ask this frame for the pinned pixel's value
@@ -312,10 +325,36 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     if (v.pin.readRequested)
         readPinnedPixel(v, static_cast<const uint8_t*>(slot.targets[0].readback.mapped), plan.panel.width,
                         plan.direct && v.swapchain.format == VK_FORMAT_B8G8R8A8_UNORM);
-    if (presented == VK_ERROR_OUT_OF_DATE_KHR || presented == VK_SUBOPTIMAL_KHR || v.framebufferResized)
-        recreateSwapchain(v);
-    else
-        vkCheck(presented, "vkQueuePresentKHR");
+    recreateIfPresentAsked(v, presented);
+    return true;
+}
+
+// The floor the viewer's frame is measured against (`view --present-floor`; docs/viewer.md, "Frame pacing"):
+// the same plan and scene pass as drawFrame's, presented with nothing else: no overlay, no timestamps, no
+// pinned pixel, no screenshot.
+bool drawFloorFrame(Viewer& v, uint32_t slotIndex) {
+    FrameSlot& slot = v.slots[slotIndex];
+    uint32_t imageIndex = 0;
+    if (!beginFrame(v, slot, imageIndex)) return false;
+    auto cpuStart = Clock::now();
+    const FramePlan plan = planFrame(v, slot, slotIndex, false);
+    VkCommandBuffer cmd = slot.commands.cmd;
+    beginCommands(slot.commands);
+    if (plan.direct) {
+        drawOnSwapchain(v, slot, slotIndex, plan, imageIndex, false);
+    } else {
+        for (uint32_t p = 0; p < plan.panels; ++p)
+            recordScene(v.renderer, cmd, slot.targets[p], plan.settings, plan.pipelines[p], slotIndex);
+        blitPanels(v, slot, plan, v.swapchain.images[imageIndex], false);
+    }
+    imageBarrier(cmd, v.swapchain.images[imageIndex], VK_IMAGE_ASPECT_COLOR_BIT,
+                 VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+                 VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
+                 VK_PIPELINE_STAGE_2_BOTTOM_OF_PIPE_BIT, 0);
+    PL_VK(vkEndCommandBuffer(cmd));
+    VkResult presented = submitAndPresent(v, slot, imageIndex);
+    v.cpuMs = msSince(cpuStart) - v.times.present;
+    recreateIfPresentAsked(v, presented);
     return true;
 }
 

@@ -51,6 +51,7 @@ void placeOnOrbit(Viewer& v) {
 // Mouse input arrives as events rather than being polled per frame, so that a quick drag counts in full.
 void onMouseButton(GLFWwindow* window, int button, int action, int) {
     auto* v = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
+    v->overlayDirty = true; // what the overlay shows may follow this event
     if (action == GLFW_PRESS) glfwGetCursorPos(window, &v->lastCursorX, &v->lastCursorY);
     if (button != GLFW_MOUSE_BUTTON_LEFT) return;
     bool overOverlay = v->imguiReady && ImGui::GetIO().WantCaptureMouse;
@@ -71,6 +72,7 @@ void onMouseButton(GLFWwindow* window, int button, int action, int) {
 
 void onCursor(GLFWwindow* window, double x, double y) {
     auto* v = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
+    v->overlayDirty = true; // what the overlay shows may follow this event
     bool flying = glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
     if (flying || v->orbiting) {
         // Mouse look turns the view with the mouse; the orbit drags the scene round (the camera goes the
@@ -90,6 +92,7 @@ void onCursor(GLFWwindow* window, double x, double y) {
 
 void onScroll(GLFWwindow* window, double, double yoffset) {
     auto* v = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
+    v->overlayDirty = true; // what the overlay shows may follow this event
     if (v->imguiReady && ImGui::GetIO().WantCaptureMouse) return;
     // Zoom: toward or away from the scene's center, 10% of the distance per notch, keeping the view
     // direction.
@@ -151,6 +154,7 @@ void reloadLabShaders(Viewer& v) {
 
 void onKey(GLFWwindow* window, int key, int, int action, int) {
     auto* v = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
+    v->overlayDirty = true;           // what the overlay shows may follow this event
     if (action != GLFW_PRESS) return; // once per press; held keys are read each frame in applyHeldKeys
     if (v->imguiReady && ImGui::GetIO().WantCaptureKeyboard) return; // typing into the overlay
     switch (key) {
@@ -261,7 +265,8 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
 }
 
 void onResize(GLFWwindow* window, int, int) {
-    static_cast<Viewer*>(glfwGetWindowUserPointer(window))->framebufferResized = true;
+    auto* v = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
+    v->framebufferResized = v->overlayDirty = true;
 }
 
 // Continuous controls, scaled by the frame time so speed does not depend on the frame rate.
@@ -272,16 +277,18 @@ void applyHeldKeys(Viewer& v, double dt) {
     bool flying = glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
     glm::dvec3 move(held(GLFW_KEY_D) - held(GLFW_KEY_A), held(GLFW_KEY_E) - held(GLFW_KEY_Q),
                     held(GLFW_KEY_S) - held(GLFW_KEY_W));
-    const double speed = 1.5; // units per second
+    const double pitch = held(GLFW_KEY_UP) - held(GLFW_KEY_DOWN),
+                 yaw = held(GLFW_KEY_RIGHT) - held(GLFW_KEY_LEFT);
+    if (move != glm::dvec3(0.0) || pitch != 0 || yaw != 0) v.overlayDirty = true; // the light's figures move
+    const double speed = 1.5;                                                     // units per second
     if (flying) {
         v.camera.position += v.camera.rotation * move * (speed * dt);
     } else if (!v.scene.lights.empty()) {
         v.scene.lights[v.selected].position += move * (speed * dt);
         const double turn = 60 * kRadiansPerDegree; // per second
         Aim& aim = v.aims[v.selected];
-        aim.pitch =
-            std::clamp(aim.pitch + (held(GLFW_KEY_UP) - held(GLFW_KEY_DOWN)) * turn * dt, -kPi / 2, kPi / 2);
-        aim.yaw += (held(GLFW_KEY_RIGHT) - held(GLFW_KEY_LEFT)) * turn * dt;
+        aim.pitch = std::clamp(aim.pitch + pitch * turn * dt, -kPi / 2, kPi / 2);
+        aim.yaw += yaw * turn * dt;
         if (v.scene.lights[v.selected].type != LightType::Point)
             v.scene.lights[v.selected].direction = aim.direction();
     }

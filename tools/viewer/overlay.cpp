@@ -6,6 +6,7 @@
 #include <imgui_impl_glfw.h>
 #include <imgui_impl_vulkan.h>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace pl::view {
@@ -183,7 +184,45 @@ void drawCompactPanel(Viewer& v) {
 
 } // namespace
 
+// The pixels ImGui's vertices can reach, each clipped by its command's rectangle: the overlay pass covers
+// them alone, as on llvmpipe a pass costs for the whole area it covers (docs/viewer.md, "The present floor").
+static VkRect2D drawnArea(const ImDrawData& data, VkExtent2D extent) {
+    float x0 = float(extent.width), y0 = float(extent.height), x1 = 0, y1 = 0;
+    for (int l = 0; l < data.CmdListsCount; ++l) {
+        const ImDrawList& list = *data.CmdLists[l];
+        for (const ImDrawCmd& cmd : list.CmdBuffer) {
+            float bx0 = cmd.ClipRect.z, by0 = cmd.ClipRect.w, bx1 = cmd.ClipRect.x, by1 = cmd.ClipRect.y;
+            for (unsigned e = cmd.IdxOffset;
+                 e < cmd.IdxOffset + cmd.ElemCount && e < unsigned(list.IdxBuffer.Size); ++e) {
+                const ImVec2 p = list.VtxBuffer[list.IdxBuffer[int(e)] + int(cmd.VtxOffset)].pos;
+                bx0 = std::min(bx0, p.x), by0 = std::min(by0, p.y), bx1 = std::max(bx1, p.x),
+                by1 = std::max(by1, p.y);
+            }
+            x0 = std::min(x0, std::max(bx0, cmd.ClipRect.x) - data.DisplayPos.x);
+            y0 = std::min(y0, std::max(by0, cmd.ClipRect.y) - data.DisplayPos.y);
+            x1 = std::max(x1, std::min(bx1, cmd.ClipRect.z) - data.DisplayPos.x);
+            y1 = std::max(y1, std::min(by1, cmd.ClipRect.w) - data.DisplayPos.y);
+        }
+    }
+    const auto clampTo = [](float value, uint32_t limit) {
+        return uint32_t(std::clamp(value, 0.0f, float(limit)));
+    };
+    const uint32_t left = clampTo(std::floor(x0), extent.width), top = clampTo(std::floor(y0), extent.height);
+    const uint32_t right = clampTo(std::ceil(x1) + 1, extent.width),
+                   bottom = clampTo(std::ceil(y1) + 1, extent.height);
+    if (right <= left || bottom <= top) return {{0, 0}, {1, 1}}; // nothing drawn: the smallest pass
+    return {{int32_t(left), int32_t(top)}, {right - left, bottom - top}};
+}
+
 void drawOverlay(Viewer& v) {
+    // The figures refresh ten times a second, which at the frame rate would only flicker; input, held keys,
+    // a pin's readback and a new swapchain build it at once. Built every frame, it kept the viewer's frame
+    // from its floor on llvmpipe (docs/viewer.md, "The present floor").
+    constexpr auto kOverlayRefresh = std::chrono::milliseconds(100);
+    const auto now = std::chrono::steady_clock::now();
+    if (!v.overlayDirty && now - v.overlayBuilt < kOverlayRefresh && ImGui::GetDrawData()) return;
+    v.overlayDirty = false;
+    v.overlayBuilt = now;
     ImGui_ImplVulkan_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
@@ -191,6 +230,7 @@ void drawOverlay(Viewer& v) {
     drawPin(v);
     if (v.overlay) (v.fullOverlay ? drawFullPanel : drawCompactPanel)(v);
     ImGui::Render();
+    v.overlayArea = drawnArea(*ImGui::GetDrawData(), v.swapchain.extent);
 }
 
 } // namespace pl::view

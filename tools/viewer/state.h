@@ -69,6 +69,12 @@ struct Viewer {
     ShadingVariant variant;
     bool compare = false, overlay = true;
     bool fullOverlay = false; // O: the full panel; else the compact one (overlay.cpp)
+    // The overlay's ImGui frame is built again only where it may have changed (drawOverlay): after input,
+    // while a held key moves something, and every kOverlayRefresh for its figures; between, the last is drawn
+    // again.
+    bool overlayDirty = true;
+    std::chrono::steady_clock::time_point overlayBuilt;
+    VkRect2D overlayArea{}; // what the built frame draws on, the overlay pass's render area (overlay.cpp)
     std::string shaderError;
     int screenshotCounter = 0;
     bool screenshotRequested = false;
@@ -149,5 +155,6 @@ void readPinnedPixel(Viewer& v, const uint8_t* pixels, uint32_t rowLength, bool 
 
 // frame.cpp
 bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame);
+bool drawFloorFrame(Viewer& v, uint32_t slotIndex); // the scene pass presented, nothing else
 
 } // namespace pl::view

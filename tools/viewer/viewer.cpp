@@ -139,7 +139,7 @@ FrameTimes runLoop(Viewer& v, const ViewerOptions& options) {
         }
         if (v.framebufferResized && !recreateSwapchain(v)) continue;
         bool lastFrame = options.frames > 0 && times.frames + 1 >= options.frames;
-        if (!drawFrame(v, slot, lastFrame)) continue;
+        if (!(options.presentFloor ? drawFloorFrame(v, slot) : drawFrame(v, slot, lastFrame))) continue;
         times.cpu.push_back(v.cpuMs);
         times.breakdowns.push_back(v.times);
         if (times.frames >= int(kFramesInFlight)) times.gpu.push_back(v.gpuMs); // the slot's previous frame
@@ -158,12 +158,12 @@ double median(std::vector<double> x) {
 
 void printFrameTimes(const Viewer& v, const FrameTimes& t) {
     std::fprintf(stderr,
-                 "phonglab: view: %d frames at %ux%u in %.2f s: %.1f fps; CPU %.2f ms, GPU %.2f ms "
+                 "phonglab: view%s: %d frames at %ux%u in %.2f s: %.1f fps; CPU %.2f ms, GPU %.2f ms "
                  "(medians); %zu draw "
                  "calls a scene pass for the file's %zu draws\n",
-                 t.frames, v.swapchain.extent.width, v.swapchain.extent.height, t.seconds,
-                 t.frames / t.seconds, median(t.cpu), median(t.gpu), drawCallsPerPass(v),
-                 v.scene.draws.size());
+                 v.options.presentFloor ? " (present floor: the scene pass alone)" : "", t.frames,
+                 v.swapchain.extent.width, v.swapchain.extent.height, t.seconds, t.frames / t.seconds,
+                 median(t.cpu), median(t.gpu), drawCallsPerPass(v), v.scene.draws.size());
     auto part = [&](double Viewer::Breakdown::*field) {
         std::vector<double> x;
         for (size_t i = kFramesInFlight; i < t.breakdowns.size(); ++i)
@@ -206,7 +206,7 @@ int runViewer(const ViewerOptions& options) {
         createFrameSlots(v);
         while (!recreateSwapchain(v))
             glfwWaitEventsTimeout(0.05);
-        initImgui(v);
+        if (!options.presentFloor) initImgui(v);
         const FrameTimes times = runLoop(v, options);
         if (options.frames > 0 && !times.cpu.empty()) printFrameTimes(v, times);
     } catch (...) {

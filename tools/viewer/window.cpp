@@ -82,6 +82,7 @@ bool recreateSwapchain(Viewer& v) {
     createFramebuffers(v);
     if (v.imguiReady) ImGui_ImplVulkan_SetMinImageCount(uint32_t(v.swapchain.images.size()));
     v.framebufferResized = false;
+    v.overlayDirty = true;
     return true;
 }
 
