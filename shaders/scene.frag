@@ -58,15 +58,16 @@ void main() {
     float occlusion = 1.0;
     vec2 uv = PL_RECEIVE(vTexCoord);
     if (effect(PL_EFFECT_TEXTURES)) {
-        if (PL_MATERIAL_BASE_COLOR_TEXTURE(material) >= 0) base = texture(baseColorTexture, uv);
-        if (PL_MATERIAL_EMISSIVE_TEXTURE(material) >= 0) emissiveTexel = texture(emissiveTexture, uv).rgb;
+        if (PL_MATERIAL_HAS_MAP(material, PL_BINDING_BASE_COLOR_TEXTURE)) base = texture(baseColorTexture, uv);
+        if (PL_MATERIAL_HAS_MAP(material, PL_BINDING_EMISSIVE_TEXTURE))
+            emissiveTexel = texture(emissiveTexture, uv).rgb;
     }
     vec3 specularTexel = vec3(1.0);
     if (effect(PL_EFFECT_SPECULAR_MAP) && PL_MATERIAL_HAS_MAP(material, PL_BINDING_SPECULAR_TEXTURE))
         specularTexel = texture(specularTexture, uv).rgb;
     bool ambientMapped = effect(PL_EFFECT_AMBIENT_MAP) && PL_MATERIAL_HAS_MAP(material, PL_BINDING_AMBIENT_TEXTURE);
     vec3 ambientTexel = ambientMapped ? texture(ambientTexture, uv).rgb : vec3(1.0);
-    if (effect(PL_EFFECT_OCCLUSION_MAP) && PL_MATERIAL_OCCLUSION_STRENGTH(material) > 0.0)
+    if (effect(PL_EFFECT_OCCLUSION_MAP) && PL_MATERIAL_HAS_MAP(material, PL_BINDING_OCCLUSION_TEXTURE))
         occlusion = 1.0 + PL_MATERIAL_OCCLUSION_STRENGTH(material) * (texture(occlusionTexture, uv).r - 1.0);
 #if !PL_VERTEX_LIGHTING
     vec3 position = PL_RECEIVE(vPosition);

@@ -110,9 +110,8 @@ struct MaterialPush {
     vec4 ambient;   // rgb: Ka
     vec4 diffuse;   // rgb: Kd; w: alpha, baseColorFactor.a
     vec4 specular;  // rgb: Ks; w: shininess n
-    ivec4 flags;    // x: PL_MATERIAL_* bits, y: where this draw's light list starts in LightListBlock,
-                    // z: base color texture, w: emissive texture (the scene's index, -1: none; set 1 binds it)
-    vec4 maps;      // x: occlusion strength (0: no occlusion map), y: normal scale; zw: 0
+    ivec4 flags;    // x: PL_MATERIAL_* bits, y: where this draw's light list starts in LightListBlock; zw: 0
+    vec4 maps;      // x: occlusion strength, y: normal scale; zw: 0
     ivec4 draw;     // x: the recorded draw's first triangle in the device's order, from which gl_PrimitiveID
                     // counts; y: the material's maps, bit 1 << PL_BINDING_*_TEXTURE for each texture it has;
                     // z: 1 where the device's triangles are in another order than the scene's; w: 0
@@ -124,8 +123,6 @@ struct MaterialPush {
 #define PL_MATERIAL_SHININESS(m) (m).specular.w
 #define PL_MATERIAL_FLAGS(m) (m).flags.x
 #define PL_MATERIAL_LIGHT_LIST(m) (m).flags.y
-#define PL_MATERIAL_BASE_COLOR_TEXTURE(m) (m).flags.z
-#define PL_MATERIAL_EMISSIVE_TEXTURE(m) (m).flags.w
 #define PL_MATERIAL_OCCLUSION_STRENGTH(m) (m).maps.x
 #define PL_MATERIAL_NORMAL_SCALE(m) (m).maps.y
 #define PL_MATERIAL_FIRST_TRIANGLE(m) (m).draw.x

@@ -37,7 +37,7 @@ void updateMaterials(Renderer& r, const Scene& scene) {
         PL_MATERIAL_ALPHA_CUTOFF(push) = float(m.alphaCutoff);
         PL_MATERIAL_ALPHA(push) = float(m.alpha);
         PL_MATERIAL_SHININESS(push) = float(m.shininess);
-        PL_MATERIAL_OCCLUSION_STRENGTH(push) = m.occlusionTexture >= 0 ? float(m.occlusionStrength) : 0.0f;
+        PL_MATERIAL_OCCLUSION_STRENGTH(push) = float(m.occlusionStrength);
         PL_MATERIAL_NORMAL_SCALE(push) = float(m.normalScale);
         for (const MaterialTexture& t : kMaterialTextures)
             if (m.*t.index >= 0) PL_MATERIAL_MAPS(push) |= 1 << t.binding;
@@ -46,8 +46,6 @@ void updateMaterials(Renderer& r, const Scene& scene) {
             (m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0) |
             (m.alphaMode == AlphaMode::Mask ? PL_MATERIAL_MASK : 0) | (blend ? PL_MATERIAL_BLEND : 0);
         PL_MATERIAL_LIGHT_LIST(push) = int(r.draws.size() * r.lightListStride);
-        PL_MATERIAL_BASE_COLOR_TEXTURE(push) = m.baseColorTexture;
-        PL_MATERIAL_EMISSIVE_TEXTURE(push) = m.emissiveTexture;
         PL_MATERIAL_REORDERED(push) = r.reordered ? 1 : 0; // the first triangle is the recorded draw's
         r.draws.push_back({r.deviceFirstIndex.at(r.draws.size()), d.indexCount, push,
                            VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT), blend,
