@@ -184,6 +184,12 @@ void endScenePass(VkCommandBuffer cmd, const RenderTargets& t) {
                          VK_ACCESS_2_TRANSFER_READ_BIT);
 }
 
+// Make the transfer writes visible to the host before the fence lets us read the mapped buffer.
+static void readbackToHost(VkCommandBuffer cmd) {
+    memoryBarrier(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+}
+
 void recordReadback(VkCommandBuffer cmd, const RenderTargets& t, bool ids) {
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
@@ -195,9 +201,17 @@ void recordReadback(VkCommandBuffer cmd, const RenderTargets& t, bool ids) {
         vkCmdCopyImageToBuffer(cmd, t.ids.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1,
                                &region);
     }
-    // Make the transfer writes visible to the host before the fence lets us read the mapped buffer.
-    memoryBarrier(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                  VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+    readbackToHost(cmd);
+}
+
+void recordTexelReadback(VkCommandBuffer cmd, const RenderTargets& t, uint32_t x, uint32_t y) {
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageOffset = {int32_t(x), int32_t(y), 0};
+    region.imageExtent = {1, 1, 1};
+    vkCmdCopyImageToBuffer(cmd, t.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1,
+                           &region);
+    readbackToHost(cmd);
 }
 
 } // namespace pl

@@ -41,5 +41,7 @@ void endScenePass(VkCommandBuffer cmd, const RenderTargets& targets);
 // Copies color (and ids) of targets into their readback buffer, visible to the host once the submit's fence
 // is done.
 void recordReadback(VkCommandBuffer cmd, const RenderTargets& targets, bool ids);
+// One texel of the color, at the start of the readback buffer: what the viewer's pinned pixel needs.
+void recordTexelReadback(VkCommandBuffer cmd, const RenderTargets& targets, uint32_t x, uint32_t y);
 
 } // namespace pl

@@ -39,6 +39,21 @@ struct FramePlan {
     bool direct = false;
 };
 
+// What a frame copies back for the host: the whole image for a screenshot (which serves a pin too), or the
+// pinned texel alone for the pin's refresh, ten times a second while a pixel is pinned.
+struct Readback {
+    bool image = false, texel = false;
+    uint32_t x = 0, y = 0; // the texel
+    bool any() const { return image || texel; }
+};
+
+void recordPanelReadback(VkCommandBuffer cmd, const RenderTargets& t, const Readback& readback) {
+    if (readback.image)
+        recordReadback(cmd, t, false);
+    else if (readback.texel)
+        recordTexelReadback(cmd, t, readback.x, readback.y);
+}
+
 // The panels' RGBA8 bytes, or BGRA8 where the one panel was read from a B8G8R8A8 swapchain image.
 void writeScreenshot(Viewer& v, FrameSlot& slot, const FramePlan& plan) {
     const uint32_t panels = plan.panels;
@@ -155,7 +170,7 @@ FramePlan planFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, bool screens
 
 // The panels' targets to the swapchain image: a blit converts the format and does not filter at 1:1. The
 // image is left ready for the overlay.
-void blitPanels(Viewer& v, FrameSlot& slot, const FramePlan& plan, VkImage target, bool screenshot) {
+void blitPanels(Viewer& v, FrameSlot& slot, const FramePlan& plan, VkImage target, const Readback& readback) {
     VkCommandBuffer cmd = slot.commands.cmd;
     imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0,
@@ -178,7 +193,7 @@ void blitPanels(Viewer& v, FrameSlot& slot, const FramePlan& plan, VkImage targe
         blit.dstOffsets[1] = {int32_t((p + 1) * panel.width), int32_t(panel.height), 1};
         vkCmdBlitImage(cmd, slot.targets[p].color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
                        VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
-        if (screenshot) recordReadback(cmd, slot.targets[p], false);
+        if (p == 0 || readback.image) recordPanelReadback(cmd, slot.targets[p], readback);
     }
     imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT,
@@ -189,18 +204,18 @@ void blitPanels(Viewer& v, FrameSlot& slot, const FramePlan& plan, VkImage targe
 // The scene pass straight into the swapchain image (FramePlan::direct), with the slot's depth target; the
 // image is left ready for the overlay.
 void drawOnSwapchain(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan& plan,
-                     uint32_t imageIndex, bool screenshot) {
+                     uint32_t imageIndex, const Readback& readback) {
     RenderTargets onSwapchain = slot.targets[0];
     onSwapchain.color.image = v.swapchain.images[imageIndex];
     onSwapchain.color.view = v.swapchain.views[imageIndex];
     onSwapchain.color.format = v.swapchain.format;
-    // Without a screenshot the image stays a color attachment; the overlay pass's own dependency orders its
-    // drawing after the scene's. A screenshot copies the scene out first, as the panels' targets are.
-    onSwapchain.onSwapchain = !screenshot;
+    // Without a readback the image stays a color attachment; the overlay pass's own dependency orders its
+    // drawing after the scene's. A readback copies the scene out first, as the panels' targets are.
+    onSwapchain.onSwapchain = !readback.any();
     VkCommandBuffer cmd = slot.commands.cmd;
     recordScene(v.renderer, cmd, onSwapchain, plan.settings, plan.pipelines[0], slotIndex);
-    if (!screenshot) return;
-    recordReadback(cmd, onSwapchain, false);
+    if (!readback.any()) return;
+    recordPanelReadback(cmd, onSwapchain, readback);
     imageBarrier(cmd, onSwapchain.color.image, VK_IMAGE_ASPECT_COLOR_BIT,
                  VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                  VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
@@ -210,13 +225,13 @@ void drawOnSwapchain(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const Frame
 // The frame's commands: the scene pass per panel, the blits to the swapchain image (or the one panel drawn
 // on it), the overlay on top, with a timestamp after each; and the panels read back for a screenshot.
 void recordFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan& plan, uint32_t imageIndex,
-                 bool screenshot) {
+                 const Readback& readback) {
     VkCommandBuffer cmd = slot.commands.cmd;
     beginCommands(slot.commands);
     vkCmdResetQueryPool(cmd, slot.timestamps, 0, 4);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.timestamps, 0);
     if (plan.direct) {
-        drawOnSwapchain(v, slot, slotIndex, plan, imageIndex, screenshot);
+        drawOnSwapchain(v, slot, slotIndex, plan, imageIndex, readback);
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, slot.timestamps, 1);
     } else {
         if (plan.lab) {
@@ -226,7 +241,7 @@ void recordFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan
                 recordScene(v.renderer, cmd, slot.targets[p], plan.settings, plan.pipelines[p], slotIndex);
         }
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, slot.timestamps, 1);
-        blitPanels(v, slot, plan, v.swapchain.images[imageIndex], screenshot);
+        blitPanels(v, slot, plan, v.swapchain.images[imageIndex], readback);
     }
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, slot.timestamps, 2);
     VkRenderPassBeginInfo pass{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
@@ -308,23 +323,32 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
 
     const bool screenshot = v.screenshotRequested || (lastFrame && !v.options.screenshot.empty());
     updatePin(v); // may ask this frame for the pinned pixel's value
-    const bool readback = screenshot || v.pin.readRequested;
-    const FramePlan plan = planFrame(v, slot, slotIndex, readback);
+    Readback readback;
+    readback.image = screenshot;
+    readback.texel =
+        v.pin.readRequested && v.pin.x < v.swapchain.extent.width && v.pin.y < v.swapchain.extent.height;
+    readback.x = v.pin.x, readback.y = v.pin.y;
+    const FramePlan plan = planFrame(v, slot, slotIndex, readback.any());
     drawOverlay(v);
     if (lastFrame && !v.options.screenshot.empty()) v.screenshotPath = v.options.screenshot;
     recordFrame(v, slot, slotIndex, plan, imageIndex, readback);
     VkResult presented = submitAndPresent(v, slot, imageIndex);
     v.cpuMs = msSince(cpuStart) - v.times.present; // recording and submitting, not the present call
 
-    if (readback) PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.commands.fence, VK_TRUE, UINT64_MAX));
+    if (readback.any()) PL_VK(vkWaitForFences(v.ctx.device, 1, &slot.commands.fence, VK_TRUE, UINT64_MAX));
     if (screenshot) {
         writeScreenshot(v, slot, plan);
         v.screenshotRequested = false;
         v.screenshotPath.clear();
     }
-    if (v.pin.readRequested)
-        readPinnedPixel(v, static_cast<const uint8_t*>(slot.targets[0].readback.mapped), plan.panel.width,
-                        plan.direct && v.swapchain.format == VK_FORMAT_B8G8R8A8_UNORM);
+    if (readback.texel) {
+        const uint8_t* mapped = static_cast<const uint8_t*>(slot.targets[0].readback.mapped);
+        readPinnedPixel(
+            v, readback.image ? mapped + (size_t(readback.y) * plan.panel.width + readback.x) * 4 : mapped,
+            plan.direct && v.swapchain.format == VK_FORMAT_B8G8R8A8_UNORM);
+    } else if (v.pin.readRequested) {
+        v.pin.readRequested = false; // the window shrank past the pin: updatePin unpins it next
+    }
     recreateIfPresentAsked(v, presented);
     return true;
 }
@@ -341,11 +365,11 @@ bool drawFloorFrame(Viewer& v, uint32_t slotIndex) {
     VkCommandBuffer cmd = slot.commands.cmd;
     beginCommands(slot.commands);
     if (plan.direct) {
-        drawOnSwapchain(v, slot, slotIndex, plan, imageIndex, false);
+        drawOnSwapchain(v, slot, slotIndex, plan, imageIndex, Readback{});
     } else {
         for (uint32_t p = 0; p < plan.panels; ++p)
             recordScene(v.renderer, cmd, slot.targets[p], plan.settings, plan.pipelines[p], slotIndex);
-        blitPanels(v, slot, plan, v.swapchain.images[imageIndex], false);
+        blitPanels(v, slot, plan, v.swapchain.images[imageIndex], Readback{});
     }
     imageBarrier(cmd, v.swapchain.images[imageIndex], VK_IMAGE_ASPECT_COLOR_BIT,
                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,

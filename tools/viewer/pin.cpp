@@ -189,11 +189,10 @@ void updatePin(Viewer& v) {
     composePin(v, false);
 }
 
-void readPinnedPixel(Viewer& v, const uint8_t* pixels, uint32_t rowLength, bool bgra) {
+void readPinnedPixel(Viewer& v, const uint8_t* t, bool bgra) {
     v.pin.readRequested = false;
     if (!v.pin.on) return;
     v.overlayDirty = true; // the breakdown now has the window's value
-    const uint8_t* t = pixels + (size_t(v.pin.y) * rowLength + v.pin.x) * 4;
     v.pin.window = glm::dvec3(t[bgra ? 2 : 0], t[1], t[bgra ? 0 : 2]) / 255.0;
     composePin(v, true);
 }

@@ -149,9 +149,9 @@ void pinUnderCursor(Viewer& v);
 void unpin(Viewer& v);
 void updatePin(Viewer& v);
 void drawPin(Viewer& v);
-// After the frame that readRequested read back: the window's value at the pixel from `pixels` (RGBA8, or
-// BGRA8 where `bgra`, `rowLength` texels a row), and the breakdown composed with it.
-void readPinnedPixel(Viewer& v, const uint8_t* pixels, uint32_t rowLength, bool bgra);
+// After the frame that readRequested read back: the window's value at the pixel, `texel` (RGBA8, or BGRA8
+// where `bgra`), and the breakdown composed with it.
+void readPinnedPixel(Viewer& v, const uint8_t* texel, bool bgra);
 
 // frame.cpp
 bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame);
