@@ -46,7 +46,7 @@ void updateMaterials(Renderer& r, const Scene& scene) {
             (m.unlit ? PL_MATERIAL_UNLIT : 0) | (m.doubleSided ? PL_MATERIAL_DOUBLE_SIDED : 0) |
             (m.alphaMode == AlphaMode::Mask ? PL_MATERIAL_MASK : 0) | (blend ? PL_MATERIAL_BLEND : 0);
         PL_MATERIAL_LIGHT_LIST(push) = int(r.draws.size() * r.lightListStride);
-        PL_MATERIAL_REORDERED(push) = r.reordered ? 1 : 0; // the first triangle is the recorded draw's
+        PL_MATERIAL_REORDERED(push) = r.reordered ? 1 : 0; // the first triangle is set per recorded draw
         r.draws.push_back({r.deviceFirstIndex.at(r.draws.size()), d.indexCount, push,
                            VkCullModeFlags(m.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT), blend,
                            d.material});
@@ -69,33 +69,39 @@ static std::vector<uint32_t> deviceDrawOrder(const Scene& scene, bool merge) {
     return order;
 }
 
-// The device's corners from the draws in deviceDrawOrder: where each draw starts, and where they are not the
-// scene's own, the scene corner behind each device corner.
+// The device's corners, the draws' in deviceDrawOrder. Walked in order where they are not the scene's own;
+// only a scene drawn de-indexed keeps a table of them, as its vertex streams are written corner by corner.
 struct DeviceCorners {
     size_t count = 0;
-    std::vector<uint32_t> sceneCorner; // empty: the device's corners are the scene's
+    std::vector<uint32_t> order;       // the scene's draws in the device's order
+    std::vector<uint32_t> sceneCorner; // de-indexed and reordered: the scene corner behind each device corner
     uint32_t at(size_t n) const { return sceneCorner.empty() ? uint32_t(n) : sceneCorner[n]; }
+    // f(device corner, scene corner) for every corner, in the device's order.
+    template <class F> void forEach(const Scene& scene, F f) const {
+        size_t n = 0;
+        for (uint32_t d : order)
+            for (uint32_t k = 0; k < scene.draws[d].indexCount; ++k)
+                f(n++, scene.draws[d].firstIndex + k);
+    }
 };
 
 static DeviceCorners layOutCorners(Renderer& r, const Scene& scene, bool merge) {
-    const std::vector<uint32_t> order = deviceDrawOrder(scene, merge);
+    DeviceCorners corners;
+    corners.order = deviceDrawOrder(scene, merge);
     r.deviceFirstIndex.assign(scene.draws.size(), 0);
     uint64_t next = 0;
     bool moved = false;
-    for (uint32_t d : order) {
+    for (uint32_t d : corners.order) {
         r.deviceFirstIndex[d] = uint32_t(next);
         moved = moved || next != scene.draws[d].firstIndex;
         next += scene.draws[d].indexCount;
         if (next > UINT32_MAX) throw Error(scene.path + ": the draws name more than 2^32 corners");
     }
-    DeviceCorners corners;
     corners.count = size_t(next);
     r.reordered = moved || next != scene.indices.size();
-    if (r.reordered) {
-        corners.sceneCorner.reserve(corners.count);
-        for (uint32_t d : order)
-            for (uint32_t k = 0; k < scene.draws[d].indexCount; ++k)
-                corners.sceneCorner.push_back(scene.draws[d].firstIndex + k);
+    if (r.reordered && r.deindexed) {
+        corners.sceneCorner.resize(corners.count);
+        corners.forEach(scene, [&](size_t n, uint32_t corner) { corners.sceneCorner[n] = corner; });
     }
     return corners;
 }
@@ -155,16 +161,18 @@ static void uploadGeometry(Renderer& r, const Scene& scene, bool deindexed, bool
                                      VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
         auto* indices = static_cast<uint32_t*>(r.indices.mapped);
         if (!r.reordered && corners.count > 0) std::memcpy(indices, scene.indices.data(), 4 * corners.count);
-        for (size_t n = 0; r.reordered && n < corners.count; ++n)
-            indices[n] = scene.indices[corners.at(n)];
+        if (r.reordered)
+            corners.forEach(scene, [&](size_t n, uint32_t corner) { indices[n] = scene.indices[corner]; });
     }
     const size_t deviceTriangles = r.reordered ? corners.count / 3 : 1;
     r.sceneTriangles =
         createHostBuffer(ctx, 4 * std::max<size_t>(deviceTriangles, 1), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
     auto* sceneTriangles = static_cast<uint32_t*>(r.sceneTriangles.mapped);
     sceneTriangles[0] = 0;
-    for (size_t t = 0; r.reordered && t < deviceTriangles; ++t)
-        sceneTriangles[t] = corners.at(3 * t) / 3;
+    if (r.reordered)
+        corners.forEach(scene, [&](size_t n, uint32_t corner) {
+            if (n % 3 == 0 && n / 3 < deviceTriangles) sceneTriangles[n / 3] = corner / 3;
+        });
     const size_t triangles = scene.faceNormals.size();
     r.faceNormals =
         createHostBuffer(ctx, std::max<VkDeviceSize>(12 * triangles, 12), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
