@@ -7,8 +7,9 @@ layout(location = 0) out vec4 outColor;
 layout(location = 1) out uint outId; // triangle + 1; 0 is the background
 
 // The scene's index of this fragment's triangle: gl_PrimitiveID counts the recorded draw's triangles from 0,
-// indexed or not, the draw says where its first one is in the device's order, and sceneTriangle maps that. Display frames that neither write ids nor may fall back to
-// the face normal never ask, and their variant leaves gl_PrimitiveID out (ShaderKey::primitiveId).
+// indexed or not, the draw says where its first one is in the device's order, and sceneTriangle maps that.
+// Display frames that neither write ids nor may fall back to the face normal never ask, and their variant
+// leaves gl_PrimitiveID out (ShaderKey::primitiveId).
 #if PL_PRIMITIVE_ID
 uint triangle() { return sceneTriangle(uint(PL_MATERIAL_FIRST_TRIANGLE(material)) + uint(gl_PrimitiveID)); }
 #else

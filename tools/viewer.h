@@ -30,7 +30,7 @@ struct ViewerOptions {
     bool lightLists = true; // per-draw light lists
     bool mergeDraws = true; // RendererOptions::mergeDraws
     // Draw the scene pass and present it, nothing else, for --frames: the floor the viewer's frame is
-    // measured against (docs/viewer.md, "Frame pacing").
+    // measured against (docs/viewer.md, "The present floor").
     bool presentFloor = false;
     ContextOptions context;
 };

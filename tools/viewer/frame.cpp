@@ -222,6 +222,18 @@ void drawOnSwapchain(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const Frame
                  VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
 }
 
+// The scene into the panels' own targets (not drawn on the swapchain image): the lab shaders' one panel, or
+// phonglab's one or three.
+void recordPanels(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan& plan) {
+    VkCommandBuffer cmd = slot.commands.cmd;
+    if (plan.lab) {
+        recordLabScene(v.lab, cmd, slot.targets[0], plan.settings.background, slotIndex);
+        return;
+    }
+    for (uint32_t p = 0; p < plan.panels; ++p)
+        recordScene(v.renderer, cmd, slot.targets[p], plan.settings, plan.pipelines[p], slotIndex);
+}
+
 // The frame's commands: the scene pass per panel, the blits to the swapchain image (or the one panel drawn
 // on it), the overlay on top, with a timestamp after each; and the panels read back for a screenshot.
 void recordFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan& plan, uint32_t imageIndex,
@@ -234,12 +246,7 @@ void recordFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const FramePlan
         drawOnSwapchain(v, slot, slotIndex, plan, imageIndex, readback);
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, slot.timestamps, 1);
     } else {
-        if (plan.lab) {
-            recordLabScene(v.lab, cmd, slot.targets[0], plan.settings.background, slotIndex);
-        } else {
-            for (uint32_t p = 0; p < plan.panels; ++p)
-                recordScene(v.renderer, cmd, slot.targets[p], plan.settings, plan.pipelines[p], slotIndex);
-        }
+        recordPanels(v, slot, slotIndex, plan);
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, slot.timestamps, 1);
         blitPanels(v, slot, plan, v.swapchain.images[imageIndex], readback);
     }
@@ -353,9 +360,9 @@ bool drawFrame(Viewer& v, uint32_t slotIndex, bool lastFrame) {
     return true;
 }
 
-// The floor the viewer's frame is measured against (`view --present-floor`; docs/viewer.md, "Frame pacing"):
-// the same plan and scene pass as drawFrame's, presented with nothing else: no overlay, no timestamps, no
-// pinned pixel, no screenshot.
+// The floor the viewer's frame is measured against (`view --present-floor`; docs/viewer.md, "The present
+// floor"): the same plan and scene pass as drawFrame's, presented with nothing else: no overlay, no
+// timestamps, no pinned pixel, no screenshot.
 bool drawFloorFrame(Viewer& v, uint32_t slotIndex) {
     FrameSlot& slot = v.slots[slotIndex];
     uint32_t imageIndex = 0;
@@ -367,8 +374,7 @@ bool drawFloorFrame(Viewer& v, uint32_t slotIndex) {
     if (plan.direct) {
         drawOnSwapchain(v, slot, slotIndex, plan, imageIndex, Readback{});
     } else {
-        for (uint32_t p = 0; p < plan.panels; ++p)
-            recordScene(v.renderer, cmd, slot.targets[p], plan.settings, plan.pipelines[p], slotIndex);
+        recordPanels(v, slot, slotIndex, plan);
         blitPanels(v, slot, plan, v.swapchain.images[imageIndex], Readback{});
     }
     imageBarrier(cmd, v.swapchain.images[imageIndex], VK_IMAGE_ASPECT_COLOR_BIT,
