@@ -50,7 +50,7 @@ function(phonglab_warnings target)
 endfunction()
 
 # --- shader compiler: the one GLSL -> SPIR-V path, used at build time and for hot reload -----------------------
-add_library(phonglab_shaderc STATIC engine/shaderc/shader_compiler.cpp engine/shaderc/shader_variants.cpp engine/core/shading.cpp)
+add_library(phonglab_shaderc STATIC engine/shaderc/shader_compiler.cpp engine/shaderc/shader_variants.cpp engine/shaderc/spirv_specialize.cpp engine/core/shading.cpp)
 target_include_directories(phonglab_shaderc PUBLIC engine)
 target_link_libraries(phonglab_shaderc PUBLIC glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits glm::glm)
 phonglab_warnings(phonglab_shaderc)
@@ -103,6 +103,7 @@ add_library(phonglab_engine STATIC
   engine/render/gpu_textures.cpp
   engine/render/pipelines.cpp
   engine/render/renderer.cpp
+  engine/render/specialized_spirv.cpp
   engine/render/targets.cpp
   # reference/: the CPU oracle
   engine/reference/bvh.cpp

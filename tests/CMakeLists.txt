@@ -6,6 +6,7 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_library(phonglab_unit_test_paths OBJECT paths.cpp)
 target_compile_definitions(phonglab_unit_test_paths PRIVATE PHONGLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_executable(phonglab_unit_tests test_layout.cpp test_scene.cpp test_reference.cpp test_image.cpp test_shader_compiler.cpp
+                                   test_specialized_spirv.cpp
                                    test_lab.cpp $<TARGET_OBJECTS:phonglab_unit_test_paths>)
 target_link_libraries(phonglab_unit_tests PRIVATE phonglab_engine GTest::gtest_main)
 phonglab_warnings(phonglab_unit_tests)

@@ -358,6 +358,27 @@ def pipeline_cache(tmp):
         check("pipeline cache that is %s: a warning, then the frame, as without a cache (%.1f s)" % (name, seconds),
               status == 0 and err == want and same, "status %s, stderr %r, want %r, same frame %s" %
               (status, err, want, same))
+    # The specialized SPIR-V kept beside it (docs/specialization.md): damaged files are rebuilt, one warning each.
+    spirv = cache_home / "phonglab" / "spirv"
+    for name, damage, warning in [
+        ("truncated", lambda b: b[:-8], "its length does not match its header"),
+        ("with a flipped bit", lambda b: b[:-8] + bytes([b[-8] ^ 1]) + b[-7:], "its words are damaged"),
+    ]:
+        shutil.rmtree(cache_home, ignore_errors=True)
+        run(["render", lab, "--size", "32x24", "--out", str(tmp / "c.png")], tmp, env)
+        files = sorted(spirv.glob("*.spv"))
+        kept = {f: f.read_bytes() for f in files}
+        for f in files:
+            f.write_bytes(damage(kept[f]))
+        (tmp / "c.png").unlink()
+        status, _, err, _, _ = run(["render", lab, "--size", "32x24", "--out", str(tmp / "c.png")], tmp, env)
+        want = sorted("phonglab: warning: %s: %s; it is rebuilt" % (f, warning) for f in files)
+        same = (tmp / "c.png").is_file() and (tmp / "c.png").read_bytes() == plain.read_bytes()
+        repaired = all(f.read_bytes() == kept[f] for f in files)
+        check("specialized SPIR-V %s: a warning per file, the frame as without a cache, the files rewritten" % name,
+              status == 0 and len(files) == 2 and sorted(err.splitlines()) == want and same and repaired,
+              "status %s, %d files, stderr %r, want %r, same frame %s, repaired %s" %
+              (status, len(files), err, want, same, repaired))
         (tmp / "c.png").unlink(missing_ok=True)
 
 

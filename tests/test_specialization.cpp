@@ -9,6 +9,7 @@
 #include "scene/load_scene.h"
 
 #include <array>
+#include <filesystem>
 #include <cstring>
 #include <tuple>
 
@@ -134,6 +135,8 @@ uint32_t ulpDistance(float a, float b) {
     return uint32_t(std::abs(int64_t(ia) - int64_t(ib)));
 }
 
+class SpecializedModules : public test::Gpu {};
+
 using Case = std::tuple<std::string, Interp, Lighting, Specular>;
 class SpecializedEqualsUber : public test::Gpu, public ::testing::WithParamInterface<Case> {};
 
@@ -178,6 +181,46 @@ TEST_P(SpecializedEqualsUber, BitForBit) {
     EXPECT_EQ(
         std::memcmp(unlisted.color.rgb.data(), specialized.color.rgb.data(), unlisted.color.rgb.size() * 4),
         0);
+}
+
+// A specialized pipeline is built from modules with their constants compiled out (specialized_spirv.h), kept
+// beside the pipeline cache: the next process reads them instead of specializing again, and draws the same.
+TEST_F(SpecializedModules, AreKeptAndReadBackByTheNextRenderer) {
+    Scene scene = loadScene(test::sourcePath("scenes/lab08.gltf"));
+    FrameSettings settings;
+    settings.width = 64;
+    settings.height = 48;
+    const auto dir = test::tempDir("specialized-modules");
+    RendererOptions ro;
+    ro.pipelineCachePath = (dir / "pipelines.bin").string();
+    auto draw = [&](unsigned& built, unsigned& read) {
+        Renderer r;
+        createRenderer(r, ctx, scene, ro);
+        GpuFrame f = renderFrame(r, scene, settings);
+        built = r.library->spirvCache.built;
+        read = r.library->spirvCache.read;
+        destroyRenderer(r);
+        return f;
+    };
+    unsigned built = 0, read = 0;
+    GpuFrame first = draw(built, read);
+    EXPECT_EQ(built, 2u) << "the vertex and the fragment stage";
+    EXPECT_EQ(read, 0u);
+    size_t files = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir / "spirv"))
+        files += e.path().extension() == ".spv";
+    EXPECT_EQ(files, 2u);
+    GpuFrame second = draw(built, read);
+    EXPECT_EQ(built, 0u);
+    EXPECT_EQ(read, 2u);
+    EXPECT_EQ(second.ids, first.ids);
+    ASSERT_EQ(second.color.rgb.size(), first.color.rgb.size());
+    EXPECT_EQ(std::memcmp(second.color.rgb.data(), first.color.rgb.data(), first.color.rgb.size() * 4), 0);
+    size_t lit = 0;
+    for (float c : first.color.rgb)
+        lit += c > 0.01f;
+    EXPECT_GT(lit, first.color.rgb.size() / 10) << "a frame with the lab's sphere in it";
+    std::filesystem::remove_all(dir);
 }
 
 // The renderer draws the scene's vertices shared among triangles, through its index buffer, except where a

@@ -2,8 +2,10 @@
 
 #include "vulkan/graphics_pipeline.h"
 #include "core/error.h"
+#include "core/output_files.h"
 #include "core/untrusted_file.h"
 #include "render/material_textures.h"
+#include "render/specialized_spirv.h"
 #include "render/vertex_format.h"
 #include "../../shaders/shared_types.h"
 
@@ -11,8 +13,6 @@
 #include <cstring>
 #include <filesystem>
 #include <string_view>
-#include <fstream>
-#include <unistd.h>
 
 namespace pl {
 
@@ -130,6 +130,8 @@ void openPipelineCache(PipelineLibrary& lib, const std::string& path) {
     Context& ctx = *lib.ctx;
     lib.pipelineCachePath = path.empty() ? defaultCachePath() : path;
     if (lib.pipelineCachePath == "-") lib.pipelineCachePath.clear();
+    if (!lib.pipelineCachePath.empty())
+        lib.spirvCache.dir = (std::filesystem::path(lib.pipelineCachePath).parent_path() / "spirv").string();
     std::vector<unsigned char> cacheData = readPipelineCache(ctx, lib.pipelineCachePath);
     lib.pipelineCacheRead = std::hash<std::string_view>{}(
         std::string_view(reinterpret_cast<const char*>(cacheData.data()), cacheData.size()));
@@ -241,16 +243,38 @@ PipelineKey pipelineKey(const FrameSettings& settings, const Effects& effects, I
     return key;
 }
 
-VkPipeline buildPipeline(PipelineLibrary& r, const std::vector<uint32_t>& vs, const std::vector<uint32_t>& fs,
-                         const PipelineKey& key) {
+SpecializationConstants specializationConstants(const PipelineKey& key) {
     // The uber pipeline passes the defaults of shaders/interface.glsl for all but the targets' one (not
     // specialized, so every effect compiled in; which of them run, the light count and the specular model it
     // reads from the frame's uniforms).
-    SpecializationConstants constants{
-        key.specialized, int32_t(key.lightCount), key.specialized ? int32_t(key.switches) : PL_EFFECT_ALL,
-        !key.display, key.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN};
+    return {key.specialized, int32_t(key.lightCount), key.specialized ? int32_t(key.switches) : PL_EFFECT_ALL,
+            !key.display, key.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN};
+}
+
+std::vector<SpecConstantValue> specConstantValues(const PipelineKey& key) {
+    const SpecializationConstants constants = specializationConstants(key);
+    std::vector<SpecConstantValue> values;
+    for (const VkSpecializationMapEntry& e : kSpecializationEntries) {
+        uint32_t bits;
+        std::memcpy(&bits, reinterpret_cast<const char*>(&constants) + e.offset, sizeof bits);
+        values.push_back({e.constantID, bits});
+    }
+    return values;
+}
+
+VkPipeline buildPipeline(PipelineLibrary& r, const std::vector<uint32_t>& vs, const std::vector<uint32_t>& fs,
+                         const PipelineKey& key) {
+    const SpecializationConstants constants = specializationConstants(key);
     VkSpecializationInfo specialization{uint32_t(kSpecializationEntries.size()),
                                         kSpecializationEntries.data(), sizeof constants, &constants};
+    // A specialized pipeline's modules come with their constants compiled out (specialized_spirv.h); the uber
+    // pipeline's keep theirs, every effect in, for the driver to specialize.
+    const std::vector<uint32_t>* modules[2] = {&vs, &fs};
+    if (key.specialized) {
+        const std::vector<SpecConstantValue> values = specConstantValues(key);
+        for (auto& m : modules)
+            m = &specializedSpirv(r.spirvCache, *m, values);
+    }
     VkPipelineColorBlendAttachmentState blend[2] = {};
     for (auto& b : blend)
         b.colorWriteMask = 0xF;
@@ -271,9 +295,9 @@ VkPipeline buildPipeline(PipelineLibrary& r, const std::vector<uint32_t>& vs, co
                                             VK_DYNAMIC_STATE_CULL_MODE,
                                             VK_DYNAMIC_STATE_VERTEX_INPUT_BINDING_STRIDE};
     GraphicsPipelineDesc desc;
-    desc.vertexSpirv = &vs;
-    desc.fragmentSpirv = &fs;
-    desc.specialization = &specialization;
+    desc.vertexSpirv = modules[0];
+    desc.fragmentSpirv = modules[1];
+    desc.specialization = key.specialized ? nullptr : &specialization;
     desc.bindings = kVertexBindings;
     desc.attributes = kVertexAttributes;
     desc.colorFormats = {colorFormats, attachments};
@@ -348,19 +372,13 @@ void savePipelineCache(PipelineLibrary& r) {
     // What it read (lavapipe's cache holds its header alone): nothing to write.
     if (std::hash<std::string_view>{}(std::string_view(data.data(), size)) == r.pipelineCacheRead) return;
     std::error_code ec;
-    std::filesystem::path path(r.pipelineCachePath);
-    std::filesystem::create_directories(path.parent_path(), ec);
-    std::string tmp = r.pipelineCachePath + "." + std::to_string(::getpid()) + ".partial";
-    {
-        std::ofstream out(tmp, std::ios::binary);
-        out.write(data.data(), std::streamsize(size));
-        if (!out) {
-            std::filesystem::remove(tmp, ec);
-            return; // a cache that cannot be written only costs time on the next run
-        }
+    std::filesystem::create_directories(std::filesystem::path(r.pipelineCachePath).parent_path(), ec);
+    try {
+        writeFilesAtomically({{r.pipelineCachePath, std::vector<unsigned char>(
+                                                        data.begin(), data.begin() + std::ptrdiff_t(size))}});
+    } catch (const Error&) {
+        return; // a cache that cannot be written only costs time on the next run
     }
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) std::filesystem::remove(tmp, ec);
     r.pipelineCacheDirty = false;
 }
 

@@ -4,6 +4,7 @@
 // --out-dir` draws many scenes with one); the descriptor tables here are the one list of the bindings.
 #include "core/shading.h"
 #include "render/effects.h"
+#include "render/specialized_spirv.h"
 #include "render/targets.h"
 #include "shaderc/shader_variants.h"
 #include "vulkan/vk_context.h"
@@ -40,6 +41,7 @@ struct PipelineLibrary {
     std::string pipelineCachePath;
     bool pipelineCacheDirty = false;
     size_t pipelineCacheRead = 0; // a hash of the bytes read at start: the same bytes are not written back
+    SpecializedSpirvCache spirvCache; // in "spirv" beside the pipeline cache's file
     std::map<PipelineKey, VkPipeline> pipelines;
     // Each opaque pipeline's twin for blended draws (same variant, blending on, no depth or id writes).
     std::map<VkPipeline, VkPipeline> blendTwin;
@@ -90,6 +92,9 @@ struct SpecializationConstants {
     int32_t specular;
 };
 extern const std::vector<VkSpecializationMapEntry> kSpecializationEntries;
+SpecializationConstants specializationConstants(const PipelineKey& key);
+// The same, by constant_id, as a specialized pipeline's modules are compiled with (specialized_spirv.h).
+std::vector<SpecConstantValue> specConstantValues(const PipelineKey& key);
 
 // A pool for that many sets of each layout, sets from it, and their bindings written.
 VkDescriptorPool createDescriptorPool(Context& ctx, uint32_t frameSets, uint32_t materialSets);

@@ -1,0 +1,34 @@
+#pragma once
+// Specialized SPIR-V, built once and kept: specializing the uber-shader costs SPIRV-Tools about as much as
+// it saves the driver, so each module is kept in memory and in a folder beside the pipeline cache, one file
+// per module and constants (docs/specialization.md, "Specialized SPIR-V"). A file there is checked like any
+// input (docs/security.md): one that is not whole, not for its key or not valid SPIR-V is rebuilt with a
+// warning.
+#include "shaderc/spirv_specialize.h"
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace pl {
+
+struct SpecializedSpirvCache {
+    std::string dir; // empty: kept in memory only
+    std::map<uint64_t, std::vector<uint32_t>> modules;
+    unsigned built = 0, read = 0; // modules specialized here, and read from `dir`, this process
+};
+
+// The module with those constants compiled out: from memory, from the folder, or specialized now and kept.
+const std::vector<uint32_t>& specializedSpirv(SpecializedSpirvCache& cache,
+                                              const std::vector<uint32_t>& spirv,
+                                              const std::vector<SpecConstantValue>& values);
+
+// The file that holds a module's specialization (for the tests that damage it).
+std::string specializedSpirvPath(const SpecializedSpirvCache& cache, const std::vector<uint32_t>& spirv,
+                                 const std::vector<SpecConstantValue>& values);
+
+// The most files the folder keeps: past it the oldest go, so edited shaders do not fill it.
+constexpr size_t kMaxSpecializedSpirvFiles = 256;
+
+} // namespace pl
