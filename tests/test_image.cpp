@@ -118,6 +118,42 @@ TEST(Texture, MipChainsSrgbTableIsTheFormula) {
     }
 }
 
+// A data channel's level byte is the formula's, lround(255 * mean of b / 255.0), for every sum of four bytes
+// and every way to make the sums that end in .5 (the only ones the double rounding decides): 2x2 blocks of
+// every pair (a, b) over two rows of other bytes, and as many blocks of random bytes.
+TEST(Texture, MipChainsDataChannelsAreTheFormula) {
+    constexpr uint32_t kSize = 1024;
+    Rgba8Image image{kSize, kSize, std::vector<uint8_t>(size_t(kSize) * kSize * 4)};
+    uint32_t random = 12345;
+    for (uint32_t y = 0; y < kSize; ++y)
+        for (uint32_t x = 0; x < kSize; ++x)
+            for (uint32_t k = 0; k < 4; ++k) {
+                random = random * 1664525u + 1013904223u;
+                const uint32_t block = (y / 2) * (kSize / 2) + x / 2; // 2x2 blocks, row by row
+                uint8_t byte = uint8_t(random >> 24);
+                if (block < 65536 && k < 2) // the first 65,536 blocks: every pair (a, b) in the top row
+                    byte = y % 2 == 0 ? uint8_t(x % 2 == 0 ? block >> 8 : block & 255) : uint8_t(byte | k);
+                image.rgba[(size_t(y) * kSize + x) * 4 + k] = byte;
+            }
+    TextureLevels chain = buildMipChain(std::make_shared<const Rgba8Image>(image), false, "data");
+    const Rgba8Image& down = chain.level(1);
+    size_t halves = 0;
+    for (uint32_t y = 0; y < down.height; ++y)
+        for (uint32_t x = 0; x < down.width; ++x)
+            for (uint32_t k = 0; k < 4; ++k) {
+                auto byteAt = [&](uint32_t dx, uint32_t dy) {
+                    return image.rgba[(size_t(2 * y + dy) * kSize + 2 * x + dx) * 4 + k];
+                };
+                const uint8_t a = byteAt(0, 0), b = byteAt(1, 0), c = byteAt(0, 1), d = byteAt(1, 1);
+                const double mean = (a / 255.0 + b / 255.0 + c / 255.0 + d / 255.0) / 4;
+                halves += (unsigned(a) + b + c + d) % 4 == 2;
+                ASSERT_EQ(down.rgba[(size_t(y) * down.width + x) * 4 + k],
+                          uint8_t(std::lround(std::clamp(mean, 0.0, 1.0) * 255.0)))
+                    << "bytes " << int(a) << " " << int(b) << " " << int(c) << " " << int(d);
+            }
+    EXPECT_GT(halves, size_t(200000)) << "sums ending in .5, where the double decides";
+}
+
 namespace {
 
 pl::Rgba8Image imageOf(uint32_t w, uint32_t h,

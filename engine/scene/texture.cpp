@@ -143,26 +143,45 @@ Sampler withFiltering(Sampler s, Filtering f) {
     return s;
 }
 
+// lround(x) for 0 <= x < 2^52, without the library call: x less its whole part is exact there.
+inline uint8_t roundHalfAway(double x) {
+    const long long whole = static_cast<long long>(x);
+    return uint8_t(whole + (x - double(whole) >= 0.5));
+}
+
+// A data channel's level byte: lround(255 m), m the mean of the four bytes' b / 255.0 summed in the chain's
+// order (docs/scenes.md, "Textures"). m is within 1e-15 of s / 1020 (s the bytes' sum), so 255 m is within
+// 1e-12 of s / 4: unless s / 4 ends in exactly .5, the nearest whole number is (s + 2) / 4 whatever the
+// rounding. At .5 the rounding decides, and the double mean is taken as always.
+inline uint8_t dataMean(const double* unit, uint8_t a, uint8_t b, uint8_t c, uint8_t d) {
+    const unsigned sum = unsigned(a) + b + c + d;
+    if ((sum & 3) != 2) return uint8_t((sum + 2) >> 2);
+    const double mean = (unit[a] + unit[b] + unit[c] + unit[d]) / 4;
+    return roundHalfAway(std::clamp(mean, 0.0, 1.0) * 255.0);
+}
+
 // One level from the one above it: each texel the mean of the 2x2 (or fewer, at an odd edge) below it, in
-// linear light where the texture is sRGB; rows [y0, y1) of it.
+// linear light where the texture is sRGB; rows [y0, y1) of it. Summed in the order (0,0), (1,0), (0,1),
+// (1,1), as the reference's levels always were.
 void downsampleRows(const Rgba8Image& up, Rgba8Image& down, bool srgb, uint32_t y0, uint32_t y1) {
     const SrgbTables& tables = srgbTables();
     const size_t rowBytes = size_t(up.width) * 4;
+    const size_t colorChannels = srgb ? 3 : 0; // the channels averaged in linear light
     for (uint32_t y = y0; y < y1; ++y) {
         const uint8_t* row0 = &up.rgba[size_t(2 * y) * rowBytes];
         const uint8_t* row1 = &up.rgba[size_t(std::min(2 * y + 1, up.height - 1)) * rowBytes];
         uint8_t* out = &down.rgba[size_t(y) * down.width * 4];
         for (uint32_t x = 0; x < down.width; ++x, out += 4) {
             const size_t x0 = size_t(2 * x) * 4, x1 = size_t(std::min(2 * x + 1, up.width - 1)) * 4;
-            for (size_t k = 0; k < 4; ++k) {
-                const double* value = srgb && k < 3 ? tables.toLinear : tables.unit;
-                // Summed in the order (0,0), (1,0), (0,1), (1,1), as the reference's levels always were.
-                const double mean =
-                    (value[row0[x0 + k]] + value[row0[x1 + k]] + value[row1[x0 + k]] + value[row1[x1 + k]]) /
-                    4;
-                out[k] =
-                    srgb && k < 3 ? srgbByte(mean) : uint8_t(std::lround(std::clamp(mean, 0.0, 1.0) * 255.0));
+            size_t k = 0;
+            for (; k < colorChannels; ++k) {
+                const double* linear = tables.toLinear;
+                out[k] = srgbByte((linear[row0[x0 + k]] + linear[row0[x1 + k]] + linear[row1[x0 + k]] +
+                                   linear[row1[x1 + k]]) /
+                                  4);
             }
+            for (; k < 4; ++k)
+                out[k] = dataMean(tables.unit, row0[x0 + k], row0[x1 + k], row1[x0 + k], row1[x1 + k]);
         }
     }
 }
