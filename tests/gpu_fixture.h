@@ -7,9 +7,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <string>
 #include <vector>
 
 namespace test {
+
+// The pipeline cache, and the specialized SPIR-V beside it, that the GPU tests share in the system temp dir
+// rather than the user's: each specialized module is built once for the whole suite, not in every test
+// process (files are written whole, so parallel tests are safe). tests/test_specialized_spirv.cpp tests the
+// folder itself in folders of its own.
+inline std::string sharedPipelineCache() {
+    return (std::filesystem::temp_directory_path() / "phonglab-test-cache" / "pipelines.bin").string();
+}
 
 class Gpu : public ::testing::Test {
   public:
@@ -37,7 +47,7 @@ class Gpu : public ::testing::Test {
     pl::GpuFrame renderWith(const pl::Scene& scene, const pl::FrameSettings& settings,
                             pl::RendererOptions ro) {
         pl::Renderer r;
-        ro.pipelineCachePath = "-";
+        ro.pipelineCachePath = sharedPipelineCache();
         pl::createRenderer(r, ctx, scene, ro);
         pl::GpuFrame f = pl::renderFrame(r, scene, settings);
         pl::destroyRenderer(r);

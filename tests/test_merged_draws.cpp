@@ -81,7 +81,7 @@ class MergedDraws : public test::Gpu {
   public:
     Drawn draw(const Scene& scene, const FrameSettings& settings, bool merge, bool deindexed = false) {
         RendererOptions ro;
-        ro.pipelineCachePath = "-";
+        ro.pipelineCachePath = test::sharedPipelineCache();
         ro.mergeDraws = merge;
         ro.deindexed = deindexed;
         Renderer r;

@@ -236,7 +236,7 @@ class IndexedFrames : public test::Gpu {
     Drawn draw(const Scene& scene, const FrameSettings& settings, bool deindexed) {
         Renderer r;
         RendererOptions ro;
-        ro.pipelineCachePath = "-";
+        ro.pipelineCachePath = test::sharedPipelineCache();
         ro.deindexed = deindexed;
         createRenderer(r, ctx, scene, ro);
         Drawn out{renderFrame(r, scene, settings), displayFrame(r, scene, settings), !r.deindexed,

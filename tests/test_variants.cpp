@@ -437,7 +437,7 @@ TEST_F(Variants, LavapipesNoPerspectiveQualifierIsWrongOnClippedTriangles) {
     settings.variant = {Interp::NoPerspective, Lighting::Vertex, Specular::Blinn};
     RendererOptions qualifier;
     qualifier.noperspective = NoPerspectivePath::Qualifier;
-    qualifier.pipelineCachePath = "-";
+    qualifier.pipelineCachePath = test::sharedPipelineCache();
     Renderer renderer;
     createRenderer(renderer, ctx, scene, qualifier);
     GpuFrame driver = renderFrame(renderer, scene, settings);

@@ -29,6 +29,6 @@ std::string specializedSpirvPath(const SpecializedSpirvCache& cache, const std::
                                  const std::vector<SpecConstantValue>& values);
 
 // The most files the folder keeps: past it the oldest go, so edited shaders do not fill it.
-constexpr size_t kMaxSpecializedSpirvFiles = 256;
+constexpr size_t kMaxSpecializedSpirvFiles = 1024;
 
 } // namespace pl
