@@ -2,8 +2,7 @@
 // Specialized SPIR-V, built once and kept: specializing the uber-shader costs SPIRV-Tools about as much as
 // it saves the driver, so each module is kept in memory and in a folder beside the pipeline cache, one file
 // per module and constants (docs/specialization.md, "Specialized SPIR-V"). A file there is checked like any
-// input (docs/security.md): one that is not whole, not for its key or not valid SPIR-V is rebuilt with a
-// warning.
+// input (docs/security.md): one that is not whole or not for its key is rebuilt with a warning.
 #include "shaderc/spirv_specialize.h"
 
 #include <cstdint>

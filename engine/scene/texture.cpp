@@ -143,8 +143,10 @@ Sampler withFiltering(Sampler s, Filtering f) {
     return s;
 }
 
+namespace {
+
 // lround(x) for 0 <= x < 2^52, without the library call: x less its whole part is exact there.
-inline uint8_t roundHalfAway(double x) {
+uint8_t roundHalfAway(double x) {
     const long long whole = static_cast<long long>(x);
     return uint8_t(whole + (x - double(whole) >= 0.5));
 }
@@ -153,12 +155,14 @@ inline uint8_t roundHalfAway(double x) {
 // order (docs/scenes.md, "Textures"). m is within 1e-15 of s / 1020 (s the bytes' sum), so 255 m is within
 // 1e-12 of s / 4: unless s / 4 ends in exactly .5, the nearest whole number is (s + 2) / 4 whatever the
 // rounding. At .5 the rounding decides, and the double mean is taken as always.
-inline uint8_t dataMean(const double* unit, uint8_t a, uint8_t b, uint8_t c, uint8_t d) {
+uint8_t dataMean(const double* unit, uint8_t a, uint8_t b, uint8_t c, uint8_t d) {
     const unsigned sum = unsigned(a) + b + c + d;
     if ((sum & 3) != 2) return uint8_t((sum + 2) >> 2);
     const double mean = (unit[a] + unit[b] + unit[c] + unit[d]) / 4;
     return roundHalfAway(std::clamp(mean, 0.0, 1.0) * 255.0);
 }
+
+} // namespace
 
 // One level from the one above it: each texel the mean of the 2x2 (or fewer, at an odd edge) below it, in
 // linear light where the texture is sRGB; rows [y0, y1) of it. Summed in the order (0,0), (1,0), (0,1),
