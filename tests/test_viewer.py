@@ -50,6 +50,9 @@ def present_floor(display):
                          timeout=120)
     check(run.returncode == 0 and "(present floor: the scene pass alone): 3 frames" in run.stderr,
           "view --present-floor draws and presents its frames " + (run.stderr.strip()[-200:] if run.returncode else ""))
+    check("GPU" not in run.stderr and "frame " in run.stderr,
+          "the floor's summary gives CPU and frame times, and no GPU figures it never measured: " +
+          run.stderr.strip()[-300:])
     run = subprocess.run([EXE, "view", "--present-floor"], env=env, capture_output=True, text=True, timeout=60)
     check(run.returncode == 2 and "--present-floor needs --frames" in run.stderr,
           f"view --present-floor without --frames is refused (exit {run.returncode}: {run.stderr.strip()})")

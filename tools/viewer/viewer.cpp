@@ -157,26 +157,34 @@ double median(std::vector<double> x) {
 }
 
 void printFrameTimes(const Viewer& v, const FrameTimes& t) {
-    std::fprintf(stderr,
-                 "phonglab: view%s: %d frames at %ux%u in %.2f s: %.1f fps; CPU %.2f ms, GPU %.2f ms "
-                 "(medians); %zu draw "
-                 "calls a scene pass for the file's %zu draws\n",
-                 v.options.presentFloor ? " (present floor: the scene pass alone)" : "", t.frames,
-                 v.swapchain.extent.width, v.swapchain.extent.height, t.seconds, t.frames / t.seconds,
-                 median(t.cpu), median(t.gpu), drawCallsPerPass(v), v.scene.draws.size());
+    // The present floor writes no timestamps (drawFloorFrame): it has CPU and frame times alone.
+    const bool floor = v.options.presentFloor;
+    char gpu[32] = "";
+    if (!floor) std::snprintf(gpu, sizeof gpu, ", GPU %.2f ms", median(t.gpu));
+    std::fprintf(
+        stderr,
+        "phonglab: view%s: %d frames at %ux%u in %.2f s: %.1f fps; CPU %.2f ms%s (medians); %zu draw "
+        "calls a scene pass for the file's %zu draws\n",
+        floor ? " (present floor: the scene pass alone)" : "", t.frames, v.swapchain.extent.width,
+        v.swapchain.extent.height, t.seconds, t.frames / t.seconds, median(t.cpu), gpu, drawCallsPerPass(v),
+        v.scene.draws.size());
     auto part = [&](double Viewer::Breakdown::*field) {
         std::vector<double> x;
         for (size_t i = kFramesInFlight; i < t.breakdowns.size(); ++i)
             x.push_back(t.breakdowns[i].*field);
         return median(x);
     };
-    std::fprintf(stderr,
-                 "phonglab: view: per frame (medians): GPU scene %.2f, blit %.2f, overlay %.2f ms; CPU wait "
-                 "%.2f, acquire %.2f, record and submit %.2f, present %.2f ms; frame %.2f ms\n",
-                 part(&Viewer::Breakdown::scene), part(&Viewer::Breakdown::blit),
-                 part(&Viewer::Breakdown::overlay), part(&Viewer::Breakdown::wait),
-                 part(&Viewer::Breakdown::acquire), median(t.cpu), part(&Viewer::Breakdown::present),
-                 part(&Viewer::Breakdown::frame));
+    char gpuParts[96] = "";
+    if (!floor)
+        std::snprintf(gpuParts, sizeof gpuParts, "GPU scene %.2f, blit %.2f, overlay %.2f ms; ",
+                      part(&Viewer::Breakdown::scene), part(&Viewer::Breakdown::blit),
+                      part(&Viewer::Breakdown::overlay));
+    std::fprintf(
+        stderr,
+        "phonglab: view: per frame (medians): %sCPU wait %.2f, acquire %.2f, record and submit %.2f, "
+        "present %.2f ms; frame %.2f ms\n",
+        gpuParts, part(&Viewer::Breakdown::wait), part(&Viewer::Breakdown::acquire), median(t.cpu),
+        part(&Viewer::Breakdown::present), part(&Viewer::Breakdown::frame));
 }
 
 } // namespace
