@@ -111,7 +111,9 @@ add_library(phonglab_engine STATIC
   engine/reference/reference.cpp
   engine/reference/tracer.cpp
   # lab/: lab-shader compiling, running and grading
+  engine/lab/lab_folder.cpp
   engine/lab/lab_grade.cpp
+  engine/lab/lab_infer.cpp
   engine/lab/lab_program.cpp
   engine/lab/lab_reference.cpp
   engine/lab/lab_renderer.cpp

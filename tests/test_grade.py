@@ -195,9 +195,20 @@ def main():
     status, _, err = grade()
     check(status == 2 and err.count("\n") == 1, f"no folder is bad usage: {err.strip()}")
     status, out, err = grade(lab)
+    inferred = [l for l in err.splitlines() if ": inferred: " in l]
+    check(status == 0 and len(inferred) == 1 and "`spot_on` = spot switch, 1 when on" in inferred[0]
+          and "`cut_off` = cut-off in radians" in inferred[0] and "`light_attenuation` = the light's attenuation" in inferred[0],
+          f"the lab's own solution passes with no mapping, its uniforms inferred once: {inferred}")
+    opaque = bad / "opaque"
+    opaque.mkdir()
+    (opaque / "VertexShader.glsl").write_text((lab / "VertexShader.glsl").read_text())
+    (opaque / "FragmentShader.glsl").write_text(fragment.replace("uniform vec3 object_color;",
+                                                                 "uniform vec3 object_color;\nuniform vec2 mystery;").replace(
+        "(ambient_light + light), 1.0)", "(ambient_light + light) + mystery.x, 1.0)"))
+    status, out, err = grade(opaque)
     unfilled = [l for l in err.splitlines() if "uniforms left at 0" in l]
-    check(len(unfilled) == 1 and "spot_on" in unfilled[0] and "cut_off" in unfilled[0],
-          f"uniforms nobody maps are listed once: {unfilled}")
+    check(len(unfilled) == 1 and "mystery (not inferred: a vec2" in unfilled[0],
+          f"a uniform nothing can be inferred for is listed once, with what was tried: {unfilled}")
     status, out, err = grade(lab, "--scene", SOURCE / "scenes" / "triangle.gltf",
                              *sum((["--uniform", u] for u in lab_solutions.UNIFORMS), []))
     check(status == 0 and "default key light" in err and "the lab's white light" in out,

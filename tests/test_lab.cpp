@@ -249,14 +249,25 @@ TEST(LabShaders, TheLabsGrayIsWhiteAtHalfKdAndKs) {
     EXPECT_EQ(m.kd, 0.5);
     EXPECT_EQ(m.ks, 0.5);
     pl::Light light;
-    EXPECT_EQ(pl::labInterpretations(light).size(), 12u);
+    // Two ambients, four attenuation forms kept or dropped in spot mode, Blinn or Phong.
+    EXPECT_EQ(pl::labInterpretations(light).size(), 32u);
     light.intensity = glm::dvec3(0.6);
-    EXPECT_EQ(pl::labInterpretations(light).size(), 24u);
-    size_t bonus = 0;
-    for (const pl::LabMistakeInfo& info : pl::labMistakes())
+    EXPECT_EQ(pl::labInterpretations(light).size(), 64u);
+    // Constants found from a frame add readings, after the lab's own.
+    pl::LabFit fit;
+    fit.ambientScale = 1.2;
+    fit.blinnAttenuation = glm::dvec3(1.0, 0.2, 0.1);
+    const std::vector<pl::LabInterpretation> fitted = pl::labInterpretations(light, fit);
+    EXPECT_EQ(fitted.front(), pl::labInterpretations(light).front());
+    EXPECT_GT(fitted.size(), 64u);
+    size_t bonus = 0, evidence = 0;
+    for (const pl::LabMistakeInfo& info : pl::labMistakes()) {
         bonus += info.bonus;
-    EXPECT_EQ(pl::labMistakes().size() - bonus, 8u); // the lab's eight
-    EXPECT_EQ(bonus, 4u);                            // and the bonus's four
+        evidence += !info.reference;
+    }
+    EXPECT_EQ(pl::labMistakes().size() - bonus - evidence, 17u); // the lab's with references of their own
+    EXPECT_EQ(evidence, 6u);                                     // those its frames show without one
+    EXPECT_EQ(bonus, 4u);                                        // and the bonus's four
 }
 
 } // namespace

@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/image.h"
+#include "lab/lab_folder.h"
 #include "lab/lab_grade.h"
 #include "core/output_files.h"
 #include "core/untrusted_text.h"
@@ -16,6 +17,19 @@
 
 namespace pl {
 namespace {
+
+// One program to grade: a folder's lab pair, or its bonus beside it.
+struct Entry {
+    std::string label;   // the folder as given, with " (bonus)" for its FragmentShaderBonus.glsl
+    std::string shaders; // the folder that holds the files
+    const char* fragmentFile;
+};
+
+void createReportDir(const std::filesystem::path& dir) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw Error(dir.string() + ": cannot make the report folder (" + ec.message() + ")");
+}
 
 std::string percent(double share) {
     char text[32];
@@ -34,9 +48,9 @@ std::string slug(const std::string& name) {
 }
 
 // Why a folder was not graded, in a phrase: its first error without the folder's name before it.
-std::string firstErrorReason(const LabGrade& g) {
+std::string firstErrorReason(const LabGrade& g, const std::string& folder) {
     std::string line = g.errors.substr(0, g.errors.find('\n'));
-    if (line.rfind(g.dir + ": ", 0) == 0) line.erase(0, g.dir.size() + 2);
+    if (line.rfind(folder + ": ", 0) == 0) line.erase(0, folder.size() + 2);
     return line;
 }
 
@@ -49,9 +63,8 @@ Image heatMap(const Image& frame, const Image& reference) {
         bool off = false;
         for (int k = 0; k < 3; ++k) {
             const double a = frame.rgb[3 * p + size_t(k)], b = reference.rgb[3 * p + size_t(k)];
-            const double e = std::isfinite(a) ? std::abs(a - b) : INFINITY;
-            error = std::max(error, e);
-            off = off || !(e <= kLabAbsolute + kLabRelative * std::abs(b));
+            error = std::max(error, std::isfinite(a) ? std::abs(a - b) : INFINITY);
+            off = off || labChannelOff(a, b);
             gray += b / 3;
         }
         float* c = &out.rgb[3 * p];
@@ -74,8 +87,10 @@ Image finiteCopy(Image image) {
 
 std::string causeText(const LabStateGrade& s) {
     if (s.nonFinite) return "the shader writes NaN or infinity (" + std::to_string(s.nonFinite) + " values)";
-    if (s.cause) return "likeliest cause: " + std::string(info(*s.cause).cause);
-    return "cause not recognized";
+    if (s.cause)
+        return "likeliest cause: " + std::string(info(*s.cause).cause) +
+               (s.evidence.empty() ? "" : " (" + s.evidence + ")");
+    return "cause not recognized" + (s.term.empty() ? std::string() : ": " + s.term);
 }
 
 std::string rgb(const glm::dvec3& v) {
@@ -153,8 +168,9 @@ size_t passedStates(const LabGrade& g) {
     return n;
 }
 
-void writeReport(const std::filesystem::path& dir, const GradeOptions& options, const LabGrade& g) {
-    std::filesystem::create_directories(dir);
+void writeReport(const std::filesystem::path& dir, const GradeOptions& options, const LabGrade& g,
+                 const Entry& entry) {
+    createReportDir(dir);
     std::ostringstream md;
     // The folder's name and the errors are the student's text: shown as written, never as markup.
     md << "# phonglab grade: " << markdownText(g.dir) << "\n\n";
@@ -171,14 +187,24 @@ void writeReport(const std::filesystem::path& dir, const GradeOptions& options, 
             quoted += line + "\n";
             at = end + 1;
         }
-        md << "**Not graded**: " << markdownText(firstErrorReason(g)) << "\n\n```\n" << quoted << "```\n";
+        md << "**Not graded**: " << markdownText(firstErrorReason(g, entry.shaders)) << "\n\n```\n"
+           << quoted << "```\n";
     } else {
         md << (g.pass ? "**PASS**, matching " : "**FAIL**; nearest interpretation: ")
            << describe(g.interpretation, g.bonus) << ".\n\n";
+        md << "Graded " << markdownText((std::filesystem::path(entry.shaders) / kLabVertexFile).string())
+           << " and " << markdownText(entry.fragmentFile) << ".\n\n";
+        if (!g.inferred.empty()) {
+            md << "Inferred from how the shaders use them (override with `--uniform` or " << kLabUniformsFile
+               << "):\n\n";
+            for (const std::string& u : g.inferred)
+                md << "- " << markdownText(u) << "\n";
+            md << "\n";
+        }
         if (!g.unfilled.empty()) {
             md << "Uniforms phonglab could not fill (they stay 0):\n\n";
             for (const std::string& u : g.unfilled)
-                md << "- `" << u << "`\n";
+                md << "- " << markdownText(u) << "\n";
             md << "\n";
         }
         md << "A pixel is off where a channel differs from the reference by more than " << kLabAbsolute
@@ -242,19 +268,67 @@ void writeSummary(const std::filesystem::path& dir, const GradeOptions& options,
 
 } // namespace
 
-int runGrade(const GradeOptions& options) {
+namespace {
+
+std::vector<Entry> entriesOf(const std::vector<std::string>& dirs) {
+    std::vector<Entry> out;
+    for (const std::string& dir : dirs) {
+        const LabSubmission s = findLabShaders(dir);
+        if (s.shaders != dir)
+            warn(dir + ": grading " + std::filesystem::path(s.shaders).lexically_relative(dir).string() +
+                 "/{" + kLabVertexFile + ", " + kLabFragmentFile +
+                 (s.bonus ? std::string(", ") + kLabBonusFragmentFile : "") + "}");
+        out.push_back({dir, s.shaders, kLabFragmentFile});
+        if (s.bonus) out.push_back({dir + " (bonus)", s.shaders, kLabBonusFragmentFile});
+    }
+    return out;
+}
+
+// Reports are never written through a link inside a graded folder (a student may plant one there), nor
+// where a file stands in the way: one line, before anything is graded.
+void checkReportDir(const std::string& reportDir, const std::vector<std::string>& dirs) {
+    namespace fs = std::filesystem;
+    if (reportDir.empty()) return;
     std::error_code ec;
-    if (!options.reportDir.empty() && std::filesystem::exists(options.reportDir, ec) &&
-        !std::filesystem::is_directory(options.reportDir, ec))
-        throw Error(options.reportDir + ": --out is a folder for the reports, and this is not a folder");
+    const fs::path out = fs::absolute(reportDir, ec).lexically_normal();
+    fs::path at;
+    for (const fs::path& part : out) {
+        at /= part;
+        const fs::file_status status = fs::symlink_status(at, ec);
+        if (!fs::exists(status)) break;
+        if (fs::is_symlink(status))
+            for (const std::string& dir : dirs) {
+                const fs::path folder = fs::absolute(dir, ec).lexically_normal();
+                const std::string rel = at.lexically_relative(folder).string();
+                if (!rel.empty() && rel.rfind("..", 0) != 0)
+                    throw Error(reportDir + ": --out goes through the link " + at.string() +
+                                " inside the graded folder " + dir + "; phonglab does not write through it");
+            }
+        else if (!fs::is_directory(status))
+            throw Error(reportDir + ": --out is a folder for the reports, and " + at.string() + " is a file");
+    }
+}
+
+std::string joined(const std::vector<std::string>& items, const char* separator) {
+    std::string out;
+    for (const std::string& s : items)
+        out += (out.empty() ? "" : separator) + s;
+    return out;
+}
+
+} // namespace
+
+int runGrade(const GradeOptions& options) {
+    checkReportDir(options.reportDir, options.dirs);
     Scene scene = loadScene(options.scenePath, options.load);
     for (const std::string& w : scene.warnings)
         warn(w);
     // Every folder compiled first, each in a child process, while this one has no other thread (the Vulkan
     // driver starts some).
+    const std::vector<Entry> entries = entriesOf(options.dirs);
     std::vector<LabProgram> programs;
-    for (const std::string& dir : options.dirs)
-        programs.push_back(compileLabProgramIsolated(dir, options.frameTimeoutSeconds));
+    for (const Entry& e : entries)
+        programs.push_back(compileLabProgramIsolated(e.shaders, options.frameTimeoutSeconds, e.fragmentFile));
     Context ctx;
     createContext(ctx, options.context);
     LabGrader grader;
@@ -262,26 +336,23 @@ int runGrade(const GradeOptions& options) {
     std::vector<SummaryRow> rows;
     try {
         createLabGrader(grader, ctx, scene, options.width, options.height, options.frameTimeoutSeconds);
-        const bool many = options.dirs.size() > 1;
-        for (size_t i = 0; i < options.dirs.size(); ++i) {
-            const std::string& dir = options.dirs[i];
+        const bool many = entries.size() > 1;
+        for (size_t i = 0; i < entries.size(); ++i) {
+            const std::string& dir = entries[i].label;
             LabBindings bindings = options.bindings;
-            const std::string bindingErrors = addFolderLabBindings(bindings, dir);
+            const std::string bindingErrors = addFolderLabBindings(bindings, entries[i].shaders);
             LabProgram& program = programs[i];
             if (!bindingErrors.empty()) program.errors = bindingErrors + program.errors;
             LabGrade g = gradeLabProgram(grader, program, bindings);
+            g.dir = dir;
             // The folder's name and everything quoted from it reach the terminal escaped (untrusted_text.h).
             const std::string shown = printable(dir);
-            if (!g.unfilled.empty()) {
-                std::string list;
-                for (const std::string& u : g.unfilled)
-                    list += (list.empty() ? "" : ", ") + u;
-                warn(dir + ": uniforms left at 0: " + list);
-            }
+            if (!g.inferred.empty()) warn(dir + ": inferred: " + joined(g.inferred, "; "));
+            if (!g.unfilled.empty()) warn(dir + ": uniforms left at 0: " + joined(g.unfilled, ", "));
             if (!g.errors.empty()) {
-                printErrorLines(g.errors, dir);
+                printErrorLines(g.errors, entries[i].shaders);
                 std::printf("FAIL  %s: not graded: %s\n", shown.c_str(),
-                            printable(firstErrorReason(g)).c_str());
+                            printable(firstErrorReason(g, entries[i].shaders)).c_str());
             } else if (many) {
                 std::printf("%s  %s: %s\n", g.pass ? "PASS" : "FAIL", shown.c_str(), summary(g).c_str());
             } else {
@@ -291,11 +362,12 @@ int runGrade(const GradeOptions& options) {
                             describe(g.interpretation, g.bonus).c_str());
             }
             rows.push_back(
-                {dir, g.pass, g.errors.empty() ? summary(g) : "not graded: " + firstErrorReason(g)});
+                {dir, g.pass,
+                 g.errors.empty() ? summary(g) : "not graded: " + firstErrorReason(g, entries[i].shaders)});
             if (!options.reportDir.empty()) {
                 std::filesystem::path out = options.reportDir;
                 if (many) out /= reportFolder(dir, grades.size());
-                writeReport(out, options, g);
+                writeReport(out, options, g, entries[i]);
             }
             g.states.clear(); // the frames are written; keep the verdicts only
             grades.push_back(std::move(g));
@@ -316,7 +388,7 @@ int runGrade(const GradeOptions& options) {
     bool all = true;
     for (const LabGrade& g : grades)
         all = all && g.pass;
-    if (options.dirs.size() > 1) {
+    if (entries.size() > 1) {
         size_t passed = 0;
         for (const LabGrade& g : grades)
             passed += g.pass;

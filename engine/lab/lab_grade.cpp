@@ -1,18 +1,21 @@
 #include "lab/lab_grade.h"
 
+#include "core/constants.h"
 #include "core/error.h"
+#include "lab/lab_infer.h"
 #include "scene/scene_defaults.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
+#include <map>
+#include <set>
 
 namespace pl {
 namespace {
 
-constexpr double kDegree = std::numbers::pi / 180.0;
+constexpr double kDegree = kRadiansPerDegree;
 
 // The center of the draw nearest the light: lab08's sphere, what the diagnostic states place the light
 // around.
@@ -84,25 +87,6 @@ std::vector<LabState> labStates(const Scene& scene, double aspect) {
     moved.position = point.position + right * (0.8 * reach) - scene.camera.rotation[1] * (0.2 * reach);
     add("point light moved", moved, true);
     return states;
-}
-
-LabDifference labDifference(const Image& frame, const Image& reference) {
-    LabDifference d;
-    const size_t pixels = size_t(frame.width) * frame.height;
-    if (frame.width != reference.width || frame.height != reference.height || !pixels) return {1.0, INFINITY};
-    size_t off = 0;
-    for (size_t p = 0; p < pixels; ++p) {
-        bool pixelOff = false;
-        for (int k = 0; k < 3; ++k) {
-            const double a = frame.rgb[3 * p + size_t(k)], b = reference.rgb[3 * p + size_t(k)];
-            const double e = std::isfinite(a) ? std::abs(a - b) : INFINITY;
-            d.maxError = std::max(d.maxError, e);
-            pixelOff = pixelOff || !(e <= kLabAbsolute + kLabRelative * std::abs(b));
-        }
-        off += pixelOff;
-    }
-    d.shareOff = double(off) / double(pixels);
-    return d;
 }
 
 const LabMistakeInfo& info(LabMistake mistake) {
@@ -273,14 +257,345 @@ std::optional<LabWorstPixel> worstPixel(const LabStateGrade& g, const LabGrader:
 
 } // namespace
 
-LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const LabBindings& bindings) {
+namespace {
+
+// Two frames the same up to float rounding: the solution ignored what changed between them.
+bool sameFrame(const Image& a, const Image& b) {
+    if (a.width != b.width || a.height != b.height) return false;
+    for (size_t i = 0; i < a.rgb.size(); ++i)
+        if (!(std::abs(double(a.rgb[i]) - double(b.rgb[i])) <= 1e-5)) return false;
+    return true;
+}
+
+std::string vec(const glm::dvec3& v) {
+    char text[96];
+    std::snprintf(text, sizeof text, "(%.3g, %.3g, %.3g)", v.x, v.y, v.z);
+    return text;
+}
+
+// The least share off of a frame over the interpretations, and whether it passes.
+struct Nearest {
+    size_t index = 0;
+    LabDifference difference{1.0, INFINITY, INFINITY};
+};
+Nearest nearestOf(const std::vector<LabDifference>& d) {
+    Nearest n;
+    for (size_t i = 0; i < d.size(); ++i)
+        if (d[i].shareOff < n.difference.shareOff ||
+            (d[i].shareOff == n.difference.shareOff && d[i].meanError < n.difference.meanError))
+            n = {i, d[i]};
+    return n;
+}
+
+// The meaning of the student's own uniforms (lab_infer.h): the candidates the text suggests, tried on the
+// lab's first two states (the point light and the spot), the combination whose frames come nearest the lab's
+// in some reading kept. The text's own suggestion is kept unless another is clearly nearer.
+std::vector<std::string> inferBindings(LabGrader& grader, const LabProgram& program, LabBindings& bindings,
+                                       bool rgb, std::map<std::string, std::string>& unplaced) {
+    const std::vector<LabUniformGuess> guesses = guessLabUniforms(program, bindings);
+    std::vector<size_t> varied;
+    size_t combinations = 1;
+    for (size_t i = 0; i < guesses.size(); ++i) {
+        if (guesses[i].candidates.empty()) unplaced[guesses[i].uniform] = guesses[i].tried;
+        if (guesses[i].candidates.size() > 1 && combinations * guesses[i].candidates.size() <= 64) {
+            varied.push_back(i);
+            combinations *= guesses[i].candidates.size();
+        }
+    }
+    auto bindingsOf = [&](const std::vector<size_t>& choice) {
+        LabBindings b = bindings;
+        for (size_t i = 0; i < guesses.size(); ++i)
+            if (!guesses[i].candidates.empty())
+                b[guesses[i].uniform] = guesses[i].candidates[choice[i]].binding;
+        return b;
+    };
+    std::vector<size_t> choice(guesses.size(), 0);
+    bool any = false;
+    for (const LabUniformGuess& g : guesses)
+        any = any || !g.candidates.empty();
+    if (any && combinations > 1) {
+        LabGrader::Stage& stage = *grader.stages.front();
+        auto score = [&](const LabBindings& b) {
+            stage.renderer.bindings = b;
+            const LabFrameState& point = stage.states[0].frame;
+            const Image pointFrame = renderLabFrame(stage.renderer, point, grader.width, grader.height);
+            const LabFit fit =
+                rgb ? LabFit{} : fitLabReadings(stage.scene, stage.geometry, point, pointFrame);
+            const std::vector<LabInterpretation> readings = labInterpretations(point.light, fit);
+            double total = 0;
+            bool pass = true;
+            for (size_t s = 0; s < std::min<size_t>(2, stage.states.size()); ++s) {
+                const Image frame = s == 0 ? pointFrame
+                                           : renderLabFrame(stage.renderer, stage.states[s].frame,
+                                                            grader.width, grader.height);
+                const Nearest n =
+                    nearestOf(labReferenceDifferences(stage.scene, stage.geometry, stage.states[s].frame,
+                                                      readings, frame, LabMistake::None, rgb));
+                total += n.difference.shareOff + n.difference.meanError;
+                pass = pass && labPasses(n.difference);
+            }
+            return std::pair{pass, total};
+        };
+        const auto [hintPasses, hintScore] = score(bindingsOf(choice));
+        if (!hintPasses) {
+            std::vector<size_t> best = choice, at(varied.size(), 0);
+            double bestScore = hintScore;
+            for (size_t n = 1; n < combinations; ++n) {
+                for (size_t k = 0; k < varied.size(); ++k) // the next combination, as an odometer turns
+                    if (++at[k] < guesses[varied[k]].candidates.size())
+                        break;
+                    else
+                        at[k] = 0;
+                std::vector<size_t> c = choice;
+                for (size_t k = 0; k < varied.size(); ++k)
+                    c[varied[k]] = at[k];
+                const auto [passes, value] = score(bindingsOf(c));
+                if (passes) {
+                    best = c;
+                    break;
+                }
+                if (value < 0.8 * bestScore) bestScore = value, best = c;
+            }
+            choice = best;
+        }
+    }
+    bindings = bindingsOf(choice);
+    std::vector<std::string> inferred;
+    for (size_t i = 0; i < guesses.size(); ++i)
+        if (!guesses[i].candidates.empty())
+            inferred.push_back("`" + guesses[i].uniform + "` = " + guesses[i].candidates[choice[i]].meaning);
+    return inferred;
+}
+
+// Whether the solution declares lights past the lab's one: an array of a light's quantity, or a binding to an
+// extra light.
+bool declaresExtraLights(const LabProgram& program, const LabBindings& bindings) {
+    for (const LabUniform& u : program.uniforms)
+        if (std::optional<LabBinding> b = labBindingOf(u, bindings))
+            if (isPerLightQuantity(b->quantity) &&
+                (b->light > 0 || (u.arraySize > 1 && b->quantity == LabQuantity::LightPosition)))
+                return true;
+    return false;
+}
+
+struct Graded {
+    LabGrader::Stage* stage;
+    LabState state;
+};
+
+Graded* findState(std::vector<Graded>& drawn, const std::string& name) {
+    for (Graded& d : drawn)
+        if (d.state.name == name) return &d;
+    return nullptr;
+}
+
+// How many distinct values the frame takes where the geometry sees a surface (red channel).
+size_t distinctValues(const Image& frame, const LabGeometry& g) {
+    std::set<float> values;
+    for (size_t p = 0; p < size_t(g.width) * g.height && values.size() < 1000; ++p)
+        if (g.ids[p] != kBackgroundId) values.insert(frame.rgb[3 * p]);
+    return values.size();
+}
+
+// A mistake the frames prove without a reference of its own: one that left the frame unchanged when the
+// state changed, or light in a few levels only.
+void provenByEvidence(LabGrader& grader, std::vector<Graded>& drawn, LabGrade& grade) {
+    auto stateGrade = [&](const std::string& name) -> LabStateGrade* {
+        for (LabStateGrade& s : grade.states)
+            if (s.state == name) return &s;
+        return nullptr;
+    };
+    auto unchanged = [&](const char* changed, const char* base, LabMistake mistake, const std::string& what) {
+        LabStateGrade* s = stateGrade(changed);
+        LabStateGrade* b = stateGrade(base);
+        if (!s || !b || s->pass || s->cause || !sameFrame(s->frame, b->frame)) return;
+        s->cause = mistake;
+        s->evidence = "your frame here is the same as in \"" + std::string(base) + "\", although " + what;
+    };
+    const Graded* point = findState(drawn, "point light");
+    const Graded* moved = findState(drawn, "point light moved");
+    if (point && moved)
+        unchanged("point light moved", "point light", LabMistake::HardcodedLight,
+                  "the light moved from " + vec(point->state.frame.light.position) + " to " +
+                      vec(moved->state.frame.light.position));
+    unchanged("spot rotated", "spot on", LabMistake::HardcodedDirection, "the spot turned by 32 degrees");
+    unchanged("cut-off widened", "spot on", LabMistake::HardcodedCutoff, "the cut-off changed by 15 degrees");
+    unchanged("cut-off narrowed", "spot on", LabMistake::HardcodedCutoff,
+              "the cut-off changed by 15 degrees");
+    if (LabStateGrade* s = stateGrade("light behind, shininess 2"); s && !s->pass && !s->cause)
+        if (Graded* d = findState(drawn, s->state)) {
+            LabFrameState own = d->state.frame;
+            own.shininess.reset();
+            const Image frame = renderLabFrame(d->stage->renderer, own, grader.width, grader.height);
+            if (sameFrame(frame, s->frame)) {
+                s->cause = LabMistake::HardcodedShininess;
+                s->evidence =
+                    "your frame did not change when material_shininess went from the material's to 2";
+            }
+        }
+    for (size_t i = 0; i < grade.states.size(); ++i) {
+        LabStateGrade& s = grade.states[i];
+        if (s.pass || s.cause || s.state != "point light") continue;
+        const size_t yours = distinctValues(s.frame, drawn[i].stage->geometry);
+        const size_t labs = distinctValues(s.reference, drawn[i].stage->geometry);
+        if (yours <= 12 && labs >= 200) {
+            s.cause = LabMistake::Quantized;
+            s.evidence = "your frame takes " + std::to_string(yours) + " values where the lab's takes " +
+                         (labs >= 1000 ? std::string("over 1000") : std::to_string(labs));
+        }
+    }
+}
+
+// The mistake whose reference comes nearest the frame, with the reading it comes nearest in: it passes
+// against the frame, or is at least three times nearer than the correct one and at most 2% off.
+struct Candidate {
+    LabMistake mistake;
+    LabInterpretation reading;
+};
+std::optional<Candidate> nearestMistake(const Graded& d, const LabStateGrade& g,
+                                        const std::vector<LabInterpretation>& readings, size_t best,
+                                        size_t stateBest, bool rgb) {
+    std::vector<LabInterpretation> tried = {readings[best]};
+    if (stateBest != best) tried.push_back(readings[stateBest]);
+    for (size_t i = 0, n = tried.size(); i < n; ++i) {
+        LabInterpretation other = tried[i];
+        other.spotAttenuation = !other.spotAttenuation;
+        tried.push_back(other);
+    }
+    const LabGrader::Stage& stage = *d.stage;
+    double nearest = g.difference.shareOff;
+    std::optional<Candidate> out;
+    for (const LabMistakeInfo& m : labMistakes()) {
+        if (!m.reference || (m.bonus && !rgb)) continue;
+        const Nearest n = nearestOf(labReferenceDifferences(stage.scene, stage.geometry, d.state.frame, tried,
+                                                            g.frame, m.mistake, rgb));
+        const LabDifference& e = n.difference;
+        if (e.shareOff < nearest &&
+            (labPasses(e) || (3 * e.shareOff < g.difference.shareOff && e.shareOff <= 0.02))) {
+            nearest = e.shareOff;
+            out = Candidate{m.mistake, tried[n.index]};
+        }
+    }
+    return out;
+}
+
+// The proof: at nearly every pixel where the frame is off the correct reference, it is what the mistake
+// gives. Sets the state's cause and what was seen; false (nothing set) where the frame does not show it.
+bool proveMistake(const Graded& d, LabStateGrade& g, const Candidate& c, bool rgb) {
+    const LabGrader::Stage& stage = *d.stage;
+    const Image mistaken =
+        renderLabReference(stage.scene, stage.geometry, d.state.frame, c.reading, c.mistake, rgb);
+    size_t off = 0, explained = 0, behind = 0;
+    for (size_t p = 0; p < size_t(g.frame.width) * g.frame.height; ++p) {
+        bool offHere = false, mistakeHere = true;
+        for (int k = 0; k < 3; ++k) {
+            const size_t i = 3 * p + size_t(k);
+            offHere = offHere || labChannelOff(g.frame.rgb[i], g.reference.rgb[i]);
+            mistakeHere = mistakeHere && !labChannelOff(g.frame.rgb[i], mistaken.rgb[i]);
+        }
+        if (!offHere) continue;
+        ++off;
+        if (!mistakeHere) continue;
+        ++explained;
+        if (c.mistake == LabMistake::NoLumGate) {
+            const LabPixelTerms t = labPixelTerms(stage.scene, stage.geometry, d.state.frame, c.reading,
+                                                  uint32_t(p % g.frame.width), uint32_t(p / g.frame.width));
+            behind += t.hit && !t.lum;
+        }
+    }
+    if (explained < 20 || double(explained) < 0.8 * double(off)) return false;
+    g.cause = c.mistake;
+    if (c.mistake == LabMistake::NoLumGate)
+        g.evidence = "at " + std::to_string(behind) + " pixels where N.L < 0 your frame has a highlight";
+    else
+        g.evidence = "at " + std::to_string(explained) + " of the " + std::to_string(off) +
+                     " pixels where your frame is off, it is what this mistake gives";
+    return true;
+}
+
+// Which term differs, where no cause is proven: the point light's frame taken apart by states that isolate
+// each term (kd = ks = 0: the ambient alone; ks = 0: with the diffuse), against the same states of the lab's.
+std::string isolateTerms(LabGrader& grader, Graded& point, const LabStateGrade& pointGrade,
+                         const LabInterpretation& reading, bool rgb) {
+    LabGrader::Stage& stage = *point.stage;
+    LabFrameState ambientOnly = point.state.frame, withDiffuse = point.state.frame;
+    ambientOnly.kdScale = ambientOnly.ksScale = 0;
+    withDiffuse.ksScale = 0;
+    const Image fa = renderLabFrame(stage.renderer, ambientOnly, grader.width, grader.height);
+    const Image fd = renderLabFrame(stage.renderer, withDiffuse, grader.width, grader.height);
+    const Image ra =
+        renderLabReference(stage.scene, stage.geometry, ambientOnly, reading, LabMistake::None, rgb);
+    const Image rd =
+        renderLabReference(stage.scene, stage.geometry, withDiffuse, reading, LabMistake::None, rgb);
+    const Image& f = pointGrade.frame;
+    const Image& r = pointGrade.reference;
+    struct Term {
+        const char* name;
+        size_t off = 0, litWhereDark = 0, missing = 0;
+        std::vector<double> ratios;
+    };
+    Term terms[3] = {{rgb ? "emissive and ambient" : "ambient"}, {"diffuse"}, {"specular"}};
+    size_t hits = 0;
+    for (size_t p = 0; p < size_t(f.width) * f.height; ++p) {
+        if (stage.geometry.ids[p] == kBackgroundId) continue;
+        ++hits;
+        for (int k = 0; k < 3; ++k) {
+            const size_t i = 3 * p + size_t(k);
+            const double yours[3] = {fa.rgb[i], double(fd.rgb[i]) - fa.rgb[i], double(f.rgb[i]) - fd.rgb[i]};
+            const double labs[3] = {ra.rgb[i], double(rd.rgb[i]) - ra.rgb[i], double(r.rgb[i]) - rd.rgb[i]};
+            for (int t = 0; t < 3; ++t) {
+                if (k == 0) terms[t].off += labChannelOff(yours[t], labs[t]);
+                if (k != 0) continue;
+                if (labs[t] > 0.02 && std::isfinite(yours[t])) terms[t].ratios.push_back(yours[t] / labs[t]);
+                if (labs[t] < 1e-4 && yours[t] > 0.01) ++terms[t].litWhereDark;
+                if (labs[t] > 0.02 && std::abs(yours[t]) < 1e-4) ++terms[t].missing;
+            }
+        }
+    }
+    for (Term& t : terms) {
+        if (double(t.off) <= 0.01 * double(hits)) continue;
+        std::string text = "the " + std::string(t.name) + " term differs at " + std::to_string(t.off) +
+                           " pixels (seen with the others switched off by kd = 0 or ks = 0)";
+        if (t.missing > t.ratios.size() / 2 && t.missing > 0)
+            return text + ": yours is 0 where the lab's is not";
+        if (!t.ratios.empty()) {
+            std::nth_element(t.ratios.begin(), t.ratios.begin() + long(t.ratios.size() / 2), t.ratios.end());
+            text += ": yours is " + number(t.ratios[t.ratios.size() / 2]) + " times the lab's (median)";
+        }
+        if (t.litWhereDark > 20)
+            text += ", and lit at " + std::to_string(t.litWhereDark) + " pixels where the lab's is 0";
+        return text;
+    }
+    return "";
+}
+
+// Where a spot state fails and the point light's terms agree: inside or outside the cone.
+std::string spotTerm(const Graded& d, const LabStateGrade& g, const LabInterpretation& reading) {
+    size_t inside = 0, outside = 0;
+    const LabGrader::Stage& stage = *d.stage;
+    for (size_t p = 0; p < size_t(g.frame.width) * g.frame.height; ++p) {
+        bool off = false;
+        for (int k = 0; k < 3; ++k)
+            off = off || labChannelOff(g.frame.rgb[3 * p + size_t(k)], g.reference.rgb[3 * p + size_t(k)]);
+        if (!off || stage.geometry.ids[p] == kBackgroundId) continue;
+        const LabPixelTerms t = labPixelTerms(stage.scene, stage.geometry, d.state.frame, reading,
+                                              uint32_t(p % g.frame.width), uint32_t(p / g.frame.width));
+        (t.spot > 0 ? inside : outside) += 1;
+    }
+    return "the spot term differs: " + std::to_string(inside) + " pixels off inside the cone, " +
+           std::to_string(outside) + " outside it";
+}
+
+} // namespace
+
+LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const LabBindings& givenBindings) {
     LabGrade grade;
     grade.dir = program.dir;
     if (!program.ok()) {
         grade.errors = program.errors;
         return grade;
     }
-    grade.unfilled = unfilledLabUniforms(program, bindings);
+    LabBindings bindings = givenBindings;
     grade.bonus = declaresLabBonus(program, bindings);
     auto graded = [&](const LabGrader::Stage& stage) { return grade.bonus || !stage.bonus; };
     try {
@@ -290,97 +605,148 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
         grade.errors = std::string(e.what()) + "\n";
         return grade;
     }
-    const std::vector<LabInterpretation> interpretations =
-        labInterpretations(grader.stages.front()->states.front().frame.light);
-    // difference[state][interpretation]: how far each frame is from each allowed reading of the lab.
-    struct Drawn {
-        const LabGrader::Stage* stage;
-        const LabState* state;
-    };
-    std::vector<Drawn> drawn;
-    std::vector<std::vector<LabDifference>> difference;
-    std::vector<std::vector<Image>> references;
-    size_t stateCount = 0;
+    std::map<std::string, std::string> unplaced;
+    grade.inferred = inferBindings(grader, program, bindings, grade.bonus, unplaced);
     for (auto& stage : grader.stages)
-        if (graded(*stage)) stateCount += stage->states.size();
+        stage->renderer.bindings = bindings;
+    for (std::string u : unfilledLabUniforms(program, bindings)) {
+        const std::string name = u.substr(0, u.find(' '));
+        if (unplaced.count(name))
+            u = name + " (not inferred: " + unplaced[name] + "; map it with --uniform " + name + "=QUANTITY)";
+        grade.unfilled.push_back(u);
+    }
+    // The states this folder is drawn in: every stage's, and two lights where the solution declares more.
+    std::vector<Graded> drawn;
+    for (auto& stage : grader.stages)
+        if (graded(*stage))
+            for (const LabState& state : stage->states)
+                drawn.push_back({stage.get(), state});
+    if (declaresExtraLights(program, bindings)) {
+        Graded two = drawn.front();
+        two.state.name = "two lights";
+        two.state.diagnostic = true;
+        Light second = two.state.frame.light;
+        const glm::dvec3 right = grader.stages.front()->scene.camera.rotation[0];
+        second.position -= right * 1.6;
+        second.intensity *= 0.7;
+        two.state.frame.extraLights = {second};
+        drawn.insert(drawn.begin() + 1, two);
+    }
     // A folder's frames together are bounded too: a shader that loops just under the frame limit is stopped
     // as soon as its frames so far, and as many again as are left at the slowest one's pace, would pass it.
     double framesSeconds = 0, slowest = 0;
-    for (auto& stage : grader.stages) {
-        if (!graded(*stage)) continue;
-        for (const LabState& state : stage->states) {
-            LabStateGrade g;
-            g.state = state.name;
-            g.diagnostic = state.diagnostic;
-            const auto start = std::chrono::steady_clock::now();
-            g.frame = renderLabFrame(stage->renderer, state.frame, grader.width, grader.height);
-            const double seconds =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            framesSeconds += seconds;
-            // A stage's first frame pays for the driver's compile of the shader: not a pace to project.
-            if (&state != &stage->states.front()) slowest = std::max(slowest, seconds);
-            const size_t left = stateCount - drawn.size() - 1;
-            if (framesSeconds + slowest * double(left) > grader.folderTimeoutSeconds) {
-                char text[160];
-                std::snprintf(text, sizeof text,
-                              ": its %zu frames would take about %.1f s together, over the --timeout of %g s "
-                              "(the slowest took %.2f s)\n",
-                              stateCount, framesSeconds + slowest * double(left), grader.folderTimeoutSeconds,
-                              slowest);
-                grade.errors = program.dir + text;
-                grade.states.clear();
-                return grade;
-            }
-            g.nonFinite = countNonFinite(g.frame);
-            references.emplace_back();
-            difference.emplace_back();
-            references.back() = renderLabReferences(stage->scene, stage->geometry, state.frame,
-                                                    interpretations, LabMistake::None, grade.bonus);
-            for (const Image& reference : references.back())
-                difference.back().push_back(labDifference(g.frame, reference));
-            drawn.push_back({stage.get(), &state});
-            grade.states.push_back(std::move(g));
+    for (size_t s = 0; s < drawn.size(); ++s) {
+        LabStateGrade g;
+        g.state = drawn[s].state.name;
+        g.diagnostic = drawn[s].state.diagnostic;
+        const auto start = std::chrono::steady_clock::now();
+        g.frame = renderLabFrame(drawn[s].stage->renderer, drawn[s].state.frame, grader.width, grader.height);
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        framesSeconds += seconds;
+        // A stage's first frame pays for the driver's compile of the shader: not a pace to project.
+        if (s > 0 && drawn[s].stage == drawn[s - 1].stage) slowest = std::max(slowest, seconds);
+        const size_t left = drawn.size() - s - 1;
+        if (framesSeconds + slowest * double(left) > grader.folderTimeoutSeconds) {
+            char text[160];
+            std::snprintf(text, sizeof text,
+                          ": its %zu frames would take about %.1f s together, over the --timeout of %g s "
+                          "(the slowest took %.2f s)\n",
+                          drawn.size(), framesSeconds + slowest * double(left), grader.folderTimeoutSeconds,
+                          slowest);
+            grade.errors = program.dir + text;
+            grade.states.clear();
+            return grade;
         }
+        g.nonFinite = countNonFinite(g.frame);
+        grade.states.push_back(std::move(g));
     }
-    const size_t states = drawn.size();
+    // The readings: the lab's, and those the point light's frame shows (the student's own ambient constant
+    // and attenuation constants).
+    const LabFit fit = grade.bonus ? LabFit{}
+                                   : fitLabReadings(drawn.front().stage->scene, drawn.front().stage->geometry,
+                                                    drawn.front().state.frame, grade.states.front().frame);
+    const std::vector<LabInterpretation> readings = labInterpretations(drawn.front().state.frame.light, fit);
+    std::vector<std::vector<LabDifference>> difference;
+    for (size_t s = 0; s < drawn.size(); ++s)
+        difference.push_back(labReferenceDifferences(drawn[s].stage->scene, drawn[s].stage->geometry,
+                                                     drawn[s].state.frame, readings, grade.states[s].frame,
+                                                     LabMistake::None, grade.bonus));
     // The interpretation that passes the most states; ties to the smaller total share off.
     size_t best = 0;
     auto score = [&](size_t i) {
         size_t passed = 0;
         double share = 0;
-        for (size_t s = 0; s < states; ++s) {
+        for (size_t s = 0; s < drawn.size(); ++s) {
             passed += labPasses(difference[s][i]);
             share += difference[s][i].shareOff;
         }
         return std::pair{passed, -share};
     };
-    for (size_t i = 1; i < interpretations.size(); ++i)
+    for (size_t i = 1; i < readings.size(); ++i)
         if (score(i) > score(best)) best = i;
-    grade.interpretation = interpretations[best];
-    grade.pass = true;
-    for (size_t s = 0; s < states; ++s) {
+    // Each state against the folder's reading.
+    auto settle = [&](size_t reading) {
+        best = reading;
+        grade.interpretation = readings[best];
+        grade.pass = true;
+        for (size_t s = 0; s < drawn.size(); ++s) {
+            LabStateGrade& g = grade.states[s];
+            g.difference = difference[s][best];
+            g.reference =
+                renderLabReference(drawn[s].stage->scene, drawn[s].stage->geometry, drawn[s].state.frame,
+                                   readings[best], LabMistake::None, grade.bonus);
+            g.pass = labPasses(g.difference) && g.nonFinite == 0;
+            grade.pass = grade.pass && g.pass;
+        }
+    };
+    settle(best);
+    if (grade.pass) return grade;
+    // A cause is named only where the frames prove it (docs/lab-shaders.md, "The likeliest cause").
+    provenByEvidence(grader, drawn, grade);
+    std::vector<std::optional<Candidate>> candidates(drawn.size());
+    for (size_t s = 0; s < drawn.size(); ++s) {
+        const LabStateGrade& g = grade.states[s];
+        if (!g.pass && !g.cause && !g.nonFinite)
+            candidates[s] =
+                nearestMistake(drawn[s], g, readings, best, nearestOf(difference[s]).index, grade.bonus);
+    }
+    // Where the frames cannot tell two readings apart but a mistake comes nearest in one of them (a wrong
+    // spot falloff fails under the spot's attenuation kept and dropped alike), the folder is read as that
+    // one.
+    for (const std::optional<Candidate>& c : candidates) {
+        if (!c) continue;
+        const size_t at = size_t(std::find(readings.begin(), readings.end(), c->reading) - readings.begin());
+        if (at < readings.size() && at != best && score(at).first == score(best).first) settle(at);
+        break;
+    }
+    for (size_t s = 0; s < drawn.size(); ++s)
+        if (candidates[s] && !grade.states[s].pass)
+            proveMistake(drawn[s], grade.states[s], *candidates[s], grade.bonus);
+    // Where nothing is proven, the term that differs.
+    std::string pointTerms;
+    bool isolated = false;
+    for (size_t s = 0; s < drawn.size(); ++s) {
         LabStateGrade& g = grade.states[s];
-        g.difference = difference[s][best];
-        g.reference = std::move(references[s][best]);
-        g.pass = labPasses(g.difference) && g.nonFinite == 0;
-        grade.pass = grade.pass && g.pass;
+        if (g.pass || g.cause || g.nonFinite) continue;
+        if (!isolated) {
+            isolated = true;
+            if (!grade.states.front().nonFinite)
+                pointTerms =
+                    isolateTerms(grader, drawn.front(), grade.states.front(), readings[best], grade.bonus);
+        }
+        const bool spot = drawn[s].state.frame.light.type == LightType::Spot;
+        g.term = spot && pointTerms.empty() ? spotTerm(drawn[s], g, readings[best]) : pointTerms;
+        if (g.term.empty()) g.term = "no single term of the formula accounts for the difference";
+    }
+    for (size_t s = 0; s < drawn.size(); ++s) {
+        LabStateGrade& g = grade.states[s];
         if (g.pass) continue;
-        // The likeliest cause: the mistake whose reference, in any interpretation, the frame is nearest, when
-        // it passes against that reference or is at least three times nearer to it than to the correct one.
-        double nearest = g.difference.shareOff;
-        for (const LabMistakeInfo& m : labMistakes())
-            for (const Image& reference :
-                 m.bonus && !grade.bonus
-                     ? std::vector<Image>{}
-                     : renderLabReferences(drawn[s].stage->scene, drawn[s].stage->geometry,
-                                           drawn[s].state->frame, interpretations, m.mistake, grade.bonus)) {
-                LabDifference d = labDifference(g.frame, reference);
-                if (d.shareOff < nearest && (labPasses(d) || 3 * d.shareOff < g.difference.shareOff)) {
-                    nearest = d.shareOff;
-                    g.cause = m.mistake;
-                }
-            }
-        g.worst = worstPixel(g, *drawn[s].stage, drawn[s].state->frame, grade.interpretation, grade.bonus);
+        const bool explainable = !g.cause || info(*g.cause).reference;
+        const LabGrader::Stage& stage = *drawn[s].stage;
+        LabStateGrade probe = g;
+        if (!explainable) probe.cause.reset();
+        g.worst = worstPixel(probe, stage, drawn[s].state.frame, grade.interpretation, grade.bonus);
     }
     return grade;
 }

@@ -22,18 +22,6 @@ struct LabState {
 // light is graded under phonglab's default key light (scene_defaults.h), with a warning.
 std::vector<LabState> labStates(const Scene& scene, double aspect);
 
-// How far a frame is from a reference: a pixel is off when a channel differs by more than
-// kLabAbsolute + kLabRelative * |reference|; a state passes while at most kLabShareOff of the pixels are.
-constexpr double kLabAbsolute = 2e-3, kLabRelative = 1e-2, kLabShareOff = 1e-3;
-struct LabDifference {
-    double shareOff = 0.0; // of all pixels
-    double maxError = 0.0; // the largest channel difference
-};
-LabDifference labDifference(const Image& frame, const Image& reference);
-inline bool labPasses(const LabDifference& d) {
-    return d.shareOff <= kLabShareOff;
-}
-
 // A failed state's pixel furthest from the reference, taken apart: the reference's terms there, the
 // solution's value, and which term accounts for the difference (docs/lab-shaders.md, "Asking a pixel why").
 struct LabWorstPixel {
@@ -49,7 +37,9 @@ struct LabStateGrade {
     bool pass = false;
     LabDifference difference;        // against the matched (or nearest) interpretation
     size_t nonFinite = 0;            // channel values the solution wrote as NaN or infinity
-    std::optional<LabMistake> cause; // the mistake whose reference it matches, where one does
+    std::optional<LabMistake> cause; // the mistake the frames prove, where one does
+    std::string evidence;            // what the frames showed of it ("at 312 pixels where N.L < 0 ...")
+    std::string term;                // where no cause is proven: which term of the formula differs, and how
     std::optional<LabWorstPixel> worst;
     Image frame, reference;
 };
@@ -57,6 +47,7 @@ struct LabGrade {
     std::string dir;
     std::string errors; // the program did not compile, link or fit: nothing rendered
     std::vector<std::string> unfilled;
+    std::vector<std::string> inferred; // "`type_of_light` = spot switch, 1 when on (0 when off)"
     bool pass = false;
     LabInterpretation interpretation; // the one matched in every state, or else the nearest
     bool bonus = false;               // judged against the bonus's full RGB model (declaresLabBonus)
@@ -83,7 +74,8 @@ void createLabGrader(LabGrader& grader, Context& ctx, const Scene& scene, uint32
                      double frameTimeoutSeconds = 30);
 void destroyLabGrader(LabGrader& grader);
 
-// Renders the program in every state (it replaces the renderers' programs) and grades the frames.
+// Renders the program in every state (it replaces the renderers' programs) and grades the frames. Uniforms
+// that `bindings` does not fill are given the meaning the program's text and frames support (lab_infer.h).
 LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const LabBindings& bindings);
 
 const LabMistakeInfo& info(LabMistake mistake);

@@ -178,7 +178,12 @@ void checkInterface(glslang::TProgram& program, LabProgram& out, const std::stri
             out.errors += out.dir + ": uniform '" + u.name + "': a type phonglab does not fill\n";
             continue;
         }
-        out.uniforms.push_back({u.name, uint32_t(u.offset), u.glDefineType, uint32_t(std::max(u.size, 1))});
+        // An array is reported by its first element, "name[0]": the name is the array's.
+        std::string name = u.name;
+        if (u.size > 1 && name.size() > 3 && name.compare(name.size() - 3, 3, "[0]") == 0)
+            name.resize(name.size() - 3);
+        out.uniforms.push_back({name, uint32_t(u.offset), u.glDefineType, uint32_t(std::max(u.size, 1)),
+                                uint32_t(std::max(u.arrayStride, 0))});
     }
     for (int i = 0; i < program.getNumPipeInputs(); ++i) {
         const glslang::TObjectReflection& in = program.getPipeInput(i);
@@ -219,6 +224,8 @@ void put(std::string& out, const std::vector<uint32_t>& words) {
 std::string serialize(const LabProgram& p) {
     std::string out;
     put(out, p.errors);
+    put(out, p.vertexSource);
+    put(out, p.fragmentSource);
     put(out, p.vertexSpirv);
     put(out, p.fragmentSpirv);
     put(out, uint64_t(p.blockSize));
@@ -228,6 +235,7 @@ std::string serialize(const LabProgram& p) {
         put(out, uint64_t(u.offset));
         put(out, uint64_t(uint32_t(u.glType)));
         put(out, uint64_t(u.arraySize));
+        put(out, uint64_t(u.arrayStride));
     }
     put(out, uint64_t(p.inputs.size()));
     for (const LabInput& in : p.inputs) {
@@ -269,6 +277,8 @@ struct Reader {
 bool deserialize(const std::string& bytes, LabProgram& p) {
     Reader r{bytes};
     p.errors = r.text();
+    p.vertexSource = r.text();
+    p.fragmentSource = r.text();
     p.vertexSpirv = r.words();
     p.fragmentSpirv = r.words();
     p.blockSize = uint32_t(r.number());
@@ -279,6 +289,7 @@ bool deserialize(const std::string& bytes, LabProgram& p) {
         u.offset = uint32_t(r.number());
         u.glType = int(uint32_t(r.number()));
         u.arraySize = uint32_t(r.number());
+        u.arrayStride = uint32_t(r.number());
         p.uniforms.push_back(u);
     }
     const uint64_t inputs = r.number();
@@ -308,18 +319,19 @@ static void warmCompiler() {
     });
 }
 
-LabProgram compileLabProgramIsolated(const std::string& dir, double timeoutSeconds) {
+LabProgram compileLabProgramIsolated(const std::string& dir, double timeoutSeconds,
+                                     const std::string& fragmentFile) {
     warmCompiler();
     LabProgram failed;
     failed.dir = dir;
     int fds[2];
-    if (pipe(fds) != 0) return compileLabProgram(dir);
+    if (pipe(fds) != 0) return compileLabProgram(dir, fragmentFile);
     std::fflush(nullptr);
     const pid_t child = fork();
     if (child < 0) {
         close(fds[0]);
         close(fds[1]);
-        return compileLabProgram(dir);
+        return compileLabProgram(dir, fragmentFile);
     }
     if (child == 0) {
         close(fds[0]);
@@ -333,7 +345,7 @@ LabProgram compileLabProgramIsolated(const std::string& dir, double timeoutSecon
 #endif
         std::string bytes;
         try {
-            bytes = serialize(compileLabProgram(dir));
+            bytes = serialize(compileLabProgram(dir, fragmentFile));
         } catch (const std::bad_alloc&) {
             _exit(kOutOfMemoryStatus);
         }
@@ -424,7 +436,7 @@ const char* glTypeName(int glType) {
     }
 }
 
-LabProgram compileLabProgram(const std::string& dir) {
+LabProgram compileLabProgram(const std::string& dir, const std::string& fragmentFile) {
     initializeCompiler();
     LabProgram out;
     out.dir = dir;
@@ -435,10 +447,13 @@ LabProgram compileLabProgram(const std::string& dir) {
         return out;
     }
     Stage vs{(std::filesystem::path(dir) / kLabVertexFile).string(), {}, nullptr};
-    Stage fs{(std::filesystem::path(dir) / kLabFragmentFile).string(), {}, nullptr};
+    Stage fs{(std::filesystem::path(dir) / fragmentFile).string(), {}, nullptr};
     bool read = readStage(vs, dir, kLabVertexFile, out.errors);
-    read = readStage(fs, dir, kLabFragmentFile, out.errors) && read;
+    read = readStage(fs, dir, fragmentFile.c_str(), out.errors) && read;
     if (!read) return out;
+    // Kept for the grader's reading of how the solution uses its own uniforms (lab_infer.h).
+    out.vertexSource = vs.text;
+    out.fragmentSource = fs.text;
     parseStage(vs, EShLangVertex, out.errors);
     parseStage(fs, EShLangFragment, out.errors);
     if (!out.errors.empty()) return out;

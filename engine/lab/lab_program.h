@@ -14,6 +14,7 @@ struct LabUniform {
     uint32_t offset = 0; // in the default uniform block
     int glType = 0;      // GL_FLOAT, GL_FLOAT_VEC3, GL_FLOAT_MAT4, GL_INT, GL_BOOL, ...
     uint32_t arraySize = 1;
+    uint32_t arrayStride = 0; // bytes between an array's elements
 };
 
 struct LabInput {
@@ -25,26 +26,30 @@ struct LabInput {
 struct LabProgram {
     std::string dir;
     std::vector<uint32_t> vertexSpirv, fragmentSpirv;
-    std::vector<LabUniform> uniforms; // the live ones, in the compiler's order
-    uint32_t blockSize = 0;           // 0: the program reads no uniform
-    std::vector<LabInput> inputs;     // the vertex stage's
-    std::string errors;               // empty on success, else "file:line: message" lines
+    std::vector<LabUniform> uniforms;         // the live ones, in the compiler's order
+    uint32_t blockSize = 0;                   // 0: the program reads no uniform
+    std::vector<LabInput> inputs;             // the vertex stage's
+    std::string vertexSource, fragmentSource; // the two files' text, as read
+    std::string errors;                       // empty on success, else "file:line: message" lines
     bool ok() const { return errors.empty(); }
 };
 
 constexpr const char* kLabVertexFile = "VertexShader.glsl";
 constexpr const char* kLabFragmentFile = "FragmentShader.glsl";
+// The lab's bonus, where a student hands it in beside the lab's pair (with the same vertex shader).
+constexpr const char* kLabBonusFragmentFile = "FragmentShaderBonus.glsl";
 
 // DIR/VertexShader.glsl and DIR/FragmentShader.glsl, compiled and linked. A missing file, a compile or link
 // error, or an interface phonglab cannot feed (a sampler, a uniform block of its own, an output other than
 // location 0) is in `errors`.
-LabProgram compileLabProgram(const std::string& dir);
+LabProgram compileLabProgram(const std::string& dir, const std::string& fragmentFile = kLabFragmentFile);
 
 // The same in a child process: the compiler parses text a student wrote, and glslang has crashed and hung on
 // crafted input before. A crash or a compile that takes longer than timeoutSeconds becomes the folder's
 // one-line error, and the caller goes on with the next folder. Call it before any other thread exists (the
 // grader compiles every folder before it creates the Vulkan device).
-LabProgram compileLabProgramIsolated(const std::string& dir, double timeoutSeconds);
+LabProgram compileLabProgramIsolated(const std::string& dir, double timeoutSeconds,
+                                     const std::string& fragmentFile = kLabFragmentFile);
 
 const char* glTypeName(int glType); // "float", "vec3", "mat4", ...
 

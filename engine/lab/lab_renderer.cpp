@@ -1,5 +1,7 @@
 #include "lab/lab_renderer.h"
 
+#include "lab/lab_reference.h"
+
 #include "core/error.h"
 #include "render/camera_matrices.h"
 #include "vulkan/graphics_pipeline.h"
@@ -88,12 +90,7 @@ VkPipeline buildLabPipeline(LabRenderer& r, const LabProgram& program) {
 void uploadGeometry(LabRenderer& r, const Scene& scene) {
     std::vector<LabVertex> vertices(scene.indices.size());
     for (const Draw& d : scene.draws) {
-        glm::dvec3 lo(INFINITY), hi(-INFINITY);
-        for (uint32_t c = d.firstIndex; c < d.firstIndex + d.indexCount; ++c) {
-            lo = glm::min(lo, scene.positions[scene.indices[c]]);
-            hi = glm::max(hi, scene.positions[scene.indices[c]]);
-        }
-        const glm::dvec3 center = d.indexCount ? 0.5 * (lo + hi) : glm::dvec3(0.0);
+        const glm::dvec3 center = labDrawCenter(scene, d);
         for (uint32_t c = d.firstIndex; c < d.firstIndex + d.indexCount; ++c) {
             const uint32_t v = scene.indices[c];
             LabVertex& out = vertices[c];

@@ -1,5 +1,6 @@
 #include "lab/lab_uniforms.h"
 
+#include "core/constants.h"
 #include "core/untrusted_file.h"
 
 #include <algorithm>
@@ -7,7 +8,6 @@
 #include <cstring>
 #include <filesystem>
 #include <sstream>
-#include <numbers>
 
 namespace pl {
 namespace {
@@ -42,9 +42,9 @@ Value matrix(const glm::dmat4& m) {
     return out;
 }
 
-Value valueOf(LabQuantity q, const LabFrameState& f, const LabDrawState& d) {
-    const Light& l = f.light;
-    switch (q) {
+Value valueOf(const LabBinding& b, const LabFrameState& f, const LabDrawState& d, size_t element = 0) {
+    const Light& l = labLight(f, size_t(b.light) + element);
+    switch (b.quantity) {
     case LabQuantity::Model:
         return matrix(d.model);
     case LabQuantity::View:
@@ -58,17 +58,17 @@ Value valueOf(LabQuantity q, const LabFrameState& f, const LabDrawState& d) {
     case LabQuantity::EyePosition:
         return vector(f.eye);
     case LabQuantity::MaterialKd:
-        return scalar(d.material.kd);
+        return scalar(d.material.kd * f.kdScale);
     case LabQuantity::MaterialKs:
-        return scalar(d.material.ks);
+        return scalar(d.material.ks * f.ksScale);
     case LabQuantity::MaterialShininess:
         return scalar(f.shininess.value_or(d.material.shininess));
     case LabQuantity::ObjectColor:
         return vector(d.material.objectColor);
     case LabQuantity::Spot:
-        return scalar(l.type == LightType::Spot ? 1.0 : 0.0);
+        return scalar(l.type == LightType::Spot ? b.on : b.off);
     case LabQuantity::CutoffDeg:
-        return scalar(l.outerCone * 180.0 / std::numbers::pi);
+        return scalar(l.outerCone / kRadiansPerDegree);
     case LabQuantity::CutoffRad:
         return scalar(l.outerCone);
     case LabQuantity::CosCutoff:
@@ -85,9 +85,9 @@ Value valueOf(LabQuantity q, const LabFrameState& f, const LabDrawState& d) {
     case LabQuantity::Ka:
         return vector(d.material.ka);
     case LabQuantity::Kd:
-        return vector(d.material.kdColor);
+        return vector(d.material.kdColor * f.kdScale);
     case LabQuantity::Ks:
-        return vector(d.material.ksColor);
+        return vector(d.material.ksColor * f.ksScale);
     case LabQuantity::LightIntensity:
         return vector(l.intensity);
     }
@@ -95,7 +95,7 @@ Value valueOf(LabQuantity q, const LabFrameState& f, const LabDrawState& d) {
 }
 
 int countOf(LabQuantity q) {
-    return valueOf(q, LabFrameState{}, LabDrawState{}).count;
+    return valueOf(LabBinding(q), LabFrameState{}, LabDrawState{}).count;
 }
 
 enum class Scalar { Float, Int, Uint, Bool };
@@ -278,25 +278,57 @@ LabMaterial labMaterial(const Material& m) {
     return out;
 }
 
-namespace {
-
-// The quantity a uniform is filled with: its binding, else the quantity of its very name; the lab's scalar
-// kd and ks become the bonus's colors where the uniform is declared a vector.
-std::optional<LabQuantity> quantityOf(const LabUniform& u, const LabBindings& bindings) {
+std::optional<LabBinding> labBindingOf(const LabUniform& u, const LabBindings& bindings) {
     auto b = bindings.find(u.name);
-    std::optional<LabQuantity> q = b != bindings.end() ? std::optional(b->second) : parseLabQuantity(u.name);
+    std::optional<LabBinding> out = b != bindings.end() ? std::optional(b->second) : std::nullopt;
+    if (!out)
+        if (std::optional<LabQuantity> q = parseLabQuantity(u.name)) out = LabBinding(*q);
+    if (!out) return out;
     std::optional<GlType> t = glType(u.glType);
     const bool vector = t && t->scalar == Scalar::Float && (t->components == 3 || t->components == 4);
-    if (q == LabQuantity::MaterialKd && vector) return LabQuantity::Kd;
-    if (q == LabQuantity::MaterialKs && vector) return LabQuantity::Ks;
-    return q;
+    if (out->quantity == LabQuantity::MaterialKd && vector) out->quantity = LabQuantity::Kd;
+    if (out->quantity == LabQuantity::MaterialKs && vector) out->quantity = LabQuantity::Ks;
+    return out;
 }
 
-} // namespace
+const Light& labLight(const LabFrameState& frame, size_t index) {
+    if (index == 0) return frame.light;
+    if (index - 1 < frame.extraLights.size()) return frame.extraLights[index - 1];
+    // A light the solution declares and the state has none for: black, and far enough that any distance
+    // attenuation leaves nothing of it either (docs/lab-shaders.md, "More than one light").
+    static const Light dark = [] {
+        Light l;
+        l.type = LightType::Point;
+        l.position = glm::dvec3(0.0, 1e4, 0.0);
+        l.direction = glm::dvec3(0.0, -1.0, 0.0);
+        l.intensity = glm::dvec3(0.0);
+        return l;
+    }();
+    return dark;
+}
+
+bool isPerLightQuantity(LabQuantity q) {
+    switch (q) {
+    case LabQuantity::LightPosition:
+    case LabQuantity::LightDirection:
+    case LabQuantity::Spot:
+    case LabQuantity::CutoffDeg:
+    case LabQuantity::CutoffRad:
+    case LabQuantity::CosCutoff:
+    case LabQuantity::Attenuation:
+    case LabQuantity::LightColor:
+    case LabQuantity::LightIntensity:
+        return true;
+    default:
+        return false;
+    }
+}
 
 bool declaresLabBonus(const LabProgram& program, const LabBindings& bindings) {
     for (const LabUniform& u : program.uniforms) {
-        std::optional<LabQuantity> q = quantityOf(u, bindings);
+        std::optional<LabBinding> b = labBindingOf(u, bindings);
+        if (!b) continue;
+        const LabQuantity q = b->quantity;
         if (q == LabQuantity::Ke || q == LabQuantity::Ka || q == LabQuantity::Kd || q == LabQuantity::Ks)
             return true;
     }
@@ -306,14 +338,15 @@ bool declaresLabBonus(const LabProgram& program, const LabBindings& bindings) {
 std::vector<std::string> unfilledLabUniforms(const LabProgram& program, const LabBindings& bindings) {
     std::vector<std::string> out;
     for (const LabUniform& u : program.uniforms) {
-        std::optional<LabQuantity> q = quantityOf(u, bindings);
+        std::optional<LabBinding> b = labBindingOf(u, bindings);
         std::optional<GlType> t = glType(u.glType);
-        if (!q) {
+        if (!b) {
             out.push_back(u.name + " (no quantity: map it with --uniform " + u.name + "=QUANTITY)");
-        } else if (!t || !holds(*t, countOf(*q))) {
-            out.push_back(u.name + " (" + glTypeName(u.glType) + " cannot hold " + kindOf(countOf(*q)) + ")");
-        } else if (u.arraySize != 1) {
-            out.push_back(u.name + " (an array)");
+        } else if (!t || !holds(*t, countOf(b->quantity))) {
+            out.push_back(u.name + " (" + glTypeName(u.glType) + " cannot hold " +
+                          kindOf(countOf(b->quantity)) + ")");
+        } else if (u.arraySize != 1 && !isPerLightQuantity(b->quantity)) {
+            out.push_back(u.name + " (an array of a quantity that is not one per light)");
         }
     }
     return out;
@@ -323,24 +356,27 @@ void writeLabUniforms(const LabProgram& program, const LabBindings& bindings, co
                       const LabDrawState& draw, std::span<unsigned char> block) {
     std::fill(block.begin(), block.end(), 0);
     for (const LabUniform& u : program.uniforms) {
-        std::optional<LabQuantity> q = quantityOf(u, bindings);
+        std::optional<LabBinding> b = labBindingOf(u, bindings);
         std::optional<GlType> t = glType(u.glType);
-        if (!q || !t || u.arraySize != 1) continue;
-        const Value value = valueOf(*q, frame, draw);
-        if (!holds(*t, value.count)) continue;
+        if (!b || !t || (u.arraySize != 1 && !isPerLightQuantity(b->quantity))) continue;
         // std140, as the relaxed rules lay out the default block: a matrix is columns 16 bytes apart.
         const size_t bytes = t->components == 9 ? 44 : t->components == 16 ? 64 : 4 * size_t(t->components);
-        if (u.offset > block.size() || bytes > block.size() - u.offset) continue;
-        unsigned char* at = block.data() + u.offset;
-        if (t->components >= 9) {
-            const int n = t->components == 9 ? 3 : 4;
-            for (int c = 0; c < n; ++c)
-                for (int r = 0; r < n; ++r)
-                    store(at + 16 * c + 4 * r, Scalar::Float, value.v[4 * c + r]);
-        } else {
-            for (int i = 0; i < t->components; ++i) {
-                double x = value.count == 1 ? value.v[0] : i < 3 ? value.v[i] : value.w;
-                store(at + 4 * i, t->scalar, x);
+        for (uint32_t element = 0; element < u.arraySize; ++element) {
+            const Value value = valueOf(*b, frame, draw, element);
+            if (!holds(*t, value.count)) break;
+            const uint64_t offset = uint64_t(u.offset) + uint64_t(element) * u.arrayStride;
+            if (offset > block.size() || bytes > block.size() - offset) break;
+            unsigned char* at = block.data() + offset;
+            if (t->components >= 9) {
+                const int n = t->components == 9 ? 3 : 4;
+                for (int c = 0; c < n; ++c)
+                    for (int r = 0; r < n; ++r)
+                        store(at + 16 * c + 4 * r, Scalar::Float, value.v[4 * c + r]);
+            } else {
+                for (int i = 0; i < t->components; ++i) {
+                    double x = value.count == 1 ? value.v[0] : i < 3 ? value.v[i] : value.w;
+                    store(at + 4 * i, t->scalar, x);
+                }
             }
         }
     }

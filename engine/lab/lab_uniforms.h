@@ -52,7 +52,19 @@ std::optional<LabQuantity> parseLabQuantity(const std::string& name);
 
 // Uniform name -> quantity: the framework's names (Model, View, ..., object_color, material_ke, material_ka)
 // and the user's mappings. A uniform no binding names but named exactly as a quantity gets that quantity.
-using LabBindings = std::map<std::string, LabQuantity>;
+struct LabBinding {
+    LabQuantity quantity = LabQuantity::Model;
+    // For LabQuantity::Spot: the values the solution's own switch holds while the light is a spot and while
+    // it is not (a flag compared with 0, 1 or 50, a bool, 1 and -1: docs/lab-shaders.md, "What is inferred").
+    double on = 1.0, off = 0.0;
+    // The light it describes: 0 the lab's (the scene's first), 1 and up the extra lights a solution declares
+    // under names of its own. An array is filled element by element from this light on.
+    int light = 0;
+    LabBinding() = default;
+    LabBinding(LabQuantity q, int lightIndex = 0) : quantity(q), light(lightIndex) {}
+    bool operator==(const LabBinding&) const = default;
+};
+using LabBindings = std::map<std::string, LabBinding>;
 LabBindings frameworkBindings();
 // "NAME=QUANTITY" into bindings; false with `problem` set for a malformed one or an unknown quantity.
 bool addLabBinding(LabBindings& bindings, const std::string& mapping, std::string& problem);
@@ -83,11 +95,29 @@ struct LabFrameState {
     Light light; // the selected light (the viewer's Tab), the first for the grader
     glm::dvec3 ambient{0.25};
     std::optional<double> shininess; // the grader's diagnostic states override every material's
+    // Lights past the first, for solutions that declare more than one (arrays, a second light under a name of
+    // its own). An element no light fills gets labDarkLight's: it lights nothing.
+    std::vector<Light> extraLights;
+    // The grader's isolating states scale every material's kd and ks (kd = ks = 0: the ambient term alone).
+    double kdScale = 1.0, ksScale = 1.0;
 };
+// The lab's light `index` of a frame: 0 the lab's own, then the extra lights, then dark ones.
+const Light& labLight(const LabFrameState& frame, size_t index);
+// How many lights the frame has, the lab's and its extra ones.
+inline size_t labLightCount(const LabFrameState& frame) {
+    return 1 + frame.extraLights.size();
+}
+// The quantities a light array's elements are filled with, one light each.
+bool isPerLightQuantity(LabQuantity q);
 struct LabDrawState {
     glm::dmat4 model{1.0};
     LabMaterial material;
 };
+
+// The binding a uniform is filled with: its own in `bindings`, else the quantity of its very name
+// (material_kd and material_ks declared as vectors become the bonus's Kd and Ks); none for a uniform of the
+// student's own.
+std::optional<LabBinding> labBindingOf(const LabUniform& uniform, const LabBindings& bindings);
 
 // Whether the program declares the bonus's RGB constants (docs/lab-shaders.md, "The bonus"): a uniform filled
 // with Ke, Ka, Kd or Ks as a vector.
