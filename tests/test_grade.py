@@ -42,6 +42,68 @@ def png_mean(path):
     return sum(values) / len(values)
 
 
+
+
+def students_and_layouts(work):
+    """Solutions in the styles students write, with no mapping file: each gets the verdict its author meant,
+    a correct one names no cause, a failing one only the cause it has (or the term that differs)."""
+    students = lab_solutions.write_students(work / "students")
+    status, out, err = grade(*[folder for folder, _ in students.values()], "--out", work / "students-report")
+    check("validation" not in err, "students: no validation message: " + err.strip()[-300:])
+    verdicts = {}
+    for line in out.splitlines():
+        m = re.match(r"(PASS|FAIL)  (\S+): (.*)", line)
+        if m:
+            verdicts[Path(m.group(2)).name] = (m.group(1), m.group(3))
+    inferred = {Path(l.split(": warning: ")[1].split(": inferred: ")[0]).name for l in err.splitlines()
+                if ": inferred: " in l}
+    reports = {p.parent.name.split("-", 1)[1]: p.read_text() for p in (work / "students-report").glob("*/report.md")}
+    causes = {}
+    for name, (folder, (verdict, expect)) in students.items():
+        got = verdicts.get(name, ("missing", ""))
+        text = reports.get(name.replace(".", "-"), "")
+        named = set(re.findall(r"likeliest cause: ([^(|]*?)(?: \(|\s*\|)", text))
+        if verdict == "PASS":
+            check(got[0] == "PASS" and expect in got[1], f"{name} passes as '{expect}': {got}")
+            check(not named and "cause not recognized" not in text, f"{name}: a correct solution is told of no mistake: {named}")
+        else:
+            short = got[1].rsplit("likeliest cause: ", 1)[-1]
+            check(got[0] == "FAIL" and (expect is None or short == expect), f"{name} fails with '{expect}': {got}")
+            causes[name] = named
+        check(name in inferred or "hard-coded" in name, f"{name}: its own uniforms are inferred and said: {sorted(inferred)[:3]}")
+        check("Inferred from how the shaders use them" in text or "hard-coded" in name,
+              f"{name}: the report lists what was inferred")
+    # Each failing folder is told one cause in every state that names one: the one it has.
+    for name, named in causes.items():
+        check(len(named) <= 1, f"{name}: every state names the same cause, the one it has: {named}")
+    check(f"{sum(v == 'PASS' for _, (v, _) in students.values())} of {len(students)} solutions pass" in out,
+          "students: the summary line")
+    check("(seen with the others switched off by kd = 0 or ks = 0)" in reports.get("s-normal-w1", "")
+          or "likeliest cause" in reports.get("s-normal-w1", ""), "s-normal-w1: named, or the term that differs")
+    check("at " in reports.get("s-gate-on-v", "") and "pixels where N.L < 0 your frame has a highlight" in reports.get("s-gate-on-v", ""),
+          "s-gate-on-v: the proof says what was seen")
+    check("own-constants" not in causes and "1/(1 + 0.2 d + 0.1 d^2) (yours)" in verdicts.get("s-own-constants", ("", ""))[1],
+          "the student's own attenuation constants are found from the frame and reported")
+
+    # Repositories as students hand them in: the framework's tree around the shaders, a bonus beside them.
+    correct = lab_solutions.student()
+    for layout in ("src/lab_m1/lab8/shaders", "Source/Laboratoare/Laborator8/Shaders"):
+        repo = work / "repos" / layout.split("/")[0]
+        shaders = repo / layout
+        shaders.mkdir(parents=True)
+        (repo / "README.md").write_text("a student's framework\n")
+        (shaders / "VertexShader.glsl").write_text(lab_solutions.STUDENT_VERTEX)
+        (shaders / "FragmentShader.glsl").write_text(correct)
+        (shaders / "FragmentShaderBonus.glsl").write_text(lab_solutions.student(mistake="lighting-discarded"))
+        status, out, err = grade(repo)
+        check(f"grading {layout}/{{VertexShader.glsl, FragmentShader.glsl, FragmentShaderBonus.glsl}}" in err,
+              f"{layout}: the files graded are named: {err.strip()[:300]}")
+        lines = [l for l in out.splitlines() if l.startswith(("PASS  ", "FAIL  "))]
+        check(status == 1 and any(l.startswith(f"PASS  {repo}: ") for l in lines)
+              and any(l.startswith(f"FAIL  {repo} (bonus): ") and "lighting discarded" in l for l in lines),
+              f"{layout}: the lab pair passes and the bonus file is graded on its own: {lines}")
+
+
 def main():
     work = Path(tempfile.mkdtemp(prefix="phonglab-grade-"))
     solutions = lab_solutions.write_all(SOURCE, work / "solutions")
@@ -118,6 +180,8 @@ def main():
           "bonus-ka-is-kd: lab08's states pass (its Ka is its Kd); the bonus's states fail on the ambient term")
     check("is the change of the emissive term that emissive left out makes" in reports.get("bonus-emissive-left-out", ""),
           "bonus-emissive-left-out: its worst pixel's difference is the emissive term")
+
+    students_and_layouts(work)
 
     # One failing solution, state by state: the cause in words on the failed states only.
     status, out, _ = grade(solutions["cone-inverted"][0])

@@ -266,7 +266,7 @@ TEST(LabShaders, TheLabsGrayIsWhiteAtHalfKdAndKs) {
         evidence += !info.reference;
     }
     EXPECT_EQ(pl::labMistakes().size() - bonus - evidence, 17u); // the lab's with references of their own
-    EXPECT_EQ(evidence, 6u);                                     // those its frames show without one
+    EXPECT_EQ(evidence, 7u);                                     // those its frames show without one
     EXPECT_EQ(bonus, 4u);                                        // and the bonus's four
 }
 

@@ -408,7 +408,8 @@ void provenByEvidence(LabGrader& grader, std::vector<Graded>& drawn, LabGrade& g
     auto unchanged = [&](const char* changed, const char* base, LabMistake mistake, const std::string& what) {
         LabStateGrade* s = stateGrade(changed);
         LabStateGrade* b = stateGrade(base);
-        if (!s || !b || s->pass || s->cause || !sameFrame(s->frame, b->frame)) return;
+        // Only where the solution is right in the state before the change: then it did not follow it.
+        if (!s || !b || s->pass || s->cause || !b->pass || !sameFrame(s->frame, b->frame)) return;
         s->cause = mistake;
         s->evidence = "your frame here is the same as in \"" + std::string(base) + "\", although " + what;
     };
@@ -422,7 +423,9 @@ void provenByEvidence(LabGrader& grader, std::vector<Graded>& drawn, LabGrade& g
     unchanged("cut-off widened", "spot on", LabMistake::HardcodedCutoff, "the cut-off changed by 15 degrees");
     unchanged("cut-off narrowed", "spot on", LabMistake::HardcodedCutoff,
               "the cut-off changed by 15 degrees");
-    if (LabStateGrade* s = stateGrade("light behind, shininess 2"); s && !s->pass && !s->cause)
+    const LabStateGrade* pointGrade = stateGrade("point light");
+    if (LabStateGrade* s = stateGrade("light behind, shininess 2");
+        s && !s->pass && !s->cause && pointGrade && pointGrade->pass)
         if (Graded* d = findState(drawn, s->state)) {
             LabFrameState own = d->state.frame;
             own.shininess.reset();
@@ -433,16 +436,22 @@ void provenByEvidence(LabGrader& grader, std::vector<Graded>& drawn, LabGrade& g
                     "your frame did not change when material_shininess went from the material's to 2";
             }
         }
+    // Toon shading shows in the point light's frame, where the lab's formula takes a value per pixel; a spot
+    // state's frame may take few values for other reasons (a cone that misses everything).
+    const Graded* pointState = findState(drawn, "point light");
+    LabStateGrade* pointFailed = stateGrade("point light");
+    if (!pointState || !pointFailed || pointFailed->pass || pointFailed->cause) return;
+    const size_t yours = distinctValues(pointFailed->frame, pointState->stage->geometry);
+    const size_t labs = distinctValues(pointFailed->reference, pointState->stage->geometry);
+    // A few levels, not one per object (that is a frame with no lighting in it at all).
+    if (yours < 3 || yours > 16 || labs < 200) return;
     for (size_t i = 0; i < grade.states.size(); ++i) {
         LabStateGrade& s = grade.states[i];
-        if (s.pass || s.cause || s.state != "point light") continue;
-        const size_t yours = distinctValues(s.frame, drawn[i].stage->geometry);
-        const size_t labs = distinctValues(s.reference, drawn[i].stage->geometry);
-        if (yours <= 12 && labs >= 200) {
-            s.cause = LabMistake::Quantized;
-            s.evidence = "your frame takes " + std::to_string(yours) + " values where the lab's takes " +
-                         (labs >= 1000 ? std::string("over 1000") : std::to_string(labs));
-        }
+        if (s.pass || s.cause || distinctValues(s.frame, drawn[i].stage->geometry) > 16) continue;
+        s.cause = LabMistake::Quantized;
+        s.evidence = "in \"point light\" your frame takes " + std::to_string(yours) +
+                     " values where the lab's takes " +
+                     (labs >= 1000 ? std::string("over 1000") : std::to_string(labs));
     }
 }
 
@@ -452,9 +461,9 @@ struct Candidate {
     LabMistake mistake;
     LabInterpretation reading;
 };
-std::optional<Candidate> nearestMistake(const Graded& d, const LabStateGrade& g,
-                                        const std::vector<LabInterpretation>& readings, size_t best,
-                                        size_t stateBest, bool rgb) {
+std::vector<Candidate> nearMistakes(const Graded& d, const LabStateGrade& g,
+                                    const std::vector<LabInterpretation>& readings, size_t best,
+                                    size_t stateBest, bool rgb) {
     std::vector<LabInterpretation> tried = {readings[best]};
     if (stateBest != best) tried.push_back(readings[stateBest]);
     for (size_t i = 0, n = tried.size(); i < n; ++i) {
@@ -463,20 +472,46 @@ std::optional<Candidate> nearestMistake(const Graded& d, const LabStateGrade& g,
         tried.push_back(other);
     }
     const LabGrader::Stage& stage = *d.stage;
-    double nearest = g.difference.shareOff;
-    std::optional<Candidate> out;
+    // Every reading a mistake comes near in, the folder's own first: a spot state cannot tell the point
+    // light's attenuation forms apart, the states the solution passes can (refuted, below).
+    struct Near {
+        double share;
+        size_t order;
+        Candidate candidate;
+    };
+    std::vector<Near> near;
     for (const LabMistakeInfo& m : labMistakes()) {
         if (!m.reference || (m.bonus && !rgb)) continue;
-        const Nearest n = nearestOf(labReferenceDifferences(stage.scene, stage.geometry, d.state.frame, tried,
-                                                            g.frame, m.mistake, rgb));
-        const LabDifference& e = n.difference;
-        if (e.shareOff < nearest &&
-            (labPasses(e) || (3 * e.shareOff < g.difference.shareOff && e.shareOff <= 0.02))) {
-            nearest = e.shareOff;
-            out = Candidate{m.mistake, tried[n.index]};
+        const std::vector<LabDifference> diffs = labReferenceDifferences(
+            stage.scene, stage.geometry, d.state.frame, tried, g.frame, m.mistake, rgb);
+        for (size_t i = 0; i < diffs.size(); ++i) {
+            const LabDifference& e = diffs[i];
+            if (e.shareOff < g.difference.shareOff &&
+                (labPasses(e) || (3 * e.shareOff < g.difference.shareOff && e.shareOff <= 0.02)))
+                near.push_back({e.shareOff, near.size(), Candidate{m.mistake, tried[i]}});
         }
     }
+    std::sort(near.begin(), near.end(), [](const Near& a, const Near& b) {
+        return a.share != b.share ? a.share < b.share : a.order < b.order;
+    });
+    std::vector<Candidate> out;
+    for (const Near& n : near)
+        out.push_back(n.candidate);
     return out;
+}
+
+// A mistake the solution does not make: in a state it passes, the mistake would have shown (its frame there
+// is not what the mistake gives).
+bool refuted(const Candidate& c, const std::vector<Graded>& drawn, const LabGrade& grade) {
+    for (size_t p = 0; p < drawn.size(); ++p) {
+        const LabStateGrade& s = grade.states[p];
+        if (!s.pass) continue;
+        const std::vector<LabDifference> d =
+            labReferenceDifferences(drawn[p].stage->scene, drawn[p].stage->geometry, drawn[p].state.frame,
+                                    {c.reading}, s.frame, c.mistake, grade.bonus);
+        if (!labPasses(d.front())) return true;
+    }
+    return false;
 }
 
 // The proof: at nearly every pixel where the frame is off the correct reference, it is what the mistake
@@ -516,7 +551,7 @@ bool proveMistake(const Graded& d, LabStateGrade& g, const Candidate& c, bool rg
 // Which term differs, where no cause is proven: the point light's frame taken apart by states that isolate
 // each term (kd = ks = 0: the ambient alone; ks = 0: with the diffuse), against the same states of the lab's.
 std::string isolateTerms(LabGrader& grader, Graded& point, const LabStateGrade& pointGrade,
-                         const LabInterpretation& reading, bool rgb) {
+                         const LabInterpretation& reading, bool rgb, size_t& diffuseWhereDark) {
     LabGrader::Stage& stage = *point.stage;
     LabFrameState ambientOnly = point.state.frame, withDiffuse = point.state.frame;
     ambientOnly.kdScale = ambientOnly.ksScale = 0;
@@ -552,6 +587,7 @@ std::string isolateTerms(LabGrader& grader, Graded& point, const LabStateGrade& 
             }
         }
     }
+    diffuseWhereDark = terms[1].litWhereDark;
     for (Term& t : terms) {
         if (double(t.off) <= 0.01 * double(hits)) continue;
         std::string text = "the " + std::string(t.name) + " term differs at " + std::to_string(t.off) +
@@ -586,6 +622,77 @@ std::string spotTerm(const Graded& d, const LabStateGrade& g, const LabInterpret
            std::to_string(outside) + " outside it";
 }
 
+// The states a folder is drawn in: every stage's it is graded on, and two lights where the solution declares
+// more than the lab's one.
+std::vector<Graded> statesOf(LabGrader& grader, const LabProgram& program, const LabBindings& bindings,
+                             bool bonus) {
+    std::vector<Graded> drawn;
+    for (auto& stage : grader.stages)
+        if (bonus || !stage->bonus)
+            for (const LabState& state : stage->states)
+                drawn.push_back({stage.get(), state});
+    if (declaresExtraLights(program, bindings)) {
+        Graded two = drawn.front();
+        two.state.name = "two lights";
+        two.state.diagnostic = true;
+        Light second = two.state.frame.light;
+        const glm::dvec3 right = grader.stages.front()->scene.camera.rotation[0];
+        second.position -= right * 1.6;
+        two.state.frame.extraLights = {second};
+        drawn.insert(drawn.begin() + 1, two);
+    }
+    return drawn;
+}
+
+// Where nothing is proven, the term that differs; and each failed state's worst pixel.
+void describeFailures(LabGrader& grader, std::vector<Graded>& drawn, const LabInterpretation& reading,
+                      LabGrade& grade) {
+    std::string pointTerms;
+    bool isolated = false;
+    size_t diffuseWhereDark = 0;
+    for (size_t s = 0; s < drawn.size(); ++s) {
+        LabStateGrade& g = grade.states[s];
+        if (g.pass || g.cause || g.nonFinite) continue;
+        if (!isolated) {
+            isolated = true;
+            if (!grade.states.front().nonFinite)
+                pointTerms = isolateTerms(grader, drawn.front(), grade.states.front(), reading, grade.bonus,
+                                          diffuseWhereDark);
+        }
+        const bool spot = drawn[s].state.frame.light.type == LightType::Spot;
+        // A diffuse term where the lab's light cannot reach: a light of the solution's own.
+        if (!spot && diffuseWhereDark > 200) {
+            g.cause = LabMistake::ExtraLight;
+            g.evidence = "with ks = 0 your diffuse term is lit at " + std::to_string(diffuseWhereDark) +
+                         " pixels the lab's light does not reach (N.L < 0)";
+            continue;
+        }
+        g.term = spot && pointTerms.empty() ? spotTerm(drawn[s], g, reading) : pointTerms;
+        if (g.term.empty()) g.term = "no single term of the formula accounts for the difference";
+    }
+    for (size_t s = 0; s < drawn.size(); ++s) {
+        LabStateGrade& g = grade.states[s];
+        if (g.pass) continue;
+        // A cause proven from evidence has no reference to take the pixel apart with.
+        LabStateGrade probe = g;
+        if (g.cause && !info(*g.cause).reference) probe.cause.reset();
+        g.worst = worstPixel(probe, *drawn[s].stage, drawn[s].state.frame, grade.interpretation, grade.bonus);
+    }
+}
+
+// The uniforms left unfilled, those inference could not place with what it tried.
+std::vector<std::string> unfilledWithReasons(const LabProgram& program, const LabBindings& bindings,
+                                             const std::map<std::string, std::string>& unplaced) {
+    std::vector<std::string> out;
+    for (std::string u : unfilledLabUniforms(program, bindings)) {
+        const std::string name = u.substr(0, u.find(' '));
+        if (auto why = unplaced.find(name); why != unplaced.end())
+            u = name + " (not inferred: " + why->second + "; map it with --uniform " + name + "=QUANTITY)";
+        out.push_back(u);
+    }
+    return out;
+}
+
 } // namespace
 
 LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const LabBindings& givenBindings) {
@@ -609,29 +716,8 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
     grade.inferred = inferBindings(grader, program, bindings, grade.bonus, unplaced);
     for (auto& stage : grader.stages)
         stage->renderer.bindings = bindings;
-    for (std::string u : unfilledLabUniforms(program, bindings)) {
-        const std::string name = u.substr(0, u.find(' '));
-        if (unplaced.count(name))
-            u = name + " (not inferred: " + unplaced[name] + "; map it with --uniform " + name + "=QUANTITY)";
-        grade.unfilled.push_back(u);
-    }
-    // The states this folder is drawn in: every stage's, and two lights where the solution declares more.
-    std::vector<Graded> drawn;
-    for (auto& stage : grader.stages)
-        if (graded(*stage))
-            for (const LabState& state : stage->states)
-                drawn.push_back({stage.get(), state});
-    if (declaresExtraLights(program, bindings)) {
-        Graded two = drawn.front();
-        two.state.name = "two lights";
-        two.state.diagnostic = true;
-        Light second = two.state.frame.light;
-        const glm::dvec3 right = grader.stages.front()->scene.camera.rotation[0];
-        second.position -= right * 1.6;
-        second.intensity *= 0.7;
-        two.state.frame.extraLights = {second};
-        drawn.insert(drawn.begin() + 1, two);
-    }
+    grade.unfilled = unfilledWithReasons(program, bindings, unplaced);
+    std::vector<Graded> drawn = statesOf(grader, program, bindings, grade.bonus);
     // A folder's frames together are bounded too: a shader that loops just under the frame limit is stopped
     // as soon as its frames so far, and as many again as are left at the slowest one's pace, would pass it.
     double framesSeconds = 0, slowest = 0;
@@ -704,50 +790,39 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
     if (grade.pass) return grade;
     // A cause is named only where the frames prove it (docs/lab-shaders.md, "The likeliest cause").
     provenByEvidence(grader, drawn, grade);
-    std::vector<std::optional<Candidate>> candidates(drawn.size());
+    if (const std::vector<std::string> unwritten = unwrittenVaryings(program); !unwritten.empty())
+        for (LabStateGrade& g : grade.states)
+            if (!g.pass && !g.cause && !g.nonFinite) {
+                g.cause = LabMistake::OutputNotWritten;
+                g.evidence = "the vertex shader never writes " + unwritten.front() +
+                             ", which the fragment shader reads";
+            }
+    // The mistakes near each failed state's frame, nearest first; the first that no state the solution
+    // passes refutes and that the frame proves is named.
+    std::vector<std::vector<Candidate>> candidates(drawn.size());
+    std::optional<Candidate> first;
     for (size_t s = 0; s < drawn.size(); ++s) {
         const LabStateGrade& g = grade.states[s];
-        if (!g.pass && !g.cause && !g.nonFinite)
-            candidates[s] =
-                nearestMistake(drawn[s], g, readings, best, nearestOf(difference[s]).index, grade.bonus);
+        if (g.pass || g.cause || g.nonFinite) continue;
+        candidates[s] =
+            nearMistakes(drawn[s], g, readings, best, nearestOf(difference[s]).index, grade.bonus);
+        for (size_t i = 0; !first && i < candidates[s].size(); ++i)
+            if (!refuted(candidates[s][i], drawn, grade)) first = candidates[s][i];
     }
     // Where the frames cannot tell two readings apart but a mistake comes nearest in one of them (a wrong
     // spot falloff fails under the spot's attenuation kept and dropped alike), the folder is read as that
     // one.
-    for (const std::optional<Candidate>& c : candidates) {
-        if (!c) continue;
-        const size_t at = size_t(std::find(readings.begin(), readings.end(), c->reading) - readings.begin());
+    if (first) {
+        const size_t at =
+            size_t(std::find(readings.begin(), readings.end(), first->reading) - readings.begin());
         if (at < readings.size() && at != best && score(at).first == score(best).first) settle(at);
-        break;
     }
     for (size_t s = 0; s < drawn.size(); ++s)
-        if (candidates[s] && !grade.states[s].pass)
-            proveMistake(drawn[s], grade.states[s], *candidates[s], grade.bonus);
-    // Where nothing is proven, the term that differs.
-    std::string pointTerms;
-    bool isolated = false;
-    for (size_t s = 0; s < drawn.size(); ++s) {
-        LabStateGrade& g = grade.states[s];
-        if (g.pass || g.cause || g.nonFinite) continue;
-        if (!isolated) {
-            isolated = true;
-            if (!grade.states.front().nonFinite)
-                pointTerms =
-                    isolateTerms(grader, drawn.front(), grade.states.front(), readings[best], grade.bonus);
-        }
-        const bool spot = drawn[s].state.frame.light.type == LightType::Spot;
-        g.term = spot && pointTerms.empty() ? spotTerm(drawn[s], g, readings[best]) : pointTerms;
-        if (g.term.empty()) g.term = "no single term of the formula accounts for the difference";
-    }
-    for (size_t s = 0; s < drawn.size(); ++s) {
-        LabStateGrade& g = grade.states[s];
-        if (g.pass) continue;
-        const bool explainable = !g.cause || info(*g.cause).reference;
-        const LabGrader::Stage& stage = *drawn[s].stage;
-        LabStateGrade probe = g;
-        if (!explainable) probe.cause.reset();
-        g.worst = worstPixel(probe, stage, drawn[s].state.frame, grade.interpretation, grade.bonus);
-    }
+        for (const Candidate& c : candidates[s])
+            if (grade.states[s].pass ||
+                (!refuted(c, drawn, grade) && proveMistake(drawn[s], grade.states[s], c, grade.bonus)))
+                break;
+    describeFailures(grader, drawn, readings[best], grade);
     return grade;
 }
 

@@ -124,6 +124,29 @@ Uses usesOf(const std::vector<Token>& t, const std::string& name) {
     return u;
 }
 
+// The locals a name is copied into whole (`float limit = NAME;`): what the text does with them, it does with
+// the name. One level: a copy of a copy is not followed.
+std::vector<std::string> copiesOf(const std::vector<Token>& t, const std::string& name) {
+    std::vector<std::string> out;
+    for (size_t i = 2; i + 1 < t.size(); ++i)
+        if (t[i].text == name && t[i - 1].text == "=" && t[i + 1].text == ";" && t[i - 2].kind == Token::Name)
+            out.push_back(t[i - 2].text);
+    return out;
+}
+
+Uses mergedUses(const std::vector<Token>& t, const std::string& name) {
+    Uses u = usesOf(t, name);
+    for (const std::string& copy : copiesOf(t, name)) {
+        const Uses c = usesOf(t, copy);
+        u.radians = u.radians || c.radians;
+        u.cos = u.cos || c.cos;
+        u.comparedWithExpression = u.comparedWithExpression || c.comparedWithExpression;
+        u.condition = u.condition || c.condition;
+        u.comparedWith.insert(u.comparedWith.end(), c.comparedWith.begin(), c.comparedWith.end());
+    }
+    return u;
+}
+
 std::string numberText(double v) {
     char text[32];
     std::snprintf(text, sizeof text, "%g", v);
@@ -195,6 +218,36 @@ std::string withoutComments(const std::string& s) {
     return out;
 }
 
+std::vector<std::string> unwrittenVaryings(const LabProgram& program) {
+    const std::vector<Token> vs = tokenize(withoutComments(program.vertexSource));
+    const std::vector<Token> fs = tokenize(withoutComments(program.fragmentSource));
+    std::vector<std::string> out;
+    for (size_t i = 0; i + 2 < vs.size(); ++i) {
+        if (vs[i].text != "out" || vs[i + 1].kind != Token::Name || vs[i + 2].kind != Token::Name) continue;
+        const std::string& name = vs[i + 2].text;
+        bool written = false, read = false;
+        for (size_t j = 0; j < vs.size() && !written; ++j) {
+            if (vs[j].text != name || j == i + 2) continue;
+            size_t k = j + 1;
+            // NAME.xyz, NAME[i]: a part of it written is it written.
+            if (k + 1 < vs.size() && vs[k].text == ".") k += 2;
+            if (k < vs.size() && vs[k].text == "[")
+                while (k < vs.size() && vs[k].text != "]")
+                    ++k;
+            if (k < vs.size() && vs[k].text == "]") ++k;
+            if (k < vs.size() && vs[k].text == "=") written = true;
+            if (k + 1 < vs.size() && vs[k].kind == Token::Operator && vs[k + 1].text == "=" &&
+                vs[k].text.size() == 1 && std::string("+-*/").find(vs[k].text) != std::string::npos)
+                written = true;
+            if (j > 0 && (vs[j - 1].text == "out" || vs[j - 1].text == "inout")) written = true; // f(out x)
+        }
+        for (size_t j = 1; j < fs.size() && !read; ++j)
+            read = fs[j].text == name && fs[j - 1].text != "in";
+        if (!written && read) out.push_back(name);
+    }
+    return out;
+}
+
 std::vector<LabUniformGuess> guessLabUniforms(const LabProgram& program, const LabBindings& bindings) {
     const std::vector<Token> tokens =
         tokenize(withoutComments(program.vertexSource) + "\n" + withoutComments(program.fragmentSource));
@@ -216,7 +269,7 @@ std::vector<LabUniformGuess> guessLabUniforms(const LabProgram& program, const L
         if (labBindingOf(u, bindings)) continue;
         LabUniformGuess g;
         g.uniform = u.name;
-        const Uses uses = usesOf(tokens, u.name);
+        const Uses uses = mergedUses(tokens, u.name);
         const Scalarish shape = shapeOf(u.glType);
         auto candidate = [&](LabQuantity q, const std::string& meaning, int light = 0) {
             LabBinding b(q, light);
@@ -233,9 +286,12 @@ std::vector<LabUniformGuess> guessLabUniforms(const LabProgram& program, const L
                 const std::pair<LabQuantity, std::string> deg{LabQuantity::CutoffDeg, "cut-off in degrees"},
                     rad{LabQuantity::CutoffRad, "cut-off in radians"},
                     cosine{LabQuantity::CosCutoff, "cosine of the cut-off"};
-                cutoffs = uses.radians ? std::vector{deg, rad, cosine}
-                          : uses.cos   ? std::vector{rad, deg, cosine}
-                                       : std::vector{cosine, deg, rad};
+                // What the text shows is kept: a mistake elsewhere in the shader must not make another unit
+                // look nearer. Only a cut-off the text says nothing of is tried in each.
+                cutoffs = uses.radians                  ? std::vector{deg}
+                          : uses.cos                    ? std::vector{rad}
+                          : uses.comparedWithExpression ? std::vector{cosine}
+                                                        : std::vector{cosine, deg, rad};
             }
             auto addCutoffs = [&] {
                 for (const auto& [q, meaning] : cutoffs)

@@ -26,6 +26,9 @@ struct LabUniformGuess {
 // Every uniform of the program that neither a binding nor its name fills, with its candidate meanings.
 std::vector<LabUniformGuess> guessLabUniforms(const LabProgram& program, const LabBindings& bindings);
 
+// The vertex shader's outputs that the fragment shader reads and the vertex shader never writes.
+std::vector<std::string> unwrittenVaryings(const LabProgram& program);
+
 // The source with its comments blanked out (line breaks kept): what the reading above looks at.
 std::string withoutComments(const std::string& source);
 

@@ -103,6 +103,11 @@ double labAttenuation(const LabInterpretation& in, const Light& light, double d)
     return 1.0;
 }
 
+// A light's color times its intensity as the reading takes it: the lab's white light leaves a dark one dark.
+dvec3 labIntensity(const LabInterpretation& in, const Light& light) {
+    return in.whiteLight && light.intensity != dvec3(0.0) ? dvec3(1.0) : light.intensity;
+}
+
 // One light's diffuse and specular as the mistake combines them with its attenuation and spot factor:
 // {diffuse, specular}, before the light's color.
 std::pair<double, double> litParts(const LabLightTerms& t, double attenuation, double diffuse,
@@ -137,7 +142,7 @@ LabPixelTerms labColorTerms(const LabTerms& t, const LabFrameState& f, const Lab
         const LabLightTerms& l = t.light[i];
         const double specular = in.specular == Specular::Blinn ? l.blinn : l.phong;
         const auto [d, s] = litParts(l, labAttenuation(in, light, l.distance), l.diffuse, specular, mistake);
-        const dvec3 color = (in.whiteLight && i == 0 ? dvec3(1.0) : light.intensity) * tint;
+        const dvec3 color = labIntensity(in, light) * tint;
         out.diffuse += color * d;
         out.specular += color * s;
     }
@@ -161,13 +166,13 @@ LabPixelTerms labRgbTerms(const LabTerms& t, const LabFrameState& f, const LabMa
     for (size_t i = 0; i < t.count; ++i) {
         const Light& light = labLight(f, i);
         const LabLightTerms& l = t.light[i];
-        const dvec3 I = in.whiteLight && i == 0 ? dvec3(1.0) : light.intensity;
+        const dvec3 I = labIntensity(in, light);
         const double power = in.specular == Specular::Blinn ? l.blinnPower : l.phongPower;
         const auto [d, s] = litParts(l, labAttenuation(in, light, l.distance), l.lambert, power, mistake);
         out.diffuse += I * m.kdColor * f.kdScale * d;
         out.specular += I * m.ksColor * f.ksScale * s;
     }
-    const dvec3 I = in.whiteLight ? dvec3(1.0) : f.light.intensity;
+    const dvec3 I = labIntensity(in, f.light);
     out.emissive = mistake == LabMistake::EmissiveLeftOut ? dvec3(0.0) : m.ke;
     out.ambient = mistake == LabMistake::AmbientFromSource ? m.ka * I
                   : mistake == LabMistake::KaReplacedByKd  ? m.kdColor * f.ambient
@@ -381,6 +386,8 @@ const std::vector<LabMistakeInfo>& labMistakes() {
          false},
         {LabMistake::ExtraLight, "extra light", "a light the lab does not have lights the scene", false,
          false},
+        {LabMistake::OutputNotWritten, "output not written",
+         "the vertex shader never writes an output the fragment shader reads", false, false},
         {LabMistake::EmissiveLeftOut, "emissive left out", "the emissive term K_e is left out", true},
         {LabMistake::AmbientFromSource, "ambient from the source",
          "the ambient term is lit by the source (K_a I) instead of the ambient light (K_a I_a)", true},
@@ -649,8 +656,9 @@ LabFit fitLabReadings(const Scene& scene, const LabGeometry& g, const LabFrameSt
     for (auto [reading, ratios] :
          {std::pair{LabAmbient::ObjectColor, &plain}, {LabAmbient::KdObjectColor, &withKd}}) {
         const double m = median(*ratios);
-        // An ambient of the student's own, between 0.02 and 1 where the lab has 0.25; none is no ambient.
-        if (!std::isfinite(m) || !consistent(*ratios, m, 0.01) || m < 0.08 || m > 4.0) continue;
+        // An ambient of the student's own, between 0.02 and 0.5 where the lab has 0.25: none is no ambient,
+        // and one that makes the object's full color is no lighting.
+        if (!std::isfinite(m) || !consistent(*ratios, m, 0.01) || m < 0.08 || m > 2.0) continue;
         if (std::abs(m - 1.0) > 0.005) {
             fit.ambient = reading;
             fit.ambientScale = m;

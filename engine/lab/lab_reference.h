@@ -84,6 +84,7 @@ enum class LabMistake {
     HardcodedShininess, // nor when the shininess does
     Quantized,          // the light takes a few levels only (toon shading)
     ExtraLight,         // lit by a light the lab does not have
+    OutputNotWritten,   // a varying the fragment shader reads that the vertex shader never writes
     // The bonus's (the full RGB model), judged only for solutions that declare its constants:
     EmissiveLeftOut,   // no K_e
     AmbientFromSource, // the ambient term lit by the source: K_a I instead of K_a I_a
