@@ -482,6 +482,12 @@ std::vector<Candidate> nearMistakes(const Graded& d, const LabStateGrade& g,
     std::vector<Near> near;
     for (const LabMistakeInfo& m : labMistakes()) {
         if (!m.reference || (m.bonus && !rgb)) continue;
+        // A quick look at one pixel in nine first: a mistake far from the frame there is far from it.
+        bool promising = false;
+        for (const LabDifference& e : labReferenceDifferences(stage.scene, stage.geometry, d.state.frame,
+                                                              tried, g.frame, m.mistake, rgb, 3))
+            promising = promising || (e.shareOff < g.difference.shareOff && e.shareOff <= 0.04);
+        if (!promising) continue;
         const std::vector<LabDifference> diffs = labReferenceDifferences(
             stage.scene, stage.geometry, d.state.frame, tried, g.frame, m.mistake, rgb);
         for (size_t i = 0; i < diffs.size(); ++i) {

@@ -156,6 +156,26 @@ LabPixelTerms labColorTerms(const LabTerms& t, const LabFrameState& f, const Lab
     return out;
 }
 
+// labColorTerms' total, without the terms: what every pixel of every reading computes.
+dvec3 labColor(const LabTerms& t, const LabFrameState& f, const LabMaterial& m, const LabInterpretation& in,
+               LabMistake mistake) {
+    if (mistake == LabMistake::LightingDiscarded) return m.objectColor;
+    dvec3 lit(0.0);
+    for (size_t i = 0; i < t.count; ++i) {
+        const Light& light = labLight(f, i);
+        const LabLightTerms& l = t.light[i];
+        const double specular = in.specular == Specular::Blinn ? l.blinn : l.phong;
+        const auto [d, s] = litParts(l, labAttenuation(in, light, l.distance), l.diffuse, specular, mistake);
+        lit += labIntensity(in, light) * (d + s);
+    }
+    const double ambient =
+        ambientDropped(t, mistake)
+            ? 0.0
+            : in.ambientScale * (in.ambient == LabAmbient::KdObjectColor ? m.kd * f.kdScale : 1.0);
+    const dvec3 tint = mistake == LabMistake::LightUntinted ? dvec3(1.0) : m.objectColor;
+    return m.objectColor * f.ambient * ambient + tint * lit;
+}
+
 // The bonus's full RGB model at a point, in its terms (docs/lab-shaders.md, "The bonus").
 LabPixelTerms labRgbTerms(const LabTerms& t, const LabFrameState& f, const LabMaterial& m,
                           const LabInterpretation& in, LabMistake mistake) {
@@ -238,9 +258,9 @@ std::string number(double v) {
 template <class Visit>
 void shadeLab(const Scene& scene, const LabGeometry& g, const LabFrameState& frame,
               const std::vector<LabInterpretation>& interpretations, LabMistake mistake, bool rgb,
-              unsigned threads, Visit visit) {
+              unsigned threads, Visit visit, uint32_t step = 1) {
     auto colorOf = [&](const LabTerms& t, const LabMaterial& m, const LabInterpretation& in, LabMistake mk) {
-        return rgb ? labRgbTerms(t, frame, m, in, mk).total() : labColorTerms(t, frame, m, in, mk).total();
+        return rgb ? labRgbTerms(t, frame, m, in, mk).total() : labColor(t, frame, m, in, mk);
     };
     // The lab's own mistakes are of the shading; the bonus's of the colors, with the terms as they should be.
     const LabMistake termsMistake = isBonusMistake(mistake) ? LabMistake::None : mistake;
@@ -248,8 +268,8 @@ void shadeLab(const Scene& scene, const LabGeometry& g, const LabFrameState& fra
     for (const Material& m : scene.materials)
         materials.push_back(labMaterial(m));
     auto shadeRows = [&](unsigned slot) {
-        for (uint32_t y = slot; y < g.height; y += threads)
-            for (size_t pixel = size_t(y) * g.width; pixel < size_t(y + 1) * g.width; ++pixel) {
+        for (uint32_t y = slot * step; y < g.height; y += threads * step)
+            for (size_t pixel = size_t(y) * g.width; pixel < size_t(y + 1) * g.width; pixel += step) {
                 if (g.ids[pixel] == kBackgroundId) continue;
                 const LabSurface surface = labSurface(scene, g, pixel, mistake);
                 const uint32_t t = surface.triangle;
@@ -493,8 +513,37 @@ Image renderLabReference(const Scene& scene, const LabGeometry& g, const LabFram
 std::vector<LabDifference> labReferenceDifferences(const Scene& scene, const LabGeometry& g,
                                                    const LabFrameState& frame,
                                                    const std::vector<LabInterpretation>& interpretations,
-                                                   const Image& solution, LabMistake mistake, bool rgb) {
-    const size_t pixels = size_t(g.width) * g.height;
+                                                   const Image& solution, LabMistake mistake, bool rgb,
+                                                   uint32_t step) {
+    step = std::max(step, 1u);
+    // Readings this frame cannot tell apart are shaded once: with no spot, whether spot mode keeps the
+    // attenuation; with only spots that drop it, the point light's form.
+    bool anySpot = false, allSpots = true;
+    for (size_t i = 0; i < labLightCount(frame); ++i) {
+        const bool spot = labLight(frame, i).type == LightType::Spot;
+        anySpot = anySpot || spot;
+        allSpots = allSpots && spot;
+    }
+    std::vector<LabInterpretation> distinct;
+    std::vector<size_t> slotOf;
+    for (LabInterpretation in : interpretations) {
+        if (!anySpot) in.spotAttenuation = true;
+        if (allSpots && !in.spotAttenuation)
+            in.attenuation = LabAttenuation::None, in.custom = glm::dvec3(0.0);
+        size_t at = std::find(distinct.begin(), distinct.end(), in) - distinct.begin();
+        if (at == distinct.size()) distinct.push_back(in);
+        slotOf.push_back(at);
+    }
+    if (distinct.size() < interpretations.size()) {
+        const std::vector<LabDifference> once =
+            labReferenceDifferences(scene, g, frame, distinct, solution, mistake, rgb, step);
+        std::vector<LabDifference> out;
+        for (size_t slot : slotOf)
+            out.push_back(once[slot]);
+        return out;
+    }
+    // The pixels looked at: every step-th of every step-th row.
+    const size_t pixels = size_t((g.width + step - 1) / step) * ((g.height + step - 1) / step);
     std::vector<LabDifference> out(interpretations.size(), {1.0, INFINITY, INFINITY});
     if (solution.width != g.width || solution.height != g.height || !pixels) return out;
     const unsigned threads = labThreads();
@@ -517,12 +566,12 @@ std::vector<LabDifference> labReferenceDifferences(const Scene& scene, const Lab
         }
         sums[slot].off[i] += off;
     };
-    shadeLab(scene, g, frame, interpretations, mistake, rgb, threads, add);
+    shadeLab(scene, g, frame, interpretations, mistake, rgb, threads, add, step);
     // The background: the reference is black there.
     size_t backgroundOff = 0;
     double backgroundMax = 0, backgroundSum = 0;
-    for (size_t p = 0; p < pixels; ++p) {
-        if (g.ids[p] != kBackgroundId) continue;
+    for (size_t p = 0; p < size_t(g.width) * g.height; ++p) {
+        if (g.ids[p] != kBackgroundId || (p % g.width) % step || (p / g.width) % step) continue;
         bool off = false;
         for (int k = 0; k < 3; ++k) {
             const double a = solution.rgb[3 * p + size_t(k)];

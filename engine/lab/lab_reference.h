@@ -140,12 +140,12 @@ Image renderLabReference(const Scene& scene, const LabGeometry& geometry, const 
                          const LabInterpretation& interpretation, LabMistake mistake = LabMistake::None,
                          bool rgb = false);
 // How far `solution` is from the reference in each interpretation: one pass over the pixels, the point's
-// terms shared by the interpretations, no reference image kept.
-std::vector<LabDifference> labReferenceDifferences(const Scene& scene, const LabGeometry& geometry,
-                                                   const LabFrameState& frame,
-                                                   const std::vector<LabInterpretation>& interpretations,
-                                                   const Image& solution,
-                                                   LabMistake mistake = LabMistake::None, bool rgb = false);
+// terms shared by the interpretations, no reference image kept. With `step` > 1, over every step-th pixel of
+// every step-th row only: a quick look that a full pass then confirms.
+std::vector<LabDifference>
+labReferenceDifferences(const Scene& scene, const LabGeometry& geometry, const LabFrameState& frame,
+                        const std::vector<LabInterpretation>& interpretations, const Image& solution,
+                        LabMistake mistake = LabMistake::None, bool rgb = false, uint32_t step = 1);
 
 // The solution's ambient constant and attenuation constants, from its frame of a point-light state: the
 // pixels the light does not reach give the ambient, the others the attenuation's 1/(kc + kl d + kq d^2) by
