@@ -218,6 +218,16 @@ std::string withoutComments(const std::string& s) {
     return out;
 }
 
+LabBindings withTextInference(const LabProgram& program, LabBindings bindings,
+                              std::vector<std::string>* inferred) {
+    for (const LabUniformGuess& g : guessLabUniforms(program, bindings)) {
+        if (g.candidates.empty()) continue;
+        bindings[g.uniform] = g.candidates.front().binding;
+        if (inferred) inferred->push_back("`" + g.uniform + "` = " + g.candidates.front().meaning);
+    }
+    return bindings;
+}
+
 std::vector<std::string> unwrittenVaryings(const LabProgram& program) {
     const std::vector<Token> vs = tokenize(withoutComments(program.vertexSource));
     const std::vector<Token> fs = tokenize(withoutComments(program.fragmentSource));

@@ -26,6 +26,11 @@ struct LabUniformGuess {
 // Every uniform of the program that neither a binding nor its name fills, with its candidate meanings.
 std::vector<LabUniformGuess> guessLabUniforms(const LabProgram& program, const LabBindings& bindings);
 
+// `bindings` with each uniform's likeliest meaning from the text alone (the viewer's, which has no frames
+// to try them on); `inferred` gets one line per uniform, as the grader says them.
+LabBindings withTextInference(const LabProgram& program, LabBindings bindings,
+                              std::vector<std::string>* inferred = nullptr);
+
 // The vertex shader's outputs that the fragment shader reads and the vertex shader never writes.
 std::vector<std::string> unwrittenVaryings(const LabProgram& program);
 

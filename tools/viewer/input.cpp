@@ -4,6 +4,8 @@
 #include "core/constants.h"
 #include "core/error.h"
 #include "core/untrusted_text.h"
+#include "lab/lab_folder.h"
+#include "lab/lab_infer.h"
 #include <imgui.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <algorithm>
@@ -116,11 +118,22 @@ void setInterp(Viewer& v, Interp interp) {
 // The lab solution's shaders, compiled and given to the lab renderer; on any error the pipeline before stays,
 // and the errors ("file:line: message") go to the overlay and stderr. False when nothing was kept.
 bool loadLabShaders(Viewer& v) {
+    // The shaders in what the student handed in: the folder, or the framework's tree around them.
+    const std::string dir = findLabShaders(v.options.labShaderDir).shaders;
     LabBindings bindings = v.options.labBindings;
-    std::string errors = addFolderLabBindings(bindings, v.options.labShaderDir);
-    LabProgram program = compileLabProgram(v.options.labShaderDir);
+    std::string errors = addFolderLabBindings(bindings, dir);
+    LabProgram program = compileLabProgram(dir);
     errors += program.errors;
     if (errors.empty()) try {
+            // The student's own uniforms given their likeliest meaning from the text (docs/lab-shaders.md).
+            std::vector<std::string> inferred;
+            bindings = withTextInference(program, std::move(bindings), &inferred);
+            if (!inferred.empty() && !v.lab.pipeline) { // said once, at the first load
+                std::string list;
+                for (const std::string& u : inferred)
+                    list += (list.empty() ? "" : "; ") + u;
+                warn(dir + ": inferred: " + list);
+            }
             std::vector<std::string> unfilled = unfilledLabUniforms(program, bindings);
             setLabProgram(v.lab, std::move(program), std::move(bindings));
             if (unfilled != v.labUnfilled && !unfilled.empty()) {
