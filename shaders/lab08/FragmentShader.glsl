@@ -13,8 +13,8 @@ uniform float material_kd;
 uniform float material_ks;
 uniform int material_shininess;
 
-// Uniforms of this solution's own, mapped with
-//   --uniform spot_on=spot --uniform cut_off=cutoff_rad --uniform light_attenuation=attenuation
+// Uniforms of this solution's own: grade and view infer what they mean from how they are used here (a switch
+// compared with 1, a cut-off given to cos(), an attenuation by its name; docs/lab-shaders.md)
 uniform int spot_on;
 uniform float cut_off;
 uniform vec3 light_attenuation;
