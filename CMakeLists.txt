@@ -138,7 +138,7 @@ add_executable(phonglab tools/phonglab.cpp
   tools/cli/lab_commands.cpp tools/cli/bench_command.cpp
   tools/viewer/input.cpp tools/viewer/window.cpp tools/viewer/overlay.cpp tools/viewer/pin.cpp tools/viewer/frame.cpp
   tools/viewer/viewer.cpp
-  tools/bench.cpp tools/bench_plot.cpp tools/grade.cpp tools/explain.cpp tools/data_paths.cpp)
+  tools/bench.cpp tools/bench_plot.cpp tools/grade.cpp tools/grade_results.cpp tools/explain.cpp tools/data_paths.cpp)
 target_link_libraries(phonglab PRIVATE phonglab_engine glfw PkgConfig::IMGUI)
 target_include_directories(phonglab PRIVATE /usr/include/imgui/backends tools)
 # On this one file: the others then compile alike in every clone (ccache).

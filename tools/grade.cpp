@@ -1,5 +1,7 @@
 #include "grade.h"
 
+#include "grade_results.h"
+
 #include "core/error.h"
 #include "core/image.h"
 #include "lab/lab_folder.h"
@@ -35,16 +37,6 @@ std::string percent(double share) {
     char text[32];
     std::snprintf(text, sizeof text, "%.2f%%", 100.0 * share);
     return text;
-}
-
-std::string slug(const std::string& name) {
-    std::string out;
-    for (char c : name)
-        out += std::isalnum(static_cast<unsigned char>(c)) ? char(std::tolower(static_cast<unsigned char>(c)))
-                                                           : '-';
-    while (out.find("--") != std::string::npos)
-        out.erase(out.find("--"), 1);
-    return out;
 }
 
 // Why a folder was not graded, in a phrase: its first error without the folder's name before it.
@@ -154,13 +146,6 @@ std::string overallCause(const LabGrade& g) {
     return best;
 }
 
-// With several solutions, each one's report is in REPORT_DIR/<index>-<folder name>.
-std::string reportFolder(const std::string& dir, size_t index) {
-    std::filesystem::path p = std::filesystem::path(dir).lexically_normal();
-    std::string name = p.filename().empty() ? p.parent_path().filename().string() : p.filename().string();
-    return std::to_string(index + 1) + "-" + slug(name);
-}
-
 size_t passedStates(const LabGrade& g) {
     size_t n = 0;
     for (const LabStateGrade& s : g.states)
@@ -221,7 +206,7 @@ void writeReport(const std::filesystem::path& dir, const GradeOptions& options, 
         for (const LabStateGrade& s : g.states) {
             char prefix[16];
             std::snprintf(prefix, sizeof prefix, "%02d-", index++);
-            const std::string base = prefix + slug(s.state);
+            const std::string base = prefix + reportSlug(s.state);
             files.push_back({(dir / (base + "-solution.png")).string(), encodePng(finiteCopy(s.frame))});
             files.push_back({(dir / (base + "-reference.png")).string(), encodePng(s.reference)});
             files.push_back(
@@ -243,27 +228,6 @@ std::string summary(const LabGrade& g) {
     if (g.pass) return describe(g.interpretation, g.bonus);
     return std::to_string(passedStates(g)) + " of " + std::to_string(g.states.size()) +
            " states pass; likeliest cause: " + overallCause(g);
-}
-
-struct SummaryRow {
-    std::string dir;
-    bool pass;
-    std::string verdict;
-};
-
-// REPORT_DIR/summary.md: one row per folder, linking its report.
-void writeSummary(const std::filesystem::path& dir, const GradeOptions& options,
-                  const std::vector<SummaryRow>& rows, size_t passed) {
-    std::ostringstream md;
-    md << "# phonglab grade: " << passed << " of " << rows.size() << " solutions pass\n\nScene "
-       << markdownText(options.scenePath) << ", " << options.width << "x" << options.height
-       << ".\n\n| solution | result | verdict |\n|---|---|---|\n";
-    for (size_t i = 0; i < rows.size(); ++i)
-        md << "| [" << markdownText(rows[i].dir) << "](" << reportFolder(rows[i].dir, i) << "/report.md) | "
-           << (rows[i].pass ? "PASS" : "FAIL") << " | " << markdownText(rows[i].verdict) << " |\n";
-    const std::string text = md.str();
-    writeFilesAtomically(
-        {{(dir / "summary.md").string(), std::vector<unsigned char>(text.begin(), text.end())}});
 }
 
 } // namespace
@@ -309,6 +273,35 @@ void checkReportDir(const std::string& reportDir, const std::vector<std::string>
     }
 }
 
+// What the JSON and JUnit files and the summary say of one folder.
+SolutionRecord recordOf(const Entry& entry, const LabGrade& g) {
+    SolutionRecord r;
+    r.folder = entry.label;
+    r.shaders = entry.shaders;
+    r.fragment = entry.fragmentFile;
+    r.verdict = !g.errors.empty() ? "ungraded" : g.pass ? "pass" : "fail";
+    r.error = g.errors.empty() ? "" : firstErrorReason(g, entry.shaders);
+    r.interpretation = g.errors.empty() ? describe(g.interpretation, g.bonus) : "";
+    r.summary = g.errors.empty() ? summary(g) : "not graded: " + r.error;
+    r.cause = g.errors.empty() && !g.pass ? overallCause(g) : "";
+    r.bonus = g.bonus;
+    r.inferred = g.inferred;
+    r.unfilled = g.unfilled;
+    for (const LabStateGrade& s : g.states) {
+        StateRecord st;
+        st.name = s.state;
+        st.diagnostic = s.diagnostic;
+        st.pass = s.pass;
+        st.shareOff = s.difference.shareOff;
+        st.maxError = s.difference.maxError;
+        st.cause = s.pass ? "" : s.nonFinite ? "writes NaN or infinity" : s.cause ? info(*s.cause).name : "";
+        st.causeText = s.pass ? "" : causeText(s);
+        if (!s.pass && s.worst) st.worstPixel = worstPixelLine(*s.worst);
+        r.states.push_back(std::move(st));
+    }
+    return r;
+}
+
 std::string joined(const std::vector<std::string>& items, const char* separator) {
     std::string out;
     for (const std::string& s : items)
@@ -333,7 +326,10 @@ int runGrade(const GradeOptions& options) {
     createContext(ctx, options.context);
     LabGrader grader;
     std::vector<LabGrade> grades;
-    std::vector<SummaryRow> rows;
+    GradeRecord record;
+    record.scene = options.scenePath;
+    record.width = options.width;
+    record.height = options.height;
     try {
         createLabGrader(grader, ctx, scene, options.width, options.height, options.frameTimeoutSeconds);
         const bool many = entries.size() > 1;
@@ -361,9 +357,7 @@ int runGrade(const GradeOptions& options) {
                             g.pass ? "matches" : "nearest interpretation:",
                             describe(g.interpretation, g.bonus).c_str());
             }
-            rows.push_back(
-                {dir, g.pass,
-                 g.errors.empty() ? summary(g) : "not graded: " + firstErrorReason(g, entries[i].shaders)});
+            record.solutions.push_back(recordOf(entries[i], g));
             if (!options.reportDir.empty()) {
                 std::filesystem::path out = options.reportDir;
                 if (many) out /= reportFolder(dir, grades.size());
@@ -388,13 +382,10 @@ int runGrade(const GradeOptions& options) {
     bool all = true;
     for (const LabGrade& g : grades)
         all = all && g.pass;
-    if (entries.size() > 1) {
-        size_t passed = 0;
-        for (const LabGrade& g : grades)
-            passed += g.pass;
-        std::printf("%zu of %zu solutions pass\n", passed, grades.size());
-        if (!options.reportDir.empty()) writeSummary(options.reportDir, options, rows, passed);
-    }
+    if (entries.size() > 1)
+        std::printf("%zu of %zu solutions pass\n", record.passed(), record.solutions.size());
+    writeGradeResults(record, options.jsonPath, options.junitPath,
+                      entries.size() > 1 ? options.reportDir : std::string());
     return all ? 0 : 1;
 }
 

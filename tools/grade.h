@@ -16,6 +16,7 @@ struct GradeOptions {
     LabBindings bindings; // the framework's names and the --uniform mappings
     uint32_t width = 320, height = 240;
     std::string reportDir;           // empty: no report
+    std::string jsonPath, junitPath; // --json, --junit: results for gradebooks and CI (grade_results.h)
     double frameTimeoutSeconds = 30; // a frame that takes longer ends the run (an endless loop)
     ContextOptions context;
 };

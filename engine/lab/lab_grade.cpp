@@ -699,6 +699,40 @@ std::vector<std::string> unfilledWithReasons(const LabProgram& program, const La
     return out;
 }
 
+// Each state's frame of the solution. A folder's frames together are bounded too: a shader that loops just
+// under the frame limit is stopped as soon as its frames so far, and as many again as are left at the slowest
+// one's pace, would pass it. False (the folder's error set) when they would.
+bool drawStates(LabGrader& grader, const LabProgram& program, std::vector<Graded>& drawn, LabGrade& grade) {
+    double framesSeconds = 0, slowest = 0;
+    for (size_t s = 0; s < drawn.size(); ++s) {
+        LabStateGrade g;
+        g.state = drawn[s].state.name;
+        g.diagnostic = drawn[s].state.diagnostic;
+        const auto start = std::chrono::steady_clock::now();
+        g.frame = renderLabFrame(drawn[s].stage->renderer, drawn[s].state.frame, grader.width, grader.height);
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        framesSeconds += seconds;
+        // A stage's first frame pays for the driver's compile of the shader: not a pace to project.
+        if (s > 0 && drawn[s].stage == drawn[s - 1].stage) slowest = std::max(slowest, seconds);
+        const size_t left = drawn.size() - s - 1;
+        if (framesSeconds + slowest * double(left) > grader.folderTimeoutSeconds) {
+            char text[160];
+            std::snprintf(text, sizeof text,
+                          ": its %zu frames would take about %.1f s together, over the --timeout of %g s "
+                          "(the slowest took %.2f s)\n",
+                          drawn.size(), framesSeconds + slowest * double(left), grader.folderTimeoutSeconds,
+                          slowest);
+            grade.errors = program.dir + text;
+            grade.states.clear();
+            return false;
+        }
+        g.nonFinite = countNonFinite(g.frame);
+        grade.states.push_back(std::move(g));
+    }
+    return true;
+}
+
 } // namespace
 
 LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const LabBindings& givenBindings) {
@@ -724,35 +758,7 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
         stage->renderer.bindings = bindings;
     grade.unfilled = unfilledWithReasons(program, bindings, unplaced);
     std::vector<Graded> drawn = statesOf(grader, program, bindings, grade.bonus);
-    // A folder's frames together are bounded too: a shader that loops just under the frame limit is stopped
-    // as soon as its frames so far, and as many again as are left at the slowest one's pace, would pass it.
-    double framesSeconds = 0, slowest = 0;
-    for (size_t s = 0; s < drawn.size(); ++s) {
-        LabStateGrade g;
-        g.state = drawn[s].state.name;
-        g.diagnostic = drawn[s].state.diagnostic;
-        const auto start = std::chrono::steady_clock::now();
-        g.frame = renderLabFrame(drawn[s].stage->renderer, drawn[s].state.frame, grader.width, grader.height);
-        const double seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        framesSeconds += seconds;
-        // A stage's first frame pays for the driver's compile of the shader: not a pace to project.
-        if (s > 0 && drawn[s].stage == drawn[s - 1].stage) slowest = std::max(slowest, seconds);
-        const size_t left = drawn.size() - s - 1;
-        if (framesSeconds + slowest * double(left) > grader.folderTimeoutSeconds) {
-            char text[160];
-            std::snprintf(text, sizeof text,
-                          ": its %zu frames would take about %.1f s together, over the --timeout of %g s "
-                          "(the slowest took %.2f s)\n",
-                          drawn.size(), framesSeconds + slowest * double(left), grader.folderTimeoutSeconds,
-                          slowest);
-            grade.errors = program.dir + text;
-            grade.states.clear();
-            return grade;
-        }
-        g.nonFinite = countNonFinite(g.frame);
-        grade.states.push_back(std::move(g));
-    }
+    if (!drawStates(grader, program, drawn, grade)) return grade;
     // The readings: the lab's, and those the point light's frame shows (the student's own ambient constant
     // and attenuation constants).
     const LabFit fit = grade.bonus ? LabFit{}

@@ -3,6 +3,7 @@
 #include "cli/options.h"
 #include "data_paths.h"
 #include "grade.h"
+#include "grade_results.h"
 #include "lab/lab_uniforms.h"
 
 #include <algorithm>
@@ -29,7 +30,9 @@ int grade(int argc, char** argv) {
         std::printf(
             "usage: phonglab grade DIR... [options]\n\n"
             "Grades lab solutions: each DIR holds VertexShader.glsl and FragmentShader.glsl in the lab\n"
-            "framework's style (#version 330, loose uniforms). Renders the lab's states (point light, spot "
+            "framework's style (#version 330, loose uniforms), or a copy of the framework with them in\n"
+            "src/lab_m1/lab8/shaders/ or Source/Laboratoare/Laborator8/Shaders/. Renders the lab's states "
+            "(point light, spot "
             "on,\n"
             "spot rotated, cut-off widened and narrowed, and diagnostic ones) with the solution and with "
             "the\n"
@@ -47,6 +50,13 @@ int grade(int argc, char** argv) {
             "  --out REPORT_DIR           write report.md and, per state, the solution's frame, the "
             "reference\n"
             "                             and a heat map of the difference\n"
+            "  --json FILE                the results as JSON (schema phonglab-grade/1: per folder the\n"
+            "                             verdict, reading, inferred uniforms, per state the share off and\n"
+            "                             the cause)\n"
+            "  --junit FILE               the results as JUnit XML: a test case per state, for CI's test "
+            "views\n"
+            "  --summary A.json B.json... join the --json files of many jobs: their lines, and with --out\n"
+            "                             the summary.md one call would write (also --json, --junit)\n"
             "  --size WxH                 frame size (default 320x240)\n"
             "  --timeout SECONDS          a folder whose shaders take longer to compile fails alone; a "
             "frame\n"
@@ -56,11 +66,19 @@ int grade(int argc, char** argv) {
             quantityHelp().c_str(), kDeviceOptionsHelp);
         return 0;
     }
-    Args a = parse(
-        argc, argv,
-        {"--scene", "--uniform", "--out", "--size", "--camera", "--asset-root", "--device", "--timeout"},
-        {"--validation"});
+    Args a = parse(argc, argv,
+                   {"--scene", "--uniform", "--out", "--size", "--camera", "--asset-root", "--device",
+                    "--timeout", "--json", "--junit"},
+                   {"--validation", "--summary"});
     GradeOptions o;
+    if (a.flag("--summary")) {
+        // Many jobs' results joined (docs/lab-shaders.md, "Results for CI and gradebooks").
+        if (a.positional.empty()) throw Usage("--summary expects the results files (--json) of the jobs");
+        for (const char* option : {"--scene", "--uniform", "--size", "--camera", "--asset-root", "--timeout"})
+            if (a.has(option))
+                throw Usage(std::string("--summary joins results; ") + option + " does not apply");
+        return runGradeSummary(a.positional, a.get("--out"), a.get("--json"), a.get("--junit"));
+    }
     if (a.positional.empty()) throw Usage("expects at least one lab solution folder");
     o.dirs = a.positional;
     o.bindings = labBindings(a);
@@ -71,6 +89,8 @@ int grade(int argc, char** argv) {
     o.load = loadOptions(a);
     o.load.defaultLights = true;
     o.reportDir = a.get("--out");
+    o.jsonPath = a.get("--json");
+    o.junitPath = a.get("--junit");
     o.frameTimeoutSeconds = realOption(a, "--timeout", 30, 0.001);
     if (o.frameTimeoutSeconds > 1e6) throw Usage("--timeout: at most 1000000 seconds");
     o.context = contextOptions(a);
