@@ -23,6 +23,8 @@ UNIFORMS = sum((["--uniform", u] for u in lab_solutions.UNIFORMS), [])
 SECRET = "TEACHERS-SECRET-LINE"
 
 
+# Hangs are bounded by the grader's own --timeout (asserted by what it says) and, as a last resort, by the
+# subprocess's timeout: no test here asserts a time in seconds (docs/testing.md).
 def grade(*args, timeout=120):
     start = time.monotonic()
     proc = subprocess.run([EXE, "grade", *map(str, args), "--validation"], capture_output=True, text=True, timeout=timeout,
@@ -81,7 +83,7 @@ def confinement(work):
         folder = solution(work / ("special-" + name), fragment=False)
         make(folder / "FragmentShader.glsl")
         status, out, err, seconds = grade(folder)
-        check(status == 1 and f"FragmentShader.glsl: {why}" in err and one_line_errors(err) and seconds < 30,
+        check(status == 1 and f"FragmentShader.glsl: {why}" in err and one_line_errors(err),
               f"a shader that is a {name} is refused with its real reason: {err.strip()}")
 
 
@@ -121,8 +123,8 @@ def bounds(work):
         "void main()\n{", "void main()\n{\n    vec4 a[268435455];\n    a[int(gl_FragCoord.x)] = vec4(1.0);") .replace(
         "(ambient_light + light), 1.0)", "(ambient_light + light), 1.0) + 1e-30 * a[int(gl_FragCoord.y)]"))
     status, out, err, seconds = grade(huge, *UNIFORMS)
-    check(status == 1 and "bytes per invocation, over phonglab's limit of 1 MiB" in err and seconds < 20 and
-          one_line_errors(err), f"a 4 GiB local array is refused in {seconds:.1f} s: {err.strip()}")
+    check(status == 1 and "bytes per invocation, over phonglab's limit of 1 MiB" in err and one_line_errors(err),
+          f"a 4 GiB local array is refused before the driver sees it: {err.strip()}")
 
     spec = solution(work / "spec-constant-array", fragment=lab_fragment.replace(
         "void main()\n{", "layout(constant_id = 0) const int N = 1000;\nvoid main()\n{\n    vec4 big[N * 100000];\n"
@@ -137,8 +139,8 @@ def bounds(work):
         "out vec4 c;\nvoid main() { c = vec4(X39); }\n"))
     # Out of memory in about 5 s; in the ASan build, which has no address-space limit, out of time at 8 s.
     status, out, err, seconds = grade(macro, "--timeout", "8")
-    check(status == 1 and err.count("\n") == 1 and one_line_errors(err) and "shader compiler" in err and
-          seconds < 15, f"a macro bomb ends its folder with one line in {seconds:.1f} s: {err!r}")
+    check(status == 1 and err.count("\n") == 1 and one_line_errors(err) and "shader compiler" in err,
+          f"a macro bomb ends its folder with one line: {err!r}")
 
     # A loop that keeps each frame under the frame limit: the folder's frames together are bounded too.
     slow = solution(work / "slow", fragment=lab_fragment.replace(
@@ -146,8 +148,8 @@ def bounds(work):
         "    float x = d;\n    for (int i = 0; i < 80000; ++i) { x = sin(x) + light; }\n"
         "    out_color = vec4(object_color * (ambient_light + light) + x * 1e-30, 1.0);"))
     status, out, err, seconds = grade(slow, LAB, *UNIFORMS, "--timeout", "10", "--size", "160x120")
-    check(status == 1 and "frames would take about" in err and one_line_errors(err) and seconds < 25,
-          f"a folder whose frames together pass --timeout is stopped ({seconds:.1f} s): {err.strip()}")
+    check(status == 1 and "frames would take about" in err and one_line_errors(err),
+          f"a folder whose frames together pass --timeout is stopped: {err.strip()}")
     check("PASS  " + str(LAB) in out, f"and the next folder is graded: {out.strip()[-300:]}")
 
 
@@ -168,10 +170,40 @@ def messages(work):
           f"grade --out FILE is one line: {err!r}")
 
 
+def outputs(work):
+    """Where the reports go: never through a link a student planted in a graded folder, never an internal error."""
+    target = work / "elsewhere"
+    target.mkdir()
+    student = solution(work / "student")
+    (student / "report").symlink_to(target)
+    status, out, err, _ = grade(student, *UNIFORMS, "--out", student / "report")
+    check(status == 1 and err.count("\n") == 1 and "does not write through it" in err and not any(target.iterdir()),
+          f"--out through a link inside the graded folder is refused, nothing written: {err.strip()}")
+    (work / "a-file").write_text("x")
+    status, out, err, _ = grade(LAB, "--out", work / "a-file" / "sub")
+    check(status == 1 and err.count("\n") == 1 and "is a file" in err and "internal error" not in err,
+          f"--out under a file is one line: {err.strip()}")
+    status, out, err, _ = grade(LAB, "--out", work / "esc\x1b[2Jape" / "a-file-too")
+    check(status == 0 and not raw_controls(out + err), f"an --out with an ESC in it is fine and never raw: {err!r}")
+    long_line = solution(work / "long-mapping")
+    (long_line / "phonglab-uniforms.txt").write_text("spot_on=" + "q" * 10_000 + "\n")
+    status, out, err, _ = grade(long_line)
+    check(status == 1 and len(err) < 2_000 and "qqq..." in err, f"a 10 KB mapping line is quoted cut at 60: {len(err)} bytes")
+    bidi = solution(work / "class" / "bidi\u202egnp.exe\u200b")
+    status, out, err, _ = grade(bidi, LAB, "--out", work / "bidi-report")
+    summary = (work / "bidi-report" / "summary.md").read_text()
+    check("\u202e" not in out + err + summary and "\u200b" not in out + err + summary and "\\xe2\\x80\\xae" in out,
+          f"bidi and zero-width characters never reach the terminal or summary.md: {out.strip()[:200]!r}")
+    newline = solution(work / "class" / "line\nbreak", fragment="#version 330\nvoid main() { x = 1; }\n")
+    status, out, err, _ = grade(newline)
+    check(status == 1 and "'x' : undeclared identifier" in err and one_line_errors(err) and "line\\x0abreak" in err,
+          f"a newline in a folder's name keeps its compiler message whole: {err!r}")
+
+
 def main():
     with tempfile.TemporaryDirectory(prefix="phonglab-grade-hostile-") as t:
         work = Path(t)
-        for part in [confinement, injection, bounds, messages]:
+        for part in [confinement, injection, bounds, messages, outputs]:
             sub = work / part.__name__
             sub.mkdir()
             part(sub)

@@ -28,8 +28,8 @@ std::string percent(double share) {
 }
 
 json toJson(const StateRecord& s) {
-    json j = {{"name", s.name},         {"diagnostic", s.diagnostic}, {"pass", s.pass},
-              {"share_off", s.shareOff}, {"max_error", s.maxError},  {"cause", s.cause},
+    json j = {{"name", s.name},           {"diagnostic", s.diagnostic}, {"pass", s.pass},
+              {"share_off", s.shareOff},  {"max_error", s.maxError},    {"cause", s.cause},
               {"cause_text", s.causeText}};
     j["worst_pixel"] = s.worstPixel ? json(*s.worstPixel) : json(nullptr);
     if (!std::isfinite(s.maxError)) j["max_error"] = nullptr; // JSON has no infinity
@@ -40,9 +40,9 @@ json toJson(const SolutionRecord& s) {
     json states = json::array();
     for (const StateRecord& st : s.states)
         states.push_back(toJson(st));
-    return {{"folder", s.folder},   {"shaders", s.shaders},   {"fragment", s.fragment},
-            {"verdict", s.verdict}, {"error", s.error},       {"interpretation", s.interpretation},
-            {"summary", s.summary}, {"cause", s.cause},       {"bonus", s.bonus},
+    return {{"folder", s.folder},     {"shaders", s.shaders},   {"fragment", s.fragment},
+            {"verdict", s.verdict},   {"error", s.error},       {"interpretation", s.interpretation},
+            {"summary", s.summary},   {"cause", s.cause},       {"bonus", s.bonus},
             {"inferred", s.inferred}, {"unfilled", s.unfilled}, {"states", states}};
 }
 
@@ -89,7 +89,8 @@ SolutionRecord solutionFrom(const json& j, const std::string& where) {
     s.bonus = field<bool>(j, "bonus", where);
     s.inferred = strings(j, "inferred", where);
     s.unfilled = strings(j, "unfilled", where);
-    if (!j.contains("states") || !j.at("states").is_array()) throw Error(where + ": \"states\" is not a list");
+    if (!j.contains("states") || !j.at("states").is_array())
+        throw Error(where + ": \"states\" is not a list");
     for (const json& st : j.at("states")) {
         StateRecord r;
         const std::string at = where + ", a state";
@@ -168,12 +169,9 @@ std::string gradeJson(const GradeRecord& r) {
     json solutions = json::array();
     for (const SolutionRecord& s : r.solutions)
         solutions.push_back(toJson(s));
-    const json j = {{"schema", kSchema},
-                    {"scene", r.scene},
-                    {"size", {r.width, r.height}},
-                    {"passed", r.passed()},
-                    {"total", r.solutions.size()},
-                    {"solutions", solutions}};
+    const json j = {{"schema", kSchema},           {"scene", r.scene},
+                    {"size", {r.width, r.height}}, {"passed", r.passed()},
+                    {"total", r.solutions.size()}, {"solutions", solutions}};
     return dumped(j);
 }
 
@@ -196,8 +194,8 @@ std::string gradeJunit(const GradeRecord& r) {
             failed += !st.pass;
         tests += s.states.size();
         failures += failed;
-        suites << "  <testsuite name=\"" << name << "\" tests=\"" << s.states.size() << "\" failures=\"" << failed
-               << "\" errors=\"0\">\n";
+        suites << "  <testsuite name=\"" << name << "\" tests=\"" << s.states.size() << "\" failures=\""
+               << failed << "\" errors=\"0\">\n";
         for (const StateRecord& st : s.states) {
             suites << "    <testcase classname=\"" << name << "\" name=\"" << xml(st.name)
                    << (st.diagnostic ? " (diagnostic)" : "") << "\"";
@@ -238,12 +236,13 @@ GradeRecord readGradeJson(const std::string& path) {
     const json j = json::parse(bytes.begin(), bytes.end(), nullptr, false);
     if (j.is_discarded()) throw Error(path + ": not JSON");
     if (!j.is_object() || !j.contains("schema") || j.at("schema") != kSchema)
-        throw Error(path + std::string(": not a results file of phonglab grade (schema \"") + kSchema + "\")");
+        throw Error(path + std::string(": not a results file of phonglab grade (schema \"") + kSchema +
+                    "\")");
     GradeRecord r;
     r.scene = field<std::string>(j, "scene", path);
     const json& size = j.contains("size") ? j.at("size") : json();
-    if (!size.is_array() || size.size() != 2 || !size[0].is_number_unsigned() || !size[1].is_number_unsigned() ||
-        size[0].get<uint64_t>() > 65536 || size[1].get<uint64_t>() > 65536)
+    if (!size.is_array() || size.size() != 2 || !size[0].is_number_unsigned() ||
+        !size[1].is_number_unsigned() || size[0].get<uint64_t>() > 65536 || size[1].get<uint64_t>() > 65536)
         throw Error(path + ": \"size\" is not [width, height]");
     r.width = size[0].get<uint32_t>();
     r.height = size[1].get<uint32_t>();
@@ -267,8 +266,8 @@ void writeGradeResults(const GradeRecord& record, const std::string& jsonPath, c
     };
     if (!jsonPath.empty()) add(jsonPath, gradeJson(record));
     if (!junitPath.empty()) add(junitPath, gradeJunit(record));
-    if (!summaryDir.empty()) add((std::filesystem::path(summaryDir) / "summary.md").string(),
-                                 gradeSummaryMarkdown(record));
+    if (!summaryDir.empty())
+        add((std::filesystem::path(summaryDir) / "summary.md").string(), gradeSummaryMarkdown(record));
     writeFilesAtomically(files);
 }
 

@@ -41,8 +41,11 @@ std::string printable(std::string_view text) {
         uint32_t code = 0;
         const size_t n = utf8At(text, i, code);
         // Controls (C0, DEL, C1 such as CSI) and bytes that are no UTF-8, which a terminal in another
-        // encoding would read as C1 controls: shown escaped.
-        if (n == 0 || code < 0x20 || code == 0x7F || (code >= 0x80 && code <= 0x9F)) {
+        // encoding would read as C1 controls: shown escaped. So are the characters that reorder or hide
+        // text (bidi overrides and isolates, zero-width ones, the BOM): a name must read as it is.
+        const bool invisible = (code >= 0x200B && code <= 0x200F) || (code >= 0x202A && code <= 0x202E) ||
+                               (code >= 0x2066 && code <= 0x2069) || code == 0xFEFF || code == 0x061C;
+        if (n == 0 || code < 0x20 || code == 0x7F || (code >= 0x80 && code <= 0x9F) || invisible) {
             for (size_t k = 0; k < std::max<size_t>(n, 1); ++k)
                 hex(static_cast<unsigned char>(text[i + k]));
             i += std::max<size_t>(n, 1);
@@ -71,12 +74,18 @@ std::string markdownText(std::string_view text) {
     return out;
 }
 
-void printErrorLines(const std::string& lines, const std::string& context) {
+void printErrorLines(const std::string& rawLines, const std::string& context) {
+    // A folder's name may hold a newline: escaped where it appears, it no longer splits a message in two.
+    std::string lines = rawLines;
+    if (context.find('\n') != std::string::npos)
+        for (size_t at = lines.find(context); at != std::string::npos; at = lines.find(context, at + 1))
+            lines.replace(at, context.size(), printable(context));
+    const std::string shownContext = context.find('\n') != std::string::npos ? printable(context) : context;
     for (size_t at = 0; at < lines.size();) {
         size_t end = lines.find('\n', at);
         if (end == std::string::npos) end = lines.size();
         std::string line = lines.substr(at, end - at);
-        if (!context.empty() && line.rfind(context, 0) != 0) line = context + ": " + line;
+        if (!shownContext.empty() && line.rfind(shownContext, 0) != 0) line = shownContext + ": " + line;
         if (end > at) std::fprintf(stderr, "phonglab: %s\n", printable(line).c_str());
         at = end + 1;
     }

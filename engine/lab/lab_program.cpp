@@ -2,6 +2,7 @@
 
 #include "shaderc/shader_compiler.h"
 #include "core/untrusted_file.h"
+#include "core/untrusted_text.h"
 
 #include <glslang/MachineIndependent/iomapper.h>
 #include <glslang/Public/ResourceLimits.h>
@@ -41,6 +42,7 @@ constexpr const char* kDefaultBlock = "gl_DefaultUniformBlock";
 
 struct Stage {
     std::string path, text;
+    std::string shownPath; // the path as compiler messages name it (parseStage); glslang keeps the pointer
     std::unique_ptr<glslang::TShader> shader;
 };
 
@@ -71,7 +73,10 @@ void parseStage(Stage& s, EShLanguage lang, std::string& errors) {
     s.shader = std::make_unique<glslang::TShader>(lang);
     const char* strings[] = {s.text.c_str()};
     const int lengths[] = {int(s.text.size())};
-    const char* names[] = {s.path.c_str()};
+    // The name compiler messages carry, escaped: a folder's name may hold a newline, which would split a
+    // message of the log in two.
+    s.shownPath = printable(s.path);
+    const char* names[] = {s.shownPath.c_str()};
     s.shader->setStringsWithLengthsAndNames(strings, lengths, names, 1);
     // OpenGL-style GLSL for a Vulkan target: the relaxed rules accept loose uniforms and unlocated
     // varyings, the automatic mapping gives them bindings and locations.
@@ -311,8 +316,9 @@ static void warmCompiler() {
     static std::once_flag once;
     std::call_once(once, [] {
         initializeCompiler();
-        Stage vs{"warm-up vertex", "#version 330\nvoid main() { gl_Position = vec4(0.0); }\n", nullptr};
-        Stage fs{"warm-up fragment", "#version 330\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n", nullptr};
+        Stage vs{"warm-up vertex", "#version 330\nvoid main() { gl_Position = vec4(0.0); }\n", {}, nullptr};
+        Stage fs{
+            "warm-up fragment", "#version 330\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n", {}, nullptr};
         std::string errors;
         parseStage(vs, EShLangVertex, errors);
         parseStage(fs, EShLangFragment, errors);
@@ -446,8 +452,8 @@ LabProgram compileLabProgram(const std::string& dir, const std::string& fragment
                      " and " + kLabFragmentFile + ")\n";
         return out;
     }
-    Stage vs{(std::filesystem::path(dir) / kLabVertexFile).string(), {}, nullptr};
-    Stage fs{(std::filesystem::path(dir) / fragmentFile).string(), {}, nullptr};
+    Stage vs{(std::filesystem::path(dir) / kLabVertexFile).string(), {}, {}, nullptr};
+    Stage fs{(std::filesystem::path(dir) / fragmentFile).string(), {}, {}, nullptr};
     bool read = readStage(vs, dir, kLabVertexFile, out.errors);
     read = readStage(fs, dir, fragmentFile.c_str(), out.errors) && read;
     if (!read) return out;

@@ -231,7 +231,9 @@ bool addLabBinding(LabBindings& bindings, const std::string& mapping, std::strin
     std::string name = mapping.substr(0, eq), quantity = mapping.substr(eq + 1);
     std::optional<LabQuantity> q = parseLabQuantity(quantity);
     if (!q) {
-        problem = mapping + ": unknown quantity '" + quantity + "' (one of";
+        // The student's text, quoted at most 60 bytes long (docs/security.md).
+        auto cut = [](const std::string& s) { return s.size() > 60 ? s.substr(0, 60) + "..." : s; };
+        problem = cut(mapping) + ": unknown quantity '" + cut(quantity) + "' (one of";
         for (const LabQuantityInfo& info : labQuantities())
             problem += std::string(" ") + info.name;
         problem += ")";
