@@ -62,7 +62,7 @@ add_test(NAME lab_grade COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR
 set_tests_properties(lab_grade PROPERTIES TIMEOUT 600)
 # grade's JSON and JUnit files, many jobs' results joined, and the CI recipes of docs/ci/ run step by step.
 add_test(NAME grade_results COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_grade_results.py
-                                    $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR})
+                                    $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR} ${PHONGLAB_QUICK_MODE})
 set_tests_properties(grade_results PROPERTIES TIMEOUT 300 ENVIRONMENT "PHONGLAB_VALIDATION=1")
 # Students' folders that reach outside, inject into terminals and reports, or exhaust the teacher's machine.
 add_test(NAME lab_grade_hostile COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_grade_hostile.py

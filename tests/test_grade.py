@@ -27,6 +27,11 @@ if "--quick" in sys.argv[3:]:
                         (lab_solutions.BONUS_MISTAKES, {"bonus-ka-is-kd", "bonus-emissive-left-out"})):
         for name in [n for n in group if n not in kept]:
             del group[name]
+    # Of the students' styles: inference, a fitted attenuation, an array, a mistake proven by reference and
+    # one by evidence.
+    for name in [n for n in lab_solutions.STUDENTS
+                 if n not in {"s-int-0-radians", "s-own-constants", "s-array", "s-spot-added", "s-toon"}]:
+        del lab_solutions.STUDENTS[name]
 
 
 def grade(*args):

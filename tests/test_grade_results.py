@@ -4,7 +4,9 @@ gradebooks"): the JSON file against its documented schema and the JUnit file fie
 failing and an ungradable folder; many jobs' JSON joined into the very summary one call writes; bad results
 files refused in one line; and the CI recipes in docs/ci/ run here step by step, all but the runner itself.
 
-    tests/test_grade_results.py PHONGLAB_EXE SOURCE_DIR
+    tests/test_grade_results.py PHONGLAB_EXE SOURCE_DIR [--quick]
+
+--quick (the sanitizer build): the results files and their join, not the recipes, which grade the same way.
 """
 import json
 import os
@@ -188,7 +190,8 @@ def recipes(work):
 def main():
     work = Path(tempfile.mkdtemp(prefix="phonglab-results-"))
     results_and_join(work)
-    recipes(work)
+    if "--quick" not in sys.argv[3:]:
+        recipes(work)
     print(f"{len(FAILURES)} failures")
     if not FAILURES:
         shutil.rmtree(work, ignore_errors=True)
