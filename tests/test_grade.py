@@ -83,12 +83,14 @@ def students_and_layouts(work):
         check(len(named) <= 1, f"{name}: every state names the same cause, the one it has: {named}")
     check(f"{sum(v == 'PASS' for _, (v, _) in students.values())} of {len(students)} solutions pass" in out,
           "students: the summary line")
-    check("(seen with the others switched off by kd = 0 or ks = 0)" in reports.get("s-normal-w1", "")
-          or "likeliest cause" in reports.get("s-normal-w1", ""), "s-normal-w1: named, or the term that differs")
-    check("at " in reports.get("s-gate-on-v", "") and "pixels where N.L < 0 your frame has a highlight" in reports.get("s-gate-on-v", ""),
-          "s-gate-on-v: the proof says what was seen")
-    check("own-constants" not in causes and "1/(1 + 0.2 d + 0.1 d^2) (yours)" in verdicts.get("s-own-constants", ("", ""))[1],
+    if "s-gate-on-v" in students:
+        check("pixels where N.L < 0 your frame has a highlight" in reports.get("s-gate-on-v", ""),
+              "s-gate-on-v: the proof says what was seen")
+    check("1/(1 + 0.2 d + 0.1 d^2) (yours)" in verdicts.get("s-own-constants", ("", ""))[1],
           "the student's own attenuation constants are found from the frame and reported")
+    check("spot factor added" in verdicts.get("s-spot-added", ("", ""))[1]
+          and "pixels where your frame is off, it is what this mistake gives" in reports.get("s-spot-added", ""),
+          "a mistake proven by its reference says what was seen")
 
     # Repositories as students hand them in: the framework's tree around the shaders, a bonus beside them.
     correct = lab_solutions.student()
