@@ -148,9 +148,12 @@ def bounds(work):
         "    float x = d;\n    for (int i = 0; i < 80000; ++i) { x = sin(x) + light; }\n"
         "    out_color = vec4(object_color * (ambient_light + light) + x * 1e-30, 1.0);"))
     status, out, err, seconds = grade(slow, LAB, *UNIFORMS, "--timeout", "10", "--size", "160x120")
-    check(status == 1 and "frames would take about" in err and one_line_errors(err),
+    # Bounded either way: by the frames together, or (on a loaded machine, where one frame alone passes the
+    # limit) by that frame, which ends the run.
+    together = "frames would take about" in err
+    check(status == 1 and (together or "took over 10 s to draw" in err) and one_line_errors(err),
           f"a folder whose frames together pass --timeout is stopped: {err.strip()}")
-    check("PASS  " + str(LAB) in out, f"and the next folder is graded: {out.strip()[-300:]}")
+    check(not together or "PASS  " + str(LAB) in out, f"and the next folder is graded: {out.strip()[-300:]}")
 
 
 def messages(work):

@@ -65,14 +65,20 @@ void recordLayouts(VkCommandBuffer cmd, const std::vector<PendingImage>& images,
     for (const PendingImage& p : images) {
         const Texture& tex = p.texture;
         if (toTransfer)
-            imageBarrier(cmd, tex.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_NONE, 0,
-                         VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, tex.mipLevels);
+            imageBarrier(cmd, {.image = tex.image,
+                               .from = VK_IMAGE_LAYOUT_UNDEFINED,
+                               .to = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                               .before = {VK_PIPELINE_STAGE_2_NONE, 0},
+                               .after = {VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT},
+                               .mipLevels = tex.mipLevels});
         else
-            imageBarrier(cmd, tex.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT,
-                         VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-                         VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, tex.mipLevels);
+            imageBarrier(
+                cmd, {.image = tex.image,
+                      .from = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                      .to = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                      .before = {VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT},
+                      .after = {VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT},
+                      .mipLevels = tex.mipLevels});
     }
 }
 

@@ -125,14 +125,18 @@ void beginScenePass(VkCommandBuffer cmd, const RenderTargets& t, const glm::dvec
     const bool msaa = t.samples != VK_SAMPLE_COUNT_1_BIT;
     for (VkImage image : {t.color.image, t.ids.image, t.colorMS.image, t.idsMS.image})
         if (image)
-            imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                         VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0,
-                         colorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
-    imageBarrier(cmd, t.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                 VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, depthStages,
-                 VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT, depthStages,
-                 VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
-                     VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT);
+            imageBarrier(cmd, {.image = image,
+                               .from = VK_IMAGE_LAYOUT_UNDEFINED,
+                               .to = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                               .before = {VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0},
+                               .after = {colorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT}});
+    imageBarrier(cmd, {.image = t.depth.image,
+                       .aspect = VK_IMAGE_ASPECT_DEPTH_BIT,
+                       .from = VK_IMAGE_LAYOUT_UNDEFINED,
+                       .to = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                       .before = {depthStages, VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT},
+                       .after = {depthStages, VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
+                                                  VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT}});
 
     VkRenderingAttachmentInfo colors[2] = {};
     for (int i = 0; i < 2; ++i) {
@@ -177,11 +181,12 @@ void endScenePass(VkCommandBuffer cmd, const RenderTargets& t) {
     vkCmdEndRendering(cmd);
     for (VkImage image : {t.onSwapchain ? VK_NULL_HANDLE : t.color.image, t.ids.image})
         if (image)
-            imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                         VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                         VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                         VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_TRANSFER_BIT,
-                         VK_ACCESS_2_TRANSFER_READ_BIT);
+            imageBarrier(cmd, {.image = image,
+                               .from = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                               .to = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                               .before = {VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                          VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT},
+                               .after = {VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT}});
 }
 
 // Make the transfer writes visible to the host before the fence lets us read the mapped buffer.

@@ -112,20 +112,18 @@ void destroyTexture(Context& ctx, Texture& t) {
     t = {};
 }
 
-void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,
-                  VkImageLayout to, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
-                  VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess, uint32_t mipLevels) {
+void imageBarrier(VkCommandBuffer cmd, const ImageTransition& t) {
     VkImageMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-    barrier.srcStageMask = srcStage;
-    barrier.srcAccessMask = srcAccess;
-    barrier.dstStageMask = dstStage;
-    barrier.dstAccessMask = dstAccess;
-    barrier.oldLayout = from;
-    barrier.newLayout = to;
+    barrier.srcStageMask = t.before.stages;
+    barrier.srcAccessMask = t.before.access;
+    barrier.dstStageMask = t.after.stages;
+    barrier.dstAccessMask = t.after.access;
+    barrier.oldLayout = t.from;
+    barrier.newLayout = t.to;
     barrier.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    barrier.image = image;
-    barrier.subresourceRange = {aspect, 0, mipLevels, 0, 1};
+    barrier.image = t.image;
+    barrier.subresourceRange = {t.aspect, 0, t.mipLevels, 0, 1};
     VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
     dep.imageMemoryBarrierCount = 1;
     dep.pImageMemoryBarriers = &barrier;

@@ -33,10 +33,22 @@ void destroyTexture(Context& ctx, Texture& texture);
 VkDeviceSize textureBytes(Context& ctx, uint32_t width, uint32_t height, VkFormat format,
                           VkImageUsageFlags usage, VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT);
 
-// One image layout transition with synchronization2 stage and access masks.
-void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,
-                  VkImageLayout to, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
-                  VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess, uint32_t mipLevels = 1);
+// One side of a dependency: the stages, and the memory accesses in them.
+struct BarrierScope {
+    VkPipelineStageFlags2 stages = VK_PIPELINE_STAGE_2_NONE;
+    VkAccessFlags2 access = VK_ACCESS_2_NONE;
+};
+// One image layout transition with synchronization2 masks, its fields named at each call (designated
+// initializers) so that no two of them can be swapped unseen: `before` is what must be done with the image,
+// `after` what waits for it.
+struct ImageTransition {
+    VkImage image = VK_NULL_HANDLE;
+    VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT;
+    VkImageLayout from = VK_IMAGE_LAYOUT_UNDEFINED, to = VK_IMAGE_LAYOUT_UNDEFINED;
+    BarrierScope before, after;
+    uint32_t mipLevels = 1;
+};
+void imageBarrier(VkCommandBuffer cmd, const ImageTransition& transition);
 
 // A global memory dependency, e.g. transfer writes -> host reads before mapping a readback buffer.
 void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,

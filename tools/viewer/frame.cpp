@@ -172,9 +172,11 @@ FramePlan planFrame(Viewer& v, FrameSlot& slot, uint32_t slotIndex, bool screens
 // image is left ready for the overlay.
 void blitPanels(Viewer& v, FrameSlot& slot, const FramePlan& plan, VkImage target, const Readback& readback) {
     VkCommandBuffer cmd = slot.commands.cmd;
-    imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                 VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0,
-                 VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    imageBarrier(cmd, {.image = target,
+                       .from = VK_IMAGE_LAYOUT_UNDEFINED,
+                       .to = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                       .before = {VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0},
+                       .after = {VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT}});
     const VkExtent2D panel = plan.panel;
     if (plan.panels * panel.width < v.swapchain.extent.width) {
         // Compare mode's panels leave the odd column or two at the right: cleared, then blitted over (a
@@ -195,10 +197,13 @@ void blitPanels(Viewer& v, FrameSlot& slot, const FramePlan& plan, VkImage targe
                        VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
         if (p == 0 || readback.image) recordPanelReadback(cmd, slot.targets[p], readback);
     }
-    imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                 VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT,
-                 VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                 VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+    imageBarrier(cmd,
+                 {.image = target,
+                  .from = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                  .to = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                  .before = {VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT},
+                  .after = {VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                            VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT}});
 }
 
 // The scene pass straight into the swapchain image (FramePlan::direct), with the slot's depth target; the
@@ -216,10 +221,13 @@ void drawOnSwapchain(Viewer& v, FrameSlot& slot, uint32_t slotIndex, const Frame
     recordScene(v.renderer, cmd, onSwapchain, plan.settings, plan.pipelines[0], slotIndex);
     if (!readback.any()) return;
     recordPanelReadback(cmd, onSwapchain, readback);
-    imageBarrier(cmd, onSwapchain.color.image, VK_IMAGE_ASPECT_COLOR_BIT,
-                 VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                 VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                 VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+    imageBarrier(cmd,
+                 {.image = onSwapchain.color.image,
+                  .from = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                  .to = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                  .before = {VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0},
+                  .after = {VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                            VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT}});
 }
 
 // The scene into the panels' own targets (not drawn on the swapchain image): the lab shaders' one panel, or
@@ -377,10 +385,12 @@ bool drawFloorFrame(Viewer& v, uint32_t slotIndex) {
         recordPanels(v, slot, slotIndex, plan);
         blitPanels(v, slot, plan, v.swapchain.images[imageIndex], Readback{});
     }
-    imageBarrier(cmd, v.swapchain.images[imageIndex], VK_IMAGE_ASPECT_COLOR_BIT,
-                 VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
-                 VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
-                 VK_PIPELINE_STAGE_2_BOTTOM_OF_PIPE_BIT, 0);
+    imageBarrier(cmd, {.image = v.swapchain.images[imageIndex],
+                       .from = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                       .to = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+                       .before = {VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT},
+                       .after = {VK_PIPELINE_STAGE_2_BOTTOM_OF_PIPE_BIT, 0}});
     PL_VK(vkEndCommandBuffer(cmd));
     VkResult presented = submitAndPresent(v, slot, imageIndex);
     v.cpuMs = msSince(cpuStart) - v.times.present;
