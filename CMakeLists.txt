@@ -69,33 +69,41 @@ add_custom_command(
   DEPENDS phonglab-shaderc ${PHONGLAB_SHADER_SOURCES}
   COMMENT "Compiling shaders to SPIR-V with glslang")
 
+# --- the parsers: images, and the scene loaders ------------------------------------------------------------------
+# Two lists, each compiled once into its object library: the engine is made of them, the fuzz targets
+# (PHONGLAB_FUZZ, below) compile the same lists with the fuzzer's instrumentation, and the replay builds of the
+# fuzz entry points (tests/CMakeLists.txt) link them alone, so a list that misses a file fails the ci build.
+set(PHONGLAB_IMAGE_SOURCES engine/core/image.cpp engine/core/untrusted_file.cpp engine/core/untrusted_text.cpp
+                           engine/core/output_files.cpp)
+set(PHONGLAB_LOADER_SOURCES engine/scene/derived_textures.cpp engine/scene/gltf_scene.cpp engine/scene/gltf_source.cpp
+                            engine/scene/load_scene.cpp engine/scene/obj_scene.cpp engine/scene/scene.cpp
+                            engine/scene/scene_defaults.cpp engine/scene/scene_textures.cpp engine/scene/texture.cpp
+                            engine/scene/tinygltf_impl.cpp engine/scene/tinyobjloader_impl.cpp)
+# Every file that includes tiny_gltf.h must see the same configuration (engine/scene/tinygltf_impl.cpp says why).
+set(PHONGLAB_TINYGLTF_DEFINITIONS TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE TINYGLTF_NO_EXTERNAL_IMAGE)
+add_library(phonglab_image_io OBJECT ${PHONGLAB_IMAGE_SOURCES})
+add_library(phonglab_loader OBJECT ${PHONGLAB_LOADER_SOURCES})
+foreach(target phonglab_image_io phonglab_loader)
+  target_include_directories(${target} PUBLIC engine)
+  target_compile_definitions(${target} PUBLIC ${PHONGLAB_TINYGLTF_DEFINITIONS})
+  target_link_libraries(${target} PUBLIC glm::glm)
+  phonglab_warnings(${target})
+endforeach()
+target_link_libraries(phonglab_image_io PRIVATE ZLIB::ZLIB)
+target_link_libraries(phonglab_loader PUBLIC phonglab_image_io)
+
 # --- the engine library ------------------------------------------------------------------------------------------
 add_library(phonglab_engine STATIC
-  # core/: errors, images, text, output files, untrusted files
+  # core/: errors, images, text, output files, untrusted files (images and untrusted files: phonglab_image_io)
   engine/core/exposure.cpp
-  engine/core/image.cpp
-  engine/core/output_files.cpp
   engine/core/text.cpp
-  engine/core/untrusted_file.cpp
-  engine/core/untrusted_text.cpp
   # vulkan/: device, resources, swapchain, pipeline state
   engine/vulkan/graphics_pipeline.cpp
   engine/vulkan/sanitizer_support.cpp
   engine/vulkan/vk_context.cpp
   engine/vulkan/vk_resources.cpp
   engine/vulkan/vk_swapchain.cpp
-  # scene/: the scene and its loaders
-  engine/scene/derived_textures.cpp
-  engine/scene/gltf_scene.cpp
-  engine/scene/gltf_source.cpp
-  engine/scene/load_scene.cpp
-  engine/scene/obj_scene.cpp
-  engine/scene/scene.cpp
-  engine/scene/scene_defaults.cpp
-  engine/scene/scene_textures.cpp
-  engine/scene/texture.cpp
-  engine/scene/tinygltf_impl.cpp
-  engine/scene/tinyobjloader_impl.cpp
+  # scene/: the scene and its loaders are phonglab_loader's, below
   # render/: the GPU renderer
   engine/render/camera_matrices.cpp
   engine/render/compare.cpp
@@ -118,7 +126,7 @@ add_library(phonglab_engine STATIC
   engine/lab/lab_uniforms.cpp
   ${PHONGLAB_EMBEDDED_SPIRV})
 target_include_directories(phonglab_engine PUBLIC engine)
-target_link_libraries(phonglab_engine PUBLIC phonglab_shaderc Vulkan::Vulkan glm::glm PRIVATE ZLIB::ZLIB)
+target_link_libraries(phonglab_engine PUBLIC phonglab_loader phonglab_image_io phonglab_shaderc Vulkan::Vulkan glm::glm)
 if(PHONGLAB_SANITIZE)
   # The double-precision references and texture sampling, optimized in the sanitizer build (still
   # instrumented), and the images' encoders: at -O0 they took the grader's test from 35 s to over 6 minutes.
@@ -126,9 +134,6 @@ if(PHONGLAB_SANITIZE)
                               engine/core/image.cpp
                               PROPERTIES COMPILE_OPTIONS -O1)
 endif()
-# Every file that includes tiny_gltf.h must see the same configuration (engine/scene/tinygltf_impl.cpp says why).
-set(PHONGLAB_TINYGLTF_DEFINITIONS TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE TINYGLTF_NO_EXTERNAL_IMAGE)
-target_compile_definitions(phonglab_engine PUBLIC ${PHONGLAB_TINYGLTF_DEFINITIONS})
 phonglab_warnings(phonglab_engine)
 
 add_executable(phonglab tools/phonglab.cpp
@@ -167,18 +172,15 @@ if(PHONGLAB_FUZZ)
   function(phonglab_fuzz_target name)
     add_executable(${name} ${ARGN})
     target_include_directories(${name} PRIVATE engine)
-    target_link_libraries(${name} PRIVATE glm::glm)
+    target_link_libraries(${name} PRIVATE glm::glm ZLIB::ZLIB)
     target_compile_definitions(${name} PRIVATE ${PHONGLAB_TINYGLTF_DEFINITIONS})
     target_compile_options(${name} PRIVATE ${PHONGLAB_FUZZ_FLAGS})
     target_link_options(${name} PRIVATE ${PHONGLAB_FUZZ_FLAGS})
   endfunction()
-  set(PHONGLAB_LOADER_SOURCES engine/scene/scene.cpp engine/scene/gltf_scene.cpp engine/scene/load_scene.cpp engine/scene/scene_defaults.cpp engine/scene/scene_textures.cpp engine/scene/gltf_source.cpp engine/scene/obj_scene.cpp
-                              engine/scene/tinygltf_impl.cpp engine/scene/tinyobjloader_impl.cpp engine/core/untrusted_file.cpp
-                              engine/core/untrusted_text.cpp engine/scene/texture.cpp engine/core/image.cpp engine/core/output_files.cpp)
-  phonglab_fuzz_target(phonglab_fuzz_scene tests/fuzz/scene_loader.cpp ${PHONGLAB_LOADER_SOURCES})
-  phonglab_fuzz_target(phonglab_fuzz_obj tests/fuzz/obj_loader.cpp ${PHONGLAB_LOADER_SOURCES})
-  phonglab_fuzz_target(phonglab_fuzz_image tests/fuzz/image_reader.cpp engine/core/image.cpp engine/core/untrusted_file.cpp
-                       engine/core/untrusted_text.cpp engine/core/output_files.cpp)
+  # The lists are the ones the replay builds link alone in every ci and asan build (tests/CMakeLists.txt).
+  phonglab_fuzz_target(phonglab_fuzz_scene tests/fuzz/scene_loader.cpp ${PHONGLAB_LOADER_SOURCES} ${PHONGLAB_IMAGE_SOURCES})
+  phonglab_fuzz_target(phonglab_fuzz_obj tests/fuzz/obj_loader.cpp ${PHONGLAB_LOADER_SOURCES} ${PHONGLAB_IMAGE_SOURCES})
+  phonglab_fuzz_target(phonglab_fuzz_image tests/fuzz/image_reader.cpp ${PHONGLAB_IMAGE_SOURCES})
 endif()
 
 if(PHONGLAB_TESTS)

@@ -29,6 +29,25 @@ gtest_discover_tests(phonglab_unit_tests DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(phonglab_gpu_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES ENVIRONMENT "PHONGLAB_VALIDATION=1;PHONGLAB_DEVICE=$ENV{PHONGLAB_DEVICE}")
 
+# The fuzz targets' entry points (tests/fuzz) built with this compiler and a main that replays files through
+# them, linked with the parser lists alone (PHONGLAB_IMAGE_SOURCES, PHONGLAB_LOADER_SOURCES): the fuzz preset's
+# targets keep linking, and the hostile inputs, the committed scenes and images and the fuzz corpus pass
+# through them clean, under ASan and UBSan in the asan build (docs/testing.md, "Fuzzing").
+# (An object library's objects reach only what links it directly: the loader's targets name both.)
+foreach(target scene_loader:phonglab_loader,phonglab_image_io obj_loader:phonglab_loader,phonglab_image_io
+               image_reader:phonglab_image_io)
+  string(REPLACE ":" ";" parts ${target})
+  list(GET parts 0 source)
+  list(GET parts 1 parsers)
+  string(REPLACE "," ";" parsers ${parsers})
+  string(REGEX REPLACE "_.*" "" target ${source})
+  add_executable(phonglab_replay_${target} fuzz/replay_main.cpp fuzz/${source}.cpp)
+  target_link_libraries(phonglab_replay_${target} PRIVATE ${parsers})
+  phonglab_warnings(phonglab_replay_${target})
+  add_test(NAME fuzz_replay_${target} COMMAND phonglab_replay_${target} ${CMAKE_SOURCE_DIR}/tests/hostile
+           ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus ${CMAKE_SOURCE_DIR}/scenes ${CMAKE_SOURCE_DIR}/docs/images)
+endforeach()
+
 # Every SPIR-V module the build made passes spirv-val for the Vulkan 1.3 environment.
 find_program(SPIRV_VAL spirv-val REQUIRED)
 add_test(NAME spirv_val COMMAND sh -c

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes one of phonglab's parsers with libFuzzer (clang from Debian), seeded with the repository's scenes and
-# hostile inputs and, when present, the models in ../shared/. Crashers land in build/fuzz/findings-TARGET/.
+# hostile inputs, tests/fuzz/corpus/ and, when present, the models in ../shared/. Crashers land in
+# build/fuzz/findings-TARGET/. ctest's fuzz_replay_* replay the same seeds through a gcc build of each target.
 # Usage: tools/fuzz.sh scene|obj|image [SECONDS] (default 600). Needs: apt-get install clang.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,14 +24,13 @@ scene)
 obj)
   find tests/hostile -name '*.obj' -exec cp -n {} "$corpus/" \; 2>/dev/null || true
   [[ -d ../shared/real-models ]] && find ../shared/real-models -name '*.obj' -size -100k -exec cp -n {} "$corpus/" \;
-  printf 'mtllib a.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n' >"$corpus/seed.obj"
+  cp -n tests/fuzz/corpus/*.obj "$corpus/"
   options+=(-max_len=100000)
   ;;
 image)
   find docs/images -name '*.png' -size -200k -exec cp -n {} "$corpus/" \; 2>/dev/null || true
   [[ -d ../shared/real-models ]] && find ../shared/real-models \( -name '*.jpg' -o -name '*.png' \) -size -200k -exec cp -n {} "$corpus/" \;
-  printf 'PF\n2 1\n-1.0\n%024d' 0 >"$corpus/tiny.pfm"
-  printf 'Pf\n1 1\n-1.0\n%04d' 0 >"$corpus/gray.pfm"
+  cp -n tests/fuzz/corpus/*.pfm "$corpus/"
   options+=(-max_len=100000)
   ;;
 *) echo "tools/fuzz.sh: unknown target '$target' (scene, obj or image)" >&2; exit 2 ;;
