@@ -1,7 +1,8 @@
 // The replay build of a fuzz target (gcc, no libFuzzer): feeds every file named, or found under a folder
 // named, to the target's LLVMFuzzerTestOneInput once, in name order, so that the entry points keep building
-// in every ci and asan build and the hostile inputs and the fuzz corpus pass through them (ctest fuzz_replay_*,
-// docs/testing.md). A crash, a sanitizer report or an exception other than pl::Error fails the run.
+// in every ci and asan build and the hostile inputs and the fuzz corpus pass through them (ctest
+// fuzz_replay_*, docs/testing.md). A crash, a sanitizer report or an exception other than pl::Error fails the
+// run.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -29,7 +30,8 @@ int main(int argc, char** argv) {
     std::sort(inputs.begin(), inputs.end());
     for (const auto& path : inputs) {
         std::ifstream in(path, std::ios::binary);
-        const std::vector<uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+        const std::vector<uint8_t> bytes{std::istreambuf_iterator<char>(in),
+                                         std::istreambuf_iterator<char>()};
         // An empty vector's data() may be null; libFuzzer passes a valid pointer.
         const uint8_t none = 0;
         LLVMFuzzerTestOneInput(bytes.empty() ? &none : bytes.data(), bytes.size());
