@@ -103,6 +103,22 @@ inline std::vector<double> lightMoveSpread(const pl::Scene& scene, const pl::Fra
     return spread;
 }
 
+// Not a black frame (docs/testing.md): the reference has light where both renderers cover, and the GPU's
+// frame carries at least half of it there. Relative, so that it holds at any scale: a scene whose light is
+// below the tolerance (scenes/hard/intensity_1e_8) would otherwise pass with a black frame.
+inline void expectLit(const pl::GpuFrame& gpu, const pl::ReferenceFrame& ref,
+                      const std::vector<uint8_t>& mask) {
+    double g = 0, r = 0;
+    for (size_t i = 0; i < mask.size(); ++i)
+        if (mask[i])
+            for (size_t k = 0; k < 3; ++k) {
+                g += std::abs(double(gpu.color.rgb[i * 3 + k]));
+                r += std::abs(double(ref.color.rgb[i * 3 + k]));
+            }
+    EXPECT_GT(r, 0.0) << "the reference is black where both renderers cover";
+    EXPECT_GT(g, 0.5 * r) << "not lit: the frame carries " << g << " of the reference's " << r;
+}
+
 inline Agreement agreement(const pl::GpuFrame& gpu, const pl::ReferenceFrame& ref) {
     Agreement a;
     a.mask.assign(gpu.ids.size(), 0);

@@ -12,12 +12,12 @@
 namespace test {
 
 // Every scene in scenes/, as tools/make_scenes.py writes them.
-inline const std::vector<const char*> kScenes = {"lab08",    "multilight",    "materials",
+inline const std::vector<std::string> kScenes = {"lab08",    "multilight",    "materials",
                                                  "triangle", "interpolation", "lights256",
                                                  "textured", "textured_floor"};
 
 // Every scene in scenes/hard/, one numerical hazard each.
-inline const std::vector<const char*> kHardScenes = {"256_lights_summed",       "back_faces",
+inline const std::vector<std::string> kHardScenes = {"256_lights_summed",       "back_faces",
                                                      "degenerate_geometry",     "grazing_view",
                                                      "half_vector_zero",        "intensity_1e6",
                                                      "intensity_1e_8",          "lab08_offset_1e5",
@@ -33,8 +33,8 @@ inline const std::vector<const char*> kHardScenes = {"256_lights_summed",       
 // Both, as paths under scenes/ without the extension ("lab08", "hard/shininess", ...).
 inline std::vector<std::string> allScenes() {
     std::vector<std::string> out(kScenes.begin(), kScenes.end());
-    for (const char* h : kHardScenes)
-        out.push_back(std::string("hard/") + h);
+    for (const std::string& h : kHardScenes)
+        out.push_back("hard/" + h);
     return out;
 }
 

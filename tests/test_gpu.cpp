@@ -1,6 +1,7 @@
 #include "core/error.h"
 #include "gpu_fixture.h"
 #include "helpers.h"
+#include "param_names.h"
 #include "scene/load_scene.h"
 
 #include <algorithm>
@@ -39,10 +40,10 @@ Checked checkAgainstReference(test::Gpu& fixture, const Scene& scene, const Fram
 
 using GpuRender = test::Gpu;
 
-class EveryScene : public GpuRender, public ::testing::WithParamInterface<const char*> {};
+class EveryScene : public GpuRender, public ::testing::WithParamInterface<std::string> {};
 
 TEST_P(EveryScene, MatchesTheReferenceOnCoveredPixels) {
-    Scene scene = loadScene(test::sourcePath(std::string("scenes/") + GetParam() + ".gltf"));
+    Scene scene = loadScene(test::sourcePath("scenes/" + GetParam() + ".gltf"));
     FrameSettings settings;
     settings.width = 200;
     settings.height = 150;
@@ -55,11 +56,11 @@ TEST_P(EveryScene, MatchesTheReferenceOnCoveredPixels) {
     EXPECT_GT(c.maxCovered, 0.3);
     EXPECT_GT(c.meanCovered, 0.02);
     EXPECT_LE(c.stats.maxAbs, kTolerance) << c.stats.over << " of " << c.stats.compared << " pixels over";
-    std::printf("%s: %zu of %zu pixels compared, max abs error %.3g, mean %.3g\n", GetParam(),
+    std::printf("%s: %zu of %zu pixels compared, max abs error %.3g, mean %.3g\n", GetParam().c_str(),
                 c.stats.compared, c.agreement.total, c.stats.maxAbs, c.stats.meanAbs);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, EveryScene, ::testing::ValuesIn(test::kScenes));
+INSTANTIATE_TEST_SUITE_P(Scenes, EveryScene, ::testing::ValuesIn(test::kScenes), test::ParamName{});
 
 TEST_F(GpuRender, LabSpotLightsTheFloorUnderItAndNotOutsideTheCone) {
     LoadOptions spot;

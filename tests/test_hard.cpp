@@ -4,6 +4,8 @@
 // scene sits.
 #include "gpu_fixture.h"
 #include "helpers.h"
+#include "param_names.h"
+#include "reference/tracer.h"
 #include "scene/load_scene.h"
 
 #include <algorithm>
@@ -22,6 +24,39 @@ Scene loadHard(const std::string& name) {
 // The usual 2e-3, relative where the color itself exceeds 1 (float carries 24 bits, whatever the magnitude).
 double allowed(double reference) {
     return 2e-3 * std::max(1.0, std::abs(reference));
+}
+
+// Per channel, the size of each pixel's own terms: its emission, ambient and unlit color, and per light the
+// intensity times the attenuation times Kd + Ks, what the light gives where N.L, the spot and the highlight
+// are all 1; summed over the surfaces the pixel sees, by their weights. The pixel is at most that (texels and
+// vertex colors at most 1), and a float renderer's error a fraction of it whatever its scale.
+std::vector<double> termSizes(const Scene& scene, const FrameSettings& settings) {
+    const Tracer tracer(scene, settings, {});
+    std::vector<uint32_t> stack;
+    std::vector<double> out(size_t(settings.width) * settings.height * 3, 0.0);
+    for (uint32_t y = 0; y < settings.height; ++y)
+        for (uint32_t x = 0; x < settings.width; ++x) {
+            PixelExplanation e;
+            tracer.trace(x, y, stack, &e);
+            dvec3 sum(0.0);
+            for (const SurfaceExplanation& s : e.surfaces) {
+                const Material& m = scene.materials[s.material];
+                dvec3 t = glm::abs(s.emissive) + glm::abs(s.ambient) + glm::abs(s.unlit);
+                for (const LightTerm& l : s.lights)
+                    t += l.attenuation * glm::abs(scene.lights[l.index].intensity) *
+                         (glm::abs(m.diffuse) + glm::abs(m.specular));
+                sum += s.weight * t;
+            }
+            for (int k = 0; k < 3; ++k)
+                out[(size_t(y) * settings.width + x) * 3 + size_t(k)] = sum[k];
+        }
+    return out;
+}
+
+// The usual tolerance, and where the pixel's own terms are smaller than 1, the same 2e-3 of those terms:
+// there the absolute 2e-3 would let a black pixel pass (docs/hard-cases.md, "A black frame fails").
+double allowed(double reference, double terms) {
+    return std::min(allowed(reference), 2e-3 * terms);
 }
 
 // Where a light sits within float spacing of a surface, the exact image depends on the last bits of the
@@ -46,7 +81,7 @@ struct Mismatch {
 };
 
 Mismatch compare(const GpuFrame& gpu, const ReferenceFrame& ref, const std::vector<uint8_t>& mask,
-                 const std::vector<double>& spread) {
+                 const std::vector<double>& spread, const std::vector<double>& terms) {
     Mismatch m;
     for (size_t i = 0; i < mask.size(); ++i) {
         if (!mask[i]) continue;
@@ -54,7 +89,7 @@ Mismatch compare(const GpuFrame& gpu, const ReferenceFrame& ref, const std::vect
         double pixelWorst = 0;
         for (int k = 0; k < 3; ++k) {
             double r = ref.color.rgb[i * 3 + size_t(k)], g = gpu.color.rgb[i * 3 + size_t(k)];
-            double e = std::abs(g - r) / (allowed(r) + spread[i * 3 + size_t(k)]);
+            double e = std::abs(g - r) / (allowed(r, terms[i * 3 + size_t(k)]) + spread[i * 3 + size_t(k)]);
             pixelWorst = std::max(pixelWorst, std::isfinite(e) ? e : INFINITY);
         }
         m.worst = std::max(m.worst, pixelWorst);
@@ -71,7 +106,7 @@ FrameSettings small(ShadingVariant v) {
     return s;
 }
 
-using Case = std::tuple<const char*, Interp, Lighting, Specular>;
+using Case = std::tuple<std::string, Interp, Lighting, Specular>;
 class EveryHardScene : public test::Gpu, public ::testing::WithParamInterface<Case> {};
 
 TEST_P(EveryHardScene, FiniteAndMatchesTheReference) {
@@ -88,14 +123,11 @@ TEST_P(EveryHardScene, FiniteAndMatchesTheReference) {
                 << "pixel " << i % settings.width << "," << i / settings.width;
     }
     test::Agreement a = test::agreement(gpu, ref);
-    Mismatch m = compare(gpu, ref, a.mask, conditioning(name, scene, settings, ref));
+    Mismatch m =
+        compare(gpu, ref, a.mask, conditioning(name, scene, settings, ref), termSizes(scene, settings));
     EXPECT_LE(m.worst, 1.0) << m.over << " of " << m.compared << " pixels over";
     EXPECT_GT(double(a.sameCoverage) / double(a.total), 0.95) << "coverage differs";
-}
-
-std::string caseName(const ::testing::TestParamInfo<Case>& info) {
-    auto [s, i, l, sp] = info.param;
-    return std::string(s) + "_" + name(i) + "_" + name(l) + "_" + name(sp);
+    test::expectLit(gpu, ref, a.mask);
 }
 
 INSTANTIATE_TEST_SUITE_P(Hard, EveryHardScene,
@@ -104,7 +136,7 @@ INSTANTIATE_TEST_SUITE_P(Hard, EveryHardScene,
                                                               Interp::NoPerspective),
                                             ::testing::Values(Lighting::Fragment, Lighting::Vertex),
                                             ::testing::Values(Specular::Blinn, Specular::Phong)),
-                         caseName);
+                         test::ParamName{});
 
 // ---- the lum gate: a light in the plane of a flat surface
 // ------------------------------------------------------------
@@ -132,7 +164,8 @@ TEST_P(LumGate, ALightInTheSurfacesPlaneLeavesItClean) {
         if (clip.w > 0 && glm::distance(pixel, light) < 4.0) a.mask[i] = 0;
         clear += a.mask[i];
     }
-    Mismatch m = compare(gpu, ref, a.mask, std::vector<double>(ref.color.rgb.size(), 0.0));
+    Mismatch m =
+        compare(gpu, ref, a.mask, std::vector<double>(ref.color.rgb.size(), 0.0), termSizes(scene, settings));
     EXPECT_GT(clear, size_t(settings.width) * settings.height / 3) << "the surface is in view";
     EXPECT_EQ(m.over, 0u) << m.over << " of " << m.compared << " pixels over, worst " << m.worst
                           << "x the tolerance";
@@ -144,7 +177,7 @@ INSTANTIATE_TEST_SUITE_P(
                        ::testing::Values(Interp::Smooth, Interp::Flat, Interp::NoPerspective),
                        ::testing::Values(Lighting::Fragment, Lighting::Vertex),
                        ::testing::Values(Specular::Blinn, Specular::Phong)),
-    caseName);
+    test::ParamName{});
 
 // ---- continuity: a tiny change of the hazard changes the GPU image as it changes the exact one
 // ----------------
@@ -199,6 +232,11 @@ TEST_P(Continuity, NoGuardMakesThePictureJump) {
     }
 }
 
+// What ctest prints beside the name.
+void PrintTo(const Perturbation& p, std::ostream* os) {
+    *os << p.scene << ", " << p.what;
+}
+
 std::string perturbationName(const ::testing::TestParamInfo<Perturbation>& p) {
     return p.param.scene;
 }
@@ -236,6 +274,7 @@ TEST_P(FarFromTheOrigin, EqualsTheLabAtTheOriginWithin2Of255) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(Hard, FarFromTheOrigin, ::testing::Values("lab08_offset_1e5", "lab08_offset_1e6"));
+INSTANTIATE_TEST_SUITE_P(Hard, FarFromTheOrigin, ::testing::Values("lab08_offset_1e5", "lab08_offset_1e6"),
+                         test::ParamName{});
 
 } // namespace

@@ -4,6 +4,7 @@
 #include "core/image.h"
 #include "gpu_fixture.h"
 #include "helpers.h"
+#include "param_names.h"
 #include "scene/load_scene.h"
 
 #include <set>
@@ -152,6 +153,6 @@ INSTANTIATE_TEST_SUITE_P(Scenes, MergedDrawsOfEveryScene,
                          ::testing::Values("lab08", "multilight", "materials", "interpolation", "lights256",
                                            "textured", "hard/lab08_offset_1e5", "hard/near_1e_4_far_1e6",
                                            "hard/shininess", "hard/subpixel_triangles"),
-                         [](const auto& p) { return test::testName(p.param); });
+                         test::ParamName{});
 
 } // namespace

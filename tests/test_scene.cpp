@@ -71,8 +71,8 @@ TEST(Scene, Lab08IsTheLabScene) {
 }
 
 TEST(Scene, EveryCommittedSceneLoads) {
-    for (const char* name : test::kScenes) {
-        Scene s = loadScene(test::sourcePath(std::string("scenes/") + name + ".gltf"));
+    for (const std::string& name : test::kScenes) {
+        Scene s = loadScene(test::sourcePath("scenes/" + name + ".gltf"));
         EXPECT_GT(s.triangleCount(), 0u) << name;
         EXPECT_TRUE(s.warnings.empty()) << name << ": " << s.warnings[0];
     }

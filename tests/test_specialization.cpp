@@ -4,6 +4,7 @@
 #include "gpu_fixture.h"
 #include "render/renderer.h"
 #include "helpers.h"
+#include "param_names.h"
 
 #include "../shaders/shared_types.h"
 #include "scene/load_scene.h"
@@ -351,22 +352,12 @@ TEST_F(IndexedFrames, DisplayFramesFallBackToTheirOwnTrianglesFaceNormal) {
     EXPECT_NEAR(drawn.display[4 * center], 0.8 * 255, 1.0);
 }
 
-std::string displayCaseName(const ::testing::TestParamInfo<DisplayCase>& info) {
-    auto [s, i, l] = info.param;
-    return test::testName(s) + "_" + name(i) + "_" + name(l);
-}
-
 INSTANTIATE_TEST_SUITE_P(Scenes, SharedVertices,
                          ::testing::Combine(::testing::ValuesIn(test::allScenes()),
                                             ::testing::Values(Interp::Smooth, Interp::Flat,
                                                               Interp::NoPerspective),
                                             ::testing::Values(Lighting::Fragment, Lighting::Vertex)),
-                         displayCaseName);
-
-std::string caseName(const ::testing::TestParamInfo<Case>& info) {
-    auto [s, i, l, sp] = info.param;
-    return test::testName(s) + "_" + name(i) + "_" + name(l) + "_" + name(sp);
-}
+                         test::ParamName{});
 
 INSTANTIATE_TEST_SUITE_P(Scenes, SpecializedEqualsUber,
                          ::testing::Combine(::testing::ValuesIn(test::allScenes()),
@@ -374,6 +365,6 @@ INSTANTIATE_TEST_SUITE_P(Scenes, SpecializedEqualsUber,
                                                               Interp::NoPerspective),
                                             ::testing::Values(Lighting::Fragment, Lighting::Vertex),
                                             ::testing::Values(Specular::Blinn, Specular::Phong)),
-                         caseName);
+                         test::ParamName{});
 
 } // namespace

@@ -3,6 +3,7 @@
 #include "core/error.h"
 #include "gpu_fixture.h"
 #include "helpers.h"
+#include "param_names.h"
 #include "reference/tracer.h"
 #include "scene/load_scene.h"
 
@@ -21,12 +22,12 @@ constexpr double kTolerance = 2e-3;
 // ---- every variant matches the reference
 // --------------------------------------------------------------------
 
-using VariantCase = std::tuple<const char*, Interp, Lighting, Specular>;
+using VariantCase = std::tuple<std::string, Interp, Lighting, Specular>;
 class EveryVariant : public test::Gpu, public ::testing::WithParamInterface<VariantCase> {};
 
 TEST_P(EveryVariant, MatchesTheReferenceOnCoveredPixels) {
     auto [sceneName, interp, lighting, specular] = GetParam();
-    Scene scene = loadScene(test::sourcePath(std::string("scenes/") + sceneName + ".gltf"));
+    Scene scene = loadScene(test::sourcePath("scenes/" + sceneName + ".gltf"));
     FrameSettings settings;
     settings.width = 160;
     settings.height = 120;
@@ -40,11 +41,7 @@ TEST_P(EveryVariant, MatchesTheReferenceOnCoveredPixels) {
     EXPECT_GT(double(a.sameCoverage) / double(a.total), 0.97);
     EXPECT_GT(double(a.covered) / double(a.total), 0.1);
     EXPECT_LE(s.maxAbs, kTolerance) << s.over << " of " << s.compared << " pixels over";
-}
-
-std::string variantName(const ::testing::TestParamInfo<VariantCase>& info) {
-    auto [s, i, l, sp] = info.param;
-    return std::string(s) + "_" + name(i) + "_" + name(l) + "_" + name(sp);
+    test::expectLit(gpu, ref, a.mask);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, EveryVariant,
@@ -53,7 +50,7 @@ INSTANTIATE_TEST_SUITE_P(Scenes, EveryVariant,
                                                               Interp::NoPerspective),
                                             ::testing::Values(Lighting::Fragment, Lighting::Vertex),
                                             ::testing::Values(Specular::Blinn, Specular::Phong)),
-                         variantName);
+                         test::ParamName{});
 
 // ---- precision: float16, float32 and float64 lighting arithmetic
 // ----------------------------------------------
