@@ -1,8 +1,11 @@
 #pragma once
 // Shared by the tests: paths, temporary files, and running the phonglab command as a user would.
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -10,6 +13,21 @@
 #include <sys/wait.h>
 
 namespace test {
+
+// Under CI (CI set), which has ../shared and lavapipe and expects every test to run, a test that would skip
+// fails instead, as real_models does (docs/testing.md); elsewhere it is ctest's "Skipped", never a pass.
+inline bool underCi() {
+    const char* ci = std::getenv("CI");
+    return ci && *ci;
+}
+#define PL_SKIP_UNLESS_CI(why)                                                                               \
+    do {                                                                                                     \
+        if (test::underCi()) {                                                                               \
+            GTEST_FAIL() << "would skip, and CI (CI is set) expects it to run: " << why;                     \
+        } else {                                                                                             \
+            GTEST_SKIP() << why;                                                                             \
+        }                                                                                                    \
+    } while (0)
 
 // Every scene in scenes/, as tools/make_scenes.py writes them.
 inline const std::vector<std::string> kScenes = {"lab08",    "multilight",    "materials",

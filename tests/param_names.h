@@ -1,6 +1,7 @@
 #pragma once
-// Readable names for the parameterized tests. gtest allows letters, digits and '_' in a name, so a case is its
-// values joined by '_' (SpecializedEqualsUber.BitForBit/materials_flat_vertex_blinn), and PrintTo makes the
+// Readable names for the parameterized tests. gtest allows letters, digits and '_' in a name, so a case is
+// its values joined by '_' (SpecializedEqualsUber.BitForBit/materials_flat_vertex_blinn), and PrintTo makes
+// the
 // "# GetParam() = ..." that ctest shows beside it print the same values: ("materials", flat, vertex, blinn).
 #include "core/shading.h"
 #include "helpers.h"
@@ -36,8 +37,7 @@ inline std::string namePart(const std::string& s) {
     return testName(s);
 }
 template <class E>
-    requires std::is_enum_v<E>
-std::string namePart(E v) {
+requires std::is_enum_v<E> std::string namePart(E v) {
     return pl::name(v);
 }
 

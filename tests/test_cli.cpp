@@ -67,7 +67,7 @@ TEST(Cli, AFrameWithNaNIsAnErrorAndNothingIsWritten) {
     std::string args = " --size 320x240 --interp noperspective --lighting vertex --out " + q(png);
     auto info = test::runPhonglab("info", dir);
     if (info.out.find("noperspective: carried by smooth") == std::string::npos)
-        GTEST_SKIP() << "not lavapipe";
+        PL_SKIP_UNLESS_CI("not lavapipe");
     auto r = test::runPhonglab("render " + lab + args + " --noperspective-path qualifier", dir);
     EXPECT_EQ(r.status, 1) << r.err;
     EXPECT_NE(r.err.find("channel values are not finite (NaN or infinity); nothing is written"),

@@ -118,7 +118,7 @@ TEST_F(GpuRender, TriangleIdsAreGlobalAcrossDraws) {
 
 TEST_F(GpuRender, KhronosSampleModelsRenderWithoutValidationMessages) {
     std::filesystem::path samples = test::sourcePath("../shared/gltf-samples");
-    if (!std::filesystem::exists(samples)) GTEST_SKIP() << samples << " is absent";
+    if (!std::filesystem::exists(samples)) PL_SKIP_UNLESS_CI(samples << " is absent");
     for (const auto& entry : std::filesystem::recursive_directory_iterator(samples)) {
         if (entry.path().extension() != ".gltf") continue;
         Scene scene = loadScene(entry.path().string());

@@ -41,7 +41,8 @@ def run(args, cwd, env=None, timeout=60):
 
 
 def run_measured(args, cwd, env=None, timeout=60):
-    """Like run, with the child's own peak RSS (wait4's rusage)."""
+    """Like run, with the child's own peak RSS and CPU seconds, user and system (wait4's rusage). The timeout
+    only stops a hang; no check compares wall seconds with a limit (docs/testing.md, "Time in the tests")."""
     start = time.monotonic()
     r, w = os.pipe()
     pid = os.fork()
@@ -64,9 +65,10 @@ def run_measured(args, cwd, env=None, timeout=60):
         if time.monotonic() > deadline:
             os.kill(pid, 9)
             os.wait4(pid, 0)
-            return None, err.decode() + "(timed out)", 0, timeout
+            return None, err.decode() + "(timed out)", 0, timeout, timeout
         time.sleep(0.01)
-    return os.waitstatus_to_exitcode(status), err.decode(), usage.ru_maxrss / 1024.0, time.monotonic() - start
+    return (os.waitstatus_to_exitcode(status), err.decode(), usage.ru_maxrss / 1024.0, time.monotonic() - start,
+            usage.ru_utime + usage.ru_stime)
 
 
 def check(name, ok, detail=""):
@@ -86,7 +88,7 @@ def frame_command(scene, out_dir):
 
 def expect_error(name, args, cwd, want, out_dir, env=None):
     """Exit 1, exactly one line `phonglab: want`, nothing left in out_dir, bounded memory."""
-    status, err, rss, seconds = run_measured(args, cwd, env)
+    status, err, rss, seconds, _ = run_measured(args, cwd, env)
     left = sorted(p.name for p in out_dir.iterdir()) if out_dir.exists() else []
     problems = []
     if status != 1:
@@ -150,13 +152,13 @@ def obj_made_here(tmp):
                  str(polygon) + ": line 4: a face of 160000 corners is over phonglab's limit of 4096", out_dir)
     tags = tmp / "tags.obj"
     tags.write_text(tri + "f 1 2 3\n" + "t crease 8192/8192/8192\n" * 20000)
-    status, err, rss, seconds = run_measured(frame_command(str(tags), tmp), tmp)
+    status, err, rss, seconds, _ = run_measured(frame_command(str(tags), tmp), tmp)
     check("20,000 tag lines of 8192 values each are dropped with a warning (%.2f s, %.0f MiB)" % (seconds, rss),
           status == 0 and ("phonglab: warning: %s: t (tag) lines are ignored" % tags) in err and
           (SANITIZED or rss < MAX_RSS_MIB), err)
     points = tmp / "points.obj"
     points.write_text(tri + "f 1 2 3\n" + "p 1 2 3\nl 1 2 3\n" * 100000)
-    status, err, rss, seconds = run_measured(frame_command(str(points), tmp), tmp)
+    status, err, rss, seconds, _ = run_measured(frame_command(str(points), tmp), tmp)
     check("200,000 point and line statements are skipped before tinyobjloader keeps them (%.2f s, %.0f MiB)" %
           (seconds, rss), status == 0 and "lines and points are not drawn" in err and (SANITIZED or rss < MAX_RSS_MIB),
           err)
@@ -172,7 +174,7 @@ def obj_made_here(tmp):
         for _ in range(25):
             f.write("v 0\n" * 1006633)
     size_mib = vertices.stat().st_size / 2**20
-    status, err, rss, seconds = run_measured(frame_command(str(vertices), out_dir), tmp)
+    status, err, rss, seconds, _ = run_measured(frame_command(str(vertices), out_dir), tmp)
     want = ("phonglab: %s: line 25165825: more than 25165824 v lines, phonglab's limit (three per triangle of its "
             "8388608)\n" % vertices)
     check("a flood of %.0f MiB of vertices is refused in %.1f s and %.0f MiB" % (size_mib, seconds, rss),
@@ -221,18 +223,28 @@ def texture_bombs(tmp):
         (tmp / name).write_text(json.dumps(doc))
         return name
 
-    cases = [("used once", scene("once.gltf", ["big0.png"], 1)),
-             ("as base color, emissive, occlusion and normal map", scene("four_maps.gltf", ["big0.png"], 4)),
-             ("by four image entries", scene("four_entries.gltf", ["big0.png"] * 4, 4)),
-             ("by 32 image entries", scene("entries32.gltf", ["big0.png"] * 32, 1))]
-    for what, name in cases:
-        status, err, rss, seconds = run_measured(frame_command(name, tmp), tmp, timeout=120)
-        check("an 8192x8192 texture %s: drawn in %.1f s and %.0f MiB" % (what, seconds, rss),
-              status == 0 and rss < 1536 and seconds < 30, "status %s, stderr %r" % (status, err))
+    # (what, scene, the case whose work it must stay within 1.5 times of)
+    cases = [("used once", scene("once.gltf", ["big0.png"], 1), None),
+             ("as base color, emissive, occlusion and normal map", scene("four_maps.gltf", ["big0.png"], 4), None),
+             ("by four image entries", scene("four_entries.gltf", ["big0.png"] * 4, 4),
+              "as base color, emissive, occlusion and normal map"),
+             ("by 32 image entries", scene("entries32.gltf", ["big0.png"] * 32, 1), "used once")]
+    # Each distinct image is decoded once (engine/scene/scene_textures.cpp): the work, counted as the process's
+    # CPU seconds, of the image named by 4 and by 32 entries stays within 1.5 times that of the same maps from one
+    # entry (measured: 0.9-1.0 times), where a decode per entry adds a decode's work per entry (32 of them: many
+    # times over). CPU time, not wall time: the machine's load does not stretch it.
+    cpu_of = {}
+    for what, name, like in cases:
+        status, err, rss, seconds, cpu = run_measured(frame_command(name, tmp), tmp, timeout=120)
+        cpu_of[what] = cpu
+        ratio = cpu / cpu_of[like] if like else 1.0
+        check("an 8192x8192 texture %s: drawn in %.1f s (%.1f CPU s%s) and %.0f MiB" %
+              (what, seconds, cpu, ", %.2fx one entry's" % ratio if like else "", rss),
+              status == 0 and rss < 1536 and ratio < 1.5, "status %s, stderr %r" % (status, err))
     out_dir = tmp / "out"
     out_dir.mkdir()
     name = scene("three.gltf", ["big0.png", "big1.png", "big2.png"], 1)
-    status, err, rss, seconds = run_measured(frame_command(name, out_dir), tmp)
+    status, err, rss, seconds, _ = run_measured(frame_command(name, out_dir), tmp)
     want = ("phonglab: three.gltf: images[2]: the scene's textures would hold 201326592 texels, over phonglab's "
             "budget of 134217728 (512 MiB decoded)\n")
     check("three different ones are over the scene's budget, refused before the third is decoded (%.1f s)" % seconds,
@@ -386,7 +398,7 @@ def device_limits(tmp):
     out_dir = tmp / "big"
     out_dir.mkdir()
     lab = str(SRC / "scenes" / "lab08.gltf")
-    status, err, _, _ = run_measured(["render", lab, "--size", "16384x16384", "--out", str(out_dir / "x.png"),
+    status, err, _, _, _ = run_measured(["render", lab, "--size", "16384x16384", "--out", str(out_dir / "x.png"),
                                       "--validation"], tmp)
     lines = err.splitlines()
     check("--size 16384x16384: one line naming the size, nothing leaked, nothing written",

@@ -145,7 +145,7 @@ class MergedDrawsOfEveryScene : public MergedDraws, public ::testing::WithParamI
 
 TEST_P(MergedDrawsOfEveryScene, DrawTheSameFrameAsOneCallPerDraw) {
     const Scene scene = loadScene(test::sourcePath("scenes/" + GetParam() + ".gltf"));
-    if (scene.draws.size() < 2) GTEST_SKIP() << "one draw: nothing to merge";
+    if (scene.draws.size() < 2) PL_SKIP_UNLESS_CI("one draw: nothing to merge");
     expectMergedAsSeparate(scene, 200, 150, [](const Drawn&, const Drawn&, const char*) {});
 }
 

@@ -223,7 +223,7 @@ TEST(Scene, UnreadableAndMalformedFiles) {
 // Real files from Khronos' samples, when ../shared/gltf-samples is present.
 TEST(Scene, KhronosSampleModelsLoad) {
     std::filesystem::path samples = test::sourcePath("../shared/gltf-samples");
-    if (!std::filesystem::exists(samples)) GTEST_SKIP() << samples << " is absent";
+    if (!std::filesystem::exists(samples)) PL_SKIP_UNLESS_CI(samples << " is absent");
     int loaded = 0;
     for (const auto& entry : std::filesystem::recursive_directory_iterator(samples)) {
         if (entry.path().extension() != ".gltf") continue;
@@ -327,7 +327,7 @@ TEST(TextureTransform, RotationTurnsTheFilesTangents) {
 TEST(TextureTransform, ConformanceModelsArrowsPointAtTheirGreenMarkers) {
     std::filesystem::path file =
         test::sourcePath("../shared/real-models/TextureTransformTest/TextureTransformTest.gltf");
-    if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " is absent";
+    if (!std::filesystem::exists(file)) PL_SKIP_UNLESS_CI(file << " is absent");
     const nlohmann::json doc = nlohmann::json::parse(test::readFile(file));
     pl::Scene s = loadScene(file.string());
     // The coordinates at world point (x, y) of the draw with material `name`, from its first triangle's

@@ -100,7 +100,7 @@ TEST_F(Precisions, EachAgainstTheReferenceInTheOrderOfItsBits) {
     }
     // What the device lacks was not tested: said so, as ctest's "Skipped", not passed (float32 was checked).
     if (!gpu.ctx.shaderFloat16 || !gpu.ctx.shaderFloat64)
-        GTEST_SKIP() << "the device lacks float16 or float64 shader arithmetic: only float32 was compared";
+        PL_SKIP_UNLESS_CI("the device lacks float16 or float64 shader arithmetic: only float32 was compared");
 }
 
 // float16 pixel by pixel, against a bound from that pixel's own terms (docs/testing.md): a few of float16's
@@ -108,7 +108,7 @@ TEST_F(Precisions, EachAgainstTheReferenceInTheOrderOfItsBits) {
 // error), and one rounding of a varying. An error that is not rounding, such as a term dropped, exceeds it.
 TEST_F(Precisions, Float16WithinEachPixelsOwnTerms) {
     test::Gpu& gpu = *this;
-    if (!gpu.ctx.shaderFloat16) GTEST_SKIP() << "no float16 shader arithmetic on this device";
+    if (!gpu.ctx.shaderFloat16) PL_SKIP_UNLESS_CI("no float16 shader arithmetic on this device");
     Scene scene = loadScene(test::sourcePath("scenes/materials.gltf"));
     FrameSettings settings;
     settings.width = 160;
@@ -426,7 +426,8 @@ TEST_F(Variants, NoPerspectiveBySmoothEqualsTheQualifierWhereNothingIsClipped) {
 // (NaN where triangles cross the camera plane, wrong values past the frustum's sides), and the other path is
 // right there (EveryVariant). When a lavapipe gets it right, this says so, and Auto can trust the qualifier.
 TEST_F(Variants, LavapipesNoPerspectiveQualifierIsWrongOnClippedTriangles) {
-    if (!clipsNoPerspectiveWrongly(ctx)) GTEST_SKIP() << ctx.driverName << " is trusted with the qualifier";
+    if (!clipsNoPerspectiveWrongly(ctx))
+        PL_SKIP_UNLESS_CI(ctx.driverName << " is trusted with the qualifier");
     Scene scene = loadScene(test::sourcePath("scenes/lab08.gltf"));
     FrameSettings settings;
     settings.width = 320;
