@@ -177,7 +177,8 @@ def ctest(regex=None):
     cmd = ["ctest", "--test-dir", str(BUILD), "-j3", "--timeout", "900"] + (["-R", regex] if regex else [])
     tested = run(cmd)
     ran = [l for l in tested.stdout.splitlines() if re.search(r"Test +#\d+: ", l)]
-    failed = [l for l in ran if "Failed" in l or "***" in l]
+    # Failed, a timeout, a crash: anything but passed; a skip (../shared absent) neither kills nor passes.
+    failed = [l for l in ran if not re.search(r"[\s.](Passed|\*\*\*Skipped) +[\d.]+ sec", l)]
     return ran, failed
 
 
