@@ -106,6 +106,9 @@ add_test(NAME engine_layers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE
 if(NOT PHONGLAB_SANITIZE)
   add_test(NAME mutations_apply COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/mutate.py --check
                                         ${CMAKE_BINARY_DIR} $<TARGET_FILE:phonglab-shaderc>)
+  # The "counted honestly" table of docs/testing.md is what this build's ctest lists (tools/test_counts.py).
+  add_test(NAME test_counts_current COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/test_counts.py --check
+                                            ${CMAKE_BINARY_DIR})
 endif()
 
 # The committed scenes are what the generator writes.
