@@ -9,8 +9,9 @@ a feature no test can see break). The list and its last full result are in docs/
 
 The full run builds in build/mutate (release, warnings are errors) and, per mutation, runs first the tests
 named as likeliest to notice it (the last column of the list, only an order) and, when none of them fails, the
-whole suite: a mutation is KILLED when a test fails, SURVIVED when the whole suite passes, and an ERROR when it
-does not build (a mutation that breaks the build proves nothing about the tests). The sources are restored
+whole suite (but mutations_apply, which fails in a mutated tree by construction): a mutation is KILLED when a
+test fails, SURVIVED when the whole suite passes, and an ERROR when it does not build (a mutation that breaks the
+build proves nothing about the tests) or when the tests of the whole suite that killed it fail unmutated too. The sources are restored
 after each mutation, also on failure or Ctrl-C.
 
 --check changes no source: every entry's text must be in its file exactly once (a moved line fails the suite,
@@ -173,8 +174,9 @@ def check(build, shaderc):
     return 1 if bad else 0
 
 
-def ctest(regex=None):
+def ctest(regex=None, exclude=None):
     cmd = ["ctest", "--test-dir", str(BUILD), "-j3", "--timeout", "900"] + (["-R", regex] if regex else [])
+    cmd += ["-E", exclude] if exclude else []
     tested = run(cmd)
     ran = [l for l in tested.stdout.splitlines() if re.search(r"Test +#\d+: ", l)]
     # Failed, a timeout, a crash: anything but passed; a skip (../shared absent) neither kills nor passes.
@@ -200,6 +202,7 @@ def full(wanted):
         sys.exit("tools/mutate.py: without mutation these fail:\n" + "\n".join(failed or ["(no test ran)"]))
     print(f"unmutated: the {len(ran)} first tests pass")
     survived, errors = [], []
+    by_whole_suite = {}  # mutation: the tests of the whole suite that failed under it
     for name, file, before, after, tests in chosen:
         why = applies_once(file, before, after)
         if why:
@@ -219,18 +222,29 @@ def full(wanted):
             ran, failed = ctest(tests)
             whole = ""
             if not failed:
-                ran, failed = ctest()
+                # mutations_apply fails in a mutated tree by construction: it would kill every mutation.
+                ran, failed = ctest(exclude="^mutations_apply$")
                 whole = "the whole suite: "
             took = f"{time.monotonic() - start:.0f} s"
             if failed:
-                names = ", ".join(re.search(r"Test +#\d+: (\S+)", l).group(1) for l in failed[:3])
-                print(f"KILLED {name}: {whole}{len(failed)} of {len(ran)} tests fail ({names}...; {took})")
+                names = [re.search(r"Test +#\d+: (\S+)", l).group(1) for l in failed]
+                if whole:
+                    by_whole_suite[name] = names
+                print(f"KILLED {name}: {whole}{len(failed)} of {len(ran)} tests fail ({', '.join(names[:3])}...; "
+                      f"{took})")
             else:
                 print(f"SURVIVED {name}: all {len(ran)} tests of the suite pass ({took})")
                 survived.append(name)
         finally:
             path.write_text(text)
     run(["cmake", "--build", str(BUILD)])
+    # A kill by a test outside the first ones counts only if that test passes unmutated (a flaky or broken test
+    # would kill everything).
+    for name, names in by_whole_suite.items():
+        _, failed = ctest("|".join("^" + n.replace(".", "\\.") + "( |$)" for n in names))
+        if failed:
+            print(f"ERROR  {name}: the tests that killed it fail unmutated too: {len(failed)} of {len(names)}")
+            errors.append(name)
     print(f"{len(chosen) - len(survived) - len(errors)} killed, {len(survived)} survived, {len(errors)} errors")
     return 1 if survived or errors else 0
 
