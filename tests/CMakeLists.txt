@@ -29,6 +29,25 @@ gtest_discover_tests(phonglab_unit_tests DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(phonglab_gpu_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES ENVIRONMENT "PHONGLAB_VALIDATION=1;PHONGLAB_DEVICE=$ENV{PHONGLAB_DEVICE}")
 
+# The fuzz targets' entry points (tests/fuzz) built with this compiler and a main that replays files through
+# them, linked with the parser lists alone (PHONGLAB_IMAGE_SOURCES, PHONGLAB_LOADER_SOURCES): the fuzz preset's
+# targets keep linking, and the hostile inputs, the committed scenes and images and the fuzz corpus pass
+# through them clean, under ASan and UBSan in the asan build (docs/testing.md, "Fuzzing").
+# (An object library's objects reach only what links it directly: the loader's targets name both.)
+foreach(target scene_loader:phonglab_loader,phonglab_image_io obj_loader:phonglab_loader,phonglab_image_io
+               image_reader:phonglab_image_io)
+  string(REPLACE ":" ";" parts ${target})
+  list(GET parts 0 source)
+  list(GET parts 1 parsers)
+  string(REPLACE "," ";" parsers ${parsers})
+  string(REGEX REPLACE "_.*" "" target ${source})
+  add_executable(phonglab_replay_${target} fuzz/replay_main.cpp fuzz/${source}.cpp)
+  target_link_libraries(phonglab_replay_${target} PRIVATE ${parsers})
+  phonglab_warnings(phonglab_replay_${target})
+  add_test(NAME fuzz_replay_${target} COMMAND phonglab_replay_${target} ${CMAKE_SOURCE_DIR}/tests/hostile
+           ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus ${CMAKE_SOURCE_DIR}/scenes ${CMAKE_SOURCE_DIR}/docs/images)
+endforeach()
+
 # Every SPIR-V module the build made passes spirv-val for the Vulkan 1.3 environment.
 find_program(SPIRV_VAL spirv-val REQUIRED)
 add_test(NAME spirv_val COMMAND sh -c
@@ -86,6 +105,16 @@ set_tests_properties(explain_pixel PROPERTIES TIMEOUT 300 ENVIRONMENT "PHONGLAB_
 # lines (docs/architecture.md).
 add_test(NAME engine_layers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_layers.py ${CMAKE_SOURCE_DIR})
 
+# Every entry of tools/mutate.py still applies exactly once and compiles, and its first tests exist (the full
+# mutation run is a script: docs/testing.md, "Mutation runs"). Not under the sanitizers: it builds nothing there.
+if(NOT PHONGLAB_SANITIZE)
+  add_test(NAME mutations_apply COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/mutate.py --check
+                                        ${CMAKE_BINARY_DIR} $<TARGET_FILE:phonglab-shaderc>)
+  # The "counted honestly" table of docs/testing.md is what this build's ctest lists (tools/test_counts.py).
+  add_test(NAME test_counts_current COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/test_counts.py --check
+                                            ${CMAKE_BINARY_DIR})
+endif()
+
 # The committed scenes are what the generator writes.
 add_test(NAME scenes_reproducible COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/make_scenes.py --check)
 
@@ -97,6 +126,9 @@ if(XVFB AND XDOTOOL)
                                       $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR})
   set_tests_properties(viewer_window PROPERTIES TIMEOUT 300)
 else()
+  if(NOT "$ENV{CI}" STREQUAL "")
+    message(FATAL_ERROR "Xvfb or xdotool missing, and CI (CI is set) expects the viewer's window tests")
+  endif()
   message(WARNING "Xvfb or xdotool missing: the viewer's window tests are not registered (tools/setup.sh installs them)")
 endif()
 

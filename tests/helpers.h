@@ -1,8 +1,11 @@
 #pragma once
 // Shared by the tests: paths, temporary files, and running the phonglab command as a user would.
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -11,13 +14,28 @@
 
 namespace test {
 
+// Under CI (CI set), which has ../shared and lavapipe and expects every test to run, a test that would skip
+// fails instead, as real_models does (docs/testing.md); elsewhere it is ctest's "Skipped", never a pass.
+inline bool underCi() {
+    const char* ci = std::getenv("CI");
+    return ci && *ci;
+}
+#define PL_SKIP_UNLESS_CI(why)                                                                               \
+    do {                                                                                                     \
+        if (test::underCi()) {                                                                               \
+            GTEST_FAIL() << "would skip, and CI (CI is set) expects it to run: " << why;                     \
+        } else {                                                                                             \
+            GTEST_SKIP() << why;                                                                             \
+        }                                                                                                    \
+    } while (0)
+
 // Every scene in scenes/, as tools/make_scenes.py writes them.
-inline const std::vector<const char*> kScenes = {"lab08",    "multilight",    "materials",
+inline const std::vector<std::string> kScenes = {"lab08",    "multilight",    "materials",
                                                  "triangle", "interpolation", "lights256",
                                                  "textured", "textured_floor"};
 
 // Every scene in scenes/hard/, one numerical hazard each.
-inline const std::vector<const char*> kHardScenes = {"256_lights_summed",       "back_faces",
+inline const std::vector<std::string> kHardScenes = {"256_lights_summed",       "back_faces",
                                                      "degenerate_geometry",     "grazing_view",
                                                      "half_vector_zero",        "intensity_1e6",
                                                      "intensity_1e_8",          "lab08_offset_1e5",
@@ -33,8 +51,8 @@ inline const std::vector<const char*> kHardScenes = {"256_lights_summed",       
 // Both, as paths under scenes/ without the extension ("lab08", "hard/shininess", ...).
 inline std::vector<std::string> allScenes() {
     std::vector<std::string> out(kScenes.begin(), kScenes.end());
-    for (const char* h : kHardScenes)
-        out.push_back(std::string("hard/") + h);
+    for (const std::string& h : kHardScenes)
+        out.push_back("hard/" + h);
     return out;
 }
 

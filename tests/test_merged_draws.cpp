@@ -4,6 +4,7 @@
 #include "core/image.h"
 #include "gpu_fixture.h"
 #include "helpers.h"
+#include "param_names.h"
 #include "scene/load_scene.h"
 
 #include <set>
@@ -144,7 +145,7 @@ class MergedDrawsOfEveryScene : public MergedDraws, public ::testing::WithParamI
 
 TEST_P(MergedDrawsOfEveryScene, DrawTheSameFrameAsOneCallPerDraw) {
     const Scene scene = loadScene(test::sourcePath("scenes/" + GetParam() + ".gltf"));
-    if (scene.draws.size() < 2) GTEST_SKIP() << "one draw: nothing to merge";
+    if (scene.draws.size() < 2) PL_SKIP_UNLESS_CI("one draw: nothing to merge");
     expectMergedAsSeparate(scene, 200, 150, [](const Drawn&, const Drawn&, const char*) {});
 }
 
@@ -152,6 +153,6 @@ INSTANTIATE_TEST_SUITE_P(Scenes, MergedDrawsOfEveryScene,
                          ::testing::Values("lab08", "multilight", "materials", "interpolation", "lights256",
                                            "textured", "hard/lab08_offset_1e5", "hard/near_1e_4_far_1e6",
                                            "hard/shininess", "hard/subpixel_triangles"),
-                         [](const auto& p) { return test::testName(p.param); });
+                         test::ParamName{});
 
 } // namespace

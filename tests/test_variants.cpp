@@ -3,6 +3,7 @@
 #include "core/error.h"
 #include "gpu_fixture.h"
 #include "helpers.h"
+#include "param_names.h"
 #include "reference/tracer.h"
 #include "scene/load_scene.h"
 
@@ -21,12 +22,12 @@ constexpr double kTolerance = 2e-3;
 // ---- every variant matches the reference
 // --------------------------------------------------------------------
 
-using VariantCase = std::tuple<const char*, Interp, Lighting, Specular>;
+using VariantCase = std::tuple<std::string, Interp, Lighting, Specular>;
 class EveryVariant : public test::Gpu, public ::testing::WithParamInterface<VariantCase> {};
 
 TEST_P(EveryVariant, MatchesTheReferenceOnCoveredPixels) {
     auto [sceneName, interp, lighting, specular] = GetParam();
-    Scene scene = loadScene(test::sourcePath(std::string("scenes/") + sceneName + ".gltf"));
+    Scene scene = loadScene(test::sourcePath("scenes/" + sceneName + ".gltf"));
     FrameSettings settings;
     settings.width = 160;
     settings.height = 120;
@@ -40,11 +41,7 @@ TEST_P(EveryVariant, MatchesTheReferenceOnCoveredPixels) {
     EXPECT_GT(double(a.sameCoverage) / double(a.total), 0.97);
     EXPECT_GT(double(a.covered) / double(a.total), 0.1);
     EXPECT_LE(s.maxAbs, kTolerance) << s.over << " of " << s.compared << " pixels over";
-}
-
-std::string variantName(const ::testing::TestParamInfo<VariantCase>& info) {
-    auto [s, i, l, sp] = info.param;
-    return std::string(s) + "_" + name(i) + "_" + name(l) + "_" + name(sp);
+    test::expectLit(gpu, ref, a.mask);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, EveryVariant,
@@ -53,7 +50,7 @@ INSTANTIATE_TEST_SUITE_P(Scenes, EveryVariant,
                                                               Interp::NoPerspective),
                                             ::testing::Values(Lighting::Fragment, Lighting::Vertex),
                                             ::testing::Values(Specular::Blinn, Specular::Phong)),
-                         variantName);
+                         test::ParamName{});
 
 // ---- precision: float16, float32 and float64 lighting arithmetic
 // ----------------------------------------------
@@ -103,7 +100,7 @@ TEST_F(Precisions, EachAgainstTheReferenceInTheOrderOfItsBits) {
     }
     // What the device lacks was not tested: said so, as ctest's "Skipped", not passed (float32 was checked).
     if (!gpu.ctx.shaderFloat16 || !gpu.ctx.shaderFloat64)
-        GTEST_SKIP() << "the device lacks float16 or float64 shader arithmetic: only float32 was compared";
+        PL_SKIP_UNLESS_CI("the device lacks float16 or float64 shader arithmetic: only float32 was compared");
 }
 
 // float16 pixel by pixel, against a bound from that pixel's own terms (docs/testing.md): a few of float16's
@@ -111,7 +108,7 @@ TEST_F(Precisions, EachAgainstTheReferenceInTheOrderOfItsBits) {
 // error), and one rounding of a varying. An error that is not rounding, such as a term dropped, exceeds it.
 TEST_F(Precisions, Float16WithinEachPixelsOwnTerms) {
     test::Gpu& gpu = *this;
-    if (!gpu.ctx.shaderFloat16) GTEST_SKIP() << "no float16 shader arithmetic on this device";
+    if (!gpu.ctx.shaderFloat16) PL_SKIP_UNLESS_CI("no float16 shader arithmetic on this device");
     Scene scene = loadScene(test::sourcePath("scenes/materials.gltf"));
     FrameSettings settings;
     settings.width = 160;
@@ -429,7 +426,8 @@ TEST_F(Variants, NoPerspectiveBySmoothEqualsTheQualifierWhereNothingIsClipped) {
 // (NaN where triangles cross the camera plane, wrong values past the frustum's sides), and the other path is
 // right there (EveryVariant). When a lavapipe gets it right, this says so, and Auto can trust the qualifier.
 TEST_F(Variants, LavapipesNoPerspectiveQualifierIsWrongOnClippedTriangles) {
-    if (!clipsNoPerspectiveWrongly(ctx)) GTEST_SKIP() << ctx.driverName << " is trusted with the qualifier";
+    if (!clipsNoPerspectiveWrongly(ctx))
+        PL_SKIP_UNLESS_CI(ctx.driverName << " is trusted with the qualifier");
     Scene scene = loadScene(test::sourcePath("scenes/lab08.gltf"));
     FrameSettings settings;
     settings.width = 320;
