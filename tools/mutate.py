@@ -77,16 +77,23 @@ MUTATIONS = [
      "layout(location = 1) smooth PL_VARYING vec3 vNormal;", "EveryVariant.*_flat_fragment_|^Variants\\."),
     # The lab's reference, which grade holds a student's frame against (docs/lab-shaders.md).
     ("the lab reference's spot falloff linear", "engine/lab/lab_reference.cpp",
-     "mistake == LabMistake::LinearFalloff ? x : x * x;", "mistake == LabMistake::LinearFalloff ? x : x;",
+     ": x * x;", ": x;",
      "^lab_grade$"),
     ("the lab reference's falloff scaled by 1 + cos", "engine/lab/lab_reference.cpp",
      "(s - c) / std::max(1.0 - c, 1e-4)", "(s - c) / std::max(1.0 + c, 1e-4)", "^lab_grade$"),
     # Two of the grader's mistake references: the mistake no longer made, so a copy with it is not named.
     ("the degrees-to-cos mistake's reference uses radians", "engine/lab/lab_reference.cpp",
-     "light.outerCone * 180.0 / std::numbers::pi", "light.outerCone", "^lab_grade$"),
+     "DegreesToCos   ? light.outerCone / kRadiansPerDegree", "DegreesToCos   ? light.outerCone", "^lab_grade$"),
     ("the cone-inverted mistake's reference not inverted", "engine/lab/lab_reference.cpp",
      "mistake == LabMistake::ConeInverted ? s < c : s > c", "mistake == LabMistake::ConeInverted ? s > c : s > c",
      "^lab_grade$"),
+    # The grader on students' own code (docs/lab-shaders.md): what a uniform is taken for, and the rule that a
+    # mistake a passing state refutes is never named.
+    ("a cut-off given to radians() taken for radians", "engine/lab/lab_infer.cpp",
+     "cutoffs = uses.radians                  ? std::vector{deg}",
+     "cutoffs = uses.radians                  ? std::vector{rad}", "^lab_grade$"),
+    ("a mistake that a passing state refutes still named", "engine/lab/lab_grade.cpp",
+     "if (!labPasses(d.front())) return true;", "if (!labPasses(d.front())) return false;", "^lab_grade$"),
     # explain's per-light sum: the specular of each light taken from its diffuse.
     ("explain sums a light's diffuse as its specular", "tools/explain.cpp",
      "out[it->second].specular += s.weight * r.exposureScale * t.specular;",

@@ -49,7 +49,7 @@ GROUPS = [
      "how the GPU draws them"),
     ("command line and window",
      [("Cli", ""), ("viewer_window", ""), ("explain_pixel", ""), ("engine_layers", ""), ("installed", ""),
-      ("hostile_inputs", ""), ("hostile_files_reproducible", ""), ("lab_grade", ""), ("lab_grade_hostile", ""),
+      ("hostile_inputs", ""), ("hostile_files_reproducible", ""), ("lab_grade", ""), ("lab_grade_hostile", ""), ("grade_results", ""),
       ("bench_quick", ""), ("spirv_val", ""), ("scenes_reproducible", "")],
      "what a user sees: exit codes, one-line errors, files written or not, the viewer's window, grading "
      "verdicts, hostile files and folders",
