@@ -14,6 +14,10 @@
 
 namespace test {
 
+// The GPU against the reference, in linear float, on pixels both cover with the same triangle
+// (docs/testing.md): the one tolerance every GPU test starts from.
+constexpr double kGpuTolerance = 2e-3;
+
 // Under CI (CI set), which has ../shared and lavapipe and expects every test to run, a test that would skip
 // fails instead, as real_models does (docs/testing.md); elsewhere it is ctest's "Skipped", never a pass.
 inline bool underCi() {

@@ -1,4 +1,5 @@
 #include "core/error.h"
+#include "core/constants.h"
 #include "gpu_fixture.h"
 #include "helpers.h"
 #include "param_names.h"
@@ -10,10 +11,8 @@
 namespace {
 
 using namespace pl;
-constexpr double kPi = 3.14159265358979323846;
 
-constexpr double kTolerance =
-    2e-3; // max abs error in linear float on pixels both cover with the same triangle
+constexpr double kTolerance = test::kGpuTolerance;
 
 struct Checked {
     DiffStats stats;
@@ -96,7 +95,7 @@ TEST_F(GpuRender, LabSpotLightsTheFloorUnderItAndNotOutsideTheCone) {
         const double att = 1 / (1 + glm::dot(toLight, toLight));
         const double spec = std::pow(std::max(glm::dot(n, glm::normalize(l + v)), 0.0), 30.0);
         const double want = 0.5 * 0.25 + att * s * s * (0.5 * glm::dot(n, l) + 0.5 * spec);
-        EXPECT_NEAR(f.color.at(uint32_t(px), 50)[0], want, 2e-3) << "pixel " << px << ", falloff " << s;
+        EXPECT_NEAR(f.color.at(uint32_t(px), 50)[0], want, kTolerance) << "pixel " << px << ", falloff " << s;
         ++checked;
     }
     EXPECT_GT(checked, 5) << "too few pixels on the falloff's slope";

@@ -3,6 +3,7 @@
 // continuity under a tiny change of the hazardous parameter, and independence from where in the world the
 // scene sits.
 #include "gpu_fixture.h"
+#include "core/constants.h"
 #include "helpers.h"
 #include "param_names.h"
 #include "reference/tracer.h"
@@ -23,7 +24,7 @@ Scene loadHard(const std::string& name) {
 
 // The usual 2e-3, relative where the color itself exceeds 1 (float carries 24 bits, whatever the magnitude).
 double allowed(double reference) {
-    return 2e-3 * std::max(1.0, std::abs(reference));
+    return test::kGpuTolerance * std::max(1.0, std::abs(reference));
 }
 
 // Per channel, the size of each pixel's own terms: its emission, ambient and unlit color, and per light the
@@ -56,7 +57,7 @@ std::vector<double> termSizes(const Scene& scene, const FrameSettings& settings)
 // The usual tolerance, and where the pixel's own terms are smaller than 1, the same 2e-3 of those terms:
 // there the absolute 2e-3 would let a black pixel pass (docs/hard-cases.md, "A black frame fails").
 double allowed(double reference, double terms) {
-    return std::min(allowed(reference), 2e-3 * terms);
+    return std::min(allowed(reference), test::kGpuTolerance * terms);
 }
 
 // Where a light sits within float spacing of a surface, the exact image depends on the last bits of the
@@ -194,11 +195,11 @@ const Perturbation kPerturbations[] = {
     {"light_1e4_above_surface", "light moved by 1e-5", [](Scene& s) { s.lights[0].position.x += 1e-5; }},
     {"half_vector_zero", "light moved by 1e-5", [](Scene& s) { s.lights[0].position += dvec3(1e-5); }},
     {"spot_cutoff_0_5deg", "cut-off widened by 1e-4 degrees",
-     [](Scene& s) { s.lights[0].outerCone += 1e-4 * M_PI / 180; }},
+     [](Scene& s) { s.lights[0].outerCone += 1e-4 * pl::kPi / 180; }},
     {"spot_inner_equals_outer", "inner cone narrowed by 1e-4 degrees",
-     [](Scene& s) { s.lights[0].innerCone -= 1e-4 * M_PI / 180; }},
+     [](Scene& s) { s.lights[0].innerCone -= 1e-4 * pl::kPi / 180; }},
     {"spot_cutoff_90deg", "cut-off narrowed by 1e-4 degrees",
-     [](Scene& s) { s.lights[0].outerCone -= 1e-4 * M_PI / 180; }},
+     [](Scene& s) { s.lights[0].outerCone -= 1e-4 * pl::kPi / 180; }},
     {"shininess", "shininess 0 -> 1e-5", [](Scene& s) { s.materials[0].shininess = 1e-5; }},
 };
 

@@ -1,5 +1,6 @@
 // The reference's lighting formula against hand-computed values of docs/lighting.md.
 #include "reference/reference.h"
+#include "core/constants.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +10,6 @@ namespace {
 
 using namespace pl;
 using glm::dvec3;
-constexpr double kPi = 3.14159265358979323846;
 
 Scene oneLight(Light l) {
     Scene s;

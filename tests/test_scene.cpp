@@ -1,4 +1,5 @@
 #include "bad_scenes.h"
+#include "core/constants.h"
 #include "core/error.h"
 #include "render/gpu_textures.h"
 #include "helpers.h"
@@ -16,7 +17,6 @@
 namespace {
 
 using namespace pl;
-constexpr double kPi = 3.14159265358979323846;
 
 std::string errorOf(const std::string& path) {
     try {

@@ -4,6 +4,8 @@
 // the float spacing of the scene's camera-relative coordinates (backward stability). CI runs a few seeds;
 // tools/search.sh runs many and lists the failing ones, so that each can be reduced into scenes/hard/.
 #include "gpu_fixture.h"
+#include "core/constants.h"
+#include "helpers.h"
 
 #include <glm/gtc/matrix_inverse.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -17,8 +19,6 @@ namespace {
 
 using namespace pl;
 using glm::dvec3;
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct Rng {
     std::mt19937_64 engine;
@@ -199,7 +199,8 @@ TEST_F(Search, RandomScenesNearTheHazardsMatchTheReference) {
                         for (int k = 0; k < 3; ++k) {
                             size_t c = i * 3 + size_t(k);
                             double r = ref.color.rgb[c], g = gpu.color.rgb[c];
-                            double e = std::abs(g - r) / (2e-3 * std::max(1.0, std::abs(r)) + allowance[c]);
+                            double e = std::abs(g - r) /
+                                       (test::kGpuTolerance * std::max(1.0, std::abs(r)) + allowance[c]);
                             worst = std::max(worst, std::isfinite(e) ? e : INFINITY);
                             over += e > 1.0;
                         }

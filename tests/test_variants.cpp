@@ -1,6 +1,7 @@
 // The shading variants of docs/interpolation.md on lavapipe with validation: each against the reference, and
 // the properties that define the qualifiers, measured on purpose-built geometry rather than golden images.
 #include "core/error.h"
+#include "core/constants.h"
 #include "gpu_fixture.h"
 #include "helpers.h"
 #include "param_names.h"
@@ -17,7 +18,7 @@ namespace {
 using namespace pl;
 using glm::dvec3;
 
-constexpr double kTolerance = 2e-3;
+constexpr double kTolerance = test::kGpuTolerance;
 
 // ---- every variant matches the reference
 // --------------------------------------------------------------------
@@ -303,7 +304,7 @@ TEST_F(Variants, GouraudLosesTheHighlightBetweenVerticesOfACoarseSphere) {
     // A coarse octahedron-like sphere: 6 rings x 8 segments, radius 1 at the origin, smooth normals.
     const int rings = 6, segments = 8;
     auto at = [&](int ring, int seg) {
-        double th = M_PI * ring / rings, ph = 2 * M_PI * seg / segments;
+        double th = kPi * ring / rings, ph = 2 * kPi * seg / segments;
         return dvec3(std::sin(th) * std::cos(ph), std::cos(th), -std::sin(th) * std::sin(ph));
     };
     Draw d;
