@@ -44,11 +44,11 @@ void shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks, 
     } else {
         rvec3 toLight = rvec3(light.position.xyz) - P;
         real d = length(toLight);
-        L = toLight * (real(1.0) / max(d, real(1e-6))); // a light on the surface: L = 0, no diffuse or specular
+        L = toLight * (real(1.0) / max(d, real(PL_GUARD_DISTANCE))); // a light on the surface: L = 0, no diffuse or specular
         if (effect(PL_EFFECT_ATTENUATION)) { // off only when every light has [1, 0, 0]: f_att = 1 exactly
             rvec3 k = rvec3(light.attenuation.xyz);
             real kqd2 = k.z * d * d; // the inverse-square law, glTF's default, needs nothing more
-            attenuation = real(1.0) / max(effect(PL_EFFECT_ATTENUATION_KC_KL) ? k.x + k.y * d + kqd2 : kqd2, real(1e-4));
+            attenuation = real(1.0) / max(effect(PL_EFFECT_ATTENUATION_KC_KL) ? k.x + k.y * d + kqd2 : kqd2, real(PL_GUARD_DENOMINATOR));
         }
         real range = real(PL_LIGHT_RANGE(light));
         if (effect(PL_EFFECT_RANGE) && range > real(0.0)) {
@@ -56,7 +56,7 @@ void shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks, 
             window = clamp(real(1.0) - (r * r) * (r * r), real(0.0), real(1.0));
         }
         if (effect(PL_EFFECT_SPOT) && (type == PL_LIGHT_SPOT || !effect(PL_EFFECT_POINT))) {
-            // (cos - cos(outer)) / max(cos(inner) - cos(outer), 1e-4), the scale computed on the host; inner = 0
+            // (cos - cos(outer)) / max(cos(inner) - cos(outer), PL_GUARD_DENOMINATOR), the scale computed on the host; inner = 0
             // makes this the lab's ((cos - cos(cutoff)) / (1 - cos(cutoff)))^2
             real cosOuter = real(PL_LIGHT_COS_OUTER(light)), falloffScale = real(PL_LIGHT_FALLOFF_SCALE(light));
             real s = clamp((dot(-L, S) - cosOuter) * falloffScale, real(0.0), real(1.0));
@@ -70,14 +70,14 @@ void shadeLight(LightData light, rvec3 P, rvec3 N, rvec3 V, rvec3 Kd, rvec3 Ks, 
             rvec3 H = L + V;
             real h = length(H);
             real blinn = powz(max(dot(N, H) * (real(1.0) / h), real(0.0)), shininess);
-            spec = h < real(1e-6) ? real(0.0) : blinn; // L = -V: no half vector
+            spec = h < real(PL_GUARD_HALF_VECTOR) ? real(0.0) : blinn; // L = -V: no half vector
         } else {
             spec = powz(max(dot(reflect(-L, N), V), real(0.0)), shininess);
         }
-        // lum: no specular where there is no diffuse. The gate sits at 1e-5, not 0, so that a light in the plane of
+        // lum: no specular where there is no diffuse. The gate sits at PL_GUARD_LUM, not 0, so that a light in the plane of
         // a flat surface (N.L exactly 0) does not switch the specular on and off with the rounding of the
         // interpolated position (docs/lighting.md).
-        spec = nDotL > real(1e-5) ? spec : real(0.0);
+        spec = nDotL > real(PL_GUARD_LUM) ? spec : real(0.0);
     }
     rvec3 scale = attenuation * window * spot * rvec3(light.intensity.rgb);
     diffuse += scale * Kd * max(nDotL, real(0.0));

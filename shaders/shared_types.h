@@ -47,6 +47,15 @@ using mat4 = glm::mat4;
 #define PL_CONSTANT_WRITE_IDS 3
 #define PL_CONSTANT_SPECULAR 4
 
+// The formula's guards (docs/lighting.md, "The formula"), written once for the shaders, the reference and
+// the lab's reference: the least distance to a light (a light on the surface has L = 0), the least
+// denominator of the attenuation and of the spot's cone width, the N.L above which specular is lit (lum: above
+// rounding), and the |L + V| under which there is no half vector.
+#define PL_GUARD_DISTANCE 1e-6
+#define PL_GUARD_DENOMINATOR 1e-4
+#define PL_GUARD_LUM 1e-5
+#define PL_GUARD_HALF_VECTOR 1e-6
+
 #define PL_LIGHT_POINT 0
 #define PL_LIGHT_SPOT 1
 #define PL_LIGHT_DIRECTIONAL 2

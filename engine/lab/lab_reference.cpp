@@ -1,5 +1,6 @@
 #include "lab/lab_reference.h"
 
+#include "../../shaders/shared_types.h"
 #include "core/constants.h"
 #include "reference/reference.h"
 
@@ -41,7 +42,7 @@ LabLightTerms labLightTerms(const Light& light, const dvec3& P, const dvec3& N, 
     LabLightTerms t;
     dvec3 toLight = light.position - P;
     t.distance = glm::length(toLight);
-    dvec3 L = toLight / std::max(t.distance, 1e-6);
+    dvec3 L = toLight / std::max(t.distance, PL_GUARD_DISTANCE);
     if (mistake == LabMistake::LightToSurface) L = -L;
     dvec3 toEye = f.eye - P;
     dvec3 V = toEye / std::max(glm::length(toEye), 1e-12);
@@ -49,11 +50,11 @@ LabLightTerms labLightTerms(const Light& light, const dvec3& P, const dvec3& N, 
     t.lambert = std::max(nDotL, 0.0);
     t.diffuse = kd * t.lambert;
     // The skeleton's gate is `diffuse_light > 0`: with kd = 0 (an isolating state) it gates on N.L alone.
-    if (nDotL > 1e-5 || mistake == LabMistake::NoLumGate) {
+    if (nDotL > PL_GUARD_LUM || mistake == LabMistake::NoLumGate) {
         dvec3 H = L + V;
         double h = glm::length(H);
-        t.blinnPower = h < 1e-6 ? 0.0 : powz(std::max(glm::dot(N, H / h), 0.0), shininess);
-        t.blinn = h < 1e-6 ? 0.0 : ks * t.blinnPower;
+        t.blinnPower = h < PL_GUARD_HALF_VECTOR ? 0.0 : powz(std::max(glm::dot(N, H / h), 0.0), shininess);
+        t.blinn = h < PL_GUARD_HALF_VECTOR ? 0.0 : ks * t.blinnPower;
         dvec3 R = 2.0 * glm::dot(N, L) * N - L; // reflect(-L, N)
         if (mistake == LabMistake::ReflectSignWrong) R = -R;
         t.phongPower = powz(std::max(glm::dot(R, V), 0.0), shininess);
@@ -67,7 +68,7 @@ LabLightTerms labLightTerms(const Light& light, const dvec3& P, const dvec3& N, 
                               : mistake == LabMistake::RadiansTwice ? light.outerCone * kRadiansPerDegree
                                                                     : light.outerCone;
         const double c = std::cos(cutoff);
-        const double x = (s - c) / std::max(1.0 - c, 1e-4);
+        const double x = (s - c) / std::max(1.0 - c, PL_GUARD_DENOMINATOR);
         t.inCone = mistake == LabMistake::ConeInverted ? s < c : s > c;
         t.spot = !t.inCone                              ? 0.0
                  : mistake == LabMistake::LinearFalloff ? x
@@ -93,12 +94,12 @@ double labAttenuation(const LabInterpretation& in, const Light& light, double d)
     case LabAttenuation::None:
         return 1.0;
     case LabAttenuation::InverseSquare:
-        return 1.0 / std::max(d * d, 1e-4);
+        return 1.0 / std::max(d * d, PL_GUARD_DENOMINATOR);
     case LabAttenuation::ClampedSquare:
         return 1.0 / std::max(d * d, 1.0);
     case LabAttenuation::Scene:
     case LabAttenuation::Custom:
-        return 1.0 / std::max(k.x + k.y * d + k.z * d * d, 1e-4);
+        return 1.0 / std::max(k.x + k.y * d + k.z * d * d, PL_GUARD_DENOMINATOR);
     }
     return 1.0;
 }
@@ -792,8 +793,8 @@ LabPixelTerms labPixelTerms(const Scene& scene, const LabGeometry& g, const LabF
     out.normal = N;
     const dvec3 toLight = frame.light.position - P;
     out.distance = glm::length(toLight);
-    out.nDotL = glm::dot(N, toLight / std::max(out.distance, 1e-6));
-    out.lum = out.nDotL > 1e-5;
+    out.nDotL = glm::dot(N, toLight / std::max(out.distance, PL_GUARD_DISTANCE));
+    out.lum = out.nDotL > PL_GUARD_LUM;
     return out;
 }
 

@@ -1,5 +1,7 @@
 #include "reference/formula.h"
 
+#include "../../shaders/shared_types.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -28,15 +30,16 @@ LightTerm lightAt(const Light& light, const ShadePoint& p, const dvec3& V, Specu
         dvec3 toLight = light.position - p.position;
         double d = glm::length(toLight);
         term.distance = d;
-        L = toLight / std::max(d, 1e-6);
+        L = toLight / std::max(d, PL_GUARD_DISTANCE);
         const dvec3& k = light.attenuation;
-        term.attenuation = 1.0 / std::max(k.x + k.y * d + k.z * d * d, 1e-4);
+        term.attenuation = 1.0 / std::max(k.x + k.y * d + k.z * d * d, PL_GUARD_DENOMINATOR);
         if (light.range > 0) term.window = std::clamp(1.0 - std::pow(d / light.range, 4.0), 0.0, 1.0);
         if (light.type == LightType::Spot) {
             term.cosOuter = std::cos(light.outerCone);
             term.cosInner = std::cos(light.innerCone);
             term.coneCos = glm::dot(-L, light.direction);
-            double s = (term.coneCos - term.cosOuter) / std::max(term.cosInner - term.cosOuter, 1e-4);
+            double s = (term.coneCos - term.cosOuter) /
+                       std::max(term.cosInner - term.cosOuter, PL_GUARD_DENOMINATOR);
             s = std::clamp(s, 0.0, 1.0);
             term.spot = s * s;
         }
@@ -44,12 +47,13 @@ LightTerm lightAt(const Light& light, const ShadePoint& p, const dvec3& V, Specu
     term.toLight = L;
     const dvec3& N = p.normal;
     term.nDotL = glm::dot(N, L);
-    term.lum = term.nDotL > 1e-5; // lum: no specular where there is no diffuse, gated above rounding
+    term.lum = term.nDotL > PL_GUARD_LUM; // lum: no specular where there is no diffuse, gated above rounding
     if (!term.lum && !explained) return term;
     if (specular == Specular::Blinn) {
         dvec3 H = L + V;
         double h = glm::length(H);
-        noHighlight = h < 1e-6; // L = -V: no half vector, and no highlight even at shininess 0
+        noHighlight =
+            h < PL_GUARD_HALF_VECTOR; // L = -V: no half vector, and no highlight even at shininess 0
         term.highlight = noHighlight ? 0.0 : std::max(glm::dot(N, H / h), 0.0);
     } else {
         dvec3 R = 2.0 * glm::dot(N, L) * N - L; // reflect(-L, N)

@@ -343,7 +343,7 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
         PL_LIGHT_COS_OUTER(lights[i]) = float(std::cos(l.outerCone));
         // Per light, in double, once: the spot's falloff scale (a narrow cone's cosines differ in their last
         // float digits) instead of a subtraction and a division per fragment.
-        double coneWidth = std::max(std::cos(l.innerCone) - std::cos(l.outerCone), 1e-4);
+        double coneWidth = std::max(std::cos(l.innerCone) - std::cos(l.outerCone), PL_GUARD_DENOMINATOR);
         lights[i].attenuation = v4(l.attenuation);
         PL_LIGHT_FALLOFF_SCALE(lights[i]) = float(1.0 / coneWidth);
     }
