@@ -360,9 +360,20 @@ def pipeline_cache(tmp):
               (status, err, want, same))
     # The specialized SPIR-V kept beside it (docs/specialization.md): damaged files are rebuilt, one warning each.
     spirv = cache_home / "phonglab" / "spirv"
+
+    def forged(b):
+        """A word of the module made an instruction longer than the module, the checksum recomputed (FNV-1a of
+        the key and the words): it passed every check but validation, and crashed lavapipe."""
+        words = bytearray(b[32:])
+        words[len(words) // 8 * 4:len(words) // 8 * 4 + 4] = (0xffff0001).to_bytes(4, "little")
+        h = 0xcbf29ce484222325
+        for byte in b[8:16] + bytes(words):
+            h = ((h ^ byte) * 0x100000001b3) & 0xffffffffffffffff
+        return b[:16] + h.to_bytes(8, "little") + b[24:32] + bytes(words)
     for name, damage, warning in [
         ("truncated", lambda b: b[:-8], "its length does not match its header"),
         ("with a flipped bit", lambda b: b[:-8] + bytes([b[-8] ^ 1]) + b[-7:], "its words are damaged"),
+        ("not valid SPIR-V, its checksum recomputed", forged, "is not valid SPIR-V ("),
     ]:
         shutil.rmtree(cache_home, ignore_errors=True)
         run(["render", lab, "--size", "32x24", "--out", str(tmp / "c.png")], tmp, env)
@@ -372,11 +383,13 @@ def pipeline_cache(tmp):
             f.write_bytes(damage(kept[f]))
         (tmp / "c.png").unlink()
         status, _, err, _, _ = run(["render", lab, "--size", "32x24", "--out", str(tmp / "c.png")], tmp, env)
-        want = sorted("phonglab: warning: %s: %s; it is rebuilt" % (f, warning) for f in files)
+        want = sorted("phonglab: warning: %s: %s" % (f, warning) for f in files)
+        got = sorted(err.splitlines())
+        warned = len(got) == 2 and all(g.startswith(w) and g.endswith("; it is rebuilt") for g, w in zip(got, want))
         same = (tmp / "c.png").is_file() and (tmp / "c.png").read_bytes() == plain.read_bytes()
         repaired = all(f.read_bytes() == kept[f] for f in files)
         check("specialized SPIR-V %s: a warning per file, the frame as without a cache, the files rewritten" % name,
-              status == 0 and len(files) == 2 and sorted(err.splitlines()) == want and same and repaired,
+              status == 0 and len(files) == 2 and warned and same and repaired,
               "status %s, %d files, stderr %r, want %r, same frame %s, repaired %s" %
               (status, len(files), err, want, same, repaired))
         (tmp / "c.png").unlink(missing_ok=True)

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <functional>
 
 namespace {
@@ -165,6 +166,81 @@ TEST_F(SpecializedSpirvFolder, DamagedFilesAreRebuiltWithOneWarningAndRepaired) 
     }
 }
 
+// A file rewritten with its header made right again (the checksum is FNV-1a of the key and the words, which
+// anyone can recompute): `words` under `path`'s key.
+std::string forged(const std::string& file, const std::vector<uint32_t>& words) {
+    std::string b = file.substr(0, 32);
+    uint64_t key, count = words.size();
+    std::memcpy(&key, b.data() + 8, 8);
+    uint64_t h = 0xcbf29ce484222325ull;
+    auto add = [&](const void* p, size_t n) {
+        for (size_t i = 0; i < n; ++i)
+            h = (h ^ static_cast<const unsigned char*>(p)[i]) * 0x100000001b3ull;
+    };
+    add(&key, 8);
+    add(words.data(), words.size() * 4);
+    std::memcpy(b.data() + 16, &h, 8);
+    std::memcpy(b.data() + 24, &count, 8);
+    return b + std::string(reinterpret_cast<const char*>(words.data()), words.size() * 4);
+}
+
+TEST_F(SpecializedSpirvFolder, AFileWhoseChecksumWasRecomputedIsStillValidatedAndMatchedToItsStage) {
+    const std::string bytes = test::readFile(path);
+    std::vector<uint32_t> broken = clean;
+    broken[broken.size() / 2] = 0xffff0001u; // an instruction of 65535 words: past the module's end
+    std::vector<uint32_t> vertex = specializeSpirv(embedded(ShaderStage::Vertex), values);
+    struct Plant {
+        const char* name;
+        std::string file;
+        const char* warning;
+    };
+    const Plant plants[] = {
+        {"a hash-valid module that is not valid SPIR-V", forged(bytes, broken), "is not valid SPIR-V ("},
+        {"the vertex module under the fragment module's key", forged(bytes, vertex),
+         "holds a module of another stage"},
+    };
+    for (const Plant& p : plants) {
+        test::writeFile(path, p.file);
+        SpecializedSpirvCache next{dir.string()};
+        std::string warnings;
+        EXPECT_EQ(again(next, warnings), clean) << p.name;
+        EXPECT_EQ(next.built, 1u) << p.name;
+        EXPECT_EQ(std::count(warnings.begin(), warnings.end(), '\n'), 1) << p.name << ": " << warnings;
+        EXPECT_NE(warnings.find(path + ": " + p.warning), std::string::npos) << p.name << ": " << warnings;
+        EXPECT_EQ(test::readFile(path), bytes) << p.name << ": the file is repaired";
+    }
+    // Another key's file copied under this name with its header's key rewritten: the checksum covers the key.
+    std::vector<SpecConstantValue> other = values;
+    other[0].bits ^= 1;
+    SpecializedSpirvCache first{dir.string()};
+    specializedSpirv(first, spirv, other);
+    std::string copy = test::readFile(specializedSpirvPath(first, spirv, other));
+    std::memcpy(copy.data() + 8, bytes.data() + 8, 8);
+    test::writeFile(path, copy);
+    SpecializedSpirvCache next{dir.string()};
+    std::string warnings;
+    EXPECT_EQ(again(next, warnings), clean);
+    EXPECT_NE(warnings.find(path + ": its words are damaged; it is rebuilt"), std::string::npos) << warnings;
+}
+
+TEST_F(SpecializedSpirvFolder, AModuleTheDriverRefusedIsDroppedAndBuiltAgain) {
+    SpecializedSpirvCache next{dir.string()};
+    specializedSpirv(next, spirv, values);
+    ASSERT_EQ(next.read, 1u);
+    ::testing::internal::CaptureStderr();
+    EXPECT_TRUE(dropReadSpecializedSpirv(next, spirv, values, "Vulkan call failed"));
+    const std::string warnings = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(warnings,
+              "phonglab: warning: " + path +
+                  ": the driver refused a pipeline made with it (Vulkan call failed); it is rebuilt\n");
+    EXPECT_FALSE(std::filesystem::exists(path));
+    EXPECT_EQ(specializedSpirv(next, spirv, values), clean);
+    EXPECT_EQ(next.built, 1u);
+    EXPECT_TRUE(std::filesystem::exists(path)) << "written again";
+    // A module this process built is not the folder's to drop: the failure is the caller's to report.
+    EXPECT_FALSE(dropReadSpecializedSpirv(next, spirv, values, "Vulkan call failed"));
+}
+
 TEST_F(SpecializedSpirvFolder, AFolderThatCannotBeWrittenOnlyCostsTime) {
     std::filesystem::remove_all(dir);
     test::writeFile(dir, "a file where the folder would be");
@@ -195,6 +271,30 @@ TEST_F(SpecializedSpirvFolder, KeepsAtMostItsCapOfFilesTheOldestGoingFirst) {
     EXPECT_TRUE(
         std::filesystem::exists(dir / ("old" + std::to_string(kMaxSpecializedSpirvFiles + 9) + ".spv")));
     EXPECT_TRUE(std::filesystem::exists(dir / "notes.txt"));
+}
+
+TEST_F(SpecializedSpirvFolder, FutureDatedFilesDoNotMakeEveryNewModuleGo) {
+    std::filesystem::remove(path);
+    const auto future = std::filesystem::file_time_type::clock::now() + std::chrono::hours(24 * 365 * 10);
+    for (size_t i = 0; i < kMaxSpecializedSpirvFiles; ++i) {
+        auto f = dir / ("planted" + std::to_string(i) + ".spv");
+        test::writeFile(f, "x");
+        std::filesystem::last_write_time(f, future);
+    }
+    std::vector<SpecConstantValue> other = values;
+    other[0].bits ^= 1;
+    SpecializedSpirvCache cache{dir.string()};
+    specializedSpirv(cache, spirv, values);
+    specializedSpirv(cache, spirv, other);
+    size_t files = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+        files += e.path().extension() == ".spv";
+    EXPECT_EQ(files, kMaxSpecializedSpirvFiles);
+    EXPECT_TRUE(std::filesystem::exists(path)) << "the first new module is kept";
+    EXPECT_TRUE(std::filesystem::exists(specializedSpirvPath(cache, spirv, other))) << "and the second";
+    SpecializedSpirvCache next{dir.string()};
+    specializedSpirv(next, spirv, values);
+    EXPECT_EQ(next.read, 1u) << "and read by the next process";
 }
 
 } // namespace

@@ -269,12 +269,13 @@ VkPipeline buildPipeline(PipelineLibrary& r, const std::vector<uint32_t>& vs, co
                                         kSpecializationEntries.data(), sizeof constants, &constants};
     // A specialized pipeline's modules come with their constants compiled out (specialized_spirv.h); the uber
     // pipeline's keep theirs, every effect in, for the driver to specialize.
+    const std::vector<uint32_t>* sources[2] = {&vs, &fs};
     const std::vector<uint32_t>* modules[2] = {&vs, &fs};
-    if (key.specialized) {
-        const std::vector<SpecConstantValue> values = specConstantValues(key);
-        for (auto& m : modules)
-            m = &specializedSpirv(r.spirvCache, *m, values);
-    }
+    const std::vector<SpecConstantValue> values =
+        key.specialized ? specConstantValues(key) : std::vector<SpecConstantValue>{};
+    if (key.specialized)
+        for (int i = 0; i < 2; ++i)
+            modules[i] = &specializedSpirv(r.spirvCache, *sources[i], values);
     VkPipelineColorBlendAttachmentState blend[2] = {};
     for (auto& b : blend)
         b.colorWriteMask = 0xF;
@@ -309,7 +310,22 @@ VkPipeline buildPipeline(PipelineLibrary& r, const std::vector<uint32_t>& vs, co
     desc.dynamicStates = dynamicStates;
     desc.layout = r.pipelineLayout;
     desc.cache = r.pipelineCache;
-    VkPipeline pipeline = createGraphicsPipeline(*r.ctx, desc);
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    try {
+        pipeline = createGraphicsPipeline(*r.ctx, desc);
+    } catch (const Error& e) {
+        // A module read from the specialized-SPIR-V folder, valid but not what the driver takes: its file
+        // goes and the module is specialized again from the uber-shader, so that no file fails a run twice.
+        bool dropped = false;
+        for (const auto* source : sources)
+            dropped =
+                (key.specialized && dropReadSpecializedSpirv(r.spirvCache, *source, values, e.what())) ||
+                dropped;
+        if (!dropped) throw;
+        desc.vertexSpirv = &specializedSpirv(r.spirvCache, vs, values);
+        desc.fragmentSpirv = &specializedSpirv(r.spirvCache, fs, values);
+        pipeline = createGraphicsPipeline(*r.ctx, desc);
+    }
     r.pipelineCacheDirty = true;
     return pipeline;
 }

@@ -15,13 +15,20 @@ namespace pl {
 struct SpecializedSpirvCache {
     std::string dir; // empty: kept in memory only
     std::map<uint64_t, std::vector<uint32_t>> modules;
-    unsigned built = 0, read = 0; // modules specialized here, and read from `dir`, this process
+    unsigned built = 0, read = 0;             // modules specialized here, and read from `dir`, this process
+    std::map<uint64_t, std::string> readFrom; // the modules read from `dir`: key, file
 };
 
 // The module with those constants compiled out: from memory, from the folder, or specialized now and kept.
 const std::vector<uint32_t>& specializedSpirv(SpecializedSpirvCache& cache,
                                               const std::vector<uint32_t>& spirv,
                                               const std::vector<SpecConstantValue>& values);
+
+// After the driver refused a pipeline made with this module: when it was read from the folder, removes its
+// file and its copy in memory, warns naming the file, and returns true (the caller asks specializedSpirv
+// again, which specializes it anew). False for a module this process built.
+bool dropReadSpecializedSpirv(SpecializedSpirvCache& cache, const std::vector<uint32_t>& spirv,
+                              const std::vector<SpecConstantValue>& values, const std::string& failure);
 
 // The file that holds a module's specialization (for the tests that damage it).
 std::string specializedSpirvPath(const SpecializedSpirvCache& cache, const std::vector<uint32_t>& spirv,
