@@ -367,8 +367,12 @@ template <class Info> UvMapping uvMapping(const Checker& c, const Info& info, co
             if (const tinygltf::Value* v = member(t, key)) {
                 if (!v->IsArray() || v->ArrayLen() != 2)
                     c.fail(e + "." + key, "is not an array of two numbers");
-                out = {number(c, v->Get(0), e + "." + key + "[0]"),
-                       number(c, v->Get(1), e + "." + key + "[1]")};
+                for (int i = 0; i < 2; ++i) {
+                    const std::string at = e + "." + key + "[" + std::to_string(i) + "]";
+                    out[i] = number(c, v->Get(i), at);
+                    if (std::string problem = texCoordRangeProblem(out[i]); !problem.empty())
+                        c.fail(at, problem);
+                }
             }
         };
         pair("offset", offset);
@@ -740,10 +744,18 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
             }
             scene.tangents.push_back(tangent);
         }
-        if (keepTexCoords)
-            scene.texCoords.push_back(
+        if (keepTexCoords) {
+            const glm::dvec2 coord =
                 tc.empty() ? glm::dvec2(0.0)
-                           : glm::dvec2(uv.transform * glm::dvec3(tc[2 * v], tc[2 * v + 1], 1.0)));
+                           : glm::dvec2(uv.transform * glm::dvec3(tc[2 * v], tc[2 * v + 1], 1.0));
+            for (int k = 0; k < 2; ++k)
+                if (std::string problem = texCoordRangeProblem(coord[k]); !problem.empty())
+                    c.fail(element + ".attributes.TEXCOORD_" + std::to_string(uv.set) + "[" +
+                               std::to_string(v) + "]",
+                           (uv.transform == glm::dmat3(1.0) ? "" : "after KHR_texture_transform, ") +
+                               problem);
+            scene.texCoords.push_back(coord);
+        }
         return uint32_t(scene.positions.size() - 1);
     };
     // The scene's vertex for each of the file's, made when a triangle first uses it: vertices no triangle

@@ -46,9 +46,59 @@ struct ConfinedMaterials : tinyobj::MaterialReader {
             return false;
         }
         std::vector<unsigned char> bytes = readUntrustedFile(path);
-        std::istringstream text(std::string(bytes.begin(), bytes.end()));
+        std::string contents(bytes.begin(), bytes.end());
+        if (std::string bad = badTextureOption(contents); !bad.empty()) {
+            refused = "mtllib '" + matId + "': " + bad;
+            return false;
+        }
+        std::istringstream text(std::move(contents));
         tinyobj::LoadMtl(matMap, materials, &text, warn, err);
         return true;
+    }
+
+    // A number as tinyobjloader writes them: digits, a sign, a point, an exponent (no nan, inf or hex).
+    static bool finiteNumber(const std::string& v) {
+        if (v.find_first_not_of("0123456789+-.eE") != std::string::npos) return false;
+        char* end = nullptr;
+        const double d = std::strtod(v.c_str(), &end);
+        return end != v.c_str() && *end == '\0' && std::isfinite(d);
+    }
+
+    // tinyobjloader reads a texture option's value that is not a number (nan, inf, abc) as the option's
+    // default, silently: such a value is refused here, quoted, with its line. Empty when every -bm, -boost,
+    // -o, -s, -t and -mm value is a finite number.
+    static std::string badTextureOption(const std::string& text) {
+        std::istringstream lines(text);
+        std::string line;
+        for (size_t number = 1; std::getline(lines, line); ++number) {
+            std::istringstream words(line);
+            std::vector<std::string> w;
+            for (std::string word; words >> word;)
+                w.push_back(word);
+            if (w.empty() || !(w[0].rfind("map_", 0) == 0 || w[0] == "bump" || w[0] == "norm" ||
+                               w[0] == "disp" || w[0] == "decal" || w[0] == "refl"))
+                continue;
+            // The last word is the file's name, never a value.
+            for (size_t i = 1; i + 1 < w.size(); ++i) {
+                const std::string& o = w[i];
+                const size_t values = o == "-bm" || o == "-boost"           ? 1
+                                      : o == "-o" || o == "-s" || o == "-t" ? 3
+                                      : o == "-mm"                          ? 2
+                                                                            : 0;
+                // The first value must be there; the others (optional in the format) where a word that is
+                // neither the name nor the next option stands in their place.
+                for (size_t k = 1; k <= values && i + k + 1 < w.size(); ++k) {
+                    const std::string& v = w[i + k];
+                    if (k > 1 && v.size() > 1 && v[0] == '-' &&
+                        std::isalpha(static_cast<unsigned char>(v[1])))
+                        break;
+                    if (!finiteNumber(v))
+                        return "line " + std::to_string(number) + ": " + w[0] + " " + o + " '" + v +
+                               "' is not a finite number";
+                }
+            }
+        }
+        return {};
     }
 };
 
@@ -268,7 +318,8 @@ Material material(const std::string& name, const tinyobj::material_t& m, ObjText
         fail(name, element + " Ns", "is negative or not finite");
     for (const double v : {m.diffuse_texopt.origin_offset[0], m.diffuse_texopt.origin_offset[1],
                            m.diffuse_texopt.scale[0], m.diffuse_texopt.scale[1]})
-        if (!std::isfinite(v)) fail(name, element + " map_Kd", "a -o or -s option is not finite");
+        if (std::string problem = texCoordRangeProblem(v); !problem.empty())
+            fail(name, element + " map_Kd", "a -o or -s option of " + problem);
     // One coordinate transform per material, as for glTF: map_Kd's options (docs/scenes.md).
     uvTransform = objUvTransform(m.diffuse_texopt);
     objMaps(element, m, textures, out, warnings, name);
@@ -576,9 +627,12 @@ ParsedObj parseObj(const std::string& name, std::vector<unsigned char> bytes, co
         if (!std::isfinite(attrib.vertices[i])) fail(name, "v " + std::to_string(i / 3 + 1), "is not finite");
     for (size_t i = 0; i < attrib.normals.size(); ++i)
         if (!std::isfinite(attrib.normals[i])) fail(name, "vn " + std::to_string(i / 3 + 1), "is not finite");
-    for (size_t i = 0; i < attrib.texcoords.size(); ++i)
+    for (size_t i = 0; i < attrib.texcoords.size(); ++i) {
         if (!std::isfinite(attrib.texcoords[i]))
             fail(name, "vt " + std::to_string(i / 2 + 1), "is not finite");
+        if (std::string problem = texCoordRangeProblem(attrib.texcoords[i]); !problem.empty())
+            fail(name, "vt " + std::to_string(i / 2 + 1), problem);
+    }
     obj.colored = attrib.colors.size() == attrib.vertices.size();
     for (size_t i = 0; obj.colored && i < attrib.colors.size(); ++i)
         if (!std::isfinite(attrib.colors[i]) || attrib.colors[i] < 0)
@@ -689,6 +743,9 @@ Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const s
                             ? glm::dvec2(uvOf[materialIndex] * glm::dvec3(attrib.texcoords[2 * t],
                                                                           attrib.texcoords[2 * t + 1], 1.0))
                             : glm::dvec2(0.0);
+                    for (int j = 0; j < 2; ++j)
+                        if (std::string problem = texCoordRangeProblem(uv[k][j]); !problem.empty())
+                            fail(name, "vt " + std::to_string(t + 1), "after map_Kd's -o and -s, " + problem);
                 }
                 glm::dvec3 face = glm::cross(p[1] - p[0], p[2] - p[0]);
                 double faceLen = glm::length(face);

@@ -10,8 +10,18 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 namespace pl {
+
+std::string texCoordRangeProblem(double value) {
+    if (std::abs(value) <= kMaxTexCoord) return {};
+    char text[40];
+    std::snprintf(text, sizeof text, "%.15g", value);
+    if (std::strtod(text, nullptr) != value) std::snprintf(text, sizeof text, "%.17g", value);
+    return std::string(text) + " is outside [-65536, 65536], phonglab's range for texture coordinates";
+}
 
 Material defaultMaterial() {
     Material m;

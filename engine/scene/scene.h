@@ -112,6 +112,15 @@ struct LoadOptions {
 // The most triangles a scene may hold after instancing (docs/security.md).
 constexpr size_t kMaxSceneTriangles = size_t(1) << 23;
 
+// The largest texture coordinate, and texture-transform offset or scale, a scene may hold (docs/security.md):
+// far past it float32 no longer resolves the texels the GPU and the reference sample alike, and past about
+// 1e18 no integer holds a texel index. Real files tile a few hundred times at most.
+constexpr double kMaxTexCoord = 65536.0;
+// Empty when |value| <= kMaxTexCoord; else "VALUE is outside [-65536, 65536], phonglab's range for texture
+// coordinates" (VALUE in the fewest digits that read back as it), for the loaders to put after the element
+// they name.
+std::string texCoordRangeProblem(double value);
+
 // The scene with every analytic sphere's mesh replaced by a UV sphere of `segments` around and segments / 2
 // rings (smooth normals), for measuring what tessellation costs and how much error it leaves.
 Scene withTessellatedSpheres(const Scene& scene, uint32_t segments);

@@ -70,21 +70,29 @@ uint8_t srgbByte(double linear) {
     return uint8_t(b);
 }
 
-// A texel index wrapped into [0, size) by the sampler's mode.
-int wrapIndex(long long i, int size, Wrap mode) {
+// A texel index, an integer held in a double, wrapped into [0, size) by the sampler's mode before any cast:
+// the loaders keep coordinates within kMaxTexCoord, but no double here can overflow an integer (fmod is
+// exact).
+int wrapIndex(double i, int size, Wrap mode) {
+    if (!std::isfinite(i)) return 0;
     switch (mode) {
     case Wrap::ClampToEdge:
-        return int(std::clamp<long long>(i, 0, size - 1));
+        return int(std::clamp(i, 0.0, double(size - 1)));
     case Wrap::MirroredRepeat: {
-        long long period = 2LL * size, m = ((i % period) + period) % period;
+        const double period = 2.0 * size;
+        double m = std::fmod(i, period);
+        if (m < 0) m += period;
         return int(m < size ? m : period - 1 - m);
     }
-    default:
-        return int(((i % size) + size) % size);
+    default: {
+        double m = std::fmod(i, double(size));
+        if (m < 0) m += size;
+        return int(m);
+    }
     }
 }
 
-glm::dvec4 texel(const Rgba8Image& level, bool srgb, long long x, long long y, const Sampler& s) {
+glm::dvec4 texel(const Rgba8Image& level, bool srgb, double x, double y, const Sampler& s) {
     int xi = wrapIndex(x, int(level.width), s.wrapS), yi = wrapIndex(y, int(level.height), s.wrapT);
     const uint8_t* p = &level.rgba[(size_t(yi) * level.width + size_t(xi)) * 4];
     glm::dvec4 c(p[0] / 255.0, p[1] / 255.0, p[2] / 255.0, p[3] / 255.0);
@@ -98,11 +106,11 @@ glm::dvec4 sampleLevel(const SceneTexture& t, size_t levelIndex, glm::dvec2 uv, 
     const Rgba8Image& level = t.image->level(levelIndex);
     const bool srgb = t.image->srgb;
     double u = uv.x * level.width, v = uv.y * level.height;
-    if (!linear) return texel(level, srgb, (long long)std::floor(u), (long long)std::floor(v), t.sampler);
+    if (!linear) return texel(level, srgb, std::floor(u), std::floor(v), t.sampler);
     u -= 0.5;
     v -= 0.5;
     double i0 = std::floor(u), j0 = std::floor(v), a = u - i0, b = v - j0;
-    auto at = [&](double i, double j) { return texel(level, srgb, (long long)i, (long long)j, t.sampler); };
+    auto at = [&](double i, double j) { return texel(level, srgb, i, j, t.sampler); };
     return (1 - a) * (1 - b) * at(i0, j0) + a * (1 - b) * at(i0 + 1, j0) + (1 - a) * b * at(i0, j0 + 1) +
            a * b * at(i0 + 1, j0 + 1);
 }

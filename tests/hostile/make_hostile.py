@@ -189,6 +189,27 @@ TRANSFORM_1E300["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {
 case("texture_transform_texcoord_1e300.gltf", TRANSFORM_1E300,
      "{f}: materials[0].pbrMetallicRoughness.baseColorTexture.extensions.KHR_texture_transform.texCoord: "
      "TEXCOORD_1e+300 is not 0 or 1")
+# Texture coordinates and transforms past any integer (floor(u * width) overflowed a long long, and the GPU and
+# the reference differed): refused at load, the element named, past phonglab's range of +-65536.
+def transformed(transform, uvs=(0, 0, 1, 0, 0, 1)):
+    """The textured triangle with a KHR_texture_transform on its base color and the coordinates `uvs`."""
+    doc = textured(data_uri("image/png", png(2, 2)))
+    doc["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {
+        "index": 0, "extensions": {"KHR_texture_transform": transform}}}}]
+    doc["buffers"] = [{"byteLength": 60,
+                       "uri": data_uri("application/octet-stream", TRIANGLE + struct.pack("<6f", *uvs))}]
+    return doc
+
+
+RANGE = "is outside [-65536, 65536], phonglab's range for texture coordinates"
+TRANSFORM = "{f}: materials[0].pbrMetallicRoughness.baseColorTexture.extensions.KHR_texture_transform."
+case("texture_transform_offset_1e300.gltf", transformed({"offset": [1e300, 0]}),
+     TRANSFORM + "offset[0]: 1e+300 " + RANGE)
+case("texture_transform_scale_1e19.gltf", transformed({"scale": [1, 1e19]}), TRANSFORM + "scale[1]: 1e+19 " + RANGE)
+case("texcoord_1e19.gltf", transformed({}, (0, 0, 1e19, 0, 0, 1)),  # 1e19 as a float is 9.9999999805064479e+18
+     "{f}: meshes[0].primitives[0].attributes.TEXCOORD_0[1]: 9.9999999805064479e+18 " + RANGE)
+case("texcoord_transformed_past_range.gltf", transformed({"scale": [65536, 1]}, (0, 0, 2, 0, 0, 1)),
+     "{f}: meshes[0].primitives[0].attributes.TEXCOORD_0[1]: after KHR_texture_transform, 131072 " + RANGE)
 # A baseline scan whose component names Huffman tables 1, where only tables 0 are defined: stb_image 2.27
 # decodes it with uninitialised tables and reads past their values.
 SOF = b"\xff\xc0" + struct.pack(">HBHHB", 11, 8, 8, 8, 1) + b"\x01\x11\x00"
@@ -258,7 +279,30 @@ case("obj_normal_index_past_int_max.obj", TRI_OBJ + "vn 0 0 1\nf 1//1 2//1 3//-9
 # atoi skips a vertical tab that the scan's split does not: an index must start as a number.
 case("obj_index_after_vertical_tab.obj", TRI_OBJ + "f \v4294967297 2 3\n",
      "{f}: line 4: vertex index '\\x0b4294967297' is not a number")
-EXTRA_FILES = {"negative_kd.mtl": b"newmtl m\nKd 0.5 -1 0.5\n", "secret.mtl": b"newmtl m\nKd 1 0 0\n"}
+# vt past any integer, and map_Kd options that make the coordinates so; texture options tinyobjloader read
+# as their defaults when they are not numbers.
+case("obj_vt_1e18.obj", TRI_OBJ + "vt 0 0\nvt 1e18 0\nvt 0 1\nf 1/1 2/2 3/3\n",
+     "{f}: vt 2: 9.9999998430674944e+17 is outside [-65536, 65536], phonglab's range for texture coordinates")  # 1e18 as a float
+OPTION_CASES = [("obj_map_kd_offset_1e19", "map_Kd -o 1e19 0 0 white.png", "material 'm' map_Kd: a -o or -s "
+                 "option of 9.9999999805064479e+18 is outside [-65536, 65536], phonglab's range for texture coordinates"),
+                ("obj_map_kd_scale_past_range", "map_Kd -s 40000 1 1 white.png", "vt 2: after map_Kd's -o and -s, "
+                 "-80000 is outside [-65536, 65536], phonglab's range for texture coordinates"),
+                ("obj_bump_bm_nan", "bump -bm nan white.png",
+                 "mtllib 'obj_bump_bm_nan.mtl': line 2: bump -bm 'nan' is not a finite number"),
+                ("obj_bump_bm_inf", "bump -bm inf white.png",
+                 "mtllib 'obj_bump_bm_inf.mtl': line 2: bump -bm 'inf' is not a finite number"),
+                ("obj_bump_bm_abc", "bump -bm abc white.png",
+                 "mtllib 'obj_bump_bm_abc.mtl': line 2: bump -bm 'abc' is not a finite number"),
+                ("obj_map_kd_offset_nan", "map_Kd -o nan 0 0 white.png",
+                 "mtllib 'obj_map_kd_offset_nan.mtl': line 2: map_Kd -o 'nan' is not a finite number"),
+                ("obj_map_kd_scale_nan", "map_Kd -s 1 nan 1 white.png",
+                 "mtllib 'obj_map_kd_scale_nan.mtl': line 2: map_Kd -s 'nan' is not a finite number")]
+for stem, line, error in OPTION_CASES:
+    case(stem + ".obj", "mtllib %s.mtl\nusemtl m\n" % stem + TRI_OBJ +
+         "vt 0 0\nvt -2 0\nvt 0 1\nf 1/1 2/2 3/3\n", "{f}: " + error)
+EXTRA_FILES = {"negative_kd.mtl": b"newmtl m\nKd 0.5 -1 0.5\n", "secret.mtl": b"newmtl m\nKd 1 0 0\n",
+               "white.png": png(2, 2)}
+EXTRA_FILES.update({stem + ".mtl": ("newmtl m\n" + line + "\n").encode() for stem, line, _ in OPTION_CASES})
 
 
 def deep_chain(depth):
