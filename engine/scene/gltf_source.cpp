@@ -235,6 +235,92 @@ bool keepImageEncoded(tinygltf::Image* image, const int, std::string*, std::stri
     return true;
 }
 
+// tinygltf keeps every JSON integer as an int (its Value, and each index, texCoord and enum it reads), so
+// 4294967297 reads as 1 and 4294967295 as -1. Every integer outside int is refused here, as written, naming
+// its element, except where tinygltf keeps a size_t (an accessor's, bufferView's or buffer's byteLength,
+// byteOffset, byteStride and count).
+struct IntegerRange : nlohmann::json_sax<nlohmann::json> {
+    struct Level {
+        std::string name;
+        long long index; // the next element's, in an array; -1 in an object
+    };
+    std::vector<Level> levels;
+    std::string lastKey, element, written;
+
+    std::string here() const {
+        std::string path;
+        for (const Level& l : levels)
+            path += l.name;
+        return path;
+    }
+    // The name the value about to be read has, appended to the path.
+    std::string nextName() {
+        if (levels.empty()) return {};
+        Level& l = levels.back();
+        if (l.index >= 0) return "[" + std::to_string(l.index++) + "]";
+        return (levels.size() > 1 ? "." : "") + lastKey;
+    }
+    bool value() {
+        nextName();
+        return true;
+    }
+    bool integer(bool outside, std::string text) {
+        const std::string name = nextName();
+        // an accessor's, a bufferView's or a buffer's own sizes (not a sparse accessor's, which are ints)
+        const bool sized = levels.size() == 3 && levels[2].index < 0 &&
+                           (levels[1].name == "accessors" || levels[1].name == "bufferViews" ||
+                            levels[1].name == "buffers") &&
+                           (lastKey == "byteLength" || lastKey == "byteOffset" || lastKey == "byteStride" ||
+                            lastKey == "count");
+        if (!outside || sized) return true;
+        element = here() + name;
+        written = std::move(text);
+        return false;
+    }
+    bool null() override { return value(); }
+    bool boolean(bool) override { return value(); }
+    bool number_integer(number_integer_t v) override {
+        return integer(v < INT32_MIN || v > INT32_MAX, std::to_string(v));
+    }
+    bool number_unsigned(number_unsigned_t v) override { return integer(v > INT32_MAX, std::to_string(v)); }
+    bool number_float(number_float_t, const string_t&) override { return value(); }
+    bool string(string_t&) override { return value(); }
+    bool binary(binary_t&) override { return value(); }
+    bool start_object(std::size_t) override {
+        const std::string name = nextName();
+        levels.push_back({name, -1});
+        return true;
+    }
+    bool key(string_t& k) override {
+        lastKey = k;
+        return true;
+    }
+    bool end_object() override {
+        levels.pop_back();
+        return true;
+    }
+    bool start_array(std::size_t) override {
+        const std::string name = nextName();
+        levels.push_back({name, 0});
+        return true;
+    }
+    bool end_array() override {
+        levels.pop_back();
+        return true;
+    }
+    bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
+        return false; // tinygltf reports it, with its offset
+    }
+};
+
+void checkIntegers(const GltfInput& in, const char* json, size_t size) {
+    IntegerRange sax;
+    nlohmann::json::sax_parse(json, json + size, &sax, nlohmann::json::input_format_t::json, false);
+    if (!sax.element.empty())
+        fail(in, sax.element,
+             sax.written + " is not in the range of a 32-bit integer (-2147483648 to 2147483647)");
+}
+
 [[noreturn]] void parseFailure(const GltfInput& in, const std::string& err) {
     std::string first = err.substr(0, err.find('\n'));
     while (!first.empty() && (first.back() == '\r' || first.back() == ' '))
@@ -290,6 +376,8 @@ tinygltf::Model parseGltf(const GltfInput& in, const unsigned char* data, size_t
         json = spliced.data();
         jsonSize = spliced.size();
     }
+
+    checkIntegers(in, json, jsonSize);
 
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(keepImageEncoded, nullptr);

@@ -210,6 +210,21 @@ case("texcoord_1e19.gltf", transformed({}, (0, 0, 1e19, 0, 0, 1)),  # 1e19 as a 
      "{f}: meshes[0].primitives[0].attributes.TEXCOORD_0[1]: 9.9999999805064479e+18 " + RANGE)
 case("texcoord_transformed_past_range.gltf", transformed({"scale": [65536, 1]}, (0, 0, 2, 0, 0, 1)),
      "{f}: meshes[0].primitives[0].attributes.TEXCOORD_0[1]: after KHR_texture_transform, 131072 " + RANGE)
+# Integers past INT_MAX, which tinygltf keeps as int: texCoord 4294967297 read as 1, an index of 4294967296 as 0,
+# a scale of 2^32 as 0, 4294967295 as -1. Refused as written, the element named.
+INT32 = " is not in the range of a 32-bit integer (-2147483648 to 2147483647)"
+WRAPPED_TEXCOORD = textured(data_uri("image/png", png(2, 2)))
+WRAPPED_TEXCOORD["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0,
+                                                                                "texCoord": 4294967297}}}]
+case("int_texcoord_4294967297.gltf", WRAPPED_TEXCOORD,
+     "{f}: materials[0].pbrMetallicRoughness.baseColorTexture.texCoord: 4294967297" + INT32)
+case("int_texture_index_4294967296.gltf", textured(data_uri("image/png", png(2, 2)), texture=4294967296),
+     "{f}: materials[0].pbrMetallicRoughness.baseColorTexture.index: 4294967296" + INT32)
+case("int_transform_scale_2_32.gltf", transformed({"scale": [4294967296, 1]}),
+     "{f}: materials[0].pbrMetallicRoughness.baseColorTexture.extensions.KHR_texture_transform.scale[0]: "
+     "4294967296" + INT32)
+case("int_mesh_4294967295.gltf", triangle(nodes=[{"mesh": 4294967295}]), "{f}: nodes[0].mesh: 4294967295" + INT32)
+case("int_negative_past_int_min.gltf", triangle(scene=-2147483649), "{f}: scene: -2147483649" + INT32)
 # A baseline scan whose component names Huffman tables 1, where only tables 0 are defined: stb_image 2.27
 # decodes it with uninitialised tables and reads past their values.
 SOF = b"\xff\xc0" + struct.pack(">HBHHB", 11, 8, 8, 8, 1) + b"\x01\x11\x00"
