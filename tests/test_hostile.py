@@ -395,6 +395,27 @@ def pipeline_cache(tmp):
         (tmp / "c.png").unlink(missing_ok=True)
 
 
+def numbers_past_range(tmp):
+    """Command-line numbers past any integer: sscanf's %u and %llu wrapped them (--pixel ' -18446744073709551615,0'
+    read as 1,0, --size 4294967297x48 as 1x48). Each is bad usage: exit 2, one line, nothing written."""
+    lab = str(SRC / "scenes" / "lab08.gltf")
+    out = tmp / "o.pfm"
+    for args in [["explain", lab, "--pixel", " -18446744073709551615,0"],
+                 ["explain", lab, "--pixel", "18446744073709551617,0"],
+                 ["explain", lab, "--pixel", "4294967296,0"],
+                 ["explain", lab, "--pixel", "+1,0"],
+                 ["reference", lab, "--size", "4294967297x48", "--float", str(out)],
+                 ["reference", lab, "--size", "-4294967295x48", "--float", str(out)],
+                 ["reference", lab, "--size", "64x 48", "--float", str(out)],
+                 ["reference", lab, "--size", "64x48", "--threads", "99999999999999999999", "--float", str(out)],
+                 ["reference", lab, "--threads", "4294967297", "--size", "64x48", "--float", str(out)],
+                 ["reference", lab, "--camera", "4294967296", "--size", "64x48", "--float", str(out)]]:
+        status, stdout, err, _, _ = run(args, tmp)
+        check("%s %s %r is bad usage, exit 2 in one line" % (args[0], args[2], args[3]),
+              status == 2 and err.startswith("phonglab: ") and err.count("\n") == 1 and not out.exists(),
+              "status %s, stderr %r" % (status, err))
+
+
 def device_limits(tmp):
     out_dir = tmp / "big"
     out_dir.mkdir()
@@ -411,7 +432,7 @@ def main():
     with tempfile.TemporaryDirectory(prefix="phonglab-hostile-") as t:
         tmp = Path(t)
         for part in [hostile_files, deep_hierarchy, legal_obj, legal_textures, obj_made_here, escapes_made_here,
-                     hostile_images] + ([concurrent_writers, pipeline_cache, device_limits, texture_bombs] if GPU else []):
+                     hostile_images, numbers_past_range] + ([concurrent_writers, pipeline_cache, device_limits, texture_bombs] if GPU else []):
             sub = tmp / part.__name__
             sub.mkdir()
             part(sub)

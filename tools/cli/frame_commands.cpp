@@ -109,11 +109,8 @@ int renderMany(int argc, char** argv) {
 
 // "X,Y": whole non-negative numbers, X from the left, Y from the top, as in the PNG.
 bool parsePixel(const std::string& text, uint32_t& x, uint32_t& y) {
-    unsigned long long px = 0, py = 0;
-    int used = 0;
-    if (std::sscanf(text.c_str(), "%llu,%llu%n", &px, &py, &used) != 2 || size_t(used) != text.size() ||
-        text[0] == '-' || text.find(",-") != std::string::npos || px > UINT32_MAX || py > UINT32_MAX)
-        return false;
+    uint64_t px = 0, py = 0;
+    if (!parseNumberPair(text, ",", UINT32_MAX, px, py)) return false;
     x = uint32_t(px);
     y = uint32_t(py);
     return true;
@@ -183,7 +180,7 @@ int reference(int argc, char** argv) {
     Scene scene = loadFor(a);
     ReferenceOptions ro;
     ro.analytic = a.flag("--analytic");
-    ro.threads = unsigned(countOption(a, "--threads", 0, 1));
+    ro.threads = unsigned(countOption(a, "--threads", 0, 1, UINT32_MAX));
     ReferenceFrame frame = renderReference(scene, settings, ro);
     writeFrameOutputs(a, settings, std::move(frame.color), frame.ids);
     std::printf("%s\n", a.has("--float") ? a.get("--float").c_str() : a.get("--out").c_str());

@@ -5,6 +5,8 @@
 #include "scene/load_scene.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <climits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -106,24 +108,46 @@ double realOption(const Args& a, const std::string& key, double fallback, double
     return v;
 }
 
-long long countOption(const Args& a, const std::string& key, long long fallback, long long min) {
+long long countOption(const Args& a, const std::string& key, long long fallback, long long min,
+                      long long max) {
     if (!a.has(key)) return fallback;
     std::string text = a.get(key);
     char* end = nullptr;
+    errno = 0;
     long long v = std::strtoll(text.c_str(), &end, 10);
-    if (text.empty() || *end || v < min)
-        throw Usage(key + ": '" + text + "' is not a whole number >= " + std::to_string(min));
+    if (text.empty() || *end || v < min || v > max || errno == ERANGE)
+        throw Usage(key + ": '" + text + "' is not a whole number " +
+                    (max == LLONG_MAX ? ">= " + std::to_string(min)
+                                      : "in " + std::to_string(min) + ".." + std::to_string(max)));
     return v;
 }
 
+bool parseWholeNumber(std::string_view text, uint64_t max, uint64_t& out) {
+    if (text.empty() || text.size() > 20) return false;
+    uint64_t v = 0;
+    for (char c : text) {
+        if (c < '0' || c > '9') return false; // no sign, space or exponent: sscanf's %u took "-1" and wrapped
+        const uint64_t digit = uint64_t(c - '0');
+        if (v > (max - digit) / 10) return false;
+        v = v * 10 + digit;
+    }
+    out = v;
+    return true;
+}
+
+bool parseNumberPair(const std::string& text, std::string_view separators, uint64_t max, uint64_t& a,
+                     uint64_t& b) {
+    const size_t at = text.find_first_of(separators);
+    return at != std::string::npos && parseWholeNumber(std::string_view(text).substr(0, at), max, a) &&
+           parseWholeNumber(std::string_view(text).substr(at + 1), max, b);
+}
+
 void parseSize(const std::string& s, uint32_t& w, uint32_t& h) {
-    unsigned a = 0, b = 0;
-    char x = 0, extra = 0;
-    if (std::sscanf(s.c_str(), "%u%c%u%c", &a, &x, &b, &extra) != 3 || (x != 'x' && x != 'X') || a == 0 ||
-        b == 0 || a > 16384 || b > 16384)
+    uint64_t a = 0, b = 0;
+    if (!parseNumberPair(s, "xX", 16384, a, b) || a == 0 || b == 0)
         throw Usage("--size: '" + s + "' is not WxH with 1..16384");
-    w = a;
-    h = b;
+    w = uint32_t(a);
+    h = uint32_t(b);
 }
 
 namespace {
@@ -203,7 +227,7 @@ RendererOptions rendererOptions(const Args& a) {
 
 LoadOptions loadOptions(const Args& a) {
     LoadOptions o;
-    o.cameraIndex = int(countOption(a, "--camera", -1, 0));
+    o.cameraIndex = int(countOption(a, "--camera", -1, 0, INT_MAX));
     o.assetRoot = a.get("--asset-root");
     o.defaultLights = !a.flag("--no-default-lights");
     o.toggleSpots = a.flag("--toggle-spot");

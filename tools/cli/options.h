@@ -8,10 +8,12 @@
 #include "vulkan/vk_context.h"
 
 #include <chrono>
+#include <climits>
 #include <future>
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace pl::cli {
@@ -46,8 +48,15 @@ extern const std::vector<std::string> kFrameValued;
 extern const std::vector<std::string> kFrameFlags;
 
 double realOption(const Args& a, const std::string& key, double fallback, double min);
-long long countOption(const Args& a, const std::string& key, long long fallback, long long min);
+// A whole-number option in [min, max] (the int or unsigned it is kept in), or Usage.
+long long countOption(const Args& a, const std::string& key, long long fallback, long long min,
+                      long long max = LLONG_MAX);
 void parseSize(const std::string& s, uint32_t& w, uint32_t& h);
+// A whole number written as digits alone (no sign, space or exponent), at most `max`; false otherwise.
+bool parseWholeNumber(std::string_view text, uint64_t max, uint64_t& out);
+// Two of them either side of the first of `separators` ("64x48", "3,7").
+bool parseNumberPair(const std::string& text, std::string_view separators, uint64_t max, uint64_t& a,
+                     uint64_t& b);
 
 FrameSettings frameSettings(const Args& a);
 LoadOptions loadOptions(const Args& a);

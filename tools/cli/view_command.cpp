@@ -64,7 +64,7 @@ int view(int argc, char** argv) {
         o.scenePath = dataPath("scenes/lab08.gltf");
     o.load = loadOptions(a);
     o.vsync = !a.flag("--no-vsync");
-    o.frames = int(countOption(a, "--frames", 0, 1));
+    o.frames = int(countOption(a, "--frames", 0, 1, INT_MAX));
     o.screenshot = a.get("--screenshot");
     o.screenshotDir = a.get("--screenshot-dir", ".");
     o.shaderDir = a.get("--shaders", dataPath("shaders"));
