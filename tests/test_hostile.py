@@ -416,6 +416,89 @@ def numbers_past_range(tmp):
               "status %s, stderr %r" % (status, err))
 
 
+def raw_controls(text):
+    """The control characters of `text` a terminal acts on: C0 but newline, DEL, C1, bidirectional and invisible."""
+    return [c for c in text if (ord(c) < 0x20 and c != "\n") or 0x7f <= ord(c) <= 0x9f or c == "\ufffd" or
+            0x200b <= ord(c) <= 0x200f or 0x202a <= ord(c) <= 0x202e or 0x2060 <= ord(c) <= 0x2069]
+
+
+def names_on_stdout(tmp):
+    """Names and paths from the scene reach stdout escaped as stderr's are (explain's text and JSON, info's
+    lights, render --out-dir's paths); a NUL never cuts a report short; invalid UTF-8 never ends explain --json."""
+    import base64
+    import json
+    import struct
+    evil = "m\x1b]0;owned\x07\x1b[2J\r\x7f\x9b31m\u202eabc\u200b\x00tail"
+    triangle = struct.pack("<9f", -1, -1, 0, 1, -1, 0, 0, 1, 0)
+
+    def scene(material, light):
+        return {"asset": {"version": "2.0"}, "extensionsUsed": ["KHR_lights_punctual"], "scene": 0,
+                "scenes": [{"nodes": [0, 1]}], "nodes": [{"mesh": 0}, {"extensions": {"KHR_lights_punctual":
+                                                                                   {"light": 0}},
+                                                                    "translation": [0, 0, 3]}],
+                "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "name": light,
+                                                                   "intensity": 10}]}},
+                "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0}]}],
+                "materials": [{"name": material}],
+                "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                               "min": [-1, -1, 0], "max": [1, 1, 0]}],
+                "bufferViews": [{"buffer": 0, "byteLength": 36}],
+                "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64," +
+                             base64.b64encode(triangle).decode()}]}
+    (tmp / "plain.gltf").write_text(json.dumps(scene("plain", "lamp")))
+    (tmp / "evil.gltf").write_text(json.dumps(scene(evil, evil)))
+    pixel = ["--size", "64x48", "--pixel", "32,30"]
+    status, plain, err, _, _ = run(["explain", "plain.gltf"] + pixel, tmp)
+    status, out, err, _, _ = run(["explain", "evil.gltf"] + pixel, tmp)
+    check("explain's text escapes a material's controls, and a NUL cuts nothing (%d lines of %d)" %
+          (out.count("\n"), plain.count("\n")),
+          status == 0 and not raw_controls(out) and out.count("\n") == plain.count("\n") and "tail" in out,
+          "status %s, stdout %r, stderr %r" % (status, out, err))
+    status, out, err, _, _ = run(["explain", "evil.gltf", "--json"] + pixel, tmp)
+
+    def strings(v):
+        if isinstance(v, dict):
+            return [x for value in v.values() for x in strings(value)]
+        if isinstance(v, list):
+            return [x for value in v for x in strings(value)]
+        return [v] if isinstance(v, str) else []
+    ascii_only = all(ord(c) < 0x7f and (c >= " " or c == "\n") for c in out)
+    check("explain --json is ASCII with the name's controls escaped, and the name whole",
+          status == 0 and ascii_only and evil in strings(json.loads(out)),
+          "status %s, stdout %r, stderr %r" % (status, out, err))
+    # Latin-1 names (an OBJ's material and file name), not UTF-8: replaced in JSON, escaped in text.
+    latin = tmp / "caf\xe9.obj".encode("latin-1").decode("utf-8", "surrogateescape")
+    (tmp / "l.mtl").write_bytes(b"newmtl caf\xe9\nKd 0.8 0.8 0.8\n")
+    with open(os.fsencode(latin), "wb") as f:
+        f.write(b"mtllib l.mtl\nusemtl caf\xe9\nv -1 -1 0\nv 1 -1 0\nv 0 1 0\nf 1 2 3\n")
+    for mode in [[], ["--json"]]:
+        proc = subprocess.run([EXE, "explain", os.fsencode(latin)] + pixel + mode, cwd=tmp, capture_output=True,
+                              timeout=60)
+        text = proc.stdout.decode("utf-8", "replace")
+        valid = True
+        if mode:
+            try:
+                json.loads(proc.stdout)
+            except ValueError:
+                valid = False
+        check("explain %s on a Latin-1 material and file name: exit 0, %s" %
+              (" ".join(mode) or "(text)", "valid JSON" if mode else "the bytes escaped"),
+              proc.returncode == 0 and valid and not raw_controls(text), "status %s, stdout %r, stderr %r" %
+              (proc.returncode, proc.stdout, proc.stderr))
+    status, out, err, _, _ = run(["info", "evil.gltf"], tmp)
+    check("info escapes a light's name", status == 0 and not raw_controls(out) and "\\x1b" in out,
+          "status %s, stdout %r, stderr %r" % (status, out, err))
+    named = tmp / "named"
+    named.mkdir()
+    odd = named / "a\x1b[2Jb\u202e.gltf"
+    odd.write_text((tmp / "plain.gltf").read_text())
+    outdir = tmp / "outdir"
+    outdir.mkdir()
+    status, out, err, _, _ = run(["render", str(odd), "--size", "32x24", "--out-dir", str(outdir)], tmp)
+    check("render --out-dir prints the PNG's path escaped", status == 0 and out and not raw_controls(out),
+          "status %s, stdout %r, stderr %r" % (status, out, err))
+
+
 def device_limits(tmp):
     out_dir = tmp / "big"
     out_dir.mkdir()
@@ -432,7 +515,7 @@ def main():
     with tempfile.TemporaryDirectory(prefix="phonglab-hostile-") as t:
         tmp = Path(t)
         for part in [hostile_files, deep_hierarchy, legal_obj, legal_textures, obj_made_here, escapes_made_here,
-                     hostile_images, numbers_past_range] + ([concurrent_writers, pipeline_cache, device_limits, texture_bombs] if GPU else []):
+                     hostile_images, numbers_past_range] + ([concurrent_writers, pipeline_cache, device_limits, texture_bombs, names_on_stdout] if GPU else []):
             sub = tmp / part.__name__
             sub.mkdir()
             part(sub)

@@ -41,8 +41,17 @@ std::string printable(std::string_view text) {
         uint32_t code = 0;
         const size_t n = utf8At(text, i, code);
         // Controls (C0, DEL, C1 such as CSI) and bytes that are no UTF-8, which a terminal in another
-        // encoding would read as C1 controls: shown escaped.
-        if (n == 0 || code < 0x20 || code == 0x7F || (code >= 0x80 && code <= 0x9F)) {
+        // encoding would read as C1 controls: shown escaped. Bidirectional controls, which reorder what
+        // follows them on the line, and invisible ones are shown as \u escapes.
+        const bool invisible = code == 0x061C || (code >= 0x200B && code <= 0x200F) ||
+                               (code >= 0x202A && code <= 0x202E) || (code >= 0x2060 && code <= 0x2069) ||
+                               code == 0xFEFF;
+        if (n > 1 && invisible) {
+            char escaped[8];
+            std::snprintf(escaped, sizeof escaped, "\\u%04x", unsigned(code));
+            out += escaped;
+            i += n;
+        } else if (n == 0 || code < 0x20 || code == 0x7F || (code >= 0x80 && code <= 0x9F)) {
             for (size_t k = 0; k < std::max<size_t>(n, 1); ++k)
                 hex(static_cast<unsigned char>(text[i + k]));
             i += std::max<size_t>(n, 1);
@@ -50,6 +59,19 @@ std::string printable(std::string_view text) {
             out.append(text.substr(i, n));
             i += n;
         }
+    }
+    return out;
+}
+
+std::string printableLines(std::string_view text) {
+    std::string out;
+    out.reserve(text.size());
+    for (size_t at = 0; at <= text.size();) {
+        size_t end = text.find('\n', at);
+        if (end == std::string_view::npos) end = text.size();
+        out += printable(text.substr(at, end - at));
+        if (end < text.size()) out += '\n';
+        at = end + 1;
     }
     return out;
 }

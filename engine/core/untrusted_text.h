@@ -7,8 +7,12 @@
 namespace pl {
 
 // The text with every control character shown escaped (\x1b, \x07, ...), C1 controls in UTF-8 too, so that
-// no escape sequence reaches a terminal; newlines included: pass one line at a time.
+// no escape sequence reaches a terminal, and bidirectional and zero-width controls as \u202e and the like, so
+// that none reorders or hides what a line shows; newlines included: pass one line at a time.
 std::string printable(std::string_view text);
+
+// Text of several lines (a report for stdout) with each line printable(), its newlines kept.
+std::string printableLines(std::string_view text);
 
 // One line of text for Markdown prose or a table cell: printable(), with Markdown's punctuation
 // backslash-escaped and HTML's < > & as entities, so that it shows as written and never as a link, markup,

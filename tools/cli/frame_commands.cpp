@@ -64,7 +64,7 @@ bool renderOneOfMany(Context& ctx, const RendererOptions& ro, const Args& a, con
         const std::string stem = (dir / std::filesystem::path(path).stem()).string();
         cli::writeFrameOutputs(path, settings, std::move(frame.color), frame.ids, stem + ".png",
                                a.flag("--float") ? stem + ".pfm" : "", a.flag("--srgb"));
-        std::printf("%s.png\n", stem.c_str());
+        std::printf("%s.png\n", printable(stem).c_str());
         return true;
     } catch (const Error& e) {
         destroyRenderer(renderer);
@@ -155,7 +155,7 @@ int render(int argc, char** argv) {
         [&] { phases.done("teardown"); });
     writeFrameOutputs(a, settings, std::move(frame.color), frame.ids);
     phases.done("write");
-    std::printf("%s\n", a.has("--out") ? a.get("--out").c_str() : a.get("--float").c_str());
+    std::printf("%s\n", printable(a.has("--out") ? a.get("--out") : a.get("--float")).c_str());
     return 0;
 }
 
@@ -183,7 +183,7 @@ int reference(int argc, char** argv) {
     ro.threads = unsigned(countOption(a, "--threads", 0, 1, UINT32_MAX));
     ReferenceFrame frame = renderReference(scene, settings, ro);
     writeFrameOutputs(a, settings, std::move(frame.color), frame.ids);
-    std::printf("%s\n", a.has("--float") ? a.get("--float").c_str() : a.get("--out").c_str());
+    std::printf("%s\n", printable(a.has("--float") ? a.get("--float") : a.get("--out")).c_str());
     return 0;
 }
 
@@ -205,7 +205,7 @@ int compare(int argc, char** argv) {
     Scene scene = loadFor(a);
     Image sheet = withRenderer(a, scene, [&](Renderer& r) { return compareSheet(r, scene, settings); });
     writePng(a.get("--out"), sheet, a.flag("--srgb"));
-    std::printf("%s\n", a.get("--out").c_str());
+    std::printf("%s\n", printable(a.get("--out")).c_str());
     return 0;
 }
 
@@ -251,8 +251,13 @@ int explain(int argc, char** argv) {
     report.gpu = glm::dvec3(gpu[0], gpu[1], gpu[2]);
     // The scale the frame's covered pixels get; the background keeps its color (exposeImage).
     report.exposureScale = report.reference.id != kBackgroundId ? scale : 1.0;
-    const std::string out = a.flag("--json") ? explainJson(report).dump(2) + "\n" : explainText(report);
-    std::fputs(out.c_str(), stdout);
+    // Names and paths are the scene's: JSON with its invalid UTF-8 replaced and every other character
+    // outside ASCII escaped, text with its controls escaped (docs/security.md).
+    const std::string out =
+        a.flag("--json")
+            ? explainJson(report).dump(2, ' ', true, nlohmann::json::error_handler_t::replace) + "\n"
+            : printableLines(explainText(report));
+    std::fwrite(out.data(), 1, out.size(), stdout);
     return 0;
 }
 

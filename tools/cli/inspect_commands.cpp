@@ -2,6 +2,7 @@
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "core/error.h"
+#include "core/untrusted_text.h"
 #include "render/effects.h"
 
 #include <cstdio>
@@ -21,13 +22,13 @@ int info(int argc, char** argv) {
     if (a.positional.size() > 1) throw Usage("takes at most one SCENE");
     if (a.positional.size() == 1) {
         Scene scene = loadFor(a);
-        std::printf("scene %s: %zu triangles, %zu materials\n", a.positional[0].c_str(),
+        std::printf("scene %s: %zu triangles, %zu materials\n", printable(a.positional[0]).c_str(),
                     scene.triangleCount(), scene.materials.size() - 1);
         std::printf("camera: %s\n",
                     scene.hasCamera ? "the file's" : "the framing camera (the file has none)");
         std::printf("lights:%s\n", scene.defaultLights ? " phonglab's default rig (the file has none)" : "");
         for (const Light& l : scene.lights)
-            std::printf("  %s: %s\n", l.name.c_str(),
+            std::printf("  %s: %s\n", printable(l.name).c_str(),
                         l.type == LightType::Point  ? "point"
                         : l.type == LightType::Spot ? "spot"
                                                     : "directional");

@@ -3,6 +3,7 @@
 #include "viewer/state.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/untrusted_text.h"
 #include <imgui.h>
 #include <imgui_impl_vulkan.h>
 #include <algorithm>
@@ -75,7 +76,7 @@ void writeScreenshot(Viewer& v, FrameSlot& slot, const FramePlan& plan) {
         path = (std::filesystem::path(v.options.screenshotDir) / name).string();
     }
     writePng(path, image);
-    std::printf("%s\n", path.c_str());
+    std::printf("%s\n", printable(path).c_str());
     std::fflush(stdout);
 }
 

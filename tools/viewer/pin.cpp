@@ -147,7 +147,7 @@ void composePin(Viewer& v, bool read) {
     if (v.pin.announce && read) {
         // For scripts and the window test: explain --json's object (the lab's terms with --lab-shaders), with
         // the window's value as gpu, on one line.
-        std::printf("pinned %s\n", j.dump().c_str());
+        std::printf("pinned %s\n", j.dump(-1, ' ', true, nlohmann::json::error_handler_t::replace).c_str());
         std::fflush(stdout);
         v.pin.announce = false;
     }

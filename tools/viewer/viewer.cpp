@@ -196,7 +196,7 @@ int runViewer(const ViewerOptions& options) {
     v.options = options;
     v.scene = loadScene(options.scenePath, options.load);
     for (const std::string& w : v.scene.warnings)
-        std::fprintf(stderr, "phonglab: warning: %s\n", w.c_str());
+        std::fprintf(stderr, "phonglab: warning: %s\n", printable(w).c_str());
     setCamera(v, v.scene.camera);
     v.bounds = sceneBounds(v.scene);
     for (const Light& l : v.scene.lights)
