@@ -499,6 +499,40 @@ def names_on_stdout(tmp):
           "status %s, stdout %r, stderr %r" % (status, out, err))
 
 
+def out_dir_inputs(tmp):
+    """render --out-dir into the scenes' own folder: no output replaces a file a scene of the run reads (the
+    first scene's PNG overwrote the second's texture before it loaded), and no scene reads an output of the run."""
+    import json
+    sys.path.insert(0, str(HOSTILE))
+    import make_hostile
+    scenes = tmp / "scenes"
+    scenes.mkdir()
+    texture = make_hostile.png(2, 2)
+    (scenes / "wood.png").write_bytes(texture)
+    (scenes / "wood.gltf").write_text(json.dumps(make_hostile.triangle()))
+    (scenes / "crate.gltf").write_text(json.dumps(make_hostile.textured("wood.png")))
+    alone = tmp / "alone"
+    run(["render", str(scenes / "crate.gltf"), "--size", "32x24", "--out-dir", str(alone), "--no-default-lights"], tmp)
+    status, out, err, _, _ = run(["render", str(scenes / "wood.gltf"), str(scenes / "crate.gltf"), "--size", "32x24",
+                                  "--out-dir", str(scenes), "--no-default-lights"], tmp)
+    want = ("phonglab: %s: is a file a scene of this run reads; --out-dir would overwrite it, choose another "
+            "folder\n" % (scenes / "wood.png"))
+    same = (scenes / "crate.png").is_file() and (scenes / "crate.png").read_bytes() == (alone / "crate.png").read_bytes()
+    check("--out-dir into the scenes' folder: the output that is a later scene's texture is refused, the texture "
+          "kept, the later scene drawn with it", status == 1 and err == want and
+          (scenes / "wood.png").read_bytes() == texture and same,
+          "status %s, stderr %r, want %r, crate as alone %s" % (status, err, want, same))
+    # A texture that is missing until the run writes it: the scene that then reads it fails, by name.
+    (scenes / "wood.png").unlink()
+    (scenes / "crate.png").unlink()
+    status, out, err, _, _ = run(["render", str(scenes / "wood.gltf"), str(scenes / "crate.gltf"), "--size", "32x24",
+                                  "--out-dir", str(scenes), "--no-default-lights"], tmp)
+    want = ("phonglab: %s: reads %s, which this run wrote for an earlier scene; render it in another run or choose "
+            "another --out-dir\n" % (scenes / "crate.gltf", scenes / "wood.png"))
+    check("a scene that would read an output of the same run fails by name", status == 1 and err == want and
+          not (scenes / "crate.png").exists(), "status %s, stderr %r, want %r" % (status, err, want))
+
+
 def device_limits(tmp):
     out_dir = tmp / "big"
     out_dir.mkdir()
@@ -515,7 +549,8 @@ def main():
     with tempfile.TemporaryDirectory(prefix="phonglab-hostile-") as t:
         tmp = Path(t)
         for part in [hostile_files, deep_hierarchy, legal_obj, legal_textures, obj_made_here, escapes_made_here,
-                     hostile_images, numbers_past_range] + ([concurrent_writers, pipeline_cache, device_limits, texture_bombs, names_on_stdout] if GPU else []):
+                     hostile_images, numbers_past_range] + ([concurrent_writers, pipeline_cache, device_limits, texture_bombs, names_on_stdout,
+                                                            out_dir_inputs] if GPU else []):
             sub = tmp / part.__name__
             sub.mkdir()
             part(sub)

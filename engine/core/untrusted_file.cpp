@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
+#include <mutex>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -28,7 +29,27 @@ bool isWithin(const std::filesystem::path& path, const std::filesystem::path& ro
     return true;
 }
 
+std::mutex recorderMutex;
+InputRecorder* recorder = nullptr;
+
 } // namespace
+
+InputRecorder::InputRecorder() {
+    std::lock_guard<std::mutex> lock(recorderMutex);
+    recorder = this;
+}
+
+InputRecorder::~InputRecorder() {
+    std::lock_guard<std::mutex> lock(recorderMutex);
+    if (recorder == this) recorder = nullptr;
+}
+
+bool fileIdentity(const std::string& path, std::pair<uint64_t, uint64_t>& id) {
+    struct stat st {};
+    if (::lstat(path.c_str(), &st) != 0) return false;
+    id = {uint64_t(st.st_dev), uint64_t(st.st_ino)};
+    return true;
+}
 
 std::vector<unsigned char> readUntrustedFile(const std::string& path, uint64_t maxBytes, bool noFollow) {
     // O_NONBLOCK: opening a FIFO must not wait for a writer; the type check below then refuses it.
@@ -42,6 +63,10 @@ std::vector<unsigned char> readUntrustedFile(const std::string& path, uint64_t m
     if (::fstat(fd, &st) != 0) throw Error(path + ": cannot be read (" + std::strerror(errno) + ")");
     if (S_ISDIR(st.st_mode)) throw Error(path + ": is a folder, not a file");
     if (!S_ISREG(st.st_mode)) throw Error(path + ": is not a regular file");
+    {
+        std::lock_guard<std::mutex> lock(recorderMutex);
+        if (recorder) recorder->files.emplace(std::make_pair(uint64_t(st.st_dev), uint64_t(st.st_ino)), path);
+    }
     if (uint64_t(st.st_size) > maxBytes)
         throw Error(path + ": is " + sizeText(uint64_t(st.st_size)) + ", over the limit of " +
                     sizeText(maxBytes));

@@ -4,6 +4,7 @@
 // scene names must lie inside the folder it is allowed to read from (docs/security.md).
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,19 @@ constexpr uint64_t kMaxInputFileBytes = uint64_t(1) << 30;
 // there since is someone changing the folder under us).
 std::vector<unsigned char> readUntrustedFile(const std::string& path, uint64_t maxBytes = kMaxInputFileBytes,
                                              bool noFollow = false);
+
+// The files read through readUntrustedFile while one of these lives, by identity (device and inode, so that
+// any path to the same file matches): render --out-dir writes no output over one of them. One at a time.
+struct InputRecorder {
+    std::map<std::pair<uint64_t, uint64_t>, std::string> files; // (device, inode) -> the path it was read by
+    InputRecorder();
+    ~InputRecorder();
+    InputRecorder(const InputRecorder&) = delete;
+    InputRecorder& operator=(const InputRecorder&) = delete;
+};
+
+// The identity of the file at `path` itself (a link's own, not its target's); false where there is none.
+bool fileIdentity(const std::string& path, std::pair<uint64_t, uint64_t>& id);
 
 // The folder that files named by a scene must lie in: `root` made absolute and with its links resolved.
 // Throws pl::Error when it does not exist.

@@ -4,11 +4,13 @@
 #include "cli/options.h"
 #include "core/error.h"
 #include "core/exposure.h"
+#include "core/untrusted_file.h"
 #include "core/untrusted_text.h"
 #include "explain.h"
 #include "reference/reference.h"
 #include "render/compare.h"
 #include "render/pipelines.h"
+#include "scene/load_scene.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -51,19 +53,63 @@ RendererOptions releasingTextures(RendererOptions ro, Scene& scene) {
     return ro;
 }
 
+// What render --out-dir knows of the run's files, so that no output is an input of the same run
+// (docs/security.md): every file the scenes read (each scene read ahead when the folder lies where a scene
+// may read), and the outputs written so far.
+struct RunFiles {
+    InputRecorder inputs;
+    std::map<std::pair<uint64_t, uint64_t>, std::string> written;
+};
+
+// True when `dir` lies inside the folder some scene may read from (its own, or --asset-root).
+bool scenesMayRead(const std::filesystem::path& dir, const std::vector<std::string>& scenes,
+                   const LoadOptions& lo) {
+    std::error_code ec;
+    const std::string out = std::filesystem::weakly_canonical(dir, ec).string() + "/";
+    for (const std::string& path : scenes) {
+        try {
+            const std::string root =
+                confinementRoot(lo.assetRoot.empty() ? std::filesystem::path(path).parent_path().string()
+                                                     : lo.assetRoot) +
+                "/";
+            if (out.rfind(root, 0) == 0) return true;
+        } catch (const Error&) {
+            // a scene whose folder does not exist fails on its own
+        }
+    }
+    return false;
+}
+
 // One scene of render --out-dir: loaded, drawn and written on its own; false (its line printed) if it failed.
 bool renderOneOfMany(Context& ctx, const RendererOptions& ro, const Args& a, const std::string& path,
-                     const FrameSettings& settings, const LoadOptions& lo, const std::filesystem::path& dir) {
+                     const FrameSettings& settings, const LoadOptions& lo, const std::filesystem::path& dir,
+                     RunFiles& run) {
     Renderer renderer;
     try {
+        const std::map<std::pair<uint64_t, uint64_t>, std::string> before = run.inputs.files;
         Scene scene = loadWarned(path, lo);
+        for (const auto& [id, file] : run.inputs.files)
+            if (!before.count(id) && run.written.count(id))
+                throw Error(path + ": reads " + file +
+                            ", which this run wrote for an earlier scene; render it in "
+                            "another run or choose another --out-dir");
         createRenderer(renderer, ctx, scene, releasingTextures(ro, scene));
         releaseUploaded(scene);
         GpuFrame frame = renderFrame(renderer, scene, settings);
         destroyRenderer(renderer);
         const std::string stem = (dir / std::filesystem::path(path).stem()).string();
-        cli::writeFrameOutputs(path, settings, std::move(frame.color), frame.ids, stem + ".png",
-                               a.flag("--float") ? stem + ".pfm" : "", a.flag("--srgb"));
+        const std::string png = stem + ".png", pfm = a.flag("--float") ? stem + ".pfm" : "";
+        for (const std::string& out : {png, pfm}) {
+            std::pair<uint64_t, uint64_t> id;
+            if (!out.empty() && fileIdentity(out, id) && run.inputs.files.count(id))
+                throw Error(out + ": is a file a scene of this run reads" +
+                            (run.inputs.files[id] == out ? "" : " (as " + run.inputs.files[id] + ")") +
+                            "; --out-dir would overwrite it, choose another folder");
+        }
+        cli::writeFrameOutputs(path, settings, std::move(frame.color), frame.ids, png, pfm, a.flag("--srgb"));
+        for (const std::string& out : {png, pfm})
+            if (std::pair<uint64_t, uint64_t> id; !out.empty() && fileIdentity(out, id))
+                run.written[id] = out;
         std::printf("%s.png\n", printable(stem).c_str());
         return true;
     } catch (const Error& e) {
@@ -98,9 +144,20 @@ int renderMany(int argc, char** argv) {
     PipelineLibrary library;
     createPipelineLibrary(library, ctx, ro.pipelineCachePath, ro.noperspective);
     ro.library = &library;
+    RunFiles run;
+    // Into a folder a scene may read: every scene read ahead, so that no output replaces a file a later one
+    // reads (a scene that fails here fails again, with its line, below).
+    if (scenesMayRead(dir, a.positional, lo))
+        for (const std::string& path : a.positional) {
+            try {
+                loadScene(path, lo);
+            } catch (const Error&) {
+            } catch (const std::bad_alloc&) {
+            }
+        }
     int failed = 0;
     for (const std::string& path : a.positional)
-        failed += !renderOneOfMany(ctx, ro, a, path, settings, lo, dir);
+        failed += !renderOneOfMany(ctx, ro, a, path, settings, lo, dir, run);
     destroyPipelineLibrary(library);
     destroyContext(ctx);
     checkValidation(ctx);
