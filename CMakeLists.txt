@@ -141,7 +141,7 @@ target_link_libraries(phonglab PRIVATE phonglab_engine glfw PkgConfig::IMGUI)
 target_include_directories(phonglab PRIVATE /usr/include/imgui/backends tools)
 # On this one file: the others then compile alike in every clone (ccache).
 set_source_files_properties(tools/data_paths.cpp PROPERTIES COMPILE_DEFINITIONS
-  "PHONGLAB_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";PHONGLAB_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
+  "PHONGLAB_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";PHONGLAB_BUILD_DIR=\"${CMAKE_BINARY_DIR}\";PHONGLAB_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 phonglab_warnings(phonglab)
 
 # The minimal hand-written Vulkan program that phonglab bench compares its frame time with.

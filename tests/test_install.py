@@ -2,7 +2,8 @@
 """An installed phonglab runs from anywhere: `cmake --install` into a temporary prefix, then `render`, `grade`
 and `view --frames` from a folder outside the source tree, with the files the installed program reads taken
 from PREFIX/share/phonglab and from nowhere else (tools/data_paths.h): once the installed lab scene is gone,
-`grade` names the installed path and fails, so the source tree is not consulted.
+`grade` names the installed path and fails, so the source tree is not consulted; with PREFIX/share/phonglab
+missing, a file or unreadable, one line names it.
 
     tests/test_install.py BUILD_DIR
 """
@@ -72,6 +73,23 @@ def main():
         status, out, err = run([exe, "grade", share / "shaders" / "lab08"], elsewhere)
         check(status == 1 and str(share / "scenes" / "lab08.gltf") in err,
               f"with its scene removed, the installed phonglab does not fall back to the source tree: {err.strip()}")
+
+        # With PREFIX/share/phonglab missing, a file or unreadable: one line naming it, never the source tree.
+        solution = elsewhere / "lab08"
+        shutil.copytree(share / "shaders" / "lab08", solution)
+        shutil.rmtree(share)
+        cases = [("does not exist", lambda: None), ("is not a folder", lambda: share.write_text("x"))]
+        if os.geteuid() != 0:  # root reads a folder of mode 0 all the same
+            cases.append(("cannot be read", lambda: (share.unlink(), share.mkdir(), share.chmod(0))))
+        for what, make in cases:
+            make()
+            status, out, err = run([exe, "grade", solution], elsewhere)
+            want = (f"phonglab: {share}: {what}; an installed phonglab reads its own files from there only "
+                    "(install it again)\n")
+            check(status == 1 and err == want,
+                  f"PREFIX/share/phonglab that {what}: one line, no fallback: {status} {err.strip()}")
+        if share.is_dir():
+            share.chmod(0o755)
     print(f"{len(FAILURES)} failures")
     return 1 if FAILURES else 0
 

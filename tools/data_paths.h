@@ -6,7 +6,8 @@
 
 namespace pl {
 
-// "scenes/lab08.gltf", "shaders": the path of one of phonglab's own files or folders.
+// "scenes/lab08.gltf", "shaders": the path of one of phonglab's own files or folders. An installed phonglab
+// whose PREFIX/share/phonglab is missing, not a folder or unreadable throws pl::Error naming it.
 std::string dataPath(const std::string& relative);
 
 // The CMake build type phonglab was built with ("Release", "Debug"), for the bench's report.
