@@ -533,6 +533,52 @@ def out_dir_inputs(tmp):
           not (scenes / "crate.png").exists(), "status %s, stderr %r, want %r" % (status, err, want))
 
 
+def bench_reports(tmp):
+    """bench --replot reads report.json as untrusted input (no FIFO, bounded, its members checked), and bench's
+    report.md shows scene names as text, never as HTML, links or table cells."""
+    import json
+    report = tmp / "report"
+    report.mkdir()
+    fifo = report / "report.json"
+    os.mkfifo(fifo)
+    status, err, rss, seconds = run_measured(["bench", "--replot", str(report)], tmp, timeout=30)
+    check("bench --replot of a FIFO: one line, no hang", status == 1 and
+          err == "phonglab: %s: is not a regular file\n" % fifo, "status %s, stderr %r" % (status, err))
+    fifo.unlink()
+    with open(fifo, "wb") as f:
+        f.truncate(100 << 20)
+    status, err, rss, seconds = run_measured(["bench", "--replot", str(report)], tmp, timeout=30)
+    check("bench --replot of 100 MiB: refused by its size in %.0f MiB" % rss, status == 1 and
+          err == "phonglab: %s: is 100 MiB, over the limit of 16 MiB\n" % fifo and rss < MAX_RSS_MIB,
+          "status %s, stderr %r" % (status, err))
+    for doc, element, problem in [([], "the top level", "is not an object"),
+                                  ({"cases": {}}, "cases", "is not an array"),
+                                  ({"cases": [], "device": {"name": 3}}, "device.name", "is not a string"),
+                                  ({"cases": [{"scene": 1}], "device": {"name": "x"}}, "cases[0].scene",
+                                   "is not a string"),
+                                  ({"cases": [{"scene": "s", "axis": "a", "variant": "v", "gpu_ms": {"median": "1"}}],
+                                    "device": {"name": "x"}}, "cases[0].gpu_ms.median", "is not a number")]:
+        fifo.write_text(json.dumps(doc))
+        status, _, err, _, _ = run(["bench", "--replot", str(report)], tmp)
+        want = "phonglab: %s: %s: %s; not a bench report\n" % (fifo, element, problem)
+        check("bench --replot of a report whose %s %s: one line naming it" % (element, problem),
+              status == 1 and err == want and not (report / "pareto.svg").exists(),
+              "status %s, stderr %r, want %r" % (status, err, want))
+    scenes = tmp / "scenes"
+    scenes.mkdir()
+    odd = scenes / "<img src=x onerror=alert(1)>|[a](b)`x`.gltf"
+    shutil.copy(SRC / "scenes" / "interpolation.gltf", odd)
+    out = tmp / "bench"
+    status, stdout, err, _, _ = run(["bench", str(odd), "--quick", "--out", str(out)], tmp, timeout=300)
+    md = (out / "report.md").read_text() if (out / "report.md").is_file() else ""
+    rows = [line for line in md.splitlines() if line.startswith("| ") and "onerror" in line]
+    cells = {line.count("|") - line.count("\\|") for line in rows}
+    check("bench's report.md shows a scene named as HTML, a link and a cell as text",
+          status == 0 and rows and "<img" not in md and "](b)" not in md and cells == {13} and
+          sorted(p.name for p in out.iterdir()) == ["pareto.svg", "report.json", "report.md"],
+          "status %s, stderr %r, rows %r" % (status, err[-500:], rows))
+
+
 def device_limits(tmp):
     out_dir = tmp / "big"
     out_dir.mkdir()
@@ -550,7 +596,7 @@ def main():
         tmp = Path(t)
         for part in [hostile_files, deep_hierarchy, legal_obj, legal_textures, obj_made_here, escapes_made_here,
                      hostile_images, numbers_past_range] + ([concurrent_writers, pipeline_cache, device_limits, texture_bombs, names_on_stdout,
-                                                            out_dir_inputs] if GPU else []):
+                                                            out_dir_inputs, bench_reports] if GPU else []):
             sub = tmp / part.__name__
             sub.mkdir()
             part(sub)

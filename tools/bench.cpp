@@ -6,6 +6,9 @@
 #include "bench_plot.h"
 
 #include "core/error.h"
+#include "core/output_files.h"
+#include "core/untrusted_file.h"
+#include "core/untrusted_text.h"
 #include "reference/reference.h"
 #include "render/renderer.h"
 #include "scene/load_scene.h"
@@ -250,14 +253,38 @@ json fit(const std::vector<double>& x, const std::vector<double>& y) {
     return {{"intercept_ms", a}, {"slope_ms", b}, {"r2", sst > 0 ? 1 - ssr / sst : 1.0}};
 }
 
-void writeFile(const std::filesystem::path& path, const std::string& text) {
-    std::filesystem::path tmp = path.string() + ".partial";
-    {
-        std::ofstream out(tmp);
-        out << text;
-        if (!out) throw Error(path.string() + ": cannot be written");
+// The outputs of a run, written together and atomically (core/output_files.h): a full disk or a failure
+// leaves the previous files, never a .partial.
+void writeOutputs(const std::vector<std::pair<std::filesystem::path, std::string>>& files) {
+    std::vector<OutputFile> outputs;
+    for (const auto& [path, text] : files)
+        outputs.push_back({path.string(), std::vector<unsigned char>(text.begin(), text.end())});
+    writeFilesAtomically(outputs);
+}
+
+// The members --replot reads, each checked before it is read: a report that lacks one, or holds another type
+// there, is one line naming it.
+void checkReplotInput(const std::string& file, const json& report) {
+    auto need = [&](bool ok, const std::string& element, const char* problem) {
+        if (!ok) throw Error(file + ": " + element + ": " + problem + "; not a bench report");
+    };
+    need(report.is_object(), "the top level", "is not an object");
+    need(report.contains("cases") && report["cases"].is_array(), "cases", "is not an array");
+    need(report.contains("device") && report["device"].is_object() && report["device"].contains("name") &&
+             report["device"]["name"].is_string(),
+         "device.name", "is not a string");
+    const json& cases = report["cases"];
+    for (size_t i = 0; i < cases.size(); ++i) {
+        const std::string e = "cases[" + std::to_string(i) + "]";
+        const json& c = cases[i];
+        need(c.is_object(), e, "is not an object");
+        for (const char* key : {"scene", "axis", "variant"})
+            need(c.contains(key) && c[key].is_string(), e + "." + key, "is not a string");
+        for (const auto& [group, key] : {std::pair{"gpu_ms", "median"}, std::pair{"error", "mean_abs"}})
+            need(c.contains(group) && c[group].is_object() && c[group].contains(key) &&
+                     c[group][key].is_number(),
+                 e + "." + group + "." + key, "is not a number");
     }
-    std::filesystem::rename(tmp, path);
 }
 
 // phonglab-raw --serve, a pipe each way: the bench asks for N frames, the program answers with one line. Kept
@@ -499,8 +526,9 @@ std::string reportMarkdown(const json& report, const BenchOptions& o) {
     const json& cases = report["cases"];
     std::ostringstream md;
     md << "# phonglab bench\n\n"
-       << report["device"]["name"].get<std::string>() << " (" << report["device"]["driver"].get<std::string>()
-       << "), LP_NUM_THREADS=" << report["device"]["lp_num_threads"].get<std::string>() << ", "
+       << markdownText(report["device"]["name"].get<std::string>()) << " ("
+       << markdownText(report["device"]["driver"].get<std::string>())
+       << "), LP_NUM_THREADS=" << markdownText(report["device"]["lp_num_threads"].get<std::string>()) << ", "
        << std::thread::hardware_concurrency() << " CPU cores, " << buildType() << " build; " << o.width << "x"
        << o.height << ", median of " << o.frames << " frames after " << o.warmup << " warm-up frames.\n\n";
     md << "| scene | axis | variant | triangles | GPU ms (median) | p10..p90 | CPU ms | fragment invocations "
@@ -511,7 +539,7 @@ std::string reportMarkdown(const json& report, const BenchOptions& o) {
         std::snprintf(
             buf, sizeof buf,
             "| %s | %s | %s | %zu | %.2f | %.2f..%.2f | %.3f | %s | %.2e | %.2e | %.1f | %.1f%% |\n",
-            c["scene"].get<std::string>().c_str(), c["axis"].get<std::string>().c_str(),
+            markdownText(c["scene"].get<std::string>()).c_str(), c["axis"].get<std::string>().c_str(),
             c["variant"].get<std::string>().c_str(), c["triangles"].get<size_t>(),
             c["gpu_ms"]["median"].get<double>(), c["gpu_ms"]["p10"].get<double>(),
             c["gpu_ms"]["p90"].get<double>(), c["cpu_ms"]["median"].get<double>(),
@@ -523,11 +551,12 @@ std::string reportMarkdown(const json& report, const BenchOptions& o) {
         md << buf;
     }
     for (const json& s : report["skipped"])
-        md << "\nSkipped: " << s["scene"].get<std::string>() << ", " << s["axis"].get<std::string>() << " "
-           << s["variant"].get<std::string>() << ": " << s["reason"].get<std::string>() << ".\n";
+        md << "\nSkipped: " << markdownText(s["scene"].get<std::string>()) << ", "
+           << s["axis"].get<std::string>() << " " << s["variant"].get<std::string>() << ": "
+           << markdownText(s["reason"].get<std::string>()) << ".\n";
     md << "\n## Scaling\n\n";
     const json& sl = report["scaling"]["lights"];
-    md << "Lights (" << sl["scene"].get<std::string>() << "): ";
+    md << "Lights (" << markdownText(sl["scene"].get<std::string>()) << "): ";
     for (const json& p : sl["points"]) {
         std::snprintf(buf, sizeof buf, "%d: %.2f ms; ", p["lights"].get<int>(), p["gpu_ms"].get<double>());
         md << buf;
@@ -537,7 +566,7 @@ std::string reportMarkdown(const json& report, const BenchOptions& o) {
                   sl["fit"]["slope_ms_per_light_per_megapixel"].get<double>(), sl["fit"]["r2"].get<double>());
     md << buf;
     const json& sr = report["scaling"]["resolution"];
-    md << "Resolution (" << sr["scene"].get<std::string>() << "): ";
+    md << "Resolution (" << markdownText(sr["scene"].get<std::string>()) << "): ";
     for (const json& p : sr["points"]) {
         std::snprintf(buf, sizeof buf, "%s: %.2f ms; ", p["size"].get<std::string>().c_str(),
                       p["gpu_ms"].get<double>());
@@ -565,13 +594,16 @@ std::string reportMarkdown(const json& report, const BenchOptions& o) {
 
 int replotBench(const std::string& dir) {
     std::filesystem::path out(dir);
-    std::ifstream in(out / "report.json");
-    if (!in) throw Error((out / "report.json").string() + ": cannot be read");
-    json report = json::parse(in, nullptr, false);
-    if (report.is_discarded() || !report.contains("cases"))
-        throw Error((out / "report.json").string() + ": not a bench report");
-    writeFile(out / "pareto.svg", paretoSvg(report["cases"], report["device"]["name"].get<std::string>()));
-    std::printf("%s\n", (out / "pareto.svg").string().c_str());
+    const std::string file = (out / "report.json").string();
+    // A report someone else may have written: a regular file (no FIFO), at most 16 MiB (a full bench writes
+    // about 100 KB), its members checked before they are read.
+    const std::vector<unsigned char> bytes = readUntrustedFile(file, uint64_t(16) << 20);
+    const json report = json::parse(bytes.begin(), bytes.end(), nullptr, false);
+    if (report.is_discarded()) throw Error(file + ": is not JSON; not a bench report");
+    checkReplotInput(file, report);
+    writeOutputs(
+        {{out / "pareto.svg", paretoSvg(report["cases"], report["device"]["name"].get<std::string>())}});
+    std::printf("%s\n", printable((out / "pareto.svg").string()).c_str());
     return 0;
 }
 
@@ -620,10 +652,10 @@ int runBench(const BenchOptions& o) {
     const std::string md = reportMarkdown(report, o);
     std::filesystem::path out(o.outDir);
     std::filesystem::create_directories(out); // only now: a failed run leaves nothing behind
-    writeFile(out / "report.json", report.dump(1) + "\n");
-    writeFile(out / "report.md", md);
-    writeFile(out / "pareto.svg", paretoSvg(cases, report["device"]["name"].get<std::string>()));
-    std::printf("%s\n", (out / "report.md").string().c_str());
+    writeOutputs({{out / "report.json", report.dump(1, ' ', false, json::error_handler_t::replace) + "\n"},
+                  {out / "report.md", md},
+                  {out / "pareto.svg", paretoSvg(cases, report["device"]["name"].get<std::string>())}});
+    std::printf("%s\n", printable((out / "report.md").string()).c_str());
     return 0;
 }
 

@@ -1,6 +1,8 @@
 // The bench's Pareto plot (docs/bench.md): error against GPU time, one panel per scene, as SVG.
 #include "bench_plot.h"
 
+#include "core/untrusted_text.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,9 +15,10 @@ namespace {
 
 using nlohmann::json;
 
-std::string escape(const std::string& s) {
+// Text for the SVG: controls and bytes that are no UTF-8 escaped (XML allows neither), then XML's markup.
+std::string escape(const std::string& text) {
     std::string out;
-    for (char ch : s)
+    for (char ch : printable(text))
         out += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : ch == '&' ? "&amp;" : std::string(1, ch);
     return out;
 }

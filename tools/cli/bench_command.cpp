@@ -45,8 +45,8 @@ int bench(int argc, char** argv) {
     o.quick = a.flag("--quick");
     if (o.quick) o.width = 320, o.height = 180, o.frames = 10, o.warmup = 2;
     if (a.has("--size")) parseSize(a.get("--size"), o.width, o.height);
-    o.frames = int(countOption(a, "--frames", o.frames, 1));
-    o.warmup = int(countOption(a, "--warmup", o.warmup, 0));
+    o.frames = int(countOption(a, "--frames", o.frames, 1, INT_MAX));
+    o.warmup = int(countOption(a, "--warmup", o.warmup, 0, INT_MAX));
     o.uber = frameSettings(a).uber;
     o.scenes = a.positional;
     o.sceneDir = std::filesystem::exists("scenes/lab08.gltf") ? "scenes" : dataPath("scenes");
