@@ -72,16 +72,16 @@ def mean(img, box):
 
 
 class Viewer:
-    def __init__(self, display, workdir, shaders, extra=()):
+    def __init__(self, display, workdir, shaders, extra=(), scene=SOURCE / "scenes/lab08.gltf", shots=None):
         env = dict(os.environ, DISPLAY=display)
         self.env = env
-        self.proc = subprocess.Popen([EXE, "view", str(SOURCE / "scenes/lab08.gltf"), "--size", "320x240",
-                                      "--validation", "--screenshot-dir", str(workdir), "--shaders", str(shaders),
-                                      *extra],
+        self.proc = subprocess.Popen([EXE, "view", str(scene), "--size", "320x240",
+                                      "--validation", "--screenshot-dir", str(shots or workdir), "--shaders",
+                                      str(shaders), *extra],
                                      stdout=subprocess.PIPE, stderr=open(workdir / "stderr.txt", "w"), text=True,
                                      env=env)
         self.stderr = workdir / "stderr.txt"
-        out = self.xdo("search", "--sync", "--onlyvisible", "--name", "phonglab - lab08.gltf")
+        out = self.xdo("search", "--sync", "--onlyvisible", "--name", "phonglab - " + Path(scene).name)
         self.window = out.split()[0]
         self.xdo("windowfocus", "--sync", self.window)
 
@@ -144,6 +144,10 @@ def hot_reload(v, source, before, old, new, prefix):
     check(re.search(re.escape(str(source)) + r":\d+: ", v.stderr.read_text()) is not None,
           prefix + "F5 with a broken shader reports file:line: message on stderr")
     check(broken[2] == before[2], prefix + "F5 with a broken shader keeps drawing with the previous pipelines")
+    lines = v.stderr.read_text().splitlines()
+    check(lines and all(line.startswith("phonglab: ") for line in lines),
+          prefix + "every line the failed reload printed is a phonglab: line: %r" %
+          [line for line in lines if not line.startswith("phonglab: ")][:3])
     assert old in good
     source.write_text(good.replace(old, new))
     v.keys("F5")
@@ -242,6 +246,41 @@ def lab_shaders(display, work):
     code = v.proc.wait(timeout=30)
     err = v.stderr.read_text()
     check(code == 0 and "validation:" not in err, f"lab shaders: Esc quits with status 0, no validation message ({code})")
+
+
+def hostile_viewer(display, work):
+    """What the viewer meets from outside (docs/security.md): a --lab-shaders folder that is not there is one
+    line; F12 into a --screenshot-dir that is gone is a warning and the viewer goes on; a pixel pinned on a
+    surface whose material name is Latin-1, not UTF-8, prints valid JSON and the viewer goes on."""
+    env = dict(os.environ, DISPLAY=display)
+    missing = work / "no-such-lab"
+    proc = subprocess.run([EXE, "view", "--lab-shaders", str(missing), "--frames", "1"], env=env,
+                          capture_output=True, text=True, timeout=60)
+    check(proc.returncode == 1 and proc.stderr == f"phonglab: {missing}: --lab-shaders names no folder\n",
+          f"--lab-shaders on a missing folder: exit 1, one line ({proc.returncode}, {proc.stderr!r})")
+    scene_dir = work / "latin1"
+    scene_dir.mkdir()
+    (scene_dir / "l.mtl").write_bytes(b"newmtl caf\xe9\nKd 0.8 0.8 0.8\n")
+    (scene_dir / "latin1.obj").write_bytes(b"mtllib l.mtl\nusemtl caf\xe9\nv -1 -1 0\nv 1 -1 0\nv 0 1 0\nf 1 2 3\n")
+    gone = work / "shots-gone"
+    gone.mkdir()
+    v = Viewer(display, scene_dir, work / "shaders", scene=scene_dir / "latin1.obj", shots=gone)
+    gone.rmdir()
+    v.keys("F12")
+    time.sleep(1.0)
+    err = v.stderr.read_text()
+    check(v.proc.poll() is None and f"phonglab: warning: {gone}/phonglab-0000.png" in err and
+          "F12's screenshot is not written" in err,
+          f"F12 into a --screenshot-dir that is gone: a warning, and the viewer goes on ({err.strip()[-300:]!r})")
+    v.xdo("mousemove", "--window", v.window, "160", "130")
+    time.sleep(0.1)
+    v.xdo("click", "1")
+    point = pinned(v)
+    check(v.proc.poll() is None and point.get("hit"),
+          f"a pixel pinned on a Latin-1 material name: valid JSON, the viewer goes on ({str(point)[:120]})")
+    v.keys("Escape")
+    code = v.proc.wait(timeout=30)
+    check(code == 0, f"and Esc quits it with status 0 ({code})")
 
 
 def main():
@@ -373,6 +412,7 @@ def main():
             good = subprocess.run(common, env=env, capture_output=True, text=True, timeout=60)
             check(good.returncode == 0 and "NaN" not in good.stderr, "the default path: no warning")
         lab_shaders(display, work)
+        hostile_viewer(display, work)
     finally:
         xvfb.terminate()
     print(f"viewer window tests: {len(FAILURES)} failed")

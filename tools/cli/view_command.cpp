@@ -1,6 +1,7 @@
 // view: the desktop viewer's options (docs/viewer.md).
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "core/error.h"
 #include "data_paths.h"
 #include "viewer.h"
 
@@ -69,6 +70,16 @@ int view(int argc, char** argv) {
     o.screenshotDir = a.get("--screenshot-dir", ".");
     o.shaderDir = a.get("--shaders", dataPath("shaders"));
     o.labShaderDir = a.get("--lab-shaders");
+    if (!o.labShaderDir.empty()) {
+        // One line for a folder that is not there, before any window opens (its files' errors are the
+        // folder's own lines).
+        std::error_code ec;
+        const auto st = std::filesystem::status(o.labShaderDir, ec);
+        if (!std::filesystem::is_directory(st))
+            throw Error(
+                o.labShaderDir + ": --lab-shaders " +
+                (std::filesystem::exists(st) ? "names something that is not a folder" : "names no folder"));
+    }
     if (o.presentFloor && (o.frames == 0 || !o.labShaderDir.empty() || a.has("--screenshot")))
         throw Usage("--present-floor needs --frames, and takes neither --lab-shaders nor --screenshot");
     if (a.has("--uniform") && o.labShaderDir.empty()) throw Usage("--uniform needs --lab-shaders");

@@ -75,7 +75,16 @@ void writeScreenshot(Viewer& v, FrameSlot& slot, const FramePlan& plan) {
         std::snprintf(name, sizeof name, "phonglab-%04d.png", v.screenshotCounter++);
         path = (std::filesystem::path(v.options.screenshotDir) / name).string();
     }
-    writePng(path, image);
+    if (!v.screenshotPath.empty()) {
+        writePng(path, image); // --screenshot F.png: the run's output, whose failure is the run's
+    } else {
+        try {
+            writePng(path, image);
+        } catch (const Error& e) {
+            warn(std::string(e.what()) + "; F12's screenshot is not written"); // the viewer goes on
+            return;
+        }
+    }
     std::printf("%s\n", printable(path).c_str());
     std::fflush(stdout);
 }

@@ -147,7 +147,7 @@ namespace {
 void reloadLabShaders(Viewer& v) {
     if (loadLabShaders(v))
         std::fprintf(stderr, "phonglab: view: lab shaders reloaded from %s\n",
-                     v.options.labShaderDir.c_str());
+                     printable(v.options.labShaderDir).c_str());
 }
 
 } // namespace
@@ -245,8 +245,8 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
                 vkDestroyPipeline(v->ctx.device, p, nullptr);
             v->renderer.library->shaderDir = previousDir;
             v->shaderError = errors;
-            std::fprintf(stderr, "phonglab: view: shader reload failed, keeping the previous pipelines:\n%s",
-                         errors.c_str());
+            warn("view: shader reload failed, keeping the previous pipelines");
+            printErrorLines(errors, v->options.shaderDir); // each its own phonglab: line, escaped
             break;
         }
         vkDeviceWaitIdle(v->ctx.device);
@@ -256,7 +256,8 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
         }
         // v->renderer.library->shaderDir stays: variants built later come from disk too.
         v->shaderError.clear();
-        std::fprintf(stderr, "phonglab: view: shaders reloaded from %s\n", v->options.shaderDir.c_str());
+        std::fprintf(stderr, "phonglab: view: shaders reloaded from %s\n",
+                     printable(v->options.shaderDir).c_str());
         break;
     }
     default:
