@@ -180,6 +180,45 @@ def obj_made_here(tmp):
     vertices.unlink()
 
 
+def shared_obj_textures(tmp):
+    """OBJ materials that share one image share one texture slot, as glTF's do: 40 materials on one atlas are all
+    drawn textured (8 were left untextured past the 32 slots), and 10,000 of them, each naming a missing bump
+    map too, print one warning per cause (there were 19,938 lines)."""
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+    red = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 2, 2, 8, 6, 0, 0, 0)) +
+           chunk(b"IDAT", zlib.compress(b"\x00" + b"\xff\x20\x20\xff" * 2 + b"\x00" + b"\xff\x20\x20\xff" * 2)) +
+           chunk(b"IEND", b""))
+    (tmp / "atlas.png").write_bytes(red)
+
+    def scene(name, materials, extra=""):
+        (tmp / (name + ".mtl")).write_text("".join("newmtl m%d\nKd 1 1 1\nmap_Kd atlas.png\n%s" % (i, extra)
+                                                   for i in range(materials)))
+        lines = ["mtllib %s.mtl" % name, "vt 0 0", "vt 1 0", "vt 0 1"]
+        for i in range(40):
+            x = (i % 8) * 0.25 - 1, (i // 8) * 0.4 - 1
+            lines += ["v %g %g 0" % x, "v %g %g 0" % (x[0] + 0.2, x[1]), "v %g %g 0" % (x[0], x[1] + 0.3),
+                      "usemtl m%d" % (i % materials), "f %d/1 %d/2 %d/3" % (3 * i + 1, 3 * i + 2, 3 * i + 3)]
+        (tmp / (name + ".obj")).write_text("\n".join(lines) + "\n")
+        return str(tmp / (name + ".obj"))
+    frames = []
+    for name, materials in (("one", 1), ("forty", 40)):
+        out = tmp / (name + ".pfm")
+        status, _, err, _, _ = run(["reference", scene(name, materials), "--size", "64x48", "--float", str(out)], tmp)
+        frames.append(out.read_bytes() if status == 0 else b"")
+    check("40 OBJ materials on one atlas are all drawn textured, as one material is", frames[0] and
+          frames[0] == frames[1], "the frames differ" if frames[0] else "the render failed")
+    many = scene("many", 10000, "map_Bump missing.png\n")
+    status, err, rss, seconds = run_measured(["reference", many, "--size", "16x12", "--float", str(tmp / "m.pfm")],
+                                             tmp)
+    lines = err.splitlines()
+    check("10,000 materials on one atlas, each with a missing bump map: one warning per cause (%d lines)" % len(lines),
+          status == 0 and len(lines) <= 3 and sum("missing.png" in line for line in lines) == 1, err[:2000])
+
+
 def big_png(path, variant=0):
     """An 8192x8192 black RGBA PNG of about 260 KB (pixel 0 set to `variant`), written a row at a time."""
     import struct
@@ -595,7 +634,7 @@ def main():
     with tempfile.TemporaryDirectory(prefix="phonglab-hostile-") as t:
         tmp = Path(t)
         for part in [hostile_files, deep_hierarchy, legal_obj, legal_textures, obj_made_here, escapes_made_here,
-                     hostile_images, numbers_past_range] + ([concurrent_writers, pipeline_cache, device_limits, texture_bombs, names_on_stdout,
+                     hostile_images, numbers_past_range, shared_obj_textures] + ([concurrent_writers, pipeline_cache, device_limits, texture_bombs, names_on_stdout,
                                                             out_dir_inputs, bench_reports] if GPU else []):
             sub = tmp / part.__name__
             sub.mkdir()

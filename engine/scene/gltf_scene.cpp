@@ -309,10 +309,6 @@ class GltfTextures {
         const tinygltf::Texture& t = model_.textures[size_t(index)];
         if (t.source < 0 || size_t(t.source) >= model_.images.size())
             c_.fail(indexed("textures", size_t(index)) + ".source", "image does not exist");
-        if (scene_.textures.size() >= kMaxSceneTextures) {
-            overCount();
-            return made_[{index, srgb}] = -1;
-        }
         Sampler sampler;
         if (t.sampler >= 0) {
             if (size_t(t.sampler) >= model_.samplers.size())
@@ -320,9 +316,10 @@ class GltfTextures {
             const tinygltf::Sampler& s = model_.samplers[size_t(t.sampler)];
             sampler = samplerFromGltf(s.magFilter, s.minFilter, s.wrapS, s.wrapT);
         }
-        return made_[{index, srgb}] =
-                   maker_.add(model_.images[size_t(t.source)].image,
-                              c_.file + ": " + indexed("images", size_t(t.source)), srgb, sampler);
+        const int made = maker_.add(model_.images[size_t(t.source)].image,
+                                    c_.file + ": " + indexed("images", size_t(t.source)), srgb, sampler);
+        if (made < 0) overCount();
+        return made_[{index, srgb}] = made;
     }
     void decodeAll() { maker_.decodeAll(); }
 

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <memory>
 #include <sstream>
 #include <streambuf>
@@ -125,7 +126,8 @@ class ObjTextures {
     // The scene texture of bytes `find` gave (-1 for none).
     int add(const std::vector<unsigned char>* bytes, const std::string& element, const std::string& file,
             const tinyobj::texture_option_t& options, bool srgb) {
-        return bytes ? maker_.add(*bytes, label(element, file), srgb, samplerOf(options)) : -1;
+        return bytes ? made(maker_.add(*bytes, label(element, file), srgb, samplerOf(options)), element, file)
+                     : -1;
     }
 
     // A bump map's heights as a normal map (derived_textures.h), or the map itself where it is one already
@@ -138,16 +140,18 @@ class ObjTextures {
         const bool clamp = options.clamp;
         std::string key =
             "bump " + std::to_string(int(channel)) + " " + std::to_string(strength) + (clamp ? " clamp" : "");
-        return maker_.addDerived(
-            {bytes}, label(element, file), false, samplerOf(options), key,
-            [=](const std::vector<SceneTextureMaker::Decoded>& in, std::string& note) {
-                if (!looksLikeNormalMap(*in[0]))
-                    return std::make_shared<const Rgba8Image>(
-                        normalsFromHeights(*in[0], channel, strength, clamp));
-                note = "its colors are a normal map's, not heights: drawn as a normal map";
-                return strength == 1.0 ? in[0]
+        return made(maker_.addDerived(
+                        {bytes}, label(element, file), false, samplerOf(options), key,
+                        [=](const std::vector<SceneTextureMaker::Decoded>& in, std::string& note) {
+                            if (!looksLikeNormalMap(*in[0]))
+                                return std::make_shared<const Rgba8Image>(
+                                    normalsFromHeights(*in[0], channel, strength, clamp));
+                            note = "its colors are a normal map's, not heights: drawn as a normal map";
+                            return strength == 1.0
+                                       ? in[0]
                                        : std::make_shared<const Rgba8Image>(scaledNormals(*in[0], strength));
-            });
+                        }),
+                    element, file);
     }
 
     // The base color texture with map_d's alpha: map_Kd's texels (`color`, the bytes find gave; white without
@@ -161,24 +165,20 @@ class ObjTextures {
         const Channel channel = channelFromImfchan(alphaOptions.imfchan);
         std::vector<const std::vector<unsigned char>*> sources = {alpha};
         if (color) sources.push_back(color);
-        return maker_.addDerived(sources, label(alphaElement, alphaFile), true,
-                                 samplerOf(color ? colorOptions : alphaOptions),
-                                 "alpha " + std::to_string(int(channel)),
-                                 [=](const std::vector<SceneTextureMaker::Decoded>& in, std::string&) {
-                                     return std::make_shared<const Rgba8Image>(withAlphaFrom(
-                                         in.size() > 1 ? in[1].get() : nullptr, *in[0], channel));
-                                 });
+        return made(maker_.addDerived(sources, label(alphaElement, alphaFile), true,
+                                      samplerOf(color ? colorOptions : alphaOptions),
+                                      "alpha " + std::to_string(int(channel)),
+                                      [=](const std::vector<SceneTextureMaker::Decoded>& in, std::string&) {
+                                          return std::make_shared<const Rgba8Image>(withAlphaFrom(
+                                              in.size() > 1 ? in[1].get() : nullptr, *in[0], channel));
+                                      }),
+                    alphaElement, alphaFile);
     }
 
     // The bytes of `file` as an MTL writes it (backslashes as Windows exporters write them; a name whose
     // letter case differs from the file's is found, with a warning), each file read once; null with a
     // warning when the file is missing or the scene has all the textures it may.
     const std::vector<unsigned char>* find(const std::string& element, const std::string& file) {
-        if (scene_.textures.size() >= kMaxSceneTextures) {
-            warn(element + " '" + file + "': more than " + std::to_string(kMaxSceneTextures) +
-                 " textures; the rest are not drawn");
-            return nullptr;
-        }
         std::string reference = file;
         std::replace(reference.begin(), reference.end(), '\\', '/');
         std::string problem;
@@ -188,22 +188,42 @@ class ObjTextures {
             if (!found.empty()) {
                 path = resolveInside(root_, sceneDir_, found, problem);
                 if (problem.empty())
-                    warn(element + " '" + file + "' is found as '" + found + "' (the letter case differs)");
+                    warnOnce("case " + file, element + " '" + file + "' is found as '" + found +
+                                                 "' (the letter case differs)");
             }
         }
         if (problem == "does not exist in the scene's folder") {
-            warn(element + " '" + file + "' " + problem + "; it is not drawn");
+            warnOnce("missing " + file, element + " '" + file + "' " + problem + "; it is not drawn");
             return nullptr;
         }
         if (!problem.empty()) throw Error(name_ + ": " + element + " '" + file + "' " + problem);
-        auto [it, added] = files_.try_emplace(path);
-        if (added) it->second = std::make_unique<std::vector<unsigned char>>(readUntrustedFile(path));
+        auto it = files_.find(path);
+        if (it == files_.end()) {
+            // A file not read yet once the scene has all its textures: at most a shared one could use it.
+            if (scene_.textures.size() >= kMaxSceneTextures) return overLimit(element, file), nullptr;
+            it = files_.emplace(path, std::make_unique<std::vector<unsigned char>>(readUntrustedFile(path)))
+                     .first;
+        }
         return it->second.get();
     }
     void decodeAll() { maker_.decodeAll(); }
 
   private:
     void warn(const std::string& text) { scene_.warnings.push_back(name_ + ": " + text); }
+    // One warning per cause (a missing file, the texture limit), however many materials meet it: 10,000
+    // materials naming one missing file are one line.
+    void warnOnce(const std::string& cause, const std::string& text) {
+        if (warned_.insert(cause).second) warn(text);
+    }
+    void overLimit(const std::string& element, const std::string& file) {
+        warnOnce("limit", element + " '" + file + "': more than " + std::to_string(kMaxSceneTextures) +
+                              " textures; it and the rest past the limit are not drawn");
+    }
+    // A maker's answer: -1 past the limit, with its warning.
+    int made(int texture, const std::string& element, const std::string& file) {
+        if (texture < 0) overLimit(element, file);
+        return texture;
+    }
     std::string label(const std::string& element, const std::string& file) const {
         return name_ + ": " + element + " '" + file + "'";
     }
@@ -247,6 +267,7 @@ class ObjTextures {
     SceneTextureMaker maker_;
     Scene& scene_;
     std::map<std::string, std::unique_ptr<std::vector<unsigned char>>> files_; // resolved path -> its bytes
+    std::set<std::string> warned_;                                             // the causes warned of
 };
 
 // OBJ's texture options -o and -s as the coordinates' transform, in the MTL's own space (v up), then v

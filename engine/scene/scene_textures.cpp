@@ -21,6 +21,16 @@ SceneTextureMaker::firstWithContents(const std::vector<unsigned char>& bytes) {
     return byContent_.emplace(h, &bytes)->second;
 }
 
+namespace {
+
+bool sameSampler(const Sampler& a, const Sampler& b) {
+    return a.magLinear == b.magLinear && a.minLinear == b.minLinear && a.mipmaps == b.mipmaps &&
+           a.mipLinear == b.mipLinear && a.wrapS == b.wrapS && a.wrapT == b.wrapT &&
+           a.anisotropy == b.anisotropy;
+}
+
+} // namespace
+
 int SceneTextureMaker::add(const std::vector<unsigned char>& bytes, const std::string& name, bool srgb,
                            const Sampler& sampler) {
     return addDerived({&bytes}, name, srgb, sampler, "", nullptr);
@@ -35,6 +45,12 @@ int SceneTextureMaker::addDerived(const std::vector<const std::vector<unsigned c
     Chain* same = nullptr;
     for (Chain& c : chains_)
         if (c.sources == chain.sources && c.srgb == srgb && c.recipeKey == recipeKey) same = &c;
+    // The same image (and derivation) with the same sampler is the same scene texture, however many
+    // materials name it: one slot of the scene's kMaxSceneTextures.
+    if (same)
+        for (size_t user : same->users)
+            if (sameSampler(scene_.textures[user].sampler, sampler)) return int(user);
+    if (scene_.textures.size() >= kMaxSceneTextures) return -1;
     if (!same) { // only a new chain has its headers read and is charged to the budget
         uint64_t texels = 0;
         for (const std::vector<unsigned char>* bytes : sources) {

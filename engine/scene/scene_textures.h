@@ -18,9 +18,11 @@ class SceneTextureMaker {
   public:
     explicit SceneTextureMaker(Scene& scene) : scene_(scene) {}
 
-    // A new scene texture of the image `bytes` (which must outlive decodeAll) read as color (sRGB) or data,
-    // with `sampler`; `name` stands for the image in errors ("FILE: images[2]"). Throws pl::Error for an
-    // image whose header is refused or that takes the scene past kMaxSceneTextureTexels.
+    // The scene texture of the image `bytes` (which must outlive decodeAll) read as color (sRGB) or data,
+    // with `sampler`: the one made before for the same contents, color space and sampler, else a new one;
+    // -1 when that would be past kMaxSceneTextures. `name` stands for the image in errors ("FILE:
+    // images[2]"). Throws pl::Error for an image whose header is refused or that takes the scene past
+    // kMaxSceneTextureTexels.
     int add(const std::vector<unsigned char>& bytes, const std::string& name, bool srgb,
             const Sampler& sampler);
 
@@ -30,10 +32,10 @@ class SceneTextureMaker {
     using Decoded = std::shared_ptr<const Rgba8Image>;
     using Recipe = std::function<Decoded(const std::vector<Decoded>& sources, std::string& note)>;
 
-    // A new scene texture that `recipe` makes from the images `sources` (each of which must outlive
-    // decodeAll), read as color or data; `recipeKey` names what the recipe computes with its parameters, so
-    // that two textures of the same sources and key are one. It is charged to the budget at its largest
-    // source's size, which is what the recipes make.
+    // The scene texture (shared, or -1, as add's) that `recipe` makes from the images `sources` (each of
+    // which must outlive decodeAll), read as color or data; `recipeKey` names what the recipe computes with
+    // its parameters, so that two textures of the same sources and key are one. It is charged to the budget
+    // at its largest source's size, which is what the recipes make.
     int addDerived(const std::vector<const std::vector<unsigned char>*>& sources, const std::string& name,
                    bool srgb, const Sampler& sampler, const std::string& recipeKey, Recipe recipe);
 
