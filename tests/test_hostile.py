@@ -236,6 +236,62 @@ def big_png(path, variant=0):
                      chunk(b"IDAT", data) + chunk(b"IEND", b""))
 
 
+def png_of(path, side, depth, variant=0):
+    """A black RGBA PNG of side x side pixels of `depth` bits a channel (the first byte of the first row
+    `variant`, so that two files differ), written a row at a time."""
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+    z = zlib.compressobj(9)
+    row = b"\x00" * (1 + 4 * side * depth // 8)
+    data = z.compress(b"\x00" + bytes([variant]) + row[2:]) + b"".join(z.compress(row) for _ in range(side - 1))
+    data += z.flush()
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", side, side, depth, 6, 0, 0, 0)) +
+                     chunk(b"IDAT", data) + chunk(b"IEND", b""))
+
+
+def texture_budget(tmp):
+    """The budget counts what decoding really holds: a 16-bit PNG at three texels a pixel (its 16-bit decode
+    beside the 8-bit result), and a derived texture's sources beside its own level 0 (OBJ map_d with map_Kd).
+    Both are refused from their headers, before any decode; the same at a quarter of the size are drawn."""
+    out_dir = tmp / "out"
+    out_dir.mkdir()
+    template = (HOSTILE / "texture_png_empty_idat.gltf").read_text()
+    budget = "over phonglab's budget of 134217728 (512 MiB decoded)"
+    for side, name in ((8192, "deep.png"), (4096, "deep_small.png")):
+        png_of(tmp / name, side, 16)
+        (tmp / (name + ".gltf")).write_text(_with_image(template, name))
+    expect_error("a 16-bit 8192x8192 PNG is charged as three 8-bit ones: refused before it is decoded",
+                 frame_command("deep.png.gltf", out_dir), tmp,
+                 "deep.png.gltf: images[0]: the scene's textures would hold 201326592 texels, " + budget, out_dir)
+    status, err, rss, seconds = run_measured(frame_command("deep_small.png.gltf", tmp), tmp, timeout=120)
+    check("a 16-bit 4096x4096 PNG is drawn (%.1f s, %.0f MiB)" % (seconds, rss),
+          status == 0 and (SANITIZED or rss < 1536), "status %s, stderr %r" % (status, err))
+    for side, stem in ((8192, "cutout"), (4096, "cutout_small")):
+        png_of(tmp / (stem + "_kd.png"), side, 8)
+        png_of(tmp / (stem + "_d.png"), side, 8, variant=1)
+        (tmp / (stem + ".mtl")).write_text("newmtl m\nKd 1 1 1\nmap_Kd %s_kd.png\nmap_d %s_d.png\n" % (stem, stem))
+        (tmp / (stem + ".obj")).write_text("mtllib %s.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\n"
+                                           "vt 0 1\nf 1/1 2/2 3/3\n" % stem)
+    expect_error("OBJ map_Kd and map_d of 8192x8192: the two sources and the cut-out texture are charged, refused "
+                 "before decoding", frame_command("cutout.obj", out_dir), tmp,
+                 "cutout.obj: material 'm' map_d 'cutout_d.png': the scene's textures would hold 201326592 texels, "
+                 + budget, out_dir)
+    status, err, rss, seconds = run_measured(frame_command("cutout_small.obj", tmp), tmp, timeout=120)
+    check("the same at 4096x4096 is drawn (%.1f s, %.0f MiB)" % (seconds, rss),
+          status == 0 and (SANITIZED or rss < 1536), "status %s, stderr %r" % (status, err))
+
+
+def _with_image(template, uri):
+    """The one-texture scene `template` (a glTF of tests/hostile/) with its image in the file `uri`."""
+    import json
+    doc = json.loads(template)
+    doc["images"] = [{"uri": uri}]
+    return json.dumps(doc)
+
+
 def texture_bombs(tmp):
     """An 8192x8192 texture of 260 KB used once, as four maps, by four and by 32 image entries: each image is
     decoded once and the whole fits 1.5 GiB; three different ones are over the scene's texture budget."""
@@ -634,7 +690,7 @@ def main():
     with tempfile.TemporaryDirectory(prefix="phonglab-hostile-") as t:
         tmp = Path(t)
         for part in [hostile_files, deep_hierarchy, legal_obj, legal_textures, obj_made_here, escapes_made_here,
-                     hostile_images, numbers_past_range, shared_obj_textures] + ([concurrent_writers, pipeline_cache, device_limits, texture_bombs, names_on_stdout,
+                     hostile_images, numbers_past_range, shared_obj_textures, texture_budget] + ([concurrent_writers, pipeline_cache, device_limits, texture_bombs, names_on_stdout,
                                                             out_dir_inputs, bench_reports] if GPU else []):
             sub = tmp / part.__name__
             sub.mkdir()

@@ -300,6 +300,7 @@ TextureHeader readTextureHeader(const std::string& name, const std::vector<unsig
             throw Error(name + ": not a readable image (" + problem + ")");
         // The size from the IHDR first: stb_image refuses huge headers without saying why.
         const uint64_t pw = be32(bytes, 16), ph = be32(bytes, 20);
+        header.sixteenBit = bytes[24] == 16; // IHDR's bit depth (pngProblem checked that IHDR is whole)
         if (pw == 0 || ph == 0 || pw > kMaxTextureSide || ph > kMaxTextureSide || pw * ph > kMaxTexturePixels)
             throw Error(name + ": image size " + sizeText(pw, ph) + limitsText());
     } else {

@@ -55,6 +55,7 @@ constexpr uint64_t kMaxTextureSide = 16384;
 struct TextureHeader {
     uint32_t width = 0, height = 0;
     bool emptyPngData = false; // an empty IDAT chunk, dropped before decoding
+    bool sixteenBit = false;   // a PNG of 16-bit channels, which stb_image decodes as such before 8 bits
 };
 // Throws pl::Error("NAME: problem") for anything phonglab will not decode: not a PNG or JPEG, truncated,
 // malformed, or over the size limits above.

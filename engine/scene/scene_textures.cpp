@@ -52,12 +52,19 @@ int SceneTextureMaker::addDerived(const std::vector<const std::vector<unsigned c
             if (sameSampler(scene_.textures[user].sampler, sampler)) return int(user);
     if (scene_.textures.size() >= kMaxSceneTextures) return -1;
     if (!same) { // only a new chain has its headers read and is charged to the budget
-        uint64_t texels = 0;
-        for (const std::vector<unsigned char>* bytes : sources) {
-            const TextureHeader header = readTextureHeader(name, *bytes);
-            texels = std::max(texels, uint64_t(header.width) * header.height);
+        // Every decoded source once, at its real size (a 16-bit PNG's decode holds its 16-bit channels, 8
+        // bytes a pixel, beside the 8-bit result: three texels' worth); a plain chain's level 0 is its
+        // source's decode, a second color space of it another level 0; a derived chain's level 0 is its own,
+        // at its largest source's size.
+        uint64_t largest = 0;
+        for (size_t i = 0; i < sources.size(); ++i) {
+            const TextureHeader header = readTextureHeader(name, *sources[i]);
+            const uint64_t pixels = uint64_t(header.width) * header.height;
+            largest = std::max(largest, pixels);
+            if (chargedSources_.insert(chain.sources[i]).second)
+                texels_ += pixels * (header.sixteenBit ? 3 : 1);
         }
-        texels_ += texels;
+        if (chain.recipe || !plainSources_.insert(chain.sources[0]).second) texels_ += largest;
         if (texels_ > kMaxSceneTextureTexels)
             throw Error(name + ": the scene's textures would hold " + std::to_string(texels_) +
                         " texels, over phonglab's budget of " + std::to_string(kMaxSceneTextureTexels) +

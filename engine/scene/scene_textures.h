@@ -9,6 +9,7 @@
 
 #include <functional>
 #include <memory>
+#include <set>
 #include <unordered_map>
 #include <vector>
 
@@ -35,7 +36,8 @@ class SceneTextureMaker {
     // The scene texture (shared, or -1, as add's) that `recipe` makes from the images `sources` (each of
     // which must outlive decodeAll), read as color or data; `recipeKey` names what the recipe computes with
     // its parameters, so that two textures of the same sources and key are one. It is charged to the budget
-    // at its largest source's size, which is what the recipes make.
+    // at its largest source's size, which is what the recipes make, and each source's decode as every
+    // image's is.
     int addDerived(const std::vector<const std::vector<unsigned char>*>& sources, const std::string& name,
                    bool srgb, const Sampler& sampler, const std::string& recipeKey, Recipe recipe);
 
@@ -56,7 +58,8 @@ class SceneTextureMaker {
     Scene& scene_;
     std::unordered_multimap<size_t, const std::vector<unsigned char>*> byContent_;
     std::vector<Chain> chains_;
-    uint64_t texels_ = 0; // level 0 of every chain, against kMaxSceneTextureTexels
+    uint64_t texels_ = 0; // every decode and level 0 (addDerived), against kMaxSceneTextureTexels
+    std::set<const std::vector<unsigned char>*> chargedSources_, plainSources_; // decoded; made a plain chain
 };
 
 } // namespace pl

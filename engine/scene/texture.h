@@ -47,8 +47,9 @@ TextureLevels buildMipChain(std::shared_ptr<const Rgba8Image> base, bool srgb, c
 // table gives for every value (tests/test_image.cpp).
 uint8_t srgbByteByFormula(double linear);
 
-// The most texels a scene's textures may hold at level 0, every mip chain counted (a texture read both as
-// color and as data is two): 512 MiB decoded, checked from each image's header before it is decoded.
+// The most texels a scene's textures may hold decoded: every source image once (a 16-bit PNG three a pixel)
+// and every further level 0 (a second color space, a derived texture's own): 512 MiB, checked from each
+// image's header before it is decoded (scene_textures.h, docs/security.md).
 constexpr uint64_t kMaxSceneTextureTexels = uint64_t(1) << 27;
 
 struct SceneTexture {
