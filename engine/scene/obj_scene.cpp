@@ -679,6 +679,16 @@ struct CornerHash {
     }
 };
 
+// vt number t + 1 through its material's map_Kd -o and -s, refused past kMaxTexCoord once transformed.
+glm::dvec2 transformedTexCoord(const std::string& name, const tinyobj::attrib_t& attrib, size_t t,
+                               const glm::dmat3& transform) {
+    const glm::dvec2 uv(transform * glm::dvec3(attrib.texcoords[2 * t], attrib.texcoords[2 * t + 1], 1.0));
+    for (int j = 0; j < 2; ++j)
+        if (std::string problem = texCoordRangeProblem(uv[j]); !problem.empty())
+            fail(name, "vt " + std::to_string(t + 1), "after map_Kd's -o and -s, " + problem);
+    return uv;
+}
+
 } // namespace
 
 Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const std::string& sceneDir,
@@ -758,15 +768,10 @@ Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const s
                     n[k] = ix.normal_index >= 0 ? vec3At(attrib.normals, size_t(ix.normal_index))
                                                 : glm::dvec3(0.0);
                     c[k] = colored ? vec3At(attrib.colors, size_t(ix.vertex_index)) : glm::dvec3(1.0);
-                    const size_t t = size_t(ix.texcoord_index);
-                    uv[k] =
-                        ix.texcoord_index >= 0
-                            ? glm::dvec2(uvOf[materialIndex] * glm::dvec3(attrib.texcoords[2 * t],
-                                                                          attrib.texcoords[2 * t + 1], 1.0))
-                            : glm::dvec2(0.0);
-                    for (int j = 0; j < 2; ++j)
-                        if (std::string problem = texCoordRangeProblem(uv[k][j]); !problem.empty())
-                            fail(name, "vt " + std::to_string(t + 1), "after map_Kd's -o and -s, " + problem);
+                    uv[k] = ix.texcoord_index >= 0
+                                ? transformedTexCoord(name, attrib, size_t(ix.texcoord_index),
+                                                      uvOf[materialIndex])
+                                : glm::dvec2(0.0);
                 }
                 glm::dvec3 face = glm::cross(p[1] - p[0], p[2] - p[0]);
                 double faceLen = glm::length(face);
