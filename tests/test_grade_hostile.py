@@ -195,7 +195,7 @@ def outputs(work):
     bidi = solution(work / "class" / "bidi\u202egnp.exe\u200b")
     status, out, err, _ = grade(bidi, LAB, "--out", work / "bidi-report")
     summary = (work / "bidi-report" / "summary.md").read_text()
-    check("\u202e" not in out + err + summary and "\u200b" not in out + err + summary and "\\xe2\\x80\\xae" in out,
+    check("\u202e" not in out + err + summary and "\u200b" not in out + err + summary and "\\u202e" in out,
           f"bidi and zero-width characters never reach the terminal or summary.md: {out.strip()[:200]!r}")
     newline = solution(work / "class" / "line\nbreak", fragment="#version 330\nvoid main() { x = 1; }\n")
     status, out, err, _ = grade(newline)

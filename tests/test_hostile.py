@@ -182,6 +182,45 @@ def obj_made_here(tmp):
     vertices.unlink()
 
 
+def shared_obj_textures(tmp):
+    """OBJ materials that share one image share one texture slot, as glTF's do: 40 materials on one atlas are all
+    drawn textured (8 were left untextured past the 32 slots), and 10,000 of them, each naming a missing bump
+    map too, print one warning per cause (there were 19,938 lines)."""
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+    red = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 2, 2, 8, 6, 0, 0, 0)) +
+           chunk(b"IDAT", zlib.compress(b"\x00" + b"\xff\x20\x20\xff" * 2 + b"\x00" + b"\xff\x20\x20\xff" * 2)) +
+           chunk(b"IEND", b""))
+    (tmp / "atlas.png").write_bytes(red)
+
+    def scene(name, materials, extra=""):
+        (tmp / (name + ".mtl")).write_text("".join("newmtl m%d\nKd 1 1 1\nmap_Kd atlas.png\n%s" % (i, extra)
+                                                   for i in range(materials)))
+        lines = ["mtllib %s.mtl" % name, "vt 0 0", "vt 1 0", "vt 0 1"]
+        for i in range(40):
+            x = (i % 8) * 0.25 - 1, (i // 8) * 0.4 - 1
+            lines += ["v %g %g 0" % x, "v %g %g 0" % (x[0] + 0.2, x[1]), "v %g %g 0" % (x[0], x[1] + 0.3),
+                      "usemtl m%d" % (i % materials), "f %d/1 %d/2 %d/3" % (3 * i + 1, 3 * i + 2, 3 * i + 3)]
+        (tmp / (name + ".obj")).write_text("\n".join(lines) + "\n")
+        return str(tmp / (name + ".obj"))
+    frames = []
+    for name, materials in (("one", 1), ("forty", 40)):
+        out = tmp / (name + ".pfm")
+        status, _, err, _, _ = run(["reference", scene(name, materials), "--size", "64x48", "--float", str(out)], tmp)
+        frames.append(out.read_bytes() if status == 0 else b"")
+    check("40 OBJ materials on one atlas are all drawn textured, as one material is", frames[0] and
+          frames[0] == frames[1], "the frames differ" if frames[0] else "the render failed")
+    many = scene("many", 10000, "map_Bump missing.png\n")
+    status, err, rss, seconds = run_measured(["reference", many, "--size", "16x12", "--float", str(tmp / "m.pfm")],
+                                             tmp)
+    lines = err.splitlines()
+    check("10,000 materials on one atlas, each with a missing bump map: one warning per cause (%d lines)" % len(lines),
+          status == 0 and len(lines) <= 3 and sum("missing.png" in line for line in lines) == 1, err[:2000])
+
+
 def big_png(path, variant=0):
     """An 8192x8192 black RGBA PNG of about 260 KB (pixel 0 set to `variant`), written a row at a time."""
     import struct
@@ -197,6 +236,62 @@ def big_png(path, variant=0):
     data += z.flush()
     path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 8192, 8192, 8, 6, 0, 0, 0)) +
                      chunk(b"IDAT", data) + chunk(b"IEND", b""))
+
+
+def png_of(path, side, depth, variant=0):
+    """A black RGBA PNG of side x side pixels of `depth` bits a channel (the first byte of the first row
+    `variant`, so that two files differ), written a row at a time."""
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+    z = zlib.compressobj(9)
+    row = b"\x00" * (1 + 4 * side * depth // 8)
+    data = z.compress(b"\x00" + bytes([variant]) + row[2:]) + b"".join(z.compress(row) for _ in range(side - 1))
+    data += z.flush()
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", side, side, depth, 6, 0, 0, 0)) +
+                     chunk(b"IDAT", data) + chunk(b"IEND", b""))
+
+
+def texture_budget(tmp):
+    """The budget counts what decoding really holds: a 16-bit PNG at three texels a pixel (its 16-bit decode
+    beside the 8-bit result), and a derived texture's sources beside its own level 0 (OBJ map_d with map_Kd).
+    Both are refused from their headers, before any decode; the same at a quarter of the size are drawn."""
+    out_dir = tmp / "out"
+    out_dir.mkdir()
+    template = (HOSTILE / "texture_png_empty_idat.gltf").read_text()
+    budget = "over phonglab's budget of 134217728 (512 MiB decoded)"
+    for side, name in ((8192, "deep.png"), (4096, "deep_small.png")):
+        png_of(tmp / name, side, 16)
+        (tmp / (name + ".gltf")).write_text(_with_image(template, name))
+    expect_error("a 16-bit 8192x8192 PNG is charged as three 8-bit ones: refused before it is decoded",
+                 frame_command("deep.png.gltf", out_dir), tmp,
+                 "deep.png.gltf: images[0]: the scene's textures would hold 201326592 texels, " + budget, out_dir)
+    status, err, rss, seconds = run_measured(frame_command("deep_small.png.gltf", tmp), tmp, timeout=120)
+    check("a 16-bit 4096x4096 PNG is drawn (%.1f s, %.0f MiB)" % (seconds, rss),
+          status == 0 and (SANITIZED or rss < 1536), "status %s, stderr %r" % (status, err))
+    for side, stem in ((8192, "cutout"), (4096, "cutout_small")):
+        png_of(tmp / (stem + "_kd.png"), side, 8)
+        png_of(tmp / (stem + "_d.png"), side, 8, variant=1)
+        (tmp / (stem + ".mtl")).write_text("newmtl m\nKd 1 1 1\nmap_Kd %s_kd.png\nmap_d %s_d.png\n" % (stem, stem))
+        (tmp / (stem + ".obj")).write_text("mtllib %s.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\n"
+                                           "vt 0 1\nf 1/1 2/2 3/3\n" % stem)
+    expect_error("OBJ map_Kd and map_d of 8192x8192: the two sources and the cut-out texture are charged, refused "
+                 "before decoding", frame_command("cutout.obj", out_dir), tmp,
+                 "cutout.obj: material 'm' map_d 'cutout_d.png': the scene's textures would hold 201326592 texels, "
+                 + budget, out_dir)
+    status, err, rss, seconds = run_measured(frame_command("cutout_small.obj", tmp), tmp, timeout=120)
+    check("the same at 4096x4096 is drawn (%.1f s, %.0f MiB)" % (seconds, rss),
+          status == 0 and (SANITIZED or rss < 1536), "status %s, stderr %r" % (status, err))
+
+
+def _with_image(template, uri):
+    """The one-texture scene `template` (a glTF of tests/hostile/) with its image in the file `uri`."""
+    import json
+    doc = json.loads(template)
+    doc["images"] = [{"uri": uri}]
+    return json.dumps(doc)
 
 
 def texture_bombs(tmp):
@@ -372,9 +467,20 @@ def pipeline_cache(tmp):
               (status, err, want, same))
     # The specialized SPIR-V kept beside it (docs/specialization.md): damaged files are rebuilt, one warning each.
     spirv = cache_home / "phonglab" / "spirv"
+
+    def forged(b):
+        """A word of the module made an instruction longer than the module, the checksum recomputed (FNV-1a of
+        the key and the words): it passed every check but validation, and crashed lavapipe."""
+        words = bytearray(b[32:])
+        words[len(words) // 8 * 4:len(words) // 8 * 4 + 4] = (0xffff0001).to_bytes(4, "little")
+        h = 0xcbf29ce484222325
+        for byte in b[8:16] + bytes(words):
+            h = ((h ^ byte) * 0x100000001b3) & 0xffffffffffffffff
+        return b[:16] + h.to_bytes(8, "little") + b[24:32] + bytes(words)
     for name, damage, warning in [
         ("truncated", lambda b: b[:-8], "its length does not match its header"),
         ("with a flipped bit", lambda b: b[:-8] + bytes([b[-8] ^ 1]) + b[-7:], "its words are damaged"),
+        ("not valid SPIR-V, its checksum recomputed", forged, "is not valid SPIR-V ("),
     ]:
         shutil.rmtree(cache_home, ignore_errors=True)
         run(["render", lab, "--size", "32x24", "--out", str(tmp / "c.png")], tmp, env)
@@ -384,14 +490,200 @@ def pipeline_cache(tmp):
             f.write_bytes(damage(kept[f]))
         (tmp / "c.png").unlink()
         status, _, err, _, _ = run(["render", lab, "--size", "32x24", "--out", str(tmp / "c.png")], tmp, env)
-        want = sorted("phonglab: warning: %s: %s; it is rebuilt" % (f, warning) for f in files)
+        want = sorted("phonglab: warning: %s: %s" % (f, warning) for f in files)
+        got = sorted(err.splitlines())
+        warned = len(got) == 2 and all(g.startswith(w) and g.endswith("; it is rebuilt") for g, w in zip(got, want))
         same = (tmp / "c.png").is_file() and (tmp / "c.png").read_bytes() == plain.read_bytes()
         repaired = all(f.read_bytes() == kept[f] for f in files)
         check("specialized SPIR-V %s: a warning per file, the frame as without a cache, the files rewritten" % name,
-              status == 0 and len(files) == 2 and sorted(err.splitlines()) == want and same and repaired,
+              status == 0 and len(files) == 2 and warned and same and repaired,
               "status %s, %d files, stderr %r, want %r, same frame %s, repaired %s" %
               (status, len(files), err, want, same, repaired))
         (tmp / "c.png").unlink(missing_ok=True)
+
+
+def numbers_past_range(tmp):
+    """Command-line numbers past any integer: sscanf's %u and %llu wrapped them (--pixel ' -18446744073709551615,0'
+    read as 1,0, --size 4294967297x48 as 1x48). Each is bad usage: exit 2, one line, nothing written."""
+    lab = str(SRC / "scenes" / "lab08.gltf")
+    out = tmp / "o.pfm"
+    for args in [["explain", lab, "--pixel", " -18446744073709551615,0"],
+                 ["explain", lab, "--pixel", "18446744073709551617,0"],
+                 ["explain", lab, "--pixel", "4294967296,0"],
+                 ["explain", lab, "--pixel", "+1,0"],
+                 ["reference", lab, "--size", "4294967297x48", "--float", str(out)],
+                 ["reference", lab, "--size", "-4294967295x48", "--float", str(out)],
+                 ["reference", lab, "--size", "64x 48", "--float", str(out)],
+                 ["reference", lab, "--size", "64x48", "--threads", "99999999999999999999", "--float", str(out)],
+                 ["reference", lab, "--threads", "4294967297", "--size", "64x48", "--float", str(out)],
+                 ["reference", lab, "--camera", "4294967296", "--size", "64x48", "--float", str(out)]]:
+        status, stdout, err, _, _ = run(args, tmp)
+        check("%s %s %r is bad usage, exit 2 in one line" % (args[0], args[2], args[3]),
+              status == 2 and err.startswith("phonglab: ") and err.count("\n") == 1 and not out.exists(),
+              "status %s, stderr %r" % (status, err))
+
+
+def raw_controls(text):
+    """The control characters of `text` a terminal acts on: C0 but newline, DEL, C1, bidirectional and invisible."""
+    return [c for c in text if (ord(c) < 0x20 and c != "\n") or 0x7f <= ord(c) <= 0x9f or c == "\ufffd" or
+            0x200b <= ord(c) <= 0x200f or 0x202a <= ord(c) <= 0x202e or 0x2060 <= ord(c) <= 0x2069]
+
+
+def names_on_stdout(tmp):
+    """Names and paths from the scene reach stdout escaped as stderr's are (explain's text and JSON, info's
+    lights, render --out-dir's paths); a NUL never cuts a report short; invalid UTF-8 never ends explain --json."""
+    import base64
+    import json
+    import struct
+    evil = "m\x1b]0;owned\x07\x1b[2J\r\x7f\x9b31m\u202eabc\u200b\x00tail"
+    triangle = struct.pack("<9f", -1, -1, 0, 1, -1, 0, 0, 1, 0)
+
+    def scene(material, light):
+        return {"asset": {"version": "2.0"}, "extensionsUsed": ["KHR_lights_punctual"], "scene": 0,
+                "scenes": [{"nodes": [0, 1]}], "nodes": [{"mesh": 0}, {"extensions": {"KHR_lights_punctual":
+                                                                                   {"light": 0}},
+                                                                    "translation": [0, 0, 3]}],
+                "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "name": light,
+                                                                   "intensity": 10}]}},
+                "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0}]}],
+                "materials": [{"name": material}],
+                "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                               "min": [-1, -1, 0], "max": [1, 1, 0]}],
+                "bufferViews": [{"buffer": 0, "byteLength": 36}],
+                "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64," +
+                             base64.b64encode(triangle).decode()}]}
+    (tmp / "plain.gltf").write_text(json.dumps(scene("plain", "lamp")))
+    (tmp / "evil.gltf").write_text(json.dumps(scene(evil, evil)))
+    pixel = ["--size", "64x48", "--pixel", "32,30"]
+    status, plain, err, _, _ = run(["explain", "plain.gltf"] + pixel, tmp)
+    status, out, err, _, _ = run(["explain", "evil.gltf"] + pixel, tmp)
+    check("explain's text escapes a material's controls, and a NUL cuts nothing (%d lines of %d)" %
+          (out.count("\n"), plain.count("\n")),
+          status == 0 and not raw_controls(out) and out.count("\n") == plain.count("\n") and "tail" in out,
+          "status %s, stdout %r, stderr %r" % (status, out, err))
+    status, out, err, _, _ = run(["explain", "evil.gltf", "--json"] + pixel, tmp)
+
+    def strings(v):
+        if isinstance(v, dict):
+            return [x for value in v.values() for x in strings(value)]
+        if isinstance(v, list):
+            return [x for value in v for x in strings(value)]
+        return [v] if isinstance(v, str) else []
+    ascii_only = all(ord(c) < 0x7f and (c >= " " or c == "\n") for c in out)
+    check("explain --json is ASCII with the name's controls escaped, and the name whole",
+          status == 0 and ascii_only and evil in strings(json.loads(out)),
+          "status %s, stdout %r, stderr %r" % (status, out, err))
+    # Latin-1 names (an OBJ's material and file name), not UTF-8: replaced in JSON, escaped in text.
+    latin = tmp / "caf\xe9.obj".encode("latin-1").decode("utf-8", "surrogateescape")
+    (tmp / "l.mtl").write_bytes(b"newmtl caf\xe9\nKd 0.8 0.8 0.8\n")
+    with open(os.fsencode(latin), "wb") as f:
+        f.write(b"mtllib l.mtl\nusemtl caf\xe9\nv -1 -1 0\nv 1 -1 0\nv 0 1 0\nf 1 2 3\n")
+    for mode in [[], ["--json"]]:
+        proc = subprocess.run([EXE, "explain", os.fsencode(latin)] + pixel + mode, cwd=tmp, capture_output=True,
+                              timeout=60)
+        text = proc.stdout.decode("utf-8", "replace")
+        valid = True
+        if mode:
+            try:
+                json.loads(proc.stdout)
+            except ValueError:
+                valid = False
+        check("explain %s on a Latin-1 material and file name: exit 0, %s" %
+              (" ".join(mode) or "(text)", "valid JSON" if mode else "the bytes escaped"),
+              proc.returncode == 0 and valid and not raw_controls(text), "status %s, stdout %r, stderr %r" %
+              (proc.returncode, proc.stdout, proc.stderr))
+    status, out, err, _, _ = run(["info", "evil.gltf"], tmp)
+    check("info escapes a light's name", status == 0 and not raw_controls(out) and "\\x1b" in out,
+          "status %s, stdout %r, stderr %r" % (status, out, err))
+    named = tmp / "named"
+    named.mkdir()
+    odd = named / "a\x1b[2Jb\u202e.gltf"
+    odd.write_text((tmp / "plain.gltf").read_text())
+    outdir = tmp / "outdir"
+    outdir.mkdir()
+    status, out, err, _, _ = run(["render", str(odd), "--size", "32x24", "--out-dir", str(outdir)], tmp)
+    check("render --out-dir prints the PNG's path escaped", status == 0 and out and not raw_controls(out),
+          "status %s, stdout %r, stderr %r" % (status, out, err))
+
+
+def out_dir_inputs(tmp):
+    """render --out-dir into the scenes' own folder: no output replaces a file a scene of the run reads (the
+    first scene's PNG overwrote the second's texture before it loaded), and no scene reads an output of the run."""
+    import json
+    sys.path.insert(0, str(HOSTILE))
+    import make_hostile
+    scenes = tmp / "scenes"
+    scenes.mkdir()
+    texture = make_hostile.png(2, 2)
+    (scenes / "wood.png").write_bytes(texture)
+    (scenes / "wood.gltf").write_text(json.dumps(make_hostile.triangle()))
+    (scenes / "crate.gltf").write_text(json.dumps(make_hostile.textured("wood.png")))
+    alone = tmp / "alone"
+    run(["render", str(scenes / "crate.gltf"), "--size", "32x24", "--out-dir", str(alone), "--no-default-lights"], tmp)
+    status, out, err, _, _ = run(["render", str(scenes / "wood.gltf"), str(scenes / "crate.gltf"), "--size", "32x24",
+                                  "--out-dir", str(scenes), "--no-default-lights"], tmp)
+    want = ("phonglab: %s: is a file a scene of this run reads; --out-dir would overwrite it, choose another "
+            "folder\n" % (scenes / "wood.png"))
+    same = (scenes / "crate.png").is_file() and (scenes / "crate.png").read_bytes() == (alone / "crate.png").read_bytes()
+    check("--out-dir into the scenes' folder: the output that is a later scene's texture is refused, the texture "
+          "kept, the later scene drawn with it", status == 1 and err == want and
+          (scenes / "wood.png").read_bytes() == texture and same,
+          "status %s, stderr %r, want %r, crate as alone %s" % (status, err, want, same))
+    # A texture that is missing until the run writes it: the scene that then reads it fails, by name.
+    (scenes / "wood.png").unlink()
+    (scenes / "crate.png").unlink()
+    status, out, err, _, _ = run(["render", str(scenes / "wood.gltf"), str(scenes / "crate.gltf"), "--size", "32x24",
+                                  "--out-dir", str(scenes), "--no-default-lights"], tmp)
+    want = ("phonglab: %s: reads %s, which this run wrote for an earlier scene; render it in another run or choose "
+            "another --out-dir\n" % (scenes / "crate.gltf", scenes / "wood.png"))
+    check("a scene that would read an output of the same run fails by name", status == 1 and err == want and
+          not (scenes / "crate.png").exists(), "status %s, stderr %r, want %r" % (status, err, want))
+
+
+def bench_reports(tmp):
+    """bench --replot reads report.json as untrusted input (no FIFO, bounded, its members checked), and bench's
+    report.md shows scene names as text, never as HTML, links or table cells."""
+    import json
+    report = tmp / "report"
+    report.mkdir()
+    fifo = report / "report.json"
+    os.mkfifo(fifo)
+    status, err, rss, seconds = run_measured(["bench", "--replot", str(report)], tmp, timeout=30)
+    check("bench --replot of a FIFO: one line, no hang", status == 1 and
+          err == "phonglab: %s: is not a regular file\n" % fifo, "status %s, stderr %r" % (status, err))
+    fifo.unlink()
+    with open(fifo, "wb") as f:
+        f.truncate(100 << 20)
+    status, err, rss, seconds = run_measured(["bench", "--replot", str(report)], tmp, timeout=30)
+    check("bench --replot of 100 MiB: refused by its size in %.0f MiB" % rss, status == 1 and
+          err == "phonglab: %s: is 100 MiB, over the limit of 16 MiB\n" % fifo and rss < MAX_RSS_MIB,
+          "status %s, stderr %r" % (status, err))
+    for doc, element, problem in [([], "the top level", "is not an object"),
+                                  ({"cases": {}}, "cases", "is not an array"),
+                                  ({"cases": [], "device": {"name": 3}}, "device.name", "is not a string"),
+                                  ({"cases": [{"scene": 1}], "device": {"name": "x"}}, "cases[0].scene",
+                                   "is not a string"),
+                                  ({"cases": [{"scene": "s", "axis": "a", "variant": "v", "gpu_ms": {"median": "1"}}],
+                                    "device": {"name": "x"}}, "cases[0].gpu_ms.median", "is not a number")]:
+        fifo.write_text(json.dumps(doc))
+        status, _, err, _, _ = run(["bench", "--replot", str(report)], tmp)
+        want = "phonglab: %s: %s: %s; not a bench report\n" % (fifo, element, problem)
+        check("bench --replot of a report whose %s %s: one line naming it" % (element, problem),
+              status == 1 and err == want and not (report / "pareto.svg").exists(),
+              "status %s, stderr %r, want %r" % (status, err, want))
+    scenes = tmp / "scenes"
+    scenes.mkdir()
+    odd = scenes / "<img src=x onerror=alert(1)>|[a](b)`x`.gltf"
+    shutil.copy(SRC / "scenes" / "interpolation.gltf", odd)
+    out = tmp / "bench"
+    status, stdout, err, _, _ = run(["bench", str(odd), "--quick", "--out", str(out)], tmp, timeout=300)
+    md = (out / "report.md").read_text() if (out / "report.md").is_file() else ""
+    rows = [line for line in md.splitlines() if line.startswith("| ") and "onerror" in line]
+    cells = {line.count("|") - line.count("\\|") for line in rows}
+    check("bench's report.md shows a scene named as HTML, a link and a cell as text",
+          status == 0 and rows and "<img" not in md and "](b)" not in md and cells == {13} and
+          sorted(p.name for p in out.iterdir()) == ["pareto.svg", "report.json", "report.md"],
+          "status %s, stderr %r, rows %r" % (status, err[-500:], rows))
 
 
 def device_limits(tmp):
@@ -410,7 +702,8 @@ def main():
     with tempfile.TemporaryDirectory(prefix="phonglab-hostile-") as t:
         tmp = Path(t)
         for part in [hostile_files, deep_hierarchy, legal_obj, legal_textures, obj_made_here, escapes_made_here,
-                     hostile_images] + ([concurrent_writers, pipeline_cache, device_limits, texture_bombs] if GPU else []):
+                     hostile_images, numbers_past_range, shared_obj_textures, texture_budget] + ([concurrent_writers, pipeline_cache, device_limits, texture_bombs, names_on_stdout,
+                                                            out_dir_inputs, bench_reports] if GPU else []):
             sub = tmp / part.__name__
             sub.mkdir()
             part(sub)

@@ -309,10 +309,6 @@ class GltfTextures {
         const tinygltf::Texture& t = model_.textures[size_t(index)];
         if (t.source < 0 || size_t(t.source) >= model_.images.size())
             c_.fail(indexed("textures", size_t(index)) + ".source", "image does not exist");
-        if (scene_.textures.size() >= kMaxSceneTextures) {
-            overCount();
-            return made_[{index, srgb}] = -1;
-        }
         Sampler sampler;
         if (t.sampler >= 0) {
             if (size_t(t.sampler) >= model_.samplers.size())
@@ -320,9 +316,10 @@ class GltfTextures {
             const tinygltf::Sampler& s = model_.samplers[size_t(t.sampler)];
             sampler = samplerFromGltf(s.magFilter, s.minFilter, s.wrapS, s.wrapT);
         }
-        return made_[{index, srgb}] =
-                   maker_.add(model_.images[size_t(t.source)].image,
-                              c_.file + ": " + indexed("images", size_t(t.source)), srgb, sampler);
+        const int made = maker_.add(model_.images[size_t(t.source)].image,
+                                    c_.file + ": " + indexed("images", size_t(t.source)), srgb, sampler);
+        if (made < 0) overCount();
+        return made_[{index, srgb}] = made;
     }
     void decodeAll() { maker_.decodeAll(); }
 
@@ -367,8 +364,12 @@ template <class Info> UvMapping uvMapping(const Checker& c, const Info& info, co
             if (const tinygltf::Value* v = member(t, key)) {
                 if (!v->IsArray() || v->ArrayLen() != 2)
                     c.fail(e + "." + key, "is not an array of two numbers");
-                out = {number(c, v->Get(0), e + "." + key + "[0]"),
-                       number(c, v->Get(1), e + "." + key + "[1]")};
+                for (int i = 0; i < 2; ++i) {
+                    const std::string at = e + "." + key + "[" + std::to_string(i) + "]";
+                    out[i] = number(c, v->Get(i), at);
+                    if (std::string problem = texCoordRangeProblem(out[i]); !problem.empty())
+                        c.fail(at, problem);
+                }
             }
         };
         pair("offset", offset);
@@ -740,10 +741,18 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
             }
             scene.tangents.push_back(tangent);
         }
-        if (keepTexCoords)
-            scene.texCoords.push_back(
+        if (keepTexCoords) {
+            const glm::dvec2 coord =
                 tc.empty() ? glm::dvec2(0.0)
-                           : glm::dvec2(uv.transform * glm::dvec3(tc[2 * v], tc[2 * v + 1], 1.0)));
+                           : glm::dvec2(uv.transform * glm::dvec3(tc[2 * v], tc[2 * v + 1], 1.0));
+            for (int k = 0; k < 2; ++k)
+                if (std::string problem = texCoordRangeProblem(coord[k]); !problem.empty())
+                    c.fail(element + ".attributes.TEXCOORD_" + std::to_string(uv.set) + "[" +
+                               std::to_string(v) + "]",
+                           (uv.transform == glm::dmat3(1.0) ? "" : "after KHR_texture_transform, ") +
+                               problem);
+            scene.texCoords.push_back(coord);
+        }
         return uint32_t(scene.positions.size() - 1);
     };
     // The scene's vertex for each of the file's, made when a triangle first uses it: vertices no triangle

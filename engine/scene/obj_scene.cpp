@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <memory>
 #include <sstream>
 #include <streambuf>
@@ -46,9 +47,59 @@ struct ConfinedMaterials : tinyobj::MaterialReader {
             return false;
         }
         std::vector<unsigned char> bytes = readUntrustedFile(path);
-        std::istringstream text(std::string(bytes.begin(), bytes.end()));
+        std::string contents(bytes.begin(), bytes.end());
+        if (std::string bad = badTextureOption(contents); !bad.empty()) {
+            refused = "mtllib '" + matId + "': " + bad;
+            return false;
+        }
+        std::istringstream text(std::move(contents));
         tinyobj::LoadMtl(matMap, materials, &text, warn, err);
         return true;
+    }
+
+    // A number as tinyobjloader writes them: digits, a sign, a point, an exponent (no nan, inf or hex).
+    static bool finiteNumber(const std::string& v) {
+        if (v.find_first_not_of("0123456789+-.eE") != std::string::npos) return false;
+        char* end = nullptr;
+        const double d = std::strtod(v.c_str(), &end);
+        return end != v.c_str() && *end == '\0' && std::isfinite(d);
+    }
+
+    // tinyobjloader reads a texture option's value that is not a number (nan, inf, abc) as the option's
+    // default, silently: such a value is refused here, quoted, with its line. Empty when every -bm, -boost,
+    // -o, -s, -t and -mm value is a finite number.
+    static std::string badTextureOption(const std::string& text) {
+        std::istringstream lines(text);
+        std::string line;
+        for (size_t number = 1; std::getline(lines, line); ++number) {
+            std::istringstream words(line);
+            std::vector<std::string> w;
+            for (std::string word; words >> word;)
+                w.push_back(word);
+            if (w.empty() || !(w[0].rfind("map_", 0) == 0 || w[0] == "bump" || w[0] == "norm" ||
+                               w[0] == "disp" || w[0] == "decal" || w[0] == "refl"))
+                continue;
+            // The last word is the file's name, never a value.
+            for (size_t i = 1; i + 1 < w.size(); ++i) {
+                const std::string& o = w[i];
+                const size_t values = o == "-bm" || o == "-boost"           ? 1
+                                      : o == "-o" || o == "-s" || o == "-t" ? 3
+                                      : o == "-mm"                          ? 2
+                                                                            : 0;
+                // The first value must be there; the others (optional in the format) where a word that is
+                // neither the name nor the next option stands in their place.
+                for (size_t k = 1; k <= values && i + k + 1 < w.size(); ++k) {
+                    const std::string& v = w[i + k];
+                    if (k > 1 && v.size() > 1 && v[0] == '-' &&
+                        std::isalpha(static_cast<unsigned char>(v[1])))
+                        break;
+                    if (!finiteNumber(v))
+                        return "line " + std::to_string(number) + ": " + w[0] + " " + o + " '" + v +
+                               "' is not a finite number";
+                }
+            }
+        }
+        return {};
     }
 };
 
@@ -75,7 +126,8 @@ class ObjTextures {
     // The scene texture of bytes `find` gave (-1 for none).
     int add(const std::vector<unsigned char>* bytes, const std::string& element, const std::string& file,
             const tinyobj::texture_option_t& options, bool srgb) {
-        return bytes ? maker_.add(*bytes, label(element, file), srgb, samplerOf(options)) : -1;
+        return bytes ? made(maker_.add(*bytes, label(element, file), srgb, samplerOf(options)), element, file)
+                     : -1;
     }
 
     // A bump map's heights as a normal map (derived_textures.h), or the map itself where it is one already
@@ -88,16 +140,18 @@ class ObjTextures {
         const bool clamp = options.clamp;
         std::string key =
             "bump " + std::to_string(int(channel)) + " " + std::to_string(strength) + (clamp ? " clamp" : "");
-        return maker_.addDerived(
-            {bytes}, label(element, file), false, samplerOf(options), key,
-            [=](const std::vector<SceneTextureMaker::Decoded>& in, std::string& note) {
-                if (!looksLikeNormalMap(*in[0]))
-                    return std::make_shared<const Rgba8Image>(
-                        normalsFromHeights(*in[0], channel, strength, clamp));
-                note = "its colors are a normal map's, not heights: drawn as a normal map";
-                return strength == 1.0 ? in[0]
+        return made(maker_.addDerived(
+                        {bytes}, label(element, file), false, samplerOf(options), key,
+                        [=](const std::vector<SceneTextureMaker::Decoded>& in, std::string& note) {
+                            if (!looksLikeNormalMap(*in[0]))
+                                return std::make_shared<const Rgba8Image>(
+                                    normalsFromHeights(*in[0], channel, strength, clamp));
+                            note = "its colors are a normal map's, not heights: drawn as a normal map";
+                            return strength == 1.0
+                                       ? in[0]
                                        : std::make_shared<const Rgba8Image>(scaledNormals(*in[0], strength));
-            });
+                        }),
+                    element, file);
     }
 
     // The base color texture with map_d's alpha: map_Kd's texels (`color`, the bytes find gave; white without
@@ -111,24 +165,20 @@ class ObjTextures {
         const Channel channel = channelFromImfchan(alphaOptions.imfchan);
         std::vector<const std::vector<unsigned char>*> sources = {alpha};
         if (color) sources.push_back(color);
-        return maker_.addDerived(sources, label(alphaElement, alphaFile), true,
-                                 samplerOf(color ? colorOptions : alphaOptions),
-                                 "alpha " + std::to_string(int(channel)),
-                                 [=](const std::vector<SceneTextureMaker::Decoded>& in, std::string&) {
-                                     return std::make_shared<const Rgba8Image>(withAlphaFrom(
-                                         in.size() > 1 ? in[1].get() : nullptr, *in[0], channel));
-                                 });
+        return made(maker_.addDerived(sources, label(alphaElement, alphaFile), true,
+                                      samplerOf(color ? colorOptions : alphaOptions),
+                                      "alpha " + std::to_string(int(channel)),
+                                      [=](const std::vector<SceneTextureMaker::Decoded>& in, std::string&) {
+                                          return std::make_shared<const Rgba8Image>(withAlphaFrom(
+                                              in.size() > 1 ? in[1].get() : nullptr, *in[0], channel));
+                                      }),
+                    alphaElement, alphaFile);
     }
 
     // The bytes of `file` as an MTL writes it (backslashes as Windows exporters write them; a name whose
     // letter case differs from the file's is found, with a warning), each file read once; null with a
     // warning when the file is missing or the scene has all the textures it may.
     const std::vector<unsigned char>* find(const std::string& element, const std::string& file) {
-        if (scene_.textures.size() >= kMaxSceneTextures) {
-            warn(element + " '" + file + "': more than " + std::to_string(kMaxSceneTextures) +
-                 " textures; the rest are not drawn");
-            return nullptr;
-        }
         std::string reference = file;
         std::replace(reference.begin(), reference.end(), '\\', '/');
         std::string problem;
@@ -138,22 +188,42 @@ class ObjTextures {
             if (!found.empty()) {
                 path = resolveInside(root_, sceneDir_, found, problem);
                 if (problem.empty())
-                    warn(element + " '" + file + "' is found as '" + found + "' (the letter case differs)");
+                    warnOnce("case " + file, element + " '" + file + "' is found as '" + found +
+                                                 "' (the letter case differs)");
             }
         }
         if (problem == "does not exist in the scene's folder") {
-            warn(element + " '" + file + "' " + problem + "; it is not drawn");
+            warnOnce("missing " + file, element + " '" + file + "' " + problem + "; it is not drawn");
             return nullptr;
         }
         if (!problem.empty()) throw Error(name_ + ": " + element + " '" + file + "' " + problem);
-        auto [it, added] = files_.try_emplace(path);
-        if (added) it->second = std::make_unique<std::vector<unsigned char>>(readUntrustedFile(path));
+        auto it = files_.find(path);
+        if (it == files_.end()) {
+            // A file not read yet once the scene has all its textures: at most a shared one could use it.
+            if (scene_.textures.size() >= kMaxSceneTextures) return overLimit(element, file), nullptr;
+            it = files_.emplace(path, std::make_unique<std::vector<unsigned char>>(readUntrustedFile(path)))
+                     .first;
+        }
         return it->second.get();
     }
     void decodeAll() { maker_.decodeAll(); }
 
   private:
     void warn(const std::string& text) { scene_.warnings.push_back(name_ + ": " + text); }
+    // One warning per cause (a missing file, the texture limit), however many materials meet it: 10,000
+    // materials naming one missing file are one line.
+    void warnOnce(const std::string& cause, const std::string& text) {
+        if (warned_.insert(cause).second) warn(text);
+    }
+    void overLimit(const std::string& element, const std::string& file) {
+        warnOnce("limit", element + " '" + file + "': more than " + std::to_string(kMaxSceneTextures) +
+                              " textures; it and the rest past the limit are not drawn");
+    }
+    // A maker's answer: -1 past the limit, with its warning.
+    int made(int texture, const std::string& element, const std::string& file) {
+        if (texture < 0) overLimit(element, file);
+        return texture;
+    }
     std::string label(const std::string& element, const std::string& file) const {
         return name_ + ": " + element + " '" + file + "'";
     }
@@ -197,6 +267,7 @@ class ObjTextures {
     SceneTextureMaker maker_;
     Scene& scene_;
     std::map<std::string, std::unique_ptr<std::vector<unsigned char>>> files_; // resolved path -> its bytes
+    std::set<std::string> warned_;                                             // the causes warned of
 };
 
 // OBJ's texture options -o and -s as the coordinates' transform, in the MTL's own space (v up), then v
@@ -268,7 +339,8 @@ Material material(const std::string& name, const tinyobj::material_t& m, ObjText
         fail(name, element + " Ns", "is negative or not finite");
     for (const double v : {m.diffuse_texopt.origin_offset[0], m.diffuse_texopt.origin_offset[1],
                            m.diffuse_texopt.scale[0], m.diffuse_texopt.scale[1]})
-        if (!std::isfinite(v)) fail(name, element + " map_Kd", "a -o or -s option is not finite");
+        if (std::string problem = texCoordRangeProblem(v); !problem.empty())
+            fail(name, element + " map_Kd", "a -o or -s option of " + problem);
     // One coordinate transform per material, as for glTF: map_Kd's options (docs/scenes.md).
     uvTransform = objUvTransform(m.diffuse_texopt);
     objMaps(element, m, textures, out, warnings, name);
@@ -576,9 +648,12 @@ ParsedObj parseObj(const std::string& name, std::vector<unsigned char> bytes, co
         if (!std::isfinite(attrib.vertices[i])) fail(name, "v " + std::to_string(i / 3 + 1), "is not finite");
     for (size_t i = 0; i < attrib.normals.size(); ++i)
         if (!std::isfinite(attrib.normals[i])) fail(name, "vn " + std::to_string(i / 3 + 1), "is not finite");
-    for (size_t i = 0; i < attrib.texcoords.size(); ++i)
+    for (size_t i = 0; i < attrib.texcoords.size(); ++i) {
         if (!std::isfinite(attrib.texcoords[i]))
             fail(name, "vt " + std::to_string(i / 2 + 1), "is not finite");
+        if (std::string problem = texCoordRangeProblem(attrib.texcoords[i]); !problem.empty())
+            fail(name, "vt " + std::to_string(i / 2 + 1), problem);
+    }
     obj.colored = attrib.colors.size() == attrib.vertices.size();
     for (size_t i = 0; obj.colored && i < attrib.colors.size(); ++i)
         if (!std::isfinite(attrib.colors[i]) || attrib.colors[i] < 0)
@@ -603,6 +678,16 @@ struct CornerHash {
                                      (uint64_t(uint32_t(k.texCoord)) << 17));
     }
 };
+
+// vt number t + 1 through its material's map_Kd -o and -s, refused past kMaxTexCoord once transformed.
+glm::dvec2 transformedTexCoord(const std::string& name, const tinyobj::attrib_t& attrib, size_t t,
+                               const glm::dmat3& transform) {
+    const glm::dvec2 uv(transform * glm::dvec3(attrib.texcoords[2 * t], attrib.texcoords[2 * t + 1], 1.0));
+    for (int j = 0; j < 2; ++j)
+        if (std::string problem = texCoordRangeProblem(uv[j]); !problem.empty())
+            fail(name, "vt " + std::to_string(t + 1), "after map_Kd's -o and -s, " + problem);
+    return uv;
+}
 
 } // namespace
 
@@ -683,12 +768,10 @@ Scene loadObj(const std::string& name, std::vector<unsigned char> bytes, const s
                     n[k] = ix.normal_index >= 0 ? vec3At(attrib.normals, size_t(ix.normal_index))
                                                 : glm::dvec3(0.0);
                     c[k] = colored ? vec3At(attrib.colors, size_t(ix.vertex_index)) : glm::dvec3(1.0);
-                    const size_t t = size_t(ix.texcoord_index);
-                    uv[k] =
-                        ix.texcoord_index >= 0
-                            ? glm::dvec2(uvOf[materialIndex] * glm::dvec3(attrib.texcoords[2 * t],
-                                                                          attrib.texcoords[2 * t + 1], 1.0))
-                            : glm::dvec2(0.0);
+                    uv[k] = ix.texcoord_index >= 0
+                                ? transformedTexCoord(name, attrib, size_t(ix.texcoord_index),
+                                                      uvOf[materialIndex])
+                                : glm::dvec2(0.0);
                 }
                 glm::dvec3 face = glm::cross(p[1] - p[0], p[2] - p[0]);
                 double faceLen = glm::length(face);

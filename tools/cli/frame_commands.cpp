@@ -4,11 +4,13 @@
 #include "cli/options.h"
 #include "core/error.h"
 #include "core/exposure.h"
+#include "core/untrusted_file.h"
 #include "core/untrusted_text.h"
 #include "explain.h"
 #include "reference/reference.h"
 #include "render/compare.h"
 #include "render/pipelines.h"
+#include "scene/load_scene.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -51,20 +53,64 @@ RendererOptions releasingTextures(RendererOptions ro, Scene& scene) {
     return ro;
 }
 
+// What render --out-dir knows of the run's files, so that no output is an input of the same run
+// (docs/security.md): every file the scenes read (each scene read ahead when the folder lies where a scene
+// may read), and the outputs written so far.
+struct RunFiles {
+    InputRecorder inputs;
+    std::map<std::pair<uint64_t, uint64_t>, std::string> written;
+};
+
+// True when `dir` lies inside the folder some scene may read from (its own, or --asset-root).
+bool scenesMayRead(const std::filesystem::path& dir, const std::vector<std::string>& scenes,
+                   const LoadOptions& lo) {
+    std::error_code ec;
+    const std::string out = std::filesystem::weakly_canonical(dir, ec).string() + "/";
+    for (const std::string& path : scenes) {
+        try {
+            const std::string root =
+                confinementRoot(lo.assetRoot.empty() ? std::filesystem::path(path).parent_path().string()
+                                                     : lo.assetRoot) +
+                "/";
+            if (out.rfind(root, 0) == 0) return true;
+        } catch (const Error&) {
+            // a scene whose folder does not exist fails on its own
+        }
+    }
+    return false;
+}
+
 // One scene of render --out-dir: loaded, drawn and written on its own; false (its line printed) if it failed.
 bool renderOneOfMany(Context& ctx, const RendererOptions& ro, const Args& a, const std::string& path,
-                     const FrameSettings& settings, const LoadOptions& lo, const std::filesystem::path& dir) {
+                     const FrameSettings& settings, const LoadOptions& lo, const std::filesystem::path& dir,
+                     RunFiles& run) {
     Renderer renderer;
     try {
+        const std::map<std::pair<uint64_t, uint64_t>, std::string> before = run.inputs.files;
         Scene scene = loadWarned(path, lo);
+        for (const auto& [id, file] : run.inputs.files)
+            if (!before.count(id) && run.written.count(id))
+                throw Error(path + ": reads " + file +
+                            ", which this run wrote for an earlier scene; render it in "
+                            "another run or choose another --out-dir");
         createRenderer(renderer, ctx, scene, releasingTextures(ro, scene));
         releaseUploaded(scene);
         GpuFrame frame = renderFrame(renderer, scene, settings);
         destroyRenderer(renderer);
         const std::string stem = (dir / std::filesystem::path(path).stem()).string();
-        cli::writeFrameOutputs(path, settings, std::move(frame.color), frame.ids, stem + ".png",
-                               a.flag("--float") ? stem + ".pfm" : "", a.flag("--srgb"));
-        std::printf("%s.png\n", stem.c_str());
+        const std::string png = stem + ".png", pfm = a.flag("--float") ? stem + ".pfm" : "";
+        for (const std::string& out : {png, pfm}) {
+            std::pair<uint64_t, uint64_t> id;
+            if (!out.empty() && fileIdentity(out, id) && run.inputs.files.count(id))
+                throw Error(out + ": is a file a scene of this run reads" +
+                            (run.inputs.files[id] == out ? "" : " (as " + run.inputs.files[id] + ")") +
+                            "; --out-dir would overwrite it, choose another folder");
+        }
+        cli::writeFrameOutputs(path, settings, std::move(frame.color), frame.ids, png, pfm, a.flag("--srgb"));
+        for (const std::string& out : {png, pfm})
+            if (std::pair<uint64_t, uint64_t> id; !out.empty() && fileIdentity(out, id))
+                run.written[id] = out;
+        std::printf("%s.png\n", printable(stem).c_str());
         return true;
     } catch (const Error& e) {
         destroyRenderer(renderer);
@@ -98,9 +144,20 @@ int renderMany(int argc, char** argv) {
     PipelineLibrary library;
     createPipelineLibrary(library, ctx, ro.pipelineCachePath, ro.noperspective);
     ro.library = &library;
+    RunFiles run;
+    // Into a folder a scene may read: every scene read ahead, so that no output replaces a file a later one
+    // reads (a scene that fails here fails again, with its line, below).
+    if (scenesMayRead(dir, a.positional, lo))
+        for (const std::string& path : a.positional) {
+            try {
+                loadScene(path, lo);
+            } catch (const Error&) {
+            } catch (const std::bad_alloc&) {
+            }
+        }
     int failed = 0;
     for (const std::string& path : a.positional)
-        failed += !renderOneOfMany(ctx, ro, a, path, settings, lo, dir);
+        failed += !renderOneOfMany(ctx, ro, a, path, settings, lo, dir, run);
     destroyPipelineLibrary(library);
     destroyContext(ctx);
     checkValidation(ctx);
@@ -109,11 +166,8 @@ int renderMany(int argc, char** argv) {
 
 // "X,Y": whole non-negative numbers, X from the left, Y from the top, as in the PNG.
 bool parsePixel(const std::string& text, uint32_t& x, uint32_t& y) {
-    unsigned long long px = 0, py = 0;
-    int used = 0;
-    if (std::sscanf(text.c_str(), "%llu,%llu%n", &px, &py, &used) != 2 || size_t(used) != text.size() ||
-        text[0] == '-' || text.find(",-") != std::string::npos || px > UINT32_MAX || py > UINT32_MAX)
-        return false;
+    uint64_t px = 0, py = 0;
+    if (!parseNumberPair(text, ",", UINT32_MAX, px, py)) return false;
     x = uint32_t(px);
     y = uint32_t(py);
     return true;
@@ -158,7 +212,7 @@ int render(int argc, char** argv) {
         [&] { phases.done("teardown"); });
     writeFrameOutputs(a, settings, std::move(frame.color), frame.ids);
     phases.done("write");
-    std::printf("%s\n", a.has("--out") ? a.get("--out").c_str() : a.get("--float").c_str());
+    std::printf("%s\n", printable(a.has("--out") ? a.get("--out") : a.get("--float")).c_str());
     return 0;
 }
 
@@ -183,10 +237,10 @@ int reference(int argc, char** argv) {
     Scene scene = loadFor(a);
     ReferenceOptions ro;
     ro.analytic = a.flag("--analytic");
-    ro.threads = unsigned(countOption(a, "--threads", 0, 1));
+    ro.threads = unsigned(countOption(a, "--threads", 0, 1, UINT32_MAX));
     ReferenceFrame frame = renderReference(scene, settings, ro);
     writeFrameOutputs(a, settings, std::move(frame.color), frame.ids);
-    std::printf("%s\n", a.has("--float") ? a.get("--float").c_str() : a.get("--out").c_str());
+    std::printf("%s\n", printable(a.has("--float") ? a.get("--float") : a.get("--out")).c_str());
     return 0;
 }
 
@@ -208,7 +262,7 @@ int compare(int argc, char** argv) {
     Scene scene = loadFor(a);
     Image sheet = withRenderer(a, scene, [&](Renderer& r) { return compareSheet(r, scene, settings); });
     writePng(a.get("--out"), sheet, a.flag("--srgb"));
-    std::printf("%s\n", a.get("--out").c_str());
+    std::printf("%s\n", printable(a.get("--out")).c_str());
     return 0;
 }
 
@@ -254,8 +308,13 @@ int explain(int argc, char** argv) {
     report.gpu = glm::dvec3(gpu[0], gpu[1], gpu[2]);
     // The scale the frame's covered pixels get; the background keeps its color (exposeImage).
     report.exposureScale = report.reference.id != kBackgroundId ? scale : 1.0;
-    const std::string out = a.flag("--json") ? explainJson(report).dump(2) + "\n" : explainText(report);
-    std::fputs(out.c_str(), stdout);
+    // Names and paths are the scene's: JSON with its invalid UTF-8 replaced and every other character
+    // outside ASCII escaped, text with its controls escaped (docs/security.md).
+    const std::string out =
+        a.flag("--json")
+            ? explainJson(report).dump(2, ' ', true, nlohmann::json::error_handler_t::replace) + "\n"
+            : printableLines(explainText(report));
+    std::fwrite(out.data(), 1, out.size(), stdout);
     return 0;
 }
 
