@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """The layering of docs/architecture.md, checked from the sources: every include in engine/ points to its own
 folder or one below it (core < shaderc < vulkan < scene < render, reference < lab), engine/ never includes
-tools/, and no two modules (a .h and its .cpp) need each other, directly or around a longer cycle. And no
-function in engine/ or tools/ is longer than 120 lines (tools/raw_vulkan.cpp aside: the standalone floor the
-benchmarks compare with is one main on purpose).
+tools/, and no two modules (a .h and its .cpp) need each other, directly or around a longer cycle. No
+function in engine/ or tools/ is longer than 120 lines, whatever its signature starts with (tools/raw_vulkan.cpp
+aside: the standalone floor the benchmarks compare with is one main on purpose). And docs/architecture.md names
+every source file and script.
 
 usage: test_layers.py SOURCE_DIR
 """
@@ -25,15 +26,25 @@ def includes(path):
 
 MAX_FUNCTION_LINES = 120
 SIGNATURE = re.compile(r"^[A-Za-z]")
-NOT_A_FUNCTION = ("namespace", "struct", "class", "enum", "using", "template <class", "#", "//", "constexpr",
-                  "const ", "static const", "extern")
+NOT_A_FUNCTION = ("namespace", "struct", "class", "enum", "using", "#", "//", "extern")
+TEMPLATE = re.compile(r"^template\s*<[^>]*>\s*")
+
+
+def is_signature(line):
+    """A line that starts a function: in column 0, a '(' before any '=' (a constant's initializer is no
+    function), whatever comes before the name (`const T&`, `static`, `constexpr`, `template <...>`)."""
+    line = TEMPLATE.sub("", line)
+    if not SIGNATURE.match(line) or line.startswith(NOT_A_FUNCTION) or "(" not in line:
+        return False
+    return "=" not in line or line.index("(") < line.index("=")
 
 
 def long_functions():
     """Functions longer than MAX_FUNCTION_LINES, from their signature (which starts in column 0, as
     clang-format leaves every function outside a class) to the closing brace in column 0."""
     found = []
-    files = sorted(ENGINE.rglob("*.cpp")) + sorted(ENGINE.rglob("*.h")) + sorted((ROOT / "tools").rglob("*.cpp"))
+    files = sorted(ENGINE.rglob("*.cpp")) + sorted(ENGINE.rglob("*.h")) + sorted((ROOT / "tools").rglob("*.cpp")) \
+        + sorted((ROOT / "tools").rglob("*.h"))
     for path in files:
         if path.name == "raw_vulkan.cpp":
             continue
@@ -41,7 +52,7 @@ def long_functions():
         start = candidate = None
         for i, line in enumerate(lines):
             if start is None:
-                if candidate is None and SIGNATURE.match(line) and "(" in line and not line.startswith(NOT_A_FUNCTION):
+                if candidate is None and is_signature(line):
                     candidate = i
                 if candidate is not None:
                     if line.endswith("{"):
@@ -55,6 +66,25 @@ def long_functions():
                                  f"over {MAX_FUNCTION_LINES}")
                 start = None
     return found
+
+
+def unnamed_in_architecture():
+    """Every source file and script of engine/ and tools/ is named in docs/architecture.md: by its path, by its
+    module (`engine/lab/lab_grade.*`), or by its file name in its folder's row."""
+    doc = (ROOT / "docs" / "architecture.md").read_text()
+    missing = []
+    for folder in (ENGINE, ROOT / "tools"):
+        for path in sorted(folder.rglob("*")):
+            if path.suffix not in (".h", ".cpp", ".py", ".sh", ".vert", ".frag") or not path.is_file():
+                continue
+            relative = path.relative_to(ROOT)
+            inside = path.relative_to(folder)  # as a folder's row names it: `cli/options.*`
+            names = {str(relative), str(relative.with_suffix("")) + ".*", f"`{path.name}`", f"`{inside}`",
+                     f"`{inside.with_suffix('')}.*`"}
+            if any(n in doc for n in names):
+                continue
+            missing.append(f"{relative} is not named in docs/architecture.md")
+    return missing
 
 
 def main():
@@ -108,6 +138,7 @@ def main():
     problems += [f"modules need each other: {c}" for c in sorted(cycles)]
 
     problems += long_functions()
+    problems += unnamed_in_architecture()
 
     for p in problems:
         print("FAIL " + p)
