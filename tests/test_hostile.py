@@ -214,7 +214,7 @@ def shared_obj_textures(tmp):
     check("40 OBJ materials on one atlas are all drawn textured, as one material is", frames[0] and
           frames[0] == frames[1], "the frames differ" if frames[0] else "the render failed")
     many = scene("many", 10000, "map_Bump missing.png\n")
-    status, err, rss, seconds = run_measured(["reference", many, "--size", "16x12", "--float", str(tmp / "m.pfm")],
+    status, err, rss, seconds, _ = run_measured(["reference", many, "--size", "16x12", "--float", str(tmp / "m.pfm")],
                                              tmp)
     lines = err.splitlines()
     check("10,000 materials on one atlas, each with a missing bump map: one warning per cause (%d lines)" % len(lines),
@@ -268,7 +268,7 @@ def texture_budget(tmp):
     expect_error("a 16-bit 8192x8192 PNG is charged as three 8-bit ones: refused before it is decoded",
                  frame_command("deep.png.gltf", out_dir), tmp,
                  "deep.png.gltf: images[0]: the scene's textures would hold 201326592 texels, " + budget, out_dir)
-    status, err, rss, seconds = run_measured(frame_command("deep_small.png.gltf", tmp), tmp, timeout=120)
+    status, err, rss, seconds, _ = run_measured(frame_command("deep_small.png.gltf", tmp), tmp, timeout=120)
     check("a 16-bit 4096x4096 PNG is drawn (%.1f s, %.0f MiB)" % (seconds, rss),
           status == 0 and (SANITIZED or rss < 1536), "status %s, stderr %r" % (status, err))
     for side, stem in ((8192, "cutout"), (4096, "cutout_small")):
@@ -281,7 +281,7 @@ def texture_budget(tmp):
                  "before decoding", frame_command("cutout.obj", out_dir), tmp,
                  "cutout.obj: material 'm' map_d 'cutout_d.png': the scene's textures would hold 201326592 texels, "
                  + budget, out_dir)
-    status, err, rss, seconds = run_measured(frame_command("cutout_small.obj", tmp), tmp, timeout=120)
+    status, err, rss, seconds, _ = run_measured(frame_command("cutout_small.obj", tmp), tmp, timeout=120)
     check("the same at 4096x4096 is drawn (%.1f s, %.0f MiB)" % (seconds, rss),
           status == 0 and (SANITIZED or rss < 1536), "status %s, stderr %r" % (status, err))
 
@@ -648,13 +648,13 @@ def bench_reports(tmp):
     report.mkdir()
     fifo = report / "report.json"
     os.mkfifo(fifo)
-    status, err, rss, seconds = run_measured(["bench", "--replot", str(report)], tmp, timeout=30)
+    status, err, rss, seconds, _ = run_measured(["bench", "--replot", str(report)], tmp, timeout=30)
     check("bench --replot of a FIFO: one line, no hang", status == 1 and
           err == "phonglab: %s: is not a regular file\n" % fifo, "status %s, stderr %r" % (status, err))
     fifo.unlink()
     with open(fifo, "wb") as f:
         f.truncate(100 << 20)
-    status, err, rss, seconds = run_measured(["bench", "--replot", str(report)], tmp, timeout=30)
+    status, err, rss, seconds, _ = run_measured(["bench", "--replot", str(report)], tmp, timeout=30)
     check("bench --replot of 100 MiB: refused by its size in %.0f MiB" % rss, status == 1 and
           err == "phonglab: %s: is 100 MiB, over the limit of 16 MiB\n" % fifo and rss < MAX_RSS_MIB,
           "status %s, stderr %r" % (status, err))
