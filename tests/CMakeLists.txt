@@ -137,3 +137,13 @@ endif()
 add_test(NAME bench_quick COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_bench.py
                                   $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR})
 set_tests_properties(bench_quick PROPERTIES TIMEOUT 300)
+
+# The long scripts first: a fresh clone has no CTestCostData.txt, and in declaration order they would start
+# after the thousand short gtest cases and leave one core alone at the end (docs/testing.md). COST is only an
+# order; each test's TIMEOUT stays its own.
+foreach(long_test lab_grade lab_grade_hostile hostile_inputs mutations_apply explain_pixel grade_results
+                  viewer_window obj_textures real_models installed bench_quick)
+  if(TEST ${long_test})
+    set_tests_properties(${long_test} PROPERTIES COST 1000)
+  endif()
+endforeach()
