@@ -2,7 +2,11 @@
 // the types a student declares. Grading itself is tests/test_grade.py, as a teacher runs it.
 #include "lab/lab_program.h"
 #include "lab/lab_reference.h"
+#include "lab/lab_renderer.h"
 #include "lab/lab_uniforms.h"
+#include "scene/load_scene.h"
+
+#include "helpers.h"
 
 #include <gtest/gtest.h>
 
@@ -268,6 +272,43 @@ TEST(LabShaders, TheLabsGrayIsWhiteAtHalfKdAndKs) {
     EXPECT_EQ(pl::labMistakes().size() - bonus - evidence, 17u); // the lab's with references of their own
     EXPECT_EQ(evidence, 7u);                                     // those its frames show without one
     EXPECT_EQ(bonus, 4u);                                        // and the bonus's four
+}
+
+// The grader's frames come from the lab's color without its terms (the fast path every reading of every pixel
+// takes); the reports' worst pixels from its terms. Both must say the same, in every reading and mistake.
+TEST(LabShaders, TheLabsColorIsTheSumOfItsTerms) {
+    pl::LoadOptions load;
+    load.defaultLights = true;
+    pl::Scene scene = pl::loadScene(test::sourcePath("scenes/lab08.gltf"), load);
+    const pl::LabGeometry geometry = pl::labGeometry(scene, 32, 24);
+    pl::Light spot = scene.lights.front();
+    spot.type = pl::LightType::Spot;
+    spot.direction = glm::dvec3(0, -1, 0);
+    for (const pl::Light& light : {scene.lights.front(), spot}) {
+        const pl::LabFrameState frame = pl::labFrameState(scene, scene.camera, light, 32.0 / 24.0);
+        pl::LabFit fit;
+        fit.ambientScale = 1.2;
+        fit.blinnAttenuation = glm::dvec3(1.0, 0.2, 0.1);
+        const std::vector<pl::LabInterpretation> readings = pl::labInterpretations(light, fit);
+        for (const pl::LabMistakeInfo& m : pl::labMistakes()) {
+            if (!m.reference || m.mistake == pl::LabMistake::PerVertex) continue;
+            for (size_t r = 0; r < readings.size(); r += 7) {
+                const pl::Image image =
+                    pl::renderLabReference(scene, geometry, frame, readings[r], m.mistake);
+                for (uint32_t y = 0; y < 24; ++y)
+                    for (uint32_t x = 0; x < 32; ++x) {
+                        const pl::LabPixelTerms terms =
+                            pl::labPixelTerms(scene, geometry, frame, readings[r], x, y, m.mistake);
+                        if (!terms.hit) continue;
+                        for (int c = 0; c < 3; ++c)
+                            // The image holds float: its rounding, relative to the value.
+                            ASSERT_NEAR(image.at(x, y)[c], terms.total()[c],
+                                        1e-6 * std::max(1.0, std::abs(terms.total()[c])))
+                                << m.name << ", " << pl::describe(readings[r]) << ", pixel " << x << "," << y;
+                    }
+            }
+        }
+    }
 }
 
 } // namespace

@@ -130,13 +130,19 @@ bool ambientDropped(const LabTerms& t, LabMistake mistake) {
     return mistake == LabMistake::NoAmbientOutside && t.light[0].isSpot && !t.light[0].inCone;
 }
 
-// The lab's formula in its terms: ambient, diffuse and specular, each with object_color in it.
-LabPixelTerms labColorTerms(const LabTerms& t, const LabFrameState& f, const LabMaterial& m,
-                            const LabInterpretation& in, LabMistake mistake) {
+// The lab's light's distance, attenuation and spot factor at the point, as a pixel's terms report them.
+LabPixelTerms labLightFactors(const LabTerms& t, const LabFrameState& f, const LabInterpretation& in) {
     LabPixelTerms out;
     out.distance = t.light[0].distance;
     out.spot = t.light[0].spot;
     out.attenuation = labAttenuation(in, f.light, out.distance);
+    return out;
+}
+
+// The lab's formula in its terms: ambient, diffuse and specular, each with object_color in it.
+LabPixelTerms labColorTerms(const LabTerms& t, const LabFrameState& f, const LabMaterial& m,
+                            const LabInterpretation& in, LabMistake mistake) {
+    LabPixelTerms out = labLightFactors(t, f, in);
     const dvec3 tint = mistake == LabMistake::LightUntinted ? dvec3(1.0) : m.objectColor;
     for (size_t i = 0; i < t.count; ++i) {
         const Light& light = labLight(f, i);
@@ -180,10 +186,7 @@ dvec3 labColor(const LabTerms& t, const LabFrameState& f, const LabMaterial& m, 
 // The bonus's full RGB model at a point, in its terms (docs/lab-shaders.md, "The bonus").
 LabPixelTerms labRgbTerms(const LabTerms& t, const LabFrameState& f, const LabMaterial& m,
                           const LabInterpretation& in, LabMistake mistake) {
-    LabPixelTerms out;
-    out.distance = t.light[0].distance;
-    out.spot = t.light[0].spot;
-    out.attenuation = labAttenuation(in, f.light, out.distance);
+    LabPixelTerms out = labLightFactors(t, f, in);
     for (size_t i = 0; i < t.count; ++i) {
         const Light& light = labLight(f, i);
         const LabLightTerms& l = t.light[i];
