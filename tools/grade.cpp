@@ -27,18 +27,6 @@ struct Entry {
     const char* fragmentFile;
 };
 
-void createReportDir(const std::filesystem::path& dir) {
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) throw Error(dir.string() + ": cannot make the report folder (" + ec.message() + ")");
-}
-
-std::string percent(double share) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.2f%%", 100.0 * share);
-    return text;
-}
-
 // Why a folder was not graded, in a phrase: its first error without the folder's name before it.
 std::string firstErrorReason(const LabGrade& g, const std::string& folder) {
     std::string line = g.errors.substr(0, g.errors.find('\n'));
@@ -155,7 +143,7 @@ size_t passedStates(const LabGrade& g) {
 
 void writeReport(const std::filesystem::path& dir, const GradeOptions& options, const LabGrade& g,
                  const Entry& entry) {
-    createReportDir(dir);
+    makeOutputFolder(dir.string(), "--out");
     std::ostringstream md;
     // The folder's name and the errors are the student's text: shown as written, never as markup.
     md << "# phonglab grade: " << markdownText(g.dir) << "\n\n";

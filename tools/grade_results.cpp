@@ -21,12 +21,6 @@ constexpr const char* kSchema = "phonglab-grade/1";
 // Another job's results file: a class of a few hundred folders is a few MiB.
 constexpr uint64_t kMaxResultsBytes = uint64_t(64) << 20;
 
-std::string percent(double share) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.2f%%", 100.0 * share);
-    return text;
-}
-
 json toJson(const StateRecord& s) {
     json j = {{"name", s.name},           {"diagnostic", s.diagnostic}, {"pass", s.pass},
               {"share_off", s.shareOff},  {"max_error", s.maxError},    {"cause", s.cause},
@@ -142,6 +136,12 @@ std::string dumped(const json& j) {
 
 } // namespace
 
+std::string percent(double share) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.2f%%", 100.0 * share);
+    return text;
+}
+
 size_t GradeRecord::passed() const {
     size_t n = 0;
     for (const SolutionRecord& s : solutions)
@@ -256,18 +256,17 @@ GradeRecord readGradeJson(const std::string& path) {
 void writeGradeResults(const GradeRecord& record, const std::string& jsonPath, const std::string& junitPath,
                        const std::string& summaryDir) {
     std::vector<OutputFile> files;
-    auto add = [&](const std::string& path, const std::string& text) {
+    auto add = [&](const std::string& path, const std::string& text, const char* option) {
         // A CI job names its files under folders of its own (results/NAME.json): made, as --out's is.
         const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-        std::error_code ec;
-        if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-        if (ec) throw Error(path + ": cannot make its folder (" + ec.message() + ")");
+        if (!parent.empty()) makeOutputFolder(parent.string(), std::string(option) + " " + path);
         files.push_back({path, std::vector<unsigned char>(text.begin(), text.end())});
     };
-    if (!jsonPath.empty()) add(jsonPath, gradeJson(record));
-    if (!junitPath.empty()) add(junitPath, gradeJunit(record));
+    if (!jsonPath.empty()) add(jsonPath, gradeJson(record), "--json");
+    if (!junitPath.empty()) add(junitPath, gradeJunit(record), "--junit");
     if (!summaryDir.empty())
-        add((std::filesystem::path(summaryDir) / "summary.md").string(), gradeSummaryMarkdown(record));
+        add((std::filesystem::path(summaryDir) / "summary.md").string(), gradeSummaryMarkdown(record),
+            "--out");
     writeFilesAtomically(files);
 }
 
@@ -291,11 +290,7 @@ int runGradeSummary(const std::vector<std::string>& jsonFiles, const std::string
         std::printf("%s  %s: %s\n", s.verdict == "pass" ? "PASS" : "FAIL", printable(s.folder).c_str(),
                     printable(s.summary).c_str());
     std::printf("%zu of %zu solutions pass\n", joined.passed(), joined.solutions.size());
-    if (!summaryDir.empty()) {
-        std::error_code ec;
-        std::filesystem::create_directories(summaryDir, ec);
-        if (ec) throw Error(summaryDir + ": cannot make the report folder (" + ec.message() + ")");
-    }
+    if (!summaryDir.empty()) makeOutputFolder(summaryDir, "--out");
     writeGradeResults(joined, jsonPath, junitPath, summaryDir);
     return joined.passed() == joined.solutions.size() ? 0 : 1;
 }

@@ -43,6 +43,8 @@ std::string gradeJunit(const GradeRecord& record);
 std::string gradeSummaryMarkdown(const GradeRecord& record);
 // With several solutions, each one's report is in REPORT_DIR/<index>-<folder name>.
 std::string reportFolder(const std::string& dir, size_t index);
+// A share of the pixels as the lines and reports print it: "3.65%".
+std::string percent(double share);
 // A name as a file name: lower-case letters and digits, runs of anything else one '-'.
 std::string reportSlug(const std::string& name);
 

@@ -1,4 +1,5 @@
 #include "core/output_files.h"
+#include <filesystem>
 #include "core/error.h"
 
 #include <cerrno>
@@ -87,6 +88,14 @@ void writeFilesAtomically(const std::vector<OutputFile>& files) {
         }
         s.renamed = true;
     }
+}
+
+void makeOutputFolder(const std::string& dir, const std::string& option) {
+    std::error_code ec;
+    if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+        throw Error(dir + ": " + option + " names something that is not a folder");
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw Error(dir + ": the folder cannot be made (" + ec.message() + ")");
 }
 
 } // namespace pl

@@ -16,4 +16,9 @@ struct OutputFile {
 // pl::Error("PATH: cannot be written (why)").
 void writeFilesAtomically(const std::vector<OutputFile>& files);
 
+// The folder `dir` for outputs, made when missing (as --out-dir and grade's --out make theirs); a path that
+// is something else is pl::Error("DIR: OPTION names something that is not a folder"), one that cannot be made
+// pl::Error("DIR: the folder cannot be made (why)").
+void makeOutputFolder(const std::string& dir, const std::string& option);
+
 } // namespace pl

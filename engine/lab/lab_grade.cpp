@@ -405,24 +405,36 @@ void provenByEvidence(LabGrader& grader, std::vector<Graded>& drawn, LabGrade& g
             if (s.state == name) return &s;
         return nullptr;
     };
-    auto unchanged = [&](const char* changed, const char* base, LabMistake mistake, const std::string& what) {
+    // What changed between two states, in words, from their lights.
+    auto change = [&](const Light& from, const Light& to) {
+        char text[160];
+        if (to.position != from.position)
+            return "the light moved from " + vec(from.position) + " to " + vec(to.position);
+        if (to.outerCone != from.outerCone) {
+            std::snprintf(text, sizeof text, "the cut-off changed from %.3g to %.3g degrees",
+                          from.outerCone / kRadiansPerDegree, to.outerCone / kRadiansPerDegree);
+            return std::string(text);
+        }
+        const double turned = std::acos(std::clamp(glm::dot(from.direction, to.direction), -1.0, 1.0));
+        std::snprintf(text, sizeof text, "the spot turned by %.3g degrees", turned / kRadiansPerDegree);
+        return std::string(text);
+    };
+    auto unchanged = [&](const char* changed, const char* base, LabMistake mistake) {
         LabStateGrade* s = stateGrade(changed);
         LabStateGrade* b = stateGrade(base);
+        const Graded* from = findState(drawn, base);
+        const Graded* to = findState(drawn, changed);
         // Only where the solution is right in the state before the change: then it did not follow it.
-        if (!s || !b || s->pass || s->cause || !b->pass || !sameFrame(s->frame, b->frame)) return;
+        if (!s || !b || !from || !to || s->pass || s->cause || !b->pass || !sameFrame(s->frame, b->frame))
+            return;
         s->cause = mistake;
-        s->evidence = "your frame here is the same as in \"" + std::string(base) + "\", although " + what;
+        s->evidence = "your frame here is the same as in \"" + std::string(base) + "\", although " +
+                      change(from->state.frame.light, to->state.frame.light);
     };
-    const Graded* point = findState(drawn, "point light");
-    const Graded* moved = findState(drawn, "point light moved");
-    if (point && moved)
-        unchanged("point light moved", "point light", LabMistake::HardcodedLight,
-                  "the light moved from " + vec(point->state.frame.light.position) + " to " +
-                      vec(moved->state.frame.light.position));
-    unchanged("spot rotated", "spot on", LabMistake::HardcodedDirection, "the spot turned by 32 degrees");
-    unchanged("cut-off widened", "spot on", LabMistake::HardcodedCutoff, "the cut-off changed by 15 degrees");
-    unchanged("cut-off narrowed", "spot on", LabMistake::HardcodedCutoff,
-              "the cut-off changed by 15 degrees");
+    unchanged("point light moved", "point light", LabMistake::HardcodedLight);
+    unchanged("spot rotated", "spot on", LabMistake::HardcodedDirection);
+    unchanged("cut-off widened", "spot on", LabMistake::HardcodedCutoff);
+    unchanged("cut-off narrowed", "spot on", LabMistake::HardcodedCutoff);
     const LabStateGrade* pointGrade = stateGrade("point light");
     if (LabStateGrade* s = stateGrade("light behind, shininess 2");
         s && !s->pass && !s->cause && pointGrade && pointGrade->pass)
@@ -813,13 +825,22 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
     // passes refutes and that the frame proves is named.
     std::vector<std::vector<Candidate>> candidates(drawn.size());
     std::optional<Candidate> first;
+    // Refutation depends only on the mistake, its reading and which states pass: asked once each, again only
+    // after the folder's reading (and so its passing states) changed.
+    std::vector<std::pair<Candidate, bool>> asked;
+    auto isRefuted = [&](const Candidate& c) {
+        for (const auto& [seen, answer] : asked)
+            if (seen.mistake == c.mistake && seen.reading == c.reading) return answer;
+        asked.push_back({c, refuted(c, drawn, grade)});
+        return asked.back().second;
+    };
     for (size_t s = 0; s < drawn.size(); ++s) {
         const LabStateGrade& g = grade.states[s];
         if (g.pass || g.cause || g.nonFinite) continue;
         candidates[s] =
             nearMistakes(drawn[s], g, readings, best, nearestOf(difference[s]).index, grade.bonus);
         for (size_t i = 0; !first && i < candidates[s].size(); ++i)
-            if (!refuted(candidates[s][i], drawn, grade)) first = candidates[s][i];
+            if (!isRefuted(candidates[s][i])) first = candidates[s][i];
     }
     // Where the frames cannot tell two readings apart but a mistake comes nearest in one of them (a wrong
     // spot falloff fails under the spot's attenuation kept and dropped alike), the folder is read as that
@@ -827,12 +848,15 @@ LabGrade gradeLabProgram(LabGrader& grader, const LabProgram& program, const Lab
     if (first) {
         const size_t at =
             size_t(std::find(readings.begin(), readings.end(), first->reading) - readings.begin());
-        if (at < readings.size() && at != best && score(at).first == score(best).first) settle(at);
+        if (at < readings.size() && at != best && score(at).first == score(best).first) {
+            settle(at);
+            asked.clear();
+        }
     }
     for (size_t s = 0; s < drawn.size(); ++s)
         for (const Candidate& c : candidates[s])
             if (grade.states[s].pass ||
-                (!refuted(c, drawn, grade) && proveMistake(drawn[s], grade.states[s], c, grade.bonus)))
+                (!isRefuted(c) && proveMistake(drawn[s], grade.states[s], c, grade.bonus)))
                 break;
     describeFailures(grader, drawn, readings[best], grade);
     return grade;

@@ -2,6 +2,7 @@
 // apart.
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "core/output_files.h"
 #include "core/error.h"
 #include "core/exposure.h"
 #include "core/untrusted_file.h"
@@ -35,15 +36,6 @@ void checkDistinctNames(const std::vector<std::string>& scenes) {
             throw Usage("'" + path + "' and '" + named[stem] + "' would both write " + stem + ".png");
         named[stem] = path;
     }
-}
-
-// Made when missing, as --out makes its file; a path that is something else stays an error.
-void makeOutputFolder(const std::filesystem::path& dir) {
-    std::error_code ec;
-    if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
-        throw Error(dir.string() + ": --out-dir names something that is not a folder");
-    std::filesystem::create_directories(dir, ec);
-    if (ec) throw Error(dir.string() + ": the folder cannot be made (" + ec.message() + ")");
 }
 
 // `ro` with each texture image of `scene` freed on the host once the device holds it: a big scene's peak then
@@ -137,7 +129,7 @@ int renderMany(int argc, char** argv) {
     const FrameSettings settings = frameSettings(a);
     const LoadOptions lo = loadOptions(a);
     RendererOptions ro = rendererOptions(a);
-    makeOutputFolder(dir);
+    makeOutputFolder(dir.string(), "--out-dir");
     Context ctx;
     createContext(ctx, contextOptions(a));
     // The layouts, pipeline cache and pipelines, built once and shared by every scene's renderer.
