@@ -27,26 +27,25 @@ struct NormalMapInput {
 };
 
 // With the file's TANGENT (interpolated, w the bitangent's sign) the frame is the file's; without it, derived.
+// Degenerate frames keep N, by the relative guards the reference uses too (shared_types.h).
 vec3 mappedNormal(vec3 N, NormalMapInput m, vec4 tangent) {
     vec3 T, B;
     if (dot(tangent.xyz, tangent.xyz) > 1e-12) {
         T = tangent.xyz - N * dot(N, tangent.xyz);
-        if (dot(T, T) < 1e-30) return N;
+        if (length(T) <= PL_GUARD_TANGENT_SINE * length(tangent.xyz)) return N;
         T = normalize(T);
         B = cross(N, T) * (tangent.w < 0.0 ? -1.0 : 1.0);
     } else {
         float det = m.dux.x * m.duy.y - m.duy.x * m.dux.y;
-        if (abs(det) < 1e-20) return N;
+        if (!(abs(det) > PL_GUARD_TANGENT_SINE * length(m.dux) * length(m.duy))) return N;
         vec3 dPdu = (m.duy.y * m.dpx - m.dux.y * m.dpy) / det;
         T = dPdu - N * dot(N, dPdu);
-        if (dot(T, T) < 1e-30) return N;
+        if (!(length(T) > PL_GUARD_TANGENT_SINE * length(dPdu))) return N;
         T = normalize(T);
         B = cross(N, T);
     }
-    vec3 t = vec3(m.texel.xy * PL_MATERIAL_NORMAL_SCALE(material), m.texel.z);
-    vec3 mapped = T * t.x + B * t.y + N * t.z;
-    float len = length(mapped);
-    return len > 1e-6 ? mapped / len : N;
+    vec3 t = vec3(m.texel.xy * PL_MATERIAL_NORMAL_SCALE(material), max(abs(m.texel.z), PL_GUARD_MAPPED_NORMAL));
+    return normalize(T * t.x + B * t.y + N * t.z);
 }
 
 void main() {

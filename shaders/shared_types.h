@@ -55,6 +55,14 @@ using mat4 = glm::mat4;
 #define PL_GUARD_DENOMINATOR 1e-4
 #define PL_GUARD_LUM 1e-5
 #define PL_GUARD_HALF_VECTOR 1e-6
+// The normal map's guards (docs/scenes.md, "Textures"), relative so that float and double fall on the same side:
+// a tangent frame whose texture-coordinate derivatives are nearer parallel than this sine (a singular layout or
+// transform), or whose tangent lies this near the normal, is no frame and keeps N. A texel's z (along N) is
+// raised to at least PL_GUARD_MAPPED_NORMAL: a texel at or below the surface is no tangent-space normal, and
+// with the floor the mapped normal is a continuous function of the filtered texel (no direction from a vector
+// near zero, no flip from N to -N between opposite texels), so that float and double filtering agree.
+#define PL_GUARD_TANGENT_SINE 1e-3
+#define PL_GUARD_MAPPED_NORMAL 0.1
 
 #define PL_LIGHT_POINT 0
 #define PL_LIGHT_SPOT 1

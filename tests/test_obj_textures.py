@@ -62,6 +62,13 @@ def main():
         (work / "ramp_right.png").write_bytes(png(8, 8, lambda x, y: (x * 36,) * 3 + (255,)))
         (work / "ramp_up.png").write_bytes(png(8, 8, lambda x, y: ((7 - y) * 36,) * 3 + (255,)))
         (work / "tilted_normal.png").write_bytes(png(4, 4, lambda x, y: (200, 128, 240, 255)))
+        # Degenerate tangent frames, where float and double once fell on different sides (docs/scenes.md,
+        # "Textures"): texels pointing out of and into the surface, filtered into each other through zero, and
+        # texels below the surface.
+        (work / "opposite_normal.png").write_bytes(png(4, 4, lambda x, y: (128, 128, 255, 255) if (x + y) % 2 else
+                                                       (128, 128, 0, 255)))
+        (work / "below_normal.png").write_bytes(png(4, 4, lambda x, y: (128, 128, 0, 255) if (x + y) % 2 else
+                                                    (140, 120, 10, 255)))
         lit = "newmtl m\nKa 0.1 0.1 0.1\nKd 0.8 0.8 0.8\nKs 0.5 0.5 0.5\nNs 20\n"
         floor = "newmtl floor\nKa 0 0 0\nKd 0 1 0\nKs 0 0 0\n"
         cases = [
@@ -90,6 +97,10 @@ def main():
             ("bump -bm 4 rising right", lit + "bump -bm 4 ramp_right.png\n", []),
             ("map_Bump rising up", lit + "map_Bump ramp_up.png\n", []),
             ("bump that is a normal map", lit + "map_Bump tilted_normal.png\n", ["drawn as a normal map"]),
+            ("bump -bm 0 rising right", lit + "bump -bm 0 ramp_right.png\n", []),
+            ("norm on coordinates along one line", lit + "norm tilted_normal.png\n", []),
+            ("norm of opposite texels", lit + "norm opposite_normal.png\n", []),
+            ("norm of texels below the surface", lit + "norm below_normal.png\n", []),
         ]
         frames, normals = {}, {}
         for name, mtl, warnings in cases:
@@ -105,7 +116,9 @@ def main():
                 faces = "usemtl floor\nf 5//1 6//1 7//1 8//1\n" + faces
             (folder / "quad.mtl").write_text(mtl)
             obj = folder / "quad.obj"
-            obj.write_text("mtllib quad.mtl\n" + QUAD + extra + faces)
+            # A singular layout: every corner's coordinates on one slanted line, so that dP/du has no direction.
+            quad = QUAD.replace("vt 1 0\nvt 1 1\nvt 0 1", "vt 0.7 0.3\nvt 1.4 0.6\nvt 0.7 0.3") if "one line" in name else QUAD
+            obj.write_text("mtllib quad.mtl\n" + quad + extra + faces)
             gpu, ref = folder / "gpu.pfm", folder / "ref.pfm"
             common = ["--size", "96x96", "--no-default-lights"] if "Ke" in name else ["--size", "96x96"]
             status, _, err = run(["render", obj, "--float", gpu, "--validation"] + common, folder)
@@ -118,7 +131,7 @@ def main():
             check(status == 0 and status2 == 0 and status3 == 0, f"{name}: matches the reference: {out3.strip()} {err3.strip()}")
             if status == 0:
                 frames[name] = read_pfm(gpu)
-            if "bump" in name.lower():  # the mapped normal at the quad's center, as explain reports it
+            if "bump" in name.lower() or name.startswith("norm "):  # the mapped normal at the quad's center, as explain reports it
                 status4, out4, _ = run(["explain", obj, "--pixel", "48,55", "--json"] + common, folder)
                 normals[name] = json.loads(out4)["normal"] if status4 == 0 else [0, 0, 0]
 
@@ -171,6 +184,13 @@ def main():
               f"map_Bump: heights rising up the image tilt the normal down: {up}")
         tilted = normals.get("bump that is a normal map", [0, 0, 0])
         check(tilted[0] > 0.3, f"a normal map written as map_Bump is read as one (tilted right): {tilted}")
+        # Degenerate frames keep the surface's normal; texels into the surface are mirrored out of it.
+        for name in ("bump -bm 0 rising right", "norm on coordinates along one line", "norm of opposite texels",
+                     "norm of texels below the surface"):
+            n = normals.get(name, [0, 0, 0])
+            check(n[2] > 0.95, f"{name}: the normal stays out of the surface, near (0, 0, 1): {n}")
+        flat = normals.get("bump -bm 0 rising right", [0, 0, 0])
+        check(abs(flat[0]) < step and abs(flat[1]) < step, f"bump -bm 0: no relief, but for the byte's 1/255: {flat}")
     print(f"{len(FAILURES)} failures")
     return 1 if FAILURES else 0
 

@@ -1,4 +1,5 @@
 #include "reference/tracer.h"
+#include "../../shaders/shared_types.h"
 
 #include <algorithm>
 #include <cmath>
@@ -177,36 +178,35 @@ Tracer::Hit Tracer::nearestHit(const dvec3& origin, const dvec3& dir, const Hit&
 
 // The normal map's normal, as the shader derives it (docs/scenes.md): T = dP/du from the position's and the
 // coordinates' differences across the pixel's quad (the same for any two pixels of a flat triangle),
-// projected off N, B = N x T, the texel's xy scaled.
+// projected off N, B = N x T, the texel's xy scaled. Degenerate frames keep N by the shader's relative guards
+// (shared_types.h), so that float and double agree on which frames those are.
 dvec3 Tracer::mappedNormal(uint32_t t, uint32_t x, uint32_t y, dvec3 N, dvec3 texel, double scale,
                            const glm::dvec4& tangent) const {
+    dvec3 T, B;
     if (glm::dot(dvec3(tangent), dvec3(tangent)) > 1e-12) { // the file's TANGENT, interpolated
-        dvec3 T = dvec3(tangent) - N * glm::dot(N, dvec3(tangent));
-        if (glm::dot(T, T) < 1e-30) return N;
+        T = dvec3(tangent) - N * glm::dot(N, dvec3(tangent));
+        if (glm::length(T) <= PL_GUARD_TANGENT_SINE * glm::length(dvec3(tangent))) return N;
         T = glm::normalize(T);
-        dvec3 B = glm::cross(N, T) * (tangent.w < 0 ? -1.0 : 1.0);
-        dvec3 mapped = T * (texel.x * scale) + B * (texel.y * scale) + N * texel.z;
-        double len = glm::length(mapped);
-        return len > 1e-6 ? mapped / len : N;
+        B = glm::cross(N, T) * (tangent.w < 0 ? -1.0 : 1.0);
+    } else {
+        const double x0 = double(x & ~1u) + 0.5, y0 = double(y & ~1u) + 0.5, px = x + 0.5, py = y + 0.5;
+        auto posAt = [&](const dvec3& w) {
+            return w[0] * corner(t, 0) + w[1] * corner(t, 1) + w[2] * corner(t, 2);
+        };
+        dvec3 a = weightsAt(t, x0, py), b = weightsAt(t, x0 + 1, py), c = weightsAt(t, px, y0),
+              d = weightsAt(t, px, y0 + 1);
+        dvec3 dpx = posAt(b) - posAt(a), dpy = posAt(d) - posAt(c);
+        glm::dvec2 dux = uvAt(t, b) - uvAt(t, a), duy = uvAt(t, d) - uvAt(t, c);
+        double det = dux.x * duy.y - duy.x * dux.y;
+        if (!(std::abs(det) > PL_GUARD_TANGENT_SINE * glm::length(dux) * glm::length(duy))) return N;
+        dvec3 dPdu = (duy.y * dpx - dux.y * dpy) / det;
+        T = dPdu - N * glm::dot(N, dPdu);
+        if (!(glm::length(T) > PL_GUARD_TANGENT_SINE * glm::length(dPdu))) return N;
+        T = glm::normalize(T);
+        B = glm::cross(N, T);
     }
-    const double x0 = double(x & ~1u) + 0.5, y0 = double(y & ~1u) + 0.5, px = x + 0.5, py = y + 0.5;
-    auto posAt = [&](const dvec3& w) {
-        return w[0] * corner(t, 0) + w[1] * corner(t, 1) + w[2] * corner(t, 2);
-    };
-    dvec3 a = weightsAt(t, x0, py), b = weightsAt(t, x0 + 1, py), c = weightsAt(t, px, y0),
-          d = weightsAt(t, px, y0 + 1);
-    dvec3 dpx = posAt(b) - posAt(a), dpy = posAt(d) - posAt(c);
-    glm::dvec2 dux = uvAt(t, b) - uvAt(t, a), duy = uvAt(t, d) - uvAt(t, c);
-    double det = dux.x * duy.y - duy.x * dux.y;
-    if (std::abs(det) < 1e-20) return N;
-    dvec3 dPdu = (duy.y * dpx - dux.y * dpy) / det;
-    dvec3 T = dPdu - N * glm::dot(N, dPdu);
-    if (glm::dot(T, T) < 1e-30) return N;
-    T = glm::normalize(T);
-    dvec3 B = glm::cross(N, T);
-    dvec3 mapped = T * (texel.x * scale) + B * (texel.y * scale) + N * texel.z;
-    double len = glm::length(mapped);
-    return len > 1e-6 ? mapped / len : N;
+    return glm::normalize(T * (texel.x * scale) + B * (texel.y * scale) +
+                          N * std::max(std::abs(texel.z), PL_GUARD_MAPPED_NORMAL));
 }
 
 namespace {
