@@ -55,7 +55,7 @@ target_include_directories(phonglab_shaderc PUBLIC engine)
 target_link_libraries(phonglab_shaderc PUBLIC glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits glm::glm)
 phonglab_warnings(phonglab_shaderc)
 
-add_executable(phonglab-shaderc tools/phonglab_shaderc.cpp)
+add_executable(phonglab-shaderc tools/shaderc/phonglab_shaderc.cpp)
 target_link_libraries(phonglab-shaderc PRIVATE phonglab_shaderc)
 phonglab_warnings(phonglab-shaderc)
 
@@ -98,6 +98,7 @@ add_library(phonglab_engine STATIC
   engine/core/exposure.cpp
   engine/core/text.cpp
   # vulkan/: device, resources, swapchain, pipeline state
+  engine/vulkan/gpu_timer.cpp
   engine/vulkan/graphics_pipeline.cpp
   engine/vulkan/sanitizer_support.cpp
   engine/vulkan/vk_context.cpp
@@ -116,6 +117,7 @@ add_library(phonglab_engine STATIC
   # reference/: the CPU oracle
   engine/reference/bvh.cpp
   engine/reference/formula.cpp
+  engine/reference/pixel_report.cpp
   engine/reference/reference.cpp
   engine/reference/tracer.cpp
   # lab/: lab-shader compiling, running and grading
@@ -138,34 +140,38 @@ if(PHONGLAB_SANITIZE)
 endif()
 phonglab_warnings(phonglab_engine)
 
-add_executable(phonglab tools/phonglab.cpp
-  tools/cli/options.cpp tools/cli/frame_commands.cpp tools/cli/inspect_commands.cpp tools/cli/view_command.cpp
-  tools/cli/lab_commands.cpp tools/cli/bench_command.cpp
-  tools/viewer/input.cpp tools/viewer/window.cpp tools/viewer/overlay.cpp tools/viewer/pin.cpp tools/viewer/frame.cpp
-  tools/viewer/viewer.cpp
-  tools/bench.cpp tools/bench_plot.cpp tools/grade.cpp tools/grade_results.cpp tools/explain.cpp tools/data_paths.cpp)
+# The phonglab program (docs/architecture.md): main over cli/ (the options and each command's parser), over
+# commands/ (one folder per command whose body is more than a call into engine/) and viewer/, over support/.
+add_executable(phonglab tools/phonglab/main.cpp
+  tools/phonglab/cli/options.cpp tools/phonglab/cli/frame_commands.cpp tools/phonglab/cli/inspect_commands.cpp
+  tools/phonglab/cli/view_command.cpp tools/phonglab/cli/lab_commands.cpp tools/phonglab/cli/bench_command.cpp
+  tools/phonglab/viewer/input.cpp tools/phonglab/viewer/window.cpp tools/phonglab/viewer/overlay.cpp
+  tools/phonglab/viewer/pin.cpp tools/phonglab/viewer/frame.cpp tools/phonglab/viewer/viewer.cpp
+  tools/phonglab/commands/bench/bench.cpp tools/phonglab/commands/bench/bench_plot.cpp
+  tools/phonglab/commands/grade/grade.cpp tools/phonglab/commands/grade/grade_results.cpp
+  tools/phonglab/support/data_paths.cpp)
 target_link_libraries(phonglab PRIVATE phonglab_engine glfw PkgConfig::IMGUI)
-target_include_directories(phonglab PRIVATE /usr/include/imgui/backends tools)
+target_include_directories(phonglab PRIVATE /usr/include/imgui/backends tools/phonglab)
 # On this one file: the others then compile alike in every clone (ccache).
-set_source_files_properties(tools/data_paths.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(tools/phonglab/support/data_paths.cpp PROPERTIES COMPILE_DEFINITIONS
   "PHONGLAB_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";PHONGLAB_BUILD_DIR=\"${CMAKE_BINARY_DIR}\";PHONGLAB_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 phonglab_warnings(phonglab)
 
 # The minimal hand-written Vulkan program that phonglab bench compares its frame time with.
-add_executable(phonglab-raw tools/raw_vulkan.cpp engine/vulkan/sanitizer_support.cpp)
+add_executable(phonglab-raw tools/raw/raw_vulkan.cpp engine/vulkan/sanitizer_support.cpp)
 target_link_libraries(phonglab-raw PRIVATE phonglab_shaderc Vulkan::Vulkan)
 target_compile_definitions(phonglab-raw PRIVATE PHONGLAB_RAW_SHADER_DIR="${CMAKE_SOURCE_DIR}/tools/raw")
 phonglab_warnings(phonglab-raw)
 add_dependencies(phonglab phonglab-raw)
 
 # cmake --install BUILD --prefix DIR: DIR/bin/phonglab and phonglab-raw, and in DIR/share/phonglab the files
-# they read (tools/data_paths.h): the lab's scenes, the shader sources (F5 and the lab solution), the raw
+# they read (tools/phonglab/support/data_paths.h): the lab's scenes, the shader sources (F5 and the lab solution), the raw
 # program's shaders.
 include(GNUInstallDirs)
 install(TARGETS phonglab phonglab-raw RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/phonglab/shaders)
 install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/phonglab/scenes)
-install(DIRECTORY tools/raw/ DESTINATION ${CMAKE_INSTALL_DATADIR}/phonglab/raw)
+install(FILES tools/raw/raw.vert tools/raw/raw.frag DESTINATION ${CMAKE_INSTALL_DATADIR}/phonglab/raw)
 
 if(PHONGLAB_FUZZ)
   # The parsers alone, instrumented: phonglab's loaders and tinygltf's own implementation (engine/scene/tinygltf_impl.cpp)

@@ -1,6 +1,6 @@
 # The grading image (docs/ci/README.md): phonglab installed over Debian 12 with lavapipe, Mesa's Vulkan driver
 # on the CPU, so that a course's CI runners grade without a GPU. Two stages: the build, then a runtime image
-# with the installed program and the libraries it loads, nothing else. Build it with tools/container.sh.
+# with the installed program and the libraries it loads, nothing else. Build it with tools/scripts/course/container.sh.
 FROM debian:bookworm AS build
 RUN apt-get update -qq \
  && apt-get install -y -qq --no-install-recommends cmake ninja-build g++ pkg-config python3 \

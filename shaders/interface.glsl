@@ -76,10 +76,7 @@ layout(location = 9) PL_INTERP PL_VARYING vec4 vTangent; // the file's TANGENT (
 #endif
 
 #ifndef PL_VERTEX_STAGE
-layout(set = 1, binding = PL_BINDING_BASE_COLOR_TEXTURE) uniform sampler2D baseColorTexture;
-layout(set = 1, binding = PL_BINDING_EMISSIVE_TEXTURE) uniform sampler2D emissiveTexture;
-layout(set = 1, binding = PL_BINDING_OCCLUSION_TEXTURE) uniform sampler2D occlusionTexture;
-layout(set = 1, binding = PL_BINDING_NORMAL_TEXTURE) uniform sampler2D normalTexture;
-layout(set = 1, binding = PL_BINDING_SPECULAR_TEXTURE) uniform sampler2D specularTexture;
-layout(set = 1, binding = PL_BINDING_AMBIENT_TEXTURE) uniform sampler2D ambientTexture;
+#define PL_MATERIAL_SAMPLER(NAME, BINDING, EFFECT, INFO, UNLIT) \
+    layout(set = 1, binding = BINDING) uniform sampler2D NAME##Texture;
+PL_MATERIAL_TEXTURES(PL_MATERIAL_SAMPLER) // shared_types.h: baseColorTexture, emissiveTexture, ...
 #endif

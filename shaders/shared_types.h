@@ -40,6 +40,25 @@ using mat4 = glm::mat4;
 #define PL_BINDING_SPECULAR_TEXTURE 4
 #define PL_BINDING_AMBIENT_TEXTURE 5
 
+// The material textures, declared once (docs/scenes.md, "Textures"): the Material field (engine/scene/scene.h)
+// and the GLSL sampler (interface.glsl) are NAME##Texture, the host's table (engine/render/material_textures.h)
+// takes every column. X(NAME, BINDING, EFFECT, INFO, UNLIT): the binding in set 1; the PL_EFFECT_* switch that
+// samples it; `info`'s line for that switch where it is this texture's alone, else ""; 1 where an unlit
+// material draws it too (only its color is left). What each multiplies:
+//   baseColor  sRGB; its rgb multiplies Kd and Ka as COLOR_0 does, its alpha the material's
+//   emissive   sRGB; multiplies Ke
+//   occlusion  linear; its red channel scales Ia Ka by 1 + strength (ao - 1)
+//   normal     linear; tangent-space normals, xy times scale, per-fragment lighting only
+//   specular   sRGB; multiplies Ks (OBJ map_Ks)
+//   ambient    sRGB; multiplies Ka in the base color's place (OBJ map_Ka other than map_Kd)
+#define PL_MATERIAL_TEXTURES(X)                                                                   \
+    X(baseColor, PL_BINDING_BASE_COLOR_TEXTURE, PL_EFFECT_TEXTURES, "", 1)                        \
+    X(emissive, PL_BINDING_EMISSIVE_TEXTURE, PL_EFFECT_TEXTURES, "", 0)                           \
+    X(occlusion, PL_BINDING_OCCLUSION_TEXTURE, PL_EFFECT_OCCLUSION_MAP, "occlusion map", 0)       \
+    X(normal, PL_BINDING_NORMAL_TEXTURE, PL_EFFECT_NORMAL_MAP, "normal map", 0)                   \
+    X(specular, PL_BINDING_SPECULAR_TEXTURE, PL_EFFECT_SPECULAR_MAP, "specular map", 0)           \
+    X(ambient, PL_BINDING_AMBIENT_TEXTURE, PL_EFFECT_AMBIENT_MAP, "ambient map", 0)
+
 // Specialization constant ids, in the order of the host's specialization list (engine/pipelines.cpp).
 #define PL_CONSTANT_SPECIALIZED 0
 #define PL_CONSTANT_LIGHT_COUNT 1

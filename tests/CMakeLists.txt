@@ -105,18 +105,18 @@ set_tests_properties(explain_pixel PROPERTIES TIMEOUT 300 ENVIRONMENT "PHONGLAB_
 # lines (docs/architecture.md).
 add_test(NAME engine_layers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_layers.py ${CMAKE_SOURCE_DIR})
 
-# Every entry of tools/mutate.py still applies exactly once and compiles, and its first tests exist (the full
+# Every entry of tools/scripts/dev/mutate.py still applies exactly once and compiles, and its first tests exist (the full
 # mutation run is a script: docs/testing.md, "Mutation runs"). Not under the sanitizers: it builds nothing there.
 if(NOT PHONGLAB_SANITIZE)
-  add_test(NAME mutations_apply COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/mutate.py --check
+  add_test(NAME mutations_apply COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/scripts/dev/mutate.py --check
                                         ${CMAKE_BINARY_DIR} $<TARGET_FILE:phonglab-shaderc>)
-  # The "counted honestly" table of docs/testing.md is what this build's ctest lists (tools/test_counts.py).
-  add_test(NAME test_counts_current COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/test_counts.py --check
+  # The "counted honestly" table of docs/testing.md is what this build's ctest lists (tools/scripts/dev/test_counts.py).
+  add_test(NAME test_counts_current COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/scripts/dev/test_counts.py --check
                                             ${CMAKE_BINARY_DIR})
 endif()
 
 # The committed scenes are what the generator writes.
-add_test(NAME scenes_reproducible COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/make_scenes.py --check)
+add_test(NAME scenes_reproducible COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/scripts/dev/make_scenes.py --check)
 
 # The viewer in a real window under Xvfb, driven by xdotool key events.
 find_program(XVFB Xvfb)

@@ -33,7 +33,7 @@ inline bool underCi() {
         }                                                                                                    \
     } while (0)
 
-// Every scene in scenes/, as tools/make_scenes.py writes them.
+// Every scene in scenes/, as tools/scripts/dev/make_scenes.py writes them.
 inline const std::vector<std::string> kScenes = {"lab08",    "multilight",    "materials",
                                                  "triangle", "interpolation", "lights256",
                                                  "textured", "textured_floor"};

@@ -1,7 +1,7 @@
-// scenes/hard/: each scene names one numerical hazard (see tools/make_scenes.py for what and why). For every
-// one, in every variant, on lavapipe with validation: no NaN or infinity, agreement with the reference,
-// continuity under a tiny change of the hazardous parameter, and independence from where in the world the
-// scene sits.
+// scenes/hard/: each scene names one numerical hazard (see tools/scripts/dev/make_scenes.py for what and
+// why). For every one, in every variant, on lavapipe with validation: no NaN or infinity, agreement with the
+// reference, continuity under a tiny change of the hazardous parameter, and independence from where in the
+// world the scene sits.
 #include "gpu_fixture.h"
 #include "core/constants.h"
 #include "helpers.h"

@@ -405,7 +405,7 @@ def hostile_images(tmp):
         ("no_header.pfm", b"PF\n", "malformed PFM header"),
         ("huge.png", bytes.fromhex("89504e470d0a1a0a0000000d49484452") + (20000).to_bytes(4, "big") * 2 +
          bytes.fromhex("0802000000"), "PNG size 20000x20000 is not in 1..268435456 pixels"),
-        # Found by tools/fuzz.sh image: a small file whose header claims more pixels than it can hold compressed
+        # Found by tools/scripts/dev/fuzz.sh image: a small file whose header claims more pixels than it can hold compressed
         ("claims_16000.png", bytes.fromhex("89504e470d0a1a0a0000000d49484452") + (16000).to_bytes(4, "big") * 2 +
          bytes.fromhex("0802000000") + b"\0" * 64,
          "PNG size 16000x16000 needs 768016000 bytes of pixels, more than its 93 bytes can hold compressed"),

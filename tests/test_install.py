@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """An installed phonglab runs from anywhere: `cmake --install` into a temporary prefix, then `render`, `grade`
 and `view --frames` from a folder outside the source tree, with the files the installed program reads taken
-from PREFIX/share/phonglab and from nowhere else (tools/data_paths.h): once the installed lab scene is gone,
+from PREFIX/share/phonglab and from nowhere else (tools/phonglab/support/data_paths.h): once the installed lab scene is gone,
 `grade` names the installed path and fails, so the source tree is not consulted; with PREFIX/share/phonglab
 missing, a file or unreadable, one line names it.
 

@@ -1,8 +1,11 @@
 #!/usr/bin/env python3
 """The layering of docs/architecture.md, checked from the sources: every include in engine/ points to its own
 folder or one below it (core < shaderc < vulkan < scene < render, reference < lab), engine/ never includes
-tools/, and no two modules (a .h and its .cpp) need each other, directly or around a longer cycle. No
-function in engine/ or tools/ is longer than 120 lines, whatever its signature starts with (tools/raw_vulkan.cpp
+tools/, and no two modules (a .h and its .cpp) need each other, directly or around a longer cycle. tools/ has
+one folder per program: in tools/phonglab/ includes point down (support < commands, viewer < cli < main.cpp),
+one command's folder never includes another's and the viewer no command; tools/raw/ and tools/shaderc/
+include engine/ alone; nothing else in tools/ is C++. No
+function in engine/ or tools/ is longer than 120 lines, whatever its signature starts with (tools/raw/raw_vulkan.cpp
 aside: the standalone floor the benchmarks compare with is one main on purpose). And docs/architecture.md names
 every source file and script.
 
@@ -22,6 +25,42 @@ INCLUDE = re.compile(r'^\s*#include "([^"]+)"', re.M)
 
 def includes(path):
     return INCLUDE.findall(path.read_text())
+
+
+# tools/phonglab/'s folders, by level; main.cpp sits above them all. An include there is an engine folder's
+# or one of these.
+PROGRAM = ROOT / "tools" / "phonglab"
+PROGRAM_LEVEL = {"support": 0, "commands": 1, "viewer": 1, "cli": 2, "": 3}
+
+
+def tool_problems():
+    """Includes in tools/ that run up, sideways between commands, or out of a program's folder."""
+    problems = []
+    programs = {p.name for p in (ROOT / "tools").iterdir() if p.is_dir()} - {"scripts"}
+    for name in sorted(programs - {"phonglab", "raw", "shaderc"}):
+        problems.append(f"tools/{name}/ is not a program docs/architecture.md and test_layers.py know")
+    loose = sorted(p.name for p in (ROOT / "tools").iterdir() if p.suffix in (".h", ".cpp"))
+    if loose:
+        problems.append(f"C++ files directly in tools/, not in a program's folder: {', '.join(loose)}")
+    for path in sorted((ROOT / "tools").rglob("*")):
+        if path.suffix not in (".h", ".cpp"):
+            continue
+        inside = path.relative_to(PROGRAM).parts if PROGRAM in path.parents else None
+        folder = inside[0] if inside and len(inside) > 1 else ""
+        for target in includes(path):
+            parts = target.split("/")
+            if parts[0] in LEVEL and len(parts) == 2:
+                continue  # engine/ is below every program
+            where = f"{path.relative_to(ROOT)}: #include \"{target}\""
+            if inside is None:
+                problems.append(f"{where}: tools/raw/ and tools/shaderc/ include engine/ alone")
+            elif parts[0] not in PROGRAM_LEVEL or parts[0] == "":
+                problems.append(f"{where} is neither an engine folder's nor one of tools/phonglab/'s")
+            elif parts[0] != folder and PROGRAM_LEVEL[parts[0]] >= PROGRAM_LEVEL[folder]:
+                problems.append(f"{where}, which is not below {folder or 'main.cpp'}")
+            elif parts[0] == folder == "commands" and parts[1] != inside[1]:
+                problems.append(f"{where}: one command's folder includes another's")
+    return problems
 
 
 MAX_FUNCTION_LINES = 120
@@ -78,9 +117,11 @@ def unnamed_in_architecture():
             if path.suffix not in (".h", ".cpp", ".py", ".sh", ".vert", ".frag") or not path.is_file():
                 continue
             relative = path.relative_to(ROOT)
-            inside = path.relative_to(folder)  # as a folder's row names it: `cli/options.*`
-            names = {str(relative), str(relative.with_suffix("")) + ".*", f"`{path.name}`", f"`{inside}`",
-                     f"`{inside.with_suffix('')}.*`"}
+            names = {str(relative), str(relative.with_suffix("")) + ".*", f"`{path.name}`"}
+            parts = path.relative_to(folder).parts
+            for k in range(len(parts) - 1):  # as a folder's row names it: `cli/options.*`
+                inside = Path(*parts[k:])
+                names |= {f"`{inside}`", f"`{inside.with_suffix('')}.*`"}
             if any(n in doc for n in names):
                 continue
             missing.append(f"{relative} is not named in docs/architecture.md")
@@ -137,6 +178,7 @@ def main():
             visit(m)
     problems += [f"modules need each other: {c}" for c in sorted(cycles)]
 
+    problems += tool_problems()
     problems += long_functions()
     problems += unnamed_in_architecture()
 

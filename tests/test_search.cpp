@@ -2,7 +2,8 @@
 // hazards, each rendered in all 12 variants and compared with the reference under the criterion of
 // scenes/hard/: the usual tolerance, plus, on top of it, what the exact image changes when the lights move by
 // the float spacing of the scene's camera-relative coordinates (backward stability). CI runs a few seeds;
-// tools/search.sh runs many and lists the failing ones, so that each can be reduced into scenes/hard/.
+// tools/scripts/dev/search.sh runs many and lists the failing ones, so that each can be reduced into
+// scenes/hard/.
 #include "gpu_fixture.h"
 #include "core/constants.h"
 #include "helpers.h"

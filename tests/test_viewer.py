@@ -28,7 +28,7 @@ SPOT_LIT = 60
 def merged_draws(display, work):
     """The --frames summary names the draw calls a scene pass records: a hall of 200 columns over 15 materials,
     one `usemtl` run each, is drawn in 15 calls, and in 200 with --separate-draws."""
-    sys.path.insert(0, str(SOURCE / "tools"))
+    sys.path.insert(0, str(SOURCE / "tools" / "scripts" / "bench"))
     import many_materials  # noqa: E402
     hall, _ = many_materials.write(work / "hall", columns=200, segments=6)
     for option, calls in (([], 15), (["--separate-draws"], 200)):

@@ -1,9 +1,9 @@
 #pragma once
-// The material textures, once (docs/scenes.md, "Textures"): each one's Material field, its binding in set 1,
-// the GLSL sampler's name, the effect switch that draws it, and whether an unlit material uses it too. The
-// set-1 layout and its descriptor writes (pipelines.cpp, renderer.cpp), the maps a draw says it has
-// (PL_MATERIAL_MAPS, renderer.cpp), the effect set and `info`'s lines (effects.cpp) and the reflection test
-// (tests/test_layout.cpp) all read this table.
+// The material textures as a table, made from their one list (PL_MATERIAL_TEXTURES in shared_types.h): each
+// one's Material field, its binding in set 1, the GLSL sampler's name, the effect switch that draws it, and
+// whether an unlit material uses it too. The set-1 layout and its descriptor writes (pipelines.cpp,
+// renderer.cpp), the maps a draw says it has (PL_MATERIAL_MAPS, renderer.cpp), the effect set and `info`'s
+// lines (effects.cpp) and the reflection test (tests/test_layout.cpp) all read this table.
 #include "scene/scene.h"
 
 #include "../../shaders/shared_types.h"
@@ -21,19 +21,9 @@ struct MaterialTexture {
     bool unlitToo;          // an unlit material draws it (only its color is left)
 };
 
-inline constexpr MaterialTexture kMaterialTextures[] = {
-    {"baseColorTexture", PL_BINDING_BASE_COLOR_TEXTURE, &Material::baseColorTexture, PL_EFFECT_TEXTURES,
-     nullptr, true},
-    {"emissiveTexture", PL_BINDING_EMISSIVE_TEXTURE, &Material::emissiveTexture, PL_EFFECT_TEXTURES, nullptr,
-     false},
-    {"occlusionTexture", PL_BINDING_OCCLUSION_TEXTURE, &Material::occlusionTexture, PL_EFFECT_OCCLUSION_MAP,
-     "occlusion map", false},
-    {"normalTexture", PL_BINDING_NORMAL_TEXTURE, &Material::normalTexture, PL_EFFECT_NORMAL_MAP, "normal map",
-     false},
-    {"specularTexture", PL_BINDING_SPECULAR_TEXTURE, &Material::specularTexture, PL_EFFECT_SPECULAR_MAP,
-     "specular map", false},
-    {"ambientTexture", PL_BINDING_AMBIENT_TEXTURE, &Material::ambientTexture, PL_EFFECT_AMBIENT_MAP,
-     "ambient map", false},
-};
+#define PL_MATERIAL_TEXTURE_ROW(NAME, BINDING, EFFECT, INFO, UNLIT)                                          \
+    {#NAME "Texture", BINDING, &Material::NAME##Texture, EFFECT, INFO[0] ? INFO : nullptr, UNLIT != 0},
+inline constexpr MaterialTexture kMaterialTextures[] = {PL_MATERIAL_TEXTURES(PL_MATERIAL_TEXTURE_ROW)};
+#undef PL_MATERIAL_TEXTURE_ROW
 
 } // namespace pl

@@ -3,6 +3,8 @@
 // validated against the profile of docs/scenes.md, ready for both the GPU renderer and the CPU reference.
 #include "scene/texture.h"
 
+#include "../../shaders/shared_types.h"
+
 #include <glm/glm.hpp>
 #include <optional>
 #include <string>
@@ -13,7 +15,9 @@ namespace pl {
 enum class LightType { Point, Spot, Directional };
 enum class AlphaMode { Opaque, Mask, Blend };
 
-// The most textures a scene draws (the size of the shaders' texture array); more are dropped with a warning.
+// The most distinct textures a scene uploads; more are dropped with a warning. The shaders bind each
+// material's own textures (set 1), so nothing there is sized by it: it caps how many images one file can make
+// phonglab decode and keep, beside the texture budget in bytes (docs/security.md).
 constexpr size_t kMaxSceneTextures = 32;
 
 struct Material {
@@ -23,13 +27,10 @@ struct Material {
     bool unlit = false;
     bool doubleSided = false;
     // Textures (Scene::textures, -1: none), sampled at the draw's texture coordinates (Scene::texCoords):
-    // the base color's rgb multiplies Kd and Ka as COLOR_0 does, the emissive's multiplies Ke.
-    int baseColorTexture = -1, emissiveTexture = -1;
-    // occlusionTexture (linear; its red channel scales Ia Ka by 1 + strength (ao - 1)) and normalTexture
-    // (linear; tangent-space normals, xy times scale, per-fragment lighting only), at the same coordinates.
-    int occlusionTexture = -1, normalTexture = -1;
-    int specularTexture = -1; // multiplies Ks (OBJ map_Ks), an sRGB color map
-    int ambientTexture = -1;  // multiplies Ka in the base color's place (OBJ map_Ka other than map_Kd), sRGB
+    // baseColorTexture, emissiveTexture, ... as shared_types.h lists them, with what each multiplies.
+#define PL_MATERIAL_TEXTURE_FIELD(NAME, BINDING, EFFECT, INFO, UNLIT) int NAME##Texture = -1;
+    PL_MATERIAL_TEXTURES(PL_MATERIAL_TEXTURE_FIELD)
+#undef PL_MATERIAL_TEXTURE_FIELD
     double occlusionStrength = 1.0, normalScale = 1.0;
     double alpha = 1.0; // baseColorFactor.a, times the base color texel's alpha
     AlphaMode alphaMode = AlphaMode::Opaque;

@@ -239,7 +239,7 @@ void chooseQueueFamily(Context& ctx) {
         }
     if (ctx.queueFamily == UINT32_MAX)
         throw Error(std::string(ctx.properties.deviceName) + ": no graphics queue");
-    ctx.timestamps = families[ctx.queueFamily].timestampValidBits > 0;
+    ctx.timestampValidBits = families[ctx.queueFamily].timestampValidBits;
 }
 
 // The features phonglab requires and those it uses where the device has them, chained for vkCreateDevice.

@@ -44,7 +44,7 @@ struct Context {
     std::atomic<uint32_t> validationMessages{0}; // warnings and errors the layer reported
     std::vector<std::string> featuresUsed;
     bool pipelineStatistics = false;                   // pipelineStatisticsQuery is enabled
-    bool timestamps = false;                           // the queue writes timestamps
+    uint32_t timestampValidBits = 0;                   // of the queue's timestamps; 0: none
     bool shaderFloat16 = false, shaderFloat64 = false; // enabled for the precision variants
     bool samplerAnisotropy = false;                    // enabled for the bench's anisotropic filtering
     bool maintenance4 = false;                 // relaxed stage interfaces, for lab shaders (lab_renderer.h)

@@ -1,6 +1,6 @@
 // libFuzzer target for the PNG and PFM readers of `phonglab diff` and the PNG and JPEG texture decoder of the
 // scene loaders: any bytes in, an image or a pl::Error out.
-// Built by the `fuzz` preset (clang); run with tools/fuzz.sh image.
+// Built by the `fuzz` preset (clang); run with tools/scripts/dev/fuzz.sh image.
 #include "core/error.h"
 #include "core/image.h"
 

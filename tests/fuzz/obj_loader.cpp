@@ -1,5 +1,5 @@
 // libFuzzer target for the OBJ loader (tinyobjloader compiled in, instrumented): any bytes in, a scene or a
-// pl::Error out. Built by the `fuzz` preset (clang); run with tools/fuzz.sh obj.
+// pl::Error out. Built by the `fuzz` preset (clang); run with tools/scripts/dev/fuzz.sh obj.
 #include "core/error.h"
 #include "touch_scene.h"
 #include "scene/obj_scene.h"

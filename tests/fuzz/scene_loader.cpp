@@ -1,6 +1,6 @@
 // libFuzzer target for the scene loader: any bytes in, either a scene or a pl::Error out; never a crash, a
 // leak or a sanitizer report. tinygltf's implementation is compiled into the target, instrumented. Built by
-// the `fuzz` preset (clang); run with tools/fuzz.sh scene.
+// the `fuzz` preset (clang); run with tools/scripts/dev/fuzz.sh scene.
 #include "core/error.h"
 #include "touch_scene.h"
 #include "scene/scene.h"

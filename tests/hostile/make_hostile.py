@@ -2,7 +2,7 @@
 """Writes the hostile scene files of tests/hostile/ and expected.txt, the one-line error each must give.
 
 Each file breaks one promise of docs/security.md, a few lines of JSON each (the deep ones are generated).
-`--check` fails when the committed files differ from what this script writes, as tools/make_scenes.py does.
+`--check` fails when the committed files differ from what this script writes, as tools/scripts/dev/make_scenes.py does.
 Run from anywhere: python3 tests/hostile/make_hostile.py [--check]
 """
 import base64
@@ -266,7 +266,7 @@ case("child_missing.gltf", triangle(nodes=[{"children": [7], "mesh": 0}]),
 # 5. Not a scene at all.
 case("not_json.gltf", "# a comment\n", "{f}: JSON: is not valid JSON (syntax error at byte 1)")
 case("top_level_array.gltf", "[]\n", "{f}: JSON: the top level is not an object")
-# Found by tools/fuzz.sh scene: nlohmann's parser throws out_of_range (not parse_error) for this.
+# Found by tools/scripts/dev/fuzz.sh scene: nlohmann's parser throws out_of_range (not parse_error) for this.
 case("json_number_overflow.gltf", '{"asset": {"version": "2.0"}, "scenes": [{"extras": 1e3088}]}\n',
      "{f}: JSON: holds a number outside the range of a double")
 
@@ -333,7 +333,7 @@ def deep_chain(depth):
     return doc
 
 
-# Found by tools/fuzz.sh obj: tinyobjloader casts a `vw` weight's joint id to int unchecked (UB for 2.4e24);
+# Found by tools/scripts/dev/fuzz.sh obj: tinyobjloader casts a `vw` weight's joint id to int unchecked (UB for 2.4e24);
 # and again behind a carriage return, which tinyobjloader also ends a line at.
 LEGAL = [("deep_chain_10000.gltf", deep_chain(10000)),
          ("obj_vw_huge.obj", TRI_OBJ + "vw 1 2.4e24 1\nf 1 2 3\n"),

@@ -1,0 +1,70 @@
+#!/usr/bin/env python3
+"""What material switches cost (a benchmark, not a test): tools/scripts/bench/many_materials.py's hall (75,168 triangles in
+1,044 `usemtl` runs over 15 materials) against the same triangles under one material, in `phonglab view` at
+1280x720 in Xvfb without vsync, each run taking turns with the others: merged draws (the default), the same
+file with --separate-draws (one call per run), and the one-material copy. Medians of the scene pass's GPU time
+per frame. Prints the README's row (docs/bench.md, "Material switches").
+
+    tools/scripts/bench/bench_materials.py [--exe build/release/phonglab] [--runs 5] [--frames 40]
+"""
+import argparse
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[3]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import many_materials  # noqa: E402
+
+
+def scene_pass(exe, scene, frames, display, extra=()):
+    """The scene pass's median GPU ms and the draw calls it records, from the viewer's --frames summary."""
+    run = subprocess.run([exe, "view", str(scene), "--size", "1280x720", "--no-vsync", "--frames", str(frames),
+                          *extra], env=dict(os.environ, DISPLAY=display), capture_output=True, text=True)
+    ms = re.search(r"GPU scene ([0-9.]+)", run.stderr)
+    calls = re.search(r"(\d+) draw calls a scene pass", run.stderr)
+    if run.returncode or not ms or not calls:
+        raise SystemExit(f"{scene}: view failed: {run.stderr.strip()[-400:]}")
+    return float(ms.group(1)), int(calls.group(1))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--exe", default=str(ROOT / "build/release/phonglab"))
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--frames", type=int, default=40)
+    args = ap.parse_args()
+    hall, one = many_materials.write(Path(tempfile.mkdtemp(prefix="phonglab-materials-")))
+    cases = [("1,044 material runs, merged", hall, ()), ("1,044 material runs, --separate-draws", hall,
+             ("--separate-draws",)), ("one material", one, ())]
+    xvfb = subprocess.Popen(["Xvfb", "-displayfd", "1", "-screen", "0", "1920x1080x24", "-nolisten", "tcp"],
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    display = ":" + xvfb.stdout.readline().strip()
+    times = {name: [] for name, _, _ in cases}
+    calls = {}
+    try:
+        for _ in range(args.runs):
+            for name, scene, extra in cases:
+                ms, n = scene_pass(args.exe, scene, args.frames, display, extra)
+                times[name].append(ms)
+                calls[name] = n
+    finally:
+        xvfb.terminate()
+    info = subprocess.run([args.exe, "info"], capture_output=True, text=True).stdout
+    device = next((l for l in info.splitlines() if l.startswith("chosen:")), "chosen: ?")
+    base = statistics.median(times["one material"])
+    print(f"{device}; LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}, {os.cpu_count()} cores. "
+          f"`phonglab view` at 1280x720 in Xvfb, GPU scene pass, medians of {args.runs} runs of {args.frames} "
+          f"frames taking turns.\n")
+    print("| 75,168 triangles | draw calls | scene pass ms | × one material |\n|---|---|---|---|")
+    for name, _, _ in cases:
+        ms = statistics.median(times[name])
+        print(f"| {name} | {calls[name]} | {ms:.1f} | {ms / base:.2f} |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,67 @@
+#!/usr/bin/env python3
+"""The whole `phonglab render scenes/lab08.gltf` process against ../shared/anchors/minimal-vk, the smallest
+offscreen Vulkan program for the same kind of frame (instance, device, one pipeline, one frame, an image
+written), start to exit, taking turns (a benchmark, not a test). docs/bench.md, "Start-up".
+
+    tools/scripts/bench/bench_start.py [--build build/release] [--runs 15] [--size 320x240]
+
+It builds minimal-vk with the anchor's own build.sh when /tmp/minimal-vk is missing. Prints the medians, the
+ratio, and phonglab's phases (PHONGLAB_PHASES=1: load and device, renderer, frame, teardown, write), with the
+device and thread count. `phonglab info` (instance and device alone) is timed beside them.
+"""
+import argparse
+import os
+import re
+import statistics
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[3]
+ANCHOR = ROOT.parent / "shared" / "anchors" / "minimal-vk"
+
+
+def timed(cmd, cwd=None, env=None):
+    start = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                          check=True)
+    return (time.perf_counter() - start) * 1000, proc.stderr
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", default=str(ROOT / "build/release"))
+    ap.add_argument("--runs", type=int, default=15)
+    ap.add_argument("--size", default="320x240")
+    args = ap.parse_args()
+    exe = Path(args.build) / "phonglab"
+    if not Path("/tmp/minimal-vk").exists():
+        subprocess.run(["bash", str(ANCHOR / "build.sh")], check=True, stdout=subprocess.DEVNULL)
+    w, h = args.size.split("x")
+    out = Path(tempfile.mkdtemp(prefix="phonglab-start-"))
+    render = [str(exe), "render", str(ROOT / "scenes/lab08.gltf"), "--size", args.size, "--out", str(out / "x.png")]
+    minimal = ["/tmp/minimal-vk", str(out / "x.ppm"), "0", "1", w, h, "1"]
+    phased = dict(os.environ, PHONGLAB_PHASES="1")
+    timed(render)  # the driver's files in the page cache, and Mesa's shader cache filled, as for any second run
+    times = {"render": [], "minimal-vk": [], "info": []}
+    phases = {}
+    for _ in range(args.runs):
+        ms, err = timed(render, env=phased)
+        times["render"].append(ms)
+        for name, value in re.findall(r"([a-z][a-z ,()]*?) ([0-9.]+) ms", err.split("phases:", 1)[-1]):
+            phases.setdefault(name.strip(", "), []).append(float(value))
+        times["minimal-vk"].append(timed(minimal, cwd="/tmp/minimal-vk.d")[0])
+        times["info"].append(timed([str(exe), "info"])[0])
+    device = subprocess.run([str(exe), "info"], capture_output=True, text=True).stdout
+    chosen = next((l for l in device.splitlines() if l.startswith("chosen:")), "chosen: ?")
+    print("%s, LP_NUM_THREADS=%s, %d cores" % (chosen, os.environ.get("LP_NUM_THREADS", "unset"), os.cpu_count()))
+    m = {k: statistics.median(v) for k, v in times.items()}
+    print("medians of %d at %s: render %.0f ms, minimal-vk %.0f ms, info %.0f ms" %
+          (args.runs, args.size, m["render"], m["minimal-vk"], m["info"]))
+    print("render / minimal-vk: %.2fx (info: %.2fx)" % (m["render"] / m["minimal-vk"], m["info"] / m["minimal-vk"]))
+    print("phases (medians): " + ", ".join("%s %.1f ms" % (k, statistics.median(v)) for k, v in phases.items()))
+
+
+if __name__ == "__main__":
+    main()
