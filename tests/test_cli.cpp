@@ -90,6 +90,37 @@ TEST(Cli, AFrameWithNaNIsAnErrorAndNothingIsWritten) {
     EXPECT_EQ(d.status, 0) << d.out << d.err;
 }
 
+// A device without geometryShader (MoltenVK's case, here pretended by PHONGLAB_WITHOUT_FEATURES): created
+// without it, so that the validation layer fails any frame that still reads gl_PrimitiveID. render draws the
+// same bytes; a frame that needs ids is one line naming the feature; info says what is missing and what for.
+TEST(Cli, ADeviceWithoutGeometryShaderDrawsTheFramesThatNeedNoIds) {
+    auto dir = test::tempDir("cli-no-geometry-shader");
+    std::string lab = q(test::sourcePath("scenes/lab08.gltf"));
+    auto with = dir / "with.pfm", without = dir / "without.pfm";
+    ASSERT_EQ(
+        test::runPhonglab("render " + lab + " --size 160x120 --validation --float " + q(with), dir).status,
+        0);
+    setenv("PHONGLAB_WITHOUT_FEATURES", "geometryShader", 1);
+    auto info = test::runPhonglab("info --validation", dir);
+    auto r = test::runPhonglab("render " + lab + " --size 160x120 --validation --float " + q(without), dir);
+    auto exposed = test::runPhonglab(
+        "render " + lab + " --size 160x120 --validation --exposure 1 --out " + q(dir / "exposed.png"), dir);
+    unsetenv("PHONGLAB_WITHOUT_FEATURES");
+    EXPECT_EQ(info.status, 0) << info.err;
+    EXPECT_NE(info.out.find("features lacking:\n  geometryShader: no triangle ids (render --exposure"),
+              std::string::npos)
+        << info.out;
+    EXPECT_EQ(info.out.find("geometryShader (gl_PrimitiveID"), std::string::npos) << info.out;
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    EXPECT_EQ(test::readFile(with), test::readFile(without));
+    EXPECT_EQ(exposed.status, 1) << exposed.err;
+    EXPECT_NE(exposed.err.find("lacks geometryShader: this frame needs triangle ids"), std::string::npos)
+        << exposed.err;
+    EXPECT_EQ(std::count(exposed.err.begin(), exposed.err.end(), '\n'), 1) << exposed.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "exposed.png"));
+}
+
 // Many scenes in one process: each written as DIR/<scene>.png (and .pfm), equal to its own `render`; a bad
 // one fails alone with its line, and the status is 1 at the end.
 TEST(Cli, RenderOutDirWritesEverySceneAndFailsTheBadOneAlone) {

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace {
 
@@ -113,6 +114,30 @@ TEST_F(GpuRender, TriangleIdsAreGlobalAcrossDraws) {
     EXPECT_GT(maxId, scene.draws[3].firstIndex / 3)
         << "the floor (last draw) must carry its global triangle ids";
     EXPECT_LE(maxId, scene.triangleCount());
+}
+
+// A frame nothing reads the ids of (render at a fixed exposure) leaves gl_PrimitiveID out: the same color,
+// bit for bit, in every scene with textures, blending, and both lighting paths; and no ids read back.
+TEST_F(GpuRender, AFrameWithoutIdsHasTheSameColorBitForBit) {
+    for (const char* name : {"scenes/lab08.gltf", "scenes/textured.gltf", "scenes/materials.gltf",
+                             "scenes/hard/degenerate_geometry.gltf"}) {
+        Scene scene = loadScene(test::sourcePath(name));
+        for (Lighting lighting : {Lighting::Fragment, Lighting::Vertex}) {
+            FrameSettings settings;
+            settings.width = 160;
+            settings.height = 120;
+            settings.variant.lighting = lighting;
+            GpuFrame withIds = render(scene, settings);
+            settings.ids = false;
+            GpuFrame without = render(scene, settings);
+            EXPECT_TRUE(without.ids.empty()) << name;
+            ASSERT_EQ(withIds.color.rgb.size(), without.color.rgb.size());
+            EXPECT_EQ(std::memcmp(withIds.color.rgb.data(), without.color.rgb.data(),
+                                  withIds.color.rgb.size() * sizeof(float)),
+                      0)
+                << name << " " << pl::name(lighting);
+        }
+    }
 }
 
 TEST_F(GpuRender, KhronosSampleModelsRenderWithoutValidationMessages) {

@@ -30,6 +30,11 @@ struct FrameSettings {
     bool uber = false;    // the uber pipeline instead of one specialized for the scene's effects
     uint32_t msaa = 1;    // samples per pixel: 1 or 4
     bool display = false; // RGBA8 color without ids (the viewer, timing) instead of float color + ids
+    // A frame read back (display false) writes and reads its triangle ids; false where nothing reads them
+    // (render at a fixed exposure: exposeImage does nothing at 2^0), and its shader then leaves
+    // gl_PrimitiveID out, which spares the driver assembling primitive ids (docs/bench.md, "Frames without
+    // ids").
+    bool ids = true;
     glm::dvec3 background{0.0};
     // --exposure (exposure.h): applied by the commands that write or show the frame, never by renderFrame.
     bool autoExposure = false;

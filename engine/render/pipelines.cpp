@@ -234,7 +234,8 @@ PipelineKey pipelineKey(const FrameSettings& settings, const Effects& effects, I
     key.samples = settings.msaa >= 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
     key.display = settings.display;
     const uint32_t switches = switchesFor(effects, settings);
-    key.primitiveId = !settings.display || (switches & PL_EFFECT_NORMAL_FALLBACK) != 0;
+    key.writeIds = !settings.display && settings.ids;
+    key.primitiveId = key.writeIds || (switches & PL_EFFECT_NORMAL_FALLBACK) != 0;
     if (key.specialized) {
         key.switches = switches;
         key.lightCount = effects.lightCount;
@@ -248,7 +249,7 @@ SpecializationConstants specializationConstants(const PipelineKey& key) {
     // specialized, so every effect compiled in; which of them run, the light count and the specular model it
     // reads from the frame's uniforms).
     return {key.specialized, int32_t(key.lightCount), key.specialized ? int32_t(key.switches) : PL_EFFECT_ALL,
-            !key.display, key.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN};
+            key.writeIds, key.specular == Specular::Phong ? PL_SPECULAR_PHONG : PL_SPECULAR_BLINN};
 }
 
 std::vector<SpecConstantValue> specConstantValues(const PipelineKey& key) {
@@ -279,6 +280,7 @@ VkPipeline buildPipeline(PipelineLibrary& r, const std::vector<uint32_t>& vs, co
     VkPipelineColorBlendAttachmentState blend[2] = {};
     for (auto& b : blend)
         b.colorWriteMask = 0xF;
+    if (!key.writeIds) blend[1].colorWriteMask = 0; // a frame nothing reads the ids of (FrameSettings::ids)
     if (key.blend) {
         // "Over": color = a src + (1 - a) dst; the target's alpha stays 1 (opaque behind everything).
         blend[0].blendEnable = VK_TRUE;
@@ -342,8 +344,15 @@ bool noperspectiveBySmooth(const Context& ctx, NoPerspectivePath path) {
 ShaderKey shaderKey(const PipelineLibrary& r, const PipelineKey& key, ShaderStage stage) {
     ShaderKey k{stage, key.interp, key.lighting, key.precision};
     k.noperspectiveBySmooth = key.interp == Interp::NoPerspective && r.noperspectiveBySmooth;
-    // Shaders from disk (after F5) always name their triangle: an edited one may read it anywhere.
-    k.primitiveId = stage == ShaderStage::Vertex || key.primitiveId || !r.shaderDir.empty();
+    // Shaders from disk (after F5) name their triangle where the device can: an edited one may read it
+    // anywhere.
+    k.primitiveId =
+        stage == ShaderStage::Vertex || key.primitiveId || (!r.shaderDir.empty() && r.ctx->primitiveIds);
+    if (stage == ShaderStage::Fragment && key.primitiveId && !r.ctx->primitiveIds)
+        throw Error(
+            std::string(r.ctx->properties.deviceName) +
+            " lacks geometryShader: this frame needs triangle ids (gl_PrimitiveID), which only frames "
+            "at a fixed exposure without MSAA, in scenes whose normals cannot vanish, do without");
     return k;
 }
 

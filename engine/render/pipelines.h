@@ -27,6 +27,7 @@ struct PipelineKey {
     VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
     bool display = false;
     VkFormat displayFormat = kDisplayFormat; // display frames: the color target's (a swapchain's)
+    bool writeIds = true;                    // the id target is written (not display, FrameSettings::ids)
     bool primitiveId = true;                 // ShaderKey::primitiveId
     bool blend = false;
     auto operator<=>(const PipelineKey&) const = default;

@@ -419,7 +419,7 @@ GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& setti
     try {
         submitOnce(ctx, [&](VkCommandBuffer cmd) {
             recordScene(r, cmd, t, settings, pipeline);
-            recordReadback(cmd, t, true);
+            recordReadback(cmd, t, settings.ids);
         });
     } catch (...) {
         destroyTargets(ctx, t);
@@ -431,13 +431,14 @@ GpuFrame renderFrame(Renderer& r, const Scene& scene, const FrameSettings& setti
         destroyTexture(ctx, *attachment);
     GpuFrame frame;
     frame.color = Image(W, H);
-    frame.ids.resize(size_t(W) * H);
+    if (settings.ids) frame.ids.resize(size_t(W) * H);
     const float* rgba = static_cast<const float*>(t.readback.mapped);
     for (size_t i = 0; i < size_t(W) * H; ++i)
         for (int k = 0; k < 3; ++k)
             frame.color.rgb[i * 3 + size_t(k)] = rgba[i * 4 + size_t(k)];
-    std::memcpy(frame.ids.data(), static_cast<const char*>(t.readback.mapped) + size_t(W) * H * 16,
-                size_t(W) * H * 4);
+    if (settings.ids)
+        std::memcpy(frame.ids.data(), static_cast<const char*>(t.readback.mapped) + size_t(W) * H * 16,
+                    size_t(W) * H * 4);
     destroyTargets(ctx, t);
     return frame;
 }

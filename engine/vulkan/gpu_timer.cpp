@@ -30,9 +30,9 @@ void markGpuTime(VkCommandBuffer cmd, const GpuTimer& timer, uint32_t point, VkP
 bool readGpuTimer(Context& ctx, const GpuTimer& timer, bool wait, std::vector<double>& intervalsMs) {
     std::vector<uint64_t> ticks(timer.points);
     const VkQueryResultFlags flags = VK_QUERY_RESULT_64_BIT | (wait ? VK_QUERY_RESULT_WAIT_BIT : 0);
-    const VkResult result = vkGetQueryPoolResults(ctx.device, timer.pool, 0, timer.points,
-                                                  ticks.size() * sizeof(uint64_t), ticks.data(),
-                                                  sizeof(uint64_t), flags);
+    const VkResult result =
+        vkGetQueryPoolResults(ctx.device, timer.pool, 0, timer.points, ticks.size() * sizeof(uint64_t),
+                              ticks.data(), sizeof(uint64_t), flags);
     if (result == VK_NOT_READY) return false;
     PL_VK(result);
     // A queue may write fewer than 64 valid bits: the difference is taken within them, so that a counter

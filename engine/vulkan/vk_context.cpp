@@ -242,6 +242,22 @@ void chooseQueueFamily(Context& ctx) {
     ctx.timestampValidBits = families[ctx.queueFamily].timestampValidBits;
 }
 
+// PHONGLAB_WITHOUT_FEATURES=geometryShader,shaderFloat16,...: the device taken as lacking these optional
+// features, so that what a device without them gets (MoltenVK has no geometryShader) is tested on any device.
+void withoutFeatures(VkPhysicalDeviceFeatures& core, VkPhysicalDeviceVulkan12Features& v12) {
+    const char* env = std::getenv("PHONGLAB_WITHOUT_FEATURES");
+    if (!env) return;
+    const std::string list = std::string(",") + env + ",";
+    auto without = [&](const char* name) {
+        return list.find(std::string(",") + name + ",") != std::string::npos;
+    };
+    if (without("geometryShader")) core.geometryShader = VK_FALSE;
+    if (without("pipelineStatisticsQuery")) core.pipelineStatisticsQuery = VK_FALSE;
+    if (without("samplerAnisotropy")) core.samplerAnisotropy = VK_FALSE;
+    if (without("shaderFloat64")) core.shaderFloat64 = VK_FALSE;
+    if (without("shaderFloat16")) v12.shaderFloat16 = VK_FALSE;
+}
+
 // The features phonglab requires and those it uses where the device has them, chained for vkCreateDevice.
 // Filled in place: the chain points into the struct.
 struct DeviceFeatures {
@@ -264,27 +280,30 @@ void chooseFeatures(Context& ctx, DeviceFeatures& chosen) {
     // them.
     VkPhysicalDeviceFeatures available{};
     vkGetPhysicalDeviceFeatures(ctx.physicalDevice, &available);
+    VkPhysicalDeviceVulkan12Features has12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+    VkPhysicalDeviceVulkan13Features has13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES, &has12};
+    VkPhysicalDeviceFeatures2 query{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &has13};
+    vkGetPhysicalDeviceFeatures2(ctx.physicalDevice, &query);
+    withoutFeatures(available, has12);
     features.features.pipelineStatisticsQuery = available.pipelineStatisticsQuery;
     // Required: the fragment stage counts the non-finite colors of every frame (the last check of
     // docs/lighting.md), and blended draws blend the color attachment but leave the id attachment alone.
-    // And the fragment stage names its triangle by gl_PrimitiveID (the triangle ids and face normals of
-    // indexed meshes, shaders/scene.frag), which SPIR-V allows a fragment shader under geometryShader.
-    if (!available.fragmentStoresAndAtomics || !available.independentBlend || !available.geometryShader)
+    if (!available.fragmentStoresAndAtomics || !available.independentBlend)
         throw Error(std::string(ctx.properties.deviceName) +
-                    " lacks fragmentStoresAndAtomics, independentBlend or geometryShader");
-    // Every desktop driver and lavapipe offer all three.
+                    " lacks fragmentStoresAndAtomics or independentBlend");
+    // Every desktop driver and lavapipe offer both.
     features.features.fragmentStoresAndAtomics = VK_TRUE;
     features.features.independentBlend = VK_TRUE;
-    features.features.geometryShader = VK_TRUE;
+    // Optional: the fragment stage names its triangle by gl_PrimitiveID, which SPIR-V allows a fragment
+    // shader under geometryShader, for the frames that need triangle ids or face normals
+    // (FrameSettings::ids). MoltenVK lacks it; the frames that need none draw without it.
+    features.features.geometryShader = available.geometryShader;
+    ctx.primitiveIds = available.geometryShader == VK_TRUE;
     ctx.pipelineStatistics = available.pipelineStatisticsQuery == VK_TRUE;
     // Optional: anisotropic filtering, one variant of the bench's texture-filtering axis.
     features.features.samplerAnisotropy = available.samplerAnisotropy;
     ctx.samplerAnisotropy = available.samplerAnisotropy == VK_TRUE;
     // Optional: float16 and float64 arithmetic for the precision variants (--precision).
-    VkPhysicalDeviceVulkan12Features has12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
-    VkPhysicalDeviceVulkan13Features has13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES, &has12};
-    VkPhysicalDeviceFeatures2 query{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &has13};
-    vkGetPhysicalDeviceFeatures2(ctx.physicalDevice, &query);
     features.features.shaderFloat64 = available.shaderFloat64;
     ctx.shaderFloat64 = available.shaderFloat64 == VK_TRUE;
     features12.shaderFloat16 = has12.shaderFloat16;
@@ -306,13 +325,26 @@ void chooseFeatures(Context& ctx, DeviceFeatures& chosen) {
                         "synchronization2",
                         "extendedDynamicState (cull mode)",
                         "fragmentStoresAndAtomics",
-                        "independentBlend",
-                        "geometryShader (gl_PrimitiveID in the fragment stage)"};
+                        "independentBlend"};
+    if (ctx.primitiveIds) ctx.featuresUsed.push_back("geometryShader (gl_PrimitiveID in the fragment stage)");
     if (ctx.pipelineStatistics) ctx.featuresUsed.push_back("pipelineStatisticsQuery");
     if (ctx.shaderFloat16) ctx.featuresUsed.push_back("shaderFloat16");
     if (ctx.shaderFloat64) ctx.featuresUsed.push_back("shaderFloat64");
     if (ctx.samplerAnisotropy) ctx.featuresUsed.push_back("samplerAnisotropy");
     if (ctx.maintenance4) ctx.featuresUsed.push_back("maintenance4");
+    // What a device without each optional feature cannot do (`phonglab info`, docs/architecture.md).
+    const std::pair<bool, const char*> lacking[] = {
+        {ctx.primitiveIds, "geometryShader: no triangle ids (render --exposure, compare, bench, the viewer's "
+                           "auto exposure, scenes whose normals can vanish, --msaa 4)"},
+        {ctx.pipelineStatistics, "pipelineStatisticsQuery: bench counts no fragment invocations"},
+        {ctx.samplerAnisotropy, "samplerAnisotropy: bench's anisotropic filtering case"},
+        {ctx.shaderFloat16, "shaderFloat16: --precision float16"},
+        {ctx.shaderFloat64, "shaderFloat64: --precision float64"},
+        {ctx.maintenance4,
+         "maintenance4: lab shaders whose vertex stage writes what the fragment stage never "
+         "reads draw with a validation warning"}};
+    for (const auto& [has, what] : lacking)
+        if (!has) ctx.featuresLacking.push_back(what);
 }
 
 // The logical device with its queue and command pool.

@@ -43,8 +43,11 @@ struct Context {
     bool validation = false;
     std::atomic<uint32_t> validationMessages{0}; // warnings and errors the layer reported
     std::vector<std::string> featuresUsed;
-    bool pipelineStatistics = false;                   // pipelineStatisticsQuery is enabled
-    uint32_t timestampValidBits = 0;                   // of the queue's timestamps; 0: none
+    std::vector<std::string>
+        featuresLacking;             // optional ones the device lacks, each with what is then unavailable
+    bool primitiveIds = false;       // geometryShader: the fragment stage may read gl_PrimitiveID
+    bool pipelineStatistics = false; // pipelineStatisticsQuery is enabled
+    uint32_t timestampValidBits = 0; // of the queue's timestamps; 0: none
     bool shaderFloat16 = false, shaderFloat64 = false; // enabled for the precision variants
     bool samplerAnisotropy = false;                    // enabled for the bench's anisotropic filtering
     bool maintenance4 = false;                 // relaxed stage interfaces, for lab shaders (lab_renderer.h)

@@ -116,6 +116,14 @@ bool renderOneOfMany(Context& ctx, const RendererOptions& ro, const Args& a, con
 
 // render SCENE... --out-dir DIR [--float]: one Vulkan start for many scenes; one that fails prints its one
 // line and the rest go on; exit 1 at the end if any failed.
+// render's frame: its ids are read only to expose the covered pixels, so that a fixed exposure of 0 EV (2^0)
+// draws without them (FrameSettings::ids).
+FrameSettings renderSettings(const Args& a) {
+    FrameSettings settings = frameSettings(a);
+    settings.ids = settings.autoExposure || settings.exposureEv != 0.0;
+    return settings;
+}
+
 int renderMany(int argc, char** argv) {
     std::vector<std::string> valued, flags = kFrameFlags;
     for (const std::string& v : kFrameValued)
@@ -126,7 +134,7 @@ int renderMany(int argc, char** argv) {
     if (a.positional.empty()) throw Usage("--out-dir needs at least one SCENE");
     checkDistinctNames(a.positional);
     const std::filesystem::path dir = a.get("--out-dir");
-    const FrameSettings settings = frameSettings(a);
+    const FrameSettings settings = renderSettings(a);
     const LoadOptions lo = loadOptions(a);
     RendererOptions ro = rendererOptions(a);
     makeOutputFolder(dir.string(), "--out-dir");
@@ -188,7 +196,7 @@ int render(int argc, char** argv) {
     Phases phases;
     Args a = parse(argc, argv, kFrameValued, kFrameFlags);
     if (!a.has("--out") && !a.has("--float")) throw Usage("needs --out F.png or --float F.pfm");
-    FrameSettings settings = frameSettings(a);
+    const FrameSettings settings = renderSettings(a);
     Context ctx;
     Scene scene = loadWhileDeviceStarts(a, ctx);
     phases.done("load and device");

@@ -51,7 +51,10 @@ int info(int argc, char** argv) {
     std::printf("features used:");
     for (const std::string& f : ctx.featuresUsed)
         std::printf(" %s;", f.c_str());
-    std::printf("\nmax lights: %d, lighting uniform block: %zu bytes (device limit %u)\n", PL_MAX_LIGHTS,
+    std::printf("\nfeatures lacking:%s\n", ctx.featuresLacking.empty() ? " none" : "");
+    for (const std::string& f : ctx.featuresLacking)
+        std::printf("  %s\n", f.c_str());
+    std::printf("max lights: %d, lighting uniform block: %zu bytes (device limit %u)\n", PL_MAX_LIGHTS,
                 sizeof(gpu::LightData) * PL_MAX_LIGHTS, ctx.properties.limits.maxUniformBufferRange);
     if (const char* threads = std::getenv("LP_NUM_THREADS")) std::printf("LP_NUM_THREADS: %s\n", threads);
     destroyContext(ctx);
