@@ -4,6 +4,7 @@
 #include "../shaders/shared_types.h"
 #include "render/effects.h"
 #include "render/pipelines.h"
+#include "render/renderer.h"
 #include "render/specialized_spirv.h"
 #include "scene/load_scene.h"
 #include "shaderc/shader_variants.h"
@@ -113,6 +114,30 @@ TEST_F(SpecializedSpirvFolder, AnotherProcessReadsTheModuleInsteadOfBuildingIt) 
     std::vector<SpecConstantValue> other = values;
     other[0].bits ^= 1;
     EXPECT_NE(specializedSpirvPath(next, spirv, other), path);
+}
+
+// What render's load thread specializes ahead (docs/specialization.md, "Ahead of the frame") is what its
+// frame then reads: both modules of the frame's key are in the folder, and none is built again.
+TEST(SpecializedSpirv, TheModulesSpecializedAheadAreTheOnesTheFrameReads) {
+    const std::filesystem::path dir = test::tempDir("spirv-ahead");
+    Scene scene = loadScene(test::sourcePath("scenes/lab08.gltf"));
+    FrameSettings settings;
+    settings.ids = false; // render at a fixed exposure
+    RendererOptions options;
+    options.pipelineCachePath = (dir / "pipelines.bin").string();
+    prespecialize(scene, settings, options);
+    const PipelineKey key = pipelineKey(settings, effectsOf(scene), Interp::Smooth);
+    SpecializedSpirvCache frame{(dir / "spirv").string()};
+    for (ShaderStage stage : {ShaderStage::Vertex, ShaderStage::Fragment}) {
+        ShaderKey sk{stage, key.interp, key.lighting, key.precision};
+        sk.primitiveId = stage == ShaderStage::Vertex || key.primitiveId;
+        const EmbeddedSpirv* m = findEmbeddedSpirv(shaderModuleName(sk));
+        ASSERT_NE(m, nullptr);
+        specializedSpirv(frame, std::vector<uint32_t>(m->words, m->words + m->wordCount),
+                         specConstantValues(key));
+    }
+    EXPECT_EQ(frame.read, 2u);
+    EXPECT_EQ(frame.built, 0u);
 }
 
 TEST_F(SpecializedSpirvFolder, DamagedFilesAreRebuiltWithOneWarningAndRepaired) {

@@ -60,6 +60,16 @@ std::string defaultCachePath() {
     return (base / "phonglab" / "pipelines.bin").string();
 }
 
+std::string spirvCacheDir(const std::string& pipelineCachePath) {
+    return pipelineCachePath.empty()
+               ? ""
+               : (std::filesystem::path(pipelineCachePath).parent_path() / "spirv").string();
+}
+
+std::string resolvedCachePath(const std::string& path) {
+    return path.empty() ? defaultCachePath() : path == "-" ? "" : path;
+}
+
 // The cache file is only a hint: anything wrong with it (not a regular file, over the cap, another driver's
 // header) costs a rebuild of the pipelines, never the command.
 std::vector<unsigned char> readPipelineCache(const Context& ctx, const std::string& path) {
@@ -128,10 +138,8 @@ void createLayouts(PipelineLibrary& lib) {
 // Drivers check the cache's header and ignore data from another driver or version.
 void openPipelineCache(PipelineLibrary& lib, const std::string& path) {
     Context& ctx = *lib.ctx;
-    lib.pipelineCachePath = path.empty() ? defaultCachePath() : path;
-    if (lib.pipelineCachePath == "-") lib.pipelineCachePath.clear();
-    if (!lib.pipelineCachePath.empty())
-        lib.spirvCache.dir = (std::filesystem::path(lib.pipelineCachePath).parent_path() / "spirv").string();
+    lib.pipelineCachePath = resolvedCachePath(path);
+    lib.spirvCache.dir = spirvCacheDir(lib.pipelineCachePath);
     std::vector<unsigned char> cacheData = readPipelineCache(ctx, lib.pipelineCachePath);
     lib.pipelineCacheRead = std::hash<std::string_view>{}(
         std::string_view(reinterpret_cast<const char*>(cacheData.data()), cacheData.size()));
@@ -341,13 +349,38 @@ bool noperspectiveBySmooth(const Context& ctx, NoPerspectivePath path) {
            (path == NoPerspectivePath::Auto && clipsNoPerspectiveWrongly(ctx));
 }
 
-ShaderKey shaderKey(const PipelineLibrary& r, const PipelineKey& key, ShaderStage stage) {
+namespace {
+
+ShaderKey shaderKeyOn(const PipelineKey& key, ShaderStage stage, bool bySmooth) {
     ShaderKey k{stage, key.interp, key.lighting, key.precision};
-    k.noperspectiveBySmooth = key.interp == Interp::NoPerspective && r.noperspectiveBySmooth;
+    k.noperspectiveBySmooth = key.interp == Interp::NoPerspective && bySmooth;
+    k.primitiveId = stage == ShaderStage::Vertex || key.primitiveId;
+    return k;
+}
+
+std::vector<uint32_t> embeddedSpirv(const ShaderKey& key) {
+    const EmbeddedSpirv* m = findEmbeddedSpirv(shaderModuleName(key));
+    if (!m) throw Error("no SPIR-V for " + shaderModuleName(key));
+    return std::vector<uint32_t>(m->words, m->words + m->wordCount);
+}
+
+} // namespace
+
+void prespecializeModules(const std::string& cachePath, const PipelineKey& key) {
+    if (!key.specialized || key.interp == Interp::NoPerspective) return;
+    SpecializedSpirvCache cache;
+    cache.dir = spirvCacheDir(resolvedCachePath(cachePath));
+    if (cache.dir.empty()) return; // kept in memory only: nothing the frame could read
+    const std::vector<SpecConstantValue> values = specConstantValues(key);
+    for (ShaderStage stage : {ShaderStage::Vertex, ShaderStage::Fragment})
+        specializedSpirv(cache, embeddedSpirv(shaderKeyOn(key, stage, false)), values);
+}
+
+ShaderKey shaderKey(const PipelineLibrary& r, const PipelineKey& key, ShaderStage stage) {
+    ShaderKey k = shaderKeyOn(key, stage, r.noperspectiveBySmooth);
     // Shaders from disk (after F5) name their triangle where the device can: an edited one may read it
     // anywhere.
-    k.primitiveId =
-        stage == ShaderStage::Vertex || key.primitiveId || (!r.shaderDir.empty() && r.ctx->primitiveIds);
+    k.primitiveId = k.primitiveId || (!r.shaderDir.empty() && r.ctx->primitiveIds);
     if (stage == ShaderStage::Fragment && key.primitiveId && !r.ctx->primitiveIds)
         throw Error(
             std::string(r.ctx->properties.deviceName) +
@@ -369,9 +402,7 @@ VkPipeline pipelineFor(PipelineLibrary& r, const PipelineKey& key, bool withBlen
             if (!c.ok()) throw Error(c.errors);
             return c.spirv;
         }
-        const EmbeddedSpirv* m = findEmbeddedSpirv(shaderModuleName(sk));
-        if (!m) throw Error("no SPIR-V for " + shaderModuleName(sk));
-        return std::vector<uint32_t>(m->words, m->words + m->wordCount);
+        return embeddedSpirv(sk);
     };
     std::vector<uint32_t> vs = spirv(ShaderStage::Vertex), fs = spirv(ShaderStage::Fragment);
     VkPipeline p = buildPipeline(r, vs, fs, key);

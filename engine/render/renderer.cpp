@@ -242,6 +242,17 @@ Effects effectsOf(const Renderer& r, const Scene& scene) {
     return e;
 }
 
+void prespecialize(const Scene& scene, const FrameSettings& settings,
+                   const RendererOptions& options) noexcept {
+    if (options.everyEffect || !options.lightLists) return; // the tests' renderers draw other keys
+    try {
+        prespecializeModules(options.pipelineCachePath,
+                             pipelineKey(settings, effectsOf(scene), settings.variant.interp));
+    } catch (...) {
+        // The frame specializes what it needs itself.
+    }
+}
+
 VkPipeline pipelineFor(Renderer& r, const PipelineKey& key) {
     return pipelineFor(*r.library, key,
                        std::any_of(r.draws.begin(), r.draws.end(), [](const auto& d) { return d.blend; }));

@@ -114,6 +114,13 @@ struct Renderer {
 };
 
 void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const RendererOptions& options = {});
+
+// The modules the scene's frame in `settings` will need, specialized ahead on the caller's thread into the
+// folder beside the pipeline cache, so that the frame reads them instead of running SPIRV-Tools on the
+// critical path: for the load thread while the device starts (docs/specialization.md, "Ahead of the frame").
+// A guess made without the device or the renderer; a wrong one, or one that fails, costs only its time.
+void prespecialize(const Scene& scene, const FrameSettings& settings,
+                   const RendererOptions& options) noexcept;
 void destroyRenderer(Renderer& r);
 
 // The scene's effect set as this renderer draws it: with its draws' bounds, without light lists where it was

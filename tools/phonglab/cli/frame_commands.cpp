@@ -198,10 +198,11 @@ int render(int argc, char** argv) {
     if (!a.has("--out") && !a.has("--float")) throw Usage("needs --out F.png or --float F.pfm");
     const FrameSettings settings = renderSettings(a);
     Context ctx;
-    Scene scene = loadWhileDeviceStarts(a, ctx);
+    const RendererOptions options = rendererOptions(a);
+    Scene scene = loadWhileDeviceStarts(a, ctx, [&](const Scene& s) { prespecialize(s, settings, options); });
     phases.done("load and device");
     GpuFrame frame = withRendererOn(
-        ctx, scene, releasingTextures(rendererOptions(a), scene),
+        ctx, scene, releasingTextures(options, scene),
         [&](Renderer& r) {
             phases.done("renderer");
             releaseUploaded(scene); // on the device now: a big scene's frame needs the memory

@@ -262,9 +262,14 @@ Scene loadFor(const Args& a) {
     return loadWarned(a.positional[0], loadOptions(a));
 }
 
-Scene loadWhileDeviceStarts(const Args& a, Context& ctx) {
+Scene loadWhileDeviceStarts(const Args& a, Context& ctx,
+                            const std::function<void(const Scene&)>& thenOnLoadThread) {
     if (a.positional.size() != 1) throw Usage("expects exactly one SCENE");
-    std::future<Scene> loading = std::async(std::launch::async, [&a] { return loadFor(a); });
+    std::future<Scene> loading = std::async(std::launch::async, [&a, &thenOnLoadThread] {
+        Scene scene = loadFor(a);
+        if (thenOnLoadThread) thenOnLoadThread(scene);
+        return scene;
+    });
     std::exception_ptr deviceFailed;
     try {
         createContext(ctx, contextOptions(a));

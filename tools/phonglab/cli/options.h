@@ -12,6 +12,7 @@
 #include <future>
 #include <map>
 #include <stdexcept>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -101,7 +102,9 @@ template <class Work> auto withRenderer(const Args& a, const Scene& scene, Work 
 // The one SCENE, loaded on a second thread while `ctx` starts the device on this one: neither needs the
 // other, and a small scene's load then costs no time of its own (docs/bench.md, "Start-up"). A scene that
 // fails is reported before a device that fails, as when they ran in turn; either way ctx is left empty.
-Scene loadWhileDeviceStarts(const Args& a, Context& ctx);
+// thenOnLoadThread runs on the load thread once the scene is in (render specializes its modules there).
+Scene loadWhileDeviceStarts(const Args& a, Context& ctx,
+                            const std::function<void(const Scene&)>& thenOnLoadThread = {});
 
 // Where a command's time goes, phase by phase, for the start-up benchmark
 // (tools/scripts/bench/bench_start.py): with PHONGLAB_PHASES set, one line on stderr at the end, "phonglab:

@@ -17,6 +17,7 @@
 #include <glm/glm.hpp>
 
 #include <array>
+#include <future>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -57,6 +58,7 @@ struct LabPin {
 
 struct Viewer {
     ViewerOptions options;
+    std::future<void> specializingAhead; // F's effect set, specialized while the window opens
     Scene scene;
     Camera camera;
     double cameraYaw = 0, cameraPitch = 0;

@@ -69,6 +69,25 @@ struct FrameTimes {
     double seconds = 0;
 };
 
+// F's first press makes a new effect set (the selected spot on or off): its modules are specialized on a
+// thread of their own while the window opens, into the folder the frame then reads them from, so that the
+// press pays for the driver's pipeline alone (docs/specialization.md, "Ahead of the frame").
+void specializeToggleAhead(Viewer& v, FrameSettings settings) {
+    if (v.scene.lights.empty() || !v.options.labShaderDir.empty()) return;
+    const Light kept = v.scene.lights[v.selected];
+    toggleSpot(v.scene.lights[v.selected]);
+    settings.display = true;
+    const PipelineKey key = pipelineKey(settings, effectsOf(v.renderer, v.scene), v.variant.interp);
+    v.scene.lights[v.selected] = kept;
+    v.specializingAhead = std::async(std::launch::async, [key] {
+        try {
+            prespecializeModules("", key);
+        } catch (...) {
+            // F specializes what it needs itself.
+        }
+    });
+}
+
 void openWindow(Viewer& v, const ViewerOptions& options) {
     glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
     std::string title = "phonglab - " + std::filesystem::path(options.scenePath).filename().string();
@@ -101,6 +120,7 @@ void createDevice(Viewer& v, const ViewerOptions& options) {
     first.variant = v.variant;
     first.uber = options.uber;
     pipelineFor(v.renderer, pipelineKey(first, effectsOf(v.renderer, v.scene), v.variant.interp));
+    specializeToggleAhead(v, first);
     v.exposureEv = startExposure(v, first);
     if (!options.labShaderDir.empty()) {
         createLabRenderer(v.lab, v.ctx, v.scene, kDisplayFormat, kFramesInFlight);

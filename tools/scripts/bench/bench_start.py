@@ -4,6 +4,11 @@ offscreen Vulkan program for the same kind of frame (instance, device, one pipel
 written), start to exit, taking turns (a benchmark, not a test). docs/bench.md, "Start-up".
 
     tools/scripts/bench/bench_start.py [--build build/release] [--runs 15] [--size 320x240]
+    tools/scripts/bench/bench_start.py --first-run [--build B] [--against OLD_BUILD] [--runs 15]
+
+--first-run times a variant's first run (its specialized modules removed from a private cache's folder, the
+pipeline cache kept) against the run after it, taking turns with --against's build where given
+(docs/specialization.md, "Ahead of the frame").
 
 It builds minimal-vk with the anchor's own build.sh when /tmp/minimal-vk is missing. Prints the medians, the
 ratio, and phonglab's phases (PHONGLAB_PHASES=1: load and device, renderer, frame, teardown, write), with the
@@ -12,6 +17,7 @@ device and thread count. `phonglab info` (instance and device alone) is timed be
 import argparse
 import os
 import re
+import shutil
 import statistics
 import subprocess
 import tempfile
@@ -29,12 +35,36 @@ def timed(cmd, cwd=None, env=None):
     return (time.perf_counter() - start) * 1000, proc.stderr
 
 
+def first_run(builds, runs, size):
+    """Each build's first run of lab08's variant against its second, in caches of their own."""
+    out = Path(tempfile.mkdtemp(prefix="phonglab-first-run-"))
+    times = {}
+    for b in builds:
+        env = dict(os.environ, XDG_CACHE_HOME=str(out / Path(b).name / "cache"))
+        cmd = [str(Path(b) / "phonglab"), "render", str(ROOT / "scenes/lab08.gltf"), "--size", size, "--out",
+               str(out / "x.png")]
+        timed(cmd, env=env)  # the pipeline cache filled
+        times[b] = (cmd, env, [], [])
+    for _ in range(runs):
+        for b, (cmd, env, cold, warm) in times.items():
+            shutil.rmtree(Path(env["XDG_CACHE_HOME"]) / "phonglab" / "spirv", ignore_errors=True)
+            cold.append(timed(cmd, env=env)[0])
+            warm.append(timed(cmd, env=env)[0])
+    for b, (_, _, cold, warm) in times.items():
+        c, w = statistics.median(cold), statistics.median(warm)
+        print(f"{b}: first run of the variant {c:.1f} ms, the next {w:.1f} ms: {c / w:.2f}x (medians of {runs})")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", default=str(ROOT / "build/release"))
     ap.add_argument("--runs", type=int, default=15)
     ap.add_argument("--size", default="320x240")
+    ap.add_argument("--first-run", action="store_true")
+    ap.add_argument("--against", help="with --first-run: the build before, taking turns")
     args = ap.parse_args()
+    if args.first_run:
+        return first_run([args.build] + ([args.against] if args.against else []), args.runs, args.size)
     exe = Path(args.build) / "phonglab"
     if not Path("/tmp/minimal-vk").exists():
         subprocess.run(["bash", str(ANCHOR / "build.sh")], check=True, stdout=subprocess.DEVNULL)
