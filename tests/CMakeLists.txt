@@ -26,8 +26,23 @@ phonglab_warnings(phonglab_gpu_tests)
 
 include(GoogleTest)
 gtest_discover_tests(phonglab_unit_tests DISCOVERY_TIMEOUT 60)
-gtest_discover_tests(phonglab_gpu_tests DISCOVERY_TIMEOUT 60
-                     PROPERTIES ENVIRONMENT "PHONGLAB_VALIDATION=1;PHONGLAB_DEVICE=$ENV{PHONGLAB_DEVICE}")
+# The GPU tests: one ctest entry per scene of a parameterized suite, its variants in one process on one device,
+# and one per other test (tests/ctest_groups.py, run after each build as gtest_discover_tests would be).
+# Under the sanitizers the big matrices run one variant per scene: the same host code, a twelfth of the draws.
+set(PHONGLAB_GPU_CTEST ${CMAKE_CURRENT_BINARY_DIR}/phonglab_gpu_tests_groups.cmake)
+if(PHONGLAB_SANITIZE)
+  set(PHONGLAB_GPU_SUBSET "SpecializedEqualsUber|EveryHardScene|SharedVertices|EveryVariant|LumGate"
+      "SpecializedEqualsUber.*_smooth_fragment_blinn$|EveryHardScene.*_flat_vertex_phong$|SharedVertices.*_noperspective_fragment$|EveryVariant.*_noperspective_vertex_phong$|LumGate.*_smooth_fragment_blinn$")
+endif()
+add_custom_command(TARGET phonglab_gpu_tests POST_BUILD
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/ctest_groups.py $<TARGET_FILE:phonglab_gpu_tests>
+          ${PHONGLAB_GPU_CTEST} ${CMAKE_CURRENT_BINARY_DIR} "PHONGLAB_VALIDATION=1;PHONGLAB_DEVICE=$ENV{PHONGLAB_DEVICE}"
+          ${PHONGLAB_GPU_SUBSET}
+  BYPRODUCTS ${PHONGLAB_GPU_CTEST} VERBATIM)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/phonglab_gpu_tests_include.cmake
+  "if(EXISTS \"${PHONGLAB_GPU_CTEST}\")\n  include(\"${PHONGLAB_GPU_CTEST}\")\nelse()\n"
+  "  add_test(phonglab_gpu_tests_NOT_BUILT phonglab_gpu_tests_NOT_BUILT)\nendif()\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/phonglab_gpu_tests_include.cmake)
 
 # The fuzz targets' entry points (tests/fuzz) built with this compiler and a main that replays files through
 # them, linked with the parser lists alone (PHONGLAB_IMAGE_SOURCES, PHONGLAB_LOADER_SOURCES): the fuzz preset's

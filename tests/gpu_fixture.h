@@ -21,17 +21,27 @@ inline std::string sharedPipelineCache() {
     return (std::filesystem::temp_directory_path() / "phonglab-test-cache" / "pipelines.bin").string();
 }
 
+// One device for the whole process, made with the validation layer: ctest runs a scene's variants in one
+// process (tests/ctest_groups.py), and starting lavapipe and the layer once instead of once a test took half
+// the time of a small case. Each test still fails on a message the layer reports during it.
 class Gpu : public ::testing::Test {
   public:
-    void SetUp() override {
-        pl::ContextOptions o;
-        o.validation = true;
-        pl::createContext(ctx, o);
+    static pl::Context& shared() {
+        static pl::Context* c = [] {
+            auto* made = new pl::Context;
+            pl::ContextOptions o;
+            o.validation = true;
+            pl::createContext(*made, o);
+            return made;
+        }();
+        return *c;
     }
+    void SetUp() override { messagesBefore = ctx.validationMessages.load(); }
     void TearDown() override {
-        pl::destroyContext(ctx);
-        EXPECT_EQ(ctx.validationMessages.load(), 0u) << "the validation layer reported messages (see stderr)";
+        EXPECT_EQ(ctx.validationMessages.load(), messagesBefore)
+            << "the validation layer reported messages (see stderr)";
     }
+    uint32_t messagesBefore = 0;
 
     pl::GpuFrame render(const pl::Scene& scene, const pl::FrameSettings& settings, bool lightLists = true,
                         bool everyEffect = false) {
@@ -54,7 +64,7 @@ class Gpu : public ::testing::Test {
         return f;
     }
 
-    pl::Context ctx;
+    pl::Context& ctx = shared();
 };
 
 // Pixels where both renderers saw the same triangle: the only ones where a comparison of shading is fair.

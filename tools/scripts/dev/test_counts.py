@@ -69,11 +69,16 @@ def suites(build):
     names = re.findall(r"^\s*Test +#\d+: (.+)$", listed.stdout, re.M)
     if not names:
         sys.exit(f"tools/scripts/dev/test_counts.py: ctest -N lists no test in {build}")
-    # "Prefix/Suite.Test/case  # GetParam() = ..." counts for Suite; a script's test is its own suite.
-    return Counter(re.match(r"(?:\w+/)?(\w+)(?:\.|$)", n.split("  #")[0]).group(1) for n in names)
+    # "Prefix/Suite.Test/case" counts for Suite, "Prefix/Suite.Test/scene (N cases)" (tests/ctest_groups.py: a
+    # scene's variants in one process) N times; a script's test is its own suite.
+    counts = Counter()
+    for n in names:
+        cases = re.search(r" \((\d+) cases\)$", n)
+        counts[re.match(r"(?:\w+/)?(\w+)(?:\.|$)", n.split("  #")[0]).group(1)] += int(cases.group(1)) if cases else 1
+    return counts, len(names)
 
 
-def table(counts):
+def table(counts, entries):
     named = [s for _, entries, _, _ in GROUPS for s, _ in entries]
     problems = [f"{s} is in GROUPS twice" for s in set(named) if named.count(s) > 1]
     problems += [f"ctest lists {s} ({n}), which no group of GROUPS names" for s, n in counts.items()
@@ -82,7 +87,8 @@ def table(counts):
     if problems:
         sys.exit("tools/scripts/dev/test_counts.py:\n  " + "\n  ".join(sorted(problems)))
     total = sum(counts.values())
-    lines = [f"`ctest --preset ci` lists {total:,} tests. They fall into groups that prove different things:", "",
+    lines = [f"`ctest --preset ci` runs {total:,} tests ({entries:,} ctest entries: a parameterized GPU suite runs each "
+             "scene's variants in one process). They fall into groups that prove different things:", "",
              "| group | tests | what it proves | what it cannot see |", "|---|---|---|---|"]
     for group, entries, proves, blind in GROUPS:
         parts = [f"`{s}` {counts[s]}" + (f" ({note})" if note else "") for s, note in entries]
@@ -102,7 +108,7 @@ def main():
         sys.exit(f"tools/scripts/dev/test_counts.py: {DOC} lacks the markers {BEGIN} ... {END}, once each")
     head, rest = text.split(BEGIN)
     old, tail = rest.split(END)
-    new = "\n" + table(suites(args[0]))
+    new = "\n" + table(*suites(args[0]))
     if check:
         if old != new:
             print("docs/testing.md's table is not what ctest lists; run tools/scripts/dev/test_counts.py BUILD_DIR. It would be:")
