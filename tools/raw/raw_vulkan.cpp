@@ -5,6 +5,7 @@
 //   phonglab-raw [WIDTH HEIGHT FRAMES [OUT.ppm]]   prints: gpu_ms_median=... wall_ms_median=...
 //   phonglab-raw WIDTH HEIGHT --serve              reads frame counts from stdin, prints a line for each
 // With OUT.ppm it also writes the frame, which tests compare with phonglab's to prove it is the same draw.
+#include "core/constants.h"
 #include "vulkan/sanitizer_support.h"
 #include "shaderc/shader_compiler.h"
 
@@ -221,7 +222,7 @@ int main(int argc, char** argv) {
     const int rings = 48, segments = 96;
     for (int r = 0; r <= rings; ++r)
         for (int s = 0; s <= segments; ++s) {
-            double th = M_PI * r / rings, ph = 2 * M_PI * s / segments;
+            double th = pl::kPi * r / rings, ph = 2 * pl::kPi * s / segments;
             float n[3] = {float(std::sin(th) * std::cos(ph)), float(std::cos(th)),
                           float(-std::sin(th) * std::sin(ph))};
             vertices.push_back({{0.5f * n[0], 1 + 0.5f * n[1], 0.5f * n[2]}, {n[0], n[1], n[2]}});
@@ -249,14 +250,14 @@ int main(int argc, char** argv) {
     // and gray material, in one uniform block: lab08's values, written out by hand.
     struct {
         float viewProj[16];
-        float camera[4] = {0, 1.6f, 2.5f, 0}, lightPos[4] = {0, 1, 1, float(std::cos(30 * M_PI / 180))},
+        float camera[4] = {0, 1.6f, 2.5f, 0}, lightPos[4] = {0, 1, 1, float(std::cos(30 * pl::kPi / 180))},
               lightDir[4] = {0, -1, 0, 0}, lightColor[4] = {1, 1, 1, 0}, attenuation[4] = {1, 0, 1, 0},
               ambient[4] = {0.25f, 0.25f, 0.25f, 0}, emissive[4] = {0, 0, 0, 0},
               ka[4] = {0.5f, 0.5f, 0.5f, 0}, kd[4] = {0.5f, 0.5f, 0.5f, 0}, ks[4] = {0.5f, 0.5f, 0.5f, 30};
     } frame;
     {
-        double t = std::tan(M_PI / 6), a = double(W) / H, n = 0.01, f = 200, c = std::cos(-15 * M_PI / 180),
-               s = std::sin(-15 * M_PI / 180);
+        double t = std::tan(pl::kPi / 6), a = double(W) / H, n = 0.01, f = 200,
+               c = std::cos(-15 * pl::kPi / 180), s = std::sin(-15 * pl::kPi / 180);
         // view = rotate(x, 15 deg) * translate(-(0, 1.6, 2.5)); reverse-Z perspective; +y up (negative
         // viewport)
         double view[16] = {

@@ -4,6 +4,7 @@
 #include "core/output_files.h"
 #include "scene/load_scene.h"
 
+#include <atomic>
 #include <algorithm>
 #include <cerrno>
 #include <climits>
@@ -265,9 +266,12 @@ Scene loadFor(const Args& a) {
 Scene loadWhileDeviceStarts(const Args& a, Context& ctx,
                             const std::function<void(const Scene&)>& thenOnLoadThread) {
     if (a.positional.size() != 1) throw Usage("expects exactly one SCENE");
-    std::future<Scene> loading = std::async(std::launch::async, [&a, &thenOnLoadThread] {
+    // Only while the device is still starting is the load thread's extra work free: a big scene's load
+    // outlasts the device, and then the frame does that work itself rather than wait for it here.
+    std::atomic<bool> deviceStarting{true};
+    std::future<Scene> loading = std::async(std::launch::async, [&a, &thenOnLoadThread, &deviceStarting] {
         Scene scene = loadFor(a);
-        if (thenOnLoadThread) thenOnLoadThread(scene);
+        if (thenOnLoadThread && deviceStarting.load()) thenOnLoadThread(scene);
         return scene;
     });
     std::exception_ptr deviceFailed;
@@ -276,6 +280,7 @@ Scene loadWhileDeviceStarts(const Args& a, Context& ctx,
     } catch (...) {
         deviceFailed = std::current_exception();
     }
+    deviceStarting = false;
     try {
         Scene scene = loading.get();
         if (deviceFailed) std::rethrow_exception(deviceFailed);

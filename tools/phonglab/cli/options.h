@@ -102,7 +102,8 @@ template <class Work> auto withRenderer(const Args& a, const Scene& scene, Work 
 // The one SCENE, loaded on a second thread while `ctx` starts the device on this one: neither needs the
 // other, and a small scene's load then costs no time of its own (docs/bench.md, "Start-up"). A scene that
 // fails is reported before a device that fails, as when they ran in turn; either way ctx is left empty.
-// thenOnLoadThread runs on the load thread once the scene is in (render specializes its modules there).
+// thenOnLoadThread runs on the load thread once the scene is in, if the device is still starting then (render
+// specializes its modules there).
 Scene loadWhileDeviceStarts(const Args& a, Context& ctx,
                             const std::function<void(const Scene&)>& thenOnLoadThread = {});
 
