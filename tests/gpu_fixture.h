@@ -26,14 +26,18 @@ inline std::string sharedPipelineCache() {
 // the time of a small case. Each test still fails on a message the layer reports during it.
 class Gpu : public ::testing::Test {
   public:
+    static pl::Context*& sharedSlot() {
+        static pl::Context* c = nullptr;
+        return c;
+    }
     static pl::Context& shared() {
-        static pl::Context* c = [] {
-            auto* made = new pl::Context;
+        pl::Context*& c = sharedSlot();
+        if (!c) {
+            c = new pl::Context;
             pl::ContextOptions o;
             o.validation = true;
-            pl::createContext(*made, o);
-            return made;
-        }();
+            pl::createContext(*c, o);
+        }
         return *c;
     }
     void SetUp() override { messagesBefore = ctx.validationMessages.load(); }
@@ -66,6 +70,25 @@ class Gpu : public ::testing::Test {
 
     pl::Context& ctx = shared();
 };
+
+// The shared device is destroyed after the last test, under the validation layer, which then reports any
+// object a test left behind (a leaked pipeline, buffer or pool): a message counted after the last test fails
+// the run.
+class SharedContextEnvironment : public ::testing::Environment {
+  public:
+    void TearDown() override {
+        pl::Context*& c = Gpu::sharedSlot();
+        if (!c) return;
+        const uint32_t before = c->validationMessages.load();
+        pl::destroyContext(*c);
+        EXPECT_EQ(c->validationMessages.load(), before) << "the validation layer reported messages when the "
+                                                           "device was destroyed: an object was left behind";
+        delete c;
+        c = nullptr;
+    }
+};
+inline ::testing::Environment* const kSharedContextEnvironment =
+    ::testing::AddGlobalTestEnvironment(new SharedContextEnvironment);
 
 // Pixels where both renderers saw the same triangle: the only ones where a comparison of shading is fair.
 // Silhouettes and triangle edges drop out here, by coverage, never by a looser tolerance.

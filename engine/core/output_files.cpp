@@ -23,10 +23,16 @@ struct Staged {
     throw Error(path + ": cannot be written (" + std::strerror(error) + ")");
 }
 
-// The permissions an ordinary new file gets (0666 less the umask); mkstemp's temporaries start at 0600.
+// The permissions an ordinary new file gets (0666 less the umask); mkstemp's temporaries start at 0600. umask
+// can only be read by setting it, process-wide: it is read once (a static's initializer runs on one thread
+// while others wait), so that two threads writing files (render's load thread, the viewer's) cannot leave the
+// process at umask 0.
 mode_t newFileMode() {
-    mode_t mask = ::umask(0);
-    ::umask(mask);
+    static const mode_t mask = [] {
+        const mode_t m = ::umask(0);
+        ::umask(m);
+        return m;
+    }();
     return 0666 & ~mask;
 }
 

@@ -119,6 +119,8 @@ void createDevice(Viewer& v, const ViewerOptions& options) {
     FrameSettings first;
     first.variant = v.variant;
     first.uber = options.uber;
+    first.ids =
+        options.exposure.automatic; // only auto exposure reads them: a device without geometryShader views
     pipelineFor(v.renderer, pipelineKey(first, effectsOf(v.renderer, v.scene), v.variant.interp));
     specializeToggleAhead(v, first);
     v.exposureEv = startExposure(v, first);
