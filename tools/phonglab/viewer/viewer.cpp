@@ -119,9 +119,8 @@ void createDevice(Viewer& v, const ViewerOptions& options) {
     FrameSettings first;
     first.variant = v.variant;
     first.uber = options.uber;
-    first.ids =
-        options.exposure.automatic; // only auto exposure reads them: a device without geometryShader views
-    pipelineFor(v.renderer, pipelineKey(first, effectsOf(v.renderer, v.scene), v.variant.interp));
+    // Only auto exposure draws a frame read back (with ids, which a device without geometryShader lacks): its
+    // renderFrame builds that pipeline, and the window's frames build their own display pipelines.
     specializeToggleAhead(v, first);
     v.exposureEv = startExposure(v, first);
     if (!options.labShaderDir.empty()) {
