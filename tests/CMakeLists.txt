@@ -5,9 +5,10 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 # The build's paths are defined on paths.cpp alone (tests/helpers.h says why), compiled once per test binary.
 add_library(phonglab_unit_test_paths OBJECT paths.cpp)
 target_compile_definitions(phonglab_unit_test_paths PRIVATE PHONGLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-add_executable(phonglab_unit_tests test_layout.cpp test_scene.cpp test_reference.cpp test_image.cpp test_shader_compiler.cpp
-                                   test_specialized_spirv.cpp
-                                   test_lab.cpp $<TARGET_OBJECTS:phonglab_unit_test_paths>)
+# Each test binary's files compiled as one translation unit (phonglab_unity_source, CMakeLists.txt).
+phonglab_unity_source(PHONGLAB_UNIT_TEST_SOURCES phonglab_unit_tests test_layout.cpp test_scene.cpp test_reference.cpp
+                      test_image.cpp test_shader_compiler.cpp test_specialized_spirv.cpp test_lab.cpp)
+add_executable(phonglab_unit_tests ${PHONGLAB_UNIT_TEST_SOURCES} $<TARGET_OBJECTS:phonglab_unit_test_paths>)
 target_link_libraries(phonglab_unit_tests PRIVATE phonglab_engine GTest::gtest_main)
 phonglab_warnings(phonglab_unit_tests)
 
@@ -17,9 +18,9 @@ add_library(phonglab_gpu_test_paths OBJECT paths.cpp)
 target_compile_definitions(phonglab_gpu_test_paths PRIVATE PHONGLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                            PHONGLAB_EXE="$<TARGET_FILE:phonglab>"
                                                            PHONGLAB_RAW_EXE="$<TARGET_FILE:phonglab-raw>")
-add_executable(phonglab_gpu_tests test_gpu.cpp test_variants.cpp test_specialization.cpp test_hard.cpp test_cli.cpp
-                                  test_merged_draws.cpp
-                                  test_raw.cpp test_search.cpp $<TARGET_OBJECTS:phonglab_gpu_test_paths>)
+phonglab_unity_source(PHONGLAB_GPU_TEST_SOURCES phonglab_gpu_tests test_gpu.cpp test_variants.cpp test_specialization.cpp
+                      test_hard.cpp test_cli.cpp test_merged_draws.cpp test_raw.cpp test_search.cpp)
+add_executable(phonglab_gpu_tests ${PHONGLAB_GPU_TEST_SOURCES} $<TARGET_OBJECTS:phonglab_gpu_test_paths>)
 target_link_libraries(phonglab_gpu_tests PRIVATE phonglab_engine GTest::gtest_main)
 add_dependencies(phonglab_gpu_tests phonglab phonglab-raw)
 phonglab_warnings(phonglab_gpu_tests)

@@ -13,8 +13,6 @@ namespace {
 
 using namespace pl;
 
-constexpr double kTolerance = test::kGpuTolerance;
-
 struct Checked {
     DiffStats stats;
     test::Agreement agreement;
@@ -26,7 +24,8 @@ Checked checkAgainstReference(test::Gpu& fixture, const Scene& scene, const Fram
     ReferenceFrame ref = renderReference(scene, settings);
     Checked c;
     c.agreement = test::agreement(gpu, ref);
-    c.stats = diffImages(test::beyondAllowance(gpu.color, ref), ref.color, kTolerance, &c.agreement.mask);
+    c.stats =
+        diffImages(test::beyondAllowance(gpu.color, ref), ref.color, test::kGpuTolerance, &c.agreement.mask);
     for (size_t i = 0; i < c.agreement.mask.size(); ++i)
         if (c.agreement.mask[i])
             for (int k = 0; k < 3; ++k) {
@@ -55,7 +54,8 @@ TEST_P(EveryScene, MatchesTheReferenceOnCoveredPixels) {
     // Not a black frame: something is lit.
     EXPECT_GT(c.maxCovered, 0.3);
     EXPECT_GT(c.meanCovered, 0.02);
-    EXPECT_LE(c.stats.maxAbs, kTolerance) << c.stats.over << " of " << c.stats.compared << " pixels over";
+    EXPECT_LE(c.stats.maxAbs, test::kGpuTolerance)
+        << c.stats.over << " of " << c.stats.compared << " pixels over";
     std::printf("%s: %zu of %zu pixels compared, max abs error %.3g, mean %.3g\n", GetParam().c_str(),
                 c.stats.compared, c.agreement.total, c.stats.maxAbs, c.stats.meanAbs);
 }
@@ -96,7 +96,8 @@ TEST_F(GpuRender, LabSpotLightsTheFloorUnderItAndNotOutsideTheCone) {
         const double att = 1 / (1 + glm::dot(toLight, toLight));
         const double spec = std::pow(std::max(glm::dot(n, glm::normalize(l + v)), 0.0), 30.0);
         const double want = 0.5 * 0.25 + att * s * s * (0.5 * glm::dot(n, l) + 0.5 * spec);
-        EXPECT_NEAR(f.color.at(uint32_t(px), 50)[0], want, kTolerance) << "pixel " << px << ", falloff " << s;
+        EXPECT_NEAR(f.color.at(uint32_t(px), 50)[0], want, test::kGpuTolerance)
+            << "pixel " << px << ", falloff " << s;
         ++checked;
     }
     EXPECT_GT(checked, 5) << "too few pixels on the falloff's slope";

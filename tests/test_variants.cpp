@@ -18,8 +18,6 @@ namespace {
 using namespace pl;
 using glm::dvec3;
 
-constexpr double kTolerance = test::kGpuTolerance;
-
 // ---- every variant matches the reference
 // --------------------------------------------------------------------
 
@@ -36,12 +34,12 @@ TEST_P(EveryVariant, MatchesTheReferenceOnCoveredPixels) {
     GpuFrame gpu = render(scene, settings);
     ReferenceFrame ref = renderReference(scene, settings);
     test::Agreement a = test::agreement(gpu, ref);
-    DiffStats s = diffImages(test::beyondAllowance(gpu.color, ref), ref.color, kTolerance, &a.mask);
+    DiffStats s = diffImages(test::beyondAllowance(gpu.color, ref), ref.color, test::kGpuTolerance, &a.mask);
     // As EveryScene: the two renderers cover the same pixels but along edges, so that a variant's raster or
     // cull bug cannot drop pixels out of the comparison.
     EXPECT_GT(double(a.sameCoverage) / double(a.total), 0.97);
     EXPECT_GT(double(a.covered) / double(a.total), 0.1);
-    EXPECT_LE(s.maxAbs, kTolerance) << s.over << " of " << s.compared << " pixels over";
+    EXPECT_LE(s.maxAbs, test::kGpuTolerance) << s.over << " of " << s.compared << " pixels over";
     test::expectLit(gpu, ref, a.mask);
 }
 
@@ -75,19 +73,19 @@ TEST_F(Precisions, EachAgainstTheReferenceInTheOrderOfItsBits) {
         settings.variant.precision = precisions[p];
         GpuFrame f = gpu.render(scene, settings);
         test::Agreement a = test::agreement(f, ref);
-        DiffStats d = diffImages(f.color, ref.color, kTolerance, &a.mask);
+        DiffStats d = diffImages(f.color, ref.color, test::kGpuTolerance, &a.mask);
         worst[p] = d.maxAbs;
         mean[p] = d.meanAbs;
         std::printf("%s: max abs error %.3g, mean %.3g on %zu pixels\n", name(precisions[p]), worst[p],
                     mean[p], a.covered);
     }
-    EXPECT_LE(worst[1], kTolerance);
+    EXPECT_LE(worst[1], test::kGpuTolerance);
     if (gpu.ctx.shaderFloat64) {
         // float64 removes the rounding of the arithmetic, so it is closer on average. Its worst pixel is
         // float32's worst pixel with the same error (2.95e-5 both, at a highlight's edge): what limits it
         // there is common to both, the float varyings and the float pow() that GLSL leaves float64.
         EXPECT_LE(mean[2], mean[1]) << "float64 must be closer on average than float32";
-        EXPECT_LE(worst[2], kTolerance);
+        EXPECT_LE(worst[2], test::kGpuTolerance);
     }
     if (gpu.ctx.shaderFloat16) {
         EXPECT_GT(worst[0], worst[1]) << "float16 should show its 11 bits";
@@ -449,7 +447,7 @@ TEST_F(Variants, LavapipesNoPerspectiveQualifierIsWrongOnClippedTriangles) {
         if (driver.ids[i] == kBackgroundId || driver.ids[i] != ref.ids[i]) continue;
         for (int k = 0; k < 3; ++k) {
             double g = driver.color.rgb[i * 3 + size_t(k)], r = ref.color.rgb[i * 3 + size_t(k)];
-            if (!(std::abs(g - r) <= kTolerance)) {
+            if (!(std::abs(g - r) <= test::kGpuTolerance)) {
                 ++wrong;
                 break;
             }
