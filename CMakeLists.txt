@@ -99,7 +99,18 @@ set(PHONGLAB_LOADER_SOURCES engine/scene/derived_textures.cpp engine/scene/gltf_
 # Every file that includes tiny_gltf.h must see the same configuration (engine/scene/tinygltf_impl.cpp says why).
 set(PHONGLAB_TINYGLTF_DEFINITIONS TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE TINYGLTF_NO_EXTERNAL_IMAGE)
 add_library(phonglab_image_io OBJECT ${PHONGLAB_IMAGE_SOURCES})
-add_library(phonglab_loader OBJECT ${PHONGLAB_LOADER_SOURCES})
+if(PHONGLAB_FUZZ)
+  add_library(phonglab_loader OBJECT ${PHONGLAB_LOADER_SOURCES})
+else()
+  # The loaders that share tinygltf's and tinyobjloader's declarations as one translation unit; the libraries'
+  # implementations, and texture sampling (optimized under the sanitizers, below), alone. Not in the fuzz build,
+  # whose targets compile the list file by file.
+  set(PHONGLAB_LOADER_ALONE engine/scene/texture.cpp engine/scene/tinygltf_impl.cpp engine/scene/tinyobjloader_impl.cpp)
+  set(PHONGLAB_LOADER_TOGETHER ${PHONGLAB_LOADER_SOURCES})
+  list(REMOVE_ITEM PHONGLAB_LOADER_TOGETHER ${PHONGLAB_LOADER_ALONE})
+  phonglab_unity_source(PHONGLAB_LOADER_UNITY_SOURCES scene_loaders ${PHONGLAB_LOADER_TOGETHER})
+  add_library(phonglab_loader OBJECT ${PHONGLAB_LOADER_UNITY_SOURCES} ${PHONGLAB_LOADER_ALONE})
+endif()
 foreach(target phonglab_image_io phonglab_loader)
   target_include_directories(${target} PUBLIC engine)
   target_compile_definitions(${target} PUBLIC ${PHONGLAB_TINYGLTF_DEFINITIONS})
@@ -110,48 +121,46 @@ target_link_libraries(phonglab_image_io PRIVATE ZLIB::ZLIB)
 target_link_libraries(phonglab_loader PUBLIC phonglab_image_io)
 
 # --- the engine library ------------------------------------------------------------------------------------------
+# Each layer folder compiled as one or two translation units (phonglab_unity_source): its files share the same
+# headers. The double-precision references (the reference's tracer, the lab's shading and grading) are their
+# own units, optimized in the sanitizer build (below).
+phonglab_unity_source(PHONGLAB_ENGINE_VULKAN_SOURCES engine_vulkan
+  # vulkan/: device, resources, swapchain, pipeline state
+  engine/vulkan/gpu_timer.cpp engine/vulkan/graphics_pipeline.cpp engine/vulkan/vk_context.cpp
+  engine/vulkan/vk_resources.cpp engine/vulkan/vk_swapchain.cpp)
+phonglab_unity_source(PHONGLAB_ENGINE_RENDER_SOURCES engine_render
+  # render/: the GPU renderer
+  engine/render/camera_matrices.cpp engine/render/compare.cpp engine/render/effects.cpp
+  engine/render/gpu_textures.cpp engine/render/pipelines.cpp engine/render/renderer.cpp
+  engine/render/specialized_spirv.cpp engine/render/targets.cpp)
+# reference/: the CPU oracle
+phonglab_unity_source(PHONGLAB_ENGINE_TRACER_SOURCES engine_reference_tracer
+  engine/reference/bvh.cpp engine/reference/formula.cpp engine/reference/tracer.cpp)
+phonglab_unity_source(PHONGLAB_ENGINE_REFERENCE_SOURCES engine_reference
+  engine/reference/pixel_report.cpp engine/reference/reference.cpp)
+# lab/: lab-shader compiling, running and grading
+phonglab_unity_source(PHONGLAB_ENGINE_LAB_SHADING_SOURCES engine_lab_shading
+  engine/lab/lab_grade.cpp engine/lab/lab_reference.cpp)
+phonglab_unity_source(PHONGLAB_ENGINE_LAB_SOURCES engine_lab
+  engine/lab/lab_folder.cpp engine/lab/lab_infer.cpp engine/lab/lab_program.cpp engine/lab/lab_renderer.cpp
+  engine/lab/lab_uniforms.cpp)
 add_library(phonglab_engine STATIC
   # core/: errors, images, text, output files, untrusted files (images and untrusted files: phonglab_image_io)
   engine/core/exposure.cpp
   engine/core/text.cpp
-  # vulkan/: device, resources, swapchain, pipeline state
-  engine/vulkan/gpu_timer.cpp
-  engine/vulkan/graphics_pipeline.cpp
+  # vulkan/sanitizer_support.cpp alone: phonglab-raw compiles it too
   engine/vulkan/sanitizer_support.cpp
-  engine/vulkan/vk_context.cpp
-  engine/vulkan/vk_resources.cpp
-  engine/vulkan/vk_swapchain.cpp
-  # scene/: the scene and its loaders are phonglab_loader's, below
-  # render/: the GPU renderer
-  engine/render/camera_matrices.cpp
-  engine/render/compare.cpp
-  engine/render/effects.cpp
-  engine/render/gpu_textures.cpp
-  engine/render/pipelines.cpp
-  engine/render/renderer.cpp
-  engine/render/specialized_spirv.cpp
-  engine/render/targets.cpp
-  # reference/: the CPU oracle
-  engine/reference/bvh.cpp
-  engine/reference/formula.cpp
-  engine/reference/pixel_report.cpp
-  engine/reference/reference.cpp
-  engine/reference/tracer.cpp
-  # lab/: lab-shader compiling, running and grading
-  engine/lab/lab_folder.cpp
-  engine/lab/lab_grade.cpp
-  engine/lab/lab_infer.cpp
-  engine/lab/lab_program.cpp
-  engine/lab/lab_reference.cpp
-  engine/lab/lab_renderer.cpp
-  engine/lab/lab_uniforms.cpp
+  # scene/: the scene and its loaders are phonglab_loader's, above
+  ${PHONGLAB_ENGINE_VULKAN_SOURCES} ${PHONGLAB_ENGINE_RENDER_SOURCES} ${PHONGLAB_ENGINE_TRACER_SOURCES}
+  ${PHONGLAB_ENGINE_REFERENCE_SOURCES} ${PHONGLAB_ENGINE_LAB_SHADING_SOURCES} ${PHONGLAB_ENGINE_LAB_SOURCES}
   ${PHONGLAB_EMBEDDED_SPIRV})
 target_include_directories(phonglab_engine PUBLIC engine)
 target_link_libraries(phonglab_engine PUBLIC phonglab_loader phonglab_image_io phonglab_shaderc Vulkan::Vulkan glm::glm)
 if(PHONGLAB_SANITIZE)
   # The double-precision references and texture sampling, optimized in the sanitizer build (still
   # instrumented), and the images' encoders: at -O0 they took the grader's test from 35 s to over 6 minutes.
-  set_source_files_properties(engine/reference/bvh.cpp engine/reference/formula.cpp engine/reference/tracer.cpp engine/lab/lab_reference.cpp engine/lab/lab_grade.cpp engine/scene/texture.cpp
+  set_source_files_properties(${CMAKE_BINARY_DIR}/unity/engine_reference_tracer.cpp
+                              ${CMAKE_BINARY_DIR}/unity/engine_lab_shading.cpp engine/scene/texture.cpp
                               engine/core/image.cpp
                               PROPERTIES COMPILE_OPTIONS -O1)
 endif()

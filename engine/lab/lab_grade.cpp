@@ -149,12 +149,6 @@ void destroyLabGrader(LabGrader& grader) {
 
 namespace {
 
-std::string number(double v) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.3g", v);
-    return text;
-}
-
 // The channel where a and b differ most, and by how much (signed: b - a).
 double largestChange(const glm::dvec3& a, const glm::dvec3& b) {
     glm::dvec3 d = b - a;
@@ -180,35 +174,36 @@ std::string accountFor(const LabWorstPixel& w, const LabPixelTerms* mistaken, co
                           {"ambient", &LabPixelTerms::ambient},
                           {"diffuse", &LabPixelTerms::diffuse},
                           {"specular", &LabPixelTerms::specular}};
-    const std::string where = w.terms.lum ? "" : " (here N.L = " + number(w.terms.nDotL) + " < 0)";
+    const std::string where = w.terms.lum ? "" : " (here N.L = " + labNumber(w.terms.nDotL) + " < 0)";
     if (mistaken && near)
         for (const Term& t : terms) {
             const double change = largestChange(w.terms.*t.value, (*mistaken).*t.value);
             if (std::abs(change) > kLabAbsolute && matches(change))
-                return "the difference " + number(difference) + " is the change of the " + t.name +
+                return "the difference " + labNumber(difference) + " is the change of the " + t.name +
                        " term that " + mistakeName +
-                       " makes: " + number(largestChange({}, w.terms.*t.value)) + " becomes " +
-                       number(largestChange({}, (*mistaken).*t.value)) + where;
+                       " makes: " + labNumber(largestChange({}, w.terms.*t.value)) + " becomes " +
+                       labNumber(largestChange({}, (*mistaken).*t.value)) + where;
         }
     if (mistaken && near) {
         const double change =
             largestChange(w.terms.diffuse + w.terms.specular, mistaken->diffuse + mistaken->specular);
         if (std::abs(change) > kLabAbsolute && matches(change))
-            return "the difference " + number(difference) +
+            return "the difference " + labNumber(difference) +
                    " is the change of the light's diffuse and specular "
                    "terms together that " +
-                   mistakeName + " makes: " + number(largestChange({}, w.terms.diffuse + w.terms.specular)) +
-                   " becomes " + number(largestChange({}, mistaken->diffuse + mistaken->specular)) + where;
+                   mistakeName +
+                   " makes: " + labNumber(largestChange({}, w.terms.diffuse + w.terms.specular)) +
+                   " becomes " + labNumber(largestChange({}, mistaken->diffuse + mistaken->specular)) + where;
     }
     for (const Term& t : terms) {
         const double value = largestChange({}, w.terms.*t.value);
         if (std::abs(value) <= kLabAbsolute) continue;
         if (matches(-value))
-            return "the difference " + number(difference) + " is the " + t.name + " term (" + number(value) +
-                   ") left out" + where;
+            return "the difference " + labNumber(difference) + " is the " + t.name + " term (" +
+                   labNumber(value) + ") left out" + where;
         if (matches(value))
-            return "the difference " + number(difference) + " is the " + t.name + " term (" + number(value) +
-                   ") counted twice" + where;
+            return "the difference " + labNumber(difference) + " is the " + t.name + " term (" +
+                   labNumber(value) + ") counted twice" + where;
     }
     return "";
 }
@@ -614,7 +609,7 @@ std::string isolateTerms(LabGrader& grader, Graded& point, const LabStateGrade& 
             return text + ": yours is 0 where the lab's is not";
         if (!t.ratios.empty()) {
             std::nth_element(t.ratios.begin(), t.ratios.begin() + long(t.ratios.size() / 2), t.ratios.end());
-            text += ": yours is " + number(t.ratios[t.ratios.size() / 2]) + " times the lab's (median)";
+            text += ": yours is " + labNumber(t.ratios[t.ratios.size() / 2]) + " times the lab's (median)";
         }
         if (t.litWhereDark > 20)
             text += ", and lit at " + std::to_string(t.litWhereDark) + " pixels where the lab's is 0";

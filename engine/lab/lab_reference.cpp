@@ -250,12 +250,6 @@ LabTerms labCornerTerms(const Scene& scene, uint32_t triangle, int k, const LabF
     return labTerms(scene.positions[scene.indices[c]], labCornerNormal(scene, c), frame, m, LabMistake::None);
 }
 
-std::string number(double v) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.3g", v);
-    return text;
-}
-
 // Shades every pixel the geometry hits in each interpretation, calling visit(pixel, interpretation, color)
 // from several threads, each with its own `slot` (0 to threads - 1) so that the caller can keep per-thread
 // sums.
@@ -311,6 +305,12 @@ unsigned labThreads() {
 
 } // namespace
 
+std::string labNumber(double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g", v);
+    return text;
+}
+
 std::vector<LabInterpretation> labInterpretations(const Light& light, const LabFit& fit) {
     std::vector<LabInterpretation> out;
     // The lab's own readings first, then those with the constants found from the frame: where both pass, the
@@ -359,12 +359,12 @@ std::string describe(const LabInterpretation& in, bool rgb) {
          : in.attenuation == LabAttenuation::InverseSquare ? ", attenuation 1/d^2"
          : in.attenuation == LabAttenuation::ClampedSquare ? ", attenuation 1/max(d^2, 1)"
          : in.attenuation == LabAttenuation::Custom
-             ? ", attenuation 1/(" + number(k.x) + " + " + number(k.y) + " d + " + number(k.z) +
+             ? ", attenuation 1/(" + labNumber(k.x) + " + " + labNumber(k.y) + " d + " + labNumber(k.z) +
                    " d^2) (yours)"
              : ", no attenuation";
     if (in.attenuation != LabAttenuation::None && !in.spotAttenuation) s += " (none in spot mode)";
     if (!rgb) {
-        const std::string a = number(0.25 * in.ambientScale);
+        const std::string a = labNumber(0.25 * in.ambientScale);
         s += in.ambient == LabAmbient::ObjectColor ? ", ambient " + a + " object_color"
                                                    : ", ambient " + a + " kd object_color";
     }
@@ -754,7 +754,7 @@ LabFit fitLabReadings(const Scene& scene, const LabGeometry& g, const LabFrameSt
         if (double(near) < 0.95 * double(points.size())) continue;
         // Rounded to three figures, as a student writes constants.
         for (int i = 0; i < 3; ++i)
-            (*k)[i] = std::stod(number((*k)[i]));
+            (*k)[i] = std::stod(labNumber((*k)[i]));
         (model == Specular::Blinn ? fit.blinnAttenuation : fit.phongAttenuation) = k;
     }
     return fit;

@@ -54,6 +54,8 @@ struct LabFit {
 // one), kept or dropped in spot mode, Blinn or Phong; where `light` is not white at 1, all again with the
 // lab's white light; with a fitted ambient constant, all again with it.
 std::vector<LabInterpretation> labInterpretations(const Light& light, const LabFit& fit = {});
+// A constant in a message: three significant digits.
+std::string labNumber(double v);
 // In words; with `rgb`, as the bonus's full RGB model reads it (its ambient is K_a I_a, none of the lab's
 // readings).
 std::string describe(const LabInterpretation& interpretation, bool rgb = false);

@@ -125,20 +125,39 @@ def test_names(build):
     return [m.group(1) for m in re.finditer(r"Test +#\d+: (\S+)", listed.stdout)]
 
 
+def includes(unity, source):
+    """Whether `unity` is a unity file (CMakeLists.txt, phonglab_unity_source) that includes `source`: the
+    file is then compiled with the unity file's flags."""
+    path = Path(unity)
+    if path.parent.name != "unity" or not path.is_file():
+        return False
+    for line in path.read_text().splitlines():
+        if line.startswith('#include "') and (path.parent / line[10:-1]).resolve() == Path(source).resolve():
+            return True
+    return False
+
+
 def compile_cpp(build, file, mutated, scratch):
     """The mutated file compiled with its own flags from compile_commands.json, to -fsyntax-only."""
     source = str(ROOT / file)
-    entries = [e for e in json.loads((build / "compile_commands.json").read_text()) if e["file"] == source]
+    commands = json.loads((build / "compile_commands.json").read_text())
+    entries = [e for e in commands if e["file"] == source] or [e for e in commands if includes(e["file"], source)]
     if not entries:
-        return f"{file} is not in {build}/compile_commands.json"
+        return f"{file} is not in {build}/compile_commands.json, alone or in a unity file"
     copy = scratch / Path(file).name
     copy.write_text(mutated)
     args = shlex.split(entries[0]["command"])
+    compiled = entries[0]["file"]
     out = [a for i, a in enumerate(args) if a != "-o" and (i == 0 or args[i - 1] != "-o") and a != "-c"]
-    out = [str(copy) if a == source else a for a in out]
+    out = [str(copy) if a == compiled else a for a in out]
     # "..." includes resolve against the original's folder first, as they do for the original.
     out[1:1] = ["-iquote", str(Path(source).parent), "-fsyntax-only"]
-    done = subprocess.run(out, cwd=entries[0]["directory"], capture_output=True, text=True)
+    # Through ccache where the build has it: an unchanged copy with unchanged headers is not compiled again
+    # (paths relative to the clone, as tools/test.sh sets them, so that a fresh clone finds them too).
+    launcher = shutil.which("ccache")
+    env = dict(os.environ, CCACHE_BASEDIR=str(ROOT), CCACHE_NOHASHDIR="true")
+    done = subprocess.run(([launcher] if launcher else []) + out, cwd=entries[0]["directory"], capture_output=True,
+                          text=True, env=env)
     return None if done.returncode == 0 else done.stderr.strip()[-2000:]
 
 
@@ -168,12 +187,15 @@ def check(build, shaderc):
             why = f"no test of the build matches '{tests}'"
         if not why:
             mutated = (ROOT / file).read_text().replace(before, after)
-            with tempfile.TemporaryDirectory() as scratch:
-                if file.startswith("shaders/") and file.endswith(SHADER_SUFFIXES):
+            if file.startswith("shaders/") and file.endswith(SHADER_SUFFIXES):
+                with tempfile.TemporaryDirectory() as scratch:
                     why = compile_shaders(shaderc, file, mutated, Path(scratch))
-                else:
-                    why = compile_cpp(build, file, mutated, Path(scratch))
-                why = why and f"the mutated {file} does not compile:\n{why}"
+            else:
+                # The same folder for the same entry in every run, so that ccache knows a copy it has checked.
+                scratch = (build / "mutations" / re.sub(r"[^a-z0-9]+", "-", name.lower())).resolve()
+                scratch.mkdir(parents=True, exist_ok=True)
+                why = compile_cpp(build, file, mutated, scratch)
+            why = why and f"the mutated {file} does not compile:\n{why}"
         print(f"{'ok   ' if not why else 'BROKEN'} {name}" + (f": {why}" if why else ""))
         if why:
             bad.append(name)
