@@ -153,9 +153,14 @@ add_library(phonglab_engine STATIC
   # scene/: the scene and its loaders are phonglab_loader's, above
   ${PHONGLAB_ENGINE_VULKAN_SOURCES} ${PHONGLAB_ENGINE_RENDER_SOURCES} ${PHONGLAB_ENGINE_TRACER_SOURCES}
   ${PHONGLAB_ENGINE_REFERENCE_SOURCES} ${PHONGLAB_ENGINE_LAB_SHADING_SOURCES} ${PHONGLAB_ENGINE_LAB_SOURCES}
-  ${PHONGLAB_EMBEDDED_SPIRV})
+)
 target_include_directories(phonglab_engine PUBLIC engine)
-target_link_libraries(phonglab_engine PUBLIC phonglab_loader phonglab_image_io phonglab_shaderc Vulkan::Vulkan glm::glm)
+# The embedded SPIR-V in a library of its own: a target's objects wait for its custom commands, and the engine's
+# would otherwise wait for phonglab-shaderc to be built and every shader compiled before starting.
+add_library(phonglab_embedded_spirv OBJECT ${PHONGLAB_EMBEDDED_SPIRV})
+target_link_libraries(phonglab_embedded_spirv PRIVATE phonglab_shaderc)
+target_link_libraries(phonglab_engine PUBLIC phonglab_loader phonglab_image_io phonglab_shaderc Vulkan::Vulkan glm::glm
+                                      PRIVATE phonglab_embedded_spirv)
 if(PHONGLAB_SANITIZE)
   # The double-precision references and texture sampling, optimized in the sanitizer build (still
   # instrumented), and the images' encoders: at -O0 they took the grader's test from 35 s to over 6 minutes.
@@ -193,7 +198,9 @@ add_executable(phonglab-raw tools/raw/raw_vulkan.cpp engine/vulkan/sanitizer_sup
 target_link_libraries(phonglab-raw PRIVATE phonglab_shaderc Vulkan::Vulkan)
 target_compile_definitions(phonglab-raw PRIVATE PHONGLAB_RAW_SHADER_DIR="${CMAKE_SOURCE_DIR}/tools/raw")
 phonglab_warnings(phonglab-raw)
-add_dependencies(phonglab phonglab-raw)
+# bench runs phonglab-raw: linking phonglab builds it first. (Not add_dependencies, which would hold back
+# compiling phonglab's files until phonglab-raw is linked.)
+set_property(TARGET phonglab APPEND PROPERTY LINK_DEPENDS $<TARGET_FILE:phonglab-raw>)
 
 # cmake --install BUILD --prefix DIR: DIR/bin/phonglab and phonglab-raw, and in DIR/share/phonglab the files
 # they read (tools/phonglab/support/data_paths.h): the lab's scenes, the shader sources (F5 and the lab solution), the raw

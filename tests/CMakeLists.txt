@@ -22,7 +22,8 @@ phonglab_unity_source(PHONGLAB_GPU_TEST_SOURCES phonglab_gpu_tests test_gpu.cpp 
                       test_hard.cpp test_cli.cpp test_merged_draws.cpp test_raw.cpp test_search.cpp)
 add_executable(phonglab_gpu_tests ${PHONGLAB_GPU_TEST_SOURCES} $<TARGET_OBJECTS:phonglab_gpu_test_paths>)
 target_link_libraries(phonglab_gpu_tests PRIVATE phonglab_engine GTest::gtest_main)
-add_dependencies(phonglab_gpu_tests phonglab phonglab-raw)
+# The programs the tests run are built before the tests are linked, their files compiled alongside.
+set_property(TARGET phonglab_gpu_tests APPEND PROPERTY LINK_DEPENDS $<TARGET_FILE:phonglab> $<TARGET_FILE:phonglab-raw>)
 phonglab_warnings(phonglab_gpu_tests)
 
 include(GoogleTest)
