@@ -102,7 +102,7 @@ add_test(NAME grade_results COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE
 set_tests_properties(grade_results PROPERTIES TIMEOUT 300 ENVIRONMENT "PHONGLAB_VALIDATION=1")
 # Students' folders that reach outside, inject into terminals and reports, or exhaust the teacher's machine.
 add_test(NAME lab_grade_hostile COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_grade_hostile.py
-                                        $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR})
+                                        $<TARGET_FILE:phonglab> ${CMAKE_SOURCE_DIR} ${PHONGLAB_QUICK_MODE})
 set_tests_properties(lab_grade_hostile PROPERTIES TIMEOUT 300)
 
 # Textured OBJ/MTL as users write them, against the reference.

@@ -4,7 +4,10 @@ or take the teacher's machine: every case ends in one `phonglab:` line per error
 seconds, with nothing read from outside a folder and nothing raw passed through (docs/security.md,
 "Students' folders"). Each case is made here, at test time: links, FIFOs, folder names.
 
-    tests/test_grade_hostile.py PHONGLAB_EXE SOURCE_DIR
+    tests/test_grade_hostile.py PHONGLAB_EXE SOURCE_DIR [--quick]
+
+--quick (the sanitizer build): the macro bomb under a shorter --timeout, since there it can only run out of
+time (the next comment says why); every case still runs.
 """
 import os
 import subprocess
@@ -18,6 +21,7 @@ import lab_solutions  # noqa: E402
 from checks import FAILURES, check  # noqa: E402
 
 EXE, SOURCE = sys.argv[1], Path(sys.argv[2])
+QUICK = "--quick" in sys.argv[3:]
 LAB = SOURCE / "shaders" / "lab08"
 UNIFORMS = sum((["--uniform", u] for u in lab_solutions.UNIFORMS), [])
 SECRET = "TEACHERS-SECRET-LINE"
@@ -137,8 +141,9 @@ def bounds(work):
     macro = solution(work / "macro", fragment=(
         "#version 330\n#define X0 1.0\n" + "".join(f"#define X{i} (X{i - 1} + X{i - 1})\n" for i in range(1, 40)) +
         "out vec4 c;\nvoid main() { c = vec4(X39); }\n"))
-    # Out of memory in about 5 s; in the ASan build, which has no address-space limit, out of time at 8 s.
-    status, out, err, seconds = grade(macro, "--timeout", "8")
+    # Out of memory in about 5 s; in the ASan build, which has no address-space limit, out of time (there the
+    # grader's own lab_grade test takes the same path at 3 s).
+    status, out, err, seconds = grade(macro, "--timeout", "3" if QUICK else "8")
     check(status == 1 and err.count("\n") == 1 and one_line_errors(err) and "shader compiler" in err,
           f"a macro bomb ends its folder with one line: {err!r}")
 

@@ -221,37 +221,30 @@ def shared_obj_textures(tmp):
           status == 0 and len(lines) <= 3 and sum("missing.png" in line for line in lines) == 1, err[:2000])
 
 
-def big_png(path, variant=0):
-    """An 8192x8192 black RGBA PNG of about 260 KB (pixel 0 set to `variant`), written a row at a time."""
-    import struct
-    import zlib
-
-    def chunk(kind, data):
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
-    z = zlib.compressobj(9)
-    row = b"\x00" * (1 + 4 * 8192)
-    data = z.compress(b"\x00" + bytes([variant]) + row[2:])
-    for _ in range(8191):
-        data += z.compress(row)
-    data += z.flush()
-    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 8192, 8192, 8, 6, 0, 0, 0)) +
-                     chunk(b"IDAT", data) + chunk(b"IEND", b""))
-
-
 def png_of(path, side, depth, variant=0):
     """A black RGBA PNG of side x side pixels of `depth` bits a channel (the first byte of the first row
-    `variant`, so that two files differ), written a row at a time."""
+    `variant`, so that two files differ), written a row at a time: an 8192x8192 one is about 260 KB.
+    Deflating its 256 MiB of rows takes Python a second or more, so each file is made once per machine, in
+    the temp dir, and copied from there (the ci and the ASan suites ask for the same ones)."""
     import struct
     import zlib
 
-    def chunk(kind, data):
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
-    z = zlib.compressobj(9)
-    row = b"\x00" * (1 + 4 * side * depth // 8)
-    data = z.compress(b"\x00" + bytes([variant]) + row[2:]) + b"".join(z.compress(row) for _ in range(side - 1))
-    data += z.flush()
-    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", side, side, depth, 6, 0, 0, 0)) +
-                     chunk(b"IDAT", data) + chunk(b"IEND", b""))
+    cache = Path(tempfile.gettempdir()) / ("phonglab-test-png-%d" % os.getuid()) / ("%d-%d-%d.png" % (side, depth, variant))
+    if cache.parent.is_dir() and cache.parent.stat().st_uid != os.getuid():
+        cache = Path(tempfile.mkdtemp()) / cache.name  # someone else's folder: made here, not read from there
+    if not cache.is_file():
+        def chunk(kind, data):
+            return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+        z = zlib.compressobj(9)
+        row = b"\x00" * (1 + 4 * side * depth // 8)
+        data = z.compress(b"\x00" + bytes([variant]) + row[2:]) + b"".join(z.compress(row) for _ in range(side - 1))
+        data += z.flush()
+        cache.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
+        partial = cache.with_suffix(".%d.partial" % os.getpid())
+        partial.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", side, side, depth, 6, 0, 0, 0)) +
+                            chunk(b"IDAT", data) + chunk(b"IEND", b""))
+        os.replace(partial, cache)
+    shutil.copyfile(cache, path)
 
 
 def texture_budget(tmp):
@@ -300,7 +293,7 @@ def texture_bombs(tmp):
     import json
     template = json.loads((HOSTILE / "texture_png_empty_idat.gltf").read_text())
     for i in range(3):
-        big_png(tmp / ("big%d.png" % i), i)
+        png_of(tmp / ("big%d.png" % i), 8192, 8, i)
 
     def scene(name, images, uses):
         doc = dict(template)
