@@ -51,7 +51,7 @@ endfunction()
 
 # One translation unit that includes the given sources, for a target whose files share heavy headers (gtest,
 # nlohmann/json, the engine's): those are parsed and their inline code generated once, not once per file, which
-# took the test binaries' cold build from about 190 s of compiler time to 60 (docs/testing.md, "Build time").
+# took the test binaries' cold build from about 200 s of compiler time to 60 (docs/testing.md, "Build time").
 # The sources are included by paths relative to the build folder, so the file's text, and with it ccache's key,
 # is the same in every clone; file(CONFIGURE) rewrites it only when that text changes.
 function(phonglab_unity_source out name)
