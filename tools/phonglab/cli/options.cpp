@@ -4,8 +4,8 @@
 #include "core/output_files.h"
 #include "scene/load_scene.h"
 
-#include <atomic>
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <climits>
 #include <cstdio>
