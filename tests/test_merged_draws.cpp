@@ -15,8 +15,10 @@ namespace {
 using namespace pl;
 
 // A floor of quads whose material changes at every quad, as in an architectural OBJ: 14 opaque materials
-// (two with textures of their own, one double-sided with its quads facing down) and, over every fifth quad, a
-// translucent pane (d 0.4), blended, whose draws alternate with the floor's in the file.
+// (two with textures of their own, one double-sided with its quads facing down) and two translucent panes,
+// blended, whose draws alternate with the floor's in the file: glass (d 0.4) over every fifth quad, tint
+// (d 0.6) over every seventh, above or below the glass by turns, so that over every 35th quad the two overlap
+// and either may be drawn first.
 std::filesystem::path writeManyMaterials(const std::filesystem::path& dir, int across, int rows) {
     for (int t = 0; t < 2; ++t) {
         Image checker(4, 4);
@@ -31,7 +33,7 @@ std::filesystem::path writeManyMaterials(const std::filesystem::path& dir, int a
             << (m % 3) * 0.4 << "\nKs 0.3 0.3 0.3\nNs " << 10 + 5 * m << "\n";
         if (m == 3 || m == 8) mtl << "map_Kd checker" << (m == 3 ? 0 : 1) << ".png\n";
     }
-    mtl << "newmtl glass\nKd 0.2 0.4 0.9\nd 0.4\n";
+    mtl << "newmtl glass\nKd 0.2 0.4 0.9\nd 0.4\nnewmtl tint\nKd 0.9 0.5 0.1\nd 0.6\n";
     test::writeFile(dir / "many.mtl", mtl.str());
     obj << "mtllib many.mtl\nvn 0 1 0\nvn 0 -1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n";
     int vertices = 0;
@@ -56,6 +58,10 @@ std::filesystem::path writeManyMaterials(const std::filesystem::path& dir, int a
         if (q % 5 == 0) {
             obj << "usemtl glass\n";
             quad(q % across, 0.15, q / across, false);
+        }
+        if (q % 7 == 0) {
+            obj << "usemtl tint\n";
+            quad(q % across, q / 7 % 2 ? 0.05 : 0.3, q / across, false);
         }
     }
     test::writeFile(dir / "many.obj", obj.str());
@@ -122,6 +128,10 @@ TEST_F(MergedDraws, ManyMaterialRunsRecordOneCallPerMaterialAndTheSameFrame) {
         scene, 320, 240, [&](const Drawn& merged, const Drawn& separate, const char* what) {
             EXPECT_EQ(separate.recorded, scene.draws.size()) << what;
             EXPECT_EQ(merged.recordedOpaque, 14u) << what << ": one call per opaque material";
+            // The panes merge where they do not overlap on screen: 35 calls for 132, against one each where
+            // only draws next to each other in the frame's order merged.
+            const size_t blended = separate.recorded - separate.recordedOpaque;
+            EXPECT_LE(merged.recorded - merged.recordedOpaque, blended / 3) << what << ": blended calls";
             EXPECT_LT(merged.recorded, scene.draws.size() / 4) << what;
             // Not a blank frame: most of it is the floor, in many triangles and colors.
             std::set<uint32_t> ids(merged.frame.ids.begin(), merged.frame.ids.end());

@@ -84,6 +84,8 @@ std::vector<Bounds> drawBounds(const Scene& scene) {
         }
         Bounds b;
         b.center = (lo + hi) * 0.5;
+        b.lo = lo;
+        b.hi = hi;
         for (uint32_t c = d.firstIndex; c < d.firstIndex + d.indexCount; ++c)
             b.radius = std::max(b.radius, glm::distance(b.center, scene.positions[scene.indices[c]]));
         out.push_back(b);

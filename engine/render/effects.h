@@ -16,10 +16,11 @@ struct Effects {
     uint32_t lightCount = 0;
 };
 
-// A draw's bounding sphere.
+// A draw's bounding sphere, and the box it is centered on.
 struct Bounds {
     glm::dvec3 center{0.0};
     double radius = 0.0;
+    glm::dvec3 lo{0.0}, hi{0.0}; // the box around the draw's vertices, whose center is `center`
 };
 
 // Light lists are worth reading from this many lights on. With fewer, evaluating a light that adds exactly

@@ -54,18 +54,26 @@ void updateMaterials(Renderer& r, const Scene& scene) {
 }
 
 // The scene's draws in the order their triangles take on the device (Renderer::deviceFirstIndex): the
-// opaque ones grouped by material, in the scene's order within each, then the blended ones in the scene's
-// order. Unmerged, the scene's order.
-static std::vector<uint32_t> deviceDrawOrder(const Scene& scene, bool merge) {
+// opaque ones grouped by material, in the scene's order within each, then the blended ones grouped by
+// material, within each in the order the scene's camera blends them (orderDraws), so that a frame from near
+// it finds a material's blended draws next to each other on the device where their footprints let them merge.
+// Unmerged, the scene's order.
+static std::vector<uint32_t> deviceDrawOrder(const Scene& scene, const std::vector<Bounds>& bounds,
+                                             bool merge) {
     std::vector<uint32_t> order(scene.draws.size());
     std::iota(order.begin(), order.end(), 0u);
     if (!merge) return order;
-    auto key = [&](uint32_t d) {
-        const uint32_t material = scene.draws[d].material;
-        const bool blended = scene.materials.at(material).alphaMode == AlphaMode::Blend;
-        return std::pair{blended, blended ? 0u : material};
+    auto blended = [&](uint32_t d) {
+        return scene.materials.at(scene.draws[d].material).alphaMode == AlphaMode::Blend;
     };
-    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return key(a) < key(b); });
+    auto distance = [&](uint32_t d) { return glm::length(bounds.at(d).center - scene.camera.position); };
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+        const bool blendA = blended(a), blendB = blended(b);
+        if (blendA != blendB) return blendB;
+        if (scene.draws[a].material != scene.draws[b].material)
+            return scene.draws[a].material < scene.draws[b].material;
+        return blendA && distance(a) > distance(b);
+    });
     return order;
 }
 
@@ -87,7 +95,7 @@ struct DeviceCorners {
 
 static DeviceCorners layOutCorners(Renderer& r, const Scene& scene, bool merge) {
     DeviceCorners corners;
-    corners.order = deviceDrawOrder(scene, merge);
+    corners.order = deviceDrawOrder(scene, r.bounds, merge);
     r.deviceFirstIndex.assign(scene.draws.size(), 0);
     uint64_t next = 0;
     bool moved = false;
@@ -182,26 +190,84 @@ static void uploadGeometry(Renderer& r, const Scene& scene, bool deindexed, bool
             faces[3 * t + size_t(k)] = float(scene.faceNormals[t][k]);
 }
 
-// Runs of draws that one call records (Renderer::recorded): next to each other in the frame's order and on
-// the device, with the same material and the same light list this frame (lights move in the viewer).
+static bool overlap(const Renderer::Footprint& a, const Renderer::Footprint& b) {
+    return !(a.x1 < b.x0 || b.x1 < a.x0 || a.y1 < b.y0 || b.y1 < a.y0); // NaN overlaps
+}
+
+// Runs of draws that one call records (Renderer::recorded): next to each other on the device, with the same
+// material and the same light list this frame (lights move in the viewer). Opaque and masked draws merge
+// where they are next to each other in the frame's order too. A blended draw joins an earlier run of its
+// material where it overlaps on screen none of the runs recorded after that one, nor the run itself where it
+// goes in front of it on the device: every pixel then sees its blended draws in the frame's order.
 static void planRecordedDraws(Renderer& r, const uint32_t* lists) {
-    auto sameList = [&](uint32_t a, uint32_t b) {
-        const uint32_t *la = lists + size_t(a) * r.lightListStride,
-                       *lb = lists + size_t(b) * r.lightListStride;
-        return la[0] == lb[0] && std::equal(la + 1, la + 1 + la[0], lb + 1);
+    auto sameRun = [&](const Renderer::RecordedDraw& run, uint32_t draw) {
+        const uint32_t *la = lists + size_t(run.draw) * r.lightListStride,
+                       *lb = lists + size_t(draw) * r.lightListStride;
+        return r.draws[run.draw].materialIndex == r.draws[draw].materialIndex && la[0] == lb[0] &&
+               std::equal(la + 1, la + 1 + la[0], lb + 1);
     };
+    const bool placed = r.footprints.size() == r.draws.size();
     r.recorded.clear();
+    std::vector<Renderer::Footprint> covered; // per blended run, where its draws touch the target
+    size_t blendedFrom = 0;                   // the first blended run
     for (uint32_t index : r.drawOrder) {
         const Renderer::DrawCall& d = r.draws[index];
-        if (r.mergeDraws && !r.recorded.empty()) {
+        if (!d.blend && r.mergeDraws && !r.recorded.empty()) {
             Renderer::RecordedDraw& run = r.recorded.back();
-            if (r.draws[run.draw].materialIndex == d.materialIndex &&
-                run.firstIndex + run.indexCount == d.firstIndex && sameList(run.draw, index)) {
+            if (run.firstIndex + run.indexCount == d.firstIndex && sameRun(run, index)) {
                 run.indexCount += d.indexCount;
                 continue;
             }
         }
+        if (!d.blend) blendedFrom = r.recorded.size() + 1;
+        // Where the frame was not placed (no footprints), a blended draw is taken to cover every pixel.
+        const Renderer::Footprint here =
+            placed ? r.footprints[index] : Renderer::Footprint{-INFINITY, -INFINITY, INFINITY, INFINITY};
+        bool merged = false;
+        for (size_t k = r.recorded.size(); d.blend && r.mergeDraws && k-- > blendedFrom;) {
+            Renderer::RecordedDraw& run = r.recorded[k];
+            Renderer::Footprint& runCovers = covered[k - blendedFrom];
+            if (sameRun(run, index) && run.firstIndex + run.indexCount == d.firstIndex) {
+                run.indexCount += d.indexCount; // drawn after the run, as in the frame's order
+                merged = true;
+            } else if (sameRun(run, index) && d.firstIndex + d.indexCount == run.firstIndex &&
+                       !overlap(here, runCovers)) {
+                run.firstIndex = d.firstIndex; // drawn before the run, which it does not overlap
+                run.indexCount += d.indexCount;
+                merged = true;
+            } else if (overlap(here, runCovers)) {
+                break; // it must stay behind this run
+            }
+            if (merged)
+                runCovers = {std::min(runCovers.x0, here.x0), std::min(runCovers.y0, here.y0),
+                             std::max(runCovers.x1, here.x1), std::max(runCovers.y1, here.y1)};
+        }
+        if (merged) continue;
         r.recorded.push_back({d.firstIndex, d.indexCount, index});
+        if (d.blend) covered.push_back(here);
+    }
+}
+
+// Each blended draw's footprint this frame: its box's corners projected, a pixel wider on each side for the
+// rasterizer's rounding; the whole plane where a corner lies behind the eye, so the box may wrap around it.
+static void placeBlendedDraws(Renderer& r, const glm::dmat4& viewProj, const FrameSettings& settings) {
+    r.footprints.assign(r.draws.size(), Renderer::Footprint{});
+    for (size_t i = 0; i < r.draws.size(); ++i) {
+        const Bounds& b = r.bounds.at(i);
+        if (!r.draws[i].blend || !(b.lo.x <= b.hi.x)) continue; // a draw of no triangles touches nothing
+        Renderer::Footprint& f = r.footprints[i];
+        for (int c = 0; c < 8; ++c) {
+            const glm::dvec3 corner((c & 1 ? b.hi : b.lo).x, (c & 2 ? b.hi : b.lo).y,
+                                    (c & 4 ? b.hi : b.lo).z);
+            const glm::dvec4 clip = viewProj * glm::dvec4(corner - r.worldOffset, 1.0);
+            if (!(clip.w > 1e-9)) {
+                f = {-INFINITY, -INFINITY, INFINITY, INFINITY};
+                break;
+            }
+            const double x = (clip.x / clip.w * 0.5 + 0.5) * settings.width,
+                         y = (clip.y / clip.w * 0.5 + 0.5) * settings.height;
+            f = {std::min(f.x0, x - 1), std::min(f.y0, y - 1), std::max(f.x1, x + 1), std::max(f.y1, y + 1)};
+        }
     }
 }
 
@@ -263,8 +329,8 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     r.worldOffset = scene.camera.position;
 
     r.mergeDraws = options.mergeDraws;
-    uploadGeometry(r, scene, options.deindexed, options.mergeDraws);
     r.bounds = drawBounds(scene);
+    uploadGeometry(r, scene, options.deindexed, options.mergeDraws);
     r.geometryEffects = geometryEffects(scene);
     r.lightLists = options.lightLists;
     r.everyEffect = options.everyEffect;
@@ -329,8 +395,9 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
                     const FrameSettings& settings, uint32_t frameIndex) {
     Renderer::FrameUniforms& target = r.perFrame.at(frameIndex);
     gpu::FrameData frame{};
-    frame.viewProj =
-        gpu::mat4(viewProjection(camera, r.worldOffset, double(settings.width) / double(settings.height)));
+    const glm::dmat4 viewProj =
+        viewProjection(camera, r.worldOffset, double(settings.width) / double(settings.height));
+    frame.viewProj = gpu::mat4(viewProj);
     frame.camera = v4(camera.position - r.worldOffset, settings.display ? settings.displayScale : 1.0);
     frame.ambient = v4(scene.ambient);
     frame.options =
@@ -340,6 +407,7 @@ void updateUniforms(Renderer& r, const Scene& scene, const Effects& effects, con
     std::memcpy(target.frame.mapped, &frame, sizeof frame);
     std::memset(target.diagnostics.mapped, 0, sizeof(gpu::DiagnosticsData)); // counted afresh each frame
     orderDraws(r, camera.position);
+    placeBlendedDraws(r, viewProj, settings);
     auto* lights = static_cast<gpu::LightData*>(target.lights.mapped);
     for (size_t i = 0; i < scene.lights.size() && i < PL_MAX_LIGHTS; ++i) {
         const Light& l = scene.lights[i];

@@ -15,6 +15,7 @@
 
 #include "../../shaders/shared_types.h"
 
+#include <cmath>
 #include <map>
 #include <memory>
 #include <functional>
@@ -95,9 +96,16 @@ struct Renderer {
     // material and the same light list, each one call (the first draw's push constants).
     struct RecordedDraw {
         uint32_t firstIndex, indexCount;
-        uint32_t draw; // the run's first, in draws
+        uint32_t draw; // one of the run's, in draws: its material and light list are the run's
     };
     std::vector<RecordedDraw> recorded;
+    // Where each blended draw can touch this frame's target, in pixels (empty for the others): blended draws
+    // whose footprints do not overlap may be recorded in another order (docs/architecture.md, "Merged
+    // draws").
+    struct Footprint {
+        double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY; // empty
+    };
+    std::vector<Footprint> footprints;
     bool mergeDraws = true;
     GpuTextures textures;
     // The layouts, the pipeline cache and the pipelines: its own, or RendererOptions::library.

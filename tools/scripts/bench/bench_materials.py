@@ -3,9 +3,10 @@
 1,044 `usemtl` runs over 15 materials) against the same triangles under one material, in `phonglab view` at
 1280x720 in Xvfb without vsync, each run taking turns with the others: merged draws (the default), the same
 file with --separate-draws (one call per run), and the one-material copy. Medians of the scene pass's GPU time
-per frame. Prints the README's row (docs/bench.md, "Material switches").
+per frame. Prints the README's row (docs/bench.md, "Material switches"). --glazed adds the hall's windows and
+lamps, blended, in three glass materials (a stand-in for a cathedral's, such as Sibenik's).
 
-    tools/scripts/bench/bench_materials.py [--exe build/release/phonglab] [--runs 5] [--frames 40]
+    tools/scripts/bench/bench_materials.py [--exe build/release/phonglab] [--runs 5] [--frames 40] [--glazed]
 """
 import argparse
 import os
@@ -37,9 +38,12 @@ def main():
     ap.add_argument("--exe", default=str(ROOT / "build/release/phonglab"))
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--frames", type=int, default=40)
+    ap.add_argument("--glazed", action="store_true", help="the hall with its blended windows and lamps")
     args = ap.parse_args()
-    hall, one = many_materials.write(Path(tempfile.mkdtemp(prefix="phonglab-materials-")))
-    cases = [("1,044 material runs, merged", hall, ()), ("1,044 material runs, --separate-draws", hall,
+    hall, one = many_materials.write(Path(tempfile.mkdtemp(prefix="phonglab-materials-")), glazed=args.glazed)
+    triangles = sum(1 for line in open(hall) if line.startswith("f "))
+    runs = sum(1 for line in open(hall) if line.startswith("usemtl "))
+    cases = [(f"{runs:,} material runs, merged", hall, ()), (f"{runs:,} material runs, --separate-draws", hall,
              ("--separate-draws",)), ("one material", one, ())]
     xvfb = subprocess.Popen(["Xvfb", "-displayfd", "1", "-screen", "0", "1920x1080x24", "-nolisten", "tcp"],
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
@@ -60,7 +64,8 @@ def main():
     print(f"{device}; LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}, {os.cpu_count()} cores. "
           f"`phonglab view` at 1280x720 in Xvfb, GPU scene pass, medians of {args.runs} runs of {args.frames} "
           f"frames taking turns.\n")
-    print("| 75,168 triangles | draw calls | scene pass ms | × one material |\n|---|---|---|---|")
+    print(f"| {triangles:,} triangles{', glazed' if args.glazed else ''} | draw calls | scene pass ms | "
+          "× one material |\n|---|---|---|---|")
     for name, _, _ in cases:
         ms = statistics.median(times[name])
         print(f"| {name} | {calls[name]} | {ms:.1f} | {ms / base:.2f} |")
