@@ -98,6 +98,10 @@ MUTATIONS = [
     ("explain sums a light's diffuse as its specular", "engine/reference/pixel_report.cpp",
      "out[it->second].specular += s.weight * r.exposureScale * t.specular;",
      "out[it->second].specular += s.weight * r.exposureScale * t.diffuse;", "^explain_pixel$"),
+    # Merged draws: blended draws taken never to overlap on screen, so that any two may swap.
+    ("blended draws merged whatever their footprints", "engine/render/renderer.cpp",
+     "    return !(a.x1 < b.x0 || b.x1 < a.x0 || a.y1 < b.y0 || b.y1 < a.y0); // NaN overlaps",
+     "    return false && !(a.x1 < b.x0 || b.x1 < a.x0 || a.y1 < b.y0 || b.y1 < a.y0);", "^MergedDraws\\."),
 ]
 
 SHADER_SUFFIXES = (".glsl", ".vert", ".frag", ".h")
