@@ -98,7 +98,8 @@ add_custom_command(
 # (PHONGLAB_FUZZ, below) compile the same lists with the fuzzer's instrumentation, and the replay builds of the
 # fuzz entry points (tests/CMakeLists.txt) link them alone, so a list that misses a file fails the ci build.
 set(PHONGLAB_IMAGE_SOURCES engine/core/image.cpp engine/core/untrusted_file.cpp engine/core/untrusted_text.cpp
-                           engine/core/output_files.cpp)
+                           engine/core/output_files.cpp engine/core/huge_pages.cpp
+                           engine/core/parallel.cpp)
 set(PHONGLAB_LOADER_SOURCES engine/scene/derived_textures.cpp engine/scene/gltf_scene.cpp engine/scene/gltf_source.cpp
                             engine/scene/load_scene.cpp engine/scene/obj_scene.cpp engine/scene/scene.cpp
                             engine/scene/scene_defaults.cpp engine/scene/scene_textures.cpp engine/scene/texture.cpp

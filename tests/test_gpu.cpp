@@ -141,6 +141,44 @@ TEST_F(GpuRender, AFrameWithoutIdsHasTheSameColorBitForBit) {
     }
 }
 
+// A CPU device takes its textures in place, linear and mapped (docs/architecture.md, "Memory"); through the
+// staging buffers, as a GPU takes them, every texel and so every pixel is the same.
+using TextureUploads = test::Gpu;
+
+TEST_F(TextureUploads, InPlaceDrawWhatStagedTexturesDraw) {
+    std::vector<std::string> names = {test::sourcePath("scenes/textured.gltf")};
+    for (const char* model :
+         {"BoxTextured/BoxTextured.gltf", "TextureTransformTest/TextureTransformTest.gltf"})
+        if (auto path = test::sourcePath(std::string("../shared/real-models/") + model);
+            std::filesystem::exists(path))
+            names.push_back(path);
+    for (const std::string& name : names) {
+        const Scene scene = loadScene(name);
+        FrameSettings settings;
+        settings.width = 200;
+        settings.height = 150;
+        GpuFrame frames[2];
+        for (bool staged : {false, true}) {
+            RendererOptions ro;
+            ro.pipelineCachePath = test::sharedPipelineCache();
+            ro.stagedTextures = staged;
+            Renderer r;
+            createRenderer(r, ctx, scene, ro);
+            ASSERT_FALSE(r.textures.images.empty()) << name;
+            const bool inPlace = r.textures.images[0].mapped != nullptr;
+            EXPECT_EQ(inPlace, !staged && ctx.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU) << name;
+            frames[staged] = renderFrame(r, scene, settings);
+            destroyRenderer(r);
+        }
+        ASSERT_EQ(frames[0].color.rgb.size(), frames[1].color.rgb.size());
+        EXPECT_EQ(std::memcmp(frames[0].color.rgb.data(), frames[1].color.rgb.data(),
+                              frames[0].color.rgb.size() * sizeof(float)),
+                  0)
+            << name;
+        EXPECT_GT(*std::max_element(frames[0].color.rgb.begin(), frames[0].color.rgb.end()), 0.2f) << name;
+    }
+}
+
 TEST_F(GpuRender, KhronosSampleModelsRenderWithoutValidationMessages) {
     std::filesystem::path samples = test::sourcePath("../shared/gltf-samples");
     if (!std::filesystem::exists(samples)) PL_SKIP_UNLESS_CI(samples << " is absent");

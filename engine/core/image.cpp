@@ -1,4 +1,5 @@
 #include "core/image.h"
+#include "core/huge_pages.h"
 #include "core/error.h"
 #include "core/output_files.h"
 #include "core/untrusted_file.h"
@@ -327,7 +328,9 @@ Rgba8Image decodeTexture(const std::string& name, const std::vector<unsigned cha
     Rgba8Image img;
     img.width = uint32_t(pixels.width);
     img.height = uint32_t(pixels.height);
-    img.rgba.assign(pixels.data, pixels.data + size_t(pixels.width) * size_t(pixels.height) * 4);
+    const size_t size = size_t(pixels.width) * size_t(pixels.height) * 4;
+    resizeOnHugePages(img.rgba, size);
+    std::memcpy(img.rgba.data(), pixels.data, size);
     return img;
 }
 

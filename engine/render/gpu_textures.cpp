@@ -1,7 +1,9 @@
 #include "render/gpu_textures.h"
 #include "core/error.h"
+#include "core/huge_pages.h"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <functional>
 #include <map>
@@ -42,17 +44,50 @@ constexpr VkDeviceSize kStagingBytes = VkDeviceSize(8) << 20;
 struct PendingImage {
     Texture texture;
     const TextureLevels* levels = nullptr;
+    bool inPlace = false; // a host texture, its levels written into its memory (writeInPlace)
 };
 
-PendingImage createLevels(Context& ctx, const TextureLevels& t) {
+// A CPU device (lavapipe) keeps every image linear in the memory the host sees, so an image it can create
+// linear and mapped takes its levels in place: one copy of each texel instead of two, through a staging
+// buffer and the device's copy. A GPU samples a linear image slowly, and keeps its own copy where it can.
+PendingImage createLevels(Context& ctx, const TextureLevels& t, bool staged) {
     const VkFormat format = t.srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM;
     const Rgba8Image& base = *t.base;
+    const uint32_t levels = uint32_t(t.count());
     PendingImage p;
     p.levels = &t;
-    p.texture = createTexture(ctx, base.width, base.height, format,
-                              VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                              VK_IMAGE_ASPECT_COLOR_BIT, VK_SAMPLE_COUNT_1_BIT, uint32_t(t.count()));
+    p.inPlace = !staged && ctx.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU &&
+                canCreateHostTexture(ctx, base.width, base.height, format, levels);
+    p.texture = p.inPlace ? createHostTexture(ctx, base.width, base.height, format, levels)
+                          : createTexture(ctx, base.width, base.height, format,
+                                          VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                          VK_IMAGE_ASPECT_COLOR_BIT, VK_SAMPLE_COUNT_1_BIT, levels);
     return p;
+}
+
+// A host texture's levels, each row at the device's pitch for it.
+void writeInPlace(Context& ctx, const PendingImage& p) {
+    VkMemoryRequirements req;
+    vkGetImageMemoryRequirements(ctx.device, p.texture.image, &req);
+    adviseHugePages(p.texture.mapped, size_t(req.size));
+    for (uint32_t level = 0; level < p.levels->count(); ++level) {
+        const Rgba8Image& l = p.levels->level(level);
+        const VkImageSubresource subresource{VK_IMAGE_ASPECT_COLOR_BIT, level, 0};
+        VkSubresourceLayout layout;
+        vkGetImageSubresourceLayout(ctx.device, p.texture.image, &subresource, &layout);
+        const size_t rowBytes = size_t(l.width) * 4;
+        const VkDeviceSize room = layout.offset <= req.size ? req.size - layout.offset : 0;
+        if (layout.rowPitch < rowBytes || room < rowBytes ||
+            (room - rowBytes) / layout.rowPitch < l.height - 1)
+            throw Error(p.levels->name + ": the device laid out mip level " + std::to_string(level) +
+                        " past the image's memory");
+        auto* out = static_cast<uint8_t*>(p.texture.mapped) + layout.offset;
+        if (layout.rowPitch == rowBytes)
+            std::memcpy(out, l.rgba.data(), rowBytes * l.height);
+        else
+            for (uint32_t y = 0; y < l.height; ++y)
+                std::memcpy(out + y * layout.rowPitch, &l.rgba[y * rowBytes], rowBytes);
+    }
 }
 
 // One band of rows of one level, copied from the staging buffer.
@@ -61,10 +96,21 @@ struct BandCopy {
     VkBufferImageCopy region;
 };
 
+// The first batch's transitions (toTransfer), or the last one's. A host texture is written before the first
+// batch is submitted, which makes the host's writes visible to the device, and goes to shader-read there.
 void recordLayouts(VkCommandBuffer cmd, const std::vector<PendingImage>& images, bool toTransfer) {
     for (const PendingImage& p : images) {
         const Texture& tex = p.texture;
-        if (toTransfer)
+        if (p.inPlace) {
+            if (toTransfer)
+                imageBarrier(cmd, {.image = tex.image,
+                                   .from = VK_IMAGE_LAYOUT_PREINITIALIZED,
+                                   .to = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                                   .before = {VK_PIPELINE_STAGE_2_NONE, 0},
+                                   .after = {VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                                             VK_ACCESS_2_SHADER_SAMPLED_READ_BIT},
+                                   .mipLevels = tex.mipLevels});
+        } else if (toTransfer)
             imageBarrier(cmd, {.image = tex.image,
                                .from = VK_IMAGE_LAYOUT_UNDEFINED,
                                .to = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
@@ -82,67 +128,113 @@ void recordLayouts(VkCommandBuffer cmd, const std::vector<PendingImage>& images,
     }
 }
 
-// Every image's levels through one staging buffer, batch by batch, then to shader-read layout; `uploaded`
-// hears of each image as soon as the device holds it.
+// One of the two staging buffers that take turns: the host fills one while the device copies from the other
+// (lavapipe copies on its queue's thread), so that the two copies of each texel overlap.
+struct StagingTurn {
+    Buffer staging;
+    CommandSlot slot;
+    bool inFlight = false;
+    std::vector<BandCopy> batch;
+    VkDeviceSize used = 0;
+    std::vector<const TextureLevels*> ended; // images whose last band is in this turn's batch
+};
+
+// Every image's levels, a host texture's in place and the others through the two staging buffers batch by
+// batch, then all to shader-read layout; `uploaded` hears of each image as soon as the device holds it.
 void uploadAll(Context& ctx, const std::vector<PendingImage>& images,
                const std::function<void(const TextureLevels&)>& uploaded) {
     VkDeviceSize largestRow = 4;
     for (const PendingImage& p : images)
-        largestRow = std::max<VkDeviceSize>(largestRow, VkDeviceSize(p.levels->base->width) * 4);
-    Buffer staging =
-        createHostBuffer(ctx, std::max(kStagingBytes, largestRow), VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
-    std::vector<BandCopy> batch;
-    VkDeviceSize used = 0;
+        if (!p.inPlace)
+            largestRow = std::max<VkDeviceSize>(largestRow, VkDeviceSize(p.levels->base->width) * 4);
+    const bool anyStaged =
+        std::any_of(images.begin(), images.end(), [](const PendingImage& p) { return !p.inPlace; });
+    std::array<StagingTurn, 2> turns;
+    auto finish = [&](StagingTurn& t) {
+        if (!t.inFlight) return;
+        t.inFlight = false;
+        PL_VK(vkWaitForFences(ctx.device, 1, &t.slot.fence, VK_TRUE, UINT64_MAX));
+        PL_VK(vkResetFences(ctx.device, 1, &t.slot.fence));
+        for (const TextureLevels* levels : t.ended)
+            if (uploaded) uploaded(*levels);
+        t.ended.clear();
+    };
+    size_t current = 0;
     bool first = true;
     auto flush = [&](bool last) {
-        submitOnce(ctx, [&](VkCommandBuffer cmd) {
-            if (first) recordLayouts(cmd, images, true);
-            for (const BandCopy& b : batch)
-                vkCmdCopyBufferToImage(cmd, staging.buffer, b.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
-                                       &b.region);
-            if (last) recordLayouts(cmd, images, false);
-        });
+        StagingTurn& t = turns[current];
+        beginCommands(t.slot);
+        if (first) recordLayouts(t.slot.cmd, images, true);
+        for (const BandCopy& b : t.batch)
+            vkCmdCopyBufferToImage(t.slot.cmd, t.staging.buffer, b.image,
+                                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &b.region);
+        if (last) recordLayouts(t.slot.cmd, images, false);
+        submitCommands(ctx, t.slot);
+        t.inFlight = true;
         first = false;
-        batch.clear();
-        used = 0;
+        t.batch.clear();
+        t.used = 0;
+        current ^= 1;
+        finish(turns[current]); // the next batch's buffer, free once its copies are done
     };
     try {
-        for (size_t i = 0; i < images.size(); ++i) {
-            const PendingImage& p = images[i];
+        for (StagingTurn& t : turns) {
+            t.staging = createHostBuffer(ctx, anyStaged ? std::max(kStagingBytes, largestRow) : 4,
+                                         VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+            t.slot = createCommandSlot(ctx);
+        }
+        for (const PendingImage& p : images)
+            if (p.inPlace) {
+                writeInPlace(ctx, p);
+                if (uploaded) uploaded(*p.levels);
+            }
+        for (const PendingImage& p : images) {
+            if (p.inPlace) continue;
             for (uint32_t level = 0; level < p.levels->count(); ++level) {
                 const Rgba8Image& l = p.levels->level(level);
                 const VkDeviceSize rowBytes = VkDeviceSize(l.width) * 4;
                 for (uint32_t row = 0; row < l.height;) {
-                    if (staging.size - used < rowBytes) flush(false);
-                    const uint32_t rows =
-                        uint32_t(std::min<VkDeviceSize>(l.height - row, (staging.size - used) / rowBytes));
-                    std::memcpy(static_cast<uint8_t*>(staging.mapped) + used, &l.rgba[size_t(row) * rowBytes],
-                                size_t(rows * rowBytes));
+                    if (turns[current].staging.size - turns[current].used < rowBytes) flush(false);
+                    StagingTurn& t = turns[current];
+                    const uint32_t rows = uint32_t(
+                        std::min<VkDeviceSize>(l.height - row, (t.staging.size - t.used) / rowBytes));
+                    std::memcpy(static_cast<uint8_t*>(t.staging.mapped) + t.used,
+                                &l.rgba[size_t(row) * rowBytes], size_t(rows * rowBytes));
                     VkBufferImageCopy region{};
-                    region.bufferOffset = used; // 4-byte texels keep offsets aligned
+                    region.bufferOffset = t.used; // 4-byte texels keep offsets aligned
                     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, level, 0, 1};
                     region.imageOffset = {0, int32_t(row), 0};
                     region.imageExtent = {l.width, rows, 1};
-                    batch.push_back({p.texture.image, region});
-                    used += rows * rowBytes;
+                    t.batch.push_back({p.texture.image, region});
+                    t.used += rows * rowBytes;
                     row += rows;
                 }
             }
-            // Each image ends its batch, so that its host levels can go now rather than after the last.
-            if (uploaded || i + 1 == images.size()) flush(i + 1 == images.size());
-            if (uploaded) uploaded(*p.levels);
+            turns[current].ended.push_back(p.levels);
+            // Each image ends its batch, so that its host levels can go as soon as it is copied.
+            if (uploaded) flush(false);
         }
+        flush(true); // what is left, and every image to shader-read
+        for (size_t k = 0; k < turns.size(); ++k)
+            finish(turns[(current + k) % turns.size()]); // the earlier batch first: images in their order
     } catch (...) {
-        destroyBuffer(ctx, staging);
+        for (StagingTurn& t : turns) {
+            if (t.inFlight) vkWaitForFences(ctx.device, 1, &t.slot.fence, VK_TRUE, UINT64_MAX);
+            if (t.slot.cmd) destroyCommandSlot(ctx, t.slot);
+            destroyBuffer(ctx, t.staging);
+        }
         throw;
     }
-    destroyBuffer(ctx, staging);
+    for (StagingTurn& t : turns) {
+        destroyCommandSlot(ctx, t.slot);
+        destroyBuffer(ctx, t.staging);
+    }
 }
 
 } // namespace
 
 GpuTextures uploadTextures(Context& ctx, const Scene& scene,
-                           const std::function<void(const TextureLevels&)>& uploaded) {
+                           const std::function<void(const TextureLevels&)>& uploaded, bool staged) {
     GpuTextures g;
     std::vector<PendingImage> pending;
     TextureLevels white;
@@ -150,14 +242,14 @@ GpuTextures uploadTextures(Context& ctx, const Scene& scene,
     white.name = "the white texture";
     requireTexturesFit(scene, ctx.properties.limits.maxImageDimension2D, ctx.properties.deviceName);
     try {
-        pending.push_back(createLevels(ctx, white));
+        pending.push_back(createLevels(ctx, white, staged));
         g.white = pending.back().texture;
         g.whiteSampler = createSampler(ctx, Sampler{}, 1);
         std::map<const TextureLevels*, uint32_t> imageIndex;
         for (const SceneTexture& t : scene.textures) {
             auto [it, added] = imageIndex.try_emplace(t.image.get(), uint32_t(g.images.size()));
             if (added) {
-                pending.push_back(createLevels(ctx, *t.image));
+                pending.push_back(createLevels(ctx, *t.image, staged));
                 g.images.push_back(pending.back().texture);
             }
             g.imageOf.push_back(it->second);

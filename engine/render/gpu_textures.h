@@ -19,9 +19,11 @@ struct GpuTextures {
 };
 
 // `uploaded`, where given, is called with each image's levels once the device holds them (and never looks at
-// them again): render frees them on the host then, image by image (docs/architecture.md, "Memory").
+// them again): render frees them on the host then, image by image (docs/architecture.md, "Memory"). A CPU
+// device takes its images in place where it can, unless `staged` (docs/architecture.md, "Memory").
 GpuTextures uploadTextures(Context& ctx, const Scene& scene,
-                           const std::function<void(const TextureLevels&)>& uploaded = {});
+                           const std::function<void(const TextureLevels&)>& uploaded = {},
+                           bool staged = false);
 
 // Throws pl::Error("FILE: images[N]: texture WxH is larger than DEVICE allows (maxImageDimension2D M)") for
 // the first texture past the device's limit: checked before any Vulkan object is made for them (the

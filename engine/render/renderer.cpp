@@ -337,7 +337,7 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     r.lightListStride = uint32_t(scene.lights.size()) + 1;
     updateMaterials(r, scene);
 
-    r.textures = uploadTextures(ctx, scene, options.textureUploaded);
+    r.textures = uploadTextures(ctx, scene, options.textureUploaded, options.stagedTextures);
     r.library = options.library;
     if (!r.library) {
         r.ownLibrary = std::make_unique<PipelineLibrary>();

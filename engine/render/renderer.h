@@ -40,6 +40,9 @@ struct RendererOptions {
     NoPerspectivePath noperspective = NoPerspectivePath::Auto;
     // Told of each texture image once the device holds it (gpu_textures.h): the caller may free it there.
     std::function<void(const TextureLevels&)> textureUploaded;
+    // Textures through the staging buffers even where a CPU device could take them in place: for the test
+    // that proves both give the same frames.
+    bool stagedTextures = false;
     // One recorded draw per scene draw, in the scene's order, instead of merged ones (docs/architecture.md,
     // "Merged draws"): for the test that proves both give the same frames, and `--separate-draws` to measure
     // what merging saves.

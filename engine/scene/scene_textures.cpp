@@ -1,5 +1,6 @@
 #include "scene/scene_textures.h"
 #include "core/error.h"
+#include "core/parallel.h"
 
 #include <algorithm>
 #include <atomic>
@@ -78,34 +79,6 @@ int SceneTextureMaker::addDerived(const std::vector<const std::vector<unsigned c
     scene_.textures.push_back(tex);
     return int(scene_.textures.size() - 1);
 }
-
-namespace {
-
-// Runs job(0) ... job(count - 1) on the machine's cores; the first job (by index) that threw is rethrown, so
-// that a scene with two broken images always names the same one.
-void runParallel(size_t count, const std::function<void(size_t)>& job) {
-    std::vector<std::exception_ptr> failed(count);
-    std::atomic<size_t> next{0};
-    auto worker = [&] {
-        for (size_t i = next++; i < count; i = next++)
-            try {
-                job(i);
-            } catch (...) {
-                failed[i] = std::current_exception();
-            }
-    };
-    const size_t threads = std::min<size_t>(count, std::max(1u, std::thread::hardware_concurrency()));
-    std::vector<std::thread> pool;
-    for (size_t t = 1; t < threads; ++t)
-        pool.emplace_back(worker);
-    worker();
-    for (std::thread& t : pool)
-        t.join();
-    for (const std::exception_ptr& e : failed)
-        if (e) std::rethrow_exception(e);
-}
-
-} // namespace
 
 void SceneTextureMaker::decodeAll() {
     // Each distinct image decoded once, then each chain made from its images, both across the cores.

@@ -1,4 +1,5 @@
 #include "scene/texture.h"
+#include "core/huge_pages.h"
 
 #include <algorithm>
 #include <cmath>
@@ -208,7 +209,7 @@ TextureLevels buildMipChain(std::shared_ptr<const Rgba8Image> base, bool srgb, c
         Rgba8Image down;
         down.width = std::max(1u, up.width / 2);
         down.height = std::max(1u, up.height / 2);
-        down.rgba.resize(size_t(down.width) * down.height * 4);
+        resizeOnHugePages(down.rgba, size_t(down.width) * down.height * 4);
         downsampleRows(up, down, srgb, 0, down.height);
         t.mips.push_back(std::move(down));
     }

@@ -1,4 +1,5 @@
 #include "vulkan/vk_resources.h"
+#include "core/huge_pages.h"
 #include "core/error.h"
 
 namespace pl {
@@ -36,6 +37,7 @@ Buffer createHostBuffer(Context& ctx, VkDeviceSize size, VkBufferUsageFlags usag
             allocate(ctx, req, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
         PL_VK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));
         PL_VK(vkMapMemory(ctx.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
+        adviseHugePages(b.mapped, size_t(size)); // the host writes it first: a big scene's vertices
     } catch (...) {
         destroyBuffer(ctx, b); // nothing half-made outlives a failed call
         throw;
@@ -78,31 +80,70 @@ VkDeviceSize textureBytes(Context& ctx, uint32_t width, uint32_t height, VkForma
     return req.memoryRequirements.size;
 }
 
-Texture createTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
-                      VkImageAspectFlags aspect, VkSampleCountFlagBits samples, uint32_t mipLevels) {
+namespace {
+
+// The image `info` describes, its memory of the `wanted` kind (mapped where that is host-visible), and a view
+// of all its levels; whole or not at all.
+Texture createImageTexture(Context& ctx, const VkImageCreateInfo& info, VkImageAspectFlags aspect,
+                           VkMemoryPropertyFlags wanted) {
     Texture t;
-    t.format = format;
-    t.width = width;
-    t.height = height;
-    t.mipLevels = mipLevels;
+    t.format = info.format;
+    t.width = info.extent.width;
+    t.height = info.extent.height;
+    t.mipLevels = info.mipLevels;
     try {
-        VkImageCreateInfo info = textureInfo(width, height, format, usage, samples, mipLevels);
         PL_VK(vkCreateImage(ctx.device, &info, nullptr, &t.image));
         VkMemoryRequirements req;
         vkGetImageMemoryRequirements(ctx.device, t.image, &req);
-        t.memory = allocate(ctx, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+        t.memory = allocate(ctx, req, wanted);
         PL_VK(vkBindImageMemory(ctx.device, t.image, t.memory, 0));
+        if (wanted & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT)
+            PL_VK(vkMapMemory(ctx.device, t.memory, 0, VK_WHOLE_SIZE, 0, &t.mapped));
         VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
         view.image = t.image;
         view.viewType = VK_IMAGE_VIEW_TYPE_2D;
-        view.format = format;
-        view.subresourceRange = {aspect, 0, mipLevels, 0, 1};
+        view.format = info.format;
+        view.subresourceRange = {aspect, 0, info.mipLevels, 0, 1};
         PL_VK(vkCreateImageView(ctx.device, &view, nullptr, &t.view));
     } catch (...) {
         destroyTexture(ctx, t);
         throw;
     }
     return t;
+}
+
+} // namespace
+
+Texture createTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
+                      VkImageAspectFlags aspect, VkSampleCountFlagBits samples, uint32_t mipLevels) {
+    return createImageTexture(ctx, textureInfo(width, height, format, usage, samples, mipLevels), aspect,
+                              VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+}
+
+bool canCreateHostTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat format,
+                          uint32_t mipLevels) {
+    VkFormatProperties features;
+    vkGetPhysicalDeviceFormatProperties(ctx.physicalDevice, format, &features);
+    const VkFormatFeatureFlags sampled =
+        VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT | VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
+    if ((features.linearTilingFeatures & sampled) != sampled) return false;
+    VkImageFormatProperties limits;
+    if (vkGetPhysicalDeviceImageFormatProperties(ctx.physicalDevice, format, VK_IMAGE_TYPE_2D,
+                                                 VK_IMAGE_TILING_LINEAR, VK_IMAGE_USAGE_SAMPLED_BIT, 0,
+                                                 &limits) != VK_SUCCESS)
+        return false;
+    return limits.maxMipLevels >= mipLevels && limits.maxExtent.width >= width &&
+           limits.maxExtent.height >= height && (limits.sampleCounts & VK_SAMPLE_COUNT_1_BIT);
+}
+
+Texture createHostTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat format,
+                          uint32_t mipLevels) {
+    VkImageCreateInfo info =
+        textureInfo(width, height, format, VK_IMAGE_USAGE_SAMPLED_BIT, VK_SAMPLE_COUNT_1_BIT, mipLevels);
+    info.tiling = VK_IMAGE_TILING_LINEAR;
+    info.initialLayout = VK_IMAGE_LAYOUT_PREINITIALIZED; // what the host writes is kept by the transition
+    return createImageTexture(ctx, info, VK_IMAGE_ASPECT_COLOR_BIT,
+                              VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
 }
 
 void destroyTexture(Context& ctx, Texture& t) {

@@ -18,6 +18,7 @@ struct Texture {
     VkFormat format = VK_FORMAT_UNDEFINED;
     uint32_t width = 0, height = 0;
     uint32_t mipLevels = 1;
+    void* mapped = nullptr; // a host texture's memory (createHostTexture)
 };
 
 // Host-visible and coherent: simple and fast enough on lavapipe and integrated GPUs, where all memory is
@@ -28,6 +29,11 @@ void destroyBuffer(Context& ctx, Buffer& buffer);
 Texture createTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
                       VkImageAspectFlags aspect, VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT,
                       uint32_t mipLevels = 1);
+// A sampled texture in host-visible memory, linear, in VK_IMAGE_LAYOUT_PREINITIALIZED and mapped
+// (`mapped`), for the host to write its levels in place, where canCreateHostTexture says the device offers
+// it.
+Texture createHostTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat format, uint32_t mipLevels);
+bool canCreateHostTexture(Context& ctx, uint32_t width, uint32_t height, VkFormat format, uint32_t mipLevels);
 void destroyTexture(Context& ctx, Texture& texture);
 // The device memory such a texture would take, asked before creating it.
 VkDeviceSize textureBytes(Context& ctx, uint32_t width, uint32_t height, VkFormat format,

@@ -31,11 +31,11 @@ GROUPS = [
      [("SpecializedEqualsUber", ""),
       ("SpecializedModules", "a run that reads the specialized modules draws what the run that built them drew"),
       ("SharedVertices", ""), ("FarFromTheOrigin", ""), ("IndexedFrames", ""), ("LightLists", ""),
-      ("MergedDraws", ""), ("MergedDrawsOfEveryScene", ""),
+      ("MergedDraws", ""), ("MergedDrawsOfEveryScene", ""), ("TextureUploads", "textures in place and staged"),
       ("RawProgram", "phonglab-raw's frame against phonglab's, not against the reference")],
      "two ways of drawing give the same pixels (specialized = uber, indexed = de-indexed, camera-relative far "
-     "from the origin, merged by material = one call per draw, ids too; and in `real_models`, every shared "
-     "model), and the hand-written Vulkan program draws lab08 as phonglab does",
+     "from the origin, merged by material = one call per draw, ids too, textures written in place = staged; and "
+     "in `real_models`, every shared model), and the hand-written Vulkan program draws lab08 as phonglab does",
      "a lighting error both ways share: they pass under any mutation of the formula"),
     ("loader and unit",
      [("Scene", ""), ("LoaderValues", ""), ("TextureTransform", ""), ("ObjNormals", ""),
