@@ -1,4 +1,5 @@
 #include "core/untrusted_file.h"
+#include "core/huge_pages.h"
 #include "core/error.h"
 
 #include <cerrno>
@@ -70,7 +71,8 @@ std::vector<unsigned char> readUntrustedFile(const std::string& path, uint64_t m
     if (uint64_t(st.st_size) > maxBytes)
         throw Error(path + ": is " + sizeText(uint64_t(st.st_size)) + ", over the limit of " +
                     sizeText(maxBytes));
-    std::vector<unsigned char> bytes(size_t(st.st_size));
+    std::vector<unsigned char> bytes;
+    resizeOnHugePages(bytes, size_t(st.st_size)); // a 24 MB model in 12 pages rather than 6,000
     size_t done = 0;
     while (done < bytes.size()) {
         ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);

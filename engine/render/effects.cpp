@@ -86,8 +86,14 @@ std::vector<Bounds> drawBounds(const Scene& scene) {
         b.center = (lo + hi) * 0.5;
         b.lo = lo;
         b.hi = hi;
-        for (uint32_t c = d.firstIndex; c < d.firstIndex + d.indexCount; ++c)
-            b.radius = std::max(b.radius, glm::distance(b.center, scene.positions[scene.indices[c]]));
+        // The largest squared distance, then its root: the root is correctly rounded and never decreasing,
+        // so this is the largest of the distances, to the bit, without a root per corner.
+        double squared = 0.0;
+        for (uint32_t c = d.firstIndex; c < d.firstIndex + d.indexCount; ++c) {
+            const glm::dvec3 v = scene.positions[scene.indices[c]] - b.center;
+            squared = std::max(squared, glm::dot(v, v));
+        }
+        b.radius = std::sqrt(squared);
         out.push_back(b);
     }
     return out;

@@ -12,8 +12,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <numeric>
 #include <sstream>
+#include <tuple>
 #include <unordered_map>
 
 namespace pl {
@@ -329,9 +331,19 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     r.worldOffset = scene.camera.position;
 
     r.mergeDraws = options.mergeDraws;
-    r.bounds = drawBounds(scene);
+    // Two passes over every triangle, read-only, on the second core while this one fills the device's
+    // buffers: a million-triangle scene's 25 ms. Blended draws are laid out by their bounds
+    // (deviceDrawOrder), so a scene with them waits for the bounds first.
+    auto meshPasses = std::async(std::launch::async,
+                                 [&scene] { return std::pair(drawBounds(scene), geometryEffects(scene)); });
+    auto takeMeshPasses = [&] { std::tie(r.bounds, r.geometryEffects) = meshPasses.get(); };
+    const bool boundsFirst =
+        options.mergeDraws && std::any_of(scene.draws.begin(), scene.draws.end(), [&](const Draw& d) {
+            return scene.materials.at(d.material).alphaMode == AlphaMode::Blend;
+        });
+    if (boundsFirst) takeMeshPasses();
     uploadGeometry(r, scene, options.deindexed, options.mergeDraws);
-    r.geometryEffects = geometryEffects(scene);
+    if (!boundsFirst) takeMeshPasses();
     r.lightLists = options.lightLists;
     r.everyEffect = options.everyEffect;
     r.lightListStride = uint32_t(scene.lights.size()) + 1;

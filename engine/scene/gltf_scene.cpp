@@ -2,6 +2,8 @@
 // precision here, once, so the GPU renderer and the CPU reference start from the very same numbers.
 #include "scene/gltf_scene.h"
 #include "core/error.h"
+#include "core/huge_pages.h"
+#include "core/parallel.h"
 #include "core/untrusted_file.h"
 #include "scene/gltf_source.h"
 #include "core/constants.h"
@@ -219,7 +221,8 @@ std::vector<double> readAccessor(const Checker& c, const tinygltf::Model& m, int
                              sparseCount, esize, element + " sparse values");
     }
 
-    std::vector<double> out(size_t(numbers), 0.0);
+    std::vector<double> out;
+    resizeOnHugePages(out, size_t(numbers), 0.0);
     if (base.data)
         for (size_t i = 0; i < a.count; ++i)
             for (int k = 0; k < components; ++k)
@@ -661,8 +664,35 @@ std::vector<uint32_t> readIndices(const Checker& c, const tinygltf::Model& m, co
             type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
             c.fail(element + ".indices", "must be unsigned 8, 16 or 32-bit integers");
     }
+    // The common case straight from its bytes: a big mesh's indices as doubles were 8 bytes more a corner.
+    const tinygltf::Accessor* accessor =
+        size_t(prim.indices) < m.accessors.size() ? &m.accessors[size_t(prim.indices)] : nullptr;
+    if (accessor && !accessor->sparse.isSparse && accessor->bufferView >= 0 && !accessor->normalized &&
+        accessor->type == TINYGLTF_TYPE_SCALAR && accessor->count <= (uint64_t(1) << 40)) {
+        const tinygltf::Accessor& ia = *accessor;
+        const size_t csize = componentSize(ia.componentType);
+        const ElementSpan span =
+            viewSpan(c, m, ia.bufferView, ia.byteOffset, ia.count, csize,
+                     element + ".indices (accessors[" + std::to_string(prim.indices) + "])");
+        resizeOnHugePages(indices, ia.count);
+        for (size_t i = 0; i < ia.count; ++i) {
+            const unsigned char* at = span.data + i * span.stride;
+            uint32_t v = csize == 1 ? *at : 0;
+            if (csize == 2) {
+                uint16_t v16;
+                std::memcpy(&v16, at, 2);
+                v = v16;
+            } else if (csize == 4) {
+                std::memcpy(&v, at, 4);
+            }
+            if (v >= vertexCount)
+                c.fail(element + ".indices", "index " + std::to_string(v) + " is out of range");
+            indices[i] = v;
+        }
+        return indices;
+    }
     const std::vector<double> idx = readAccessor(c, m, prim.indices, 1, element + ".indices");
-    indices.reserve(idx.size());
+    reserveOnHugePages(indices, idx.size());
     for (double v : idx) {
         if (!(v >= 0 && v < double(vertexCount))) {
             char text[64];
@@ -674,13 +704,42 @@ std::vector<uint32_t> readIndices(const Checker& c, const tinygltf::Model& m, co
     return indices;
 }
 
+// Vertices or triangles from which a primitive's passes are worth a thread per core.
+constexpr size_t kParallelGrain = size_t(1) << 16;
+
+// The primitive's vertices and normals in the world, on every core: the normals by the inverse transpose,
+// unit, a zero one kept zero (the shader's fallback).
+void toWorld(const PrimitiveAttributes& a, const glm::dmat4& world, std::vector<glm::dvec3>& positions,
+             std::vector<glm::dvec3>& normals) {
+    const std::vector<double>&p = a.positions, &n = a.normals;
+    const glm::dmat3 normalMatrix = glm::inverseTranspose(glm::dmat3(world));
+    resizeOnHugePages(positions, a.vertexCount);
+    resizeOnHugePages(normals, n.empty() ? 0 : a.vertexCount);
+    forEachChunk(a.vertexCount, kParallelGrain, [&](size_t begin, size_t end) {
+        for (size_t v = begin; v < end; ++v) {
+            positions[v] = glm::dvec3(world * glm::dvec4(p[3 * v], p[3 * v + 1], p[3 * v + 2], 1.0));
+            if (n.empty()) continue;
+            glm::dvec3 wn = normalMatrix * glm::dvec3(n[3 * v], n[3 * v + 1], n[3 * v + 2]);
+            double len = glm::length(wn);
+            normals[v] = len > 1e-12 ? wn / len : glm::dvec3(0.0);
+        }
+    });
+}
+
+// A triangle's unit face normal from its corners in the world, +Z where it has no area.
+glm::dvec3 faceNormal(const std::vector<glm::dvec3>& world, const std::array<uint32_t, 3>& corner) {
+    const glm::dvec3& w0 = world[corner[0]];
+    const glm::dvec3 face = glm::cross(world[corner[1]] - w0, world[corner[2]] - w0);
+    const double length = glm::length(face);
+    return length > 0 && std::isfinite(length) ? face / length : glm::dvec3(0.0, 0.0, 1.0);
+}
+
 void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Primitive& prim,
                   const std::string& element, const glm::dmat4& world, uint32_t material, const UvMapping& uv,
                   Scene& scene) {
     const PrimitiveAttributes a = readAttributes(c, m, prim, element, uv);
     const size_t vertexCount = a.vertexCount;
-    const std::vector<double>&p = a.positions, &n = a.normals, &col = a.colors, &tc = a.texCoords,
-          &tg = a.tangents;
+    const std::vector<double>&n = a.normals, &col = a.colors, &tc = a.texCoords, &tg = a.tangents;
     if (uv.set >= 0 && scene.texCoords.size() < scene.positions.size())
         scene.texCoords.resize(scene.positions.size());
     if (!tg.empty() && scene.tangents.size() < scene.positions.size())
@@ -697,7 +756,7 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
     // their counts are backed by the bytes really there (a file cannot make this reserve).
     auto grow = [](auto& v, size_t extra) {
         const size_t need = v.size() + extra;
-        if (need > v.capacity()) v.reserve(std::max(need, 2 * v.capacity()));
+        if (need > v.capacity()) reserveOnHugePages(v, std::max(need, 2 * v.capacity()));
     };
     const size_t newVertices = shareVertices ? std::min(vertexCount, 3 * triangles) : 3 * triangles;
     grow(scene.positions, newVertices);
@@ -709,17 +768,10 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
     if (!col.empty() && scene.colors.empty()) scene.colors.assign(scene.positions.size(), glm::dvec3(1.0));
     const bool keepColors = !col.empty() || !scene.colors.empty();
     glm::dmat3 m3(world);
-    glm::dmat3 normalMatrix = glm::inverseTranspose(m3);
     bool mirrored = glm::determinant(m3) < 0.0; // glTF: a mirroring transform flips the winding
     // Each of the file's vertices to the world once: the triangles below take their corners from here.
-    std::vector<glm::dvec3> worldPositions(vertexCount), worldNormals(n.empty() ? 0 : vertexCount);
-    for (size_t v = 0; v < vertexCount; ++v) {
-        worldPositions[v] = glm::dvec3(world * glm::dvec4(p[3 * v], p[3 * v + 1], p[3 * v + 2], 1.0));
-        if (n.empty()) continue;
-        glm::dvec3 wn = normalMatrix * glm::dvec3(n[3 * v], n[3 * v + 1], n[3 * v + 2]);
-        double len = glm::length(wn);
-        worldNormals[v] = len > 1e-12 ? wn / len : glm::dvec3(0.0); // a zero normal stays zero: the fallback
-    }
+    std::vector<glm::dvec3> worldPositions, worldNormals;
+    toWorld(a, world, worldPositions, worldNormals);
     const size_t firstNewVertex = scene.positions.size();
     auto addVertex = [&](size_t v, const glm::dvec3& normal) {
         scene.positions.push_back(worldPositions[v]);
@@ -758,20 +810,27 @@ void addPrimitive(const Checker& c, const tinygltf::Model& m, const tinygltf::Pr
     // The scene's vertex for each of the file's, made when a triangle first uses it: vertices no triangle
     // uses are not kept.
     constexpr uint32_t kNone = UINT32_MAX;
-    std::vector<uint32_t> sceneVertex(shareVertices ? vertexCount : 0, kNone);
+    std::vector<uint32_t> sceneVertex;
+    resizeOnHugePages(sceneVertex, shareVertices ? vertexCount : 0, kNone);
     Draw draw;
     draw.material = material;
     draw.firstIndex = uint32_t(scene.indices.size());
-    for (size_t t = 0; t < triangles; ++t) {
-        uint32_t corner[3] = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
+    auto cornersOf = [&](size_t t) {
+        std::array<uint32_t, 3> corner = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
         if (mirrored) std::swap(corner[1], corner[2]); // keeps the provoking (first) vertex
-        const glm::dvec3 wp[3] = {worldPositions[corner[0]], worldPositions[corner[1]],
-                                  worldPositions[corner[2]]};
-        glm::dvec3 face = glm::cross(wp[1] - wp[0], wp[2] - wp[0]);
-        double faceLen = glm::length(face);
-        face = faceLen > 0 && std::isfinite(faceLen) ? face / faceLen : glm::dvec3(0.0, 0.0, 1.0);
-        scene.faceNormals.push_back(face);
-        for (uint32_t v : corner) {
+        return corner;
+    };
+    // Each triangle's face normal on its own, so on every core; then its corners in order, which share the
+    // scene's vertices as they come.
+    const size_t firstFace = scene.faceNormals.size();
+    resizeOnHugePages(scene.faceNormals, firstFace + triangles);
+    forEachChunk(triangles, kParallelGrain, [&](size_t begin, size_t end) {
+        for (size_t t = begin; t < end; ++t)
+            scene.faceNormals[firstFace + t] = faceNormal(worldPositions, cornersOf(t));
+    });
+    for (size_t t = 0; t < triangles; ++t) {
+        const glm::dvec3& face = scene.faceNormals[firstFace + t];
+        for (uint32_t v : cornersOf(t)) {
             if (!shareVertices) {
                 scene.indices.push_back(addVertex(v, face));
                 continue;
