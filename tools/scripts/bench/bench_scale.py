@@ -3,8 +3,10 @@
 .glb files, each rendered by `phonglab render --size 1280x720` (the whole process: wall time, peak RSS) and
 drawn by `phonglab view` in Xvfb (the scene pass's GPU time per frame, no vsync); lab08 at the same size for
 the ratios, each scene's runs taking turns with lab08's so both see the same load. Medians of --runs. Prints the README's scaling table.
+--before OLD adds another build's render and lab08 to every turn, and its row under each scene's.
 
     tools/scripts/bench/bench_scale.py [--exe build/release/phonglab] [--runs 3] [--frames 20] [--sizes 10000,100000,1000000,4000000]
+        [--before OLD/phonglab]
 """
 import argparse
 import json
@@ -86,6 +88,7 @@ def main():
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--frames", type=int, default=20)
     ap.add_argument("--sizes", default="10000,100000,1000000,4000000")
+    ap.add_argument("--before", help="another build's phonglab, measured in the same turns")
     args = ap.parse_args()
     work = Path(tempfile.mkdtemp(prefix="phonglab-scale-"))
     scenes = [("lab08", ROOT / "scenes/lab08.gltf")]
@@ -101,13 +104,18 @@ def main():
     rows = []
     try:
         for name, scene in scenes:
-            runs, labs = [], []
+            builds = [("", args.exe)] + ([(" (before)", args.before)] if args.before else [])
+            runs = {b: [] for b, _ in builds}
+            labs = {b: [] for b, _ in builds}
             for _ in range(args.runs):
-                runs.append(render(args.exe, scene, work / "out.png"))
-                labs.append(render(args.exe, scenes[0][1], work / "out.png")[0])
-            wall = statistics.median(r[0] for r in runs)
-            rows.append((name, scene.stat().st_size / 2**20, wall, wall / statistics.median(labs),
-                         statistics.median(r[1] for r in runs), frame_ms(args.exe, scene, args.frames, display)))
+                for b, exe in builds:
+                    runs[b].append(render(exe, scene, work / "out.png"))
+                    labs[b].append(render(exe, scenes[0][1], work / "out.png")[0])
+            for b, exe in builds:
+                wall = statistics.median(r[0] for r in runs[b])
+                rows.append((name + b, scene.stat().st_size / 2**20, wall, wall / statistics.median(labs[b]),
+                             statistics.median(r[1] for r in runs[b]),
+                             frame_ms(exe, scene, args.frames, display) if not b else float("nan")))
     finally:
         xvfb.terminate()
     print(f"`phonglab render --size 1280x720`, the whole process (load, first frame, PNG written), medians of "

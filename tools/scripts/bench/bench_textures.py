@@ -2,9 +2,11 @@
 """What textures cost (a benchmark, not a test): scenes of 1, 4 and 16 distinct 2048x2048 base color
 textures (PNG, a pattern per texture), each rendered by `phonglab render --size 1280x720` (the whole
 process: wall time, peak RSS), taking turns with lab08 at the same size so both see the same load. Medians of
---runs. Prints the README's texture rows.
+--runs. Prints the README's texture rows. --scene measures the files given instead (a real model such as
+DamagedHelmet); --before OLD adds another build, each of its runs taking turns with this build's.
 
     tools/scripts/bench/bench_textures.py [--exe build/ci/phonglab] [--runs 5] [--counts 1,4,16]
+        [--scene FILE]... [--before OLD/phonglab]
 """
 import argparse
 import json
@@ -87,27 +89,37 @@ def main():
     ap.add_argument("--exe", default=str(ROOT / "build" / "ci" / "phonglab"))
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--counts", default="1,4,16")
+    ap.add_argument("--scene", action="append", default=[], help="a scene file to measure instead")
+    ap.add_argument("--before", help="another build's phonglab, measured in the same turns")
     a = ap.parse_args()
     lab = ROOT / "scenes" / "lab08.gltf"
+    builds = [("this build", a.exe)] + ([("before", a.before)] if a.before else [])
     rows = []
     with tempfile.TemporaryDirectory(prefix="phonglab-bench-textures-") as t:
-        for count in map(int, a.counts.split(",")):
+        scenes = [(Path(p).name, Path(p)) for p in a.scene]
+        for count in [] if a.scene else map(int, a.counts.split(",")):
             folder = Path(t) / str(count)
             folder.mkdir()
-            path = scene(folder, count)
-            times, peaks, labs = [], [], []
+            scenes.append((f"{count} textures of 2048x2048", scene(folder, count)))
+        for name, path in scenes:
+            times = {b: ([], [], []) for b, _ in builds}
             for _ in range(a.runs):
-                seconds, peak = measure(a.exe, path, folder / "o.png")
-                times.append(seconds)
-                peaks.append(peak)
-                labs.append(measure(a.exe, lab, folder / "l.png")[0])
-            rows.append((count, statistics.median(times), statistics.median(peaks), statistics.median(labs)))
-    print("| textures of 2048x2048 | render 1280x720 | as a multiple of lab08's | peak RSS |")
-    print("|---|---|---|---|")
-    for count, seconds, peak, labSeconds in rows:
-        print("| %d | %.2f s | %.1fx | %.0f MiB |" % (count, seconds, seconds / labSeconds, peak))
-    print("(medians of %d runs taking turns with lab08; %d cores)" % (a.runs, os.cpu_count()))
-
+                for b, exe in builds:
+                    seconds, peak = measure(exe, path, Path(t) / "o.png")
+                    times[b][0].append(seconds)
+                    times[b][1].append(peak)
+                    times[b][2].append(measure(exe, lab, Path(t) / "l.png")[0])
+            for b, _ in builds:
+                scene_s, peaks, labs = times[b]
+                ratios = [x / y for x, y in zip(scene_s, labs)]
+                rows.append((name, b, statistics.median(scene_s), statistics.median(labs),
+                             statistics.median(ratios), statistics.median(peaks)))
+    print("| scene | build | render 1280x720 | lab08 | as a multiple of lab08's (median of the turns) | peak RSS |")
+    print("|---|---|---|---|---|---|")
+    for name, b, seconds, lab_seconds, ratio, peak in rows:
+        print("| %s | %s | %.3f s | %.3f s | %.2fx | %.0f MiB |" % (name, b, seconds, lab_seconds, ratio, peak))
+    print("(medians of %d runs taking turns with lab08%s; %d cores)" %
+          (a.runs, " and between the builds" if a.before else "", os.cpu_count()))
 
 if __name__ == "__main__":
     main()
