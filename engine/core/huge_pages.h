@@ -1,8 +1,9 @@
 #pragma once
-// Big buffers written once, whole (files, decoded textures and their levels, the loader's arrays, host-visible
-// device memory), asked for in 2 MiB pages where the system offers them on request (Linux's transparent huge
-// pages in "madvise" mode): a 16 MiB level then costs 8 page faults instead of 4,096, which were a third of a
-// textured model's process on lavapipe (docs/architecture.md, "Memory"). Elsewhere, or under 2 MiB, nothing.
+// Big buffers written once, whole (files, decoded textures and their levels, the loader's arrays,
+// host-visible device memory), asked for in 2 MiB pages where the system offers them on request (Linux's
+// transparent huge pages in "madvise" mode): a 16 MiB level then costs 8 page faults instead of 4,096, which
+// were a third of a textured model's process on lavapipe (docs/architecture.md, "Memory"). Elsewhere, or
+// under 2 MiB, nothing.
 #include <cstddef>
 #include <cstdint>
 #include <iterator>

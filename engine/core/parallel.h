@@ -6,6 +6,9 @@
 
 namespace pl {
 
+// Vertices or triangles from which a pass over a mesh is worth a thread per core.
+constexpr size_t kParallelGrain = size_t(1) << 16;
+
 // Runs job(0) ... job(count - 1) on the machine's cores; the first job (by index) that threw is rethrown, so
 // that a scene with two broken images always names the same one.
 void runParallel(size_t count, const std::function<void(size_t)>& job);

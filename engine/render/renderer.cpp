@@ -1,5 +1,6 @@
 #include "render/renderer.h"
 #include "core/error.h"
+#include "core/parallel.h"
 #include "render/material_textures.h"
 #include "render/pipelines.h"
 #include "render/vertex_format.h"
@@ -55,6 +56,11 @@ void updateMaterials(Renderer& r, const Scene& scene) {
     }
 }
 
+// Blended draws are blended from the farthest bounds center to the nearest (orderDraws).
+static double blendDistance(const Bounds& b, const glm::dvec3& eye) {
+    return glm::length(b.center - eye);
+}
+
 // The scene's draws in the order their triangles take on the device (Renderer::deviceFirstIndex): the
 // opaque ones grouped by material, in the scene's order within each, then the blended ones grouped by
 // material, within each in the order the scene's camera blends them (orderDraws), so that a frame from near
@@ -68,7 +74,7 @@ static std::vector<uint32_t> deviceDrawOrder(const Scene& scene, const std::vect
     auto blended = [&](uint32_t d) {
         return scene.materials.at(scene.draws[d].material).alphaMode == AlphaMode::Blend;
     };
-    auto distance = [&](uint32_t d) { return glm::length(bounds.at(d).center - scene.camera.position); };
+    auto distance = [&](uint32_t d) { return blendDistance(bounds.at(d), scene.camera.position); };
     std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
         const bool blendA = blended(a), blendB = blended(b);
         if (blendA != blendB) return blendB;
@@ -281,7 +287,7 @@ static void orderDraws(Renderer& r, const glm::dvec3& eye) {
         (r.draws[i].blend ? blended : opaque).push_back(i);
     std::sort(opaque.begin(), opaque.end(),
               [&](uint32_t a, uint32_t b) { return r.draws[a].firstIndex < r.draws[b].firstIndex; });
-    auto distance = [&](uint32_t i) { return glm::length(r.bounds.at(i).center - eye); };
+    auto distance = [&](uint32_t i) { return blendDistance(r.bounds.at(i), eye); };
     std::stable_sort(blended.begin(), blended.end(),
                      [&](uint32_t a, uint32_t b) { return distance(a) > distance(b); });
     opaque.insert(opaque.end(), blended.begin(), blended.end());
@@ -332,10 +338,11 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
 
     r.mergeDraws = options.mergeDraws;
     // Two passes over every triangle, read-only, on the second core while this one fills the device's
-    // buffers: a million-triangle scene's 25 ms. Blended draws are laid out by their bounds
-    // (deviceDrawOrder), so a scene with them waits for the bounds first.
-    auto meshPasses = std::async(std::launch::async,
-                                 [&scene] { return std::pair(drawBounds(scene), geometryEffects(scene)); });
+    // buffers: a million-triangle scene's 25 ms (a small scene's take no thread). Blended draws are laid out
+    // by their bounds (deviceDrawOrder), so a scene with them waits for the bounds first.
+    auto meshPasses =
+        std::async(scene.triangleCount() >= kParallelGrain ? std::launch::async : std::launch::deferred,
+                   [&scene] { return std::pair(drawBounds(scene), geometryEffects(scene)); });
     auto takeMeshPasses = [&] { std::tie(r.bounds, r.geometryEffects) = meshPasses.get(); };
     const bool boundsFirst =
         options.mergeDraws && std::any_of(scene.draws.begin(), scene.draws.end(), [&](const Draw& d) {

@@ -704,9 +704,6 @@ std::vector<uint32_t> readIndices(const Checker& c, const tinygltf::Model& m, co
     return indices;
 }
 
-// Vertices or triangles from which a primitive's passes are worth a thread per core.
-constexpr size_t kParallelGrain = size_t(1) << 16;
-
 // The primitive's vertices and normals in the world, on every core: the normals by the inverse transpose,
 // unit, a zero one kept zero (the shader's fallback).
 void toWorld(const PrimitiveAttributes& a, const glm::dmat4& world, std::vector<glm::dvec3>& positions,
