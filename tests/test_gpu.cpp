@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <set>
 
 namespace {
 
@@ -142,28 +143,45 @@ TEST_F(GpuRender, AFrameWithoutIdsHasTheSameColorBitForBit) {
 }
 
 // A CPU device takes its textures in place, linear and mapped (docs/architecture.md, "Memory"); through the
-// staging buffers, as a GPU takes them, every texel and so every pixel is the same.
+// staging buffers, as a GPU takes them, every texel and so every pixel is the same. The staged run frees each
+// image's host levels when told it is uploaded, as `render` does, so a level freed before its copy is read
+// after free (ASan); DamagedHelmet's 16 MiB levels go up in bands over both staging buffers.
 using TextureUploads = test::Gpu;
 
 TEST_F(TextureUploads, InPlaceDrawWhatStagedTexturesDraw) {
     std::vector<std::string> names = {test::sourcePath("scenes/textured.gltf")};
     for (const char* model :
-         {"BoxTextured/BoxTextured.gltf", "TextureTransformTest/TextureTransformTest.gltf"})
+         {"BoxTextured/BoxTextured.gltf", "TextureTransformTest/TextureTransformTest.gltf",
+          "DamagedHelmet/DamagedHelmet.glb"})
         if (auto path = test::sourcePath(std::string("../shared/real-models/") + model);
             std::filesystem::exists(path))
             names.push_back(path);
     for (const std::string& name : names) {
-        const Scene scene = loadScene(name);
+        Scene scene = loadScene(name);
+        std::set<const TextureLevels*> images;
+        for (const SceneTexture& t : scene.textures)
+            images.insert(t.image.get());
         FrameSettings settings;
         settings.width = 200;
         settings.height = 150;
         GpuFrame frames[2];
-        for (bool staged : {false, true}) {
+        for (bool staged : {false, true}) { // in place first: the staged run frees the host's levels
             RendererOptions ro;
             ro.pipelineCachePath = test::sharedPipelineCache();
             ro.stagedTextures = staged;
+            std::multiset<const TextureLevels*> released;
+            if (staged)
+                ro.textureUploaded = [&](const TextureLevels& uploaded) {
+                    released.insert(&uploaded);
+                    releaseTexture(scene, uploaded);
+                };
             Renderer r;
             createRenderer(r, ctx, scene, ro);
+            if (staged) { // each image once, and the renderer's white texture
+                EXPECT_EQ(released.size(), images.size() + 1) << name;
+                for (const TextureLevels* image : images)
+                    EXPECT_EQ(released.count(image), 1u) << name;
+            }
             ASSERT_FALSE(r.textures.images.empty()) << name;
             const bool inPlace = r.textures.images[0].mapped != nullptr;
             EXPECT_EQ(inPlace, !staged && ctx.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU) << name;

@@ -105,7 +105,7 @@ TEST(LightLists, FarLightsAreLeftOutAndNearOnesKept) {
     // Each 2x2 floor tile or ball sees the few lights of its neighbourhood, not all 256.
     EXPECT_LT(kept, total / 8) << kept << " of " << total;
     EXPECT_GT(kept, bounds.size()) << "every draw keeps some light";
-    Bounds unit{glm::dvec3(0), 1.0};
+    Bounds unit{glm::dvec3(-1.0), glm::dvec3(1.0), 1.0}; // the unit sphere about the origin
     Light l;
     l.range = 2.0;
     l.position = glm::dvec3(0, 0, 3.0); // 2 from the sphere's surface: the window is 0 there, but only just

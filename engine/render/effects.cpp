@@ -83,14 +83,14 @@ std::vector<Bounds> drawBounds(const Scene& scene) {
             hi = glm::max(hi, scene.positions[scene.indices[c]]);
         }
         Bounds b;
-        b.center = (lo + hi) * 0.5;
         b.lo = lo;
         b.hi = hi;
+        const glm::dvec3 center = b.center();
         // The largest squared distance, then its root: the root is correctly rounded and never decreasing,
         // so this is the largest of the distances, to the bit, without a root per corner.
         double squared = 0.0;
         for (uint32_t c = d.firstIndex; c < d.firstIndex + d.indexCount; ++c) {
-            const glm::dvec3 v = scene.positions[scene.indices[c]] - b.center;
+            const glm::dvec3 v = scene.positions[scene.indices[c]] - center;
             squared = std::max(squared, glm::dot(v, v));
         }
         b.radius = std::sqrt(squared);
@@ -101,7 +101,7 @@ std::vector<Bounds> drawBounds(const Scene& scene) {
 
 bool lightCanReach(const Light& l, const Bounds& b) {
     if (l.type == LightType::Directional) return true;
-    glm::dvec3 toCenter = b.center - l.position;
+    glm::dvec3 toCenter = b.center() - l.position;
     double dist = glm::length(toCenter);
     if (dist <= b.radius * 1.001 + 1e-6) return true; // the light is inside (or on) the bounds
     // The range window clamp(1 - (d/range)^4, 0, 1) is exactly 0 from d >= range on; keep 0.1% for float d.

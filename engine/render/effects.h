@@ -16,11 +16,11 @@ struct Effects {
     uint32_t lightCount = 0;
 };
 
-// A draw's bounding sphere, and the box it is centered on.
+// A draw's box around its vertices, and the sphere about the box's center that holds them.
 struct Bounds {
-    glm::dvec3 center{0.0};
+    glm::dvec3 lo{0.0}, hi{0.0};
     double radius = 0.0;
-    glm::dvec3 lo{0.0}, hi{0.0}; // the box around the draw's vertices, whose center is `center`
+    glm::dvec3 center() const { return (lo + hi) * 0.5; }
 };
 
 // Light lists are worth reading from this many lights on. With fewer, evaluating a light that adds exactly

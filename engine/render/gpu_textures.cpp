@@ -128,8 +128,8 @@ void recordLayouts(VkCommandBuffer cmd, const std::vector<PendingImage>& images,
     }
 }
 
-// One of the two staging buffers that take turns: the host fills one while the device copies from the other
-// (lavapipe copies on its queue's thread), so that the two copies of each texel overlap.
+// One of the two staging buffers that take turns: the host fills one while the device copies from the other,
+// so that where the device copies on a thread or engine of its own, the two copies of each texel overlap.
 struct StagingTurn {
     Buffer staging;
     CommandSlot slot;

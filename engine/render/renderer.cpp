@@ -58,7 +58,7 @@ void updateMaterials(Renderer& r, const Scene& scene) {
 
 // Blended draws are blended from the farthest bounds center to the nearest (orderDraws).
 static double blendDistance(const Bounds& b, const glm::dvec3& eye) {
-    return glm::length(b.center - eye);
+    return glm::length(b.center() - eye);
 }
 
 // The scene's draws in the order their triangles take on the device (Renderer::deviceFirstIndex): the
