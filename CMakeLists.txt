@@ -193,9 +193,11 @@ phonglab_unity_source(PHONGLAB_TOOL_COMMAND_SOURCES phonglab_commands
   tools/phonglab/commands/bench/bench.cpp tools/phonglab/commands/bench/bench_plot.cpp
   tools/phonglab/commands/grade/grade.cpp tools/phonglab/commands/grade/grade_results.cpp)
 add_executable(phonglab ${PHONGLAB_TOOL_CLI_SOURCES} ${PHONGLAB_TOOL_VIEWER_SOURCES} ${PHONGLAB_TOOL_COMMAND_SOURCES}
-  tools/phonglab/support/data_paths.cpp)
-target_link_libraries(phonglab PRIVATE phonglab_engine glfw PkgConfig::IMGUI)
-target_include_directories(phonglab PRIVATE /usr/include/imgui/backends tools/phonglab)
+  tools/phonglab/viewer/glfw_library.cpp tools/phonglab/support/data_paths.cpp)
+# GLFW's headers only: the viewer opens libglfw.so.3 when a window opens (tools/phonglab/viewer/glfw_library.h).
+target_link_libraries(phonglab PRIVATE phonglab_engine PkgConfig::IMGUI ${CMAKE_DL_LIBS})
+target_include_directories(phonglab PRIVATE /usr/include/imgui/backends tools/phonglab
+  $<TARGET_PROPERTY:glfw,INTERFACE_INCLUDE_DIRECTORIES>)
 # On this one file: the others then compile alike in every clone (ccache).
 set_source_files_properties(tools/phonglab/support/data_paths.cpp PROPERTIES COMPILE_DEFINITIONS
   "PHONGLAB_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";PHONGLAB_BUILD_DIR=\"${CMAKE_BINARY_DIR}\";PHONGLAB_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")

@@ -265,6 +265,21 @@ TEST(Cli, ReferenceWritesAPfmThatMatchesRender) {
     EXPECT_EQ(d.status, 0) << d.out << d.err;
 }
 
+// A frame without a window never loads GLFW (tools/phonglab/viewer/glfw_library.h): the window system's
+// libraries stay out of the dynamic linker's global scope, through which every symbol of the driver is looked
+// up (docs/bench.md, "Start-up"). The dynamic linker's own log says which libraries the process loaded.
+TEST(Cli, ARenderLoadsNoWindowLibrary) {
+    auto dir = test::tempDir("cli-no-window");
+    setenv("LD_DEBUG", "libs", 1);
+    auto r = test::runPhonglab("render " + q(test::sourcePath("scenes/lab08.gltf")) + " --size 32x24 --out " +
+                                   q(dir / "lab08.png"),
+                               dir);
+    unsetenv("LD_DEBUG");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("libvulkan.so.1"), std::string::npos) << "no log of the libraries loaded";
+    EXPECT_EQ(r.err.find("libglfw"), std::string::npos) << "GLFW loaded by a frame without a window";
+}
+
 TEST(Cli, InfoNamesTheChosenDevice) {
     auto dir = test::tempDir("cli-info");
     auto r = test::runPhonglab("info --validation", dir);

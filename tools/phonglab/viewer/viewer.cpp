@@ -3,6 +3,7 @@
 // on top. Flow per frame (frame.cpp): wait for the frame slot, acquire, update uniforms, record (scene, blit,
 // overlay), submit, present.
 #include "viewer/state.h"
+#include "viewer/glfw_library.h"
 #include "core/error.h"
 #include "core/exposure.h"
 #include "core/untrusted_text.h"
@@ -221,6 +222,7 @@ int runViewer(const ViewerOptions& options) {
         v.aims.push_back(Aim::of(l.direction));
     v.variant = options.variant;
 
+    loadGlfw();
     if (!glfwInit()) throw Error("view: no display (GLFW could not initialize; is DISPLAY set?)");
     if (!glfwVulkanSupported()) {
         glfwTerminate();
