@@ -138,6 +138,17 @@ uint32_t ulpDistance(float a, float b) {
 
 class SpecializedModules : public test::Gpu {};
 
+// Two ways of making lab08's frame drew the same bits, and a frame with the lab's sphere in it.
+void expectTheSameLitFrame(const GpuFrame& a, const GpuFrame& b) {
+    EXPECT_EQ(a.ids, b.ids);
+    ASSERT_EQ(a.color.rgb.size(), b.color.rgb.size());
+    EXPECT_EQ(std::memcmp(a.color.rgb.data(), b.color.rgb.data(), a.color.rgb.size() * 4), 0);
+    size_t lit = 0;
+    for (float c : a.color.rgb)
+        lit += c > 0.01f;
+    EXPECT_GT(lit, a.color.rgb.size() / 10) << "a frame with the lab's sphere in it";
+}
+
 using Case = std::tuple<std::string, Interp, Lighting, Specular>;
 class SpecializedEqualsUber : public test::Gpu, public ::testing::WithParamInterface<Case> {};
 
@@ -214,13 +225,49 @@ TEST_F(SpecializedModules, AreKeptAndReadBackByTheNextRenderer) {
     GpuFrame second = draw(built, read);
     EXPECT_EQ(built, 0u);
     EXPECT_EQ(read, 2u);
-    EXPECT_EQ(second.ids, first.ids);
-    ASSERT_EQ(second.color.rgb.size(), first.color.rgb.size());
-    EXPECT_EQ(std::memcmp(second.color.rgb.data(), first.color.rgb.data(), first.color.rgb.size() * 4), 0);
-    size_t lit = 0;
-    for (float c : first.color.rgb)
-        lit += c > 0.01f;
-    EXPECT_GT(lit, first.color.rgb.size() / 10) << "a frame with the lab's sphere in it";
+    expectTheSameLitFrame(first, second);
+    std::filesystem::remove_all(dir);
+}
+
+// What render's load thread prepares while the device starts (prepareRenderer) is all its renderer needs: it
+// specializes nothing and reads no module itself (the folder is emptied in between), its bounds are the
+// mesh's, and its frame is the frame of a renderer that prepared nothing.
+TEST_F(SpecializedModules, ARendererMadeWithWhatWasPreparedDoesNotDoItAgain) {
+    Scene scene = loadScene(test::sourcePath("scenes/lab08.gltf"));
+    FrameSettings settings;
+    settings.width = 64;
+    settings.height = 48;
+    settings.ids = false; // as render draws at a fixed exposure
+    const auto dir = test::tempDir("prepared-renderer");
+    RendererOptions ro;
+    ro.pipelineCachePath = (dir / "pipelines.bin").string();
+    auto draw = [&](PreparedRenderer* prepared, unsigned& built, std::vector<Bounds>& bounds) {
+        RendererOptions options = ro;
+        options.prepared = prepared;
+        Renderer r;
+        createRenderer(r, ctx, scene, options);
+        GpuFrame f = renderFrame(r, scene, settings);
+        built = r.library->spirvCache.built + r.library->spirvCache.read;
+        bounds = r.bounds;
+        destroyRenderer(r);
+        return f;
+    };
+    PreparedRenderer prepared = prepareRenderer(scene, settings, ro);
+    ASSERT_EQ(prepared.spirv.built, 2u);
+    std::filesystem::remove_all(dir / "spirv");
+    unsigned modules = 0;
+    std::vector<Bounds> bounds;
+    GpuFrame ahead = draw(&prepared, modules, bounds);
+    EXPECT_EQ(modules, 2u) << "the two handed over, and none specialized or read again";
+    EXPECT_FALSE(std::filesystem::exists(dir / "spirv")) << "the renderer wrote no module of its own";
+    const std::vector<Bounds> mesh = drawBounds(scene);
+    ASSERT_EQ(bounds.size(), mesh.size());
+    for (size_t i = 0; i < mesh.size(); ++i)
+        EXPECT_TRUE(bounds[i].lo == mesh[i].lo && bounds[i].hi == mesh[i].hi &&
+                    bounds[i].radius == mesh[i].radius);
+    GpuFrame alone = draw(nullptr, modules, bounds);
+    EXPECT_EQ(modules, 2u);
+    expectTheSameLitFrame(ahead, alone);
     std::filesystem::remove_all(dir);
 }
 

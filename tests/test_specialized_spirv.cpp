@@ -117,7 +117,8 @@ TEST_F(SpecializedSpirvFolder, AnotherProcessReadsTheModuleInsteadOfBuildingIt) 
 }
 
 // What render's load thread specializes ahead (docs/specialization.md, "Ahead of the frame") is what its
-// frame then reads: both modules of the frame's key are in the folder, and none is built again.
+// frame needs: both modules of the frame's key, handed over in memory and kept in the folder, where the
+// next process reads them and builds none again.
 TEST(SpecializedSpirv, TheModulesSpecializedAheadAreTheOnesTheFrameReads) {
     const std::filesystem::path dir = test::tempDir("spirv-ahead");
     Scene scene = loadScene(test::sourcePath("scenes/lab08.gltf"));
@@ -125,19 +126,26 @@ TEST(SpecializedSpirv, TheModulesSpecializedAheadAreTheOnesTheFrameReads) {
     settings.ids = false; // render at a fixed exposure
     RendererOptions options;
     options.pipelineCachePath = (dir / "pipelines.bin").string();
-    prespecialize(scene, settings, options);
+    PreparedRenderer prepared = prepareRenderer(scene, settings, options);
+    EXPECT_TRUE(prepared.meshPassesDone);
+    EXPECT_EQ(prepared.spirv.built, 2u);
     const PipelineKey key = pipelineKey(settings, effectsOf(scene), Interp::Smooth);
-    SpecializedSpirvCache frame{(dir / "spirv").string()};
+    SpecializedSpirvCache handedOver;
+    adoptSpecializedSpirv(handedOver, std::move(prepared.spirv));
+    SpecializedSpirvCache nextProcess{(dir / "spirv").string()};
     for (ShaderStage stage : {ShaderStage::Vertex, ShaderStage::Fragment}) {
         ShaderKey sk{stage, key.interp, key.lighting, key.precision};
         sk.primitiveId = stage == ShaderStage::Vertex || key.primitiveId;
         const EmbeddedSpirv* m = findEmbeddedSpirv(shaderModuleName(sk));
         ASSERT_NE(m, nullptr);
-        specializedSpirv(frame, std::vector<uint32_t>(m->words, m->words + m->wordCount),
-                         specConstantValues(key));
+        const std::vector<uint32_t> source(m->words, m->words + m->wordCount);
+        EXPECT_EQ(specializedSpirv(nextProcess, source, specConstantValues(key)),
+                  specializedSpirv(handedOver, source, specConstantValues(key)));
     }
-    EXPECT_EQ(frame.read, 2u);
-    EXPECT_EQ(frame.built, 0u);
+    EXPECT_EQ(handedOver.built, 2u) << "found in memory, not specialized again";
+    EXPECT_EQ(handedOver.read, 0u);
+    EXPECT_EQ(nextProcess.read, 2u);
+    EXPECT_EQ(nextProcess.built, 0u);
 }
 
 TEST_F(SpecializedSpirvFolder, DamagedFilesAreRebuiltWithOneWarningAndRepaired) {

@@ -366,14 +366,14 @@ std::vector<uint32_t> embeddedSpirv(const ShaderKey& key) {
 
 } // namespace
 
-void prespecializeModules(const std::string& cachePath, const PipelineKey& key) {
-    if (!key.specialized || key.interp == Interp::NoPerspective) return;
+SpecializedSpirvCache prespecializeModules(const std::string& cachePath, const PipelineKey& key) {
     SpecializedSpirvCache cache;
     cache.dir = spirvCacheDir(resolvedCachePath(cachePath));
-    if (cache.dir.empty()) return; // kept in memory only: nothing the frame could read
+    if (!key.specialized || key.interp == Interp::NoPerspective) return cache;
     const std::vector<SpecConstantValue> values = specConstantValues(key);
     for (ShaderStage stage : {ShaderStage::Vertex, ShaderStage::Fragment})
         specializedSpirv(cache, embeddedSpirv(shaderKeyOn(key, stage, false)), values);
+    return cache;
 }
 
 ShaderKey shaderKey(const PipelineLibrary& r, const PipelineKey& key, ShaderStage stage) {

@@ -70,11 +70,13 @@ uint32_t switchesFor(const Effects& effects, const FrameSettings& settings);
 PipelineKey pipelineKey(const FrameSettings& settings, const Effects& effects, Interp interp);
 // The shader modules of a pipeline, as this library builds them (the viewer's F5 compiles the same).
 ShaderKey shaderKey(const PipelineLibrary& lib, const PipelineKey& key, ShaderStage stage);
-// Specializes a key's two modules into the folder beside the pipeline cache at `cachePath` (as
-// createPipelineLibrary resolves it), without a device: for a thread that runs while the device starts
-// (docs/specialization.md, "Ahead of the frame"). It assumes the embedded shaders and a device with
-// gl_PrimitiveID; noperspective keys, whose modules depend on the driver, and uber keys are left alone.
-void prespecializeModules(const std::string& cachePath, const PipelineKey& key);
+// Specializes a key's two modules, or reads and validates them from the folder beside the pipeline cache at
+// `cachePath` (as createPipelineLibrary resolves it), without a device: for a thread that runs while the
+// device starts (docs/specialization.md, "Ahead of the frame"). New modules go into the folder, and all
+// into the cache returned, which a library adopts (adoptSpecializedSpirv). It assumes the embedded shaders
+// and a device with gl_PrimitiveID; noperspective keys, whose modules depend on the driver, and uber keys
+// are left alone.
+SpecializedSpirvCache prespecializeModules(const std::string& cachePath, const PipelineKey& key);
 // The pipeline for a key, built on first use; with its blending twin (blendTwin) when asked.
 VkPipeline pipelineFor(PipelineLibrary& lib, const PipelineKey& key, bool withBlendTwin);
 VkPipeline buildPipeline(PipelineLibrary& lib, const std::vector<uint32_t>& vertexSpirv,

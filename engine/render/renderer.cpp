@@ -316,15 +316,21 @@ Effects effectsOf(const Renderer& r, const Scene& scene) {
     return e;
 }
 
-void prespecialize(const Scene& scene, const FrameSettings& settings,
-                   const RendererOptions& options) noexcept {
-    if (options.everyEffect || !options.lightLists) return; // the tests' renderers draw other keys
+PreparedRenderer prepareRenderer(const Scene& scene, const FrameSettings& settings,
+                                 const RendererOptions& options) noexcept {
+    PreparedRenderer p;
     try {
-        prespecializeModules(options.pipelineCachePath,
-                             pipelineKey(settings, effectsOf(scene), settings.variant.interp));
+        p.bounds = drawBounds(scene);
+        p.geometryEffects = geometryEffects(scene);
+        p.meshPassesDone = true;
+        if (options.everyEffect || !options.lightLists) return p; // the tests' renderers draw other keys
+        const Effects effects = effectsOf(scene, p.bounds, p.geometryEffects);
+        p.spirv = prespecializeModules(options.pipelineCachePath,
+                                       pipelineKey(settings, effects, settings.variant.interp));
     } catch (...) {
-        // The frame specializes what it needs itself.
+        // The renderer does for itself what is missing.
     }
+    return p;
 }
 
 VkPipeline pipelineFor(Renderer& r, const PipelineKey& key) {
@@ -340,9 +346,14 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     // Two passes over every triangle, read-only, on the second core while this one fills the device's
     // buffers: a million-triangle scene's 25 ms (a small scene's take no thread). Blended draws are laid out
     // by their bounds (deviceDrawOrder), so a scene with them waits for the bounds first.
-    auto meshPasses =
-        std::async(scene.triangleCount() >= kParallelGrain ? std::launch::async : std::launch::deferred,
-                   [&scene] { return std::pair(drawBounds(scene), geometryEffects(scene)); });
+    PreparedRenderer* prepared = options.prepared;
+    const bool prepasses = prepared && prepared->meshPassesDone;
+    auto meshPasses = std::async(
+        !prepasses && scene.triangleCount() >= kParallelGrain ? std::launch::async : std::launch::deferred,
+        [&scene, prepasses, prepared] {
+            return prepasses ? std::pair(std::move(prepared->bounds), prepared->geometryEffects)
+                             : std::pair(drawBounds(scene), geometryEffects(scene));
+        });
     auto takeMeshPasses = [&] { std::tie(r.bounds, r.geometryEffects) = meshPasses.get(); };
     const bool boundsFirst =
         options.mergeDraws && std::any_of(scene.draws.begin(), scene.draws.end(), [&](const Draw& d) {
@@ -362,6 +373,7 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
         r.ownLibrary = std::make_unique<PipelineLibrary>();
         createPipelineLibrary(*r.ownLibrary, ctx, options.pipelineCachePath, options.noperspective);
         r.library = r.ownLibrary.get();
+        if (prepared) adoptSpecializedSpirv(r.library->spirvCache, std::move(prepared->spirv));
     }
     const uint32_t frames = std::max(1u, options.framesInFlight);
     r.descriptorPool = createDescriptorPool(ctx, frames, uint32_t(scene.materials.size()));

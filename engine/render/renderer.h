@@ -24,6 +24,16 @@
 
 namespace pl {
 
+// What a thread worked out for a renderer while the device was starting (prepareRenderer): the passes over
+// the mesh, and the frame's modules, specialized or read from their folder and validated. createRenderer
+// takes it instead of doing the same work again on the critical path.
+struct PreparedRenderer {
+    bool meshPassesDone = false;
+    std::vector<Bounds> bounds; // drawBounds
+    uint32_t geometryEffects = 0;
+    SpecializedSpirvCache spirv; // adopted by a library the renderer makes itself
+};
+
 struct RendererOptions {
     std::string pipelineCachePath; // empty: $XDG_CACHE_HOME/phonglab or ~/.cache/phonglab; "-": no disk cache
     uint32_t framesInFlight = 1;   // one set of uniform buffers per frame the viewer keeps in flight
@@ -51,6 +61,9 @@ struct RendererOptions {
     // and outliving the renderer) instead of its own: `render --out-dir` draws many scenes with the pipelines
     // built once.
     PipelineLibrary* library = nullptr;
+    // Made for this scene, on another thread, before the renderer (prepareRenderer); emptied by
+    // createRenderer.
+    PreparedRenderer* prepared = nullptr;
 };
 
 struct Renderer {
@@ -126,12 +139,13 @@ struct Renderer {
 
 void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const RendererOptions& options = {});
 
-// The modules the scene's frame in `settings` will need, specialized ahead on the caller's thread into the
-// folder beside the pipeline cache, so that the frame reads them instead of running SPIRV-Tools on the
-// critical path: for the load thread while the device starts (docs/specialization.md, "Ahead of the frame").
-// A guess made without the device or the renderer; a wrong one, or one that fails, costs only its time.
-void prespecialize(const Scene& scene, const FrameSettings& settings,
-                   const RendererOptions& options) noexcept;
+// The mesh passes, and the modules the scene's frame in `settings` will need, specialized or read ahead on
+// the caller's thread (new ones into the folder beside the pipeline cache), so that the renderer made with
+// them runs neither pass nor SPIRV-Tools on the critical path: for the load thread while the device starts
+// (docs/specialization.md, "Ahead of the frame"). The modules are a guess made without the device; a wrong
+// one, or one that fails, costs only its time.
+PreparedRenderer prepareRenderer(const Scene& scene, const FrameSettings& settings,
+                                 const RendererOptions& options) noexcept;
 void destroyRenderer(Renderer& r);
 
 // The scene's effect set as this renderer draws it: with its draws' bounds, without light lists where it was

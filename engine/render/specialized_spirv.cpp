@@ -151,6 +151,14 @@ void writeModule(const std::string& dir, const std::string& path, uint64_t key,
 
 } // namespace
 
+void adoptSpecializedSpirv(SpecializedSpirvCache& into, SpecializedSpirvCache&& from) {
+    into.modules.merge(from.modules); // a key held by both keeps `into`'s: the same words either way
+    into.readFrom.merge(from.readFrom);
+    into.built += from.built;
+    into.read += from.read;
+    from = {};
+}
+
 bool dropReadSpecializedSpirv(SpecializedSpirvCache& cache, const std::vector<uint32_t>& spirv,
                               const std::vector<SpecConstantValue>& values, const std::string& failure) {
     const uint64_t key = moduleKey(spirv, values);

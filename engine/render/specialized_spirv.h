@@ -24,6 +24,10 @@ const std::vector<uint32_t>& specializedSpirv(SpecializedSpirvCache& cache,
                                               const std::vector<uint32_t>& spirv,
                                               const std::vector<SpecConstantValue>& values);
 
+// Moves `from`'s modules (specialized or read by another cache with the same folder) into `into`, with
+// their counts and files: the frame then finds in memory what a thread prepared ahead of it.
+void adoptSpecializedSpirv(SpecializedSpirvCache& into, SpecializedSpirvCache&& from);
+
 // After the driver refused a pipeline made with this module: when it was read from the folder, removes its
 // file and its copy in memory, warns naming the file, and returns true (the caller asks specializedSpirv
 // again, which specializes it anew). False for a module this process built.

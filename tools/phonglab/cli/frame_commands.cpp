@@ -198,8 +198,11 @@ int render(int argc, char** argv) {
     if (!a.has("--out") && !a.has("--float")) throw Usage("needs --out F.png or --float F.pfm");
     const FrameSettings settings = renderSettings(a);
     Context ctx;
-    const RendererOptions options = rendererOptions(a);
-    Scene scene = loadWhileDeviceStarts(a, ctx, [&](const Scene& s) { prespecialize(s, settings, options); });
+    RendererOptions options = rendererOptions(a);
+    PreparedRenderer prepared;
+    Scene scene = loadWhileDeviceStarts(
+        a, ctx, [&](const Scene& s) { prepared = prepareRenderer(s, settings, options); });
+    options.prepared = &prepared;
     phases.done("load and device");
     GpuFrame frame = withRendererOn(
         ctx, scene, releasingTextures(options, scene),

@@ -17,6 +17,8 @@ namespace {
 
 void toggleSelectedSpot(Viewer& v) {
     if (v.scene.lights.empty()) return;
+    if (v.specializingAhead.valid()) // the modules this press needs, made while the window opened
+        adoptSpecializedSpirv(v.renderer.library->spirvCache, v.specializingAhead.get());
     Light& l = v.scene.lights[v.selected];
     toggleSpot(l);
     if (l.type != LightType::Directional) l.direction = v.aims[v.selected].direction();

@@ -58,7 +58,8 @@ struct LabPin {
 
 struct Viewer {
     ViewerOptions options;
-    std::future<void> specializingAhead; // F's effect set, specialized while the window opens
+    std::future<SpecializedSpirvCache>
+        specializingAhead; // F's effect set, specialized while the window opens
     Scene scene;
     Camera camera;
     double cameraYaw = 0, cameraPitch = 0;

@@ -71,8 +71,9 @@ struct FrameTimes {
 };
 
 // F's first press makes a new effect set (the selected spot on or off): its modules are specialized on a
-// thread of their own while the window opens, into the folder the frame then reads them from, so that the
-// press pays for the driver's pipeline alone (docs/specialization.md, "Ahead of the frame").
+// thread of their own while the window opens, and handed to the renderer's library at the press (and kept
+// in the folder for the next run), so that the press pays for the driver's pipeline alone
+// (docs/specialization.md, "Ahead of the frame").
 void specializeToggleAhead(Viewer& v, FrameSettings settings) {
     if (v.scene.lights.empty() || !v.options.labShaderDir.empty()) return;
     const Light kept = v.scene.lights[v.selected];
@@ -82,9 +83,9 @@ void specializeToggleAhead(Viewer& v, FrameSettings settings) {
     v.scene.lights[v.selected] = kept;
     v.specializingAhead = std::async(std::launch::async, [key] {
         try {
-            prespecializeModules("", key);
+            return prespecializeModules("", key); // the renderer's cache is the default one
         } catch (...) {
-            // F specializes what it needs itself.
+            return SpecializedSpirvCache{}; // F specializes what it needs itself
         }
     });
 }

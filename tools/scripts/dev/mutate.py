@@ -102,6 +102,11 @@ MUTATIONS = [
     ("blended draws merged whatever their footprints", "engine/render/renderer.cpp",
      "    return !(a.x1 < b.x0 || b.x1 < a.x0 || a.y1 < b.y0 || b.y1 < a.y0); // NaN overlaps",
      "    return false && !(a.x1 < b.x0 || b.x1 < a.x0 || a.y1 < b.y0 || b.y1 < a.y0);", "^MergedDraws\\."),
+    # Ahead of the frame: the modules the load thread prepared dropped, so the frame reads them again.
+    ("the prepared modules not handed to the library", "engine/render/renderer.cpp",
+     "        if (prepared) adoptSpecializedSpirv(r.library->spirvCache, std::move(prepared->spirv));",
+     "        if (false && prepared) adoptSpecializedSpirv(r.library->spirvCache, std::move(prepared->spirv));",
+     "^SpecializedModules\\."),
 ]
 
 SHADER_SUFFIXES = (".glsl", ".vert", ".frag", ".h")

@@ -29,7 +29,7 @@ GROUPS = [
      "anything computed once on the host that both renderers share: the loaders"),
     ("equivalence",
      [("SpecializedEqualsUber", ""),
-      ("SpecializedModules", "a run that reads the specialized modules draws what the run that built them drew"),
+      ("SpecializedModules", "a run that reads the specialized modules draws what the run that built them drew; a renderer given what the load thread prepared redoes none of it and draws the same"),
       ("SharedVertices", ""), ("FarFromTheOrigin", ""), ("IndexedFrames", ""), ("LightLists", ""),
       ("MergedDraws", ""), ("MergedDrawsOfEveryScene", ""), ("TextureUploads", "textures in place and staged"),
       ("RawProgram", "phonglab-raw's frame against phonglab's, not against the reference")],
