@@ -32,9 +32,19 @@ find_package(Vulkan REQUIRED)
 find_package(glslang CONFIG REQUIRED)
 find_package(glm CONFIG REQUIRED)
 find_package(glfw3 CONFIG REQUIRED)
-find_package(ZLIB REQUIRED)
+# zlib and stb from their static archives (the same Debian packages ship both): every shared library the
+# program links joins the dynamic linker's global scope, which each of the Vulkan driver's symbol lookups
+# walks (docs/bench.md, "Start-up").
+find_library(PHONGLAB_ZLIB_ARCHIVE NAMES libz.a REQUIRED)
+add_library(phonglab_zlib INTERFACE)
+target_link_libraries(phonglab_zlib INTERFACE ${PHONGLAB_ZLIB_ARCHIVE})
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+pkg_check_modules(IMGUI REQUIRED imgui)
+find_library(PHONGLAB_IMGUI_ARCHIVE NAMES libimgui.a REQUIRED)
+find_library(PHONGLAB_STB_ARCHIVE NAMES libstb.a REQUIRED)
+add_library(phonglab_imgui INTERFACE)
+target_include_directories(phonglab_imgui INTERFACE ${IMGUI_INCLUDE_DIRS})
+target_link_libraries(phonglab_imgui INTERFACE ${PHONGLAB_IMGUI_ARCHIVE} ${PHONGLAB_STB_ARCHIVE})
 
 function(phonglab_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Wno-missing-field-initializers
@@ -125,7 +135,7 @@ foreach(target phonglab_image_io phonglab_loader)
   target_link_libraries(${target} PUBLIC glm::glm)
   phonglab_warnings(${target})
 endforeach()
-target_link_libraries(phonglab_image_io PRIVATE ZLIB::ZLIB)
+target_link_libraries(phonglab_image_io PRIVATE phonglab_zlib)
 target_link_libraries(phonglab_loader PUBLIC phonglab_image_io)
 
 # --- the engine library ------------------------------------------------------------------------------------------
@@ -195,7 +205,7 @@ phonglab_unity_source(PHONGLAB_TOOL_COMMAND_SOURCES phonglab_commands
 add_executable(phonglab ${PHONGLAB_TOOL_CLI_SOURCES} ${PHONGLAB_TOOL_VIEWER_SOURCES} ${PHONGLAB_TOOL_COMMAND_SOURCES}
   tools/phonglab/viewer/glfw_library.cpp tools/phonglab/support/data_paths.cpp)
 # GLFW's headers only: the viewer opens libglfw.so.3 when a window opens (tools/phonglab/viewer/glfw_library.h).
-target_link_libraries(phonglab PRIVATE phonglab_engine PkgConfig::IMGUI ${CMAKE_DL_LIBS})
+target_link_libraries(phonglab PRIVATE phonglab_engine phonglab_imgui ${CMAKE_DL_LIBS})
 target_include_directories(phonglab PRIVATE /usr/include/imgui/backends tools/phonglab
   $<TARGET_PROPERTY:glfw,INTERFACE_INCLUDE_DIRECTORIES>)
 # On this one file: the others then compile alike in every clone (ccache).
@@ -228,7 +238,7 @@ if(PHONGLAB_FUZZ)
   function(phonglab_fuzz_target name)
     add_executable(${name} ${ARGN})
     target_include_directories(${name} PRIVATE engine)
-    target_link_libraries(${name} PRIVATE glm::glm ZLIB::ZLIB)
+    target_link_libraries(${name} PRIVATE glm::glm phonglab_zlib)
     target_compile_definitions(${name} PRIVATE ${PHONGLAB_TINYGLTF_DEFINITIONS})
     target_compile_options(${name} PRIVATE ${PHONGLAB_FUZZ_FLAGS})
     target_link_options(${name} PRIVATE ${PHONGLAB_FUZZ_FLAGS})

@@ -5,6 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <regex>
+#include <sstream>
+
 namespace {
 
 std::string q(const std::filesystem::path& p) {
@@ -265,10 +269,12 @@ TEST(Cli, ReferenceWritesAPfmThatMatchesRender) {
     EXPECT_EQ(d.status, 0) << d.out << d.err;
 }
 
-// A frame without a window never loads GLFW (tools/phonglab/viewer/glfw_library.h): the window system's
-// libraries stay out of the dynamic linker's global scope, through which every symbol of the driver is looked
-// up (docs/bench.md, "Start-up"). The dynamic linker's own log says which libraries the process loaded.
-TEST(Cli, ARenderLoadsNoWindowLibrary) {
+// The libraries phonglab starts with are minimal-vk's (the Vulkan loader and the C and C++ runtimes, with a
+// sanitizer's runtime in its builds), and a frame without a window never loads GLFW
+// (tools/phonglab/viewer/glfw_library.h): every library the program starts with joins the dynamic linker's
+// global scope, through which each symbol of the driver is looked up (docs/bench.md, "Start-up"). The
+// dynamic linker's own log says which libraries the process loaded, and which before the program's start.
+TEST(Cli, ARenderStartsWithMinimalVksLibrariesAndLoadsNoWindowLibrary) {
     auto dir = test::tempDir("cli-no-window");
     setenv("LD_DEBUG", "libs", 1);
     auto r = test::runPhonglab("render " + q(test::sourcePath("scenes/lab08.gltf")) + " --size 32x24 --out " +
@@ -276,8 +282,18 @@ TEST(Cli, ARenderLoadsNoWindowLibrary) {
                                dir);
     unsetenv("LD_DEBUG");
     ASSERT_EQ(r.status, 0) << r.err;
-    EXPECT_NE(r.err.find("libvulkan.so.1"), std::string::npos) << "no log of the libraries loaded";
     EXPECT_EQ(r.err.find("libglfw"), std::string::npos) << "GLFW loaded by a frame without a window";
+    const std::regex runtime(
+        "ld-linux-x86-64\\.so\\.2|lib(c|m|gcc_s|stdc\\+\\+|dl|pthread|rt|vulkan|asan|ubsan)\\.so\\.\\d+");
+    std::istringstream log(r.err);
+    std::vector<std::string> atStart;
+    for (std::string line; std::getline(log, line) && line.find("initialize program:") == std::string::npos;)
+        if (const size_t at = line.find("calling init: "); at != std::string::npos)
+            atStart.push_back(std::filesystem::path(line.substr(at + 14)).filename().string());
+    EXPECT_NE(std::find(atStart.begin(), atStart.end(), "libvulkan.so.1"), atStart.end())
+        << "no log of the libraries loaded at start";
+    for (const std::string& library : atStart)
+        EXPECT_TRUE(std::regex_match(library, runtime)) << library << " loaded before the program starts";
 }
 
 TEST(Cli, InfoNamesTheChosenDevice) {

@@ -17,48 +17,59 @@
 #include <string>
 
 // X(return type, name, parameters, arguments)
-#define PL_GLFW_FUNCTIONS(X) \
-    X(GLFWcursor*, glfwCreateStandardCursor, (int shape), (shape)) \
-    X(GLFWwindow*, glfwCreateWindow, (int width, int height, const char* title, GLFWmonitor* monitor, GLFWwindow* share), (width, height, title, monitor, share)) \
-    X(VkResult, glfwCreateWindowSurface, (VkInstance instance, GLFWwindow* window, const VkAllocationCallbacks* allocator, VkSurfaceKHR* surface), (instance, window, allocator, surface)) \
-    X(void, glfwDestroyCursor, (GLFWcursor* cursor), (cursor)) \
-    X(void, glfwDestroyWindow, (GLFWwindow* window), (window)) \
-    X(const char*, glfwGetClipboardString, (GLFWwindow* window), (window)) \
-    X(void, glfwGetCursorPos, (GLFWwindow* window, double* xpos, double* ypos), (window, xpos, ypos)) \
-    X(void, glfwGetFramebufferSize, (GLFWwindow* window, int* width, int* height), (window, width, height)) \
-    X(int, glfwGetInputMode, (GLFWwindow* window, int mode), (window, mode)) \
-    X(const float*, glfwGetJoystickAxes, (int jid, int* count), (jid, count)) \
-    X(const unsigned char*, glfwGetJoystickButtons, (int jid, int* count), (jid, count)) \
-    X(int, glfwGetKey, (GLFWwindow* window, int key), (window, key)) \
-    X(int, glfwGetMouseButton, (GLFWwindow* window, int button), (window, button)) \
-    X(const char**, glfwGetRequiredInstanceExtensions, (uint32_t* count), (count)) \
-    X(double, glfwGetTime, (), ()) \
-    X(int, glfwGetWindowAttrib, (GLFWwindow* window, int attrib), (window, attrib)) \
-    X(void, glfwGetWindowSize, (GLFWwindow* window, int* width, int* height), (window, width, height)) \
-    X(void*, glfwGetWindowUserPointer, (GLFWwindow* window), (window)) \
-    X(int, glfwInit, (), ()) \
-    X(void, glfwPollEvents, (), ()) \
-    X(GLFWcharfun, glfwSetCharCallback, (GLFWwindow* window, GLFWcharfun callback), (window, callback)) \
-    X(void, glfwSetClipboardString, (GLFWwindow* window, const char* string), (window, string)) \
-    X(void, glfwSetCursor, (GLFWwindow* window, GLFWcursor* cursor), (window, cursor)) \
-    X(GLFWcursorenterfun, glfwSetCursorEnterCallback, (GLFWwindow* window, GLFWcursorenterfun callback), (window, callback)) \
-    X(void, glfwSetCursorPos, (GLFWwindow* window, double xpos, double ypos), (window, xpos, ypos)) \
-    X(GLFWcursorposfun, glfwSetCursorPosCallback, (GLFWwindow* window, GLFWcursorposfun callback), (window, callback)) \
-    X(GLFWerrorfun, glfwSetErrorCallback, (GLFWerrorfun callback), (callback)) \
-    X(GLFWframebuffersizefun, glfwSetFramebufferSizeCallback, (GLFWwindow* window, GLFWframebuffersizefun callback), (window, callback)) \
-    X(void, glfwSetInputMode, (GLFWwindow* window, int mode, int value), (window, mode, value)) \
-    X(GLFWkeyfun, glfwSetKeyCallback, (GLFWwindow* window, GLFWkeyfun callback), (window, callback)) \
-    X(GLFWmonitorfun, glfwSetMonitorCallback, (GLFWmonitorfun callback), (callback)) \
-    X(GLFWmousebuttonfun, glfwSetMouseButtonCallback, (GLFWwindow* window, GLFWmousebuttonfun callback), (window, callback)) \
-    X(GLFWscrollfun, glfwSetScrollCallback, (GLFWwindow* window, GLFWscrollfun callback), (window, callback)) \
-    X(GLFWwindowfocusfun, glfwSetWindowFocusCallback, (GLFWwindow* window, GLFWwindowfocusfun callback), (window, callback)) \
-    X(void, glfwSetWindowShouldClose, (GLFWwindow* window, int value), (window, value)) \
-    X(void, glfwSetWindowUserPointer, (GLFWwindow* window, void* pointer), (window, pointer)) \
-    X(void, glfwTerminate, (), ()) \
-    X(int, glfwVulkanSupported, (), ()) \
-    X(void, glfwWaitEventsTimeout, (double timeout), (timeout)) \
-    X(void, glfwWindowHint, (int hint, int value), (hint, value)) \
-    X(int, glfwWindowShouldClose, (GLFWwindow* window), (window))
+#define PL_GLFW_FUNCTIONS(X)                                                                                 \
+    X(GLFWcursor*, glfwCreateStandardCursor, (int shape), (shape))                                           \
+    X(GLFWwindow*, glfwCreateWindow,                                                                         \
+      (int width, int height, const char* title, GLFWmonitor* monitor, GLFWwindow* share),                   \
+      (width, height, title, monitor, share))                                                                \
+    X(VkResult, glfwCreateWindowSurface,                                                                     \
+      (VkInstance instance, GLFWwindow * window, const VkAllocationCallbacks* allocator,                     \
+       VkSurfaceKHR* surface),                                                                               \
+      (instance, window, allocator, surface))                                                                \
+    X(void, glfwDestroyCursor, (GLFWcursor * cursor), (cursor))                                              \
+    X(void, glfwDestroyWindow, (GLFWwindow * window), (window))                                              \
+    X(const char*, glfwGetClipboardString, (GLFWwindow * window), (window))                                  \
+    X(void, glfwGetCursorPos, (GLFWwindow * window, double* xpos, double* ypos), (window, xpos, ypos))       \
+    X(void, glfwGetFramebufferSize, (GLFWwindow * window, int* width, int* height), (window, width, height)) \
+    X(int, glfwGetInputMode, (GLFWwindow * window, int mode), (window, mode))                                \
+    X(const float*, glfwGetJoystickAxes, (int jid, int* count), (jid, count))                                \
+    X(const unsigned char*, glfwGetJoystickButtons, (int jid, int* count), (jid, count))                     \
+    X(int, glfwGetKey, (GLFWwindow * window, int key), (window, key))                                        \
+    X(int, glfwGetMouseButton, (GLFWwindow * window, int button), (window, button))                          \
+    X(const char**, glfwGetRequiredInstanceExtensions, (uint32_t * count), (count))                          \
+    X(double, glfwGetTime, (), ())                                                                           \
+    X(int, glfwGetWindowAttrib, (GLFWwindow * window, int attrib), (window, attrib))                         \
+    X(void, glfwGetWindowSize, (GLFWwindow * window, int* width, int* height), (window, width, height))      \
+    X(void*, glfwGetWindowUserPointer, (GLFWwindow * window), (window))                                      \
+    X(int, glfwInit, (), ())                                                                                 \
+    X(void, glfwPollEvents, (), ())                                                                          \
+    X(GLFWcharfun, glfwSetCharCallback, (GLFWwindow * window, GLFWcharfun callback), (window, callback))     \
+    X(void, glfwSetClipboardString, (GLFWwindow * window, const char* string), (window, string))             \
+    X(void, glfwSetCursor, (GLFWwindow * window, GLFWcursor * cursor), (window, cursor))                     \
+    X(GLFWcursorenterfun, glfwSetCursorEnterCallback, (GLFWwindow * window, GLFWcursorenterfun callback),    \
+      (window, callback))                                                                                    \
+    X(void, glfwSetCursorPos, (GLFWwindow * window, double xpos, double ypos), (window, xpos, ypos))         \
+    X(GLFWcursorposfun, glfwSetCursorPosCallback, (GLFWwindow * window, GLFWcursorposfun callback),          \
+      (window, callback))                                                                                    \
+    X(GLFWerrorfun, glfwSetErrorCallback, (GLFWerrorfun callback), (callback))                               \
+    X(GLFWframebuffersizefun, glfwSetFramebufferSizeCallback,                                                \
+      (GLFWwindow * window, GLFWframebuffersizefun callback), (window, callback))                            \
+    X(void, glfwSetInputMode, (GLFWwindow * window, int mode, int value), (window, mode, value))             \
+    X(GLFWkeyfun, glfwSetKeyCallback, (GLFWwindow * window, GLFWkeyfun callback), (window, callback))        \
+    X(GLFWmonitorfun, glfwSetMonitorCallback, (GLFWmonitorfun callback), (callback))                         \
+    X(GLFWmousebuttonfun, glfwSetMouseButtonCallback, (GLFWwindow * window, GLFWmousebuttonfun callback),    \
+      (window, callback))                                                                                    \
+    X(GLFWscrollfun, glfwSetScrollCallback, (GLFWwindow * window, GLFWscrollfun callback),                   \
+      (window, callback))                                                                                    \
+    X(GLFWwindowfocusfun, glfwSetWindowFocusCallback, (GLFWwindow * window, GLFWwindowfocusfun callback),    \
+      (window, callback))                                                                                    \
+    X(void, glfwSetWindowShouldClose, (GLFWwindow * window, int value), (window, value))                     \
+    X(void, glfwSetWindowUserPointer, (GLFWwindow * window, void* pointer), (window, pointer))               \
+    X(void, glfwTerminate, (), ())                                                                           \
+    X(int, glfwVulkanSupported, (), ())                                                                      \
+    X(void, glfwWaitEventsTimeout, (double timeout), (timeout))                                              \
+    X(void, glfwWindowHint, (int hint, int value), (hint, value))                                            \
+    X(int, glfwWindowShouldClose, (GLFWwindow * window), (window))
 
 namespace {
 
@@ -70,8 +81,7 @@ struct GlfwFunctions {
 
 GlfwFunctions glfwFunctions;
 
-template <typename F>
-F loaded(F f, const char* name) {
+template <typename F> F loaded(F f, const char* name) {
     if (!f) { // a call before loadGlfw: a bug in phonglab, not in its input
         std::fprintf(stderr, "phonglab: %s called before GLFW was loaded\n", name);
         std::abort();
@@ -82,8 +92,10 @@ F loaded(F f, const char* name) {
 } // namespace
 
 extern "C" {
-#define PL_GLFW_FORWARD(R, name, params, args) \
-    R name params { return loaded(glfwFunctions.name, #name) args; }
+#define PL_GLFW_FORWARD(R, name, params, args)                                                               \
+    R name params {                                                                                          \
+        return loaded(glfwFunctions.name, #name) args;                                                       \
+    }
 PL_GLFW_FUNCTIONS(PL_GLFW_FORWARD)
 #undef PL_GLFW_FORWARD
 }
@@ -103,8 +115,8 @@ void loadGlfw() {
             return;
         }
         GlfwFunctions functions;
-#define PL_GLFW_RESOLVE(R, name, params, args) \
-    functions.name = reinterpret_cast<decltype(&::name)>(dlsym(library, #name)); \
+#define PL_GLFW_RESOLVE(R, name, params, args)                                                               \
+    functions.name = reinterpret_cast<decltype(&::name)>(dlsym(library, #name));                             \
     if (!functions.name && failure.empty()) failure = std::string("view: ") + kLibrary + " has no " #name;
         PL_GLFW_FUNCTIONS(PL_GLFW_RESOLVE)
 #undef PL_GLFW_RESOLVE
