@@ -283,13 +283,12 @@ TEST(Cli, ARenderStartsWithMinimalVksLibrariesAndLoadsNoWindowLibrary) {
     unsetenv("LD_DEBUG");
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_EQ(r.err.find("libglfw"), std::string::npos) << "GLFW loaded by a frame without a window";
-    const std::regex runtime(
-        "ld-linux-x86-64\\.so\\.2|lib(c|m|gcc_s|stdc\\+\\+|dl|pthread|rt|vulkan|asan|ubsan)\\.so\\.\\d+");
+    const std::regex runtime("lib(c|m|gcc_s|stdc\\+\\+|vulkan|asan|ubsan|lsan|tsan)\\.so\\.\\d+");
     std::istringstream log(r.err);
-    std::vector<std::string> atStart;
+    std::vector<std::string> atStart; // each library the dynamic linker looked for before the program's start
     for (std::string line; std::getline(log, line) && line.find("initialize program:") == std::string::npos;)
-        if (const size_t at = line.find("calling init: "); at != std::string::npos)
-            atStart.push_back(std::filesystem::path(line.substr(at + 14)).filename().string());
+        if (const size_t at = line.find("find library="); at != std::string::npos)
+            atStart.push_back(line.substr(at + 13, line.find(" ", at + 13) - at - 13));
     EXPECT_NE(std::find(atStart.begin(), atStart.end(), "libvulkan.so.1"), atStart.end())
         << "no log of the libraries loaded at start";
     for (const std::string& library : atStart)

@@ -230,8 +230,9 @@ TEST_F(SpecializedModules, AreKeptAndReadBackByTheNextRenderer) {
 }
 
 // What render's load thread prepares while the device starts (prepareRenderer) is all its renderer needs: it
-// specializes nothing and reads no module itself (the folder is emptied in between), its bounds are the
-// mesh's, and its frame is the frame of a renderer that prepared nothing.
+// specializes nothing and reads no module itself (the folder is emptied in between), it takes the prepared
+// bounds rather than computing its own (planted here twice as wide, which lab08's one light and no blending
+// never read), it leaves what it took empty, and its frame is the frame of a renderer that prepared nothing.
 TEST_F(SpecializedModules, ARendererMadeWithWhatWasPreparedDoesNotDoItAgain) {
     Scene scene = loadScene(test::sourcePath("scenes/lab08.gltf"));
     FrameSettings settings;
@@ -254,17 +255,24 @@ TEST_F(SpecializedModules, ARendererMadeWithWhatWasPreparedDoesNotDoItAgain) {
     };
     PreparedRenderer prepared = prepareRenderer(scene, settings, ro);
     ASSERT_EQ(prepared.spirv.built, 2u);
+    const std::vector<Bounds> mesh = drawBounds(scene);
+    ASSERT_TRUE(prepared.meshPassesDone);
+    ASSERT_EQ(prepared.bounds.size(), mesh.size());
+    for (Bounds& b : prepared.bounds)
+        b.radius *= 2;
     std::filesystem::remove_all(dir / "spirv");
     unsigned modules = 0;
     std::vector<Bounds> bounds;
     GpuFrame ahead = draw(&prepared, modules, bounds);
-    EXPECT_EQ(modules, 2u) << "the two handed over, and none specialized or read again";
-    EXPECT_FALSE(std::filesystem::exists(dir / "spirv")) << "the renderer wrote no module of its own";
-    const std::vector<Bounds> mesh = drawBounds(scene);
+    EXPECT_EQ(modules, 2u) << "the library holds the two modules";
+    EXPECT_FALSE(std::filesystem::exists(dir / "spirv")) << "the renderer specialized modules of its own";
     ASSERT_EQ(bounds.size(), mesh.size());
     for (size_t i = 0; i < mesh.size(); ++i)
         EXPECT_TRUE(bounds[i].lo == mesh[i].lo && bounds[i].hi == mesh[i].hi &&
-                    bounds[i].radius == mesh[i].radius);
+                    bounds[i].radius == 2 * mesh[i].radius)
+            << "draw " << i << ": the renderer computed its bounds again";
+    EXPECT_FALSE(prepared.meshPassesDone);
+    EXPECT_TRUE(prepared.bounds.empty() && prepared.spirv.modules.empty()) << "left as it was taken";
     GpuFrame alone = draw(nullptr, modules, bounds);
     EXPECT_EQ(modules, 2u);
     expectTheSameLitFrame(ahead, alone);

@@ -148,6 +148,36 @@ TEST(SpecializedSpirv, TheModulesSpecializedAheadAreTheOnesTheFrameReads) {
     EXPECT_EQ(nextProcess.built, 0u);
 }
 
+// A cache that adopts another's modules (a thread's, made ahead of the frame) counts each as it was made
+// there, read with its file or built; one it holds already stays its own, with neither the other's count
+// nor its file, so that a driver's refusal never removes a file this cache did not read.
+TEST_F(SpecializedSpirvFolder, AdoptedModulesKeepHowTheyWereMade) {
+    SpecializedSpirvCache reader{dir.string()};
+    std::string warnings;
+    ASSERT_EQ(again(reader, warnings), clean);
+    std::vector<SpecConstantValue> other = values;
+    other[0].bits ^= 1;
+    const std::vector<uint32_t> otherWords = specializedSpirv(reader, spirv, other);
+    ASSERT_EQ(reader.read, 1u);
+    ASSERT_EQ(reader.built, 1u);
+    SpecializedSpirvCache frame; // in memory only, holding the first module already
+    specializedSpirv(frame, spirv, values);
+    adoptSpecializedSpirv(frame, std::move(reader));
+    EXPECT_EQ(frame.built, 2u) << "its own, and the other module, built by the reader";
+    EXPECT_EQ(frame.read, 0u) << "the module read by the reader is the one it held already";
+    EXPECT_TRUE(frame.readFrom.empty());
+    EXPECT_EQ(specializedSpirv(frame, spirv, other), otherWords);
+    EXPECT_EQ(frame.built, 2u) << "the adopted module found in memory";
+    EXPECT_TRUE(reader.modules.empty() && reader.readFrom.empty() && reader.read + reader.built == 0u);
+    // Adopted into a cache without it, a module read keeps its file: the driver's refusal then removes it.
+    SpecializedSpirvCache readAgain{dir.string()}, fresh;
+    ASSERT_EQ(again(readAgain, warnings), clean);
+    adoptSpecializedSpirv(fresh, std::move(readAgain));
+    EXPECT_EQ(fresh.read, 1u);
+    ASSERT_EQ(fresh.readFrom.size(), 1u);
+    EXPECT_EQ(fresh.readFrom.begin()->second, path);
+}
+
 TEST_F(SpecializedSpirvFolder, DamagedFilesAreRebuiltWithOneWarningAndRepaired) {
     const std::string bytes = test::readFile(path);
     struct Damage {

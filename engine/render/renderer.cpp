@@ -343,18 +343,25 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
     r.worldOffset = scene.camera.position;
 
     r.mergeDraws = options.mergeDraws;
-    // Two passes over every triangle, read-only, on the second core while this one fills the device's
-    // buffers: a million-triangle scene's 25 ms (a small scene's take no thread). Blended draws are laid out
-    // by their bounds (deviceDrawOrder), so a scene with them waits for the bounds first.
+    // The two passes over every triangle: the ones a thread prepared while the device started, or run here,
+    // read-only, on the second core while this one fills the device's buffers (a million-triangle scene's
+    // 25 ms; a small scene's take no thread). Blended draws are laid out by their bounds (deviceDrawOrder),
+    // so a scene with them waits for the bounds first.
     PreparedRenderer* prepared = options.prepared;
-    const bool prepasses = prepared && prepared->meshPassesDone;
-    auto meshPasses = std::async(
-        !prepasses && scene.triangleCount() >= kParallelGrain ? std::launch::async : std::launch::deferred,
-        [&scene, prepasses, prepared] {
-            return prepasses ? std::pair(std::move(prepared->bounds), prepared->geometryEffects)
-                             : std::pair(drawBounds(scene), geometryEffects(scene));
-        });
-    auto takeMeshPasses = [&] { std::tie(r.bounds, r.geometryEffects) = meshPasses.get(); };
+    const bool passesPrepared =
+        prepared && prepared->meshPassesDone && prepared->bounds.size() == scene.draws.size();
+    auto meshPasses =
+        std::async(!passesPrepared && scene.triangleCount() >= kParallelGrain ? std::launch::async
+                                                                              : std::launch::deferred,
+                   [&scene] { return std::pair(drawBounds(scene), geometryEffects(scene)); });
+    auto takeMeshPasses = [&] {
+        if (passesPrepared) {
+            r.bounds = std::move(prepared->bounds);
+            r.geometryEffects = prepared->geometryEffects;
+        } else {
+            std::tie(r.bounds, r.geometryEffects) = meshPasses.get();
+        }
+    };
     const bool boundsFirst =
         options.mergeDraws && std::any_of(scene.draws.begin(), scene.draws.end(), [&](const Draw& d) {
             return scene.materials.at(d.material).alphaMode == AlphaMode::Blend;
@@ -373,7 +380,10 @@ void createRenderer(Renderer& r, Context& ctx, const Scene& scene, const Rendere
         r.ownLibrary = std::make_unique<PipelineLibrary>();
         createPipelineLibrary(*r.ownLibrary, ctx, options.pipelineCachePath, options.noperspective);
         r.library = r.ownLibrary.get();
-        if (prepared) adoptSpecializedSpirv(r.library->spirvCache, std::move(prepared->spirv));
+    }
+    if (prepared) { // taken: a second renderer given it prepares for itself
+        adoptSpecializedSpirv(r.library->spirvCache, std::move(prepared->spirv));
+        *prepared = {};
     }
     const uint32_t frames = std::max(1u, options.framesInFlight);
     r.descriptorPool = createDescriptorPool(ctx, frames, uint32_t(scene.materials.size()));

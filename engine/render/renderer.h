@@ -61,8 +61,8 @@ struct RendererOptions {
     // and outliving the renderer) instead of its own: `render --out-dir` draws many scenes with the pipelines
     // built once.
     PipelineLibrary* library = nullptr;
-    // Made for this scene, on another thread, before the renderer (prepareRenderer); emptied by
-    // createRenderer.
+    // Made for this scene, on another thread, before the renderer (prepareRenderer); createRenderer takes it
+    // and leaves it empty, its modules adopted by whichever library the renderer draws with.
     PreparedRenderer* prepared = nullptr;
 };
 

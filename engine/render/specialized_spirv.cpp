@@ -152,10 +152,17 @@ void writeModule(const std::string& dir, const std::string& path, uint64_t key,
 } // namespace
 
 void adoptSpecializedSpirv(SpecializedSpirvCache& into, SpecializedSpirvCache&& from) {
-    into.modules.merge(from.modules); // a key held by both keeps `into`'s: the same words either way
-    into.readFrom.merge(from.readFrom);
-    into.built += from.built;
-    into.read += from.read;
+    while (!from.modules.empty()) {
+        auto node = from.modules.extract(from.modules.begin());
+        const uint64_t key = node.key();
+        if (!into.modules.insert(std::move(node)).inserted) continue; // `into`'s: the same words either way
+        if (const auto file = from.readFrom.find(key); file != from.readFrom.end()) {
+            into.readFrom[key] = file->second;
+            ++into.read;
+        } else {
+            ++into.built;
+        }
+    }
     from = {};
 }
 

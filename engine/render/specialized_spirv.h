@@ -24,8 +24,9 @@ const std::vector<uint32_t>& specializedSpirv(SpecializedSpirvCache& cache,
                                               const std::vector<uint32_t>& spirv,
                                               const std::vector<SpecConstantValue>& values);
 
-// Moves `from`'s modules (specialized or read by another cache with the same folder) into `into`, with
-// their counts and files: the frame then finds in memory what a thread prepared ahead of it.
+// Moves `from`'s modules (specialized or read by another cache) into `into`, each counted as built or read
+// as it was there, and a module read with its file; a module `into` holds already stays `into`'s. The
+// frame then finds in memory what a thread prepared ahead of it.
 void adoptSpecializedSpirv(SpecializedSpirvCache& into, SpecializedSpirvCache&& from);
 
 // After the driver refused a pipeline made with this module: when it was read from the folder, removes its

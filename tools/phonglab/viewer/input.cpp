@@ -17,7 +17,9 @@ namespace {
 
 void toggleSelectedSpot(Viewer& v) {
     if (v.scene.lights.empty()) return;
-    if (v.specializingAhead.valid()) // the modules this press needs, made while the window opened
+    // The modules the first press needs, made while the window opened (unused where the light or the
+    // variant changed since). Not done yet, they are waited for: no longer than making them here.
+    if (v.specializingAhead.valid())
         adoptSpecializedSpirv(v.renderer.library->spirvCache, v.specializingAhead.get());
     Light& l = v.scene.lights[v.selected];
     toggleSpot(l);

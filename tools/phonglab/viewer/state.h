@@ -58,8 +58,8 @@ struct LabPin {
 
 struct Viewer {
     ViewerOptions options;
-    std::future<SpecializedSpirvCache>
-        specializingAhead; // F's effect set, specialized while the window opens
+    // F's effect set, specialized while the window opens (specializeToggleAhead).
+    std::future<SpecializedSpirvCache> specializingAhead;
     Scene scene;
     Camera camera;
     double cameraYaw = 0, cameraPitch = 0;

@@ -10,7 +10,8 @@ written), start to exit, taking turns (a benchmark, not a test). docs/bench.md, 
 pipeline cache kept) against the run after it, taking turns with --against's build where given
 (docs/specialization.md, "Ahead of the frame").
 
---before times the build before's render in the same turns, and gives its ratio beside this one's.
+--before times the build before's render in the same turns, and gives its ratio beside this one's. Both
+builds use the same cache folder (~/.cache/phonglab), as two builds of one user's do.
 
 It builds minimal-vk with the anchor's own build.sh when /tmp/minimal-vk is missing. Prints the medians, the
 ratio (of the medians, and the median of each turn's own ratio), and phonglab's phases (PHONGLAB_PHASES=1:
@@ -67,6 +68,8 @@ def main():
     ap.add_argument("--against", help="with --first-run: the build before, taking turns")
     ap.add_argument("--before", help="the build before's folder: its render timed in the same turns")
     args = ap.parse_args()
+    if args.first_run and args.before:
+        ap.error("--before times start-up; with --first-run, the build before is --against")
     if args.first_run:
         return first_run([args.build] + ([args.against] if args.against else []), args.runs, args.size)
     exe = Path(args.build) / "phonglab"
@@ -93,7 +96,7 @@ def main():
         times["minimal-vk"].append(timed(minimal, cwd="/tmp/minimal-vk.d")[0])
         times["info"].append(timed([str(exe), "info"])[0])
         if before:
-            times["before"].append(timed(before)[0])
+            times["before"].append(timed(before, env=phased)[0])  # phases printed alike, not read
     device = subprocess.run([str(exe), "info"], capture_output=True, text=True).stdout
     chosen = next((l for l in device.splitlines() if l.startswith("chosen:")), "chosen: ?")
     print("%s, LP_NUM_THREADS=%s, %d cores" % (chosen, os.environ.get("LP_NUM_THREADS", "unset"), os.cpu_count()))

@@ -104,8 +104,12 @@ MUTATIONS = [
      "    return false && !(a.x1 < b.x0 || b.x1 < a.x0 || a.y1 < b.y0 || b.y1 < a.y0);", "^MergedDraws\\."),
     # Ahead of the frame: the modules the load thread prepared dropped, so the frame reads them again.
     ("the prepared modules not handed to the library", "engine/render/renderer.cpp",
-     "        if (prepared) adoptSpecializedSpirv(r.library->spirvCache, std::move(prepared->spirv));",
-     "        if (false && prepared) adoptSpecializedSpirv(r.library->spirvCache, std::move(prepared->spirv));",
+     "        adoptSpecializedSpirv(r.library->spirvCache, std::move(prepared->spirv));",
+     "        prepared->spirv = {};",
+     "^SpecializedModules\\."),
+    ("the prepared mesh passes not taken by the renderer", "engine/render/renderer.cpp",
+     "        prepared && prepared->meshPassesDone && prepared->bounds.size() == scene.draws.size();",
+     "        false && prepared && prepared->meshPassesDone && prepared->bounds.size() == scene.draws.size();",
      "^SpecializedModules\\."),
 ]
 
