@@ -31,7 +31,7 @@ struct PreparedRenderer {
     bool meshPassesDone = false;
     std::vector<Bounds> bounds; // drawBounds
     uint32_t geometryEffects = 0;
-    SpecializedSpirvCache spirv; // adopted by a library the renderer makes itself
+    SpecializedSpirvCache spirv; // adopted by the library the renderer draws with
 };
 
 struct RendererOptions {
