@@ -24,6 +24,15 @@ TEST(Image, QuantizeIsRoundClampTimes255) {
     EXPECT_EQ(quantize(0.5f, false), 128); // round(127.5)
     EXPECT_EQ(quantize(0.25f, false), 64); // round(63.75)
     EXPECT_EQ(quantize(0.5f, true), 188);  // sRGB(0.5) = 0.7354
+    // Where the rounding turns: the floats around each midpoint (k + 1/2) / 255 go to the step round() gives
+    // their product with 255, which is exact in a double.
+    for (int k = 0; k < 255; ++k) {
+        float c = float((k + 0.5) / 255.0);
+        for (int i = 0; i < 3; ++i)
+            c = std::nextafter(c, 0.0f);
+        for (int i = 0; i < 7; ++i, c = std::nextafter(c, 1.0f))
+            ASSERT_EQ(quantize(c, false), std::lround(double(c) * 255.0)) << "step " << k << ", " << c;
+    }
 }
 
 TEST(Image, PfmRoundTripKeepsUnclampedValuesAndRowOrder) {

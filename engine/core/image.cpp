@@ -335,9 +335,12 @@ Rgba8Image decodeTexture(const std::string& name, const std::vector<unsigned cha
 }
 
 uint8_t quantize(float linear, bool srgb) {
-    double c = std::isfinite(linear) ? std::clamp(double(linear), 0.0, 1.0) : 0.0;
-    if (srgb) c = srgbEncode(c);
-    return uint8_t(std::lround(c * 255.0));
+    const double c = std::isfinite(linear) ? std::clamp(double(linear), 0.0, 1.0) : 0.0;
+    if (srgb) return uint8_t(std::lround(srgbEncode(c) * 255.0));
+    // round(c * 255) without libm's call (a third of the PNG's encoding): a float's 24 bits times 255 are
+    // exact in a double, and so is that product plus 1/2, so truncating it rounds half up as round() does.
+    // Checked against std::lround for every float in [0, 1] once; tests/test_image.cpp holds the midpoints.
+    return uint8_t(c * 255.0 + 0.5);
 }
 
 // One PNG filter for every row (Sub): stb's search for the best filter of each row took as long as the
